@@ -1,0 +1,94 @@
+# potholed: build, test and benchmark.  Plain make (STYLE.md): objects under
+# build/, header dependencies through -MMD, one WARN variable, and
+# SANITIZE=address,undefined for a sanitizer build in build/sanitize/.
+
+CC      ?= cc
+ifeq ($(origin CC),default)
+CC      := cc
+endif
+WARN    := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes \
+           -Wmissing-prototypes -Wpointer-arith -Wformat=2 \
+           -Wno-format-truncation
+CSTD    := -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L
+OPT     ?= -O2 -g
+CFLAGS  ?=
+LDFLAGS ?=
+LIBS    := -ljansson -llapacke -llapack -lblas -lcrypto -lm -ldl
+
+ifdef SANITIZE
+BUILD   := build/sanitize
+SANFLAGS := -fsanitize=$(SANITIZE) -fno-omit-frame-pointer \
+            -fno-sanitize-recover=all
+else
+BUILD   := build
+SANFLAGS :=
+endif
+
+ALL_CFLAGS  = $(CSTD) $(WARN) $(OPT) $(SANFLAGS) -Iinclude -MMD -MP $(CFLAGS)
+ALL_LDFLAGS = $(SANFLAGS) $(LDFLAGS)
+
+# The engine and codec, shared by the binary, the tests and the benchmark.
+LIB_SRC := src/error.c src/vehicle.c src/modal.c src/irregularity.c \
+           src/coefficients.c src/hash.c src/codec.c src/engine.c \
+           src/config.c
+LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/%.o)
+
+BIN      := $(BUILD)/potholed
+TEST_SRC := $(wildcard tests/unit/*.c) tests/oracle/oracle.c
+TEST_OBJ := $(TEST_SRC:%.c=$(BUILD)/%.o)
+TEST_BIN := $(BUILD)/potholed-tests
+BENCH_BIN := $(BUILD)/potholed-bench
+
+SHARED_CHECK := ../shared/check-paper.py
+
+.PHONY: all test check deps bench format clean
+
+all: $(BIN)
+
+$(BUILD)/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+
+$(BIN): $(BUILD)/src/main.o $(LIB_OBJ)
+	$(CC) $(ALL_LDFLAGS) $^ $(LIBS) -o $@
+
+# The tests find the binary and the examples through these.
+$(BUILD)/tests/%.o: ALL_CFLAGS += -DPOTHOLED_BIN='"$(abspath $(BIN))"' \
+                                  -DPOTHOLED_SRCDIR='"$(CURDIR)"'
+
+$(TEST_BIN): $(TEST_OBJ) $(LIB_OBJ)
+	$(CC) $(ALL_LDFLAGS) $^ -lcriterion $(LIBS) -o $@
+
+$(BENCH_BIN): $(BUILD)/bench/bench.o $(BUILD)/tests/oracle/oracle.o $(LIB_OBJ)
+	$(CC) $(ALL_LDFLAGS) $^ $(LIBS) -o $@
+
+# `make test`: install what is missing, build, run every test.  The paper
+# check of ../shared runs first so that Criterion's summary ends the output.
+test: deps
+	@$(MAKE) --no-print-directory check
+
+deps:
+	@sh scripts/install-deps.sh
+
+check: $(BIN) $(TEST_BIN)
+	@if [ -f $(SHARED_CHECK) ]; then \
+	    python3 $(SHARED_CHECK) $(BIN) || exit 1; \
+	else \
+	    echo "note: $(SHARED_CHECK) not found; the paper values are still" \
+	         "checked by the Criterion suite (tests/data/paper.json)"; \
+	fi
+	$(TEST_BIN) --jobs=2
+
+bench: deps
+	@$(MAKE) --no-print-directory OPT='-O2 -g -DNDEBUG' $(BENCH_BIN)
+	$(BENCH_BIN)
+
+format:
+	clang-format -i src/*.c include/potholed/*.h tests/*/*.c tests/*/*.h \
+	    bench/*.c
+
+clean:
+	rm -rf build
+
+-include $(LIB_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BUILD)/src/main.d \
+         $(BUILD)/bench/bench.d

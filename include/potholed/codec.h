@@ -1,0 +1,60 @@
+/*
+ * codec: jansson <-> structs, strictly; the only module that knows JSON.
+ *
+ * Decoding refuses what the contract does not name: unknown members, wrong
+ * types, duplicate keys, non-finite numbers, sizes over the limits.  It
+ * records every problem with the JSON Pointer of the member at fault and
+ * returns its code (PH_E_JSON_SYNTAX for malformed JSON, with line and
+ * column; PH_E_INVALID, PH_E_DIMENSION or PH_E_LIMIT otherwise).
+ *
+ * Encoding returns a new NUL-terminated string that the caller frees, or
+ * NULL when jansson refuses a value (a non-finite number would be one; the
+ * engine never produces them) or memory runs out.
+ */
+#ifndef POTHOLED_CODEC_H
+#define POTHOLED_CODEC_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "potholed/coefficients.h"
+#include "potholed/engine.h"
+#include "potholed/error.h"
+#include "potholed/modal.h"
+
+/*
+ * A compute request document (README).  With allow_vehicle_id the document
+ * may name a cached vehicle by "vehicle_id" instead of giving "vehicle"
+ * (the daemon); without, "vehicle" is required (the command line).  On
+ * success *out is filled and owned by the caller (engine_request_free);
+ * on failure it is zeroed.  The vehicle is built but not yet validated:
+ * engine_decompose does that.
+ */
+ph_status codec_decode_request(const char *buf, size_t len,
+                               const struct ph_limits *lim,
+                               bool allow_vehicle_id, struct ph_request *out,
+                               struct ph_problem *pb);
+
+/* A {"vehicle": Vehicle} document (POST /vehicles). */
+ph_status codec_decode_vehicle_document(const char *buf, size_t len,
+                                        const struct ph_limits *lim,
+                                        struct ph_vehicle *out,
+                                        struct ph_problem *pb);
+
+/*
+ * The compute response.  cache, when not NULL, is added as "cache" (the
+ * daemon's "hit" or "miss").  *len gets the length without the NUL.
+ */
+char *codec_encode_response(const struct ph_request *req, const char *id,
+                            const struct ph_modal *md,
+                            const struct ph_result *res, const char *cache,
+                            size_t *len);
+
+/* The vehicle document of POST and GET /vehicles. */
+char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
+                           size_t *len);
+
+/* The RFC 9457 problem document of pb. */
+char *codec_encode_problem(const struct ph_problem *pb, size_t *len);
+
+#endif

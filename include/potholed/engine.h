@@ -1,0 +1,66 @@
+/*
+ * engine: the one path from a decoded request to a result, shared by the
+ * command line and the daemon: validation of the vehicle, its modal
+ * decomposition, the cost bound, and the coefficients.
+ */
+#ifndef POTHOLED_ENGINE_H
+#define POTHOLED_ENGINE_H
+
+#include <stdbool.h>
+
+#include "potholed/coefficients.h"
+#include "potholed/error.h"
+#include "potholed/hash.h"
+#include "potholed/irregularity.h"
+#include "potholed/modal.h"
+#include "potholed/vehicle.h"
+
+/* Limits on what one request may ask (README "Limits"). */
+struct ph_limits {
+    size_t max_dofs;           /* n, default 200                       */
+    size_t max_contacts;       /* m, default 64                        */
+    size_t max_points;         /* points of one curve grid, 100000     */
+    size_t max_profile_points; /* samples of one profile, 100000       */
+    size_t max_irregularities; /* items of one road, 1000              */
+    double max_curve_values;   /* numbers in all curves, 2e6           */
+    double max_work;           /* coefficients_cost, 5e7               */
+};
+
+void engine_default_limits(struct ph_limits *lim);
+
+/* A decoded compute request.  It owns its vehicle and road. */
+struct ph_request {
+    bool has_vehicle;               /* else vehicle_id names a cached one */
+    struct ph_vehicle vehicle;
+    char vehicle_id[PH_VEHICLE_ID_LEN + 1];
+    struct ph_road road;
+    bool road_is_array;             /* the request gave a JSON array      */
+    struct ph_query query;
+};
+
+void engine_request_free(struct ph_request *req);
+
+/*
+ * Validates the vehicle, hashes it and decomposes it.  Returns PH_OK with
+ * *md filled (caller owns it) and id written, or the failure (nothing
+ * allocated, *md zeroed).
+ */
+ph_status engine_decompose(const struct ph_vehicle *v,
+                           char id[PH_VEHICLE_ID_LEN + 1],
+                           struct ph_modal *md, struct ph_problem *pb);
+
+/*
+ * Refuses (PH_E_LIMIT) a request whose curves or work would exceed the
+ * limits, for a vehicle of n modes and m contacts; checked before any work.
+ */
+ph_status engine_check_cost(size_t n, size_t m, const struct ph_request *req,
+                            const struct ph_limits *lim,
+                            struct ph_problem *pb);
+
+/* engine_check_cost, then coefficients_compute on md. */
+ph_status engine_compute(const struct ph_modal *md,
+                         const struct ph_request *req,
+                         const struct ph_limits *lim, struct ph_result *out,
+                         struct ph_problem *pb);
+
+#endif

@@ -1,0 +1,987 @@
+/*
+ * codec: the request and response documents of potholed (README, openapi.yaml)
+ * mapped to and from the engine's structs with jansson.
+ *
+ * Decoding walks the document once, refusing anything the contract does not
+ * name; each problem goes into the struct ph_problem with the JSON Pointer
+ * (RFC 6901) of the member at fault, and decoding goes on where it can so a
+ * client sees several mistakes at once.  Encoding checks every jansson call:
+ * a value jansson refuses (a non-finite number) fails the whole document
+ * rather than silently vanishing from it.
+ */
+#include "potholed/codec.h"
+
+#include <jansson.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PTR_LEN PH_PROBLEM_POINTER_LEN
+
+struct dec {
+    const struct ph_limits *lim;
+    struct ph_problem *pb;
+};
+
+static bool failed(const struct dec *d)
+{
+    return d->pb->code != PH_OK;
+}
+
+/* base + "/" + key, with key escaped per RFC 6901 and cut to fit. */
+static void ptr_key(char *out, const char *base, const char *key)
+{
+    size_t o = (size_t)snprintf(out, PTR_LEN, "%s/", base);
+
+    for (const char *k = key; *k && o + 3 < PTR_LEN; k++) {
+        if (*k == '~' || *k == '/') {
+            out[o++] = '~';
+            out[o++] = *k == '~' ? '0' : '1';
+        } else {
+            out[o++] = *k;
+        }
+    }
+    out[o < PTR_LEN ? o : PTR_LEN - 1] = '\0';
+}
+
+static void ptr_index(char *out, const char *base, size_t i)
+{
+    snprintf(out, PTR_LEN, "%s/%zu", base, i);
+}
+
+static void fail(struct dec *d, ph_status code, const char *ptr,
+                 const char *msg)
+{
+    error_fail(d->pb, code, ptr, "%s", msg);
+}
+
+/* Every member of obj must be one of allowed (NULL-terminated). */
+static void only_members(struct dec *d, json_t *obj, const char *base,
+                         const char *const *allowed)
+{
+    const char *key;
+    json_t *val;
+    char ptr[PTR_LEN];
+
+    json_object_foreach(obj, key, val)
+    {
+        bool known = false;
+
+        for (const char *const *a = allowed; *a; a++)
+            if (strcmp(key, *a) == 0)
+                known = true;
+        if (!known) {
+            ptr_key(ptr, base, key);
+            fail(d, PH_E_INVALID, ptr,
+                 "unknown member (misspelt? see the request reference)");
+        }
+    }
+}
+
+static json_t *member(struct dec *d, json_t *obj, const char *base,
+                      const char *key, bool required)
+{
+    json_t *v = json_object_get(obj, key);
+    char ptr[PTR_LEN];
+
+    if (v == NULL && required) {
+        ptr_key(ptr, base, key);
+        fail(d, PH_E_INVALID, ptr, "is required");
+    }
+    return v;
+}
+
+/* A finite number (integer or real) into *out. */
+static bool number_of(struct dec *d, json_t *v, const char *ptr, double *out)
+{
+    double x;
+
+    if (!json_is_number(v)) {
+        fail(d, PH_E_INVALID, ptr, "must be a number");
+        return false;
+    }
+    x = json_number_value(v);
+    if (!isfinite(x)) {
+        fail(d, PH_E_INVALID, ptr, "must be finite");
+        return false;
+    }
+    *out = x;
+    return true;
+}
+
+static bool number_member(struct dec *d, json_t *obj, const char *base,
+                          const char *key, bool required, double *out)
+{
+    json_t *v = member(d, obj, base, key, required);
+    char ptr[PTR_LEN];
+
+    if (v == NULL)
+        return false;
+    ptr_key(ptr, base, key);
+    return number_of(d, v, ptr, out);
+}
+
+/* A JSON array of numbers of length want (0: any, >= 1) into new *out. */
+static bool vector_of(struct dec *d, json_t *a, const char *ptr, size_t want,
+                      size_t max, double **out, size_t *len)
+{
+    char p[PTR_LEN];
+    size_t n;
+    double *x;
+    bool ok = true;
+
+    if (!json_is_array(a)) {
+        fail(d, PH_E_INVALID, ptr, "must be an array of numbers");
+        return false;
+    }
+    n = json_array_size(a);
+    if (want != 0 && n != want) {
+        error_fail(d->pb, PH_E_DIMENSION, ptr,
+                   "must have %zu entries, has %zu", want, n);
+        return false;
+    }
+    if (n == 0) {
+        fail(d, PH_E_INVALID, ptr, "must not be empty");
+        return false;
+    }
+    if (n > max) {
+        error_fail(d->pb, PH_E_LIMIT, ptr,
+                   "has %zu entries; the limit is %zu", n, max);
+        return false;
+    }
+    x = malloc(n * sizeof(double));
+    if (x == NULL) {
+        fail(d, PH_E_NOMEM, NULL, "out of memory");
+        return false;
+    }
+    for (size_t i = 0; i < n; i++) {
+        ptr_index(p, ptr, i);
+        ok &= number_of(d, json_array_get(a, i), p, &x[i]);
+    }
+    if (!ok) {
+        free(x);
+        return false;
+    }
+    *out = x;
+    if (len != NULL)
+        *len = n;
+    return true;
+}
+
+/*
+ * A matrix given as an array of rows.  rows and cols: the required size, or 0
+ * to take it from the document (then it must be at most max_rows/max_cols).
+ * Writes a new row-major *out and the sizes.
+ */
+static bool matrix_of(struct dec *d, json_t *a, const char *ptr, size_t rows,
+                      size_t cols, size_t max_rows, size_t max_cols,
+                      double **out, size_t *rows_out, size_t *cols_out)
+{
+    char p[PTR_LEN];
+    size_t r, c = cols;
+    double *x;
+
+    if (!json_is_array(a)) {
+        fail(d, PH_E_INVALID, ptr, "must be an array of rows");
+        return false;
+    }
+    r = json_array_size(a);
+    if (rows != 0 && r != rows) {
+        error_fail(d->pb, PH_E_DIMENSION, ptr, "must have %zu rows, has %zu",
+                   rows, r);
+        return false;
+    }
+    if (r == 0) {
+        fail(d, PH_E_INVALID, ptr, "must not be empty");
+        return false;
+    }
+    if (r > max_rows) {
+        error_fail(d->pb, PH_E_LIMIT, ptr, "has %zu rows; the limit is %zu",
+                   r, max_rows);
+        return false;
+    }
+    if (c == 0) {
+        json_t *row0 = json_array_get(a, 0);
+
+        c = json_is_array(row0) ? json_array_size(row0) : 0;
+        if (c > max_cols) {
+            error_fail(d->pb, PH_E_LIMIT, ptr,
+                       "has %zu columns; the limit is %zu", c, max_cols);
+            return false;
+        }
+        if (c == 0)
+            c = 1; /* let the row check below report the first row */
+    }
+    x = malloc(r * c * sizeof(double));
+    if (x == NULL) {
+        fail(d, PH_E_NOMEM, NULL, "out of memory");
+        return false;
+    }
+    for (size_t i = 0; i < r; i++) {
+        double *row = NULL;
+
+        ptr_index(p, ptr, i);
+        if (!vector_of(d, json_array_get(a, i), p, c, c, &row, NULL)) {
+            free(x);
+            return false;
+        }
+        memcpy(x + i * c, row, c * sizeof(double));
+        free(row);
+    }
+    *out = x;
+    *rows_out = r;
+    *cols_out = c;
+    return true;
+}
+
+static const char *const QUARTER_CAR[] = {
+    "model", "sprung_mass", "unsprung_mass", "suspension_stiffness",
+    "tire_stiffness", NULL};
+static const char *const RIGID_BODY[] = {"model", "mass", "pitch_inertia",
+                                         "axles", NULL};
+static const char *const AXLE[] = {"position", "unsprung_mass",
+                                   "suspension_stiffness", "tire_stiffness",
+                                   NULL};
+static const char *const MATRICES[] = {
+    "model",     "mass",          "free_stiffness",    "sensor",
+    "contact_stiffness", "contact_positions", "gravity_dofs", NULL};
+
+static ph_status decode_quarter_car(struct dec *d, json_t *o,
+                                    struct ph_vehicle *out)
+{
+    const char *b = "/vehicle";
+    double ms = 0, mu = 0, ks = 0, kt = 0;
+
+    only_members(d, o, b, QUARTER_CAR);
+    number_member(d, o, b, "sprung_mass", true, &ms);
+    number_member(d, o, b, "unsprung_mass", true, &mu);
+    number_member(d, o, b, "suspension_stiffness", true, &ks);
+    number_member(d, o, b, "tire_stiffness", true, &kt);
+    if (failed(d))
+        return d->pb->code;
+    return vehicle_quarter_car(ms, mu, ks, kt, out, d->pb);
+}
+
+static ph_status decode_rigid_body(struct dec *d, json_t *o,
+                                   struct ph_vehicle *out)
+{
+    const char *b = "/vehicle";
+    double mass = 0, inertia = 0;
+    json_t *axles;
+    struct ph_axle *ax;
+    size_t k;
+    struct ph_vehicle_limits vl = {d->lim->max_dofs, d->lim->max_contacts};
+    ph_status st;
+
+    only_members(d, o, b, RIGID_BODY);
+    number_member(d, o, b, "mass", true, &mass);
+    number_member(d, o, b, "pitch_inertia", true, &inertia);
+    axles = member(d, o, b, "axles", true);
+    if (axles == NULL)
+        return d->pb->code;
+    if (!json_is_array(axles)) {
+        fail(d, PH_E_INVALID, "/vehicle/axles", "must be an array of axles");
+        return d->pb->code;
+    }
+    k = json_array_size(axles);
+    if (k > d->lim->max_contacts || k + 2 > d->lim->max_dofs) {
+        /* vehicle_rigid_body says why; decode nothing first. */
+        return vehicle_rigid_body(mass, inertia, NULL, k, &vl, out, d->pb);
+    }
+    ax = calloc(k ? k : 1, sizeof(*ax));
+    if (ax == NULL)
+        return error_fail(d->pb, PH_E_NOMEM, NULL, "out of memory");
+    for (size_t i = 0; i < k; i++) {
+        json_t *a = json_array_get(axles, i);
+        char ab[PTR_LEN];
+
+        ptr_index(ab, "/vehicle/axles", i);
+        if (!json_is_object(a)) {
+            fail(d, PH_E_INVALID, ab, "must be an object");
+            continue;
+        }
+        only_members(d, a, ab, AXLE);
+        number_member(d, a, ab, "position", true, &ax[i].position);
+        number_member(d, a, ab, "unsprung_mass", true, &ax[i].unsprung_mass);
+        number_member(d, a, ab, "suspension_stiffness", true,
+                      &ax[i].suspension_stiffness);
+        number_member(d, a, ab, "tire_stiffness", true,
+                      &ax[i].tire_stiffness);
+    }
+    if (failed(d)) {
+        free(ax);
+        return d->pb->code;
+    }
+    st = vehicle_rigid_body(mass, inertia, ax, k, &vl, out, d->pb);
+    free(ax);
+    return st;
+}
+
+static ph_status decode_matrices(struct dec *d, json_t *o,
+                                 struct ph_vehicle *out)
+{
+    const char *b = "/vehicle";
+    const struct ph_limits *lim = d->lim;
+    json_t *jm, *jk, *js, *jc, *jl, *jg;
+    double *M = NULL, *Kbar = NULL, *Sv = NULL, *Kint = NULL, *l = NULL;
+    size_t n = 0, nc = 0, m = 0, c = 0, r = 0;
+    struct ph_vehicle v;
+
+    memset(out, 0, sizeof(*out));
+    only_members(d, o, b, MATRICES);
+    jm = member(d, o, b, "mass", true);
+    jk = member(d, o, b, "free_stiffness", true);
+    js = member(d, o, b, "sensor", true);
+    jc = member(d, o, b, "contact_stiffness", true);
+    jl = member(d, o, b, "contact_positions", true);
+    jg = member(d, o, b, "gravity_dofs", false);
+    if (failed(d))
+        return d->pb->code;
+
+    if (!matrix_of(d, jm, "/vehicle/mass", 0, 0, lim->max_dofs,
+                   lim->max_dofs, &M, &n, &nc))
+        goto fail;
+    if (nc != n) {
+        error_fail(d->pb, PH_E_DIMENSION, "/vehicle/mass",
+                   "must be square: %zu rows of %zu", n, nc);
+        goto fail;
+    }
+    if (!matrix_of(d, jk, "/vehicle/free_stiffness", n, n, n, n, &Kbar, &r,
+                   &c) ||
+        !matrix_of(d, js, "/vehicle/sensor", 0, n, lim->max_contacts, n, &Sv,
+                   &m, &c) ||
+        !matrix_of(d, jc, "/vehicle/contact_stiffness", m, m, m, m, &Kint, &r,
+                   &c) ||
+        !vector_of(d, jl, "/vehicle/contact_positions", m, m, &l, NULL))
+        goto fail;
+    if (vehicle_alloc(&v, n, m, jg != NULL) != PH_OK) {
+        fail(d, PH_E_NOMEM, NULL, "out of memory");
+        goto fail;
+    }
+    memcpy(v.M, M, n * n * sizeof(double));
+    memcpy(v.Kbar, Kbar, n * n * sizeof(double));
+    memcpy(v.Sv, Sv, m * n * sizeof(double));
+    memcpy(v.Kint, Kint, m * m * sizeof(double));
+    memcpy(v.l, l, m * sizeof(double));
+    if (jg != NULL) {
+        if (!json_is_array(jg) || json_array_size(jg) != n) {
+            error_fail(d->pb, PH_E_DIMENSION, "/vehicle/gravity_dofs",
+                       "must be an array of %zu flags, 0 or 1", n);
+        } else {
+            for (size_t i = 0; i < n; i++) {
+                json_t *f = json_array_get(jg, i);
+                char p[PTR_LEN];
+
+                ptr_index(p, "/vehicle/gravity_dofs", i);
+                if (!json_is_integer(f) || (json_integer_value(f) != 0 &&
+                                            json_integer_value(f) != 1))
+                    fail(d, PH_E_INVALID, p, "must be 0 or 1");
+                else
+                    v.gravity[i] = (unsigned char)json_integer_value(f);
+            }
+        }
+        if (failed(d)) {
+            vehicle_free(&v);
+            goto fail;
+        }
+    }
+    free(M);
+    free(Kbar);
+    free(Sv);
+    free(Kint);
+    free(l);
+    *out = v;
+    return PH_OK;
+fail:
+    free(M);
+    free(Kbar);
+    free(Sv);
+    free(Kint);
+    free(l);
+    return d->pb->code;
+}
+
+static ph_status decode_vehicle(struct dec *d, json_t *o,
+                                struct ph_vehicle *out)
+{
+    json_t *model;
+    const char *name;
+
+    memset(out, 0, sizeof(*out));
+    if (!json_is_object(o)) {
+        fail(d, PH_E_INVALID, "/vehicle", "must be an object");
+        return d->pb->code;
+    }
+    model = member(d, o, "/vehicle", "model", true);
+    if (model == NULL)
+        return d->pb->code;
+    if (!json_is_string(model)) {
+        fail(d, PH_E_INVALID, "/vehicle/model",
+             "must be \"quarter_car\", \"rigid_body\" or \"matrices\"");
+        return d->pb->code;
+    }
+    name = json_string_value(model);
+    if (strcmp(name, "quarter_car") == 0)
+        return decode_quarter_car(d, o, out);
+    if (strcmp(name, "rigid_body") == 0)
+        return decode_rigid_body(d, o, out);
+    if (strcmp(name, "matrices") == 0)
+        return decode_matrices(d, o, out);
+    fail(d, PH_E_INVALID, "/vehicle/model",
+         "must be \"quarter_car\", \"rigid_body\" or \"matrices\"");
+    return d->pb->code;
+}
+
+static const char *const SHAPED[] = {"shape", "depth", "width", "offset",
+                                     NULL};
+static const char *const PROFILE[] = {"shape", "x", "elevation", "offset",
+                                      NULL};
+
+static void decode_irregularity(struct dec *d, json_t *o, const char *base,
+                                struct ph_irregularity *irr)
+{
+    json_t *shape;
+    const char *s;
+    char ptr[PTR_LEN];
+
+    memset(irr, 0, sizeof(*irr));
+    if (!json_is_object(o)) {
+        fail(d, PH_E_INVALID, base, "must be an object");
+        return;
+    }
+    shape = member(d, o, base, "shape", true);
+    if (shape == NULL)
+        return;
+    ptr_key(ptr, base, "shape");
+    s = json_is_string(shape) ? json_string_value(shape) : "";
+    if (strcmp(s, "cosine") == 0 || strcmp(s, "half_sine") == 0) {
+        irr->shape = s[0] == 'c' ? PH_SHAPE_COSINE : PH_SHAPE_HALF_SINE;
+        only_members(d, o, base, SHAPED);
+        number_member(d, o, base, "depth", true, &irr->depth);
+        number_member(d, o, base, "width", true, &irr->width);
+    } else if (strcmp(s, "profile") == 0) {
+        json_t *jx, *jr;
+        size_t nx = 0;
+
+        irr->shape = PH_SHAPE_PROFILE;
+        only_members(d, o, base, PROFILE);
+        jx = member(d, o, base, "x", true);
+        jr = member(d, o, base, "elevation", true);
+        if (jx == NULL || jr == NULL)
+            return;
+        ptr_key(ptr, base, "x");
+        if (!vector_of(d, jx, ptr, 0, d->lim->max_profile_points, &irr->x,
+                       &nx))
+            return;
+        ptr_key(ptr, base, "elevation");
+        if (!vector_of(d, jr, ptr, nx, nx, &irr->r, NULL))
+            return;
+        irr->npoints = nx;
+    } else {
+        fail(d, PH_E_INVALID, ptr,
+             "must be \"cosine\", \"half_sine\" or \"profile\"");
+        return;
+    }
+    if (json_object_get(o, "offset") != NULL)
+        number_member(d, o, base, "offset", false, &irr->offset);
+}
+
+static void decode_road(struct dec *d, json_t *j, struct ph_request *req)
+{
+    struct ph_road *road = &req->road;
+    size_t count = 1;
+
+    req->road_is_array = json_is_array(j);
+    if (req->road_is_array) {
+        count = json_array_size(j);
+        if (count == 0) {
+            fail(d, PH_E_INVALID, "/irregularity",
+                 "must name at least one irregularity");
+            return;
+        }
+        if (count > d->lim->max_irregularities) {
+            error_fail(d->pb, PH_E_LIMIT, "/irregularity",
+                       "has %zu irregularities; the limit is %zu", count,
+                       d->lim->max_irregularities);
+            return;
+        }
+    }
+    road->items = calloc(count, sizeof(*road->items));
+    if (road->items == NULL) {
+        fail(d, PH_E_NOMEM, NULL, "out of memory");
+        return;
+    }
+    road->count = count;
+    for (size_t k = 0; k < count; k++) {
+        char base[PTR_LEN];
+
+        if (req->road_is_array)
+            ptr_index(base, "/irregularity", k);
+        else
+            snprintf(base, sizeof(base), "/irregularity");
+        decode_irregularity(d, req->road_is_array ? json_array_get(j, k) : j,
+                            base, &road->items[k]);
+    }
+    if (!failed(d))
+        irregularity_validate(road, req->road_is_array, d->pb);
+}
+
+static const char *const GRID[] = {"min", "max", "points", NULL};
+static const char *const CURVES[] = {"b_over_v", "speed", NULL};
+
+static bool decode_grid(struct dec *d, json_t *o, const char *base,
+                        struct ph_grid *g)
+{
+    json_t *jp;
+    char ptr[PTR_LEN];
+    bool ok = true;
+
+    if (!json_is_object(o)) {
+        fail(d, PH_E_INVALID, base, "must be an object {min, max, points}");
+        return false;
+    }
+    only_members(d, o, base, GRID);
+    ok &= number_member(d, o, base, "min", true, &g->min);
+    ok &= number_member(d, o, base, "max", true, &g->max);
+    jp = member(d, o, base, "points", true);
+    ptr_key(ptr, base, "points");
+    if (jp != NULL && !json_is_integer(jp)) {
+        fail(d, PH_E_INVALID, ptr, "must be an integer");
+        ok = false;
+    } else if (jp != NULL) {
+        json_int_t p = json_integer_value(jp);
+
+        if (p < 2 || (unsigned long long)p > d->lim->max_points) {
+            error_fail(d->pb, p < 2 ? PH_E_INVALID : PH_E_LIMIT, ptr,
+                       "must be from 2 to %zu", d->lim->max_points);
+            ok = false;
+        } else {
+            g->points = (size_t)p;
+        }
+    } else {
+        ok = false;
+    }
+    if (ok && !(g->min > 0)) {
+        ptr_key(ptr, base, "min");
+        fail(d, PH_E_INVALID, ptr, "must be > 0");
+        ok = false;
+    }
+    if (ok && !(g->max > g->min)) {
+        ptr_key(ptr, base, "max");
+        fail(d, PH_E_INVALID, ptr, "must be > min");
+        ok = false;
+    }
+    return ok;
+}
+
+static void decode_curves(struct dec *d, json_t *o, struct ph_query *q)
+{
+    json_t *j;
+
+    if (!json_is_object(o)) {
+        fail(d, PH_E_INVALID, "/curves",
+             "must be an object {\"b_over_v\": Grid, \"speed\": Grid}");
+        return;
+    }
+    only_members(d, o, "/curves", CURVES);
+    if ((j = json_object_get(o, "b_over_v")) != NULL)
+        q->want_b_over_v =
+            decode_grid(d, j, "/curves/b_over_v", &q->b_over_v);
+    if ((j = json_object_get(o, "speed")) != NULL)
+        q->want_speed = decode_grid(d, j, "/curves/speed", &q->speeds);
+}
+
+/* Parses buf into a root object, or records why not. */
+static json_t *parse(struct dec *d, const char *buf, size_t len)
+{
+    json_error_t err;
+    json_t *root = json_loadb(buf, len, JSON_REJECT_DUPLICATES, &err);
+
+    if (root == NULL) {
+        enum json_error_code ec = json_error_code(&err);
+        ph_status code = ec == json_error_numeric_overflow ? PH_E_INVALID
+                                                           : PH_E_JSON_SYNTAX;
+
+        error_fail(d->pb, code, NULL, "line %d, column %d: %s", err.line,
+                   err.column, err.text);
+        return NULL;
+    }
+    if (!json_is_object(root)) {
+        fail(d, PH_E_INVALID, "", "the document must be a JSON object");
+        json_decref(root);
+        return NULL;
+    }
+    return root;
+}
+
+static const char *const REQUEST[] = {
+    "vehicle", "irregularity", "speed", "frequency_tolerance", "curves", NULL};
+static const char *const REQUEST_ID[] = {"vehicle",
+                                         "vehicle_id",
+                                         "irregularity",
+                                         "speed",
+                                         "frequency_tolerance",
+                                         "curves",
+                                         NULL};
+
+ph_status codec_decode_request(const char *buf, size_t len,
+                               const struct ph_limits *lim,
+                               bool allow_vehicle_id, struct ph_request *out,
+                               struct ph_problem *pb)
+{
+    struct dec d = {lim, pb};
+    struct ph_request req;
+    json_t *root, *jv, *jid, *j;
+
+    memset(out, 0, sizeof(*out));
+    memset(&req, 0, sizeof(req));
+    root = parse(&d, buf, len);
+    if (root == NULL)
+        return pb->code;
+    only_members(&d, root, "", allow_vehicle_id ? REQUEST_ID : REQUEST);
+
+    jv = json_object_get(root, "vehicle");
+    jid = allow_vehicle_id ? json_object_get(root, "vehicle_id") : NULL;
+    if (jv != NULL && jid != NULL) {
+        fail(&d, PH_E_INVALID, "/vehicle_id",
+             "give either \"vehicle\" or \"vehicle_id\", not both");
+    } else if (jid != NULL) {
+        if (!json_is_string(jid) || !hash_is_id(json_string_value(jid)))
+            fail(&d, PH_E_INVALID, "/vehicle_id",
+                 "must be 64 lowercase hexadecimal digits");
+        else
+            memcpy(req.vehicle_id, json_string_value(jid),
+                   PH_VEHICLE_ID_LEN + 1);
+    } else if (jv == NULL) {
+        fail(&d, PH_E_INVALID, "/vehicle",
+             allow_vehicle_id ? "is required (or \"vehicle_id\" of a "
+                                "cached vehicle)"
+                              : "is required");
+    } else if (decode_vehicle(&d, jv, &req.vehicle) == PH_OK) {
+        req.has_vehicle = true;
+    }
+
+    j = member(&d, root, "", "irregularity", true);
+    if (j != NULL)
+        decode_road(&d, j, &req);
+    number_member(&d, root, "", "speed", true, &req.query.speed);
+    if (json_object_get(root, "speed") != NULL && !failed(&d) &&
+        !(req.query.speed > 0))
+        fail(&d, PH_E_INVALID, "/speed", "must be > 0 (m/s)");
+    req.query.tolerance = PH_DEFAULT_TOLERANCE;
+    if (json_object_get(root, "frequency_tolerance") != NULL &&
+        number_member(&d, root, "", "frequency_tolerance", false,
+                      &req.query.tolerance) &&
+        !(req.query.tolerance >= 0))
+        fail(&d, PH_E_INVALID, "/frequency_tolerance", "must be >= 0");
+    if ((j = json_object_get(root, "curves")) != NULL)
+        decode_curves(&d, j, &req.query);
+    if (!failed(&d) && req.query.want_b_over_v && req.road.count > 1)
+        fail(&d, PH_E_INVALID, "/curves/b_over_v",
+             "curves against b/v are defined for a single irregularity; "
+             "for several only the speed curves exist");
+
+    json_decref(root);
+    if (failed(&d)) {
+        engine_request_free(&req);
+        return pb->code;
+    }
+    *out = req;
+    return PH_OK;
+}
+
+static const char *const VEHICLE_DOC[] = {"vehicle", NULL};
+
+ph_status codec_decode_vehicle_document(const char *buf, size_t len,
+                                        const struct ph_limits *lim,
+                                        struct ph_vehicle *out,
+                                        struct ph_problem *pb)
+{
+    struct dec d = {lim, pb};
+    json_t *root, *jv;
+    struct ph_vehicle v;
+
+    memset(out, 0, sizeof(*out));
+    memset(&v, 0, sizeof(v));
+    root = parse(&d, buf, len);
+    if (root == NULL)
+        return pb->code;
+    only_members(&d, root, "", VEHICLE_DOC);
+    jv = member(&d, root, "", "vehicle", true);
+    if (jv != NULL)
+        decode_vehicle(&d, jv, &v);
+    json_decref(root);
+    if (failed(&d)) {
+        vehicle_free(&v);
+        return pb->code;
+    }
+    *out = v;
+    return PH_OK;
+}
+
+/* ---- encoding ---------------------------------------------------------- */
+
+/* The encoder's state: ok turns false at the first refused value. */
+struct enc {
+    bool ok;
+};
+
+static json_t *num(struct enc *e, double x)
+{
+    json_t *v = json_real(x); /* NULL for NaN and Inf */
+
+    if (v == NULL)
+        e->ok = false;
+    return v;
+}
+
+/*
+ * A JSON string of s, dropping an incomplete UTF-8 sequence that truncation
+ * into a fixed buffer may have left at its end (jansson refuses those).
+ */
+static json_t *text(const char *s)
+{
+    size_t n = strlen(s), i = n, need;
+
+    /* Find the lead byte of the last sequence and check it is complete. */
+    while (i > 0 && ((unsigned char)s[i - 1] & 0xC0) == 0x80 && n - i < 4)
+        i--;
+    if (i > 0) {
+        unsigned char lead = (unsigned char)s[i - 1];
+
+        need = lead < 0x80 ? 1 : lead >= 0xF0 ? 4 : lead >= 0xE0 ? 3 : 2;
+        if (lead >= 0x80 && n - (i - 1) < need)
+            n = i - 1;
+    }
+    return json_stringn(s, n);
+}
+
+static void set(struct enc *e, json_t *obj, const char *key, json_t *v)
+{
+    if (v == NULL || json_object_set_new(obj, key, v) != 0)
+        e->ok = false;
+}
+
+static void push(struct enc *e, json_t *arr, json_t *v)
+{
+    if (v == NULL || json_array_append_new(arr, v) != 0)
+        e->ok = false;
+}
+
+static json_t *reals(struct enc *e, const double *x, size_t n, size_t stride)
+{
+    json_t *a = json_array();
+
+    if (a == NULL) {
+        e->ok = false;
+        return NULL;
+    }
+    for (size_t i = 0; i < n && e->ok; i++)
+        push(e, a, num(e, x[i * stride]));
+    return a;
+}
+
+/* An array of rows, rows x cols of x (row-major). */
+static json_t *rows_of(struct enc *e, const double *x, size_t rows,
+                       size_t cols)
+{
+    json_t *a = json_array();
+
+    if (a == NULL) {
+        e->ok = false;
+        return NULL;
+    }
+    for (size_t i = 0; i < rows && e->ok; i++)
+        push(e, a, reals(e, x + i * cols, cols, 1));
+    return a;
+}
+
+static char *finish(struct enc *e, json_t *root, size_t *len)
+{
+    char *s = NULL;
+
+    if (e->ok && root != NULL)
+        s = json_dumps(root, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    json_decref(root);
+    if (s != NULL && len != NULL)
+        *len = strlen(s);
+    return s;
+}
+
+/* The members shared by the vehicle and the compute documents. */
+static void encode_modal(struct enc *e, json_t *o, const char *id,
+                         const struct ph_modal *md)
+{
+    json_t *modes = json_array();
+
+    set(e, o, "vehicle_id", json_string(id));
+    set(e, o, "dofs", json_integer((json_int_t)md->n));
+    set(e, o, "contacts", json_integer((json_int_t)md->m));
+    set(e, o, "contact_positions", reals(e, md->l, md->m, 1));
+    for (size_t j = 0; j < md->n && modes && e->ok; j++) {
+        json_t *mo = json_object();
+
+        if (mo == NULL) {
+            e->ok = false;
+            break;
+        }
+        set(e, mo, "frequency_hz", num(e, md->frequency_hz[j]));
+        set(e, mo, "modal_mass", num(e, md->modal_mass[j]));
+        set(e, mo, "modal_stiffness", num(e, md->modal_stiffness[j]));
+        set(e, mo, "scaling", reals(e, md->scaling + j * md->m, md->m, 1));
+        set(e, mo, "shape", reals(e, md->shape + j * md->n, md->n, 1));
+        push(e, modes, mo);
+    }
+    set(e, o, "modes", modes);
+    set(e, o, "lemma_residual", num(e, md->lemma_residual));
+    set(e, o, "statically_determinate",
+        json_boolean(md->statically_determinate));
+    if (md->static_forces != NULL)
+        set(e, o, "static_contact_forces",
+            reals(e, md->static_forces, md->m, 1));
+}
+
+static json_t *encode_harmonic(struct enc *e, const struct ph_harmonic *h,
+                               size_t m)
+{
+    json_t *o = json_object(), *idx = json_array();
+
+    if (o == NULL || idx == NULL) {
+        json_decref(o);
+        json_decref(idx);
+        e->ok = false;
+        return NULL;
+    }
+    set(e, o, "frequency_hz", num(e, h->frequency_hz));
+    for (size_t j = 0; j < h->nmodes; j++)
+        push(e, idx, json_integer((json_int_t)(h->first + j)));
+    set(e, o, "modes", idx);
+    set(e, o, "gamma", num(e, h->gamma));
+    set(e, o, "phi", h->has_phi ? num(e, h->phi) : json_null());
+    set(e, o, "alpha", h->alpha ? reals(e, h->alpha, m, 1) : json_null());
+    set(e, o, "coefficients", reals(e, h->coefficients, m, 1));
+    set(e, o, "phase", reals(e, h->phase, m, 1));
+    set(e, o, "envelope", reals(e, h->envelope, m, 1));
+    return o;
+}
+
+/* [per harmonic [per contact [k]]] from x[(h * m + p) * k + i]. */
+static json_t *per_harmonic_contact(struct enc *e, const double *x, size_t H,
+                                    size_t m, size_t k)
+{
+    json_t *a = json_array();
+
+    if (a == NULL) {
+        e->ok = false;
+        return NULL;
+    }
+    for (size_t h = 0; h < H && e->ok; h++)
+        push(e, a, rows_of(e, x + h * m * k, m, k));
+    return a;
+}
+
+static json_t *encode_curves(struct enc *e, const struct ph_result *r)
+{
+    const struct ph_curves *c = &r->curves;
+    json_t *o = json_object();
+
+    if (o == NULL) {
+        e->ok = false;
+        return NULL;
+    }
+    if (r->has_b_over_v) {
+        set(e, o, "b_over_v", reals(e, c->b_over_v, c->nbv, 1));
+        set(e, o, "phi", rows_of(e, c->phi, r->nharm, c->nbv));
+        set(e, o, "coefficients_vs_b_over_v",
+            per_harmonic_contact(e, c->coef_bv, r->nharm, r->m, c->nbv));
+    }
+    if (r->has_speed) {
+        set(e, o, "speed", reals(e, c->speed, c->nspeed, 1));
+        set(e, o, "alpha",
+            c->alpha ? per_harmonic_contact(e, c->alpha, r->nharm, r->m,
+                                            c->nspeed)
+                     : json_null());
+        set(e, o, "coefficients_vs_speed",
+            per_harmonic_contact(e, c->coef_speed, r->nharm, r->m,
+                                 c->nspeed));
+    }
+    return o;
+}
+
+char *codec_encode_response(const struct ph_request *req, const char *id,
+                            const struct ph_modal *md,
+                            const struct ph_result *res, const char *cache,
+                            size_t *len)
+{
+    struct enc e = {true};
+    json_t *o = json_object(), *harm = json_array(), *warn = json_array();
+
+    (void)req;
+    if (o == NULL || harm == NULL || warn == NULL) {
+        json_decref(o);
+        json_decref(harm);
+        json_decref(warn);
+        return NULL;
+    }
+    encode_modal(&e, o, id, md);
+    set(&e, o, "speed", num(&e, res->speed));
+    set(&e, o, "reference_time", num(&e, res->reference_time));
+    for (size_t h = 0; h < res->nharm && e.ok; h++)
+        push(&e, harm, encode_harmonic(&e, &res->harmonics[h], res->m));
+    set(&e, o, "harmonics", harm);
+    set(&e, o, "peak_bound", reals(&e, res->peak_bound, res->m, 1));
+    set(&e, o, "rms", reals(&e, res->rms, res->m, 1));
+    for (size_t w = 0; w < res->nwarnings; w++)
+        push(&e, warn, text(res->warnings[w]));
+    set(&e, o, "warnings", warn);
+    if (res->has_b_over_v || res->has_speed)
+        set(&e, o, "curves", encode_curves(&e, res));
+    if (cache != NULL)
+        set(&e, o, "cache", json_string(cache));
+    return finish(&e, o, len);
+}
+
+char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
+                           size_t *len)
+{
+    struct enc e = {true};
+    json_t *o = json_object();
+
+    if (o == NULL)
+        return NULL;
+    encode_modal(&e, o, id, md);
+    return finish(&e, o, len);
+}
+
+char *codec_encode_problem(const struct ph_problem *pb, size_t *len)
+{
+    struct enc e = {true};
+    json_t *o = json_object(), *errs = json_array();
+    char type[64];
+    ph_status code = pb->code == PH_OK ? PH_E_INTERNAL : pb->code;
+
+    if (o == NULL || errs == NULL) {
+        json_decref(o);
+        json_decref(errs);
+        return NULL;
+    }
+    snprintf(type, sizeof(type), "/problems/%s", error_slug(code));
+    set(&e, o, "type", json_string(type));
+    set(&e, o, "title", json_string(error_title(code)));
+    set(&e, o, "status", json_integer(error_http_status(code)));
+    set(&e, o, "detail", text(pb->detail[0] ? pb->detail : error_title(code)));
+    for (size_t i = 0; i < pb->nerrors && e.ok; i++) {
+        json_t *it = json_object();
+
+        if (it == NULL) {
+            e.ok = false;
+            break;
+        }
+        set(&e, it, "pointer", text(pb->items[i].pointer));
+        set(&e, it, "message", text(pb->items[i].message));
+        push(&e, errs, it);
+    }
+    set(&e, o, "errors", errs);
+    return finish(&e, o, len);
+}

@@ -1,0 +1,87 @@
+/*
+ * engine: glue between the decoded request and the numerical modules.  It
+ * holds no state; the daemon puts its cache between engine_decompose and
+ * engine_compute.
+ */
+#include "potholed/engine.h"
+
+#include <string.h>
+
+void engine_default_limits(struct ph_limits *lim)
+{
+    lim->max_dofs = 200;
+    lim->max_contacts = 64;
+    lim->max_points = 100000;
+    lim->max_profile_points = 100000;
+    lim->max_irregularities = 1000;
+    lim->max_curve_values = 2e6;
+    lim->max_work = 5e7;
+}
+
+void engine_request_free(struct ph_request *req)
+{
+    vehicle_free(&req->vehicle);
+    irregularity_road_free(&req->road);
+    memset(req, 0, sizeof(*req));
+}
+
+ph_status engine_decompose(const struct ph_vehicle *v,
+                           char id[PH_VEHICLE_ID_LEN + 1],
+                           struct ph_modal *md, struct ph_problem *pb)
+{
+    char tmp[PH_VEHICLE_ID_LEN + 1];
+    ph_status st;
+
+    memset(md, 0, sizeof(*md));
+    st = vehicle_validate(v, pb);
+    if (st != PH_OK)
+        return st;
+    if (hash_vehicle(v, tmp) != PH_OK)
+        return error_fail(pb, PH_E_INTERNAL, NULL, "hashing failed");
+    st = modal_decompose(v, md, pb);
+    if (st != PH_OK)
+        return st;
+    memcpy(id, tmp, sizeof(tmp));
+    return PH_OK;
+}
+
+ph_status engine_check_cost(size_t n, size_t m, const struct ph_request *req,
+                            const struct ph_limits *lim,
+                            struct ph_problem *pb)
+{
+    const struct ph_query *q = &req->query;
+    double H = (double)n, values = 0.0, work;
+
+    /* At most n harmonics: the bound holds whatever the grouping. */
+    if (q->want_b_over_v)
+        values += (double)q->b_over_v.points * (1.0 + H + H * (double)m);
+    if (q->want_speed)
+        values += (double)q->speeds.points * (1.0 + 2.0 * H * (double)m);
+    if (values > lim->max_curve_values)
+        return error_fail(pb, PH_E_LIMIT, "/curves",
+                          "the curves would hold up to %.0f numbers for %zu "
+                          "modes and %zu contacts; the limit is %.0f: ask "
+                          "for fewer points",
+                          values, n, m, lim->max_curve_values);
+    work = coefficients_cost(n, m, &req->road, q);
+    if (work > lim->max_work)
+        return error_fail(pb, PH_E_LIMIT, "",
+                          "the request would cost about %.3g complex "
+                          "exponentials; the limit is %.3g: ask for fewer "
+                          "curve points or a shorter profile",
+                          work, lim->max_work);
+    return PH_OK;
+}
+
+ph_status engine_compute(const struct ph_modal *md,
+                         const struct ph_request *req,
+                         const struct ph_limits *lim, struct ph_result *out,
+                         struct ph_problem *pb)
+{
+    ph_status st = engine_check_cost(md->n, md->m, req, lim, pb);
+
+    memset(out, 0, sizeof(*out));
+    if (st != PH_OK)
+        return st;
+    return coefficients_compute(md, &req->road, &req->query, out, pb);
+}

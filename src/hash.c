@@ -1,0 +1,75 @@
+/*
+ * hash: canonical binary form of a vehicle and its SHA-256.  The bytes are
+ * streamed into the digest in little-endian order whatever the host's, so an
+ * id is the same on every machine.
+ */
+#include "potholed/hash.h"
+
+#include <openssl/evp.h>
+#include <stdint.h>
+#include <string.h>
+
+static const char TAG[] = "potholed-vehicle-v1"; /* hashed with its NUL */
+
+static int put_u64(EVP_MD_CTX *ctx, uint64_t x)
+{
+    unsigned char b[8];
+
+    for (int i = 0; i < 8; i++)
+        b[i] = (unsigned char)(x >> (8 * i));
+    return EVP_DigestUpdate(ctx, b, sizeof(b));
+}
+
+static int put_doubles(EVP_MD_CTX *ctx, const double *a, size_t count)
+{
+    for (size_t i = 0; i < count; i++) {
+        double d = a[i] == 0.0 ? 0.0 : a[i]; /* -0 and +0 hash alike */
+        uint64_t bits;
+
+        memcpy(&bits, &d, sizeof(bits));
+        if (!put_u64(ctx, bits))
+            return 0;
+    }
+    return 1;
+}
+
+ph_status hash_vehicle(const struct ph_vehicle *v,
+                       char id[PH_VEHICLE_ID_LEN + 1])
+{
+    static const char hex[] = "0123456789abcdef";
+    EVP_MD_CTX *ctx = EVP_MD_CTX_new();
+    unsigned char md[EVP_MAX_MD_SIZE], flag = v->gravity != NULL;
+    unsigned int len = 0;
+    size_t n = v->n, m = v->m;
+    int ok;
+
+    if (ctx == NULL)
+        return PH_E_INTERNAL;
+    ok = EVP_DigestInit_ex(ctx, EVP_sha256(), NULL) &&
+         EVP_DigestUpdate(ctx, TAG, sizeof(TAG)) && put_u64(ctx, n) &&
+         put_u64(ctx, m) && put_doubles(ctx, v->M, n * n) &&
+         put_doubles(ctx, v->Kbar, n * n) && put_doubles(ctx, v->Sv, m * n) &&
+         put_doubles(ctx, v->Kint, m * m) && put_doubles(ctx, v->l, m) &&
+         EVP_DigestUpdate(ctx, &flag, 1) &&
+         (!flag || EVP_DigestUpdate(ctx, v->gravity, n)) &&
+         EVP_DigestFinal_ex(ctx, md, &len);
+    EVP_MD_CTX_free(ctx);
+    if (!ok || len != PH_VEHICLE_ID_LEN / 2)
+        return PH_E_INTERNAL;
+    for (unsigned int i = 0; i < len; i++) {
+        id[2 * i] = hex[md[i] >> 4];
+        id[2 * i + 1] = hex[md[i] & 15];
+    }
+    id[PH_VEHICLE_ID_LEN] = '\0';
+    return PH_OK;
+}
+
+bool hash_is_id(const char *s)
+{
+    size_t i;
+
+    for (i = 0; i < PH_VEHICLE_ID_LEN; i++)
+        if (!((s[i] >= '0' && s[i] <= '9') || (s[i] >= 'a' && s[i] <= 'f')))
+            return false;
+    return s[i] == '\0';
+}

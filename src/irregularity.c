@@ -1,0 +1,270 @@
+/*
+ * irregularity: the shapes of MATH.md section 3 and their spectra w R(w).
+ *
+ * Every closed form is written so that its removable singularities cancel
+ * analytically, not numerically:
+ *
+ *   cosine     sin(pi g) / (1 - g^2)       = spd(1 - g) / (1 + g)
+ *   half sine  4 g cos(pi g) / (1 - 4 g^2) = 2 g spd(1/2 - g) / (1 + 2 g)
+ *
+ * with spd(d) = sin(pi d) / d = pi sinc(pi d), a series near d = 0; and a
+ * piecewise-linear profile, integrated by parts (it starts and ends at 0),
+ *
+ *   w R(w) = -i sum_k dr_k e^{-i w tm_k} sinc(w h_k / 2),
+ *
+ * dr_k the rise of segment k, h_k its duration, tm_k its mid time: exact,
+ * and free of the cancellation of the textbook form at small w h_k.
+ */
+#include "potholed/irregularity.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Below this |x| the series of sinc(x) is exact to rounding (x^6/5040). */
+#define SINC_SERIES 1e-3
+
+double irregularity_sinpi(double x)
+{
+    double r = fmod(x, 2.0); /* exact, in (-2, 2) */
+
+    if (r > 1.0)
+        r -= 2.0; /* exact (Sterbenz) */
+    else if (r < -1.0)
+        r += 2.0;
+    /* r in [-1, 1]; sin(pi r) = sin(pi (1 - r)) folds it to [-1/2, 1/2]. */
+    if (r > 0.5)
+        r = 1.0 - r;
+    else if (r < -0.5)
+        r = -1.0 - r;
+    return sin(M_PI * r);
+}
+
+double irregularity_cospi(double x)
+{
+    double r = fmod(fabs(x), 2.0); /* exact, in [0, 2) */
+
+    if (r > 1.0)
+        r = 2.0 - r; /* cos is even about 1: exact */
+    if (r <= 0.25)
+        return cos(M_PI * r);
+    if (r <= 0.75)
+        return sin(M_PI * (0.5 - r));
+    return -cos(M_PI * (1.0 - r));
+}
+
+/* sin(x) / x. */
+static double sinc(double x)
+{
+    if (fabs(x) < SINC_SERIES) {
+        double x2 = x * x;
+
+        return 1.0 - x2 / 6.0 + x2 * x2 / 120.0;
+    }
+    return sin(x) / x;
+}
+
+/* sin(pi d) / d, continuous through d = 0 where it is pi. */
+static double spd(double d)
+{
+    if (fabs(d) < SINC_SERIES / M_PI)
+        return M_PI * sinc(M_PI * d);
+    return irregularity_sinpi(d) / d;
+}
+
+/* e^{-i pi g} */
+static double complex expmipi(double g)
+{
+    return irregularity_cospi(g) - I * irregularity_sinpi(g);
+}
+
+static double complex profile_spectrum(const struct ph_irregularity *irr,
+                                       double w, double v, double width)
+{
+    /* Times t_k = x_k * stretch / v. */
+    double scale = (width / irr->width) / v;
+    double complex sum = 0.0;
+
+    for (size_t k = 0; k + 1 < irr->npoints; k++) {
+        double dr = irr->r[k + 1] - irr->r[k];
+        double t0 = irr->x[k] * scale, t1 = irr->x[k + 1] * scale;
+        double h = t1 - t0, tm = 0.5 * (t0 + t1);
+
+        if (dr == 0.0)
+            continue;
+        sum += dr * sinc(0.5 * w * h) * (cos(w * tm) - I * sin(w * tm));
+    }
+    return -I * sum;
+}
+
+double complex irregularity_spectrum(const struct ph_irregularity *irr,
+                                     double w, double v, double width)
+{
+    double g = w * width / (2.0 * M_PI * v);
+
+    switch (irr->shape) {
+    case PH_SHAPE_COSINE:
+        return -irr->depth * expmipi(g) * (spd(1.0 - g) / (1.0 + g));
+    case PH_SHAPE_HALF_SINE:
+        return -irr->depth * expmipi(g) *
+               (2.0 * g * spd(0.5 - g) / (1.0 + 2.0 * g));
+    case PH_SHAPE_PROFILE:
+        return profile_spectrum(irr, w, v, width);
+    }
+    return 0.0;
+}
+
+double complex irregularity_road_spectrum(const struct ph_road *road, double w,
+                                          double v, double width)
+{
+    double complex sum = 0.0;
+
+    for (size_t k = 0; k < road->count; k++) {
+        const struct ph_irregularity *irr = &road->items[k];
+        double b = (width > 0 && road->count == 1) ? width : irr->width;
+        double complex s = irregularity_spectrum(irr, w, v, b);
+
+        if (irr->offset != 0.0) {
+            double ph = w * irr->offset / v;
+
+            s *= cos(ph) - I * sin(ph);
+        }
+        sum += s;
+    }
+    return sum;
+}
+
+double irregularity_phi(const struct ph_irregularity *irr, double gamma)
+{
+    switch (irr->shape) {
+    case PH_SHAPE_COSINE:
+        return fabs(spd(1.0 - gamma)) / (1.0 + gamma);
+    case PH_SHAPE_HALF_SINE:
+        return 2.0 * gamma * fabs(spd(0.5 - gamma)) / (1.0 + 2.0 * gamma);
+    case PH_SHAPE_PROFILE:
+        /* With v = b the passage lasts 1 s and w = 2 pi gamma. */
+        return cabs(profile_spectrum(irr, 2.0 * M_PI * gamma, irr->width,
+                                     irr->width)) /
+               irr->amplitude;
+    }
+    return 0.0;
+}
+
+void irregularity_road_free(struct ph_road *road)
+{
+    for (size_t k = 0; k < road->count && road->items; k++) {
+        free(road->items[k].x);
+        free(road->items[k].r);
+    }
+    free(road->items);
+    memset(road, 0, sizeof(*road));
+}
+
+static ph_status check_profile(struct ph_irregularity *irr, const char *base,
+                               struct ph_problem *pb)
+{
+    char ptr[PH_PROBLEM_POINTER_LEN];
+    size_t n = irr->npoints;
+    double amp = 0.0;
+
+    if (n < 2) {
+        snprintf(ptr, sizeof(ptr), "%s/x", base);
+        return error_fail(pb, PH_E_INVALID, ptr,
+                          "a profile needs at least 2 samples");
+    }
+    for (size_t k = 0; k < n; k++) {
+        if (!isfinite(irr->x[k])) {
+            snprintf(ptr, sizeof(ptr), "%s/x/%zu", base, k);
+            return error_fail(pb, PH_E_INVALID, ptr, "must be finite");
+        }
+        if (!isfinite(irr->r[k])) {
+            snprintf(ptr, sizeof(ptr), "%s/elevation/%zu", base, k);
+            return error_fail(pb, PH_E_INVALID, ptr, "must be finite");
+        }
+        if (k > 0 && !(irr->x[k] > irr->x[k - 1])) {
+            snprintf(ptr, sizeof(ptr), "%s/x/%zu", base, k);
+            return error_fail(pb, PH_E_INVALID, ptr,
+                              "x must be strictly increasing");
+        }
+        if (fabs(irr->r[k]) > amp)
+            amp = fabs(irr->r[k]);
+    }
+    if (irr->r[0] != 0.0 || irr->r[n - 1] != 0.0) {
+        snprintf(ptr, sizeof(ptr), "%s/elevation/%zu", base,
+                 irr->r[0] != 0.0 ? (size_t)0 : n - 1);
+        return error_fail(pb, PH_E_INVALID, ptr,
+                          "the profile must leave and rejoin the road level: "
+                          "its first and last elevations must be 0");
+    }
+    if (amp == 0.0) {
+        snprintf(ptr, sizeof(ptr), "%s/elevation", base);
+        return error_fail(pb, PH_E_INVALID, ptr,
+                          "the profile is flat: some elevation must be "
+                          "non-zero");
+    }
+    if (!isfinite(irr->x[n - 1] - irr->x[0]) ||
+        !(irr->x[n - 1] - irr->x[0] > 0)) {
+        snprintf(ptr, sizeof(ptr), "%s/x", base);
+        return error_fail(pb, PH_E_INVALID, ptr,
+                          "the extent x_last - x_first must be finite and "
+                          "> 0");
+    }
+    irr->amplitude = amp;
+    return PH_OK;
+}
+
+ph_status irregularity_validate(struct ph_road *road, bool as_array,
+                                struct ph_problem *pb)
+{
+    char base[PH_PROBLEM_POINTER_LEN], ptr[PH_PROBLEM_POINTER_LEN];
+    double extent = 0.0;
+
+    for (size_t k = 0; k < road->count; k++) {
+        struct ph_irregularity *irr = &road->items[k];
+
+        if (as_array)
+            snprintf(base, sizeof(base), "/irregularity/%zu", k);
+        else
+            snprintf(base, sizeof(base), "/irregularity");
+        if (!isfinite(irr->offset) || irr->offset < 0) {
+            snprintf(ptr, sizeof(ptr), "%s/offset", base);
+            return error_fail(pb, PH_E_INVALID, ptr,
+                              "must be a finite number >= 0");
+        }
+        if (irr->shape == PH_SHAPE_PROFILE) {
+            if (check_profile(irr, base, pb) != PH_OK)
+                return pb->code;
+        } else {
+            if (!isfinite(irr->depth) || irr->depth == 0.0) {
+                snprintf(ptr, sizeof(ptr), "%s/depth", base);
+                return error_fail(pb, PH_E_INVALID, ptr,
+                                  "must be a finite non-zero number (> 0 a "
+                                  "pothole, < 0 a bump)");
+            }
+            if (!isfinite(irr->width) || !(irr->width > 0)) {
+                snprintf(ptr, sizeof(ptr), "%s/width", base);
+                return error_fail(pb, PH_E_INVALID, ptr,
+                                  "must be a finite number > 0");
+            }
+        }
+    }
+    /* Only now, with every item valid, complete them. */
+    for (size_t k = 0; k < road->count; k++) {
+        struct ph_irregularity *irr = &road->items[k];
+
+        if (irr->shape == PH_SHAPE_PROFILE) {
+            double x0 = irr->x[0];
+
+            for (size_t i = 0; i < irr->npoints; i++)
+                irr->x[i] -= x0;
+            irr->width = irr->x[irr->npoints - 1];
+        } else {
+            irr->amplitude = fabs(irr->depth);
+        }
+        if (irr->offset + irr->width > extent)
+            extent = irr->offset + irr->width;
+    }
+    road->extent = extent;
+    return PH_OK;
+}

@@ -1,0 +1,214 @@
+/*
+ * main: the command line.  `potholed compute [FILE|-]` reads one request
+ * document and prints the response document; the daemon (`serve`) serves
+ * the same documents.  Exit status: 0 done, 2 the request or the command
+ * line was refused (the problem document is on stderr), 1 internal failure.
+ */
+#include <dlfcn.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "potholed/codec.h"
+#include "potholed/config.h"
+#include "potholed/engine.h"
+
+#ifndef POTHOLED_VERSION
+#define POTHOLED_VERSION "0.1.0"
+#endif
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "potholed %s: dynamic tyre forces after a pothole, in closed "
+            "form\n"
+            "(Pesterev, Bergman & Tan, J. Sound Vib. 2003)\n\n"
+            "Usage:\n"
+            "  potholed compute [OPTIONS] [FILE|-]   read a request "
+            "document (FILE, or\n"
+            "                                        stdin), print the "
+            "response on stdout\n"
+            "  potholed --help | --version\n\n"
+            "Exit status: 0 done; 2 invalid request or command line (an "
+            "RFC 9457 problem\ndocument on stderr); 1 internal failure.\n\n",
+            POTHOLED_VERSION);
+    config_usage(out);
+}
+
+/*
+ * OpenBLAS, when it is the LAPACK behind LAPACKE, would start a thread pool
+ * per call site; potholed runs its own concurrency, so keep it to one
+ * thread.  The symbol is absent with the reference BLAS.
+ */
+static void single_threaded_blas(void)
+{
+    void (*set)(int) =
+        (void (*)(int))(uintptr_t)dlsym(RTLD_DEFAULT,
+                                        "openblas_set_num_threads");
+
+    if (set != NULL)
+        set(1);
+}
+
+/* Prints pb as a problem document on stderr; returns the exit status. */
+static int refuse(const struct ph_problem *pb)
+{
+    size_t len = 0;
+    char *doc = codec_encode_problem(pb, &len);
+    int status = error_http_status(pb->code);
+
+    if (doc != NULL) {
+        fprintf(stderr, "%s\n", doc);
+        free(doc);
+    } else {
+        fprintf(stderr, "{\"type\":\"/problems/internal-error\",\"title\":"
+                        "\"Internal error\",\"status\":500,\"detail\":"
+                        "\"the problem document could not be encoded\","
+                        "\"errors\":[]}\n");
+        status = 500;
+    }
+    return status >= 500 ? 1 : 2;
+}
+
+/* Reads all of f, refusing more than max bytes.  NULL on failure. */
+static char *slurp(FILE *f, size_t max, size_t *len, struct ph_problem *pb)
+{
+    size_t cap = 65536, n = 0;
+    char *buf = malloc(cap);
+
+    while (buf != NULL) {
+        size_t got;
+
+        if (n == cap) {
+            char *nb;
+
+            if (cap > max) {
+                free(buf);
+                error_fail(pb, PH_E_TOO_LARGE, NULL,
+                           "the request is larger than %zu bytes "
+                           "(--max-body-bytes)",
+                           max);
+                return NULL;
+            }
+            nb = realloc(buf, cap * 2);
+            if (nb == NULL)
+                break;
+            buf = nb;
+            cap *= 2;
+        }
+        got = fread(buf + n, 1, cap - n, f);
+        n += got;
+        if (got == 0) {
+            if (ferror(f)) {
+                free(buf);
+                error_fail(pb, PH_E_BAD_REQUEST, NULL,
+                           "the request could not be read");
+                return NULL;
+            }
+            if (n > max) {
+                free(buf);
+                error_fail(pb, PH_E_TOO_LARGE, NULL,
+                           "the request is larger than %zu bytes "
+                           "(--max-body-bytes)",
+                           max);
+                return NULL;
+            }
+            *len = n;
+            return buf;
+        }
+    }
+    free(buf);
+    error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    return NULL;
+}
+
+static int cmd_compute(int argc, char **argv)
+{
+    struct ph_config cfg;
+    struct ph_problem pb;
+    struct ph_request req;
+    struct ph_modal md;
+    struct ph_result res;
+    char id[PH_VEHICLE_ID_LEN + 1], *buf, *out;
+    size_t len = 0, outlen = 0;
+    const char *path = "-";
+    FILE *in = stdin;
+    int first, status;
+
+    error_problem_init(&pb);
+    config_defaults(&cfg);
+    first = config_parse(&cfg, argc, argv, stderr);
+    if (first < 0)
+        return 2;
+    if (first < argc)
+        path = argv[first++];
+    if (first < argc) {
+        fprintf(stderr, "potholed: compute takes one FILE (see --help)\n");
+        return 2;
+    }
+    if (strcmp(path, "-") != 0) {
+        in = fopen(path, "rb");
+        if (in == NULL) {
+            fprintf(stderr, "potholed: cannot open '%s'\n", path);
+            return 2;
+        }
+    }
+    buf = slurp(in, cfg.max_body_bytes, &len, &pb);
+    if (in != stdin)
+        fclose(in);
+    if (buf == NULL)
+        return refuse(&pb);
+
+    status = codec_decode_request(buf, len, &cfg.limits, false, &req, &pb);
+    free(buf);
+    if (status != PH_OK)
+        return refuse(&pb);
+    if (engine_check_cost(req.vehicle.n, req.vehicle.m, &req, &cfg.limits,
+                          &pb) != PH_OK ||
+        engine_decompose(&req.vehicle, id, &md, &pb) != PH_OK) {
+        engine_request_free(&req);
+        return refuse(&pb);
+    }
+    if (engine_compute(&md, &req, &cfg.limits, &res, &pb) != PH_OK) {
+        modal_free(&md);
+        engine_request_free(&req);
+        return refuse(&pb);
+    }
+    out = codec_encode_response(&req, id, &md, &res, NULL, &outlen);
+    coefficients_free(&res);
+    modal_free(&md);
+    engine_request_free(&req);
+    if (out == NULL) {
+        error_fail(&pb, PH_E_INTERNAL, NULL,
+                   "the response could not be encoded");
+        return refuse(&pb);
+    }
+    status = fwrite(out, 1, outlen, stdout) == outlen &&
+                     fputc('\n', stdout) != EOF && fflush(stdout) == 0
+                 ? 0
+                 : 1;
+    free(out);
+    return status;
+}
+
+int main(int argc, char **argv)
+{
+    single_threaded_blas();
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+        usage(stdout);
+        return 0;
+    }
+    if (strcmp(argv[1], "--version") == 0) {
+        printf("potholed %s\n", POTHOLED_VERSION);
+        return 0;
+    }
+    if (strcmp(argv[1], "compute") == 0)
+        return cmd_compute(argc - 2, argv + 2);
+    fprintf(stderr, "potholed: unknown command '%s' (see --help)\n", argv[1]);
+    return 2;
+}

@@ -1,0 +1,289 @@
+/*
+ * vehicle: builds M, Kbar, S_v, K_int and l from the built-in models
+ * (MATH.md section 1) and checks any vehicle for physical sense.  Inputs that
+ * are not physical are refused, never repaired.
+ */
+#include "potholed/vehicle.h"
+
+#include <lapacke.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define SYMMETRY_TOL 1e-9
+
+ph_status vehicle_alloc(struct ph_vehicle *v, size_t n, size_t m,
+                        bool with_gravity)
+{
+    memset(v, 0, sizeof(*v));
+    v->n = n;
+    v->m = m;
+    v->M = calloc(n * n, sizeof(double));
+    v->Kbar = calloc(n * n, sizeof(double));
+    v->Sv = calloc(m * n, sizeof(double));
+    v->Kint = calloc(m * m, sizeof(double));
+    v->l = calloc(m, sizeof(double));
+    if (with_gravity)
+        v->gravity = calloc(n, 1);
+    if (!v->M || !v->Kbar || !v->Sv || !v->Kint || !v->l ||
+        (with_gravity && !v->gravity)) {
+        vehicle_free(v);
+        return PH_E_NOMEM;
+    }
+    return PH_OK;
+}
+
+void vehicle_free(struct ph_vehicle *v)
+{
+    free(v->M);
+    free(v->Kbar);
+    free(v->Sv);
+    free(v->Kint);
+    free(v->l);
+    free(v->gravity);
+    memset(v, 0, sizeof(*v));
+}
+
+/* Records "must be finite and > 0" unless x is. Returns true when x is. */
+static bool positive(struct ph_problem *pb, const char *ptr, double x)
+{
+    if (isfinite(x) && x > 0)
+        return true;
+    error_fail(pb, PH_E_INVALID, ptr, "must be a finite number > 0");
+    return false;
+}
+
+ph_status vehicle_quarter_car(double sprung_mass, double unsprung_mass,
+                              double suspension_stiffness,
+                              double tire_stiffness, struct ph_vehicle *out,
+                              struct ph_problem *pb)
+{
+    bool ok = true;
+    struct ph_vehicle v;
+
+    memset(out, 0, sizeof(*out));
+    ok &= positive(pb, "/vehicle/sprung_mass", sprung_mass);
+    ok &= positive(pb, "/vehicle/unsprung_mass", unsprung_mass);
+    ok &= positive(pb, "/vehicle/suspension_stiffness", suspension_stiffness);
+    ok &= positive(pb, "/vehicle/tire_stiffness", tire_stiffness);
+    if (!ok)
+        return pb->code;
+    if (vehicle_alloc(&v, 2, 1, true) != PH_OK)
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    /* DOFs [sprung, unsprung]. */
+    v.M[0] = sprung_mass;
+    v.M[3] = unsprung_mass;
+    v.Kbar[0] = suspension_stiffness;
+    v.Kbar[1] = -suspension_stiffness;
+    v.Kbar[2] = -suspension_stiffness;
+    v.Kbar[3] = suspension_stiffness;
+    v.Sv[1] = 1.0;
+    v.Kint[0] = tire_stiffness;
+    v.l[0] = 0.0;
+    v.gravity[0] = 1;
+    v.gravity[1] = 1;
+    *out = v;
+    return PH_OK;
+}
+
+ph_status vehicle_rigid_body(double mass, double pitch_inertia,
+                             const struct ph_axle *axles, size_t naxles,
+                             const struct ph_vehicle_limits *lim,
+                             struct ph_vehicle *out, struct ph_problem *pb)
+{
+    bool ok = true;
+    char ptr[PH_PROBLEM_POINTER_LEN];
+    struct ph_vehicle v;
+    size_t n, k = naxles;
+    double xmax = -INFINITY;
+
+    memset(out, 0, sizeof(*out));
+    ok &= positive(pb, "/vehicle/mass", mass);
+    ok &= positive(pb, "/vehicle/pitch_inertia", pitch_inertia);
+    if (k == 0)
+        return error_fail(pb, PH_E_INVALID, "/vehicle/axles",
+                          "must have at least one axle");
+    if (k > lim->max_contacts || k + 2 > lim->max_dofs)
+        return error_fail(pb, PH_E_LIMIT, "/vehicle/axles",
+                          "%zu axles exceed the limit of %zu contacts and "
+                          "%zu degrees of freedom",
+                          k, lim->max_contacts, lim->max_dofs);
+    for (size_t i = 0; i < k; i++) {
+        snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/position", i);
+        if (!isfinite(axles[i].position)) {
+            error_fail(pb, PH_E_INVALID, ptr, "must be a finite number");
+            ok = false;
+        }
+        snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/unsprung_mass", i);
+        ok &= positive(pb, ptr, axles[i].unsprung_mass);
+        snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/suspension_stiffness",
+                 i);
+        ok &= positive(pb, ptr, axles[i].suspension_stiffness);
+        snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/tire_stiffness", i);
+        ok &= positive(pb, ptr, axles[i].tire_stiffness);
+        if (isfinite(axles[i].position) && axles[i].position > xmax)
+            xmax = axles[i].position;
+    }
+    if (!ok)
+        return pb->code;
+
+    n = k + 2;
+    if (vehicle_alloc(&v, n, k, true) != PH_OK)
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    /* DOFs [heave, pitch, axle_1 .. axle_k]. */
+    v.M[0] = mass;
+    v.M[n + 1] = pitch_inertia;
+    v.gravity[0] = 1;
+    for (size_t i = 0; i < k; i++) {
+        size_t a = i + 2;
+        double u[3] = {1.0, axles[i].position, -1.0};
+        size_t idx[3] = {0, 1, a};
+        double ks = axles[i].suspension_stiffness;
+
+        v.M[a * n + a] = axles[i].unsprung_mass;
+        v.gravity[a] = 1;
+        /* Kbar += k_s u u^T, u = e_heave + x_i e_pitch - e_axle_i. */
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++)
+                v.Kbar[idx[r] * n + idx[c]] += ks * u[r] * u[c];
+        v.Sv[i * n + a] = 1.0;
+        v.Kint[i * k + i] = axles[i].tire_stiffness;
+        v.l[i] = xmax - axles[i].position;
+    }
+    *out = v;
+    return PH_OK;
+}
+
+static double max_abs(const double *a, size_t count)
+{
+    double mx = 0.0;
+
+    for (size_t i = 0; i < count; i++)
+        if (fabs(a[i]) > mx)
+            mx = fabs(a[i]);
+    return mx;
+}
+
+/* Symmetric to SYMMETRY_TOL of the largest entry? Records the first pair. */
+static bool symmetric(struct ph_problem *pb, const char *ptr, const double *a,
+                      size_t n)
+{
+    double tol = SYMMETRY_TOL * max_abs(a, n * n);
+
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = i + 1; j < n; j++)
+            if (fabs(a[i * n + j] - a[j * n + i]) > tol) {
+                error_fail(pb, PH_E_NOT_SYMMETRIC, ptr,
+                           "entries (%zu,%zu) = %.17g and (%zu,%zu) = %.17g "
+                           "differ by more than 1e-9 of the largest entry",
+                           i, j, a[i * n + j], j, i, a[j * n + i]);
+                return false;
+            }
+    return true;
+}
+
+/* Cholesky of a copy: true when a (n x n, symmetric) is positive definite. */
+static bool cholesky_ok(const double *a, size_t n, bool *nomem)
+{
+    double *w = malloc(n * n * sizeof(double));
+    lapack_int info;
+
+    if (w == NULL) {
+        *nomem = true;
+        return false;
+    }
+    memcpy(w, a, n * n * sizeof(double));
+    info = LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', (lapack_int)n, w,
+                          (lapack_int)n);
+    free(w);
+    return info == 0;
+}
+
+static bool all_finite(const double *a, size_t count)
+{
+    for (size_t i = 0; i < count; i++)
+        if (!isfinite(a[i]))
+            return false;
+    return true;
+}
+
+ph_status vehicle_validate(const struct ph_vehicle *v, struct ph_problem *pb)
+{
+    size_t n = v->n, m = v->m;
+    bool nomem = false;
+
+    if (!all_finite(v->M, n * n))
+        return error_fail(pb, PH_E_INVALID, "/vehicle/mass",
+                          "every entry must be finite");
+    if (!all_finite(v->Kbar, n * n))
+        return error_fail(pb, PH_E_INVALID, "/vehicle/free_stiffness",
+                          "every entry must be finite");
+    if (!all_finite(v->Sv, m * n))
+        return error_fail(pb, PH_E_INVALID, "/vehicle/sensor",
+                          "every entry must be finite");
+    if (!all_finite(v->Kint, m * m))
+        return error_fail(pb, PH_E_INVALID, "/vehicle/contact_stiffness",
+                          "every entry must be finite");
+    for (size_t s = 0; s < m; s++) {
+        char ptr[PH_PROBLEM_POINTER_LEN];
+
+        snprintf(ptr, sizeof(ptr), "/vehicle/contact_positions/%zu", s);
+        if (!isfinite(v->l[s]) || v->l[s] < 0)
+            return error_fail(pb, PH_E_INVALID, ptr,
+                              "must be a finite distance >= 0 behind the "
+                              "leading contact");
+        if (s == 0 && v->l[0] != 0.0)
+            return error_fail(pb, PH_E_INVALID, ptr,
+                              "the first contact is the leading one: its "
+                              "position must be 0");
+    }
+    if (!symmetric(pb, "/vehicle/mass", v->M, n) ||
+        !symmetric(pb, "/vehicle/free_stiffness", v->Kbar, n) ||
+        !symmetric(pb, "/vehicle/contact_stiffness", v->Kint, m))
+        return pb->code;
+    if (!cholesky_ok(v->M, n, &nomem))
+        return nomem ? error_fail(pb, PH_E_NOMEM, NULL, "out of memory")
+                     : error_fail(pb, PH_E_MASS_NOT_SPD, "/vehicle/mass",
+                                  "the mass matrix must be positive definite");
+    if (!cholesky_ok(v->Kint, m, &nomem))
+        return nomem ? error_fail(pb, PH_E_NOMEM, NULL, "out of memory")
+                     : error_fail(pb, PH_E_INVALID,
+                                  "/vehicle/contact_stiffness",
+                                  "the contact stiffness must be positive "
+                                  "definite: every contact needs a tyre");
+    return PH_OK;
+}
+
+void vehicle_supported_stiffness(const struct ph_vehicle *v, double *K)
+{
+    size_t n = v->n, m = v->m;
+
+    memcpy(K, v->Kbar, n * n * sizeof(double));
+    /* K += Sv^T Kint Sv, skipping the zeros of a sparse sensor. */
+    for (size_t p = 0; p < m; p++)
+        for (size_t q = 0; q < m; q++) {
+            double kpq = v->Kint[p * m + q];
+
+            if (kpq == 0.0)
+                continue;
+            for (size_t i = 0; i < n; i++) {
+                double spi = v->Sv[p * n + i] * kpq;
+
+                if (spi == 0.0)
+                    continue;
+                for (size_t j = 0; j < n; j++)
+                    K[i * n + j] += spi * v->Sv[q * n + j];
+            }
+        }
+}
+
+double vehicle_max_position(const struct ph_vehicle *v)
+{
+    double mx = 0.0;
+
+    for (size_t s = 0; s < v->m; s++)
+        if (v->l[s] > mx)
+            mx = v->l[s];
+    return mx;
+}
