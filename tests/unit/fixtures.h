@@ -1,0 +1,41 @@
+/*
+ * fixtures: the vehicles and helpers the Criterion suites share.
+ *
+ * Each fx_* builder fills a struct ph_vehicle the caller owns (vehicle_free)
+ * and fails the running test (cr_assert) if anything goes wrong.
+ */
+#ifndef POTHOLED_TEST_FIXTURES_H
+#define POTHOLED_TEST_FIXTURES_H
+
+#include <jansson.h>
+#include <stddef.h>
+
+#include "potholed/codec.h"
+#include "potholed/engine.h"
+
+/* The paper's quarter car (section 3.3) with suspension stiffness ks:
+ * 8e6 steel, 4e6 air (section 4). */
+void fx_quarter_car(struct ph_vehicle *v, double ks);
+/* The paper's half car (section 3.5, Figs. 6-11): statically determinate. */
+void fx_half_car(struct ph_vehicle *v);
+/* A rigid body on three axles (a tridem truck on one frame): statically
+ * indeterminate, axle frequencies well apart. */
+void fx_tridem(struct ph_vehicle *v);
+/* An 8-DOF, 4-contact tractor and semi-trailer coupled by a fifth-wheel
+ * spring, given as matrices: statically indeterminate. */
+void fx_matrices8(struct ph_vehicle *v);
+
+/* modal_decompose that must succeed. */
+void fx_modal(const struct ph_vehicle *v, struct ph_modal *md);
+
+/* The contents of a file under the source tree (path relative to it), NUL
+ * terminated; the caller frees. */
+char *fx_read(const char *relpath, size_t *len);
+
+/* tests/data/paper.json, parsed (new reference). */
+json_t *fx_paper(void);
+
+/* Relative difference |a - b| / max(|b|, tiny). */
+double fx_rel(double a, double b);
+
+#endif
