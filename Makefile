@@ -80,7 +80,7 @@ check: $(BIN) $(TEST_BIN)
 	$(TEST_BIN) --jobs=2
 
 bench: deps
-	@$(MAKE) --no-print-directory OPT='-O2 -g -DNDEBUG' $(BENCH_BIN)
+	@$(MAKE) --no-print-directory $(BENCH_BIN)
 	$(BENCH_BIN)
 
 format:

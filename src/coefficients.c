@@ -8,6 +8,7 @@
  * so that after the passage F_p(t) = sum_j Re[c_jp e^{i w_j (t - t_free)}]
  * (eq. 13, exact for every vehicle once r = 0 at all contacts).
  */
+#define _GNU_SOURCE /* sincos */
 #include "potholed/coefficients.h"
 
 #include <math.h>
@@ -64,10 +65,13 @@ ph_status coefficients_group(const struct ph_modal *md, double tolerance,
     return PH_OK;
 }
 
-/* e^{i x} */
+/* e^{i x}, one sincos. */
 static inline double complex expi(double x)
 {
-    return cos(x) + I * sin(x);
+    double sn, cs;
+
+    sincos(x, &sn, &cs);
+    return cs + I * sn;
 }
 
 /* S_j = sum_s a_js e^{-i w_j l_s / v}  (Theorem 1). */
@@ -102,10 +106,10 @@ void coefficients_modal(const struct ph_modal *md, const struct ph_road *road,
 
     for (size_t j = 0; j < n; j++) {
         double w = md->omega[j];
-        double complex E =
-            passage_sum(md, j, v) * irregularity_road_spectrum(road, w, v,
-                                                               width);
-        double complex base = -I * E * expi(w * tf);
+        /* -i S_j w R(w) e^{i w t_free}, the last two in one factor. */
+        double complex base =
+            -I * passage_sum(md, j, v) *
+            irregularity_road_spectrum_at(road, w, v, width, tf);
 
         for (size_t p = 0; p < m; p++)
             c[j * m + p] = md->ak[j * m + p] * base;

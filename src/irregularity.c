@@ -15,6 +15,7 @@
  * dr_k the rise of segment k, h_k its duration, tm_k its mid time: exact,
  * and free of the cancellation of the textbook form at small w h_k.
  */
+#define _GNU_SOURCE /* sincos */
 #include "potholed/irregularity.h"
 
 #include <math.h>
@@ -73,14 +74,22 @@ static double spd(double d)
     return irregularity_sinpi(d) / d;
 }
 
-/* e^{-i pi g} */
-static double complex expmipi(double g)
+/* e^{i x}, one sincos. */
+static inline double complex expi(double x)
 {
-    return irregularity_cospi(g) - I * irregularity_sinpi(g);
+    double sn, cs;
+
+    sincos(x, &sn, &cs);
+    return cs + I * sn;
 }
 
+/*
+ * w R(w) e^{i w shift} of a profile: each segment's term carries
+ * e^{i w (shift - tm_k)}, one sincos per segment.
+ */
 static double complex profile_spectrum(const struct ph_irregularity *irr,
-                                       double w, double v, double width)
+                                       double w, double v, double width,
+                                       double shift)
 {
     /* Times t_k = x_k * stretch / v. */
     double scale = (width / irr->width) / v;
@@ -93,46 +102,63 @@ static double complex profile_spectrum(const struct ph_irregularity *irr,
 
         if (dr == 0.0)
             continue;
-        sum += dr * sinc(0.5 * w * h) * (cos(w * tm) - I * sin(w * tm));
+        sum += dr * sinc(0.5 * w * h) * expi(w * (shift - tm));
     }
     return -I * sum;
+}
+
+/*
+ * w R(w) e^{i w shift} of one irregularity at offset 0.  The closed forms
+ * carry e^{-i pi g}; with g reduced exactly mod 2 first, it joins the shift
+ * in one sincos (the phase factor needs absolute accuracy only; the
+ * amplitude, which needs relative accuracy near its zeros and poles, keeps
+ * its own exact reduction in spd).
+ */
+static double complex spectrum_shifted(const struct ph_irregularity *irr,
+                                       double w, double v, double width,
+                                       double shift)
+{
+    double g = w * width / (2.0 * M_PI * v), amp;
+
+    switch (irr->shape) {
+    case PH_SHAPE_COSINE:
+        amp = -irr->depth * (spd(1.0 - g) / (1.0 + g));
+        break;
+    case PH_SHAPE_HALF_SINE:
+        amp = -irr->depth * (2.0 * g * spd(0.5 - g) / (1.0 + 2.0 * g));
+        break;
+    case PH_SHAPE_PROFILE:
+    default:
+        return profile_spectrum(irr, w, v, width, shift);
+    }
+    return amp * expi(w * shift - M_PI * fmod(g, 2.0));
 }
 
 double complex irregularity_spectrum(const struct ph_irregularity *irr,
                                      double w, double v, double width)
 {
-    double g = w * width / (2.0 * M_PI * v);
-
-    switch (irr->shape) {
-    case PH_SHAPE_COSINE:
-        return -irr->depth * expmipi(g) * (spd(1.0 - g) / (1.0 + g));
-    case PH_SHAPE_HALF_SINE:
-        return -irr->depth * expmipi(g) *
-               (2.0 * g * spd(0.5 - g) / (1.0 + 2.0 * g));
-    case PH_SHAPE_PROFILE:
-        return profile_spectrum(irr, w, v, width);
-    }
-    return 0.0;
+    return spectrum_shifted(irr, w, v, width, 0.0);
 }
 
-double complex irregularity_road_spectrum(const struct ph_road *road, double w,
-                                          double v, double width)
+double complex irregularity_road_spectrum_at(const struct ph_road *road,
+                                             double w, double v, double width,
+                                             double t_ref)
 {
     double complex sum = 0.0;
 
     for (size_t k = 0; k < road->count; k++) {
         const struct ph_irregularity *irr = &road->items[k];
         double b = (width > 0 && road->count == 1) ? width : irr->width;
-        double complex s = irregularity_spectrum(irr, w, v, b);
 
-        if (irr->offset != 0.0) {
-            double ph = w * irr->offset / v;
-
-            s *= cos(ph) - I * sin(ph);
-        }
-        sum += s;
+        sum += spectrum_shifted(irr, w, v, b, t_ref - irr->offset / v);
     }
     return sum;
+}
+
+double complex irregularity_road_spectrum(const struct ph_road *road, double w,
+                                          double v, double width)
+{
+    return irregularity_road_spectrum_at(road, w, v, width, 0.0);
 }
 
 double irregularity_phi(const struct ph_irregularity *irr, double gamma)
@@ -145,7 +171,7 @@ double irregularity_phi(const struct ph_irregularity *irr, double gamma)
     case PH_SHAPE_PROFILE:
         /* With v = b the passage lasts 1 s and w = 2 pi gamma. */
         return cabs(profile_spectrum(irr, 2.0 * M_PI * gamma, irr->width,
-                                     irr->width)) /
+                                     irr->width, 0.0)) /
                irr->amplitude;
     }
     return 0.0;

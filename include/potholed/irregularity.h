@@ -70,6 +70,15 @@ double complex irregularity_road_spectrum(const struct ph_road *road, double w,
                                           double v, double width);
 
 /*
+ * The same referred to time t_ref: w R(w) e^{i w t_ref}, with the phase
+ * factors of the shapes and offsets folded into one sincos per term (the
+ * engine's hot path: t_ref = t_free).
+ */
+double complex irregularity_road_spectrum_at(const struct ph_road *road,
+                                             double w, double v, double width,
+                                             double t_ref);
+
+/*
  * The dynamic amplification factor Phi(gamma) = abs(w R) / a_ref of one
  * irregularity, gamma = f b / v (eq. 19, eq. 20).
  */

@@ -1,0 +1,200 @@
+/*
+ * bench: `make bench`.  Speed of the closed form against the time-domain
+ * integration it replaces, measured side by side in one run on the paper's
+ * half car (section 3.5) over a cosine pothole (a = 0.01 m, b = 1 m,
+ * v = 10 m/s):
+ *
+ *   - point evaluations per second: every harmonic's coefficient at one
+ *     (b, v) pair (coefficients_modal + coefficients_amplitudes), over a
+ *     sweep of pairs so no two calls see the same input;
+ *   - 1000-point curve families per second: coefficients_compute with both
+ *     curve grids at 1000 points (Phi, C against b/v, alpha and C against
+ *     v), the engine's work for a dashboard's plots, without JSON;
+ *   - the oracle (tests/oracle: RK4 with Richardson extrapolation and a
+ *     least-squares fit) for the same coefficients, at the cheapest step and
+ *     window of a small ladder that still reproduces them to 1e-6.
+ *
+ * Not a test: it prints a table and the targets of the issue, and exits 0
+ * unless something fails to compute.  Timings are wall-clock on one thread.
+ */
+#include <complex.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "../tests/oracle/oracle.h"
+#include "potholed/coefficients.h"
+#include "potholed/modal.h"
+#include "potholed/vehicle.h"
+
+static double now(void)
+{
+    struct timespec ts;
+
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void machine(char *buf, size_t len)
+{
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    char line[512];
+
+    snprintf(buf, len, "unknown CPU");
+    if (f == NULL)
+        return;
+    while (fgets(line, sizeof(line), f))
+        if (strncmp(line, "model name", 10) == 0) {
+            char *c = strchr(line, ':');
+
+            if (c != NULL) {
+                snprintf(buf, len, "%s", c + 2);
+                buf[strcspn(buf, "\n")] = '\0';
+            }
+            break;
+        }
+    fclose(f);
+}
+
+static void die(const char *what)
+{
+    fprintf(stderr, "bench: %s\n", what);
+    exit(1);
+}
+
+int main(void)
+{
+    const struct ph_axle ax[2] = {{1.5, 2000, 4e6, 1.2e7},
+                                  {-1.5, 2000, 4e6, 1.2e7}};
+    struct ph_vehicle_limits vl = {200, 64};
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_problem pb;
+    struct ph_irregularity irr = {0};
+    struct ph_road road = {0};
+    struct ph_grouping g;
+    struct ph_query q = {0};
+    double complex c[8], co[8];
+    double C[8], t0, dt, sink = 0.0, t_free;
+    double point_rate, family_rate, oracle_time = -1, best_err = -1;
+    double best_window = 0, best_steps = 0;
+    long evals = 0, families = 0;
+    char cpu[256];
+
+    error_problem_init(&pb);
+    if (vehicle_rigid_body(36000, 144000, ax, 2, &vl, &v, &pb) != PH_OK ||
+        modal_decompose(&v, &md, &pb) != PH_OK)
+        die("the half car does not decompose");
+    irr.shape = PH_SHAPE_COSINE;
+    irr.depth = 0.01;
+    irr.width = 1.0;
+    road.count = 1;
+    road.items = &irr;
+    if (irregularity_validate(&road, false, &pb) != PH_OK ||
+        coefficients_group(&md, 0.01, &g) != PH_OK)
+        die("setup");
+
+    /* Point evaluations: ~1 s of a (b, v) sweep. */
+    t0 = now();
+    do {
+        for (int i = 0; i < 10000; i++) {
+            double b = 0.1 + 0.001 * (i % 1000);
+            double speed = 5.0 + 0.003 * (double)(i % 10000);
+
+            coefficients_modal(&md, &road, speed, b, c, NULL);
+            coefficients_amplitudes(&g, md.m, c, C);
+            sink += C[0];
+        }
+        evals += 10000;
+        dt = now() - t0;
+    } while (dt < 1.0);
+    point_rate = (double)evals / dt;
+
+    /* Curve families at 1000 points. */
+    q.speed = 10;
+    q.tolerance = 0.01;
+    q.want_b_over_v = q.want_speed = true;
+    q.b_over_v = (struct ph_grid){0.005, 1.0, 1000};
+    q.speeds = (struct ph_grid){2.0, 40.0, 1000};
+    t0 = now();
+    do {
+        struct ph_result r;
+
+        if (coefficients_compute(&md, &road, &q, &r, &pb) != PH_OK)
+            die("curves");
+        sink += r.curves.coef_bv[17];
+        coefficients_free(&r);
+        families++;
+        dt = now() - t0;
+    } while (dt < 1.0);
+    family_rate = (double)families / dt;
+
+    /* The oracle: the cheapest (window, step) of a ladder that still gives
+     * every c_jp to 1e-6 of the largest. */
+    coefficients_modal(&md, &road, 10.0, 0.0, c, &t_free);
+    {
+        double *K = malloc(16 * sizeof(double));
+        static const double windows[] = {50, 35, 25, 15, 10};
+        static const double steps[] = {1000, 400, 200, 100, 50, 30};
+        double cmax = 0;
+
+        if (K == NULL)
+            die("memory");
+        vehicle_supported_stiffness(&v, K);
+        for (int i = 0; i < 8; i++)
+            cmax = fmax(cmax, cabs(c[i]));
+        for (size_t w = 0; w < 5; w++)
+            for (size_t s = 0; s < 6; s++) {
+                struct oracle_vehicle ov = {4, 2, v.M, K, v.Sv, v.Kint, v.l};
+                struct oracle_irregularity oi = {ORACLE_COSINE, 0.01, 1.0,
+                                                 0.0, 0, NULL, NULL};
+                struct oracle_options opt = {windows[w], 0.0};
+                double err = 0, t;
+
+                /* The step rule of oracle.h with `steps` per shortest
+                 * period (passage 0.1 s is longer than 2 pi / w_max). */
+                opt.max_step =
+                    2 * M_PI / md.omega[md.n - 1] / steps[s];
+                t = now();
+                if (oracle_fit(&ov, &oi, 1, 10.0, md.omega, md.n, t_free,
+                               &opt, co, NULL) != 0)
+                    continue;
+                t = now() - t;
+                for (int i = 0; i < 8; i++)
+                    err = fmax(err, cabs(co[i] - c[i]) / cmax);
+                if (err <= 1e-6 && (oracle_time < 0 || t < oracle_time)) {
+                    oracle_time = t;
+                    best_err = err;
+                    best_window = windows[w];
+                    best_steps = steps[s];
+                }
+            }
+        free(K);
+    }
+    if (oracle_time < 0)
+        die("no oracle setting reached 1e-6");
+
+    machine(cpu, sizeof(cpu));
+    printf("potholed bench: the paper's half car, cosine pothole a = 0.01 m, "
+           "b = 1 m, v = 10 m/s\n");
+    printf("machine: %s, one thread\n\n", cpu);
+    printf("| measure | value | target |\n|---|---|---|\n");
+    printf("| (b, v) point evaluations per second | %.3g | >= 1e6 |\n",
+           point_rate);
+    printf("| time per point evaluation | %.0f ns | |\n", 1e9 / point_rate);
+    printf("| 1000-point curve families per second | %.1f | |\n",
+           family_rate);
+    printf("| oracle, same coefficients to 1e-6 (window %.0f s, %.0f steps "
+           "per period, error %.1e) | %.3f s | |\n",
+           best_window, best_steps, best_err, oracle_time);
+    printf("| speed-up of one point evaluation over the oracle | %.3g x | "
+           ">= 1e4 |\n",
+           oracle_time * point_rate);
+    printf("\n(checksum %.6g)\n", sink);
+    coefficients_grouping_free(&g);
+    modal_free(&md);
+    vehicle_free(&v);
+    return 0;
+}
