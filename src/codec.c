@@ -530,8 +530,9 @@ static void decode_road(struct dec *d, json_t *j, struct ph_request *req)
 static const char *const GRID[] = {"min", "max", "points", NULL};
 static const char *const CURVES[] = {"b_over_v", "speed", NULL};
 
+/* A grid of values in [lo, hi]; lo > 0. */
 static bool decode_grid(struct dec *d, json_t *o, const char *base,
-                        struct ph_grid *g)
+                        double lo, double hi, struct ph_grid *g)
 {
     json_t *jp;
     char ptr[PTR_LEN];
@@ -562,14 +563,14 @@ static bool decode_grid(struct dec *d, json_t *o, const char *base,
     } else {
         ok = false;
     }
-    if (ok && !(g->min > 0)) {
+    if (ok && !(g->min > 0 && g->min >= lo)) {
         ptr_key(ptr, base, "min");
-        fail(d, PH_E_INVALID, ptr, "must be > 0");
+        error_fail(d->pb, PH_E_INVALID, ptr, "must be > 0 and >= %g", lo);
         ok = false;
     }
-    if (ok && !(g->max > g->min)) {
+    if (ok && !(g->max > g->min && g->max <= hi)) {
         ptr_key(ptr, base, "max");
-        fail(d, PH_E_INVALID, ptr, "must be > min");
+        error_fail(d->pb, PH_E_INVALID, ptr, "must be > min and <= %g", hi);
         ok = false;
     }
     return ok;
@@ -586,10 +587,11 @@ static void decode_curves(struct dec *d, json_t *o, struct ph_query *q)
     }
     only_members(d, o, "/curves", CURVES);
     if ((j = json_object_get(o, "b_over_v")) != NULL)
-        q->want_b_over_v =
-            decode_grid(d, j, "/curves/b_over_v", &q->b_over_v);
+        q->want_b_over_v = decode_grid(d, j, "/curves/b_over_v", 0.0,
+                                       PH_MAX_B_OVER_V, &q->b_over_v);
     if ((j = json_object_get(o, "speed")) != NULL)
-        q->want_speed = decode_grid(d, j, "/curves/speed", &q->speeds);
+        q->want_speed = decode_grid(d, j, "/curves/speed", PH_MIN_SPEED,
+                                    PH_MAX_SPEED, &q->speeds);
 }
 
 /* Parses buf into a root object, or records why not. */
@@ -667,8 +669,10 @@ ph_status codec_decode_request(const char *buf, size_t len,
         decode_road(&d, j, &req);
     number_member(&d, root, "", "speed", true, &req.query.speed);
     if (json_object_get(root, "speed") != NULL && !failed(&d) &&
-        !(req.query.speed > 0))
-        fail(&d, PH_E_INVALID, "/speed", "must be > 0 (m/s)");
+        !(req.query.speed >= PH_MIN_SPEED && req.query.speed <= PH_MAX_SPEED))
+        error_fail(pb, PH_E_INVALID, "/speed",
+                   "must be a speed from %g to %g m/s", PH_MIN_SPEED,
+                   PH_MAX_SPEED);
     req.query.tolerance = PH_DEFAULT_TOLERANCE;
     if (json_object_get(root, "frequency_tolerance") != NULL &&
         number_member(&d, root, "", "frequency_tolerance", false,

@@ -5,6 +5,7 @@
  */
 #include "potholed/engine.h"
 
+#include <math.h>
 #include <string.h>
 
 void engine_default_limits(struct ph_limits *lim)
@@ -25,6 +26,63 @@ void engine_request_free(struct ph_request *req)
     memset(req, 0, sizeof(*req));
 }
 
+static bool all_finite(const double *a, size_t count)
+{
+    for (size_t i = 0; i < count; i++)
+        if (!isfinite(a[i]))
+            return false;
+    return true;
+}
+
+/*
+ * The ranges the decoder enforces keep every product finite for any
+ * physical vehicle; these checks catch a combination of extremes that still
+ * overflows, which is the client's input, not a fault of the service.
+ */
+static bool modal_finite(const struct ph_modal *md)
+{
+    size_t n = md->n, m = md->m;
+
+    return all_finite(md->omega, n) && all_finite(md->modal_mass, n) &&
+           all_finite(md->modal_stiffness, n) && all_finite(md->shape, n * n) &&
+           all_finite(md->scaling, n * m) && all_finite(md->ak, n * m) &&
+           isfinite(md->lemma_residual) &&
+           (md->static_forces == NULL || all_finite(md->static_forces, m));
+}
+
+static bool result_finite(const struct ph_result *r)
+{
+    size_t m = r->m, H = r->nharm;
+    const struct ph_curves *c = &r->curves;
+
+    if (!isfinite(r->reference_time) || !all_finite(r->peak_bound, m) ||
+        !all_finite(r->rms, m))
+        return false;
+    for (size_t h = 0; h < H; h++) {
+        const struct ph_harmonic *hm = &r->harmonics[h];
+
+        if (!isfinite(hm->gamma) || (hm->has_phi && !isfinite(hm->phi)) ||
+            (hm->alpha && !all_finite(hm->alpha, m)) ||
+            !all_finite(hm->coefficients, m) || !all_finite(hm->phase, m) ||
+            !all_finite(hm->envelope, m))
+            return false;
+    }
+    if (r->has_b_over_v &&
+        (!all_finite(c->phi, H * c->nbv) || !all_finite(c->coef_bv, H * m * c->nbv)))
+        return false;
+    if (r->has_speed && ((c->alpha && !all_finite(c->alpha, H * m * c->nspeed)) ||
+                         !all_finite(c->coef_speed, H * m * c->nspeed)))
+        return false;
+    return true;
+}
+
+static ph_status overflow(struct ph_problem *pb)
+{
+    return error_fail(pb, PH_E_LIMIT, "",
+                      "the result overflows double precision: the "
+                      "magnitudes of the request are out of range");
+}
+
 ph_status engine_decompose(const struct ph_vehicle *v,
                            char id[PH_VEHICLE_ID_LEN + 1],
                            struct ph_modal *md, struct ph_problem *pb)
@@ -41,6 +99,10 @@ ph_status engine_decompose(const struct ph_vehicle *v,
     st = modal_decompose(v, md, pb);
     if (st != PH_OK)
         return st;
+    if (!modal_finite(md)) {
+        modal_free(md);
+        return overflow(pb);
+    }
     memcpy(id, tmp, sizeof(tmp));
     return PH_OK;
 }
@@ -83,5 +145,10 @@ ph_status engine_compute(const struct ph_modal *md,
     memset(out, 0, sizeof(*out));
     if (st != PH_OK)
         return st;
-    return coefficients_compute(md, &req->road, &req->query, out, pb);
+    st = coefficients_compute(md, &req->road, &req->query, out, pb);
+    if (st == PH_OK && !result_finite(out)) {
+        coefficients_free(out);
+        return overflow(pb);
+    }
+    return st;
 }

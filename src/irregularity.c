@@ -200,13 +200,17 @@ static ph_status check_profile(struct ph_irregularity *irr, const char *base,
                           "a profile needs at least 2 samples");
     }
     for (size_t k = 0; k < n; k++) {
-        if (!isfinite(irr->x[k])) {
+        if (!(fabs(irr->x[k]) <= PH_MAX_LENGTH)) {
             snprintf(ptr, sizeof(ptr), "%s/x/%zu", base, k);
-            return error_fail(pb, PH_E_INVALID, ptr, "must be finite");
+            return error_fail(pb, PH_E_INVALID, ptr,
+                              "must be a number of magnitude <= %g m",
+                              PH_MAX_LENGTH);
         }
-        if (!isfinite(irr->r[k])) {
+        if (!(fabs(irr->r[k]) <= PH_MAX_DEPTH)) {
             snprintf(ptr, sizeof(ptr), "%s/elevation/%zu", base, k);
-            return error_fail(pb, PH_E_INVALID, ptr, "must be finite");
+            return error_fail(pb, PH_E_INVALID, ptr,
+                              "must be a number of magnitude <= %g m",
+                              PH_MAX_DEPTH);
         }
         if (k > 0 && !(irr->x[k] > irr->x[k - 1])) {
             snprintf(ptr, sizeof(ptr), "%s/x/%zu", base, k);
@@ -253,25 +257,28 @@ ph_status irregularity_validate(struct ph_road *road, bool as_array,
             snprintf(base, sizeof(base), "/irregularity/%zu", k);
         else
             snprintf(base, sizeof(base), "/irregularity");
-        if (!isfinite(irr->offset) || irr->offset < 0) {
+        if (!(irr->offset >= 0 && irr->offset <= PH_MAX_LENGTH)) {
             snprintf(ptr, sizeof(ptr), "%s/offset", base);
             return error_fail(pb, PH_E_INVALID, ptr,
-                              "must be a finite number >= 0");
+                              "must be a number >= 0 and <= %g m",
+                              PH_MAX_LENGTH);
         }
         if (irr->shape == PH_SHAPE_PROFILE) {
             if (check_profile(irr, base, pb) != PH_OK)
                 return pb->code;
         } else {
-            if (!isfinite(irr->depth) || irr->depth == 0.0) {
+            if (!(fabs(irr->depth) <= PH_MAX_DEPTH) || irr->depth == 0.0) {
                 snprintf(ptr, sizeof(ptr), "%s/depth", base);
                 return error_fail(pb, PH_E_INVALID, ptr,
-                                  "must be a finite non-zero number (> 0 a "
-                                  "pothole, < 0 a bump)");
+                                  "must be non-zero (> 0 a pothole, < 0 a "
+                                  "bump) and of magnitude <= %g m",
+                                  PH_MAX_DEPTH);
             }
-            if (!isfinite(irr->width) || !(irr->width > 0)) {
+            if (!(irr->width > 0 && irr->width <= PH_MAX_LENGTH)) {
                 snprintf(ptr, sizeof(ptr), "%s/width", base);
                 return error_fail(pb, PH_E_INVALID, ptr,
-                                  "must be a finite number > 0");
+                                  "must be a number > 0 and <= %g m",
+                                  PH_MAX_LENGTH);
             }
         }
     }

@@ -180,8 +180,10 @@ static int cmd_compute(int argc, char **argv)
     modal_free(&md);
     engine_request_free(&req);
     if (out == NULL) {
-        error_fail(&pb, PH_E_INTERNAL, NULL,
-                   "the response could not be encoded");
+        /* The engine hands over finite numbers only (engine_compute), so a
+         * failed encoding is a failed allocation. */
+        error_fail(&pb, PH_E_NOMEM, NULL,
+                   "out of memory while encoding the response");
         return refuse(&pb);
     }
     status = fwrite(out, 1, outlen, stdout) == outlen &&

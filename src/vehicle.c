@@ -45,12 +45,13 @@ void vehicle_free(struct ph_vehicle *v)
     memset(v, 0, sizeof(*v));
 }
 
-/* Records "must be finite and > 0" unless x is. Returns true when x is. */
+/* Records a problem unless 0 < x <= PH_MAX_PARAMETER; true when it is. */
 static bool positive(struct ph_problem *pb, const char *ptr, double x)
 {
-    if (isfinite(x) && x > 0)
+    if (x > 0 && x <= PH_MAX_PARAMETER)
         return true;
-    error_fail(pb, PH_E_INVALID, ptr, "must be a finite number > 0");
+    error_fail(pb, PH_E_INVALID, ptr, "must be a number > 0 and <= %g",
+               PH_MAX_PARAMETER);
     return false;
 }
 
@@ -111,8 +112,10 @@ ph_status vehicle_rigid_body(double mass, double pitch_inertia,
                           k, lim->max_contacts, lim->max_dofs);
     for (size_t i = 0; i < k; i++) {
         snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/position", i);
-        if (!isfinite(axles[i].position)) {
-            error_fail(pb, PH_E_INVALID, ptr, "must be a finite number");
+        if (!(fabs(axles[i].position) <= PH_MAX_LENGTH)) {
+            error_fail(pb, PH_E_INVALID, ptr,
+                       "must be a number of magnitude <= %g m",
+                       PH_MAX_LENGTH);
             ok = false;
         }
         snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/unsprung_mass", i);
@@ -122,7 +125,8 @@ ph_status vehicle_rigid_body(double mass, double pitch_inertia,
         ok &= positive(pb, ptr, axles[i].suspension_stiffness);
         snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/tire_stiffness", i);
         ok &= positive(pb, ptr, axles[i].tire_stiffness);
-        if (isfinite(axles[i].position) && axles[i].position > xmax)
+        if (fabs(axles[i].position) <= PH_MAX_LENGTH &&
+            axles[i].position > xmax)
             xmax = axles[i].position;
     }
     if (!ok)
@@ -200,10 +204,11 @@ static bool cholesky_ok(const double *a, size_t n, bool *nomem)
     return info == 0;
 }
 
+/* Every entry finite and of magnitude <= PH_MAX_PARAMETER. */
 static bool all_finite(const double *a, size_t count)
 {
     for (size_t i = 0; i < count; i++)
-        if (!isfinite(a[i]))
+        if (!(fabs(a[i]) <= PH_MAX_PARAMETER))
             return false;
     return true;
 }
@@ -215,24 +220,25 @@ ph_status vehicle_validate(const struct ph_vehicle *v, struct ph_problem *pb)
 
     if (!all_finite(v->M, n * n))
         return error_fail(pb, PH_E_INVALID, "/vehicle/mass",
-                          "every entry must be finite");
+                          "every entry must be finite, of magnitude <= 1e30");
     if (!all_finite(v->Kbar, n * n))
         return error_fail(pb, PH_E_INVALID, "/vehicle/free_stiffness",
-                          "every entry must be finite");
+                          "every entry must be finite, of magnitude <= 1e30");
     if (!all_finite(v->Sv, m * n))
         return error_fail(pb, PH_E_INVALID, "/vehicle/sensor",
-                          "every entry must be finite");
+                          "every entry must be finite, of magnitude <= 1e30");
     if (!all_finite(v->Kint, m * m))
         return error_fail(pb, PH_E_INVALID, "/vehicle/contact_stiffness",
-                          "every entry must be finite");
+                          "every entry must be finite, of magnitude <= 1e30");
     for (size_t s = 0; s < m; s++) {
         char ptr[PH_PROBLEM_POINTER_LEN];
 
         snprintf(ptr, sizeof(ptr), "/vehicle/contact_positions/%zu", s);
-        if (!isfinite(v->l[s]) || v->l[s] < 0)
+        if (!(v->l[s] >= 0 && v->l[s] <= PH_MAX_LENGTH))
             return error_fail(pb, PH_E_INVALID, ptr,
-                              "must be a finite distance >= 0 behind the "
-                              "leading contact");
+                              "must be a distance >= 0 behind the leading "
+                              "contact, at most %g m",
+                              PH_MAX_LENGTH);
         if (s == 0 && v->l[0] != 0.0)
             return error_fail(pb, PH_E_INVALID, ptr,
                               "the first contact is the leading one: its "

@@ -19,6 +19,10 @@
 #include "potholed/modal.h"
 
 #define PH_DEFAULT_TOLERANCE 0.01
+/* Speeds accepted, m/s, and the longest b/v of a curve, s. */
+#define PH_MIN_SPEED 1e-3
+#define PH_MAX_SPEED 1e4
+#define PH_MAX_B_OVER_V 1e6
 
 /* Evenly spaced, both ends included. */
 struct ph_grid {

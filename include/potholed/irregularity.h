@@ -15,6 +15,10 @@
 #include <stddef.h>
 
 #include "potholed/error.h"
+#include "potholed/vehicle.h"
+
+/* The deepest pothole or highest bump accepted, m (any elevation). */
+#define PH_MAX_DEPTH 100.0
 
 enum ph_shape {
     PH_SHAPE_COSINE,    /* -(a/2)(1 - cos(2 pi x / b)) on [0, b] (eq. 14) */

@@ -15,6 +15,13 @@
 
 #include "potholed/error.h"
 
+/*
+ * Physical inputs beyond these magnitudes are refused: they are far past any
+ * vehicle, and below them no product the engine forms can overflow.
+ */
+#define PH_MAX_PARAMETER 1e30 /* mass, inertia, stiffness, matrix entry  */
+#define PH_MAX_LENGTH 1e6     /* position, width, offset, distance: m    */
+
 struct ph_vehicle {
     size_t n;               /* degrees of freedom                      */
     size_t m;               /* contact points                          */
