@@ -29,20 +29,39 @@ static bool failed(const struct dec *d)
     return d->pb->code != PH_OK;
 }
 
-/* base + "/" + key, with key escaped per RFC 6901 and cut to fit. */
+/* Bytes in the UTF-8 sequence that starts with lead (1 for ASCII). */
+static size_t utf8_len(unsigned char lead)
+{
+    return lead < 0x80 ? 1 : lead >= 0xF0 ? 4 : lead >= 0xE0 ? 3 : 2;
+}
+
+/*
+ * base + "/" + key, with key escaped per RFC 6901 and cut to fit, never
+ * inside a UTF-8 sequence (the key came validated from jansson).
+ */
 static void ptr_key(char *out, const char *base, const char *key)
 {
     size_t o = (size_t)snprintf(out, PTR_LEN, "%s/", base);
 
-    for (const char *k = key; *k && o + 3 < PTR_LEN; k++) {
+    if (o >= PTR_LEN)
+        return;
+    for (const char *k = key; *k;) {
+        size_t len = utf8_len((unsigned char)*k);
+
         if (*k == '~' || *k == '/') {
+            if (o + 2 >= PTR_LEN)
+                break;
             out[o++] = '~';
             out[o++] = *k == '~' ? '0' : '1';
-        } else {
-            out[o++] = *k;
+            k++;
+            continue;
         }
+        if (o + len >= PTR_LEN)
+            break;
+        for (size_t i = 0; i < len && *k; i++)
+            out[o++] = *k++;
     }
-    out[o < PTR_LEN ? o : PTR_LEN - 1] = '\0';
+    out[o] = '\0';
 }
 
 static void ptr_index(char *out, const char *base, size_t i)
@@ -365,9 +384,13 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
     memcpy(v.Kint, Kint, m * m * sizeof(double));
     memcpy(v.l, l, m * sizeof(double));
     if (jg != NULL) {
-        if (!json_is_array(jg) || json_array_size(jg) != n) {
+        if (!json_is_array(jg)) {
+            fail(d, PH_E_INVALID, "/vehicle/gravity_dofs",
+                 "must be an array of flags, 0 or 1");
+        } else if (json_array_size(jg) != n) {
             error_fail(d->pb, PH_E_DIMENSION, "/vehicle/gravity_dofs",
-                       "must be an array of %zu flags, 0 or 1", n);
+                       "must have %zu flags, 0 or 1, has %zu", n,
+                       json_array_size(jg));
         } else {
             for (size_t i = 0; i < n; i++) {
                 json_t *f = json_array_get(jg, i);
@@ -598,7 +621,8 @@ static void decode_curves(struct dec *d, json_t *o, struct ph_query *q)
 static json_t *parse(struct dec *d, const char *buf, size_t len)
 {
     json_error_t err;
-    json_t *root = json_loadb(buf, len, JSON_REJECT_DUPLICATES, &err);
+    json_t *root = json_loadb(buf, len, JSON_REJECT_DUPLICATES | JSON_DECODE_ANY,
+                              &err);
 
     if (root == NULL) {
         enum json_error_code ec = json_error_code(&err);
@@ -754,7 +778,7 @@ static json_t *text(const char *s)
     if (i > 0) {
         unsigned char lead = (unsigned char)s[i - 1];
 
-        need = lead < 0x80 ? 1 : lead >= 0xF0 ? 4 : lead >= 0xE0 ? 3 : 2;
+        need = utf8_len(lead);
         if (lead >= 0x80 && n - (i - 1) < need)
             n = i - 1;
     }
