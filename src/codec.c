@@ -374,6 +374,31 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
                    &c) ||
         !vector_of(d, jl, "/vehicle/contact_positions", m, m, &l, NULL))
         goto fail;
+    {
+        /* The range of every entry, named to the entry. */
+        const struct {
+            const char *name;
+            const double *a;
+            size_t rows, cols;
+        } mats[] = {{"mass", M, n, n},
+                    {"free_stiffness", Kbar, n, n},
+                    {"sensor", Sv, m, n},
+                    {"contact_stiffness", Kint, m, m}};
+
+        for (size_t k = 0; k < 4; k++)
+            for (size_t i = 0; i < mats[k].rows * mats[k].cols; i++)
+                if (!(fabs(mats[k].a[i]) <= PH_MAX_PARAMETER)) {
+                    char p[PTR_LEN];
+
+                    snprintf(p, sizeof(p), "/vehicle/%s/%zu/%zu",
+                             mats[k].name, i / mats[k].cols,
+                             i % mats[k].cols);
+                    error_fail(d->pb, PH_E_INVALID, p,
+                               "must be of magnitude <= %g",
+                               PH_MAX_PARAMETER);
+                    goto fail;
+                }
+    }
     if (vehicle_alloc(&v, n, m, jg != NULL) != PH_OK) {
         fail(d, PH_E_NOMEM, NULL, "out of memory");
         goto fail;

@@ -74,6 +74,18 @@ static double spd(double d)
     return irregularity_sinpi(d) / d;
 }
 
+/*
+ * sin(pi g) / (1 - g^2) for g >= 0, with full relative accuracy everywhere:
+ * through spd near the removable singularity g = 1, directly below 1/2,
+ * where forming 1 - g would cost the relative accuracy of small g.
+ */
+static double cosine_factor(double g)
+{
+    if (g < 0.5)
+        return irregularity_sinpi(g) / ((1.0 - g) * (1.0 + g));
+    return spd(1.0 - g) / (1.0 + g);
+}
+
 /* e^{i x}, one sincos. */
 static inline double complex expi(double x)
 {
@@ -122,7 +134,7 @@ static double complex spectrum_shifted(const struct ph_irregularity *irr,
 
     switch (irr->shape) {
     case PH_SHAPE_COSINE:
-        amp = -irr->depth * (spd(1.0 - g) / (1.0 + g));
+        amp = -irr->depth * cosine_factor(g);
         break;
     case PH_SHAPE_HALF_SINE:
         amp = -irr->depth * (2.0 * g * spd(0.5 - g) / (1.0 + 2.0 * g));
@@ -165,7 +177,7 @@ double irregularity_phi(const struct ph_irregularity *irr, double gamma)
 {
     switch (irr->shape) {
     case PH_SHAPE_COSINE:
-        return fabs(spd(1.0 - gamma)) / (1.0 + gamma);
+        return fabs(cosine_factor(gamma));
     case PH_SHAPE_HALF_SINE:
         return 2.0 * gamma * fabs(spd(0.5 - gamma)) / (1.0 + 2.0 * gamma);
     case PH_SHAPE_PROFILE:
@@ -240,8 +252,17 @@ static ph_status check_profile(struct ph_irregularity *irr, const char *base,
                           "the extent x_last - x_first must be finite and "
                           "> 0");
     }
-    irr->amplitude = amp;
     return PH_OK;
+}
+
+static double max_abs_elevation(const struct ph_irregularity *irr)
+{
+    double amp = 0.0;
+
+    for (size_t k = 0; k < irr->npoints; k++)
+        if (fabs(irr->r[k]) > amp)
+            amp = fabs(irr->r[k]);
+    return amp;
 }
 
 ph_status irregularity_validate(struct ph_road *road, bool as_array,
@@ -292,6 +313,7 @@ ph_status irregularity_validate(struct ph_road *road, bool as_array,
             for (size_t i = 0; i < irr->npoints; i++)
                 irr->x[i] -= x0;
             irr->width = irr->x[irr->npoints - 1];
+            irr->amplitude = max_abs_elevation(irr);
         } else {
             irr->amplitude = fabs(irr->depth);
         }

@@ -204,11 +204,15 @@ static bool cholesky_ok(const double *a, size_t n, bool *nomem)
     return info == 0;
 }
 
-/* Every entry finite and of magnitude <= PH_MAX_PARAMETER. */
+/*
+ * Every entry finite.  The range of a matrices model's entries is the
+ * codec's to check (it can name the entry); a built-in model's products,
+ * such as k_s x^2 of a far axle, may exceed PH_MAX_PARAMETER legitimately.
+ */
 static bool all_finite(const double *a, size_t count)
 {
     for (size_t i = 0; i < count; i++)
-        if (!(fabs(a[i]) <= PH_MAX_PARAMETER))
+        if (!isfinite(a[i]))
             return false;
     return true;
 }
@@ -220,16 +224,16 @@ ph_status vehicle_validate(const struct ph_vehicle *v, struct ph_problem *pb)
 
     if (!all_finite(v->M, n * n))
         return error_fail(pb, PH_E_INVALID, "/vehicle/mass",
-                          "every entry must be finite, of magnitude <= 1e30");
+                          "every entry must be finite");
     if (!all_finite(v->Kbar, n * n))
         return error_fail(pb, PH_E_INVALID, "/vehicle/free_stiffness",
-                          "every entry must be finite, of magnitude <= 1e30");
+                          "every entry must be finite");
     if (!all_finite(v->Sv, m * n))
         return error_fail(pb, PH_E_INVALID, "/vehicle/sensor",
-                          "every entry must be finite, of magnitude <= 1e30");
+                          "every entry must be finite");
     if (!all_finite(v->Kint, m * m))
         return error_fail(pb, PH_E_INVALID, "/vehicle/contact_stiffness",
-                          "every entry must be finite, of magnitude <= 1e30");
+                          "every entry must be finite");
     for (size_t s = 0; s < m; s++) {
         char ptr[PH_PROBLEM_POINTER_LEN];
 
@@ -239,10 +243,17 @@ ph_status vehicle_validate(const struct ph_vehicle *v, struct ph_problem *pb)
                               "must be a distance >= 0 behind the leading "
                               "contact, at most %g m",
                               PH_MAX_LENGTH);
-        if (s == 0 && v->l[0] != 0.0)
-            return error_fail(pb, PH_E_INVALID, ptr,
-                              "the first contact is the leading one: its "
-                              "position must be 0");
+    }
+    {
+        double lmin = v->l[0];
+
+        for (size_t s = 1; s < m; s++)
+            if (v->l[s] < lmin)
+                lmin = v->l[s];
+        if (lmin != 0.0)
+            return error_fail(pb, PH_E_INVALID, "/vehicle/contact_positions",
+                              "positions are measured behind the leading "
+                              "contact: the smallest must be 0");
     }
     if (!symmetric(pb, "/vehicle/mass", v->M, n) ||
         !symmetric(pb, "/vehicle/free_stiffness", v->Kbar, n) ||

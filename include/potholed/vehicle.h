@@ -74,7 +74,8 @@ ph_status vehicle_rigid_body(double mass, double pitch_inertia,
 /*
  * Checks a vehicle given as matrices (model "matrices") or built above:
  * finite entries, M, Kbar and Kint symmetric to 1e-9 of their largest entry,
- * M and Kint positive definite, l_1 = 0 and every l_s >= 0.  Whether the
+ * M and Kint positive definite, every l_s in [0, PH_MAX_LENGTH] and the
+ * smallest 0 (the leading contact; it need not be the first).  Whether the
  * supported stiffness K is positive definite is decided by modal_decompose,
  * which factors it anyway.  Returns PH_OK or the first failure's code.
  */
