@@ -148,18 +148,17 @@ int main(void)
         for (size_t w = 0; w < 5; w++)
             for (size_t s = 0; s < 6; s++) {
                 struct oracle_vehicle ov = {4, 2, v.M, K, v.Sv, v.Kint, v.l};
-                struct oracle_irregularity oi = {ORACLE_COSINE, 0.01, 1.0,
-                                                 0.0, 0, NULL, NULL};
+                struct oracle_irregularity oi = {
+                    ORACLE_COSINE, 0.01, 1.0, 0.0, 0, NULL, NULL};
                 struct oracle_options opt = {windows[w], 0.0};
                 double err = 0, t;
 
                 /* The step rule of oracle.h with `steps` per shortest
                  * period (passage 0.1 s is longer than 2 pi / w_max). */
-                opt.max_step =
-                    2 * M_PI / md.omega[md.n - 1] / steps[s];
+                opt.max_step = 2 * M_PI / md.omega[md.n - 1] / steps[s];
                 t = now();
-                if (oracle_fit(&ov, &oi, 1, 10.0, md.omega, md.n, t_free,
-                               &opt, co, NULL) != 0)
+                if (oracle_fit(&ov, &oi, 1, 10.0, md.omega, md.n, t_free, &opt,
+                               co, NULL) != 0)
                     continue;
                 t = now() - t;
                 for (int i = 0; i < 8; i++)
@@ -184,8 +183,7 @@ int main(void)
     printf("| (b, v) point evaluations per second | %.3g | >= 1e6 |\n",
            point_rate);
     printf("| time per point evaluation | %.0f ns | |\n", 1e9 / point_rate);
-    printf("| 1000-point curve families per second | %.1f | |\n",
-           family_rate);
+    printf("| 1000-point curve families per second | %.1f | |\n", family_rate);
     printf("| oracle, same coefficients to 1e-6 (window %.0f s, %.0f steps "
            "per period, error %.1e) | %.3f s | |\n",
            best_window, best_steps, best_err, oracle_time);

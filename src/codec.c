@@ -156,8 +156,8 @@ static bool vector_of(struct dec *d, json_t *a, const char *ptr, size_t want,
     }
     n = json_array_size(a);
     if (want != 0 && n != want) {
-        error_fail(d->pb, PH_E_DIMENSION, ptr,
-                   "must have %zu entries, has %zu", want, n);
+        error_fail(d->pb, PH_E_DIMENSION, ptr, "must have %zu entries, has %zu",
+                   want, n);
         return false;
     }
     if (n == 0) {
@@ -165,8 +165,8 @@ static bool vector_of(struct dec *d, json_t *a, const char *ptr, size_t want,
         return false;
     }
     if (n > max) {
-        error_fail(d->pb, PH_E_LIMIT, ptr,
-                   "has %zu entries; the limit is %zu", n, max);
+        error_fail(d->pb, PH_E_LIMIT, ptr, "has %zu entries; the limit is %zu",
+                   n, max);
         return false;
     }
     x = malloc(n * sizeof(double));
@@ -216,8 +216,8 @@ static bool matrix_of(struct dec *d, json_t *a, const char *ptr, size_t rows,
         return false;
     }
     if (r > max_rows) {
-        error_fail(d->pb, PH_E_LIMIT, ptr, "has %zu rows; the limit is %zu",
-                   r, max_rows);
+        error_fail(d->pb, PH_E_LIMIT, ptr, "has %zu rows; the limit is %zu", r,
+                   max_rows);
         return false;
     }
     if (c == 0) {
@@ -255,16 +255,21 @@ static bool matrix_of(struct dec *d, json_t *a, const char *ptr, size_t rows,
 }
 
 static const char *const QUARTER_CAR[] = {
-    "model", "sprung_mass", "unsprung_mass", "suspension_stiffness",
+    "model",          "sprung_mass", "unsprung_mass", "suspension_stiffness",
     "tire_stiffness", NULL};
 static const char *const RIGID_BODY[] = {"model", "mass", "pitch_inertia",
                                          "axles", NULL};
 static const char *const AXLE[] = {"position", "unsprung_mass",
                                    "suspension_stiffness", "tire_stiffness",
                                    NULL};
-static const char *const MATRICES[] = {
-    "model",     "mass",          "free_stiffness",    "sensor",
-    "contact_stiffness", "contact_positions", "gravity_dofs", NULL};
+static const char *const MATRICES[] = {"model",
+                                       "mass",
+                                       "free_stiffness",
+                                       "sensor",
+                                       "contact_stiffness",
+                                       "contact_positions",
+                                       "gravity_dofs",
+                                       NULL};
 
 static ph_status decode_quarter_car(struct dec *d, json_t *o,
                                     struct ph_vehicle *out)
@@ -325,8 +330,7 @@ static ph_status decode_rigid_body(struct dec *d, json_t *o,
         number_member(d, a, ab, "unsprung_mass", true, &ax[i].unsprung_mass);
         number_member(d, a, ab, "suspension_stiffness", true,
                       &ax[i].suspension_stiffness);
-        number_member(d, a, ab, "tire_stiffness", true,
-                      &ax[i].tire_stiffness);
+        number_member(d, a, ab, "tire_stiffness", true, &ax[i].tire_stiffness);
     }
     if (failed(d)) {
         free(ax);
@@ -358,8 +362,8 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
     if (failed(d))
         return d->pb->code;
 
-    if (!matrix_of(d, jm, "/vehicle/mass", 0, 0, lim->max_dofs,
-                   lim->max_dofs, &M, &n, &nc))
+    if (!matrix_of(d, jm, "/vehicle/mass", 0, 0, lim->max_dofs, lim->max_dofs,
+                   &M, &n, &nc))
         goto fail;
     if (nc != n) {
         error_fail(d->pb, PH_E_DIMENSION, "/vehicle/mass",
@@ -390,12 +394,10 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
                 if (!(fabs(mats[k].a[i]) <= PH_MAX_PARAMETER)) {
                     char p[PTR_LEN];
 
-                    snprintf(p, sizeof(p), "/vehicle/%s/%zu/%zu",
-                             mats[k].name, i / mats[k].cols,
-                             i % mats[k].cols);
+                    snprintf(p, sizeof(p), "/vehicle/%s/%zu/%zu", mats[k].name,
+                             i / mats[k].cols, i % mats[k].cols);
                     error_fail(d->pb, PH_E_INVALID, p,
-                               "must be of magnitude <= %g",
-                               PH_MAX_PARAMETER);
+                               "must be of magnitude <= %g", PH_MAX_PARAMETER);
                     goto fail;
                 }
     }
@@ -422,8 +424,8 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
                 char p[PTR_LEN];
 
                 ptr_index(p, "/vehicle/gravity_dofs", i);
-                if (!json_is_integer(f) || (json_integer_value(f) != 0 &&
-                                            json_integer_value(f) != 1))
+                if (!json_is_integer(f) ||
+                    (json_integer_value(f) != 0 && json_integer_value(f) != 1))
                     fail(d, PH_E_INVALID, p, "must be 0 or 1");
                 else
                     v.gravity[i] = (unsigned char)json_integer_value(f);
@@ -481,8 +483,7 @@ static ph_status decode_vehicle(struct dec *d, json_t *o,
     return d->pb->code;
 }
 
-static const char *const SHAPED[] = {"shape", "depth", "width", "offset",
-                                     NULL};
+static const char *const SHAPED[] = {"shape", "depth", "width", "offset", NULL};
 static const char *const PROFILE[] = {"shape", "x", "elevation", "offset",
                                       NULL};
 
@@ -519,8 +520,7 @@ static void decode_irregularity(struct dec *d, json_t *o, const char *base,
         if (jx == NULL || jr == NULL)
             return;
         ptr_key(ptr, base, "x");
-        if (!vector_of(d, jx, ptr, 0, d->lim->max_profile_points, &irr->x,
-                       &nx))
+        if (!vector_of(d, jx, ptr, 0, d->lim->max_profile_points, &irr->x, &nx))
             return;
         ptr_key(ptr, base, "elevation");
         if (!vector_of(d, jr, ptr, nx, nx, &irr->r, NULL))
@@ -579,8 +579,8 @@ static const char *const GRID[] = {"min", "max", "points", NULL};
 static const char *const CURVES[] = {"b_over_v", "speed", NULL};
 
 /* A grid of values in [lo, hi]; lo > 0. */
-static bool decode_grid(struct dec *d, json_t *o, const char *base,
-                        double lo, double hi, struct ph_grid *g)
+static bool decode_grid(struct dec *d, json_t *o, const char *base, double lo,
+                        double hi, struct ph_grid *g)
 {
     json_t *jp;
     char ptr[PTR_LEN];
@@ -646,13 +646,13 @@ static void decode_curves(struct dec *d, json_t *o, struct ph_query *q)
 static json_t *parse(struct dec *d, const char *buf, size_t len)
 {
     json_error_t err;
-    json_t *root = json_loadb(buf, len, JSON_REJECT_DUPLICATES | JSON_DECODE_ANY,
-                              &err);
+    json_t *root =
+        json_loadb(buf, len, JSON_REJECT_DUPLICATES | JSON_DECODE_ANY, &err);
 
     if (root == NULL) {
         enum json_error_code ec = json_error_code(&err);
-        ph_status code = ec == json_error_numeric_overflow ? PH_E_INVALID
-                                                           : PH_E_JSON_SYNTAX;
+        ph_status code =
+            ec == json_error_numeric_overflow ? PH_E_INVALID : PH_E_JSON_SYNTAX;
 
         error_fail(d->pb, code, NULL, "line %d, column %d: %s", err.line,
                    err.column, err.text);
@@ -668,13 +668,9 @@ static json_t *parse(struct dec *d, const char *buf, size_t len)
 
 static const char *const REQUEST[] = {
     "vehicle", "irregularity", "speed", "frequency_tolerance", "curves", NULL};
-static const char *const REQUEST_ID[] = {"vehicle",
-                                         "vehicle_id",
-                                         "irregularity",
-                                         "speed",
-                                         "frequency_tolerance",
-                                         "curves",
-                                         NULL};
+static const char *const REQUEST_ID[] = {
+    "vehicle", "vehicle_id", "irregularity", "speed", "frequency_tolerance",
+    "curves",  NULL};
 
 ph_status codec_decode_request(const char *buf, size_t len,
                                const struct ph_limits *lim,
@@ -836,8 +832,7 @@ static json_t *reals(struct enc *e, const double *x, size_t n, size_t stride)
 }
 
 /* An array of rows, rows x cols of x (row-major). */
-static json_t *rows_of(struct enc *e, const double *x, size_t rows,
-                       size_t cols)
+static json_t *rows_of(struct enc *e, const double *x, size_t rows, size_t cols)
 {
     json_t *a = json_array();
 
@@ -952,12 +947,11 @@ static json_t *encode_curves(struct enc *e, const struct ph_result *r)
     if (r->has_speed) {
         set(e, o, "speed", reals(e, c->speed, c->nspeed, 1));
         set(e, o, "alpha",
-            c->alpha ? per_harmonic_contact(e, c->alpha, r->nharm, r->m,
-                                            c->nspeed)
-                     : json_null());
+            c->alpha
+                ? per_harmonic_contact(e, c->alpha, r->nharm, r->m, c->nspeed)
+                : json_null());
         set(e, o, "coefficients_vs_speed",
-            per_harmonic_contact(e, c->coef_speed, r->nharm, r->m,
-                                 c->nspeed));
+            per_harmonic_contact(e, c->coef_speed, r->nharm, r->m, c->nspeed));
     }
     return o;
 }

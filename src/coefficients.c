@@ -75,8 +75,7 @@ static inline double complex expi(double x)
 }
 
 /* S_j = sum_s a_js e^{-i w_j l_s / v}  (Theorem 1). */
-static double complex passage_sum(const struct ph_modal *md, size_t j,
-                                  double v)
+static double complex passage_sum(const struct ph_modal *md, size_t j, double v)
 {
     size_t m = md->m;
     double complex s = 0.0;
@@ -214,8 +213,7 @@ static ph_status curves_b_over_v(const struct ph_modal *md,
 
         cv->b_over_v[i] = bv;
         for (size_t h = 0; h < H; h++)
-            cv->phi[h * k + i] =
-                irregularity_phi(irr, g->frequency_hz[h] * bv);
+            cv->phi[h * k + i] = irregularity_phi(irr, g->frequency_hz[h] * bv);
         /* The width varies, the depth and shape stay (Figs. 6, 7). */
         coefficients_modal(md, road, q->speed, bv * q->speed, c, NULL);
         coefficients_amplitudes(g, m, c, C);
@@ -325,8 +323,8 @@ static void add_warnings(const struct ph_modal *md, struct ph_result *r)
 
 ph_status coefficients_compute(const struct ph_modal *md,
                                const struct ph_road *road,
-                               const struct ph_query *q,
-                               struct ph_result *out, struct ph_problem *pb)
+                               const struct ph_query *q, struct ph_result *out,
+                               struct ph_problem *pb)
 {
     size_t n = md->n, m = md->m;
     struct ph_grouping g = {0};

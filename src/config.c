@@ -14,8 +14,8 @@ enum kind { SIZE, REAL };
 struct option {
     const char *flag; /* "--max-dofs"; the variable is POTHOLED_MAX_DOFS */
     enum kind kind;
-    size_t offset;    /* into struct ph_config */
-    double min, max;  /* accepted range, inclusive */
+    size_t offset;   /* into struct ph_config */
+    double min, max; /* accepted range, inclusive */
     const char *help;
 };
 
@@ -28,8 +28,8 @@ static const struct option OPTIONS[] = {
      "largest number of contacts (axles) of a vehicle"},
     {"--max-points", SIZE, OFF(limits.max_points), 2, 10000000,
      "largest number of points of one curve grid"},
-    {"--max-profile-points", SIZE, OFF(limits.max_profile_points), 2,
-     10000000, "largest number of samples of one profile"},
+    {"--max-profile-points", SIZE, OFF(limits.max_profile_points), 2, 10000000,
+     "largest number of samples of one profile"},
     {"--max-irregularities", SIZE, OFF(limits.max_irregularities), 1, 1000000,
      "largest number of irregularities in one request"},
     {"--max-curve-values", REAL, OFF(limits.max_curve_values), 1, 1e9,
@@ -111,10 +111,11 @@ int config_parse(struct ph_config *cfg, int argc, char **argv, FILE *err)
         env_name(&OPTIONS[k], name, sizeof(name));
         val = getenv(name);
         if (val != NULL && !assign(cfg, &OPTIONS[k], val)) {
-            fprintf(err, "potholed: bad value '%s' for %s: %s from %.0f to "
-                         "%.0f\n",
-                    val, name, OPTIONS[k].kind == SIZE ? "an integer"
-                                                       : "a number",
+            fprintf(err,
+                    "potholed: bad value '%s' for %s: %s from %.0f to "
+                    "%.0f\n",
+                    val, name,
+                    OPTIONS[k].kind == SIZE ? "an integer" : "a number",
                     OPTIONS[k].min, OPTIONS[k].max);
             return -1;
         }
@@ -142,8 +143,9 @@ int config_parse(struct ph_config *cfg, int argc, char **argv, FILE *err)
         else if (i + 1 < argc)
             val = argv[++i];
         if (!assign(cfg, o, val)) {
-            fprintf(err, "potholed: bad value '%s' for %s: %s from %.0f to "
-                         "%.0f\n",
+            fprintf(err,
+                    "potholed: bad value '%s' for %s: %s from %.0f to "
+                    "%.0f\n",
                     val ? val : "", o->flag,
                     o->kind == SIZE ? "an integer" : "a number", o->min,
                     o->max);

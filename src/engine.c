@@ -67,11 +67,12 @@ static bool result_finite(const struct ph_result *r)
             !all_finite(hm->envelope, m))
             return false;
     }
-    if (r->has_b_over_v &&
-        (!all_finite(c->phi, H * c->nbv) || !all_finite(c->coef_bv, H * m * c->nbv)))
+    if (r->has_b_over_v && (!all_finite(c->phi, H * c->nbv) ||
+                            !all_finite(c->coef_bv, H * m * c->nbv)))
         return false;
-    if (r->has_speed && ((c->alpha && !all_finite(c->alpha, H * m * c->nspeed)) ||
-                         !all_finite(c->coef_speed, H * m * c->nspeed)))
+    if (r->has_speed &&
+        ((c->alpha && !all_finite(c->alpha, H * m * c->nspeed)) ||
+         !all_finite(c->coef_speed, H * m * c->nspeed)))
         return false;
     return true;
 }
@@ -84,8 +85,8 @@ static ph_status overflow(struct ph_problem *pb)
 }
 
 ph_status engine_decompose(const struct ph_vehicle *v,
-                           char id[PH_VEHICLE_ID_LEN + 1],
-                           struct ph_modal *md, struct ph_problem *pb)
+                           char id[PH_VEHICLE_ID_LEN + 1], struct ph_modal *md,
+                           struct ph_problem *pb)
 {
     char tmp[PH_VEHICLE_ID_LEN + 1];
     ph_status st;
@@ -108,8 +109,7 @@ ph_status engine_decompose(const struct ph_vehicle *v,
 }
 
 ph_status engine_check_cost(size_t n, size_t m, const struct ph_request *req,
-                            const struct ph_limits *lim,
-                            struct ph_problem *pb)
+                            const struct ph_limits *lim, struct ph_problem *pb)
 {
     const struct ph_query *q = &req->query;
     double H = (double)n, values = 0.0, work;

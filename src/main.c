@@ -43,9 +43,8 @@ static void usage(FILE *out)
  */
 static void single_threaded_blas(void)
 {
-    void (*set)(int) =
-        (void (*)(int))(uintptr_t)dlsym(RTLD_DEFAULT,
-                                        "openblas_set_num_threads");
+    void (*set)(int) = (void (*)(int))(uintptr_t)dlsym(
+        RTLD_DEFAULT, "openblas_set_num_threads");
 
     if (set != NULL)
         set(1);

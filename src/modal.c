@@ -57,9 +57,8 @@ static ph_status modal_alloc(struct ph_modal *md, size_t n, size_t m,
         modal_free(md);
         return PH_E_NOMEM;
     }
-    md->bytes = sizeof(*md) +
-                sizeof(double) * (4 * n + n * n + 2 * n * m + m +
-                                  (with_static ? m : 0));
+    md->bytes = sizeof(*md) + sizeof(double) * (4 * n + n * n + 2 * n * m + m +
+                                                (with_static ? m : 0));
     return PH_OK;
 }
 
@@ -157,8 +156,8 @@ ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,
      * row j of shape[]), Mb with the Cholesky factor of M. */
     memcpy(Ka, K, n * n * sizeof(double));
     memcpy(Mb, v->M, n * n * sizeof(double));
-    info = LAPACKE_dsygvd(LAPACK_COL_MAJOR, 1, 'V', 'U', ln, Ka, ln, Mb, ln,
-                          w2);
+    info =
+        LAPACKE_dsygvd(LAPACK_COL_MAJOR, 1, 'V', 'U', ln, Ka, ln, Mb, ln, w2);
     if (info > ln) {
         st = error_fail(pb, PH_E_MASS_NOT_SPD, "/vehicle/mass",
                         "the mass matrix must be positive definite");

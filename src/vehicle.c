@@ -114,8 +114,7 @@ ph_status vehicle_rigid_body(double mass, double pitch_inertia,
         snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/position", i);
         if (!(fabs(axles[i].position) <= PH_MAX_LENGTH)) {
             error_fail(pb, PH_E_INVALID, ptr,
-                       "must be a number of magnitude <= %g m",
-                       PH_MAX_LENGTH);
+                       "must be a number of magnitude <= %g m", PH_MAX_LENGTH);
             ok = false;
         }
         snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/unsprung_mass", i);
@@ -198,8 +197,8 @@ static bool cholesky_ok(const double *a, size_t n, bool *nomem)
         return false;
     }
     memcpy(w, a, n * n * sizeof(double));
-    info = LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', (lapack_int)n, w,
-                          (lapack_int)n);
+    info =
+        LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', (lapack_int)n, w, (lapack_int)n);
     free(w);
     return info == 0;
 }
@@ -264,11 +263,11 @@ ph_status vehicle_validate(const struct ph_vehicle *v, struct ph_problem *pb)
                      : error_fail(pb, PH_E_MASS_NOT_SPD, "/vehicle/mass",
                                   "the mass matrix must be positive definite");
     if (!cholesky_ok(v->Kint, m, &nomem))
-        return nomem ? error_fail(pb, PH_E_NOMEM, NULL, "out of memory")
-                     : error_fail(pb, PH_E_INVALID,
-                                  "/vehicle/contact_stiffness",
-                                  "the contact stiffness must be positive "
-                                  "definite: every contact needs a tyre");
+        return nomem
+                   ? error_fail(pb, PH_E_NOMEM, NULL, "out of memory")
+                   : error_fail(pb, PH_E_INVALID, "/vehicle/contact_stiffness",
+                                "the contact stiffness must be positive "
+                                "definite: every contact needs a tyre");
     return PH_OK;
 }
 

@@ -20,8 +20,8 @@
 
 #define PH_DEFAULT_TOLERANCE 0.01
 /* Speeds accepted, m/s, and the longest b/v of a curve, s. */
-#define PH_MIN_SPEED 1e-3
-#define PH_MAX_SPEED 1e4
+#define PH_MIN_SPEED    1e-3
+#define PH_MAX_SPEED    1e4
 #define PH_MAX_B_OVER_V 1e6
 
 /* Evenly spaced, both ends included. */
@@ -48,23 +48,23 @@ struct ph_grouping {
 struct ph_harmonic {
     double frequency_hz;
     size_t first, nmodes;
-    double gamma;          /* f b / v, b the overall extent             */
-    double phi;            /* Phi(gamma); valid when has_phi            */
-    bool has_phi;          /* one irregularity only                     */
-    double *alpha;         /* m, or NULL for several irregularities     */
-    double *coefficients;  /* m, C_hp                                   */
-    double *phase;         /* m, rad                                    */
-    double *envelope;      /* m, sum of abs(c_jp)                       */
+    double gamma;         /* f b / v, b the overall extent             */
+    double phi;           /* Phi(gamma); valid when has_phi            */
+    bool has_phi;         /* one irregularity only                     */
+    double *alpha;        /* m, or NULL for several irregularities     */
+    double *coefficients; /* m, C_hp                                   */
+    double *phase;        /* m, rad                                    */
+    double *envelope;     /* m, sum of abs(c_jp)                       */
 };
 
 struct ph_curves {
     size_t nbv, nspeed;
-    double *b_over_v;     /* nbv, s                                       */
-    double *phi;          /* H x nbv: phi[h * nbv + k]                    */
-    double *coef_bv;      /* H x m x nbv: [(h * m + p) * nbv + k]         */
-    double *speed;        /* nspeed, m/s                                  */
-    double *alpha;        /* H x m x nspeed, or NULL for several irregs.  */
-    double *coef_speed;   /* H x m x nspeed                               */
+    double *b_over_v;   /* nbv, s                                       */
+    double *phi;        /* H x nbv: phi[h * nbv + k]                    */
+    double *coef_bv;    /* H x m x nbv: [(h * m + p) * nbv + k]         */
+    double *speed;      /* nspeed, m/s                                  */
+    double *alpha;      /* H x m x nspeed, or NULL for several irregs.  */
+    double *coef_speed; /* H x m x nspeed                               */
 };
 
 #define PH_WARNING_LEN 240
@@ -72,10 +72,10 @@ struct ph_curves {
 struct ph_result {
     size_t m, nharm;
     double speed;
-    double reference_time;          /* t_free = (b + l_max) / v         */
-    struct ph_harmonic *harmonics;  /* nharm                            */
-    double *peak_bound;             /* m, sum_h C_hp                    */
-    double *rms;                    /* m, sqrt(sum_h C_hp^2 / 2)        */
+    double reference_time;         /* t_free = (b + l_max) / v         */
+    struct ph_harmonic *harmonics; /* nharm                            */
+    double *peak_bound;            /* m, sum_h C_hp                    */
+    double *rms;                   /* m, sqrt(sum_h C_hp^2 / 2)        */
     size_t nwarnings;
     char (*warnings)[PH_WARNING_LEN];
     bool has_b_over_v, has_speed;
@@ -120,8 +120,8 @@ double coefficients_cost(size_t n, size_t m, const struct ph_road *road,
  */
 ph_status coefficients_compute(const struct ph_modal *md,
                                const struct ph_road *road,
-                               const struct ph_query *q,
-                               struct ph_result *out, struct ph_problem *pb);
+                               const struct ph_query *q, struct ph_result *out,
+                               struct ph_problem *pb);
 
 void coefficients_free(struct ph_result *r);
 

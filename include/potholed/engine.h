@@ -30,11 +30,11 @@ void engine_default_limits(struct ph_limits *lim);
 
 /* A decoded compute request.  It owns its vehicle and road. */
 struct ph_request {
-    bool has_vehicle;               /* else vehicle_id names a cached one */
+    bool has_vehicle; /* else vehicle_id names a cached one */
     struct ph_vehicle vehicle;
     char vehicle_id[PH_VEHICLE_ID_LEN + 1];
     struct ph_road road;
-    bool road_is_array;             /* the request gave a JSON array      */
+    bool road_is_array; /* the request gave a JSON array      */
     struct ph_query query;
 };
 
@@ -46,16 +46,15 @@ void engine_request_free(struct ph_request *req);
  * allocated, *md zeroed).
  */
 ph_status engine_decompose(const struct ph_vehicle *v,
-                           char id[PH_VEHICLE_ID_LEN + 1],
-                           struct ph_modal *md, struct ph_problem *pb);
+                           char id[PH_VEHICLE_ID_LEN + 1], struct ph_modal *md,
+                           struct ph_problem *pb);
 
 /*
  * Refuses (PH_E_LIMIT) a request whose curves or work would exceed the
  * limits, for a vehicle of n modes and m contacts; checked before any work.
  */
 ph_status engine_check_cost(size_t n, size_t m, const struct ph_request *req,
-                            const struct ph_limits *lim,
-                            struct ph_problem *pb);
+                            const struct ph_limits *lim, struct ph_problem *pb);
 
 /* engine_check_cost, then coefficients_compute on md. */
 ph_status engine_compute(const struct ph_modal *md,

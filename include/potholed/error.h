@@ -52,10 +52,10 @@ int error_http_status(ph_status code);
 const char *error_slug(ph_status code);
 const char *error_title(ph_status code);
 
-#define PH_PROBLEM_MAX_ERRORS 16
+#define PH_PROBLEM_MAX_ERRORS  16
 #define PH_PROBLEM_POINTER_LEN 128
 #define PH_PROBLEM_MESSAGE_LEN 200
-#define PH_PROBLEM_DETAIL_LEN 256
+#define PH_PROBLEM_DETAIL_LEN  256
 
 struct ph_problem_item {
     char pointer[PH_PROBLEM_POINTER_LEN]; /* JSON Pointer, "" is the root */

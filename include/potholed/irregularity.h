@@ -28,12 +28,12 @@ enum ph_shape {
 
 struct ph_irregularity {
     enum ph_shape shape;
-    double depth;   /* a: > 0 pothole, < 0 bump (cosine, half_sine)     */
-    double width;   /* b > 0; for a profile x_last - x_first             */
-    double offset;  /* o >= 0 along the road                             */
-    size_t npoints; /* profile samples, >= 2                             */
-    double *x;      /* profile abscissae from x_first = 0 (owned)        */
-    double *r;      /* profile elevations, r_0 = r_last = 0 (owned)      */
+    double depth;     /* a: > 0 pothole, < 0 bump (cosine, half_sine)     */
+    double width;     /* b > 0; for a profile x_last - x_first             */
+    double offset;    /* o >= 0 along the road                             */
+    size_t npoints;   /* profile samples, >= 2                             */
+    double *x;        /* profile abscissae from x_first = 0 (owned)        */
+    double *r;        /* profile elevations, r_0 = r_last = 0 (owned)      */
     double amplitude; /* a_ref: abs(depth), or max_k abs(r_k)            */
 };
 

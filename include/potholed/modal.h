@@ -22,19 +22,19 @@
 
 struct ph_modal {
     size_t n, m;
-    double *omega;           /* n circular frequencies, rad/s, ascending  */
-    double *frequency_hz;    /* n, omega / (2 pi)                         */
-    double *modal_mass;      /* n, phi_j^T M phi_j                        */
-    double *modal_stiffness; /* n, phi_j^T K phi_j                        */
-    double *shape;           /* n x n: shape[j * n + i], unit 2-norm      */
-    double *scaling;         /* n x m: A[j * m + p] (eq. 7)               */
-    double *ak;              /* n x m: A[j * m + p] * modal_stiffness[j]  */
-    double *l;               /* m contact positions (copy)                */
-    double l_max;            /* largest l_s                               */
-    double *static_forces;   /* m, or NULL when gravity DOFs are unknown  */
-    double lemma_residual;   /* max|A^T K~ A - K_int| / max|K_int|        */
-    double lemma_direct;     /* max|K_int S_v K^-1 S_v^T K_int - K_int| / */
-                             /* max|K_int|, by a linear solve with K      */
+    double *omega;               /* n circular frequencies, rad/s, ascending  */
+    double *frequency_hz;        /* n, omega / (2 pi)                         */
+    double *modal_mass;          /* n, phi_j^T M phi_j                        */
+    double *modal_stiffness;     /* n, phi_j^T K phi_j                        */
+    double *shape;               /* n x n: shape[j * n + i], unit 2-norm      */
+    double *scaling;             /* n x m: A[j * m + p] (eq. 7)               */
+    double *ak;                  /* n x m: A[j * m + p] * modal_stiffness[j]  */
+    double *l;                   /* m contact positions (copy)                */
+    double l_max;                /* largest l_s                               */
+    double *static_forces;       /* m, or NULL when gravity DOFs are unknown  */
+    double lemma_residual;       /* max|A^T K~ A - K_int| / max|K_int|        */
+    double lemma_direct;         /* max|K_int S_v K^-1 S_v^T K_int - K_int| / */
+                                 /* max|K_int|, by a linear solve with K      */
     bool statically_determinate; /* lemma_residual < PH_DETERMINATE_TOL   */
     size_t bytes;                /* heap bytes held, for the cache bound  */
 };

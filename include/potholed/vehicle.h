@@ -20,7 +20,7 @@
  * vehicle, and below them no product the engine forms can overflow.
  */
 #define PH_MAX_PARAMETER 1e30 /* mass, inertia, stiffness, matrix entry  */
-#define PH_MAX_LENGTH 1e6     /* position, width, offset, distance: m    */
+#define PH_MAX_LENGTH    1e6  /* position, width, offset, distance: m    */
 
 struct ph_vehicle {
     size_t n;               /* degrees of freedom                      */

@@ -54,11 +54,11 @@ struct oracle_vehicle {
 };
 
 struct oracle_options {
-    double window;          /* length of the fitted free vibration, s         */
-    double max_step;        /* largest RK4 step, s; 0 means the smaller of
-                               (shortest 2 pi / omega of the basis) / 1000 and
-                               (shortest passage time of one contact over one
-                               irregularity, or profile segment) / 1000       */
+    double window;   /* length of the fitted free vibration, s         */
+    double max_step; /* largest RK4 step, s; 0 means the smaller of
+                        (shortest 2 pi / omega of the basis) / 1000 and
+                        (shortest passage time of one contact over one
+                        irregularity, or profile segment) / 1000       */
 };
 
 /*
@@ -71,8 +71,8 @@ struct oracle_options {
  * fit) returns -1 and leaves c as it was.
  */
 int oracle_fit(const struct oracle_vehicle *veh,
-               const struct oracle_irregularity *irr, size_t nirr,
-               double speed, const double *omega, size_t nfreq, double t_free,
+               const struct oracle_irregularity *irr, size_t nirr, double speed,
+               const double *omega, size_t nfreq, double t_free,
                const struct oracle_options *opt, double complex *c,
                double *residual);
 
@@ -85,7 +85,7 @@ int oracle_fit(const struct oracle_vehicle *veh,
  */
 int oracle_forces(const struct oracle_vehicle *veh,
                   const struct oracle_irregularity *irr, size_t nirr,
-                  double speed, const double *t, size_t nt,
-                  double max_step, double *f);
+                  double speed, const double *t, size_t nt, double max_step,
+                  double *f);
 
 #endif

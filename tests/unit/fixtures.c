@@ -27,8 +27,8 @@ static void rigid(struct ph_vehicle *v, double mass, double inertia,
     struct ph_vehicle_limits lim = {200, 64};
 
     error_problem_init(&pb);
-    cr_assert_eq(vehicle_rigid_body(mass, inertia, ax, k, &lim, v, &pb),
-                 PH_OK, "%s", pb.detail);
+    cr_assert_eq(vehicle_rigid_body(mass, inertia, ax, k, &lim, v, &pb), PH_OK,
+                 "%s", pb.detail);
 }
 
 void fx_half_car(struct ph_vehicle *v)

@@ -2140,12 +2140,12 @@ Test(codec, long_keys_are_cut_to_the_pointer_buffer)
 /* A matrices model's entries have a range, refused at the entry itself. */
 Test(codec, matrix_entries_beyond_the_range_name_the_entry)
 {
-    refuse(REQ(MATS("[[36000, 1e31], [1e31, 4000]]", QK, QS, QKT, QL, ""),
-               COS, ""),
-           NULL, false, PH_E_INVALID, "/vehicle/mass/0/1");
-    refuse(REQ(MATS(QM, "[[8e6, -8e6], [-8e6, -2e30]]", QS, QKT, QL, ""), COS,
+    refuse(REQ(MATS("[[36000, 1e31], [1e31, 4000]]", QK, QS, QKT, QL, ""), COS,
                ""),
-           NULL, false, PH_E_INVALID, "/vehicle/free_stiffness/1/1");
+           NULL, false, PH_E_INVALID, "/vehicle/mass/0/1");
+    refuse(
+        REQ(MATS(QM, "[[8e6, -8e6], [-8e6, -2e30]]", QS, QKT, QL, ""), COS, ""),
+        NULL, false, PH_E_INVALID, "/vehicle/free_stiffness/1/1");
     refuse(REQ(MATS(QM, QK, QS, "[[1e300]]", QL, ""), COS, ""), NULL, false,
            PH_E_INVALID, "/vehicle/contact_stiffness/0/0");
 }

@@ -110,9 +110,8 @@ Test(coefficients, single_mode_harmonics_are_alpha_times_phi)
                 for (size_t h = 0; h < r.nharm; h++) {
                     const struct ph_harmonic *hm = &r.harmonics[h];
 
-                    cr_expect_leq(fx_rel(hm->gamma,
-                                         hm->frequency_hz * b / speed),
-                                  1e-15);
+                    cr_expect_leq(
+                        fx_rel(hm->gamma, hm->frequency_hz * b / speed), 1e-15);
                     /* Products of rounded factors (1e-13), plus Phi's
                      * sensitivity to the rounding of gamma, which the
                      * spectrum and Phi compute in different orders: a
@@ -123,12 +122,12 @@ Test(coefficients, single_mode_harmonics_are_alpha_times_phi)
                                  1e-15 * hm->alpha[p] * M_PI * g /
                                      fmax(1.0, g * g - 1.0);
 
-                    cr_expect_leq(fabs(hm->coefficients[p] -
-                                       hm->alpha[p] * hm->phi),
-                                  tol, "b %g v %g h %zu p %zu: C %.17g "
-                                       "alpha phi %.17g",
-                                  b, speed, h, p, hm->coefficients[p],
-                                  hm->alpha[p] * hm->phi);
+                    cr_expect_leq(
+                        fabs(hm->coefficients[p] - hm->alpha[p] * hm->phi), tol,
+                        "b %g v %g h %zu p %zu: C %.17g "
+                        "alpha phi %.17g",
+                        b, speed, h, p, hm->coefficients[p],
+                        hm->alpha[p] * hm->phi);
                     cr_expect_eq(hm->envelope[p], hm->coefficients[p]);
                     sum += hm->coefficients[p];
                     sq += hm->coefficients[p] * hm->coefficients[p];
@@ -168,9 +167,9 @@ Test(coefficients, grouped_harmonic_sums_its_modes)
 
         cr_expect_leq(fx_rel(hm->coefficients[p], cabs(s)), 1e-15);
         cr_expect_leq(fabs(hm->phase[p] - carg(s)), 1e-15);
-        cr_expect_leq(fx_rel(hm->envelope[p],
-                             cabs(c[2 * 2 + p]) + cabs(c[3 * 2 + p])),
-                      1e-15);
+        cr_expect_leq(
+            fx_rel(hm->envelope[p], cabs(c[2 * 2 + p]) + cabs(c[3 * 2 + p])),
+            1e-15);
         /* Beating: the envelope exceeds the amplitude at t_free. */
         cr_expect_gt(hm->envelope[p], hm->coefficients[p]);
     }
@@ -185,8 +184,8 @@ Test(coefficients, an_offset_only_shifts_time)
 {
     struct ph_vehicle v;
     struct ph_modal md;
-    struct ph_irregularity a = cosine(0.01, 1.3, 0.0), b = cosine(0.01, 1.3,
-                                                                  7.5);
+    struct ph_irregularity a = cosine(0.01, 1.3, 0.0),
+                           b = cosine(0.01, 1.3, 7.5);
     struct ph_road ra, rb;
     double complex ca[8], cb[8];
     double ta, tb;
@@ -245,10 +244,9 @@ Test(coefficients, curves_agree_with_point_evaluations)
             cr_expect_leq(fx_rel(r.curves.phi[h * kb + i], pw.harmonics[h].phi),
                           1e-13);
             for (size_t p = 0; p < m; p++)
-                cr_expect_leq(
-                    fx_rel(r.curves.coef_bv[(h * m + p) * kb + i],
-                           pw.harmonics[h].coefficients[p]),
-                    1e-12, "b/v %g h %zu p %zu", bv, h, p);
+                cr_expect_leq(fx_rel(r.curves.coef_bv[(h * m + p) * kb + i],
+                                     pw.harmonics[h].coefficients[p]),
+                              1e-12, "b/v %g h %zu p %zu", bv, h, p);
         }
         coefficients_free(&pw);
     }
@@ -370,8 +368,7 @@ Test(coefficients, a_lifting_tyre_is_warned_about)
     compute(&md, &rd, &q, &r);
     cr_assert_gt(r.peak_bound[0], md.static_forces[0]);
     cr_expect_eq(r.nwarnings, 1);
-    cr_expect(strstr(r.warnings[0], "contact 0") != NULL, "%s",
-              r.warnings[0]);
+    cr_expect(strstr(r.warnings[0], "contact 0") != NULL, "%s", r.warnings[0]);
     coefficients_free(&r);
     compute(&md, &rs, &q, &r);
     cr_expect_lt(r.peak_bound[0], md.static_forces[0]);

@@ -37,11 +37,11 @@ Test(hash, matches_the_documented_canonical_form)
     size_t o = 0;
     unsigned int len = 0;
     char want[65], got[65];
-    const double qc[] = {36000, 0, 0, 4000,              /* M    */
-                         8e6,   -8e6, -8e6, 8e6,         /* Kbar */
-                         0,     1,                       /* Sv   */
-                         2.4e7,                          /* Kint */
-                         0};                             /* l    */
+    const double qc[] = {36000, 0,    0,    4000, /* M    */
+                         8e6,   -8e6, -8e6, 8e6,  /* Kbar */
+                         0,     1,                /* Sv   */
+                         2.4e7,                   /* Kint */
+                         0};                      /* l    */
 
     memcpy(buf, "potholed-vehicle-v1", 20); /* with its NUL */
     o = 20;
@@ -76,8 +76,7 @@ static char *response_of(const char *doc, char id[65])
 
     error_problem_init(&pb);
     engine_default_limits(&lim);
-    cr_assert_eq(codec_decode_request(doc, strlen(doc), &lim, false, &req,
-                                      &pb),
+    cr_assert_eq(codec_decode_request(doc, strlen(doc), &lim, false, &req, &pb),
                  PH_OK, "%s", pb.detail);
     cr_assert_eq(engine_decompose(&req.vehicle, id, &md, &pb), PH_OK, "%s",
                  pb.detail);
@@ -91,9 +90,9 @@ static char *response_of(const char *doc, char id[65])
 }
 
 #define ROAD                                                                   \
-    "\"irregularity\": {\"shape\": \"cosine\", \"depth\": 0.01, \"width\": "  \
-    "1.2}, \"speed\": 20, \"curves\": {\"speed\": {\"min\": 5, \"max\": 30, " \
-    "\"points\": 11}, \"b_over_v\": {\"min\": 0.01, \"max\": 1, \"points\": " \
+    "\"irregularity\": {\"shape\": \"cosine\", \"depth\": 0.01, \"width\": "   \
+    "1.2}, \"speed\": 20, \"curves\": {\"speed\": {\"min\": 5, \"max\": 30, "  \
+    "\"points\": 11}, \"b_over_v\": {\"min\": 0.01, \"max\": 1, \"points\": "  \
     "11}}"
 
 Test(hash, quarter_car_and_matrices_are_the_same_vehicle)

@@ -128,9 +128,9 @@ ParameterizedTest(enum kind *k, modal, properties)
             for (size_t i = 0; i < n; i++)
                 for (size_t q = 0; q < m; q++)
                     s += phi[i] * v.Sv[q * n + i] * v.Kint[q * m + p];
-            cr_expect_leq(fabs(md.scaling[j * m + p] -
-                               s / md.modal_stiffness[j]),
-                          1e-14 * mat_max(md.scaling, n * m));
+            cr_expect_leq(
+                fabs(md.scaling[j * m + p] - s / md.modal_stiffness[j]),
+                1e-14 * mat_max(md.scaling, n * m));
             cr_expect_leq(fabs(md.ak[j * m + p] - s),
                           1e-14 * mat_max(md.ak, n * m));
         }
@@ -215,8 +215,8 @@ Test(modal, lemma_fails_as_predicted_for_the_others)
         cr_expect_gt(md.lemma_residual, 1e-3, "%g", md.lemma_residual);
         cr_expect(!md.statically_determinate);
         cr_expect_leq(fx_rel(md.lemma_residual, lu), 1e-9,
-                      "decomposition %.17g, LU solve %.17g",
-                      md.lemma_residual, lu);
+                      "decomposition %.17g, LU solve %.17g", md.lemma_residual,
+                      lu);
         cr_expect_leq(fx_rel(md.lemma_direct, lu), 1e-9);
         modal_free(&md);
         vehicle_free(&v);
@@ -240,8 +240,8 @@ Test(modal, static_loads_carry_the_weight)
             cr_expect_gt(md.static_forces[p], 0.0);
             sum += md.static_forces[p];
         }
-        cr_expect_leq(fx_rel(sum, weight), 1e-12, "kind %d: %g vs %g", k,
-                      sum, weight);
+        cr_expect_leq(fx_rel(sum, weight), 1e-12, "kind %d: %g vs %g", k, sum,
+                      weight);
         modal_free(&md);
         vehicle_free(&v);
     }

@@ -90,8 +90,8 @@ static void build_road(enum road_kind k, struct ph_road *road,
         break;
     }
     error_problem_init(&pb);
-    cr_assert_eq(irregularity_validate(road, road->count > 1, &pb), PH_OK,
-                 "%s", pb.detail);
+    cr_assert_eq(irregularity_validate(road, road->count > 1, &pb), PH_OK, "%s",
+                 pb.detail);
     *norc = road->count;
     for (size_t i = 0; i < road->count; i++) {
         const struct ph_irregularity *it = &road->items[i];
@@ -146,13 +146,12 @@ ParameterizedTestParameters(oracle, coefficients)
                                sizeof(cases) / sizeof(cases[0]));
 }
 
-ParameterizedTest(struct oracle_case *tc, oracle, coefficients,
-                  .timeout = 120)
+ParameterizedTest(struct oracle_case *tc, oracle, coefficients, .timeout = 120)
 {
     static const char *vname[] = {"quarter car", "half car", "tridem",
                                   "8-DOF matrices"};
-    static const char *rname[] = {"cosine pothole", "half-sine bump",
-                                  "profile", "sequence"};
+    static const char *rname[] = {"cosine pothole", "half-sine bump", "profile",
+                                  "sequence"};
     struct ph_vehicle v;
     struct ph_modal md;
     struct ph_road road;
@@ -197,15 +196,13 @@ ParameterizedTest(struct oracle_case *tc, oracle, coefficients,
             double complex e = ce[j * m + p], o = co[j * m + p];
             /* 1e-6 of |c_jp|; a mode the road barely excites (below 1e-3
              * of the largest) is held to 1e-9 of the largest instead. */
-            double tol = cabs(e) >= 1e-3 * cmax ? 1e-6 * cabs(e)
-                                                : 1e-9 * cmax;
+            double tol = cabs(e) >= 1e-3 * cmax ? 1e-6 * cabs(e) : 1e-9 * cmax;
 
             cr_expect_leq(cabs(o - e), tol,
                           "%s, %s: mode %zu contact %zu: engine %.12g%+.12gi "
                           "oracle %.12g%+.12gi (|diff| %.3g, tol %.3g)",
-                          vname[tc->vehicle], rname[tc->road], j, p,
-                          creal(e), cimag(e), creal(o), cimag(o),
-                          cabs(o - e), tol);
+                          vname[tc->vehicle], rname[tc->road], j, p, creal(e),
+                          cimag(e), creal(o), cimag(o), cabs(o - e), tol);
             if (cabs(e) >= 1e-3 * cmax) {
                 cr_expect_leq(fx_rel(cabs(o), cabs(e)), 1e-6);
                 cr_expect_leq(fabs(carg(o / e)), 1e-6);

@@ -44,8 +44,8 @@ static void expect_printed(double got, double published, const char *what)
 
     /* 1e-12 of slack for the binary form of the printed decimal. */
     cr_expect_leq(fabs(got - published), tol * (1 + 1e-12),
-                  "%s: %.10g does not round to the published %.10g", what,
-                  got, published);
+                  "%s: %.10g does not round to the published %.10g", what, got,
+                  published);
 }
 
 /* Builds, decodes and runs the request of one paper point. */
@@ -81,8 +81,7 @@ static void run_point(json_t *vehicle, json_t *irregularity, double speed,
                  "%s", pb.detail);
     cr_assert_eq(engine_compute(&r->md, &r->req, &lim, &r->res, &pb), PH_OK,
                  "%s", pb.detail);
-    out = codec_encode_response(&r->req, r->id, &r->md, &r->res, NULL,
-                                &outlen);
+    out = codec_encode_response(&r->req, r->id, &r->md, &r->res, NULL, &outlen);
     cr_assert_not_null(out);
     r->doc = json_loadb(out, outlen, 0, &err);
     cr_assert_not_null(r->doc, "%s", err.text);
@@ -125,12 +124,11 @@ Test(paper, published_values)
                   json_number_value(json_object_get(pt, "speed")), &r);
         cr_assert_eq(r.md.n, json_array_size(freq), "%s", name);
         for (size_t j = 0; j < r.md.n; j++) {
-            snprintf(what, sizeof(what), "%s: frequency of mode %zu", name,
-                     j);
+            snprintf(what, sizeof(what), "%s: frequency of mode %zu", name, j);
             expect_printed(r.md.frequency_hz[j], num_at(freq, j), what);
             if (mass != NULL) {
-                snprintf(what, sizeof(what), "%s: modal mass of mode %zu",
-                         name, j);
+                snprintf(what, sizeof(what), "%s: modal mass of mode %zu", name,
+                         j);
                 expect_printed(r.md.modal_mass[j], num_at(mass, j), what);
             }
             for (size_t p = 0; p < r.md.m; p++) {
@@ -196,9 +194,8 @@ Test(paper, computed_values)
                       json_number_value(json_object_get(pt, "speed")), &r);
             gm = json_object_get(r.doc, "modes");
             gh = json_object_get(r.doc, "harmonics");
-            cr_assert_eq(json_array_size(gm),
-                         json_array_size(json_object_get(modes,
-                                                         "frequency_hz")));
+            cr_assert_eq(json_array_size(gm), json_array_size(json_object_get(
+                                                  modes, "frequency_hz")));
             for (size_t j = 0; j < json_array_size(gm); j++) {
                 json_t *m = json_array_get(gm, j);
                 json_t *esc =
@@ -222,11 +219,10 @@ Test(paper, computed_values)
                              num_at(esc, p)),
                         1e-9 * smax, "%s: mode %zu scaling %zu", name, j, p);
             }
-            cr_assert_eq(json_array_size(gh), json_array_size(eh), "%s",
-                         name);
+            cr_assert_eq(json_array_size(gh), json_array_size(eh), "%s", name);
             for (size_t h = 0; h < json_array_size(eh); h++) {
-                json_t *e = json_object_get(json_array_get(eh, h),
-                                            "coefficients");
+                json_t *e =
+                    json_object_get(json_array_get(eh, h), "coefficients");
 
                 for (size_t p = 0; p < json_array_size(e); p++)
                     cmax = fmax(cmax, num_at(e, p));
@@ -236,10 +232,9 @@ Test(paper, computed_values)
                 static const char *keys[] = {"coefficients", "envelope"};
 
                 cr_expect_leq(
-                    fx_rel(json_number_value(json_object_get(g,
-                                                             "frequency_hz")),
-                           json_number_value(json_object_get(e,
-                                                             "frequency_hz"))),
+                    fx_rel(
+                        json_number_value(json_object_get(g, "frequency_hz")),
+                        json_number_value(json_object_get(e, "frequency_hz"))),
                     1e-9);
                 cr_expect(json_equal(json_object_get(g, "modes"),
                                      json_object_get(e, "modes")),
@@ -253,8 +248,9 @@ Test(paper, computed_values)
                         /* 1e-9 of the point's largest coefficient, as
                          * check-paper.py. */
                         cr_expect_leq(fabs(num_at(gv, p) - num_at(ev, p)),
-                                      1e-9 * cmax, "%s: point %zu harmonic "
-                                                   "%zu %s[%zu]",
+                                      1e-9 * cmax,
+                                      "%s: point %zu harmonic "
+                                      "%zu %s[%zu]",
                                       name, k, h, keys[q], p);
                 }
             }
