@@ -168,6 +168,12 @@ ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,
                         NULL, "dsygvd failed (info %d)", (int)info);
         goto done;
     }
+    if (!isfinite(w2[n - 1])) {
+        st = error_fail(pb, PH_E_LIMIT, "/vehicle",
+                        "a natural frequency overflows double precision: "
+                        "the masses and stiffnesses are out of proportion");
+        goto done;
+    }
     if (!(w2[0] > MECHANISM_TOL * w2[n - 1])) {
         st = error_fail(pb, PH_E_STIFFNESS_NOT_SPD, "/vehicle",
                         "the lowest natural frequency is zero to rounding: "

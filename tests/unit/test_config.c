@@ -1,0 +1,157 @@
+/*
+ * test_config: the option table behind the flags, the POTHOLED_*
+ * environment variables and --help: defaults, precedence, and that every
+ * bad value is refused with a message naming it.
+ */
+#include <criterion/criterion.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "potholed/config.h"
+
+/* Parses args (NULL-terminated) with stderr captured into buf. */
+static int parse(struct ph_config *cfg, const char **args, char *buf,
+                 size_t len)
+{
+    char *argv[16];
+    int argc = 0, r;
+    FILE *err = fmemopen(buf, len, "w");
+
+    cr_assert_not_null(err);
+    while (args[argc] != NULL) {
+        argv[argc] = (char *)args[argc];
+        argc++;
+    }
+    config_defaults(cfg);
+    r = config_parse(cfg, argc, argv, err);
+    fclose(err);
+    return r;
+}
+
+Test(config, defaults)
+{
+    struct ph_config cfg;
+
+    config_defaults(&cfg);
+    cr_expect_eq(cfg.max_body_bytes, 1 << 20);
+    cr_expect_eq(cfg.limits.max_dofs, 200);
+    cr_expect_eq(cfg.limits.max_contacts, 64);
+}
+
+Test(config, flags_in_both_spellings)
+{
+    struct ph_config cfg;
+    char buf[256] = "";
+    const char *args[] = {"--max-dofs", "10",  "--max-contacts=3",
+                          "--max-work", "1e6", "file.json",
+                          "--max-dofs", "99",  NULL};
+
+    cr_expect_eq(parse(&cfg, args, buf, sizeof(buf)), 5);
+    cr_expect_eq(cfg.limits.max_dofs, 10);
+    cr_expect_eq(cfg.limits.max_contacts, 3);
+    cr_expect_eq(cfg.limits.max_work, 1e6);
+    cr_expect_str_eq(buf, "");
+}
+
+Test(config, environment_then_flags_win)
+{
+    struct ph_config cfg;
+    char buf[256] = "";
+    const char *none[] = {NULL};
+    const char *flag[] = {"--max-points", "50", NULL};
+
+    setenv("POTHOLED_MAX_POINTS", "77", 1);
+    setenv("POTHOLED_MAX_BODY_BYTES", "4096", 1);
+    cr_expect_eq(parse(&cfg, none, buf, sizeof(buf)), 0);
+    cr_expect_eq(cfg.limits.max_points, 77);
+    cr_expect_eq(cfg.max_body_bytes, 4096);
+    cr_expect_eq(parse(&cfg, flag, buf, sizeof(buf)), 2);
+    cr_expect_eq(cfg.limits.max_points, 50);
+    unsetenv("POTHOLED_MAX_POINTS");
+    unsetenv("POTHOLED_MAX_BODY_BYTES");
+}
+
+Test(config, double_dash_ends_the_flags)
+{
+    struct ph_config cfg;
+    char buf[256] = "";
+    const char *args[] = {"--max-dofs", "5", "--", "--odd-file-name", NULL};
+
+    cr_expect_eq(parse(&cfg, args, buf, sizeof(buf)), 3);
+    cr_expect_eq(cfg.limits.max_dofs, 5);
+}
+
+Test(config, bad_values_are_refused_by_name)
+{
+    static const char *bad[][3] = {
+        {"--max-dofs", "abc", "--max-dofs"},
+        {"--max-dofs", "-1", "--max-dofs"},
+        {"--max-dofs", "0", "--max-dofs"},    /* below the range */
+        {"--max-dofs", "2001", "--max-dofs"}, /* above the range */
+        {"--max-dofs", "1e3", "--max-dofs"},  /* not an integer  */
+        {"--max-dofs", "", "--max-dofs"},
+        {"--max-dofs", "99999999999999999999999", "--max-dofs"},
+        {"--max-work", "nan", "--max-work"},
+        {"--max-work", "inf", "--max-work"},
+        {"--max-curve-values", "0.5", "--max-curve-values"},
+        {"--max-body-bytes", "1", "--max-body-bytes"},
+    };
+
+    for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+        struct ph_config cfg;
+        char buf[256] = "";
+        const char *args[] = {bad[i][0], bad[i][1], NULL};
+
+        cr_expect_eq(parse(&cfg, args, buf, sizeof(buf)), -1, "%s %s",
+                     bad[i][0], bad[i][1]);
+        cr_expect(strstr(buf, bad[i][2]) != NULL, "message: %s", buf);
+    }
+}
+
+Test(config, a_missing_value_or_unknown_flag_is_refused)
+{
+    struct ph_config cfg;
+    char buf[256] = "";
+    const char *missing[] = {"--max-dofs", NULL};
+    const char *unknown[] = {"--max-dof", "3", NULL};
+
+    cr_expect_eq(parse(&cfg, missing, buf, sizeof(buf)), -1);
+    cr_expect(strstr(buf, "--max-dofs") != NULL, "%s", buf);
+    buf[0] = '\0';
+    cr_expect_eq(parse(&cfg, unknown, buf, sizeof(buf)), -1);
+    cr_expect(strstr(buf, "--max-dof'") != NULL, "%s", buf);
+}
+
+Test(config, a_bad_environment_value_names_the_variable)
+{
+    struct ph_config cfg;
+    char buf[256] = "";
+    const char *none[] = {NULL};
+
+    setenv("POTHOLED_MAX_CONTACTS", "many", 1);
+    cr_expect_eq(parse(&cfg, none, buf, sizeof(buf)), -1);
+    cr_expect(strstr(buf, "POTHOLED_MAX_CONTACTS") != NULL, "%s", buf);
+    unsetenv("POTHOLED_MAX_CONTACTS");
+}
+
+Test(config, usage_lists_every_flag_and_variable)
+{
+    char buf[8192] = "";
+    FILE *f = fmemopen(buf, sizeof(buf), "w");
+    static const char *names[] = {
+        "--max-dofs",           "POTHOLED_MAX_DOFS",
+        "--max-contacts",       "POTHOLED_MAX_CONTACTS",
+        "--max-points",         "POTHOLED_MAX_POINTS",
+        "--max-profile-points", "POTHOLED_MAX_PROFILE_POINTS",
+        "--max-irregularities", "POTHOLED_MAX_IRREGULARITIES",
+        "--max-curve-values",   "POTHOLED_MAX_CURVE_VALUES",
+        "--max-work",           "POTHOLED_MAX_WORK",
+        "--max-body-bytes",     "POTHOLED_MAX_BODY_BYTES"};
+
+    cr_assert_not_null(f);
+    config_usage(f);
+    fclose(f);
+    for (size_t i = 0; i < sizeof(names) / sizeof(names[0]); i++)
+        cr_expect(strstr(buf, names[i]) != NULL, "%s missing", names[i]);
+}
