@@ -79,18 +79,18 @@ static char *slurp(FILE *f, size_t max, size_t *len, struct ph_problem *pb)
     while (buf != NULL) {
         size_t got;
 
+        /* One byte past the limit is enough to know it is exceeded. */
+        if (n > max) {
+            free(buf);
+            error_fail(pb, PH_E_TOO_LARGE, NULL,
+                       "the request is larger than %zu bytes "
+                       "(--max-body-bytes)",
+                       max);
+            return NULL;
+        }
         if (n == cap) {
-            char *nb;
+            char *nb = realloc(buf, cap * 2);
 
-            if (cap > max) {
-                free(buf);
-                error_fail(pb, PH_E_TOO_LARGE, NULL,
-                           "the request is larger than %zu bytes "
-                           "(--max-body-bytes)",
-                           max);
-                return NULL;
-            }
-            nb = realloc(buf, cap * 2);
             if (nb == NULL)
                 break;
             buf = nb;
@@ -98,21 +98,13 @@ static char *slurp(FILE *f, size_t max, size_t *len, struct ph_problem *pb)
         }
         got = fread(buf + n, 1, cap - n, f);
         n += got;
-        if (got == 0) {
-            if (ferror(f)) {
-                free(buf);
-                error_fail(pb, PH_E_BAD_REQUEST, NULL,
-                           "the request could not be read");
-                return NULL;
-            }
-            if (n > max) {
-                free(buf);
-                error_fail(pb, PH_E_TOO_LARGE, NULL,
-                           "the request is larger than %zu bytes "
-                           "(--max-body-bytes)",
-                           max);
-                return NULL;
-            }
+        if (got == 0 && ferror(f)) {
+            free(buf);
+            error_fail(pb, PH_E_BAD_REQUEST, NULL,
+                       "the request could not be read");
+            return NULL;
+        }
+        if (got == 0 && n <= max) {
             *len = n;
             return buf;
         }

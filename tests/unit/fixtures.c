@@ -106,6 +106,37 @@ void fx_matrices8(struct ph_vehicle *v)
     }
 }
 
+void fx_vehicle(enum fx_kind kind, struct ph_vehicle *v)
+{
+    switch (kind) {
+    case FX_QUARTER:
+        fx_quarter_car(v, 8e6);
+        return;
+    case FX_HALF:
+        fx_half_car(v);
+        return;
+    case FX_TRIDEM:
+        fx_tridem(v);
+        return;
+    case FX_MATRICES8:
+    case FX_NKINDS:
+        fx_matrices8(v);
+        return;
+    }
+}
+
+struct ph_irregularity fx_shaped(enum ph_shape shape, double depth,
+                                 double width, double offset)
+{
+    struct ph_irregularity irr = {0};
+
+    irr.shape = shape;
+    irr.depth = depth;
+    irr.width = width;
+    irr.offset = offset;
+    return irr;
+}
+
 void fx_modal(const struct ph_vehicle *v, struct ph_modal *md)
 {
     struct ph_problem pb;

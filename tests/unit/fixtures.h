@@ -25,6 +25,14 @@ void fx_tridem(struct ph_vehicle *v);
  * spring, given as matrices: statically indeterminate. */
 void fx_matrices8(struct ph_vehicle *v);
 
+/* The four test vehicles by kind, for table-driven suites. */
+enum fx_kind { FX_QUARTER, FX_HALF, FX_TRIDEM, FX_MATRICES8, FX_NKINDS };
+void fx_vehicle(enum fx_kind kind, struct ph_vehicle *v);
+
+/* A cosine or half-sine irregularity (owning nothing). */
+struct ph_irregularity fx_shaped(enum ph_shape shape, double depth,
+                                 double width, double offset);
+
 /* modal_decompose that must succeed. */
 void fx_modal(const struct ph_vehicle *v, struct ph_modal *md);
 

@@ -26,13 +26,7 @@ static void road_of(struct ph_road *road, struct ph_irregularity *items,
 
 static struct ph_irregularity cosine(double a, double b, double o)
 {
-    struct ph_irregularity irr = {0};
-
-    irr.shape = PH_SHAPE_COSINE;
-    irr.depth = a;
-    irr.width = b;
-    irr.offset = o;
-    return irr;
+    return fx_shaped(PH_SHAPE_COSINE, a, b, o);
 }
 
 static void compute(const struct ph_modal *md, const struct ph_road *road,

@@ -14,27 +14,6 @@
 #include "potholed/coefficients.h"
 #include "potholed/modal.h"
 
-enum kind { QUARTER, HALF, TRIDEM, MATRICES8, NKINDS };
-
-static void build(enum kind k, struct ph_vehicle *v)
-{
-    switch (k) {
-    case QUARTER:
-        fx_quarter_car(v, 8e6);
-        return;
-    case HALF:
-        fx_half_car(v);
-        return;
-    case TRIDEM:
-        fx_tridem(v);
-        return;
-    case MATRICES8:
-    case NKINDS:
-        fx_matrices8(v);
-        return;
-    }
-}
-
 static double *supported(const struct ph_vehicle *v)
 {
     size_t n = v->n;
@@ -56,14 +35,15 @@ static double mat_max(const double *a, size_t count)
 
 ParameterizedTestParameters(modal, properties)
 {
-    static enum kind kinds[] = {QUARTER, HALF, TRIDEM, MATRICES8};
+    static enum fx_kind kinds[] = {FX_QUARTER, FX_HALF, FX_TRIDEM,
+                                   FX_MATRICES8};
 
-    return cr_make_param_array(enum kind, kinds, 4);
+    return cr_make_param_array(enum fx_kind, kinds, 4);
 }
 
 /* K phi = w^2 M phi, unit norm, the sign convention, M- and
  * K-orthogonality, ascending order, the definitions of m~, k~ and A. */
-ParameterizedTest(enum kind *k, modal, properties)
+ParameterizedTest(enum fx_kind *k, modal, properties)
 {
     struct ph_vehicle v;
     struct ph_modal md;
@@ -71,7 +51,7 @@ ParameterizedTest(enum kind *k, modal, properties)
     size_t n, m;
     double kmax, mmax;
 
-    build(*k, &v);
+    fx_vehicle(*k, &v);
     fx_modal(&v, &md);
     K = supported(&v);
     n = md.n;
@@ -181,13 +161,13 @@ static double lemma_by_lu(const struct ph_vehicle *v)
 
 Test(modal, lemma_holds_for_statically_determinate_vehicles)
 {
-    enum kind kinds[] = {QUARTER, HALF};
+    enum fx_kind kinds[] = {FX_QUARTER, FX_HALF};
 
     for (size_t i = 0; i < 2; i++) {
         struct ph_vehicle v;
         struct ph_modal md;
 
-        build(kinds[i], &v);
+        fx_vehicle(kinds[i], &v);
         fx_modal(&v, &md);
         /* A check of the whole decomposition: near machine precision. */
         cr_expect_lt(md.lemma_residual, 1e-12, "%g", md.lemma_residual);
@@ -201,14 +181,14 @@ Test(modal, lemma_holds_for_statically_determinate_vehicles)
 
 Test(modal, lemma_fails_as_predicted_for_the_others)
 {
-    enum kind kinds[] = {TRIDEM, MATRICES8};
+    enum fx_kind kinds[] = {FX_TRIDEM, FX_MATRICES8};
 
     for (size_t i = 0; i < 2; i++) {
         struct ph_vehicle v;
         struct ph_modal md;
         double lu;
 
-        build(kinds[i], &v);
+        fx_vehicle(kinds[i], &v);
         fx_modal(&v, &md);
         lu = lemma_by_lu(&v);
         /* A property of the vehicle, not a rounding error. */
@@ -225,12 +205,12 @@ Test(modal, lemma_fails_as_predicted_for_the_others)
 
 Test(modal, static_loads_carry_the_weight)
 {
-    for (int k = 0; k < NKINDS; k++) {
+    for (int k = 0; k < FX_NKINDS; k++) {
         struct ph_vehicle v;
         struct ph_modal md;
         double weight = 0.0, sum = 0.0;
 
-        build((enum kind)k, &v);
+        fx_vehicle((enum fx_kind)k, &v);
         fx_modal(&v, &md);
         for (size_t i = 0; i < v.n; i++)
             if (v.gravity[i])

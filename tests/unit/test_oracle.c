@@ -19,43 +19,11 @@
 #include "potholed/coefficients.h"
 #include "potholed/irregularity.h"
 
-enum vehicle_kind { QUARTER, HALF, TRIDEM, MATRICES8, NVEHICLES };
 enum road_kind { POTHOLE, BUMP, PROFILE, SEQUENCE, NROADS };
 
 static const double PX[] = {0.0, 0.2, 0.5, 0.8, 1.1, 1.4};
 static const double PR[] = {0.0, -0.01, -0.025, -0.02, -0.008, 0.0};
 #define NP (sizeof(PX) / sizeof(PX[0]))
-
-static void build_vehicle(enum vehicle_kind k, struct ph_vehicle *v)
-{
-    switch (k) {
-    case QUARTER:
-        fx_quarter_car(v, 8e6);
-        return;
-    case HALF:
-        fx_half_car(v);
-        return;
-    case TRIDEM:
-        fx_tridem(v);
-        return;
-    case MATRICES8:
-    case NVEHICLES:
-        fx_matrices8(v);
-        return;
-    }
-}
-
-static struct ph_irregularity shaped(enum ph_shape s, double a, double b,
-                                     double o)
-{
-    struct ph_irregularity irr = {0};
-
-    irr.shape = s;
-    irr.depth = a;
-    irr.width = b;
-    irr.offset = o;
-    return irr;
-}
 
 /* The engine's road and the same road for the oracle (which borrows the
  * profile arrays of the engine's copy). */
@@ -70,10 +38,10 @@ static void build_road(enum road_kind k, struct ph_road *road,
     cr_assert_not_null(road->items);
     switch (k) {
     case POTHOLE:
-        road->items[0] = shaped(PH_SHAPE_COSINE, 0.02, 1.0, 0.0);
+        road->items[0] = fx_shaped(PH_SHAPE_COSINE, 0.02, 1.0, 0.0);
         break;
     case BUMP:
-        road->items[0] = shaped(PH_SHAPE_HALF_SINE, -0.03, 0.6, 0.0);
+        road->items[0] = fx_shaped(PH_SHAPE_HALF_SINE, -0.03, 0.6, 0.0);
         break;
     case PROFILE:
         road->items[0].shape = PH_SHAPE_PROFILE;
@@ -85,8 +53,8 @@ static void build_road(enum road_kind k, struct ph_road *road,
         break;
     case SEQUENCE:
     case NROADS:
-        road->items[0] = shaped(PH_SHAPE_COSINE, 0.01, 0.8, 0.0);
-        road->items[1] = shaped(PH_SHAPE_HALF_SINE, -0.02, 0.5, 2.5);
+        road->items[0] = fx_shaped(PH_SHAPE_COSINE, 0.01, 0.8, 0.0);
+        road->items[1] = fx_shaped(PH_SHAPE_HALF_SINE, -0.02, 0.5, 2.5);
         break;
     }
     error_problem_init(&pb);
@@ -130,18 +98,18 @@ static double *supported(const struct ph_vehicle *v)
 }
 
 struct oracle_case {
-    enum vehicle_kind vehicle;
+    enum fx_kind vehicle;
     enum road_kind road;
 };
 
 ParameterizedTestParameters(oracle, coefficients)
 {
-    static struct oracle_case cases[NVEHICLES * NROADS];
+    static struct oracle_case cases[FX_NKINDS * NROADS];
 
-    for (int v = 0; v < NVEHICLES; v++)
+    for (int v = 0; v < FX_NKINDS; v++)
         for (int r = 0; r < NROADS; r++)
             cases[v * NROADS + r] =
-                (struct oracle_case){(enum vehicle_kind)v, (enum road_kind)r};
+                (struct oracle_case){(enum fx_kind)v, (enum road_kind)r};
     return cr_make_param_array(struct oracle_case, cases,
                                sizeof(cases) / sizeof(cases[0]));
 }
@@ -157,14 +125,14 @@ ParameterizedTest(struct oracle_case *tc, oracle, coefficients, .timeout = 120)
     struct ph_road road;
     struct oracle_irregularity orc[2];
     size_t norc, n, m;
-    double speed = tc->vehicle == HALF ? 10.0 : 15.0, t_free, resid = -1;
+    double speed = tc->vehicle == FX_HALF ? 10.0 : 15.0, t_free, resid = -1;
     /* Two half-car axle-hop modes are 0.022 Hz apart: the fit needs about
      * one beat period to tell them apart. */
-    struct oracle_options opt = {tc->vehicle == HALF ? 50.0 : 20.0, 0.0};
+    struct oracle_options opt = {tc->vehicle == FX_HALF ? 50.0 : 20.0, 0.0};
     double complex *ce, *co;
     double *K, cmax = 0.0;
 
-    build_vehicle(tc->vehicle, &v);
+    fx_vehicle(tc->vehicle, &v);
     fx_modal(&v, &md);
     build_road(tc->road, &road, orc, &norc);
     n = md.n;
