@@ -13,7 +13,8 @@ CSTD    := -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L
 OPT     ?= -O2 -g
 CFLAGS  ?=
 LDFLAGS ?=
-LIBS    := -ljansson -llapacke -llapack -lblas -lcrypto -lm -ldl
+LIBS    := -lmicrohttpd -ljansson -llapacke -llapack -lblas -lcrypto -lm \
+           -ldl -lpthread
 
 ifdef SANITIZE
 BUILD   := build/sanitize
@@ -30,7 +31,8 @@ ALL_LDFLAGS = $(SANFLAGS) $(LDFLAGS)
 # The engine and codec, shared by the binary, the tests and the benchmark.
 LIB_SRC := src/error.c src/vehicle.c src/modal.c src/irregularity.c \
            src/coefficients.c src/hash.c src/codec.c src/engine.c \
-           src/config.c
+           src/config.c src/cache.c src/metrics.c src/service.c \
+           src/routes.c src/http.c $(wildcard src/handlers/*.c)
 LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/%.o)
 
 BIN      := $(BUILD)/potholed
@@ -49,7 +51,15 @@ $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
-$(BIN): $(BUILD)/src/main.o $(LIB_OBJ)
+$(BUILD)/gen/%.o: $(BUILD)/gen/%.c
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+
+# openapi.yaml, embedded in the binary for GET /openapi.yaml.
+$(BUILD)/gen/openapi.c: openapi.yaml scripts/embed.py
+	@mkdir -p $(dir $@)
+	python3 scripts/embed.py openapi.yaml potholed_openapi > $@
+
+$(BIN): $(BUILD)/src/main.o $(BUILD)/gen/openapi.o $(LIB_OBJ)
 	$(CC) $(ALL_LDFLAGS) $^ $(LIBS) -o $@
 
 # The tests find the binary and the examples through these.

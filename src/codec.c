@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #define PTR_LEN PH_PROBLEM_POINTER_LEN
 
@@ -1031,4 +1032,140 @@ char *codec_encode_problem(const struct ph_problem *pb, size_t *len)
     }
     set(&e, o, "errors", errs);
     return finish(&e, o, len);
+}
+
+/* ---- log lines ---------------------------------------------------------- */
+
+/* UTC with milliseconds, ISO 8601. */
+static void timestamp(char *buf, size_t len)
+{
+    struct timespec ts;
+    struct tm tm;
+
+    clock_gettime(CLOCK_REALTIME, &ts);
+    gmtime_r(&ts.tv_sec, &tm);
+    snprintf(buf, len, "%04d-%02d-%02dT%02d:%02d:%02d.%03ldZ",
+             tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour,
+             tm.tm_min, tm.tm_sec, ts.tv_nsec / 1000000);
+}
+
+/* A JSON line of o (stolen), newline-terminated. */
+static char *json_line(json_t *o)
+{
+    char *s = NULL, *line = NULL;
+    size_t n;
+
+    if (o != NULL)
+        s = json_dumps(o, JSON_COMPACT | JSON_REAL_PRECISION(6) |
+                              JSON_ENSURE_ASCII);
+    json_decref(o);
+    if (s == NULL)
+        return NULL;
+    n = strlen(s);
+    line = malloc(n + 2);
+    if (line != NULL) {
+        memcpy(line, s, n);
+        line[n] = '\n';
+        line[n + 1] = '\0';
+    }
+    free(s);
+    return line;
+}
+
+/* Client text made printable for the text log: no spaces, no controls. */
+static void printable(char *out, size_t len, const char *in)
+{
+    size_t o = 0;
+
+    for (const char *p = in; *p && o + 1 < len; p++)
+        out[o++] =
+            ((unsigned char)*p <= 0x20 || (unsigned char)*p >= 0x7f) ? '?' : *p;
+    out[o] = '\0';
+}
+
+/* Bytes of a client-supplied string kept in a log line. */
+#define LOG_TEXT_MAX 256
+
+/* s cut to LOG_TEXT_MAX bytes as valid UTF-8 (a raw path may be anything:
+ * invalid sequences are replaced). */
+static json_t *log_text(const char *s)
+{
+    char buf[LOG_TEXT_MAX + 1];
+    size_t o = 0;
+
+    for (const unsigned char *p = (const unsigned char *)s;
+         *p && o < LOG_TEXT_MAX; p++)
+        buf[o++] = (*p < 0x20 || *p >= 0x7f) ? '?' : (char)*p;
+    buf[o] = '\0';
+    return json_string(buf);
+}
+
+char *codec_encode_access_log(bool json, const char *method, const char *path,
+                              int status, size_t bytes, double seconds,
+                              const char *vehicle_id, const char *cache)
+{
+    char t[40];
+
+    timestamp(t, sizeof(t));
+    if (json) {
+        struct enc e = {true};
+        json_t *o = json_object();
+
+        if (o == NULL)
+            return NULL;
+        set(&e, o, "time", json_string(t));
+        set(&e, o, "method", log_text(method));
+        set(&e, o, "path", log_text(path));
+        set(&e, o, "status", json_integer(status));
+        set(&e, o, "bytes", json_integer((json_int_t)bytes));
+        set(&e, o, "duration_ms", num(&e, seconds * 1e3));
+        set(&e, o, "vehicle_id",
+            vehicle_id ? json_string(vehicle_id) : json_null());
+        set(&e, o, "cache", cache ? json_string(cache) : json_null());
+        if (!e.ok) {
+            json_decref(o);
+            return NULL;
+        }
+        return json_line(o);
+    }
+    {
+        char m[32], p[LOG_TEXT_MAX + 1], *line = malloc(512 + LOG_TEXT_MAX);
+
+        if (line == NULL)
+            return NULL;
+        printable(m, sizeof(m), method);
+        printable(p, sizeof(p), path);
+        snprintf(line, 512 + LOG_TEXT_MAX, "%s %s %s %d %zu %.3f %s %s\n", t, m,
+                 p, status, bytes, seconds * 1e3, vehicle_id ? vehicle_id : "-",
+                 cache ? cache : "-");
+        return line;
+    }
+}
+
+char *codec_encode_log(bool json, const char *level, const char *msg)
+{
+    char t[40];
+
+    timestamp(t, sizeof(t));
+    if (json) {
+        json_t *o = json_object();
+
+        if (o == NULL)
+            return NULL;
+        if (json_object_set_new(o, "time", json_string(t)) ||
+            json_object_set_new(o, "level", json_string(level)) ||
+            json_object_set_new(o, "msg", log_text(msg))) {
+            json_decref(o);
+            return NULL;
+        }
+        return json_line(o);
+    }
+    {
+        size_t len = strlen(t) + strlen(level) + strlen(msg) + 4;
+        char *line = malloc(len);
+
+        if (line != NULL)
+            snprintf(line, len, "%s %s %s\n", t, level, msg);
+        return line;
+    }
 }

@@ -4,12 +4,14 @@
  */
 #include "potholed/config.h"
 
+#include <arpa/inet.h>
 #include <errno.h>
 #include <limits.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
-enum kind { SIZE, REAL };
+enum kind { SIZE, REAL, TEXT, LOGFMT };
 
 struct option {
     const char *flag; /* "--max-dofs"; the variable is POTHOLED_MAX_DOFS */
@@ -38,15 +40,107 @@ static const struct option OPTIONS[] = {
      "largest cost of one request, in complex exponentials"},
     {"--max-body-bytes", SIZE, OFF(max_body_bytes), 2, 1073741824,
      "largest request body, in bytes"},
+    {"--bind", TEXT, OFF(bind), 0, 0,
+     "serve: IPv4 address to listen on (0.0.0.0 for every interface)"},
+    {"--port", SIZE, OFF(port), 0, 65535,
+     "serve: TCP port to listen on; 0 picks a free one (logged)"},
+    {"--threads", SIZE, OFF(threads), 1, 256,
+     "serve: worker threads (default: the CPUs online)"},
+    {"--cache-entries", SIZE, OFF(cache_entries), 1, 10000000,
+     "serve: most vehicle decompositions kept in the cache"},
+    {"--cache-bytes", SIZE, OFF(cache_bytes), 1024, 68719476736.0,
+     "serve: most bytes of matrices kept in the cache"},
+    {"--timeout", SIZE, OFF(timeout), 1, 86400,
+     "serve: seconds an idle or slow connection is kept"},
+    {"--drain-seconds", SIZE, OFF(drain_seconds), 0, 3600,
+     "serve: seconds requests in flight get to finish on SIGTERM"},
+    {"--connection-limit", SIZE, OFF(connection_limit), 1, 65536,
+     "serve: most open connections"},
+    {"--per-ip-connection-limit", SIZE, OFF(per_ip_limit), 1, 65536,
+     "serve: most open connections from one client address"},
+    {"--listen-backlog", SIZE, OFF(listen_backlog), 1, 65535,
+     "serve: listen queue length"},
+    {"--cors-origin", TEXT, OFF(cors_origin), 0, 0,
+     "serve: origins allowed by CORS: none (default), *, or a comma list"},
+    {"--log-format", LOGFMT, OFF(log_format), 0, 0,
+     "serve: access log on stderr: json (default) or text"},
 };
 
 #define NOPTIONS (sizeof(OPTIONS) / sizeof(OPTIONS[0]))
 
 void config_defaults(struct ph_config *cfg)
 {
+    long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+
     memset(cfg, 0, sizeof(*cfg));
     engine_default_limits(&cfg->limits);
     cfg->max_body_bytes = 1 << 20;
+    snprintf(cfg->bind, sizeof(cfg->bind), "127.0.0.1");
+    cfg->port = 8080;
+    cfg->threads = cpus > 0 ? (size_t)cpus : 1;
+    cfg->cache_entries = 1024;
+    cfg->cache_bytes = (size_t)64 << 20;
+    cfg->timeout = 30;
+    cfg->drain_seconds = 10;
+    cfg->connection_limit = 1024;
+    cfg->per_ip_limit = 64;
+    cfg->listen_backlog = 128;
+    cfg->cors_origin[0] = '\0';
+    cfg->log_format = PH_LOG_JSON;
+}
+
+/* A comma list of http(s) origins without paths, or "*", or "". */
+static bool cors_list_ok(const char *text)
+{
+    const char *p = text;
+
+    if (strcmp(text, "*") == 0 || text[0] == '\0')
+        return true;
+    while (*p) {
+        size_t len = strcspn(p, ",");
+        const char *rest;
+
+        if (strncmp(p, "http://", 7) == 0)
+            rest = p + 7;
+        else if (strncmp(p, "https://", 8) == 0)
+            rest = p + 8;
+        else
+            return false;
+        if ((size_t)(rest - p) >= len ||
+            memchr(rest, '/', len - (size_t)(rest - p)))
+            return false;
+        for (const char *c = p; c < p + len; c++)
+            if (*c == ' ' || *c == '*' || (unsigned char)*c < 0x21)
+                return false;
+        p += len;
+        if (*p == ',')
+            p++;
+        if (*p == '\0' && p[-1] == ',')
+            return false;
+    }
+    return true;
+}
+
+bool config_cors_allows(const struct ph_config *cfg, const char *origin)
+{
+    const char *p = cfg->cors_origin;
+    size_t olen;
+
+    if (origin == NULL || p[0] == '\0')
+        return false;
+    if (strcmp(p, "*") == 0)
+        return true;
+    olen = strlen(origin);
+    while (*p) {
+        size_t len = strcspn(p, ",");
+
+        if (len == olen && strncmp(p, origin, len) == 0)
+            return true;
+        p += len;
+        if (*p == ',')
+            p++;
+    }
+    return false;
 }
 
 /* "--max-dofs" -> "POTHOLED_MAX_DOFS" */
@@ -64,11 +158,49 @@ static void *field(struct ph_config *cfg, const struct option *o)
     return (char *)cfg + o->offset;
 }
 
-static double current(struct ph_config *cfg, const struct option *o)
+/* The setting's current value as text. */
+static void current(struct ph_config *cfg, const struct option *o, char *buf,
+                    size_t len)
 {
-    if (o->kind == SIZE)
-        return (double)*(size_t *)field(cfg, o);
-    return *(double *)field(cfg, o);
+    switch (o->kind) {
+    case SIZE:
+        snprintf(buf, len, "%zu", *(size_t *)field(cfg, o));
+        return;
+    case REAL:
+        snprintf(buf, len, "%.6g", *(double *)field(cfg, o));
+        return;
+    case TEXT:
+        snprintf(buf, len, "%s",
+                 *(char *)field(cfg, o) ? (char *)field(cfg, o) : "(none)");
+        return;
+    case LOGFMT:
+        snprintf(buf, len, "%s",
+                 cfg->log_format == PH_LOG_JSON ? "json" : "text");
+        return;
+    }
+}
+
+/* What a value of o must be, for messages. */
+static void expected(const struct option *o, char *buf, size_t len)
+{
+    switch (o->kind) {
+    case SIZE:
+        snprintf(buf, len, "an integer from %.0f to %.0f", o->min, o->max);
+        return;
+    case REAL:
+        snprintf(buf, len, "a number from %g to %g", o->min, o->max);
+        return;
+    case TEXT:
+        snprintf(buf, len, "%s",
+                 o->offset == OFF(bind)
+                     ? "an IPv4 address such as 127.0.0.1"
+                     : "*, or a comma list of origins such as "
+                       "https://a.example,http://localhost:3000");
+        return;
+    case LOGFMT:
+        snprintf(buf, len, "json or text");
+        return;
+    }
 }
 
 /* Parses and range-checks text for o; false on any fault. */
@@ -78,7 +210,31 @@ static bool assign(struct ph_config *cfg, const struct option *o,
     char *end;
     double x;
 
-    if (text == NULL || *text == '\0')
+    if (text == NULL)
+        return false;
+    if (o->kind == TEXT) {
+        size_t cap = o->offset == OFF(bind) ? sizeof(cfg->bind)
+                                            : sizeof(cfg->cors_origin);
+        struct in_addr a;
+
+        if (strlen(text) >= cap)
+            return false;
+        if (o->offset == OFF(bind) ? inet_pton(AF_INET, text, &a) != 1
+                                   : !cors_list_ok(text))
+            return false;
+        memcpy(field(cfg, o), text, strlen(text) + 1);
+        return true;
+    }
+    if (o->kind == LOGFMT) {
+        if (strcmp(text, "json") == 0)
+            cfg->log_format = PH_LOG_JSON;
+        else if (strcmp(text, "text") == 0)
+            cfg->log_format = PH_LOG_TEXT;
+        else
+            return false;
+        return true;
+    }
+    if (*text == '\0')
         return false;
     errno = 0;
     if (o->kind == SIZE) {
@@ -100,6 +256,15 @@ static bool assign(struct ph_config *cfg, const struct option *o,
     return true;
 }
 
+static void bad_value(FILE *err, const char *what, const char *val,
+                      const struct option *o)
+{
+    char want[160];
+
+    expected(o, want, sizeof(want));
+    fprintf(err, "potholed: bad value '%s' for %s: %s\n", val, what, want);
+}
+
 int config_parse(struct ph_config *cfg, int argc, char **argv, FILE *err)
 {
     char name[64];
@@ -111,12 +276,7 @@ int config_parse(struct ph_config *cfg, int argc, char **argv, FILE *err)
         env_name(&OPTIONS[k], name, sizeof(name));
         val = getenv(name);
         if (val != NULL && !assign(cfg, &OPTIONS[k], val)) {
-            fprintf(err,
-                    "potholed: bad value '%s' for %s: %s from %.0f to "
-                    "%.0f\n",
-                    val, name,
-                    OPTIONS[k].kind == SIZE ? "an integer" : "a number",
-                    OPTIONS[k].min, OPTIONS[k].max);
+            bad_value(err, name, val, &OPTIONS[k]);
             return -1;
         }
     }
@@ -143,12 +303,7 @@ int config_parse(struct ph_config *cfg, int argc, char **argv, FILE *err)
         else if (i + 1 < argc)
             val = argv[++i];
         if (!assign(cfg, o, val)) {
-            fprintf(err,
-                    "potholed: bad value '%s' for %s: %s from %.0f to "
-                    "%.0f\n",
-                    val ? val : "", o->flag,
-                    o->kind == SIZE ? "an integer" : "a number", o->min,
-                    o->max);
+            bad_value(err, o->flag, val ? val : "", o);
             return -1;
         }
     }
@@ -165,8 +320,11 @@ void config_usage(FILE *out)
     config_defaults(&def);
     fprintf(out, "Options (flag, environment variable, default):\n");
     for (size_t k = 0; k < NOPTIONS; k++) {
+        char val[64];
+
         env_name(&OPTIONS[k], name, sizeof(name));
-        fprintf(out, "  %-22s %-30s %.0f\n      %s\n", OPTIONS[k].flag, name,
-                current(&def, &OPTIONS[k]), OPTIONS[k].help);
+        current(&def, &OPTIONS[k], val, sizeof(val));
+        fprintf(out, "  %-26s %-34s %s\n      %s\n", OPTIONS[k].flag, name, val,
+                OPTIONS[k].help);
     }
 }

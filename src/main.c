@@ -5,14 +5,24 @@
  * line was refused (the problem document is on stderr), 1 internal failure.
  */
 #include <dlfcn.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "potholed/codec.h"
 #include "potholed/config.h"
 #include "potholed/engine.h"
+#include "potholed/http.h"
+#include "potholed/service.h"
+
+/* openapi.yaml, embedded at build time (build/gen/openapi.c). */
+extern const char potholed_openapi[];
+extern const size_t potholed_openapi_len;
 
 #ifndef POTHOLED_VERSION
 #define POTHOLED_VERSION "0.1.0"
@@ -29,6 +39,8 @@ static void usage(FILE *out)
             "document (FILE, or\n"
             "                                        stdin), print the "
             "response on stdout\n"
+            "  potholed serve [OPTIONS]              run the HTTP daemon "
+            "(see README)\n"
             "  potholed --help | --version\n\n"
             "Exit status: 0 done; 2 invalid request or command line (an "
             "RFC 9457 problem\ndocument on stderr); 1 internal failure.\n\n",
@@ -185,6 +197,99 @@ static int cmd_compute(int argc, char **argv)
     return status;
 }
 
+static void log_line(const struct ph_config *cfg, const char *level,
+                     const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+static void log_line(const struct ph_config *cfg, const char *level,
+                     const char *fmt, ...)
+{
+    char msg[512], *line;
+    va_list ap;
+
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof(msg), fmt, ap);
+    va_end(ap);
+    line = codec_encode_log(cfg->log_format == PH_LOG_JSON, level, msg);
+    if (line != NULL) {
+        fputs(line, stderr);
+        free(line);
+    }
+}
+
+/*
+ * SIGTERM or SIGINT: /readyz turns 503, the listening socket is quiesced,
+ * requests in flight get up to --drain-seconds to finish, then exit 0.
+ */
+static void drain(struct ph_service *svc, struct ph_http *h, int sig)
+{
+    struct timespec tick = {0, 10 * 1000 * 1000};
+    double waited = 0.0;
+    long left;
+
+    atomic_store(&svc->draining, true);
+    http_quiesce(h);
+    log_line(&svc->cfg, "info", "signal %d: draining (up to %zu s)", sig,
+             svc->cfg.drain_seconds);
+    while ((left = metrics_inflight_now(svc->metrics)) > 0 &&
+           waited < (double)svc->cfg.drain_seconds) {
+        nanosleep(&tick, NULL);
+        waited += 0.01;
+    }
+    if (left > 0)
+        log_line(&svc->cfg, "warning",
+                 "drain time is up with %ld requests in flight", left);
+    else
+        log_line(&svc->cfg, "info", "drained: no request in flight");
+}
+
+static int cmd_serve(int argc, char **argv)
+{
+    struct ph_config cfg;
+    struct ph_service svc;
+    struct ph_http *h;
+    sigset_t sigs;
+    unsigned port = 0;
+    int first, sig = 0;
+
+    config_defaults(&cfg);
+    first = config_parse(&cfg, argc, argv, stderr);
+    if (first < 0)
+        return 2;
+    if (first < argc) {
+        fprintf(stderr,
+                "potholed: serve takes no argument '%s' (see "
+                "--help)\n",
+                argv[first]);
+        return 2;
+    }
+    if (service_init(&svc, &cfg, potholed_openapi, potholed_openapi_len) !=
+        PH_OK) {
+        fprintf(stderr, "potholed: out of memory\n");
+        return 1;
+    }
+    /* Every thread libmicrohttpd starts inherits this mask, so the signals
+     * reach sigwait below and nothing else. */
+    sigemptyset(&sigs);
+    sigaddset(&sigs, SIGTERM);
+    sigaddset(&sigs, SIGINT);
+    pthread_sigmask(SIG_BLOCK, &sigs, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    h = http_start(&svc, &port);
+    if (h == NULL) {
+        service_free(&svc);
+        return 1;
+    }
+    log_line(&cfg, "info", "listening on %s:%u", cfg.bind, port);
+    while (sigwait(&sigs, &sig) != 0)
+        ;
+    drain(&svc, h, sig);
+    http_stop(h);
+    service_free(&svc);
+    log_line(&cfg, "info", "stopped");
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     single_threaded_blas();
@@ -202,6 +307,8 @@ int main(int argc, char **argv)
     }
     if (strcmp(argv[1], "compute") == 0)
         return cmd_compute(argc - 2, argv + 2);
+    if (strcmp(argv[1], "serve") == 0)
+        return cmd_serve(argc - 2, argv + 2);
     fprintf(stderr, "potholed: unknown command '%s' (see --help)\n", argv[1]);
     return 2;
 }

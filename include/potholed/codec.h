@@ -57,4 +57,18 @@ char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
 /* The RFC 9457 problem document of pb. */
 char *codec_encode_problem(const struct ph_problem *pb, size_t *len);
 
+/*
+ * One access-log line, newline-terminated: a JSON object {time, method,
+ * path, status, bytes, duration_ms, vehicle_id, cache} when json, else
+ * "time method path status bytes duration_ms vehicle_id cache" with "-" for
+ * absent values.  vehicle_id and cache may be NULL.  Client-supplied text
+ * (method, path) is escaped, never trusted.
+ */
+char *codec_encode_access_log(bool json, const char *method, const char *path,
+                              int status, size_t bytes, double seconds,
+                              const char *vehicle_id, const char *cache);
+
+/* One log line {time, level, msg} (or "time level msg"), newline-ended. */
+char *codec_encode_log(bool json, const char *level, const char *msg);
+
 #endif

@@ -15,9 +15,24 @@
 
 #include "potholed/engine.h"
 
+enum ph_log_format { PH_LOG_JSON, PH_LOG_TEXT };
+
 struct ph_config {
     struct ph_limits limits;
-    size_t max_body_bytes; /* request body, default 1 MiB */
+    size_t max_body_bytes; /* request body, default 1 MiB                */
+    /* The daemon (serve). */
+    char bind[64];           /* listen address, default 127.0.0.1          */
+    size_t port;             /* default 8080; 0 picks a free port          */
+    size_t threads;          /* thread pool, default the CPUs online       */
+    size_t cache_entries;    /* cached decompositions, default 1024        */
+    size_t cache_bytes;      /* their bytes, default 64 MiB                */
+    size_t timeout;          /* idle connection timeout, s, default 30     */
+    size_t drain_seconds;    /* SIGTERM drain, s, default 10               */
+    size_t connection_limit; /* open connections, default 1024             */
+    size_t per_ip_limit;     /* open connections per client IP, 64         */
+    size_t listen_backlog;   /* default 128                                */
+    char cors_origin[1024];  /* "" none, "*", or comma-separated origins  */
+    enum ph_log_format log_format; /* json (default) or text              */
 };
 
 void config_defaults(struct ph_config *cfg);
@@ -32,5 +47,8 @@ int config_parse(struct ph_config *cfg, int argc, char **argv, FILE *err);
 
 /* Prints the flags with their variables and defaults. */
 void config_usage(FILE *out);
+
+/* True when origin is allowed by cfg->cors_origin ("*" allows any). */
+bool config_cors_allows(const struct ph_config *cfg, const char *origin);
 
 #endif

@@ -1,0 +1,38 @@
+/*
+ * handlers: one function per endpoint, each a few dozen lines of glue
+ * between the service's structs, the codec, the engine and the cache.
+ */
+#ifndef POTHOLED_HANDLERS_H
+#define POTHOLED_HANDLERS_H
+
+#include "potholed/service.h"
+
+typedef void ph_handler(struct ph_service *svc,
+                        const struct ph_http_request *req,
+                        struct ph_http_reply *reply);
+
+ph_handler handle_coefficients;  /* POST /coefficients   */
+ph_handler handle_vehicles_post; /* POST /vehicles      */
+ph_handler handle_vehicle_get;   /* GET /vehicles/{id}   */
+ph_handler handle_livez;         /* GET /livez           */
+ph_handler handle_readyz;        /* GET /readyz          */
+ph_handler handle_metrics;       /* GET /metrics         */
+ph_handler handle_openapi;       /* GET /openapi.yaml    */
+
+/*
+ * Shared by the POST handlers: refuses (415) a body that is not JSON.
+ * Returns true when the request may go on.
+ */
+bool handlers_json_body(const struct ph_http_request *req,
+                        struct ph_http_reply *reply);
+
+/*
+ * The decomposition of a decoded vehicle from the cache, or computed and
+ * cached on a miss.  Returns a referenced entry (cache_unref it) and sets
+ * *hit, or NULL with pb filled.  A hit never calls LAPACK.
+ */
+struct ph_cache_entry *handlers_decomposition(struct ph_service *svc,
+                                              const struct ph_vehicle *v,
+                                              bool *hit, struct ph_problem *pb);
+
+#endif

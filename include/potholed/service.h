@@ -1,0 +1,81 @@
+/*
+ * service: what every handler shares: the configuration, the cache, the
+ * metrics and the draining flag, and the network-free request and reply
+ * that the HTTP layer translates from and to libmicrohttpd.  Handlers see
+ * only these structs, so the Criterion suites call them without a socket.
+ */
+#ifndef POTHOLED_SERVICE_H
+#define POTHOLED_SERVICE_H
+
+#include <stdatomic.h>
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "potholed/cache.h"
+#include "potholed/config.h"
+#include "potholed/error.h"
+#include "potholed/metrics.h"
+
+struct ph_service {
+    struct ph_config cfg;
+    struct ph_cache *cache;
+    struct ph_metrics *metrics;
+    atomic_bool draining;
+    const char *openapi; /* the spec, embedded at build time (borrowed) */
+    size_t openapi_len;
+};
+
+/* One request as the handlers see it; every pointer is borrowed. */
+struct ph_http_request {
+    const char *method;       /* "GET", "POST", ...                  */
+    const char *path;         /* without the query                   */
+    const char *content_type; /* NULL when absent                    */
+    const char *body;         /* NULL when there is none             */
+    size_t body_len;
+};
+
+/* One reply.  body is owned (free) unless static_body is set. */
+struct ph_http_reply {
+    int status;
+    const char *content_type; /* a static string                    */
+    char *body;               /* malloc'd, or NULL                  */
+    const char *static_body;  /* a borrowed body, never freed       */
+    size_t len;
+    char location[96];   /* "" or the Location header          */
+    char allow[64];      /* "" or the Allow header             */
+    enum ph_route route; /* for metrics and the access log     */
+    char vehicle_id[PH_VEHICLE_ID_LEN + 1]; /* "" or the vehicle      */
+    const char *cache; /* "hit", "miss" or NULL              */
+};
+
+/*
+ * Builds a service from cfg: the cache with its bounds and the metrics.
+ * Returns PH_OK or PH_E_NOMEM (then nothing is left allocated).
+ */
+ph_status service_init(struct ph_service *svc, const struct ph_config *cfg,
+                       const char *openapi, size_t openapi_len);
+void service_free(struct ph_service *svc);
+
+/* Fills reply with the problem document of pb (its status and type). */
+void service_problem(struct ph_http_reply *reply, const struct ph_problem *pb);
+
+/* A problem of one code and detail, for the HTTP layer's own refusals. */
+void service_refuse(struct ph_http_reply *reply, ph_status code,
+                    const char *detail);
+
+/* Frees the reply's body and zeroes it. */
+void service_reply_free(struct ph_http_reply *reply);
+
+/*
+ * Routes a request (STYLE.md: a table, not an if-chain): an unknown path is
+ * 404, a known path with another method 405 with Allow, OPTIONS 204 with
+ * Allow; otherwise the route's handler fills reply.  Never fails: every
+ * failure becomes a problem reply.
+ */
+void routes_dispatch(struct ph_service *svc, const struct ph_http_request *req,
+                     struct ph_http_reply *reply);
+
+/* The Allow header of a path ("" when the path is unknown). */
+const char *routes_allow(const char *path);
+
+#endif

@@ -1,0 +1,54 @@
+/*
+ * handlers/common: what the POST handlers share: the media type check and
+ * the cache-or-decompose step.
+ */
+#include <string.h>
+#include <strings.h>
+
+#include "potholed/engine.h"
+#include "potholed/handlers.h"
+
+bool handlers_json_body(const struct ph_http_request *req,
+                        struct ph_http_reply *reply)
+{
+    const char *ct = req->content_type;
+    size_t len = strlen("application/json");
+
+    /* The media type, case-insensitively, with optional parameters. */
+    if (ct != NULL && strncasecmp(ct, "application/json", len) == 0 &&
+        (ct[len] == '\0' || ct[len] == ';' || ct[len] == ' '))
+        return true;
+    service_refuse(reply, PH_E_MEDIA_TYPE,
+                   "the body must be JSON: send Content-Type: "
+                   "application/json");
+    return false;
+}
+
+struct ph_cache_entry *handlers_decomposition(struct ph_service *svc,
+                                              const struct ph_vehicle *v,
+                                              bool *hit, struct ph_problem *pb)
+{
+    char id[PH_VEHICLE_ID_LEN + 1];
+    struct ph_cache_entry *e;
+    struct ph_modal md;
+    bool inserted;
+
+    /* The same bytes hash to the same id: a cached id was a valid vehicle
+     * when it was decomposed, so a hit needs no validation and no LAPACK. */
+    if (hash_vehicle(v, id) != PH_OK) {
+        error_fail(pb, PH_E_INTERNAL, NULL, "hashing failed");
+        return NULL;
+    }
+    e = cache_get(svc->cache, id);
+    if (e != NULL) {
+        *hit = true;
+        return e;
+    }
+    *hit = false;
+    if (engine_decompose(v, id, &md, pb) != PH_OK)
+        return NULL;
+    e = cache_put(svc->cache, id, &md, &inserted);
+    if (e == NULL)
+        error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    return e;
+}

@@ -1,0 +1,123 @@
+/*
+ * routes: the static route table (GNU Taler's exchange does the same):
+ * each path with the methods it answers.  An unknown path is 404; a known
+ * path with another method is 405 with Allow; OPTIONS answers 204 with
+ * Allow (the HTTP layer adds the CORS headers of a preflight).
+ */
+#include <stdio.h>
+#include <string.h>
+
+#include "potholed/handlers.h"
+#include "potholed/hash.h"
+#include "potholed/service.h"
+
+struct route {
+    const char *method;
+    const char *path; /* exact, or a prefix when prefix is set */
+    bool prefix;      /* "/vehicles/" followed by one segment   */
+    enum ph_route id;
+    ph_handler *handler;
+};
+
+static const struct route ROUTES[] = {
+    {.method = "POST",
+     .path = "/coefficients",
+     .id = PH_ROUTE_COEFFICIENTS,
+     .handler = handle_coefficients},
+    {.method = "POST",
+     .path = "/vehicles",
+     .id = PH_ROUTE_VEHICLES,
+     .handler = handle_vehicles_post},
+    {.method = "GET",
+     .path = "/vehicles/",
+     .prefix = true,
+     .id = PH_ROUTE_VEHICLE,
+     .handler = handle_vehicle_get},
+    {.method = "GET",
+     .path = "/livez",
+     .id = PH_ROUTE_LIVEZ,
+     .handler = handle_livez},
+    {.method = "GET",
+     .path = "/readyz",
+     .id = PH_ROUTE_READYZ,
+     .handler = handle_readyz},
+    {.method = "GET",
+     .path = "/metrics",
+     .id = PH_ROUTE_METRICS,
+     .handler = handle_metrics},
+    {.method = "GET",
+     .path = "/openapi.yaml",
+     .id = PH_ROUTE_OPENAPI,
+     .handler = handle_openapi},
+};
+
+#define NROUTES (sizeof(ROUTES) / sizeof(ROUTES[0]))
+
+static bool path_matches(const struct route *r, const char *path)
+{
+    size_t len = strlen(r->path);
+
+    if (!r->prefix)
+        return strcmp(path, r->path) == 0;
+    /* One non-empty segment after the prefix. */
+    return strncmp(path, r->path, len) == 0 && path[len] != '\0' &&
+           strchr(path + len, '/') == NULL;
+}
+
+/* GET routes answer HEAD too (libmicrohttpd drops the body). */
+static bool method_matches(const struct route *r, const char *method)
+{
+    return strcmp(method, r->method) == 0 ||
+           (strcmp(r->method, "GET") == 0 && strcmp(method, "HEAD") == 0);
+}
+
+const char *routes_allow(const char *path)
+{
+    for (size_t i = 0; i < NROUTES; i++)
+        if (path_matches(&ROUTES[i], path))
+            return strcmp(ROUTES[i].method, "GET") == 0 ? "GET, HEAD, OPTIONS"
+                                                        : "POST, OPTIONS";
+    return "";
+}
+
+void routes_dispatch(struct ph_service *svc, const struct ph_http_request *req,
+                     struct ph_http_reply *reply)
+{
+    const struct route *found = NULL;
+
+    reply->route = PH_ROUTE_NONE;
+    for (size_t i = 0; i < NROUTES; i++)
+        if (path_matches(&ROUTES[i], req->path)) {
+            found = &ROUTES[i];
+            break;
+        }
+    if (found == NULL) {
+        struct ph_problem pb;
+
+        error_problem_init(&pb);
+        error_fail(&pb, PH_E_NOT_FOUND, NULL,
+                   "no route %s; see GET /openapi.yaml for the routes",
+                   strlen(req->path) < 100 ? req->path : "of that name");
+        service_problem(reply, &pb);
+        return;
+    }
+    reply->route = found->id;
+    snprintf(reply->allow, sizeof(reply->allow), "%s", routes_allow(req->path));
+    if (strcmp(req->method, "OPTIONS") == 0) {
+        reply->status = 204;
+        reply->content_type = NULL;
+        return;
+    }
+    if (!method_matches(found, req->method)) {
+        struct ph_problem pb;
+
+        error_problem_init(&pb);
+        error_fail(&pb, PH_E_METHOD, NULL, "%s answers %s only",
+                   found->prefix ? "/vehicles/{id}" : found->path,
+                   reply->allow);
+        service_problem(reply, &pb);
+        return;
+    }
+    reply->allow[0] = '\0';
+    found->handler(svc, req, reply);
+}
