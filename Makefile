@@ -67,10 +67,15 @@ $(BUILD)/tests/%.o: ALL_CFLAGS += -DPOTHOLED_BIN='"$(abspath $(BIN))"' \
                                   -DPOTHOLED_SRCDIR='"$(CURDIR)"'
 
 $(TEST_BIN): $(TEST_OBJ) $(LIB_OBJ)
-	$(CC) $(ALL_LDFLAGS) $^ -lcriterion $(LIBS) -o $@
+	$(CC) $(ALL_LDFLAGS) $^ -lcriterion -lcurl $(LIBS) -o $@
 
 $(BENCH_BIN): $(BUILD)/bench/bench.o $(BUILD)/tests/oracle/oracle.o $(LIB_OBJ)
 	$(CC) $(ALL_LDFLAGS) $^ $(LIBS) -o $@
+
+# The bare libmicrohttpd server the daemon is measured against.
+BARE_BIN := $(BUILD)/potholed-bare
+$(BARE_BIN): $(BUILD)/bench/bare.o
+	$(CC) $(ALL_LDFLAGS) $^ -lmicrohttpd -o $@
 
 # `make test`: install what is missing, build, run every test.  The paper
 # check of ../shared runs first so that Criterion's summary ends the output.
@@ -90,8 +95,9 @@ check: $(BIN) $(TEST_BIN)
 	$(TEST_BIN) --jobs=2
 
 bench: deps
-	@$(MAKE) --no-print-directory $(BENCH_BIN)
+	@$(MAKE) --no-print-directory $(BIN) $(BENCH_BIN) $(BARE_BIN)
 	$(BENCH_BIN)
+	sh bench/http-bench.sh $(BUILD)
 
 format:
 	clang-format -i src/*.c include/potholed/*.h tests/*/*.c tests/*/*.h \
@@ -101,4 +107,4 @@ clean:
 	rm -rf build
 
 -include $(LIB_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BUILD)/src/main.d \
-         $(BUILD)/bench/bench.d
+         $(BUILD)/bench/bench.d $(BUILD)/bench/bare.d

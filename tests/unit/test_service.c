@@ -1,0 +1,364 @@
+/*
+ * test_service: the handlers and the route table called directly, without
+ * a network: routing (404, 405 with Allow, OPTIONS), the media type, the
+ * cache through the handlers (miss, hit, by vehicle_id, after eviction),
+ * the vehicle documents and the error mapping of every refusal.
+ */
+#include <criterion/criterion.h>
+#include <jansson.h>
+#include <string.h>
+
+#include "fixtures.h"
+#include "potholed/service.h"
+
+static struct ph_service svc;
+
+static void setup(void)
+{
+    struct ph_config cfg;
+
+    config_defaults(&cfg);
+    cfg.cache_entries = 2;
+    cr_assert_eq(service_init(&svc, &cfg, "openapi: 3.1.0\n", 15), PH_OK);
+}
+
+static void teardown(void)
+{
+    service_free(&svc);
+}
+
+TestSuite(service, .init = setup, .fini = teardown);
+
+/* Dispatches and parses a JSON answer (NULL for none). */
+static json_t *call(const char *method, const char *path, const char *ctype,
+                    const char *body, struct ph_http_reply *rep)
+{
+    struct ph_http_request req = {method, path, ctype, body,
+                                  body ? strlen(body) : 0};
+    const char *text;
+    json_error_t err;
+    json_t *j = NULL;
+
+    memset(rep, 0, sizeof(*rep));
+    routes_dispatch(&svc, &req, rep);
+    text = rep->static_body ? rep->static_body : rep->body;
+    if (text != NULL && rep->content_type != NULL &&
+        strstr(rep->content_type, "json") != NULL) {
+        j = json_loadb(text, rep->len, 0, &err);
+        cr_assert_not_null(j, "%s: %.*s", err.text, (int)rep->len, text);
+    }
+    return j;
+}
+
+static void expect_problem(json_t *j, const struct ph_http_reply *rep,
+                           int status, const char *type)
+{
+    cr_expect_eq(rep->status, status);
+    cr_expect_str_eq(rep->content_type, "application/problem+json");
+    cr_expect_eq(json_integer_value(json_object_get(j, "status")), status);
+    cr_expect_str_eq(json_string_value(json_object_get(j, "type")), type);
+}
+
+static const char *QC =
+    "{\"vehicle\": {\"model\": \"quarter_car\", \"sprung_mass\": 36000, "
+    "\"unsprung_mass\": 4000, \"suspension_stiffness\": 8e6, "
+    "\"tire_stiffness\": 2.4e7}, \"irregularity\": {\"shape\": \"cosine\", "
+    "\"depth\": 0.01, \"width\": 1.2}, \"speed\": 20}";
+
+Test(service, unknown_route_is_404)
+{
+    struct ph_http_reply rep;
+    json_t *j = call("GET", "/nope", NULL, NULL, &rep);
+
+    expect_problem(j, &rep, 404, "/problems/not-found");
+    cr_expect_eq(rep.route, PH_ROUTE_NONE);
+    json_decref(j);
+    service_reply_free(&rep);
+    j = call("GET", "/vehicles/", NULL, NULL, &rep);
+    expect_problem(j, &rep, 404, "/problems/not-found");
+    json_decref(j);
+    service_reply_free(&rep);
+}
+
+Test(service, wrong_method_is_405_with_allow)
+{
+    struct ph_http_reply rep;
+    json_t *j = call("GET", "/coefficients", NULL, NULL, &rep);
+
+    expect_problem(j, &rep, 405, "/problems/method-not-allowed");
+    cr_expect_str_eq(rep.allow, "POST, OPTIONS");
+    json_decref(j);
+    service_reply_free(&rep);
+    j = call("POST", "/livez", "application/json", "{}", &rep);
+    expect_problem(j, &rep, 405, "/problems/method-not-allowed");
+    cr_expect_str_eq(rep.allow, "GET, HEAD, OPTIONS");
+    json_decref(j);
+    service_reply_free(&rep);
+}
+
+Test(service, options_answers_every_route)
+{
+    static const char *paths[] = {"/coefficients", "/vehicles", "/vehicles/abc",
+                                  "/livez",        "/readyz",   "/metrics",
+                                  "/openapi.yaml"};
+
+    for (size_t i = 0; i < sizeof(paths) / sizeof(paths[0]); i++) {
+        struct ph_http_reply rep;
+
+        call("OPTIONS", paths[i], NULL, NULL, &rep);
+        cr_expect_eq(rep.status, 204, "%s", paths[i]);
+        cr_expect_neq(rep.allow[0], '\0');
+        service_reply_free(&rep);
+    }
+}
+
+Test(service, head_is_get_without_a_body)
+{
+    struct ph_http_reply rep;
+    json_t *j = call("HEAD", "/livez", NULL, NULL, &rep);
+
+    cr_expect_eq(rep.status, 200);
+    json_decref(j);
+    service_reply_free(&rep);
+}
+
+Test(service, json_is_required_on_post)
+{
+    static const char *bad[] = {NULL, "text/plain",
+                                "application/x-www-form-urlencoded",
+                                "application/jsonx"};
+    static const char *good[] = {"application/json",
+                                 "application/json; charset=utf-8",
+                                 "Application/JSON"};
+    struct ph_http_reply rep;
+    json_t *j;
+
+    for (size_t i = 0; i < 4; i++) {
+        j = call("POST", "/coefficients", bad[i], QC, &rep);
+        expect_problem(j, &rep, 415, "/problems/unsupported-media-type");
+        json_decref(j);
+        service_reply_free(&rep);
+    }
+    for (size_t i = 0; i < 3; i++) {
+        j = call("POST", "/coefficients", good[i], QC, &rep);
+        cr_expect_eq(rep.status, 200, "%s", good[i]);
+        json_decref(j);
+        service_reply_free(&rep);
+    }
+}
+
+Test(service, coefficients_miss_then_hit_then_by_id)
+{
+    struct ph_http_reply rep;
+    json_t *a = call("POST", "/coefficients", "application/json", QC, &rep);
+    char id[65], body[512];
+    json_t *b, *c;
+
+    cr_assert_eq(rep.status, 200);
+    cr_expect_str_eq(json_string_value(json_object_get(a, "cache")), "miss");
+    cr_expect_str_eq(rep.cache, "miss");
+    snprintf(id, sizeof(id), "%s",
+             json_string_value(json_object_get(a, "vehicle_id")));
+    cr_expect_str_eq(rep.vehicle_id, id);
+    service_reply_free(&rep);
+
+    b = call("POST", "/coefficients", "application/json", QC, &rep);
+    cr_expect_str_eq(json_string_value(json_object_get(b, "cache")), "hit");
+    service_reply_free(&rep);
+
+    snprintf(body, sizeof(body),
+             "{\"vehicle_id\": \"%s\", \"irregularity\": {\"shape\": "
+             "\"cosine\", \"depth\": 0.01, \"width\": 1.2}, \"speed\": 20}",
+             id);
+    c = call("POST", "/coefficients", "application/json", body, &rep);
+    cr_assert_eq(rep.status, 200);
+    cr_expect_str_eq(json_string_value(json_object_get(c, "cache")), "hit");
+    /* The same numbers whichever way the vehicle came. */
+    json_object_del(a, "cache");
+    json_object_del(c, "cache");
+    cr_expect(json_equal(json_object_get(a, "harmonics"),
+                         json_object_get(c, "harmonics")));
+    service_reply_free(&rep);
+    json_decref(a);
+    json_decref(b);
+    json_decref(c);
+}
+
+Test(service, an_unknown_vehicle_id_says_to_send_the_vehicle)
+{
+    struct ph_http_reply rep;
+    json_t *j = call("POST", "/coefficients", "application/json",
+                     "{\"vehicle_id\": \"0000000000000000000000000000000000"
+                     "000000000000000000000000000000\", \"irregularity\": "
+                     "{\"shape\": \"cosine\", \"depth\": 0.01, \"width\": "
+                     "1}, \"speed\": 10}",
+                     &rep);
+
+    expect_problem(j, &rep, 404, "/problems/unknown-vehicle");
+    cr_expect(strstr(json_string_value(json_object_get(j, "detail")),
+                     "send the vehicle") != NULL);
+    json_decref(j);
+    service_reply_free(&rep);
+}
+
+Test(service, vehicles_post_then_get_then_evicted)
+{
+    struct ph_http_reply rep;
+    json_t *a, *b, *g;
+    char path[128];
+    const char *doc = "{\"vehicle\": {\"model\": \"quarter_car\", "
+                      "\"sprung_mass\": 36000, \"unsprung_mass\": 4000, "
+                      "\"suspension_stiffness\": 8e6, \"tire_stiffness\": "
+                      "2.4e7}}";
+
+    a = call("POST", "/vehicles", "application/json", doc, &rep);
+    cr_assert_eq(rep.status, 201);
+    snprintf(path, sizeof(path), "/vehicles/%s",
+             json_string_value(json_object_get(a, "vehicle_id")));
+    cr_expect_str_eq(rep.location, path);
+    cr_expect_eq(json_integer_value(json_object_get(a, "dofs")), 2);
+    cr_expect_not_null(json_object_get(a, "static_contact_forces"));
+    cr_expect_null(json_object_get(a, "harmonics"));
+    service_reply_free(&rep);
+
+    b = call("POST", "/vehicles", "application/json", doc, &rep);
+    cr_expect_eq(rep.status, 200);
+    cr_expect_str_eq(rep.location, path);
+    service_reply_free(&rep);
+
+    g = call("GET", path, NULL, NULL, &rep);
+    cr_expect_eq(rep.status, 200);
+    cr_expect(json_equal(a, g));
+    service_reply_free(&rep);
+    json_decref(g);
+
+    /* Two more vehicles evict the first from a cache of two. */
+    for (int k = 0; k < 2; k++) {
+        char other[256];
+        json_t *o;
+
+        snprintf(other, sizeof(other),
+                 "{\"vehicle\": {\"model\": \"quarter_car\", \"sprung_mass\":"
+                 " %d, \"unsprung_mass\": 4000, \"suspension_stiffness\": "
+                 "8e6, \"tire_stiffness\": 2.4e7}}",
+                 30000 + k);
+        o = call("POST", "/vehicles", "application/json", other, &rep);
+        cr_expect_eq(rep.status, 201);
+        json_decref(o);
+        service_reply_free(&rep);
+    }
+    g = call("GET", path, NULL, NULL, &rep);
+    expect_problem(g, &rep, 404, "/problems/unknown-vehicle");
+    service_reply_free(&rep);
+    json_decref(g);
+    json_decref(a);
+    json_decref(b);
+}
+
+Test(service, a_malformed_vehicle_id_path_is_404)
+{
+    struct ph_http_reply rep;
+    json_t *j = call("GET", "/vehicles/XYZ", NULL, NULL, &rep);
+
+    expect_problem(j, &rep, 404, "/problems/unknown-vehicle");
+    json_decref(j);
+    service_reply_free(&rep);
+}
+
+Test(service, refusals_map_to_their_status)
+{
+    static const struct {
+        const char *body;
+        int status;
+        const char *type;
+    } cases[] = {
+        {"{", 400, "/problems/malformed-json"},
+        {"{\"speed\": 1, \"speed\": 2}", 400, "/problems/malformed-json"},
+        {"[]", 422, "/problems/invalid-request"},
+        {"{\"vehicle\": {\"model\": \"matrices\", \"mass\": [[1, 2], [3, "
+         "4]], \"free_stiffness\": [[0, 0], [0, 0]], \"sensor\": [[0, 1]], "
+         "\"contact_stiffness\": [[1]], \"contact_positions\": [0]}, "
+         "\"irregularity\": {\"shape\": \"cosine\", \"depth\": 0.01, "
+         "\"width\": 1}, \"speed\": 10}",
+         422, "/problems/not-symmetric"},
+        {"{\"vehicle\": {\"model\": \"rigid_body\", \"mass\": 1000, "
+         "\"pitch_inertia\": 1000, \"axles\": [{\"position\": 1, "
+         "\"unsprung_mass\": 100, \"suspension_stiffness\": 1e5, "
+         "\"tire_stiffness\": 1e6}]}, \"irregularity\": {\"shape\": "
+         "\"cosine\", \"depth\": 0.01, \"width\": 1}, \"speed\": 10}",
+         422, "/problems/stiffness-not-positive-definite"},
+    };
+
+    for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
+        struct ph_http_reply rep;
+        json_t *j = call("POST", "/coefficients", "application/json",
+                         cases[i].body, &rep);
+
+        expect_problem(j, &rep, cases[i].status, cases[i].type);
+        json_decref(j);
+        service_reply_free(&rep);
+    }
+}
+
+Test(service, health_and_draining)
+{
+    struct ph_http_reply rep;
+    json_t *j = call("GET", "/readyz", NULL, NULL, &rep);
+
+    cr_expect_eq(rep.status, 200);
+    cr_expect_str_eq(json_string_value(json_object_get(j, "status")), "ready");
+    json_decref(j);
+    service_reply_free(&rep);
+    atomic_store(&svc.draining, true);
+    j = call("GET", "/readyz", NULL, NULL, &rep);
+    expect_problem(j, &rep, 503, "/problems/draining");
+    json_decref(j);
+    service_reply_free(&rep);
+    j = call("GET", "/livez", NULL, NULL, &rep);
+    cr_expect_eq(rep.status, 200);
+    json_decref(j);
+    service_reply_free(&rep);
+}
+
+Test(service, metrics_and_openapi)
+{
+    struct ph_http_reply rep;
+
+    metrics_observe(svc.metrics, PH_ROUTE_COEFFICIENTS, 200, 0.003);
+    call("GET", "/metrics", NULL, NULL, &rep);
+    cr_assert_eq(rep.status, 200);
+    cr_expect_str_eq(rep.content_type,
+                     "text/plain; version=0.0.4; charset=utf-8");
+    cr_expect(strstr(rep.body, "potholed_requests_total{route=\"/"
+                               "coefficients\",status=\"200\"} 1\n") != NULL,
+              "%s", rep.body);
+    cr_expect(strstr(rep.body,
+                     "potholed_request_duration_seconds_bucket{"
+                     "route=\"/coefficients\",le=\"0.005\"} 1\n") != NULL);
+    cr_expect(strstr(rep.body, "potholed_cache_max_entries 2\n") != NULL);
+    service_reply_free(&rep);
+    call("GET", "/openapi.yaml", NULL, NULL, &rep);
+    cr_expect_eq(rep.status, 200);
+    cr_expect_str_eq(rep.content_type, "application/yaml");
+    cr_expect_eq(rep.len, 15);
+    service_reply_free(&rep);
+}
+
+Test(service, a_hit_skips_the_decomposition)
+{
+    struct ph_http_reply rep;
+    struct ph_cache_stats before, after;
+    json_t *j;
+
+    j = call("POST", "/coefficients", "application/json", QC, &rep);
+    json_decref(j);
+    service_reply_free(&rep);
+    cache_stats(svc.cache, &before);
+    j = call("POST", "/coefficients", "application/json", QC, &rep);
+    json_decref(j);
+    service_reply_free(&rep);
+    cache_stats(svc.cache, &after);
+    cr_expect_eq(after.hits, before.hits + 1);
+    cr_expect_eq(after.insertions, before.insertions,
+                 "a hit must not decompose and insert again");
+}
