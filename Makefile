@@ -43,7 +43,7 @@ BENCH_BIN := $(BUILD)/potholed-bench
 
 SHARED_CHECK := ../shared/check-paper.py
 
-.PHONY: all test check deps bench format clean
+.PHONY: all test check deps bench format clean run
 
 all: $(BIN)
 
@@ -93,6 +93,11 @@ check: $(BIN) $(TEST_BIN)
 	         "checked by the Criterion suite (tests/data/paper.json)"; \
 	fi
 	$(TEST_BIN) --jobs=2
+
+# `make run`: the daemon on its defaults (127.0.0.1:8080); Ctrl-C drains.
+run: deps
+	@$(MAKE) --no-print-directory $(BIN)
+	$(BIN) serve
 
 bench: deps
 	@$(MAKE) --no-print-directory $(BIN) $(BENCH_BIN) $(BARE_BIN)

@@ -13,10 +13,16 @@ libssl-dev
 libcriterion-dev
 libmicrohttpd-dev
 libcurl4-openssl-dev
+prometheus
 python3
 "
 
 missing=""
+# Node.js runs the OpenAPI lint and contract checks (tools/); any packaged
+# node 18 or newer will do, so only install Debian's when there is none.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+    missing="nodejs npm"
+fi
 for p in $PACKAGES; do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
         missing="$missing $p"
