@@ -1,0 +1,1299 @@
+openapi: 3.1.0
+info:
+  title: potholed
+  version: 0.1.0
+  summary: Pothole-induced tyre forces of linear vehicle models, in closed form.
+  description: |
+    potholed computes the dynamic contact (tyre) forces that a linear vehicle
+    model is left with after it has crossed a pothole, a bump or a sampled
+    road profile, without a time-domain simulation. It implements A.V.
+    Pesterev, L.A. Bergman and C.A. Tan, "A novel approach to the
+    calculation of pothole-induced contact forces in MDOF vehicle models",
+    Journal of Sound and Vibration (2003); `MATH.md` fixes every convention
+    the paper leaves open. The command line `potholed compute` prints the
+    same documents as `POST /coefficients`, without `cache`.
+
+    Units are SI throughout: kg, kg m^2, N/m, m, m/s, s, Hz, N; angles in
+    radians. Every number in a response is finite and is printed with 17
+    significant digits.
+
+    **Strict documents.** Unknown members are refused (422
+    `invalid-request`), so a misspelt member is never silently ignored;
+    every request schema here says `additionalProperties: false`. The
+    response schemas are just as strict, so that a contract check catches
+    a missing or an extra member.
+
+    **Limits.** The limits below are the defaults of the daemon; each is
+    configurable (flag and `POTHOLED_*` variable, see `potholed --help`),
+    which is why they are written in descriptions and not as `maximum` or
+    `maxItems`. Every limit is checked before any work is done, and an
+    exceeded one is a 422 `limit-exceeded` (413 `body-too-large` for the
+    body).
+
+    | limit | default |
+    |---|---|
+    | degrees of freedom of a vehicle (`--max-dofs`) | 200 |
+    | contacts (axles) of a vehicle (`--max-contacts`) | 64 |
+    | points of one curve grid (`--max-points`) | 100000 |
+    | samples of one profile (`--max-profile-points`) | 100000 |
+    | irregularities in one request (`--max-irregularities`) | 1000 |
+    | numbers in all curves of one response (`--max-curve-values`) | 2000000 |
+    | estimated cost of one request, complex exponentials (`--max-work`) | 5e7 |
+    | bytes of the request body (`--max-body-bytes`) | 1048576 |
+
+    **Errors.** Every refusal is an RFC 9457 problem document
+    (`application/problem+json`, schema `Problem`). Its `type` is one of
+    the relative URIs of `include/potholed/error.h`:
+
+    | status | type | title |
+    |---|---|---|
+    | 400 | `/problems/malformed-json` | Malformed JSON (the detail gives line and column; duplicate keys, invalid UTF-8, nesting too deep) |
+    | 400 | `/problems/bad-request` | Bad request (the body could not be read) |
+    | 401 | `/problems/unauthorized` | Unauthorized (reserved: no operation requires credentials today) |
+    | 404 | `/problems/not-found` | Not found (no such path) |
+    | 404 | `/problems/unknown-vehicle` | Vehicle not in the cache |
+    | 405 | `/problems/method-not-allowed` | Method not allowed (with `Allow`) |
+    | 413 | `/problems/body-too-large` | Request body too large |
+    | 415 | `/problems/unsupported-media-type` | Unsupported media type (a POST body must be `application/json`) |
+    | 422 | `/problems/invalid-request` | Invalid request (wrong type, unknown or missing member, non-finite or out-of-range number) |
+    | 422 | `/problems/not-symmetric` | Matrix is not symmetric |
+    | 422 | `/problems/mass-not-positive-definite` | Mass matrix is not positive definite |
+    | 422 | `/problems/stiffness-not-positive-definite` | Supported stiffness is not positive definite (a mechanism, or a vehicle not resting on the ground) |
+    | 422 | `/problems/dimension-mismatch` | Dimensions disagree |
+    | 422 | `/problems/limit-exceeded` | Request exceeds a limit (also: a result that would overflow double precision) |
+    | 503 | `/problems/draining` | Service is shutting down |
+    | 500 | `/problems/no-convergence` | Eigensolver did not converge |
+    | 500 | `/problems/out-of-memory` | Out of memory |
+    | 500 | `/problems/internal-error` | Internal error |
+
+    **Routing.** An unknown path is 404 `not-found` whatever the method
+    (`x-unknown-path-responses` below, which `tools/contract-check.mjs`
+    honours); a known path asked with a method it does not answer is 405
+    `method-not-allowed` with `Allow`. Every `GET` also answers `HEAD`
+    (the same status and headers, no body). `OPTIONS` on every path is a
+    204 CORS preflight.
+
+    **CORS.** When the daemon is started with `--cors-origin` and a
+    request's `Origin` is allowed, the preflight (`OPTIONS`) carries
+    `Access-Control-Allow-Origin`, `-Methods`, `-Headers` and `-Max-Age`;
+    `Allow` is always there.
+servers:
+  - url: http://127.0.0.1:8080
+    description: the daemon's default bind address and port (`--bind`, `--port`)
+security: []
+tags:
+  - name: compute
+    description: Fourier coefficients of the contact forces after the passage.
+  - name: vehicles
+    description: The vehicle cache, keyed by the content hash of the built model.
+  - name: operations
+    description: Health, readiness, metrics and this document.
+
+# Not an OpenAPI member: what any path not under `paths` answers, with any
+# method. tools/contract-check.mjs validates such responses against it.
+x-unknown-path-responses:
+  '404':
+    description: No such path.
+    content:
+      application/problem+json:
+        schema:
+          allOf:
+            - $ref: '#/components/schemas/Problem'
+            - properties:
+                type:
+                  const: /problems/not-found
+                status:
+                  const: 404
+
+paths:
+  /coefficients:
+    post:
+      operationId: computeCoefficients
+      tags: [compute]
+      summary: Compute the contact-force coefficients of one passage
+      description: |
+        Decomposes the vehicle (or takes the decomposition of a cached
+        vehicle named by `vehicle_id`) and returns the harmonics of the
+        dynamic contact forces after the vehicle has passed the
+        irregularity, with optional curves against b/v and against speed.
+        The decomposition is cached under the vehicle's `vehicle_id`;
+        `cache` says whether it was found there.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ComputeRequest'
+            examples:
+              quarter-car:
+                summary: The paper's Fig. 2(a) quarter car over a 1 cm, 1.2 m cosine pothole at 20 m/s
+                value:
+                  vehicle:
+                    model: quarter_car
+                    sprung_mass: 36000
+                    unsprung_mass: 4000
+                    suspension_stiffness: 8.0e+6
+                    tire_stiffness: 2.4e+7
+                  irregularity:
+                    shape: cosine
+                    depth: 0.01
+                    width: 1.2
+                  speed: 20
+              cached-vehicle:
+                summary: The same passage, naming the cached vehicle
+                value:
+                  vehicle_id: 9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987
+                  irregularity:
+                    shape: cosine
+                    depth: 0.01
+                    width: 1.2
+                  speed: 20
+                  curves:
+                    speed:
+                      min: 10
+                      max: 30
+                      points: 3
+      responses:
+        '200':
+          description: The coefficients of the passage.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ComputeResponse'
+              examples:
+                quarter-car:
+                  summary: The response to the quarter-car example
+                  value: {"vehicle_id":"9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987","dofs":2,"contacts":1,"contact_positions":[0.0],"modes":[{"frequency_hz":2.0474349837805916,"modal_mass":34042.199708009415,"modal_stiffness":5633750.2607058855,"scaling":[1.0537142561516399],"shape":[0.96892659209833554,0.24734845688765872]},{"frequency_hz":14.285633759783408,"modal_mass":4025.7248202924761,"modal_stiffness":32434174.267595991,"scaling":[0.73966277220166476],"shape":[-0.028353141521529936,0.99959796886841457]}],"lemma_residual":1.5522042910257976e-16,"statically_determinate":true,"static_contact_forces":[392266.0],"speed":20.0,"reference_time":0.059999999999999998,"harmonics":[{"frequency_hz":2.0474349837805916,"modes":[0],"gamma":0.12284609902683549,"phi":0.38219082675576543,"alpha":[62552.30286231247],"coefficients":[23906.916346424234],"phase":[1.9567287290197672],"envelope":[23906.916346424234]},{"frequency_hz":14.285633759783408,"modes":[1],"gamma":0.85713802558700447,"phi":1.6354084299507154,"alpha":[177447.69713768759],"coefficients":[290199.45977431571],"phase":[-2.0196104560880968],"envelope":[290199.45977431571]}],"peak_bound":[314106.37612073997],"rms":[205897.14313523099],"warnings":[],"cache":"miss"}
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '404':
+          $ref: '#/components/responses/UnknownVehicle'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '413':
+          $ref: '#/components/responses/BodyTooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Unprocessable'
+        '500':
+          $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/Draining'
+    options:
+      operationId: preflightCoefficients
+      tags: [compute]
+      summary: CORS preflight of /coefficients
+      responses:
+        '204':
+          $ref: '#/components/responses/Preflight'
+
+  /vehicles:
+    post:
+      operationId: cacheVehicle
+      tags: [vehicles]
+      summary: Decompose a vehicle and cache it
+      description: |
+        Builds and decomposes the vehicle and keeps the decomposition in
+        the cache under its `vehicle_id`, the SHA-256 of the built model
+        (so the same vehicle written as `quarter_car` and as `matrices` has
+        one id). 201 when it was newly cached, 200 when it already was.
+        The cache is bounded: an entry may later be evicted, after which
+        `vehicle_id` gives 404 `unknown-vehicle` until it is posted again.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/VehicleRequest'
+            examples:
+              half-car:
+                summary: The paper's Fig. 2(b) half car
+                value:
+                  vehicle:
+                    model: rigid_body
+                    mass: 36000
+                    pitch_inertia: 144000
+                    axles:
+                      - position: 1.5
+                        unsprung_mass: 2000
+                        suspension_stiffness: 4.0e+6
+                        tire_stiffness: 1.2e+7
+                      - position: -1.5
+                        unsprung_mass: 2000
+                        suspension_stiffness: 4.0e+6
+                        tire_stiffness: 1.2e+7
+      responses:
+        '200':
+          description: The vehicle was already cached.
+          headers:
+            Location:
+              $ref: '#/components/headers/Location'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/VehicleDocument'
+        '201':
+          description: The vehicle was decomposed and newly cached.
+          headers:
+            Location:
+              $ref: '#/components/headers/Location'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/VehicleDocument'
+              examples:
+                quarter-car:
+                  summary: The paper's quarter car
+                  value: {"vehicle_id":"9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987","dofs":2,"contacts":1,"contact_positions":[0.0],"modes":[{"frequency_hz":2.0474349837805916,"modal_mass":34042.199708009415,"modal_stiffness":5633750.2607058855,"scaling":[1.0537142561516399],"shape":[0.96892659209833554,0.24734845688765872]},{"frequency_hz":14.285633759783408,"modal_mass":4025.7248202924761,"modal_stiffness":32434174.267595991,"scaling":[0.73966277220166476],"shape":[-0.028353141521529936,0.99959796886841457]}],"lemma_residual":1.5522042910257976e-16,"statically_determinate":true,"static_contact_forces":[392266.0]}
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '413':
+          $ref: '#/components/responses/BodyTooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Unprocessable'
+        '500':
+          $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/Draining'
+    options:
+      operationId: preflightVehicles
+      tags: [vehicles]
+      summary: CORS preflight of /vehicles
+      responses:
+        '204':
+          $ref: '#/components/responses/Preflight'
+
+  /vehicles/{id}:
+    parameters:
+      - $ref: '#/components/parameters/VehicleIdPath'
+    get:
+      operationId: getVehicle
+      tags: [vehicles]
+      summary: The document of a cached vehicle
+      responses:
+        '200':
+          description: The cached vehicle's document, as `POST /vehicles` returned it.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/VehicleDocument'
+        '404':
+          $ref: '#/components/responses/VehicleNotFound'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '500':
+          $ref: '#/components/responses/InternalError'
+    options:
+      operationId: preflightVehicle
+      tags: [vehicles]
+      summary: CORS preflight of /vehicles/{id}
+      responses:
+        '204':
+          $ref: '#/components/responses/Preflight'
+
+  /livez:
+    get:
+      operationId: livez
+      tags: [operations]
+      summary: Liveness
+      description: 200 as long as the process answers, draining or not.
+      responses:
+        '200':
+          description: The process is alive.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Liveness'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '500':
+          $ref: '#/components/responses/InternalError'
+    options:
+      operationId: preflightLivez
+      tags: [operations]
+      summary: CORS preflight of /livez
+      responses:
+        '204':
+          $ref: '#/components/responses/Preflight'
+
+  /readyz:
+    get:
+      operationId: readyz
+      tags: [operations]
+      summary: Readiness
+      description: 200 while the daemon takes new work; 503 `draining` once it has been told to stop (SIGTERM or SIGINT) and finishes what is in flight.
+      responses:
+        '200':
+          description: Ready for new requests.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Readiness'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '500':
+          $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/Draining'
+    options:
+      operationId: preflightReadyz
+      tags: [operations]
+      summary: CORS preflight of /readyz
+      responses:
+        '204':
+          $ref: '#/components/responses/Preflight'
+
+  /metrics:
+    get:
+      operationId: metrics
+      tags: [operations]
+      summary: Prometheus metrics
+      description: |
+        The Prometheus text exposition format 0.0.4: `potholed_requests_total`
+        (counter, by route and status), `potholed_request_duration_seconds`
+        (histogram, by route), `potholed_inflight_requests`,
+        `potholed_draining` (gauges), `potholed_cache_hits_total`,
+        `potholed_cache_misses_total`, `potholed_cache_evictions_total`
+        (counters), `potholed_cache_entries` and `potholed_cache_bytes`
+        (gauges). Route labels are the paths of this document
+        (`/vehicles/{id}` for every vehicle).
+      responses:
+        '200':
+          description: The metrics.
+          content:
+            text/plain; version=0.0.4:
+              schema:
+                type: string
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '500':
+          $ref: '#/components/responses/InternalError'
+    options:
+      operationId: preflightMetrics
+      tags: [operations]
+      summary: CORS preflight of /metrics
+      responses:
+        '204':
+          $ref: '#/components/responses/Preflight'
+
+  /openapi.yaml:
+    get:
+      operationId: openapi
+      tags: [operations]
+      summary: This document
+      responses:
+        '200':
+          description: The OpenAPI document of the daemon, as built into it.
+          content:
+            application/yaml:
+              schema:
+                type: string
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '500':
+          $ref: '#/components/responses/InternalError'
+    options:
+      operationId: preflightOpenapi
+      tags: [operations]
+      summary: CORS preflight of /openapi.yaml
+      responses:
+        '204':
+          $ref: '#/components/responses/Preflight'
+
+components:
+  parameters:
+    VehicleIdPath:
+      name: id
+      in: path
+      required: true
+      description: The `vehicle_id` of a cached vehicle (64 lowercase hexadecimal digits).
+      schema:
+        $ref: '#/components/schemas/VehicleId'
+
+  headers:
+    Location:
+      description: The vehicle's resource, `/vehicles/{vehicle_id}`.
+      required: true
+      schema:
+        type: string
+        pattern: ^/vehicles/[0-9a-f]{64}$
+    Allow:
+      description: The methods the path answers, for instance `POST, OPTIONS` or `GET, HEAD, OPTIONS`.
+      required: true
+      schema:
+        type: string
+        pattern: ^[A-Z]+(, ?[A-Z]+)*$
+    AccessControlAllowOrigin:
+      description: The request's `Origin` (or `*` when any origin is allowed); only when the origin is allowed.
+      schema:
+        type: string
+    AccessControlAllowMethods:
+      description: The methods of the path; only when the origin is allowed.
+      schema:
+        type: string
+    AccessControlAllowHeaders:
+      description: The request headers a client may send (at least `Content-Type`); only when the origin is allowed.
+      schema:
+        type: string
+    AccessControlMaxAge:
+      description: Seconds a preflight may be cached; only when the origin is allowed.
+      schema:
+        type: string
+        pattern: ^[0-9]+$
+
+  responses:
+    Preflight:
+      description: CORS preflight. `Allow` always; the `Access-Control-*` headers only when an allowed `Origin` asks.
+      headers:
+        Allow:
+          $ref: '#/components/headers/Allow'
+        Access-Control-Allow-Origin:
+          $ref: '#/components/headers/AccessControlAllowOrigin'
+        Access-Control-Allow-Methods:
+          $ref: '#/components/headers/AccessControlAllowMethods'
+        Access-Control-Allow-Headers:
+          $ref: '#/components/headers/AccessControlAllowHeaders'
+        Access-Control-Max-Age:
+          $ref: '#/components/headers/AccessControlMaxAge'
+    BadRequest:
+      description: The body is not JSON (`malformed-json`, with line and column; duplicate keys, invalid UTF-8, nesting too deep) or could not be read (`bad-request`).
+      content:
+        application/problem+json:
+          schema:
+            allOf:
+              - $ref: '#/components/schemas/Problem'
+              - properties:
+                  type:
+                    enum: [/problems/malformed-json, /problems/bad-request]
+                  status:
+                    const: 400
+          examples:
+            malformed-json:
+              value:
+                type: /problems/malformed-json
+                title: Malformed JSON
+                status: 400
+                detail: "line 1, column 10: duplicate object key near '\"a\"'"
+                errors: []
+    UnknownVehicle:
+      description: '`vehicle_id` names no cached vehicle (never cached, or evicted): post the vehicle again, or send it in full.'
+      content:
+        application/problem+json:
+          schema:
+            allOf:
+              - $ref: '#/components/schemas/Problem'
+              - properties:
+                  type:
+                    const: /problems/unknown-vehicle
+                  status:
+                    const: 404
+    VehicleNotFound:
+      description: No cached vehicle has that id (`unknown-vehicle`; `not-found` when the segment is not a vehicle id at all).
+      content:
+        application/problem+json:
+          schema:
+            allOf:
+              - $ref: '#/components/schemas/Problem'
+              - properties:
+                  type:
+                    enum: [/problems/unknown-vehicle, /problems/not-found]
+                  status:
+                    const: 404
+    MethodNotAllowed:
+      description: The path does not answer this method. `Allow` lists the methods it does answer.
+      headers:
+        Allow:
+          $ref: '#/components/headers/Allow'
+      content:
+        application/problem+json:
+          schema:
+            allOf:
+              - $ref: '#/components/schemas/Problem'
+              - properties:
+                  type:
+                    const: /problems/method-not-allowed
+                  status:
+                    const: 405
+    BodyTooLarge:
+      description: The body is larger than `--max-body-bytes` (default 1048576 bytes).
+      content:
+        application/problem+json:
+          schema:
+            allOf:
+              - $ref: '#/components/schemas/Problem'
+              - properties:
+                  type:
+                    const: /problems/body-too-large
+                  status:
+                    const: 413
+    UnsupportedMediaType:
+      description: The body is not `application/json`.
+      content:
+        application/problem+json:
+          schema:
+            allOf:
+              - $ref: '#/components/schemas/Problem'
+              - properties:
+                  type:
+                    const: /problems/unsupported-media-type
+                  status:
+                    const: 415
+    Unprocessable:
+      description: |
+        The document is JSON but is refused: `invalid-request` (wrong type,
+        unknown or missing member, non-finite or out-of-range number, a
+        number too large for a double, a document that is not an object),
+        `not-symmetric`, `mass-not-positive-definite`,
+        `stiffness-not-positive-definite`, `dimension-mismatch` or
+        `limit-exceeded`. `errors[].pointer` names each member at fault.
+      content:
+        application/problem+json:
+          schema:
+            allOf:
+              - $ref: '#/components/schemas/Problem'
+              - properties:
+                  type:
+                    enum:
+                      - /problems/invalid-request
+                      - /problems/not-symmetric
+                      - /problems/mass-not-positive-definite
+                      - /problems/stiffness-not-positive-definite
+                      - /problems/dimension-mismatch
+                      - /problems/limit-exceeded
+                  status:
+                    const: 422
+          examples:
+            not-symmetric:
+              value:
+                type: /problems/not-symmetric
+                title: Matrix is not symmetric
+                status: 422
+                detail: '/vehicle/mass: entries (0,1) = 1 and (1,0) = 2 differ by more than 1e-9 of the largest entry'
+                errors:
+                  - pointer: /vehicle/mass
+                    message: entries (0,1) = 1 and (1,0) = 2 differ by more than 1e-9 of the largest entry
+    InternalError:
+      description: '`no-convergence` (the eigensolver failed), `out-of-memory` or `internal-error`.'
+      content:
+        application/problem+json:
+          schema:
+            allOf:
+              - $ref: '#/components/schemas/Problem'
+              - properties:
+                  type:
+                    enum:
+                      - /problems/no-convergence
+                      - /problems/out-of-memory
+                      - /problems/internal-error
+                  status:
+                    const: 500
+    Draining:
+      description: The daemon is shutting down and takes no new work.
+      content:
+        application/problem+json:
+          schema:
+            allOf:
+              - $ref: '#/components/schemas/Problem'
+              - properties:
+                  type:
+                    const: /problems/draining
+                  status:
+                    const: 503
+
+  schemas:
+    # ---- shared ------------------------------------------------------------
+    VehicleId:
+      description: SHA-256 of the built model in its canonical binary form (`include/potholed/hash.h`), 64 lowercase hexadecimal digits. The same vehicle written as any model has the same id.
+      type: string
+      pattern: ^[0-9a-f]{64}$
+    Parameter:
+      description: A mass (kg), inertia (kg m^2) or stiffness (N/m) of a built-in model, > 0 and at most 1e30.
+      type: number
+      exclusiveMinimum: 0
+      maximum: 1.0e+30
+    Matrix:
+      description: A matrix as an array of rows of equal length; every entry of magnitude at most 1e30.
+      type: array
+      minItems: 1
+      items:
+        type: array
+        minItems: 1
+        items:
+          type: number
+          minimum: -1.0e+30
+          maximum: 1.0e+30
+    Offset:
+      description: Start of the irregularity along the road, m, from 0 to 1e6; default 0.
+      type: number
+      minimum: 0
+      maximum: 1000000
+      default: 0
+
+    # ---- vehicles ------------------------------------------------------------
+    Vehicle:
+      description: |
+        A linear vehicle, one of three models. A vehicle that is not
+        physical is refused, never repaired: a matrix that is not symmetric
+        (relative tolerance 1e-9 of its largest entry: `not-symmetric`), M
+        not positive definite (`mass-not-positive-definite`), K_int not
+        positive definite (`invalid-request` at `/vehicle/contact_stiffness`),
+        K = Kbar + S_v^T K_int S_v not positive definite
+        (`stiffness-not-positive-definite`: a mechanism, or a vehicle not
+        resting on the ground), dimensions that disagree
+        (`dimension-mismatch`), a value that is non-finite or negative where
+        the physics forbids it (`invalid-request`).
+      oneOf:
+        - $ref: '#/components/schemas/QuarterCar'
+        - $ref: '#/components/schemas/RigidBody'
+        - $ref: '#/components/schemas/Matrices'
+      discriminator:
+        propertyName: model
+        mapping:
+          quarter_car: '#/components/schemas/QuarterCar'
+          rigid_body: '#/components/schemas/RigidBody'
+          matrices: '#/components/schemas/Matrices'
+    QuarterCar:
+      description: 'A quarter car. The DOFs are [sprung, unsprung]; one contact, at l = 0; gravity acts on both DOFs.'
+      type: object
+      additionalProperties: false
+      required: [model, sprung_mass, unsprung_mass, suspension_stiffness, tire_stiffness]
+      properties:
+        model:
+          type: string
+          const: quarter_car
+        sprung_mass:
+          $ref: '#/components/schemas/Parameter'
+          description: Sprung mass m_s, kg, > 0 and <= 1e30.
+        unsprung_mass:
+          $ref: '#/components/schemas/Parameter'
+          description: Unsprung mass m_u, kg, > 0 and <= 1e30.
+        suspension_stiffness:
+          $ref: '#/components/schemas/Parameter'
+          description: Suspension stiffness k_s, N/m, > 0 and <= 1e30.
+        tire_stiffness:
+          $ref: '#/components/schemas/Parameter'
+          description: Tyre stiffness k_t, N/m, > 0 and <= 1e30.
+    RigidBody:
+      description: |
+        A pitch-plane rigid body on any number of axles. The DOFs are
+        [heave of the centre of mass, pitch, axle_1 heave, ..., axle_k
+        heave]; the contacts follow the order of the axles, and contact i
+        lies l_i = max_j(position_j) - position_i behind the foremost axle.
+        Gravity acts on every heave DOF, not on the pitch. One axle is
+        refused as a mechanism (422 `stiffness-not-positive-definite`, the
+        pitch being free). At most `--max-contacts` axles (default 64) and
+        `--max-dofs` - 2 (default 198).
+      type: object
+      additionalProperties: false
+      required: [model, mass, pitch_inertia, axles]
+      properties:
+        model:
+          type: string
+          const: rigid_body
+        mass:
+          $ref: '#/components/schemas/Parameter'
+          description: Body mass, kg, > 0 and <= 1e30.
+        pitch_inertia:
+          $ref: '#/components/schemas/Parameter'
+          description: Pitch inertia about the centre of mass, kg m^2, > 0 and <= 1e30.
+        axles:
+          type: array
+          minItems: 2
+          items:
+            $ref: '#/components/schemas/Axle'
+    Axle:
+      type: object
+      additionalProperties: false
+      required: [position, unsprung_mass, suspension_stiffness, tire_stiffness]
+      properties:
+        position:
+          description: Distance of the axle from the centre of mass, m, positive forward; magnitude <= 1e6.
+          type: number
+          minimum: -1000000
+          maximum: 1000000
+        unsprung_mass:
+          $ref: '#/components/schemas/Parameter'
+          description: Unsprung mass of the axle, kg, > 0 and <= 1e30.
+        suspension_stiffness:
+          $ref: '#/components/schemas/Parameter'
+          description: Suspension stiffness between the body and the axle, N/m, > 0 and <= 1e30.
+        tire_stiffness:
+          $ref: '#/components/schemas/Parameter'
+          description: Tyre stiffness between the axle and the road, N/m, > 0 and <= 1e30.
+    Matrices:
+      description: |
+        The paper's notation, matrices as arrays of rows: n DOFs (at most
+        `--max-dofs`, default 200) and m contacts (at most `--max-contacts`,
+        default 64). Every matrix entry has magnitude <= 1e30; M, Kbar and
+        K_int must be symmetric (relative tolerance 1e-9 of the largest
+        entry).
+      type: object
+      additionalProperties: false
+      required: [model, mass, free_stiffness, sensor, contact_stiffness, contact_positions]
+      properties:
+        model:
+          type: string
+          const: matrices
+        mass:
+          $ref: '#/components/schemas/Matrix'
+          description: M, n x n, kg (kg m^2 for rotations); symmetric positive definite.
+        free_stiffness:
+          $ref: '#/components/schemas/Matrix'
+          description: Kbar, n x n, N/m; the stiffness of the vehicle with no springs to the ground; symmetric.
+        sensor:
+          $ref: '#/components/schemas/Matrix'
+          description: 'S_v, m x n: z_contact = S_v z.'
+        contact_stiffness:
+          $ref: '#/components/schemas/Matrix'
+          description: K_int, m x m, N/m; symmetric positive definite (every contact needs a tyre).
+        contact_positions:
+          description: l, m entries, m; each contact's distance behind the leading contact, from 0 to 1e6; the smallest must be 0.
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+            maximum: 1000000
+        gravity_dofs:
+          description: n flags (422 `dimension-mismatch` otherwise), 0 or 1 (JSON integers; 1.0 is refused), naming the translational DOFs gravity acts on. Without it there are no static loads (`static_contact_forces` is absent) and no lift-off warnings.
+          type: array
+          minItems: 1
+          items:
+            type: integer
+            enum: [0, 1]
+    VehicleRequest:
+      description: The body of `POST /vehicles`.
+      type: object
+      additionalProperties: false
+      required: [vehicle]
+      properties:
+        vehicle:
+          $ref: '#/components/schemas/Vehicle'
+
+    # ---- irregularities ------------------------------------------------------
+    Irregularity:
+      description: |
+        An irregularity on [0, b], zero elsewhere; the leading contact
+        reaches x = 0 at t = 0. Depth a > 0 is a pothole and a < 0 a bump;
+        elevation is positive upward.
+      oneOf:
+        - $ref: '#/components/schemas/ShapedIrregularity'
+        - $ref: '#/components/schemas/ProfileIrregularity'
+      discriminator:
+        propertyName: shape
+        mapping:
+          cosine: '#/components/schemas/ShapedIrregularity'
+          half_sine: '#/components/schemas/ShapedIrregularity'
+          profile: '#/components/schemas/ProfileIrregularity'
+    ShapedIrregularity:
+      description: |
+        `cosine`: r(x) = -(a/2)(1 - cos(2 pi x / b)); `half_sine`:
+        r(x) = -a sin(pi x / b); on [0, b].
+      type: object
+      additionalProperties: false
+      required: [shape, depth, width]
+      properties:
+        shape:
+          type: string
+          enum: [cosine, half_sine]
+        depth:
+          description: Depth a, m; non-zero (> 0 a pothole, < 0 a bump), magnitude <= 100.
+          type: number
+          minimum: -100
+          maximum: 100
+          not:
+            const: 0
+        width:
+          description: Width b, m, > 0 and <= 1e6.
+          type: number
+          exclusiveMinimum: 0
+          maximum: 1000000
+        offset:
+          $ref: '#/components/schemas/Offset'
+    ProfileIrregularity:
+      description: |
+        A sampled profile, piecewise linear through (x_k, elevation_k), x
+        measured from the first sample; b = x_last - x_first. It must leave
+        and rejoin the road level (first and last elevations 0: a step
+        would need an impulsive force) and must not be flat. At most
+        `--max-profile-points` samples (default 100000).
+      type: object
+      additionalProperties: false
+      required: [shape, x, elevation]
+      properties:
+        shape:
+          type: string
+          const: profile
+        x:
+          description: Sample positions, m, strictly increasing, magnitude <= 1e6; at least 2.
+          type: array
+          minItems: 2
+          items:
+            type: number
+            minimum: -1000000
+            maximum: 1000000
+        elevation:
+          description: Elevations, m, positive upward, magnitude <= 100; as many as `x` (422 `dimension-mismatch` otherwise), the first and last 0, not all 0.
+          type: array
+          minItems: 2
+          items:
+            type: number
+            minimum: -100
+            maximum: 100
+        offset:
+          $ref: '#/components/schemas/Offset'
+
+    # ---- the compute request -------------------------------------------------
+    Grid:
+      description: |
+        Evenly spaced points from `min` to `max`, both included.
+      type: object
+      additionalProperties: false
+      required: [min, max, points]
+      properties:
+        min:
+          description: First point, > 0.
+          type: number
+          exclusiveMinimum: 0
+        max:
+          description: Last point, > min.
+          type: number
+          exclusiveMinimum: 0
+        points:
+          description: Number of points, an integer from 2 to `--max-points` (default 100000; beyond it 422 `limit-exceeded`). Must be a JSON integer (2.0 is refused).
+          type: integer
+          minimum: 2
+    CurveRequest:
+      description: The curves to compute; either grid or both. An empty object asks for none.
+      type: object
+      additionalProperties: false
+      properties:
+        b_over_v:
+          description: A grid of b/v, s, at the request's speed; min > 0, max <= 1e6. The width varies while the depth and shape stay; a profile is stretched. Only for a single irregularity (refused for a sequence of two or more).
+          allOf:
+            - $ref: '#/components/schemas/Grid'
+          properties:
+            max:
+              maximum: 1000000
+        speed:
+          description: A grid of speeds, m/s, at the request's irregularity; from 1e-3 to 1e4.
+          allOf:
+            - $ref: '#/components/schemas/Grid'
+          properties:
+            min:
+              minimum: 0.001
+            max:
+              maximum: 10000
+    ComputeRequest:
+      description: |
+        The body of `POST /coefficients` (README "Request document"). It
+        carries exactly one of `vehicle` (the vehicle in full) and
+        `vehicle_id` (a vehicle cached by `POST /vehicles` or by an earlier
+        compute; 404 `unknown-vehicle` when it is not in the cache).
+      type: object
+      additionalProperties: false
+      required: [irregularity, speed]
+      oneOf:
+        - required: [vehicle]
+        - required: [vehicle_id]
+      properties:
+        vehicle:
+          $ref: '#/components/schemas/Vehicle'
+        vehicle_id:
+          $ref: '#/components/schemas/VehicleId'
+        irregularity:
+          description: One irregularity, or an array of them, a sequence along the road (item k starts at its `offset`, and b is the overall extent max(o_k + b_k)). At most `--max-irregularities` (default 1000).
+          oneOf:
+            - $ref: '#/components/schemas/Irregularity'
+            - type: array
+              minItems: 1
+              items:
+                $ref: '#/components/schemas/Irregularity'
+        speed:
+          description: Speed v, m/s, from 1e-3 to 1e4.
+          type: number
+          minimum: 0.001
+          maximum: 10000
+        frequency_tolerance:
+          description: A mode joins the current harmonic when its frequency is within this fraction of the frequency of the harmonic's first mode; 0 groups only identical frequencies. >= 0, default 0.01.
+          type: number
+          minimum: 0
+          default: 0.01
+        curves:
+          $ref: '#/components/schemas/CurveRequest'
+
+    # ---- responses -----------------------------------------------------------
+    Mode:
+      description: One mode of the undamped vehicle (paper section 2).
+      type: object
+      additionalProperties: false
+      required: [frequency_hz, modal_mass, modal_stiffness, scaling, shape]
+      properties:
+        frequency_hz:
+          description: Natural frequency f_j, Hz, > 0. Modes are sorted by ascending frequency.
+          type: number
+          exclusiveMinimum: 0
+        modal_mass:
+          description: Modal mass m~_j = phi_j^T M phi_j, kg.
+          type: number
+          exclusiveMinimum: 0
+        modal_stiffness:
+          description: Modal stiffness k~_j = phi_j^T K phi_j, N/m.
+          type: number
+          exclusiveMinimum: 0
+        scaling:
+          description: Row j of the model scaling matrix A = K~^-1 phi^T S_v^T K_int (eq. 7), one entry per contact (m).
+          type: array
+          minItems: 1
+          items:
+            type: number
+        shape:
+          description: Mode shape phi_j, one entry per DOF (n), of unit Euclidean norm; its first component of largest magnitude (ties within 1e-6) is positive.
+          type: array
+          minItems: 1
+          items:
+            type: number
+    Harmonic:
+      description: One harmonic of the contact forces after `reference_time`; a group of modes whose frequencies lie within `frequency_tolerance` of its first mode's.
+      type: object
+      additionalProperties: false
+      required: [frequency_hz, modes, gamma, phi, alpha, coefficients, phase, envelope]
+      properties:
+        frequency_hz:
+          description: f_h, Hz, the mean frequency of its modes.
+          type: number
+          exclusiveMinimum: 0
+        modes:
+          description: Indices into `modes`, ascending.
+          type: array
+          minItems: 1
+          items:
+            type: integer
+            minimum: 0
+        gamma:
+          description: gamma_h = f_h b / v (eq. 19), dimensionless; b is the overall extent for a sequence.
+          type: number
+          minimum: 0
+        phi:
+          description: The dynamic amplification factor Phi(gamma_h), dimensionless, >= 0; null for a sequence of two or more irregularities.
+          type: [number, 'null']
+          minimum: 0
+        alpha:
+          description: alpha_hp(v) = |a| |sum_{j in h} a_jp k~_j S_j(v)| (eq. 33), N, one per contact; null for a sequence of two or more irregularities. For a harmonic of one mode, coefficients = alpha * phi.
+          type: [array, 'null']
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+        coefficients:
+          description: C_hp, N, the amplitude of the harmonic at contact p at `reference_time`, one per contact.
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+        phase:
+          description: phase_hp, rad, in [-pi, pi], so that F_p(t) = sum_h C_hp cos(2 pi f_h (t - t_free) + phase_hp); one per contact. The sign follows F_c = K_int (S_v z - r).
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: -3.1415926535897931
+            maximum: 3.1415926535897931
+        envelope:
+          description: sum_{j in h} |c_jp|, N, the largest amplitude the beat of a grouped harmonic can reach (equal to `coefficients` for one mode); one per contact.
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+    CurveValues:
+      description: '[harmonic][contact][grid point] values.'
+      type: array
+      minItems: 1
+      items:
+        type: array
+        minItems: 1
+        items:
+          type: array
+          minItems: 2
+          items:
+            type: number
+            minimum: 0
+    Curves:
+      description: |
+        The curves asked for in the request's `curves`: the three `b_over_v`
+        members when a b/v grid was asked, the three `speed` members when a
+        speed grid was asked (MATH.md section 4, Figs. 6-11). Absent from the
+        response when no grid was asked.
+      type: object
+      additionalProperties: false
+      minProperties: 3
+      dependentRequired:
+        b_over_v: [phi, coefficients_vs_b_over_v]
+        phi: [b_over_v, coefficients_vs_b_over_v]
+        coefficients_vs_b_over_v: [b_over_v, phi]
+        speed: [alpha, coefficients_vs_speed]
+        alpha: [speed, coefficients_vs_speed]
+        coefficients_vs_speed: [speed, alpha]
+      properties:
+        b_over_v:
+          description: The b/v grid, s (k points).
+          type: array
+          minItems: 2
+          items:
+            type: number
+            exclusiveMinimum: 0
+        phi:
+          description: Phi_h(b/v) = Phi(f_h b/v), [harmonic][point], dimensionless (Fig. 10).
+          type: array
+          minItems: 1
+          items:
+            type: array
+            minItems: 2
+            items:
+              type: number
+              minimum: 0
+        coefficients_vs_b_over_v:
+          $ref: '#/components/schemas/CurveValues'
+          description: C_hp against b/v at the request's speed, N, [harmonic][contact][point] (Figs. 6, 7).
+        speed:
+          description: The speed grid, m/s (k points).
+          type: array
+          minItems: 2
+          items:
+            type: number
+            exclusiveMinimum: 0
+        alpha:
+          description: alpha_hp(v), N, [harmonic][contact][point] (Fig. 11); null for a sequence of two or more irregularities.
+          oneOf:
+            - $ref: '#/components/schemas/CurveValues'
+            - type: 'null'
+        coefficients_vs_speed:
+          $ref: '#/components/schemas/CurveValues'
+          description: C_hp against speed at the request's irregularity, N, [harmonic][contact][point] (Figs. 8, 9).
+    ComputeResponse:
+      description: |
+        The response of `POST /coefficients` (README "Response document");
+        `potholed compute` prints the same document without `cache`. After
+        `reference_time` the dynamic contact force at contact p is
+        F_p(t) = sum_h coefficients[p] cos(2 pi f_h (t - t_free) + phase[p]),
+        exact for every vehicle when a harmonic holds one mode.
+      type: object
+      additionalProperties: false
+      required:
+        - vehicle_id
+        - dofs
+        - contacts
+        - contact_positions
+        - modes
+        - lemma_residual
+        - statically_determinate
+        - speed
+        - reference_time
+        - harmonics
+        - peak_bound
+        - rms
+        - warnings
+        - cache
+      properties:
+        vehicle_id:
+          $ref: '#/components/schemas/VehicleId'
+        dofs:
+          description: n, the degrees of freedom.
+          type: integer
+          minimum: 1
+        contacts:
+          description: m, the contacts (axles).
+          type: integer
+          minimum: 1
+        contact_positions:
+          $ref: '#/components/schemas/ContactPositions'
+        modes:
+          description: The n modes, by ascending frequency.
+          type: array
+          minItems: 1
+          items:
+            $ref: '#/components/schemas/Mode'
+        lemma_residual:
+          $ref: '#/components/schemas/LemmaResidual'
+        statically_determinate:
+          $ref: '#/components/schemas/StaticallyDeterminate'
+        static_contact_forces:
+          $ref: '#/components/schemas/StaticContactForces'
+        speed:
+          description: The request's speed v, m/s.
+          type: number
+          exclusiveMinimum: 0
+        reference_time:
+          description: t_free = (b + l_max) / v, s, when the last contact leaves the irregularity and the free vibration starts.
+          type: number
+          exclusiveMinimum: 0
+        harmonics:
+          description: The harmonics, by ascending frequency.
+          type: array
+          minItems: 1
+          items:
+            $ref: '#/components/schemas/Harmonic'
+        peak_bound:
+          description: sum_h C_hp, N, per contact; no dynamic force after the passage can exceed it.
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+        rms:
+          description: sqrt(sum_h C_hp^2 / 2), N, per contact.
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+        warnings:
+          description: One sentence per contact whose `peak_bound` exceeds its static load (the tyre can leave the road, where the linear model stops holding); empty when none, or when gravity DOFs are unknown.
+          type: array
+          items:
+            type: string
+        curves:
+          $ref: '#/components/schemas/Curves'
+        cache:
+          description: Whether the vehicle's decomposition was found in the cache (`hit`, no eigensolver run) or computed and cached (`miss`).
+          type: string
+          enum: [hit, miss]
+    ContactPositions:
+      description: l, m, per contact; each contact's distance behind the leading contact (the smallest is 0).
+      type: array
+      minItems: 1
+      items:
+        type: number
+        minimum: 0
+    LemmaResidual:
+      description: max|A^T K~ A - K_int| / max|K_int|, dimensionless. Near machine precision for a statically determinate vehicle; otherwise a property of the vehicle (MATH.md section 2), not an error.
+      type: number
+      minimum: 0
+    StaticallyDeterminate:
+      description: lemma_residual < 1e-9 (the paper's Lemma 1 holds).
+      type: boolean
+    StaticContactForces:
+      description: F_static = K_int S_v K^-1 (g M e), N, per contact, g = 9.80665 m/s^2. Present only when the gravity DOFs are known (always for the built-in models; for `matrices` only with `gravity_dofs`).
+      type: array
+      minItems: 1
+      items:
+        type: number
+    VehicleDocument:
+      description: A cached vehicle, as `POST /vehicles` and `GET /vehicles/{id}` return it; the modal members of the compute response.
+      type: object
+      additionalProperties: false
+      required:
+        - vehicle_id
+        - dofs
+        - contacts
+        - contact_positions
+        - modes
+        - lemma_residual
+        - statically_determinate
+      properties:
+        vehicle_id:
+          $ref: '#/components/schemas/VehicleId'
+        dofs:
+          description: n, the degrees of freedom.
+          type: integer
+          minimum: 1
+        contacts:
+          description: m, the contacts (axles).
+          type: integer
+          minimum: 1
+        contact_positions:
+          $ref: '#/components/schemas/ContactPositions'
+        modes:
+          description: The n modes, by ascending frequency.
+          type: array
+          minItems: 1
+          items:
+            $ref: '#/components/schemas/Mode'
+        lemma_residual:
+          $ref: '#/components/schemas/LemmaResidual'
+        statically_determinate:
+          $ref: '#/components/schemas/StaticallyDeterminate'
+        static_contact_forces:
+          $ref: '#/components/schemas/StaticContactForces'
+    Liveness:
+      type: object
+      additionalProperties: false
+      required: [status]
+      properties:
+        status:
+          type: string
+          const: ok
+    Readiness:
+      type: object
+      additionalProperties: false
+      required: [status]
+      properties:
+        status:
+          type: string
+          const: ready
+
+    # ---- problems ------------------------------------------------------------
+    Problem:
+      description: An RFC 9457 problem document. Every member is always present; `errors` is empty when no member is at fault (malformed JSON, a body too large, routing).
+      type: object
+      additionalProperties: false
+      required: [type, title, status, detail, errors]
+      properties:
+        type:
+          description: The problem type, a relative URI `/problems/<slug>` (the table in the description of this document).
+          type: string
+          enum:
+            - /problems/malformed-json
+            - /problems/bad-request
+            - /problems/unauthorized
+            - /problems/not-found
+            - /problems/unknown-vehicle
+            - /problems/method-not-allowed
+            - /problems/body-too-large
+            - /problems/unsupported-media-type
+            - /problems/invalid-request
+            - /problems/not-symmetric
+            - /problems/mass-not-positive-definite
+            - /problems/stiffness-not-positive-definite
+            - /problems/dimension-mismatch
+            - /problems/limit-exceeded
+            - /problems/draining
+            - /problems/no-convergence
+            - /problems/out-of-memory
+            - /problems/internal-error
+        title:
+          description: The type's title, the same for every instance of the type.
+          type: string
+        status:
+          description: The HTTP status, repeated.
+          type: integer
+          minimum: 400
+          maximum: 599
+        detail:
+          description: One sentence for a person (at most 255 bytes); for a member at fault it starts with its pointer.
+          type: string
+        errors:
+          description: The members at fault, at most 16.
+          type: array
+          maxItems: 16
+          items:
+            $ref: '#/components/schemas/ProblemItem'
+    ProblemItem:
+      type: object
+      additionalProperties: false
+      required: [pointer, message]
+      properties:
+        pointer:
+          description: RFC 6901 JSON Pointer of the member at fault in the request document; "" is the whole document.
+          type: string
+          pattern: ^(/([^~/]|~[01])*)*$
+        message:
+          description: What is wrong with it.
+          type: string
