@@ -36,10 +36,15 @@ LIB_SRC := src/error.c src/vehicle.c src/modal.c src/irregularity.c \
 LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/%.o)
 
 BIN      := $(BUILD)/potholed
-TEST_SRC := $(wildcard tests/unit/*.c) tests/oracle/oracle.c
+TEST_SRC := $(wildcard tests/unit/*.c) $(wildcard tests/integration/*.c) \
+            tests/oracle/oracle.c
 TEST_OBJ := $(TEST_SRC:%.c=$(BUILD)/%.o)
 TEST_BIN := $(BUILD)/potholed-tests
 BENCH_BIN := $(BUILD)/potholed-bench
+# The contract suite runs last, on what the main suite recorded.
+CONTRACT_BIN := $(BUILD)/potholed-contract-tests
+CONTRACT_LOG := $(abspath $(BUILD))/contract.jsonl
+NODE_TOOLS := tools/node_modules/.installed
 
 SHARED_CHECK := ../shared/check-paper.py
 
@@ -62,9 +67,18 @@ $(BUILD)/gen/openapi.c: openapi.yaml scripts/embed.py
 $(BIN): $(BUILD)/src/main.o $(BUILD)/gen/openapi.o $(LIB_OBJ)
 	$(CC) $(ALL_LDFLAGS) $^ $(LIBS) -o $@
 
-# The tests find the binary and the examples through these.
+# The tests find the binary, the examples and the contract log these ways.
 $(BUILD)/tests/%.o: ALL_CFLAGS += -DPOTHOLED_BIN='"$(abspath $(BIN))"' \
-                                  -DPOTHOLED_SRCDIR='"$(CURDIR)"'
+                                  -DPOTHOLED_SRCDIR='"$(CURDIR)"' \
+                                  -DPOTHOLED_CONTRACT_LOG='"$(CONTRACT_LOG)"'
+
+$(CONTRACT_BIN): $(BUILD)/tests/contract/test_contract.o
+	$(CC) $(ALL_LDFLAGS) $^ -lcriterion -o $@
+
+# The pinned Node tools of tools/ (redocly, ajv), installed into the tree.
+$(NODE_TOOLS): tools/package.json tools/package-lock.json
+	cd tools && npm ci --no-audit --no-fund --loglevel=error
+	@touch $@
 
 $(TEST_BIN): $(TEST_OBJ) $(LIB_OBJ)
 	$(CC) $(ALL_LDFLAGS) $^ -lcriterion -lcurl $(LIBS) -o $@
@@ -85,14 +99,16 @@ test: deps
 deps:
 	@sh scripts/install-deps.sh
 
-check: $(BIN) $(TEST_BIN)
+check: $(BIN) $(TEST_BIN) $(CONTRACT_BIN) $(NODE_TOOLS)
 	@if [ -f $(SHARED_CHECK) ]; then \
 	    python3 $(SHARED_CHECK) $(BIN) || exit 1; \
 	else \
 	    echo "note: $(SHARED_CHECK) not found; the paper values are still" \
 	         "checked by the Criterion suite (tests/data/paper.json)"; \
 	fi
-	$(TEST_BIN) --jobs=2
+	@rm -f $(CONTRACT_LOG)
+	POTHOLED_CONTRACT_LOG=$(CONTRACT_LOG) $(TEST_BIN) --jobs=2
+	$(CONTRACT_BIN)
 
 # `make run`: the daemon on its defaults (127.0.0.1:8080); Ctrl-C drains.
 run: deps
@@ -112,4 +128,5 @@ clean:
 	rm -rf build
 
 -include $(LIB_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BUILD)/src/main.d \
+         $(BUILD)/tests/contract/test_contract.d \
          $(BUILD)/bench/bench.d $(BUILD)/bench/bare.d
