@@ -28,9 +28,14 @@ struct ph_http {
 struct request_state {
     double start;
     char *body;
-    size_t len, max;
+    size_t len, cap, max; /* cap <= max: bounded at creation */
     bool too_large;
+    size_t discarded; /* bytes dropped after the limit was crossed */
 };
+
+/* How much past --max-body-bytes is read and dropped before a body that
+ * will be refused anyway is cut off by closing the connection. */
+#define DISCARD_FACTOR 16
 
 static double now(void)
 {
@@ -195,6 +200,19 @@ static enum MHD_Result refuse(struct ph_service *svc, struct MHD_Connection *c,
     return answer(svc, c, method, url, st, &rep, true);
 }
 
+static enum MHD_Result too_large(struct ph_service *svc,
+                                 struct MHD_Connection *c, const char *method,
+                                 const char *url, struct request_state *st)
+{
+    char msg[128];
+
+    snprintf(msg, sizeof(msg),
+             "the body is larger than the limit of %zu bytes "
+             "(--max-body-bytes)",
+             st->max);
+    return refuse(svc, c, method, url, st, PH_E_TOO_LARGE, msg);
+}
+
 static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
                                   const char *url, const char *method,
                                   const char *version, const char *upload_data,
@@ -233,32 +251,44 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
         size_t n = *upload_data_size;
 
         if (!st->too_large && st->len + n > st->max) {
-            /* Never buffer past the limit: drop what came, refuse at the
-             * end of the body. */
+            /* Never buffer past the limit: drop what came and what comes,
+             * and refuse at the end of the body (libmicrohttpd 0.9.75
+             * cannot queue an answer in the middle of an upload). */
             st->too_large = true;
             free(st->body);
             st->body = NULL;
-            st->len = 0;
+            st->len = st->cap = 0;
         }
-        if (!st->too_large) {
-            if (st->body == NULL) {
-                st->body = malloc(st->max + 1);
-                if (st->body == NULL)
-                    return MHD_NO;
-            }
-            memcpy(st->body + st->len, upload_data, n);
-            st->len += n;
+        if (st->too_large) {
+            st->discarded += n;
+            *upload_data_size = 0;
+            /* A body that goes on and on is cut off without an answer. */
+            return st->discarded > DISCARD_FACTOR * st->max + (1u << 20)
+                       ? MHD_NO
+                       : MHD_YES;
         }
+        if (st->len + n > st->cap) {
+            /* Grow geometrically, never past the limit (checked above). */
+            size_t cap = st->cap ? st->cap : 16384;
+            char *nb;
+
+            while (cap < st->len + n)
+                cap *= 2;
+            if (cap > st->max)
+                cap = st->max;
+            nb = realloc(st->body, cap);
+            if (nb == NULL)
+                return MHD_NO;
+            st->body = nb;
+            st->cap = cap;
+        }
+        memcpy(st->body + st->len, upload_data, n);
+        st->len += n;
         *upload_data_size = 0;
         return MHD_YES;
     }
-    if (st->too_large) {
-        char msg[128];
-
-        snprintf(msg, sizeof(msg),
-                 "the body is larger than the limit of %zu bytes", st->max);
-        return refuse(svc, c, method, url, st, PH_E_TOO_LARGE, msg);
-    }
+    if (st->too_large)
+        return too_large(svc, c, method, url, st);
     {
         struct ph_http_request req = {
             .method = method,
