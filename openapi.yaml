@@ -178,13 +178,13 @@ paths:
           $ref: '#/components/responses/Unprocessable'
         '500':
           $ref: '#/components/responses/InternalError'
-        '503':
-          $ref: '#/components/responses/Draining'
     options:
       operationId: preflightCoefficients
       tags: [compute]
       summary: CORS preflight of /coefficients
       responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
         '204':
           $ref: '#/components/responses/Preflight'
 
@@ -258,13 +258,13 @@ paths:
           $ref: '#/components/responses/Unprocessable'
         '500':
           $ref: '#/components/responses/InternalError'
-        '503':
-          $ref: '#/components/responses/Draining'
     options:
       operationId: preflightVehicles
       tags: [vehicles]
       summary: CORS preflight of /vehicles
       responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
         '204':
           $ref: '#/components/responses/Preflight'
 
@@ -276,6 +276,8 @@ paths:
       tags: [vehicles]
       summary: The document of a cached vehicle
       responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
         '200':
           description: The cached vehicle's document, as `POST /vehicles` returned it.
           content:
@@ -293,6 +295,8 @@ paths:
       tags: [vehicles]
       summary: CORS preflight of /vehicles/{id}
       responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
         '204':
           $ref: '#/components/responses/Preflight'
 
@@ -303,6 +307,8 @@ paths:
       summary: Liveness
       description: 200 as long as the process answers, draining or not.
       responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
         '200':
           description: The process is alive.
           content:
@@ -318,6 +324,8 @@ paths:
       tags: [operations]
       summary: CORS preflight of /livez
       responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
         '204':
           $ref: '#/components/responses/Preflight'
 
@@ -328,6 +336,8 @@ paths:
       summary: Readiness
       description: 200 while the daemon takes new work; 503 `draining` once it has been told to stop (SIGTERM or SIGINT) and finishes what is in flight.
       responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
         '200':
           description: Ready for new requests.
           content:
@@ -345,6 +355,8 @@ paths:
       tags: [operations]
       summary: CORS preflight of /readyz
       responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
         '204':
           $ref: '#/components/responses/Preflight'
 
@@ -363,6 +375,8 @@ paths:
         (gauges). Route labels are the paths of this document
         (`/vehicles/{id}` for every vehicle).
       responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
         '200':
           description: The metrics.
           content:
@@ -378,6 +392,8 @@ paths:
       tags: [operations]
       summary: CORS preflight of /metrics
       responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
         '204':
           $ref: '#/components/responses/Preflight'
 
@@ -387,6 +403,8 @@ paths:
       tags: [operations]
       summary: This document
       responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
         '200':
           description: The OpenAPI document of the daemon, as built into it.
           content:
@@ -402,6 +420,8 @@ paths:
       tags: [operations]
       summary: CORS preflight of /openapi.yaml
       responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
         '204':
           $ref: '#/components/responses/Preflight'
 
@@ -480,6 +500,30 @@ components:
                 status: 400
                 detail: "line 1, column 10: duplicate object key near '\"a\"'"
                 errors: []
+    FramingError:
+      description: >-
+        Refused before routing, on every route: a request framing that
+        request smuggling relies on (both `Transfer-Encoding` and
+        `Content-Length`, more than one `Content-Length`, a
+        `Transfer-Encoding` other than a single `chunked`, a header name that
+        is not a token) or chunked encoding before HTTP/1.1. The connection
+        is closed after the answer.
+      headers:
+        Connection:
+          description: Always `close`.
+          schema:
+            type: string
+            const: close
+      content:
+        application/problem+json:
+          schema:
+            allOf:
+              - $ref: '#/components/schemas/Problem'
+              - properties:
+                  type:
+                    const: /problems/bad-request
+                  status:
+                    const: 400
     UnknownVehicle:
       description: '`vehicle_id` names no cached vehicle (never cached, or evicted): post the vehicle again, or send it in full.'
       content:

@@ -213,3 +213,13 @@ void cache_stats(struct ph_cache *c, struct ph_cache_stats *out)
     *out = c->st;
     pthread_mutex_unlock(&c->lock);
 }
+
+bool cache_holds(struct ph_cache *c, const char *id)
+{
+    bool held;
+
+    pthread_mutex_lock(&c->lock);
+    held = find(c, id) != NULL;
+    pthread_mutex_unlock(&c->lock);
+    return held;
+}

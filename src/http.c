@@ -49,7 +49,16 @@ static double now(void)
 struct framing {
     int content_length, transfer_encoding;
     bool te_chunked_only;
+    bool bad_name; /* a header name that is not an RFC 9110 token */
 };
+
+/* RFC 9110 tchar. */
+static bool token_char(unsigned char ch)
+{
+    return (ch >= '0' && ch <= '9') || (ch >= 'a' && ch <= 'z') ||
+           (ch >= 'A' && ch <= 'Z') ||
+           (ch != '\0' && strchr("!#$%&'*+-.^_`|~", ch) != NULL);
+}
 
 static enum MHD_Result count_framing(void *cls, enum MHD_ValueKind kind,
                                      const char *key, const char *value)
@@ -57,6 +66,17 @@ static enum MHD_Result count_framing(void *cls, enum MHD_ValueKind kind,
     struct framing *f = cls;
 
     (void)kind;
+    /* libmicrohttpd 0.9.75 keeps "Transfer-Encoding : chunked" under the
+     * name "Transfer-Encoding " and a folded line under a merged name: a
+     * proxy may read either as framing, so any name that is not a token,
+     * or that merely starts with a framing header's name, is refused. */
+    for (const char *k = key; *k; k++)
+        if (!token_char((unsigned char)*k))
+            f->bad_name = true;
+    if (*key == '\0' ||
+        (strncasecmp(key, "Content-Length", 14) == 0 && key[14] != '\0') ||
+        (strncasecmp(key, "Transfer-Encoding", 17) == 0 && key[17] != '\0'))
+        f->bad_name = true;
     if (strcasecmp(key, "Content-Length") == 0)
         f->content_length++;
     if (strcasecmp(key, "Transfer-Encoding") == 0) {
@@ -68,11 +88,17 @@ static enum MHD_Result count_framing(void *cls, enum MHD_ValueKind kind,
 }
 
 /* PH_OK, or the refusal of a framing that smuggling relies on. */
-static ph_status check_framing(struct MHD_Connection *c, const char **why)
+static ph_status check_framing(struct MHD_Connection *c, const char *version,
+                               const char **why)
 {
-    struct framing f = {0, 0, true};
+    struct framing f = {0, 0, true, false};
 
     MHD_get_connection_values(c, MHD_HEADER_KIND, count_framing, &f);
+    if (f.bad_name) {
+        *why = "a header name is not a token (whitespace before the colon, "
+               "or a folded line)";
+        return PH_E_BAD_REQUEST;
+    }
     if (f.content_length > 0 && f.transfer_encoding > 0) {
         *why = "a request must not carry both Content-Length and "
                "Transfer-Encoding";
@@ -84,6 +110,11 @@ static ph_status check_framing(struct MHD_Connection *c, const char **why)
     }
     if (f.transfer_encoding > 1 || !f.te_chunked_only) {
         *why = "the only Transfer-Encoding accepted is a single chunked";
+        return PH_E_BAD_REQUEST;
+    }
+    if (f.transfer_encoding > 0 && strcmp(version, "HTTP/1.1") != 0) {
+        /* RFC 9112 section 6.1: faulty framing before HTTP/1.1. */
+        *why = "Transfer-Encoding needs HTTP/1.1";
         return PH_E_BAD_REQUEST;
     }
     return PH_OK;
@@ -221,7 +252,6 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
     struct ph_service *svc = cls;
     struct request_state *st = *con_cls;
 
-    (void)version;
     if (st == NULL) {
         const char *why = NULL;
         long long declared;
@@ -234,7 +264,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
         st->max = svc->cfg.max_body_bytes;
         *con_cls = st;
         metrics_inflight(svc->metrics, 1);
-        code = check_framing(c, &why);
+        code = check_framing(c, version, &why);
         if (code != PH_OK)
             return refuse(svc, c, method, url, st, code, why);
         declared = declared_length(c);
@@ -295,7 +325,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
             .path = url,
             .content_type =
                 MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Content-Type"),
-            .body = st->body,
+            .body = st->body != NULL ? st->body : "",
             .body_len = st->len};
         struct ph_http_reply rep = {0};
 

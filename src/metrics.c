@@ -166,7 +166,7 @@ char *metrics_render(struct ph_metrics *m, struct ph_cache *cache, int draining,
         return NULL;
     put(&t, "# HELP potholed_requests_total HTTP requests answered, by route "
             "and status.\n# TYPE potholed_requests_total counter\n");
-    for (size_t r = 0; r < PH_ROUTE_COUNT - 1; r++)
+    for (size_t r = 0; r < PH_ROUTE_COUNT; r++)
         for (size_t s = 0; s <= NSTATUS; s++) {
             uint64_t v = load(&m->requests[r][s]);
 
@@ -188,7 +188,7 @@ char *metrics_render(struct ph_metrics *m, struct ph_cache *cache, int draining,
     put(&t, "# HELP potholed_request_duration_seconds Time from the request's "
             "headers to its answer, by route.\n# TYPE "
             "potholed_request_duration_seconds histogram\n");
-    for (size_t r = 0; r < PH_ROUTE_COUNT - 1; r++) {
+    for (size_t r = 0; r < PH_ROUTE_COUNT; r++) {
         const char *label = metrics_route_label((enum ph_route)r);
         uint64_t cum = 0;
 

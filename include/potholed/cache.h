@@ -61,4 +61,7 @@ const char *cache_entry_id(const struct ph_cache_entry *e);
 
 void cache_stats(struct ph_cache *c, struct ph_cache_stats *out);
 
+/* Whether id is cached now, without counting a hit or a miss. */
+bool cache_holds(struct ph_cache *c, const char *id);
+
 #endif

@@ -29,10 +29,13 @@ bool handlers_json_body(const struct ph_http_request *req,
 /*
  * The decomposition of a decoded vehicle from the cache, or computed and
  * cached on a miss.  Returns a referenced entry (cache_unref it) and sets
- * *hit, or NULL with pb filled.  A hit never calls LAPACK.
+ * *hit, and *kept (whether the cache holds it now: false only when the
+ * decomposition alone exceeds --cache-bytes), or NULL with pb filled.  A
+ * hit never calls LAPACK.
  */
 struct ph_cache_entry *handlers_decomposition(struct ph_service *svc,
                                               const struct ph_vehicle *v,
-                                              bool *hit, struct ph_problem *pb);
+                                              bool *hit, bool *kept,
+                                              struct ph_problem *pb);
 
 #endif

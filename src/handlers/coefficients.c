@@ -18,7 +18,7 @@ void handle_coefficients(struct ph_service *svc,
     struct ph_request rq;
     struct ph_cache_entry *e = NULL;
     struct ph_result res;
-    bool hit = false;
+    bool hit = false, kept;
 
     if (!handlers_json_body(req, reply))
         return;
@@ -32,7 +32,7 @@ void handle_coefficients(struct ph_service *svc,
         /* Refuse an excessive request before decomposing anything. */
         if (engine_check_cost(rq.vehicle.n, rq.vehicle.m, &rq, lim, &pb) ==
             PH_OK)
-            e = handlers_decomposition(svc, &rq.vehicle, &hit, &pb);
+            e = handlers_decomposition(svc, &rq.vehicle, &hit, &kept, &pb);
     } else {
         e = cache_get(svc->cache, rq.vehicle_id);
         hit = e != NULL;

@@ -26,7 +26,8 @@ bool handlers_json_body(const struct ph_http_request *req,
 
 struct ph_cache_entry *handlers_decomposition(struct ph_service *svc,
                                               const struct ph_vehicle *v,
-                                              bool *hit, struct ph_problem *pb)
+                                              bool *hit, bool *kept,
+                                              struct ph_problem *pb)
 {
     char id[PH_VEHICLE_ID_LEN + 1];
     struct ph_cache_entry *e;
@@ -41,14 +42,18 @@ struct ph_cache_entry *handlers_decomposition(struct ph_service *svc,
     }
     e = cache_get(svc->cache, id);
     if (e != NULL) {
-        *hit = true;
+        *hit = *kept = true;
         return e;
     }
     *hit = false;
     if (engine_decompose(v, id, &md, pb) != PH_OK)
         return NULL;
     e = cache_put(svc->cache, id, &md, &inserted);
-    if (e == NULL)
+    if (e == NULL) {
         error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+        return NULL;
+    }
+    /* Not inserted but found: another request inserted it meanwhile. */
+    *kept = inserted || cache_holds(svc->cache, id);
     return e;
 }

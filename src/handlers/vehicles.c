@@ -35,7 +35,7 @@ void handle_vehicles_post(struct ph_service *svc,
     struct ph_problem pb;
     struct ph_vehicle v;
     struct ph_cache_entry *e;
-    bool hit = false;
+    bool hit = false, kept = false;
 
     if (!handlers_json_body(req, reply))
         return;
@@ -45,8 +45,18 @@ void handle_vehicles_post(struct ph_service *svc,
         service_problem(reply, &pb);
         return;
     }
-    e = handlers_decomposition(svc, &v, &hit, &pb);
+    e = handlers_decomposition(svc, &v, &hit, &kept, &pb);
     vehicle_free(&v);
+    if (e != NULL && !kept) {
+        /* A Location that would 404 at once is no answer. */
+        error_fail(&pb, PH_E_LIMIT, "/vehicle",
+                   "its decomposition (%zu bytes) is larger than the whole "
+                   "cache (--cache-bytes %zu): it cannot be kept; send it "
+                   "with each POST /coefficients instead",
+                   cache_entry_modal(e)->bytes, svc->cfg.cache_bytes);
+        cache_unref(e);
+        e = NULL;
+    }
     if (e == NULL) {
         service_problem(reply, &pb);
         return;

@@ -362,3 +362,42 @@ Test(service, a_hit_skips_the_decomposition)
     cr_expect_eq(after.insertions, before.insertions,
                  "a hit must not decompose and insert again");
 }
+
+/* A decomposition larger than the whole cache cannot be kept: POST
+ * /vehicles must not answer a Location that would 404 at once, while
+ * /coefficients still computes with it. */
+Test(service, a_vehicle_too_big_for_the_cache_is_refused_by_vehicles)
+{
+    struct ph_service tiny;
+    struct ph_config cfg;
+    struct ph_http_request rq = {"POST", "/vehicles", "application/json", NULL,
+                                 0};
+    struct ph_http_reply rep = {0};
+    const char *doc = "{\"vehicle\": {\"model\": \"quarter_car\", "
+                      "\"sprung_mass\": 36000, \"unsprung_mass\": 4000, "
+                      "\"suspension_stiffness\": 8e6, \"tire_stiffness\": "
+                      "2.4e7}}";
+    json_t *j;
+
+    config_defaults(&cfg);
+    cfg.cache_bytes = 64;
+    cr_assert_eq(service_init(&tiny, &cfg, "", 0), PH_OK);
+    rq.body = doc;
+    rq.body_len = strlen(doc);
+    routes_dispatch(&tiny, &rq, &rep);
+    cr_expect_eq(rep.status, 422);
+    cr_expect_str_eq(rep.location, "");
+    j = json_loadb(rep.body, rep.len, 0, NULL);
+    cr_expect_str_eq(json_string_value(json_object_get(j, "type")),
+                     "/problems/limit-exceeded");
+    json_decref(j);
+    service_reply_free(&rep);
+
+    rq.path = "/coefficients";
+    rq.body = QC;
+    rq.body_len = strlen(QC);
+    routes_dispatch(&tiny, &rq, &rep);
+    cr_expect_eq(rep.status, 200);
+    service_reply_free(&rep);
+    service_free(&tiny);
+}

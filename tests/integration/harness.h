@@ -1,0 +1,258 @@
+/*
+ * harness: what the integration suites (tests/integration/test_*.c) share.
+ *
+ * - The daemon: hx_start runs the real binary (POTHOLED_BIN serve --port 0
+ *   --bind 127.0.0.1 and the test's flags) with its stderr in a temporary
+ *   file, and reads the port from its "listening on" line.  Every daemon is
+ *   registered; hx_cleanup, each test's .fini, kills (SIGKILL) and reaps
+ *   whatever is still running, and the daemon also dies with the test
+ *   process (PR_SET_PDEATHSIG), so a failed assertion never leaves one
+ *   behind.
+ * - HTTP through libcurl: hx_http never asserts, so worker threads may call
+ *   it; every response it receives is appended to the contract log
+ *   (POTHOLED_CONTRACT_LOG) as one JSON line.
+ * - Raw TCP: hx_connect, hx_send, hx_raw_read and hx_parse_response, for
+ *   what curl cannot send (smuggling framings, half a body).
+ * - /metrics: hx_metric reads one sample; hx_promtool runs `promtool check
+ *   metrics` on a text.
+ * - Documents: request and vehicle documents built with jansson, and
+ *   hx_expect, the same request computed in-process by the engine.
+ *
+ * Every function whose name does not say otherwise fails the running test
+ * (cr_assert) on error and must be called from the test's own thread.
+ */
+#ifndef POTHOLED_TEST_HARNESS_H
+#define POTHOLED_TEST_HARNESS_H
+
+#include <curl/curl.h>
+#include <jansson.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <sys/types.h>
+
+#ifndef POTHOLED_BIN
+#error "POTHOLED_BIN must name the potholed binary under test"
+#endif
+#ifndef POTHOLED_SRCDIR
+#error "POTHOLED_SRCDIR must name the source tree"
+#endif
+
+/* Seconds a daemon gets to print its port, a request to be answered. */
+#define HX_START_TIMEOUT_S 15.0
+#define HX_HTTP_TIMEOUT_S  15.0
+
+/* ---- the daemon --------------------------------------------------------- */
+
+struct hx_daemon {
+    pid_t pid;
+    unsigned port;
+    char log_path[64]; /* its stderr (and stdout)            */
+    bool reaped;
+    int exit_status; /* when reaped: the exit code, else -1 */
+    int term_signal; /* when reaped: the signal, else 0     */
+};
+
+/*
+ * Starts the daemon with flags (a NULL-terminated list, or NULL) after
+ * "serve --port 0 --bind 127.0.0.1", and waits for its port.  The
+ * environment is the test's without POTHOLED_* variables.
+ */
+void hx_start(struct hx_daemon *d, const char *const *flags);
+
+/* Sends sig to the daemon (it must still be running). */
+void hx_signal(const struct hx_daemon *d, int sig);
+
+/*
+ * Waits up to timeout_s for the daemon to exit and reaps it.  Returns true
+ * when it exited in time (d->exit_status, d->term_signal are then set).
+ * Never asserts.
+ */
+bool hx_wait_exit(struct hx_daemon *d, double timeout_s);
+
+/*
+ * SIGTERM, then waits up to timeout_s; asserts that the daemon exited with
+ * status 0 in time (else it is killed and the test fails).
+ */
+void hx_stop(struct hx_daemon *d, double timeout_s);
+
+/* .fini of every test: kills and reaps the daemons still running. */
+void hx_cleanup(void);
+
+/* What the daemon has written on stderr so far (new, NUL-terminated). */
+char *hx_log(const struct hx_daemon *d);
+
+/* Waits up to timeout_s for needle to appear in the daemon's stderr. */
+bool hx_log_wait(const struct hx_daemon *d, const char *needle,
+                 double timeout_s);
+
+/*
+ * Waits up to timeout_s for an access-log line (a JSON line with a
+ * "method" member) of method, path and status, and returns it (new
+ * reference), or NULL.  skip earlier matches are passed over.
+ */
+json_t *hx_access_log(const struct hx_daemon *d, const char *method,
+                      const char *path, int status, size_t skip,
+                      double timeout_s);
+
+/* ---- HTTP through libcurl ----------------------------------------------- */
+
+struct hx_req {
+    const char *method; /* GET, HEAD, POST, OPTIONS, ...            */
+    const char *path;   /* with a query if any                      */
+    /* Extra headers ("Name: value"; "Name:" removes curl's own),
+     * NULL-terminated, or NULL.  "Expect:" is added unless one is
+     * given. */
+    const char *const *headers;
+    const char *body; /* NULL: no body                             */
+    size_t len;
+    bool chunked; /* send the body chunked, chunk bytes a piece */
+    size_t chunk;
+};
+
+struct hx_resp {
+    long status; /* 0 when no response came               */
+    char *body;  /* NUL-terminated, never NULL after a call */
+    size_t len;
+    char *content_type; /* NULL when absent                      */
+    json_t *headers;    /* lower-case name -> value              */
+    json_t *json;       /* the body parsed, when it is JSON      */
+    long connects;      /* connections curl opened for it        */
+    char error[CURL_ERROR_SIZE + 64]; /* "" or why it failed     */
+};
+
+/*
+ * Sends rq to 127.0.0.1:port with curl (a fresh handle when NULL, else
+ * that one, keeping its connection) and fills out.  Returns true when a
+ * response came.  Never asserts: safe in worker threads.
+ */
+bool hx_http(CURL *curl, unsigned port, const struct hx_req *rq,
+             struct hx_resp *out);
+
+/* hx_http that must get a response. */
+void hx_do(const struct hx_daemon *d, const struct hx_req *rq,
+           struct hx_resp *out);
+void hx_get(const struct hx_daemon *d, const char *path, struct hx_resp *out);
+/* POST with Content-Type: application/json. */
+void hx_post_json(const struct hx_daemon *d, const char *path, const char *body,
+                  struct hx_resp *out);
+
+void hx_resp_free(struct hx_resp *r);
+
+/* A header of the response (name in any case), or NULL. */
+const char *hx_header(const struct hx_resp *r, const char *name);
+
+/*
+ * Asserts that r is an RFC 9457 problem of status and type (a slug, such
+ * as "unknown-vehicle"): Content-Type application/problem+json, and the
+ * document's type, title, status, detail and errors.
+ */
+void hx_assert_problem(const struct hx_resp *r, long status, const char *slug);
+
+/* The member of r's JSON body (asserting that it exists). */
+json_t *hx_member(const struct hx_resp *r, const char *key);
+
+/* Appends one response to the contract log, if POTHOLED_CONTRACT_LOG is set.
+ * Never asserts. */
+void hx_contract_log(const char *method, const char *path,
+                     const struct hx_resp *r);
+
+/* ---- raw TCP ------------------------------------------------------------ */
+
+/* A connected socket to 127.0.0.1:port, or -1 with errno set. */
+int hx_connect(unsigned port);
+
+/* Writes all of s (asserting). */
+void hx_send(int fd, const char *s, size_t len);
+void hx_send_str(int fd, const char *s);
+
+/*
+ * Reads from fd until the peer closes the connection, `responses` complete
+ * responses are in (0: no such stop), or timeout_s pass.  Returns the
+ * bytes (new, NUL-terminated) and their count; *closed tells whether the
+ * peer closed (EOF or a reset).
+ */
+char *hx_raw_read(int fd, double timeout_s, size_t responses, size_t *len,
+                  bool *closed);
+
+/*
+ * Parses the first HTTP/1.1 response of buf (status line, headers, a body
+ * of Content-Length bytes, or the rest of buf when it has none and at_eof)
+ * into out (which the caller frees).  Returns the bytes it used, or 0 when
+ * buf holds no complete response.  Never asserts.
+ */
+size_t hx_parse_response(const char *buf, size_t len, bool at_eof,
+                         struct hx_resp *out);
+
+/* How many HTTP responses (status lines at a line start) buf holds. */
+size_t hx_count_responses(const char *buf, size_t len);
+
+/* ---- /metrics ----------------------------------------------------------- */
+
+/* The value of the sample "name{labels}" (exactly as written), or NAN. */
+double hx_metric(const char *text, const char *sample);
+
+/* GET /metrics and one sample of it (asserting that it is there). */
+double hx_scrape(const struct hx_daemon *d, const char *sample);
+
+/* Runs `promtool check metrics` on text; returns its exit status and its
+ * output (new) in *output. */
+int hx_promtool(const char *text, size_t len, char **output);
+
+/* ---- documents ---------------------------------------------------------- */
+
+/* Vehicles (new references). */
+json_t *hx_quarter_car(double ms, double mu, double ks, double kt);
+/* The same quarter car written as matrices (gravity on both DOFs). */
+json_t *hx_matrices_quarter_car(double ms, double mu, double ks, double kt);
+/* The paper's half car of examples/half-car.json. */
+json_t *hx_half_car(void);
+/* A valid rigid body on 2 to 4 axles drawn from seed. */
+json_t *hx_random_rigid_body(unsigned seed);
+
+/* {"vehicle": vehicle (stolen), "irregularity": cosine, "speed"}. */
+json_t *hx_request(json_t *vehicle, double depth, double width, double speed);
+/* {"vehicle": vehicle (stolen)}. */
+json_t *hx_vehicle_doc(json_t *vehicle);
+
+/* Compact JSON with 17 digits (new string; json is not changed). */
+char *hx_dump(const json_t *json);
+/* hx_dump, then json_decref. */
+char *hx_dump_free(json_t *json);
+/* Parses text (asserting; new reference). */
+json_t *hx_parse(const char *text);
+
+/* A file of the source tree (relative path; new, NUL-terminated). */
+char *hx_read_file(const char *relpath, size_t *len);
+
+/* ---- the engine's own answer -------------------------------------------- */
+
+struct hx_expect {
+    char vehicle_id[65];
+    size_t nharm, m;
+    double *frequency_hz; /* nharm                 */
+    double *coefficients; /* nharm x m: [h * m + p] */
+    double *peak_bound;   /* m                     */
+};
+
+/* Decodes doc as the daemon does and computes it with the engine. */
+void hx_expect_compute(const char *doc, struct hx_expect *ex);
+void hx_expect_free(struct hx_expect *ex);
+
+/*
+ * Compares a /coefficients response document with ex: vehicle_id, every
+ * harmonic's frequency and coefficients, and peak_bound, to rel relative.
+ * Returns true when they agree, else false with the first difference in
+ * why.  Never asserts: safe in worker threads.
+ */
+bool hx_expect_check(const struct hx_expect *ex, const json_t *response,
+                     double rel, char *why, size_t whylen);
+
+/* Monotonic seconds. */
+double hx_now(void);
+/* Sleeps ms milliseconds. */
+void hx_sleep_ms(long ms);
+
+/* A NULL-terminated list of strings: daemon flags, or request headers. */
+#define HX_FLAGS(...) ((const char *const[]){__VA_ARGS__, NULL})
+
+#endif

@@ -1,0 +1,311 @@
+/*
+ * test_cache: the daemon's vehicle cache seen from outside.  A vehicle is a
+ * miss, then a hit (in the answers, the access log and /metrics); the same
+ * vehicle written as a quarter_car and as matrices has one vehicle_id and
+ * one entry; the entry bound (--cache-entries 2) evicts the least recently
+ * used vehicle and the byte bound (--cache-bytes) keeps
+ * potholed_cache_bytes under it, even for a vehicle larger than the bound;
+ * and a vehicle_id request after its vehicle's eviction is 404
+ * unknown-vehicle.
+ */
+#include <criterion/criterion.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "harness.h"
+
+/* Distinct quarter cars: the paper's with a sprung mass of its own. */
+static json_t *car(int k)
+{
+    return hx_quarter_car(30000.0 + 1000.0 * k, 4000, 8e6, 2.4e7);
+}
+
+static char *car_vehicle_doc(int k)
+{
+    return hx_dump_free(hx_vehicle_doc(car(k)));
+}
+
+static char *by_id_request(const char *id)
+{
+    json_t *doc = json_pack("{s:s, s:{s:s, s:f, s:f}, s:f}", "vehicle_id", id,
+                            "irregularity", "shape", "cosine", "depth", 0.01,
+                            "width", 1.2, "speed", 20.0);
+
+    cr_assert_not_null(doc);
+    return hx_dump_free(doc);
+}
+
+/* POSTs car k to /vehicles; asserts status; writes its id. */
+static void post_car(const struct hx_daemon *d, int k, long status, char id[65])
+{
+    struct hx_resp r;
+    char *doc = car_vehicle_doc(k);
+
+    hx_post_json(d, "/vehicles", doc, &r);
+    cr_assert_eq(r.status, status, "POST /vehicles car %d: %ld %.300s", k,
+                 r.status, r.body);
+    snprintf(id, 65, "%s", json_string_value(hx_member(&r, "vehicle_id")));
+    hx_resp_free(&r);
+    free(doc);
+}
+
+/* Whether the daemon still holds id: GET /vehicles/{id} and a vehicle_id
+ * request agree (200 and a hit, or 404 unknown-vehicle both). */
+static bool cached(const struct hx_daemon *d, const char *id)
+{
+    struct hx_resp g, c;
+    char path[128], *req = by_id_request(id);
+    bool held;
+
+    snprintf(path, sizeof(path), "/vehicles/%s", id);
+    hx_get(d, path, &g);
+    hx_post_json(d, "/coefficients", req, &c);
+    held = g.status == 200;
+    if (held) {
+        cr_assert_eq(c.status, 200, "GET has %s, /coefficients: %.300s", id,
+                     c.body);
+        cr_assert_str_eq(json_string_value(hx_member(&c, "cache")), "hit");
+        cr_assert_str_eq(json_string_value(hx_member(&c, "vehicle_id")), id);
+    } else {
+        hx_assert_problem(&g, 404, "unknown-vehicle");
+        hx_assert_problem(&c, 404, "unknown-vehicle");
+    }
+    hx_resp_free(&g);
+    hx_resp_free(&c);
+    free(req);
+    return held;
+}
+
+struct cache_sample {
+    double entries, bytes, evictions, hits, misses;
+};
+
+static void sample(const struct hx_daemon *d, struct cache_sample *s)
+{
+    struct hx_resp r;
+
+    hx_get(d, "/metrics", &r);
+    cr_assert_eq(r.status, 200);
+    s->entries = hx_metric(r.body, "potholed_cache_entries");
+    s->bytes = hx_metric(r.body, "potholed_cache_bytes");
+    s->evictions = hx_metric(r.body, "potholed_cache_evictions_total");
+    s->hits = hx_metric(r.body, "potholed_cache_hits_total");
+    s->misses = hx_metric(r.body, "potholed_cache_misses_total");
+    hx_resp_free(&r);
+}
+
+Test(http_cache, miss_then_hit_in_answers_and_metrics, .fini = hx_cleanup,
+     .timeout = 30)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    struct cache_sample s;
+    char *req = hx_dump_free(hx_request(car(0), 0.01, 1.2, 20));
+    static const char *const OUTCOME[] = {"miss", "hit", "hit"};
+
+    hx_start(&d, NULL);
+    for (int i = 0; i < 3; i++) {
+        hx_post_json(&d, "/coefficients", req, &r);
+        cr_assert_eq(r.status, 200, "%.300s", r.body);
+        cr_assert_str_eq(json_string_value(hx_member(&r, "cache")), OUTCOME[i]);
+        hx_resp_free(&r);
+    }
+    sample(&d, &s);
+    cr_assert_eq(s.misses, 1);
+    cr_assert_eq(s.hits, 2);
+    cr_assert_eq(s.entries, 1);
+    cr_assert_gt(s.bytes, 0);
+    cr_assert_eq(s.evictions, 0);
+    free(req);
+    hx_stop(&d, 10.0);
+}
+
+Test(http_cache, quarter_car_and_its_matrices_share_one_id_and_entry,
+     .fini = hx_cleanup, .timeout = 30)
+{
+    struct hx_daemon d;
+    struct hx_resp qv, mv, qc, mc;
+    struct cache_sample s;
+    struct hx_expect ex;
+    char *qdoc =
+        hx_dump_free(hx_vehicle_doc(hx_quarter_car(36000, 4000, 8e6, 2.4e7)));
+    char *mdoc = hx_dump_free(
+        hx_vehicle_doc(hx_matrices_quarter_car(36000, 4000, 8e6, 2.4e7)));
+    char *qreq = hx_dump_free(
+        hx_request(hx_quarter_car(36000, 4000, 8e6, 2.4e7), 0.01, 1.2, 20));
+    char *mreq = hx_dump_free(hx_request(
+        hx_matrices_quarter_car(36000, 4000, 8e6, 2.4e7), 0.01, 1.2, 20));
+    char why[256];
+    json_t *a, *b;
+
+    hx_start(&d, NULL);
+    hx_expect_compute(qreq, &ex);
+    hx_post_json(&d, "/vehicles", qdoc, &qv);
+    cr_assert_eq(qv.status, 201);
+    hx_post_json(&d, "/vehicles", mdoc, &mv);
+    cr_assert_eq(mv.status, 200,
+                 "the matrices form is the cached vehicle: "
+                 "%ld %.300s",
+                 mv.status, mv.body);
+    cr_assert_str_eq(json_string_value(hx_member(&qv, "vehicle_id")),
+                     json_string_value(hx_member(&mv, "vehicle_id")));
+    cr_assert_str_eq(json_string_value(hx_member(&qv, "vehicle_id")),
+                     ex.vehicle_id);
+    cr_assert_str_eq(hx_header(&qv, "Location"), hx_header(&mv, "Location"));
+    cr_assert(json_equal(qv.json, mv.json));
+
+    hx_post_json(&d, "/coefficients", mreq, &mc);
+    hx_post_json(&d, "/coefficients", qreq, &qc);
+    cr_assert_eq(mc.status, 200);
+    cr_assert_eq(qc.status, 200);
+    cr_assert_str_eq(json_string_value(hx_member(&mc, "cache")), "hit");
+    cr_assert_str_eq(json_string_value(hx_member(&qc, "cache")), "hit");
+    cr_assert(hx_expect_check(&ex, mc.json, 1e-12, why, sizeof(why)), "%s",
+              why);
+    a = json_deep_copy(mc.json);
+    b = json_deep_copy(qc.json);
+    cr_assert(json_equal(a, b), "the two forms answer differently");
+    json_decref(a);
+    json_decref(b);
+
+    sample(&d, &s);
+    cr_assert_eq(s.entries, 1);
+    cr_assert_eq(s.misses, 1);
+    cr_assert_eq(s.hits, 3);
+
+    hx_resp_free(&qv);
+    hx_resp_free(&mv);
+    hx_resp_free(&qc);
+    hx_resp_free(&mc);
+    hx_expect_free(&ex);
+    free(qdoc);
+    free(mdoc);
+    free(qreq);
+    free(mreq);
+    hx_stop(&d, 10.0);
+}
+
+Test(http_cache, entry_bound_evicts_the_least_recently_used, .fini = hx_cleanup,
+     .timeout = 30)
+{
+    struct hx_daemon d;
+    struct cache_sample s;
+    char a[65], b[65], c[65], e[65];
+
+    hx_start(&d, HX_FLAGS("--cache-entries", "2"));
+    cr_assert_eq(hx_scrape(&d, "potholed_cache_max_entries"), 2);
+    post_car(&d, 0, 201, a);
+    post_car(&d, 1, 201, b);
+    sample(&d, &s);
+    cr_assert_eq(s.entries, 2);
+    cr_assert_eq(s.evictions, 0);
+    /* Touch a: b becomes the least recently used, and goes first. */
+    cr_assert(cached(&d, a));
+    post_car(&d, 2, 201, c);
+    sample(&d, &s);
+    cr_assert_eq(s.entries, 2);
+    cr_assert_eq(s.evictions, 1);
+    cr_assert(!cached(&d, b), "b was the least recently used");
+    cr_assert(cached(&d, a));
+    cr_assert(cached(&d, c));
+    /* a then c were used last: a goes now. */
+    post_car(&d, 3, 201, e);
+    sample(&d, &s);
+    cr_assert_eq(s.entries, 2);
+    cr_assert_eq(s.evictions, 2);
+    cr_assert(!cached(&d, a));
+    cr_assert(cached(&d, c));
+    cr_assert(cached(&d, e));
+    /* An evicted vehicle sent again is a miss, cached anew. */
+    post_car(&d, 1, 201, b);
+    sample(&d, &s);
+    cr_assert_eq(s.entries, 2);
+    cr_assert_eq(s.evictions, 3);
+    cr_assert(cached(&d, b));
+    hx_stop(&d, 10.0);
+}
+
+/* A chain of n masses on springs, two contacts at its ends: n DOFs. */
+static json_t *chain(size_t n)
+{
+    json_t *mass = json_array(), *kbar = json_array(), *sensor = json_array();
+    json_t *s0 = json_array(), *s1 = json_array(), *v;
+
+    cr_assert(n >= 2);
+    for (size_t i = 0; i < n; i++) {
+        json_t *mr = json_array(), *kr = json_array();
+
+        for (size_t j = 0; j < n; j++) {
+            double k = 0.0;
+
+            if (i == j)
+                k = (i == 0 || i == n - 1) ? 1e6 : 2e6;
+            else if (i == j + 1 || j == i + 1)
+                k = -1e6;
+            json_array_append_new(mr,
+                                  json_real(i == j ? 500.0 + 10.0 * i : 0.0));
+            json_array_append_new(kr, json_real(k));
+        }
+        json_array_append_new(mass, mr);
+        json_array_append_new(kbar, kr);
+        json_array_append_new(s0, json_real(i == 0 ? 1.0 : 0.0));
+        json_array_append_new(s1, json_real(i == n - 1 ? 1.0 : 0.0));
+    }
+    json_array_append_new(sensor, s0);
+    json_array_append_new(sensor, s1);
+    v = json_pack("{s:s, s:o, s:o, s:o, s:[[f,f],[f,f]], s:[f,f]}", "model",
+                  "matrices", "mass", mass, "free_stiffness", kbar, "sensor",
+                  sensor, "contact_stiffness", 5e6, 0.0, 0.0, 5e6,
+                  "contact_positions", 0.0, 6.0);
+    cr_assert_not_null(v);
+    return v;
+}
+
+Test(http_cache, byte_bound_holds_and_evicted_ids_are_404, .fini = hx_cleanup,
+     .timeout = 30)
+{
+    enum { CARS = 6, BOUND = 1500 };
+    struct hx_daemon d;
+    struct cache_sample s;
+    struct hx_resp r;
+    char ids[CARS][65], *big;
+    double one = 0.0;
+
+    hx_start(&d, HX_FLAGS("--cache-bytes", "1500"));
+    cr_assert_eq(hx_scrape(&d, "potholed_cache_max_bytes"), BOUND);
+    for (int k = 0; k < CARS; k++) {
+        post_car(&d, k, 201, ids[k]);
+        sample(&d, &s);
+        cr_assert_leq(s.bytes, BOUND, "after car %d: %g bytes cached", k,
+                      s.bytes);
+        cr_assert_geq(s.entries, 1, "after car %d: nothing cached", k);
+        if (k == 0)
+            one = s.bytes;
+        /* Every car is the same size, and the only evictions are those
+         * that make room. */
+        cr_assert_eq(s.bytes, s.entries * one);
+        cr_assert_eq(s.evictions, (double)(k + 1) - s.entries);
+    }
+    cr_assert_gt(one * CARS, BOUND, "the test needs the bound to bite");
+    cr_assert_lt(s.entries, CARS, "the entry bound (1024) did not bind");
+    cr_assert_geq(s.evictions, 1);
+    /* The first cars went first; the last one is there. */
+    cr_assert(!cached(&d, ids[0]), "the oldest car survived");
+    cr_assert(cached(&d, ids[CARS - 1]), "the newest car was evicted");
+
+    /* A vehicle larger than the whole bound is answered, never kept. */
+    big = hx_dump_free(hx_request(chain(24), 0.01, 1.2, 20));
+    for (int i = 0; i < 2; i++) {
+        hx_post_json(&d, "/coefficients", big, &r);
+        cr_assert_eq(r.status, 200, "%.300s", r.body);
+        cr_assert_str_eq(json_string_value(hx_member(&r, "cache")), "miss");
+        hx_resp_free(&r);
+        sample(&d, &s);
+        cr_assert_leq(s.bytes, BOUND);
+    }
+    cr_assert(cached(&d, ids[CARS - 1]),
+              "an uncacheable vehicle must not evict what fits");
+    free(big);
+    hx_stop(&d, 10.0);
+}

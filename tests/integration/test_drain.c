@@ -1,0 +1,198 @@
+/*
+ * test_drain: SIGTERM and SIGINT with a request in flight.  The slow
+ * request is a raw POST /coefficients whose headers and half of whose body
+ * are sent before the signal.  While the daemon drains, GET /readyz on a
+ * connection opened before is 503 draining, /metrics says
+ * potholed_draining 1, and a new connection is refused; the request in
+ * flight is answered 200 (the engine's numbers) once its body is
+ * finished, and the process exits 0 within --drain-seconds.  A request
+ * that never finishes holds the exit back for --drain-seconds and no
+ * longer.
+ */
+#include <criterion/criterion.h>
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "harness.h"
+
+static char *quarter_car_request(void)
+{
+    return hx_dump_free(
+        hx_request(hx_quarter_car(36000, 4000, 8e6, 2.4e7), 0.01, 1.2, 20));
+}
+
+/* Opens a raw connection and sends the headers and half of body. */
+static int start_slow_request(const struct hx_daemon *d, const char *body)
+{
+    char head[512];
+    int fd = hx_connect(d->port);
+
+    cr_assert_geq(fd, 0, "connect: %s", strerror(errno));
+    snprintf(head, sizeof(head),
+             "POST /coefficients HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+             "Content-Type: application/json\r\nContent-Length: %zu\r\n\r\n",
+             strlen(body));
+    hx_send_str(fd, head);
+    hx_send(fd, body, strlen(body) / 2);
+    return fd;
+}
+
+/* Waits (on curl's connection) until want requests are in flight,
+ * counting the scrape itself. */
+static void wait_inflight(CURL *curl, unsigned port, double want)
+{
+    struct hx_req rq = {.method = "GET", .path = "/metrics"};
+    double deadline = hx_now() + 10.0, v = 0;
+
+    while (hx_now() < deadline) {
+        struct hx_resp r;
+
+        cr_assert(hx_http(curl, port, &rq, &r), "%s", r.error);
+        v = hx_metric(r.body, "potholed_inflight_requests");
+        hx_resp_free(&r);
+        if (v >= want)
+            return;
+        hx_sleep_ms(10);
+    }
+    cr_assert_fail("potholed_inflight_requests stayed at %g", v);
+}
+
+Test(http_drain, sigterm_finishes_the_request_in_flight_and_exits_0,
+     .fini = hx_cleanup, .timeout = 60)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    struct hx_expect ex;
+    struct hx_req readyz = {.method = "GET", .path = "/readyz"};
+    struct hx_req metrics = {.method = "GET", .path = "/metrics"};
+    CURL *ka_ready = curl_easy_init(), *ka_metrics = curl_easy_init();
+    char *qc = quarter_car_request(), *raw, why[256];
+    size_t len, half = strlen(qc) / 2;
+    bool closed;
+    double t0;
+    int fd, fresh;
+
+    cr_assert(ka_ready && ka_metrics);
+    hx_expect_compute(qc, &ex);
+    hx_start(&d, HX_FLAGS("--drain-seconds", "5"));
+    /* Two keep-alive connections, opened before the signal. */
+    cr_assert(hx_http(ka_ready, d.port, &readyz, &r), "%s", r.error);
+    cr_assert_eq(r.status, 200);
+    hx_resp_free(&r);
+    fd = start_slow_request(&d, qc);
+    wait_inflight(ka_metrics, d.port, 2);
+
+    t0 = hx_now();
+    hx_signal(&d, SIGTERM);
+    cr_assert(hx_log_wait(&d, "draining", 5.0), "no drain in the log");
+
+    /* Not ready any more, on a connection it already had. */
+    cr_assert(hx_http(ka_ready, d.port, &readyz, &r), "%s", r.error);
+    cr_assert_eq(r.connects, 0, "the keep-alive connection was not reused");
+    hx_assert_problem(&r, 503, "draining");
+    cr_assert_str_eq(hx_header(&r, "Connection"), "close");
+    hx_resp_free(&r);
+    cr_assert(hx_http(ka_metrics, d.port, &metrics, &r), "%s", r.error);
+    cr_assert_eq(r.connects, 0, "the keep-alive connection was not reused");
+    cr_assert_eq(r.status, 200);
+    cr_assert_eq(hx_metric(r.body, "potholed_draining"), 1);
+    cr_assert_eq(hx_metric(r.body, "potholed_inflight_requests"), 2);
+    hx_resp_free(&r);
+    /* And no new connection is accepted. */
+    fresh = hx_connect(d.port);
+    cr_assert_lt(fresh, 0, "a new connection was accepted while draining");
+    cr_assert_eq(errno, ECONNREFUSED, "connect: %s", strerror(errno));
+
+    /* The request in flight completes, with the engine's numbers. */
+    hx_send(fd, qc + half, strlen(qc) - half);
+    raw = hx_raw_read(fd, 10.0, 1, &len, &closed);
+    cr_assert_gt(hx_parse_response(raw, len, false, &r), 0,
+                 "the request in flight got no answer:\n%s", raw);
+    hx_contract_log("POST", "/coefficients", &r);
+    cr_assert_eq(r.status, 200, "%.300s", r.body);
+    cr_assert(hx_expect_check(&ex, r.json, 1e-12, why, sizeof(why)), "%s", why);
+    cr_assert_str_eq(hx_header(&r, "Connection"), "close");
+    hx_resp_free(&r);
+    free(raw);
+    close(fd);
+
+    cr_assert(hx_wait_exit(&d, 5.0), "still running after the drain");
+    cr_assert_eq(d.exit_status, 0, "exit status %d (signal %d)", d.exit_status,
+                 d.term_signal);
+    cr_assert_lt(hx_now() - t0, 5.0, "exited after --drain-seconds");
+    {
+        char *log = hx_log(&d);
+
+        cr_assert(strstr(log, "drained: no request in flight") != NULL, "%s",
+                  log);
+        cr_assert(strstr(log, "\"stopped\"") != NULL, "%s", log);
+        free(log);
+    }
+    curl_easy_cleanup(ka_ready);
+    curl_easy_cleanup(ka_metrics);
+    hx_expect_free(&ex);
+    free(qc);
+}
+
+Test(http_drain, a_request_that_never_finishes_waits_drain_seconds_only,
+     .fini = hx_cleanup, .timeout = 60)
+{
+    struct hx_daemon d;
+    CURL *ka = curl_easy_init();
+    char *qc = quarter_car_request(), *raw, *log;
+    size_t len;
+    bool closed;
+    double t0, took;
+    int fd;
+
+    cr_assert_not_null(ka);
+    hx_start(&d, HX_FLAGS("--drain-seconds", "1"));
+    fd = start_slow_request(&d, qc);
+    wait_inflight(ka, d.port, 2);
+    curl_easy_cleanup(ka);
+
+    t0 = hx_now();
+    hx_signal(&d, SIGTERM);
+    cr_assert(hx_wait_exit(&d, 5.0), "still running 5 s after SIGTERM");
+    took = hx_now() - t0;
+    cr_assert_eq(d.exit_status, 0, "exit status %d (signal %d)", d.exit_status,
+                 d.term_signal);
+    cr_assert_geq(took, 0.9, "exited after %.2f s: it did not wait", took);
+    cr_assert_lt(took, 3.0, "exited after %.2f s, drain-seconds is 1", took);
+    log = hx_log(&d);
+    cr_assert(strstr(log, "drain time is up with 1 requests in flight") != NULL,
+              "%s", log);
+    free(log);
+    /* The abandoned request's connection is closed, unanswered. */
+    raw = hx_raw_read(fd, 2.0, 0, &len, &closed);
+    cr_assert(closed, "the connection outlived the daemon");
+    cr_assert_eq(len, 0, "an answer came: %s", raw);
+    free(raw);
+    close(fd);
+    free(qc);
+}
+
+Test(http_drain, sigint_drains_an_idle_daemon_at_once, .fini = hx_cleanup,
+     .timeout = 30)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    double t0;
+
+    hx_start(&d, HX_FLAGS("--drain-seconds", "10"));
+    hx_get(&d, "/readyz", &r);
+    cr_assert_eq(r.status, 200);
+    hx_resp_free(&r);
+    t0 = hx_now();
+    hx_signal(&d, SIGINT);
+    cr_assert(hx_wait_exit(&d, 5.0), "still running 5 s after SIGINT");
+    cr_assert_eq(d.exit_status, 0);
+    cr_assert_lt(hx_now() - t0, 2.0, "an idle drain took %.2f s",
+                 hx_now() - t0);
+    cr_assert(hx_log_wait(&d, "signal 2: draining", 1.0));
+    cr_assert(hx_log_wait(&d, "drained: no request in flight", 1.0));
+}
