@@ -18,6 +18,8 @@ LIBS    := -lmicrohttpd -ljansson -llapacke -llapack -lblas -lcrypto -lm \
 
 ifdef SANITIZE
 BUILD   := build/sanitize
+export LSAN_OPTIONS := suppressions=$(CURDIR)/tests/lsan.supp
+export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
 SANFLAGS := -fsanitize=$(SANITIZE) -fno-omit-frame-pointer \
             -fno-sanitize-recover=all
 else
