@@ -1,0 +1,329 @@
+#!/bin/sh
+# http-bench.sh BUILD_DIR: the HTTP half of `make bench`.
+#
+# Starts BUILD_DIR/potholed serve and BUILD_DIR/potholed-bare (bench/bare.c:
+# libmicrohttpd with the daemon's flags, thread pool and limits, answering a
+# fixed 1.2 kB JSON body) on free ports of 127.0.0.1, with the same number
+# of threads, and drives both with wrk in this one run:
+#
+#   bare  the bare server, POSTed the body of (a); run again after (a),
+#         and (a) is compared with the mean of the two
+#   (a)   POST /coefficients, the quarter car at one point, cache hit
+#   (b)   the paper's half car with both curves at 1000 points, cache hit
+#   (c)   a 50-DOF `matrices` chain, a different vehicle on every request,
+#         so every one misses the cache (decomposed by LAPACK)
+#   (b1)  (b) again over one connection: its latency without queueing
+#
+# It prints a markdown table (requests/s, latency p50/p90/p99, non-2xx and
+# socket errors, and the server's CPU time per request from /proc, which a
+# busy shared machine disturbs less than requests/s), the ratio (a)/bare and
+# the targets of the issue:
+# (a) >= 0.8 x bare requests/s, (b) p50 <= 10 ms.  A missed target is
+# reported, not an error.  The exit status is 1 when the benchmark itself is
+# broken: a server that does not start, a probe request not answered 200,
+# any non-2xx response or socket error under wrk, or a hit in (c).
+#
+# Everything is bounded in time.  Knobs (environment):
+#   HTTP_BENCH_DURATION    wrk -d of each measured run   (default 10s)
+#   HTTP_BENCH_WARMUP      wrk -d of each warm-up run    (default 2s)
+#   HTTP_BENCH_WRK_THREADS wrk -t                        (default 2)
+#   HTTP_BENCH_CONNECTIONS wrk -c                        (default 16)
+#   HTTP_BENCH_THREADS     --threads of both servers     (default nproc)
+# wrk is installed with apt-get when it is missing (root, or sudo).
+set -eu
+
+BUILD=${1:?usage: sh bench/http-bench.sh BUILD_DIR}
+HERE=$(cd "$(dirname "$0")" && pwd)
+DUR=${HTTP_BENCH_DURATION:-10s}
+WARM=${HTTP_BENCH_WARMUP:-2s}
+WT=${HTTP_BENCH_WRK_THREADS:-2}
+WC=${HTTP_BENCH_CONNECTIONS:-16}
+THREADS=${HTTP_BENCH_THREADS:-$(nproc)}
+DAEMON=$BUILD/potholed
+BARE=$BUILD/potholed-bare
+
+die() {
+    echo "http-bench: $*" >&2
+    exit 1
+}
+
+[ -x "$DAEMON" ] || die "$DAEMON is missing (make $DAEMON)"
+[ -x "$BARE" ] || die "$BARE is missing (make $BARE)"
+[ "$WT" -le 64 ] || die "HTTP_BENCH_WRK_THREADS must be at most 64"
+
+# --- wrk and curl, from Debian when missing ---------------------------------
+apt_install() {
+    if [ "$(id -u)" -eq 0 ]; then
+        sudo=
+    elif command -v sudo >/dev/null 2>&1; then
+        sudo="sudo -n"
+    else
+        die "$1 is missing and this is not root: apt-get install $1"
+    fi
+    echo "http-bench: installing $*" >&2
+    export DEBIAN_FRONTEND=noninteractive
+    $sudo timeout 600 apt-get install -y -q "$@" >/dev/null ||
+        { $sudo timeout 600 apt-get update -q >/dev/null &&
+          $sudo timeout 600 apt-get install -y -q "$@" >/dev/null; } ||
+        die "apt-get install $* failed"
+}
+command -v wrk >/dev/null 2>&1 || apt_install wrk
+command -v curl >/dev/null 2>&1 || apt_install curl
+
+# --- servers, and their cleanup ----------------------------------------------
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/http-bench.XXXXXX")
+DPID=
+BPID=
+
+# shellcheck disable=SC2317 # stop and cleanup run from the EXIT trap
+stop() { # pid: TERM, up to 15 s (the daemon drains), then KILL
+    [ -n "$1" ] || return 0
+    kill -TERM "$1" 2>/dev/null || return 0
+    i=0
+    while kill -0 "$1" 2>/dev/null && [ "$i" -lt 150 ]; do
+        sleep 0.1
+        i=$((i + 1))
+    done
+    kill -KILL "$1" 2>/dev/null || true
+    wait "$1" 2>/dev/null || true
+}
+# shellcheck disable=SC2317
+cleanup() {
+    stop "$DPID"
+    stop "$BPID"
+    rm -rf "$TMP"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM HUP
+
+"$DAEMON" serve --port 0 --threads "$THREADS" 2>"$TMP/daemon.log" &
+DPID=$!
+"$BARE" --threads "$THREADS" 0 >"$TMP/bare.out" 2>"$TMP/bare.log" &
+BPID=$!
+
+# port_of FILE: the port of its "listening on 127.0.0.1:PORT", waiting 10 s.
+port_of() {
+    i=0
+    while [ "$i" -lt 100 ]; do
+        p=$(sed -n 's/.*listening on 127\.0\.0\.1:\([0-9][0-9]*\).*/\1/p' "$1")
+        if [ -n "$p" ]; then
+            echo "$p"
+            return 0
+        fi
+        sleep 0.1
+        i=$((i + 1))
+    done
+    return 1
+}
+DPORT=$(port_of "$TMP/daemon.log") ||
+    die "the daemon did not start: $(cat "$TMP/daemon.log")"
+BPORT=$(port_of "$TMP/bare.out") ||
+    die "the bare server did not start: $(cat "$TMP/bare.log")"
+D=http://127.0.0.1:$DPORT
+B=http://127.0.0.1:$BPORT
+[ "$(curl -s -m 5 -o /dev/null -w '%{http_code}' "$D/readyz")" = 200 ] ||
+    die "$D/readyz is not 200"
+
+# --- request bodies ------------------------------------------------------------
+cat >"$TMP/a.json" <<'EOF'
+{"vehicle":{"model":"quarter_car","sprung_mass":36000,"unsprung_mass":4000,"suspension_stiffness":8e6,"tire_stiffness":2.4e7},"irregularity":{"shape":"cosine","depth":0.01,"width":1.2},"speed":20}
+EOF
+cat >"$TMP/b.json" <<'EOF'
+{"vehicle":{"model":"rigid_body","mass":36000,"pitch_inertia":144000,"axles":[{"position":1.5,"unsprung_mass":2000,"suspension_stiffness":4e6,"tire_stiffness":1.2e7},{"position":-1.5,"unsprung_mass":2000,"suspension_stiffness":4e6,"tire_stiffness":1.2e7}]},"irregularity":{"shape":"cosine","depth":0.01,"width":1.0},"speed":10,"curves":{"b_over_v":{"min":0.005,"max":1,"points":1000},"speed":{"min":2,"max":40,"points":1000}}}
+EOF
+# (c): 50 masses of 1000 kg in a chain, 2e6 N/m between neighbours, tyres
+# of 8e6 N/m under masses 0, 16, 33 and 49 at 0, 1.5, 6 and 7.3 m.  K is
+# SPD (a connected chain held by the tyres); bench/matrices.lua replaces
+# @MASS0@, the first mass, by a different value on every request.
+awk 'BEGIN {
+    n = 50; k = 2e6; kt = 8e6; split("0 16 33 49", c, " ")
+    printf "{\"vehicle\":{\"model\":\"matrices\",\"mass\":["
+    for (i = 0; i < n; i++) {
+        printf "%s[", i ? "," : ""
+        for (j = 0; j < n; j++)
+            printf "%s%s", j ? "," : "",
+                i != j ? "0" : (i ? "1000" : "@MASS0@")
+        printf "]"
+    }
+    printf "],\"free_stiffness\":["
+    for (i = 0; i < n; i++) {
+        printf "%s[", i ? "," : ""
+        for (j = 0; j < n; j++) {
+            v = 0
+            if (i == j) v = (i == 0 || i == n - 1) ? k : 2 * k
+            else if (i - j == 1 || j - i == 1) v = -k
+            printf "%s%.0f", j ? "," : "", v
+        }
+        printf "]"
+    }
+    printf "],\"sensor\":["
+    for (s = 1; s <= 4; s++) {
+        printf "%s[", (s > 1) ? "," : ""
+        for (j = 0; j < n; j++)
+            printf "%s%d", j ? "," : "", j == c[s] ? 1 : 0
+        printf "]"
+    }
+    printf "],\"contact_stiffness\":["
+    for (s = 1; s <= 4; s++) {
+        printf "%s[", (s > 1) ? "," : ""
+        for (t = 1; t <= 4; t++)
+            printf "%s%.0f", (t > 1) ? "," : "", (s == t) ? kt : 0
+        printf "]"
+    }
+    printf "],\"contact_positions\":[0,1.5,6,7.3],\"gravity_dofs\":["
+    for (j = 0; j < n; j++)
+        printf "%s1", j ? "," : ""
+    printf "]},\"irregularity\":{\"shape\":\"cosine\",\"depth\":0.01,"
+    printf "\"width\":1.2},\"speed\":20}\n"
+}' >"$TMP/c.template.json"
+sed 's/@MASS0@/999.5/' "$TMP/c.template.json" >"$TMP/c.probe.json"
+
+# probe NAME URL FILE: one POST must answer 200 (the body is kept).
+probe() {
+    code=$(curl -s -m 10 -o "$TMP/$1.answer" -w '%{http_code}' -X POST \
+        -H 'Content-Type: application/json' --data-binary "@$3" "$2") ||
+        code=000
+    [ "$code" = 200 ] ||
+        die "probe $1: POST $2 answered $code: $(head -c 600 "$TMP/$1.answer" 2>/dev/null)"
+}
+probe bare "$B/coefficients" "$TMP/a.json"
+probe a "$D/coefficients" "$TMP/a.json" # puts the quarter car in the cache
+probe b "$D/coefficients" "$TMP/b.json" # and the half car
+probe c "$D/coefficients" "$TMP/c.probe.json"
+grep -q '"dofs":50,"contacts":4' "$TMP/c.answer" ||
+    die "probe c: not a 50-DOF, 4-contact answer"
+probe a2 "$D/coefficients" "$TMP/a.json"
+grep -q '"cache":"hit"' "$TMP/a2.answer" ||
+    die "probe a: the second quarter car is not a cache hit"
+
+# --- wrk ---------------------------------------------------------------------
+# ticks PID: CPU time the process has used (user + system), clock ticks.
+ticks() {
+    awk '{ print $14 + $15 }' "/proc/$1/stat"
+}
+# run NAME DURATION URL SCRIPT ARGS...: wrk's output in $TMP/NAME.wrk, and
+# in $TMP/NAME.ticks the CPU time the server spent on the run.
+run() {
+    name=$1 dur=$2 url=$3 script=$4
+    shift 4
+    case $url in
+    "$B"*) spid=$BPID ;;
+    *) spid=$DPID ;;
+    esac
+    t0=$(ticks "$spid")
+    timeout 120 wrk -t"$WT" -c"$WC" -d"$dur" --timeout 10s --latency \
+        -s "$HERE/$script" "$url" -- "$@" >"$TMP/$name.wrk" 2>&1 ||
+        die "wrk $name failed: $(cat "$TMP/$name.wrk")"
+    grep -q '^@@wrk ' "$TMP/$name.wrk" ||
+        die "wrk $name printed no summary: $(cat "$TMP/$name.wrk")"
+    settle
+    echo $(($(ticks "$spid") - t0)) >"$TMP/$name.ticks"
+}
+# get NAME FIELD: a number of the @@wrk summary line.
+get() {
+    sed -n "s/^@@wrk .*\"$2\":\([0-9.][0-9.]*\).*/\1/p" "$TMP/$1.wrk"
+}
+count() { # count PATTERN: lines of the daemon's log holding it
+    grep -c "$1" "$TMP/daemon.log" || true
+}
+# settle: wait (up to 10 s) until the daemon has answered the requests wrk
+# left in flight, so that a run neither starts under the tail of the last
+# one nor has it in its log window.
+settle() {
+    i=0
+    while [ "$i" -lt 100 ]; do
+        n=$(curl -s -m 2 "$D/metrics" |
+            sed -n 's/^potholed_inflight_requests \([0-9]*\)$/\1/p')
+        [ "${n:-1}" -le 1 ] && return 0 # the scrape itself is in flight
+        sleep 0.1
+        i=$((i + 1))
+    done
+    die "the daemon still has requests in flight 10 s after wrk ended"
+}
+
+LOAD0=$(cut -d' ' -f1-3 /proc/loadavg)
+echo "http-bench: warming up ($WARM each)" >&2
+run warm-bare "$WARM" "$B/coefficients" post.lua "$TMP/a.json"
+run warm-a "$WARM" "$D/coefficients" post.lua "$TMP/a.json"
+run warm-b "$WARM" "$D/coefficients" post.lua "$TMP/b.json"
+run warm-c "$WARM" "$D/coefficients" matrices.lua "$TMP/c.template.json" 500000000
+
+echo "http-bench: measuring ($DUR each)" >&2
+run bare "$DUR" "$B/coefficients" post.lua "$TMP/a.json"
+run a "$DUR" "$D/coefficients" post.lua "$TMP/a.json"
+run bare2 "$DUR" "$B/coefficients" post.lua "$TMP/a.json"
+run b "$DUR" "$D/coefficients" post.lua "$TMP/b.json"
+WC_SAVED=$WC WT_SAVED=$WT
+WC=1 WT=1
+run b1 "$DUR" "$D/coefficients" post.lua "$TMP/b.json"
+WC=$WC_SAVED WT=$WT_SAVED
+hits0=$(count '"cache":"hit"')
+miss0=$(count '"cache":"miss"')
+run c "$DUR" "$D/coefficients" matrices.lua "$TMP/c.template.json" 0
+hits_c=$(($(count '"cache":"hit"') - hits0))
+miss_c=$(($(count '"cache":"miss"') - miss0))
+
+# --- report ------------------------------------------------------------------
+ms() { awk -v u="$1" 'BEGIN { printf "%.2f ms", u / 1000 }'; }
+hz=$(getconf CLK_TCK)
+cpu_per_request() { # NAME: the server's CPU time per answered request
+    awk -v t="$(cat "$TMP/$1.ticks")" -v hz="$hz" -v n="$(get "$1" requests)" \
+        'BEGIN { x = t / hz / n; if (x >= 1e-3) printf "%.2f ms", x * 1e3
+                 else printf "%.0f us", x * 1e6 }'
+}
+cpu=$(sed -n 's/^model name[[:space:]]*:[[:space:]]*//p' /proc/cpuinfo | head -n 1)
+mem=$(awk '/^MemTotal/ { printf "%.0f GiB", $2 / 1048576 }' /proc/meminfo)
+os=$(sed -n 's/^PRETTY_NAME="\{0,1\}\([^"]*\)"\{0,1\}$/\1/p' /etc/os-release 2>/dev/null || true)
+wrkv=$(wrk -v 2>&1 | head -n 1 | awk '{ print $2 }')
+load=$(cut -d' ' -f1-3 /proc/loadavg)
+broken=0
+
+echo
+echo "Machine: ${cpu:-unknown CPU}, $(nproc) CPUs online, $mem, ${os:-unknown OS}," \
+    "Linux $(uname -r); wrk $wrkv -t$WT -c$WC -d$DUR --latency;" \
+    "both servers --threads $THREADS, on 127.0.0.1; load average" \
+    "before: $LOAD0, after: $load"
+echo
+echo "| scenario | requests/s | p50 | p90 | p99 | non-2xx | socket errors | server CPU/request |"
+echo "|---|---:|---:|---:|---:|---:|---:|---:|"
+for s in bare a bare2 b b1 c; do
+    case $s in
+    bare) label="bare libmicrohttpd, fixed 1.2 kB JSON" ;;
+    bare2) label="bare again, after (a)" ;;
+    a) label="(a) quarter car, one point, cache hit" ;;
+    b) label="(b) half car, both curves at 1000 points" ;;
+    c) label="(c) 50-DOF matrices, cache miss" ;;
+    b1) label="(b1) = (b) over 1 connection (-t1 -c1)" ;;
+    esac
+    non2xx=$(get $s status)
+    sock=$(($(get $s connect) + $(get $s read) + $(get $s write) + $(get $s timeout)))
+    [ "$non2xx" -eq 0 ] && [ "$sock" -eq 0 ] || broken=1
+    printf '| %s | %.0f | %s | %s | %s | %s | %s | %s |\n' "$label" \
+        "$(get $s rps)" "$(ms "$(get $s p50_us)")" "$(ms "$(get $s p90_us)")" \
+        "$(ms "$(get $s p99_us)")" "$non2xx" "$sock" "$(cpu_per_request $s)"
+done
+echo
+# (a) against the mean of the bare runs before and after it, so that a
+# change of the machine's load during the run biases neither way.
+ratio=$(awk -v a="$(get a rps)" -v b1="$(get bare rps)" -v b2="$(get bare2 rps)" \
+    'BEGIN { printf "%.3f", 2 * a / (b1 + b2) }')
+spread=$(awk -v b1="$(get bare rps)" -v b2="$(get bare2 rps)" \
+    'BEGIN { d = b1 - b2; if (d < 0) d = -d; printf "%.0f", 200 * d / (b1 + b2) }')
+pa=$(awk -v r="$ratio" 'BEGIN { print (r >= 0.8) ? "PASS" : "FAIL" }')
+pb=$(awk -v u="$(get b p50_us)" 'BEGIN { print (u <= 10000) ? "PASS" : "FAIL" }')
+echo "- (a)/bare requests/s: $ratio (target >= 0.8): $pa; the two bare runs" \
+    "differ by $spread %$([ "$spread" -gt 20 ] && echo ": the machine's load changed, run it again")"
+echo "- (b) p50: $(ms "$(get b p50_us)") (target <= 10 ms): $pb;" \
+    "over one connection: $(ms "$(get b1 p50_us)")"
+echo "- (c) cache, from the daemon's access log: $miss_c misses, $hits_c hits" \
+    "for $(get c requests) requests"
+if [ "$hits_c" -ne 0 ] || [ "$miss_c" -lt "$(get c requests)" ]; then
+    echo "http-bench: (c) did not miss the cache on every request" >&2
+    broken=1
+fi
+if [ "$broken" -ne 0 ]; then
+    echo "http-bench: non-2xx responses, socket errors or cache hits in (c):" \
+        "these figures are not a result" >&2
+    exit 1
+fi
+exit 0
