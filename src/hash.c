@@ -6,6 +6,7 @@
 #include "potholed/hash.h"
 
 #include <openssl/evp.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -33,6 +34,19 @@ static int put_doubles(EVP_MD_CTX *ctx, const double *a, size_t count)
     return 1;
 }
 
+/*
+ * OpenSSL 3 looks the algorithm up in its provider on every
+ * EVP_DigestInit_ex(EVP_sha256()); fetching it once saves that on every
+ * request.
+ */
+static EVP_MD *sha256;
+static pthread_once_t sha256_once = PTHREAD_ONCE_INIT;
+
+static void fetch_sha256(void)
+{
+    sha256 = EVP_MD_fetch(NULL, "SHA256", NULL);
+}
+
 ph_status hash_vehicle(const struct ph_vehicle *v,
                        char id[PH_VEHICLE_ID_LEN + 1])
 {
@@ -43,9 +57,12 @@ ph_status hash_vehicle(const struct ph_vehicle *v,
     size_t n = v->n, m = v->m;
     int ok;
 
-    if (ctx == NULL)
+    pthread_once(&sha256_once, fetch_sha256);
+    if (ctx == NULL || sha256 == NULL) {
+        EVP_MD_CTX_free(ctx);
         return PH_E_INTERNAL;
-    ok = EVP_DigestInit_ex(ctx, EVP_sha256(), NULL) &&
+    }
+    ok = EVP_DigestInit_ex(ctx, sha256, NULL) &&
          EVP_DigestUpdate(ctx, TAG, sizeof(TAG)) && put_u64(ctx, n) &&
          put_u64(ctx, m) && put_doubles(ctx, v->M, n * n) &&
          put_doubles(ctx, v->Kbar, n * n) && put_doubles(ctx, v->Sv, m * n) &&
