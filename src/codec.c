@@ -7,16 +7,21 @@
  * (RFC 6901) of the member at fault, and decoding goes on where it can so a
  * client sees several mistakes at once.  Encoding checks every jansson call:
  * a value jansson refuses (a non-finite number) fails the whole document
- * rather than silently vanishing from it.
+ * rather than silently vanishing from it.  The compute and vehicle
+ * documents, the large ones, are written directly (no jansson tree) with
+ * dtoa_format for the numbers, under the same rules.
  */
 #include "potholed/codec.h"
 
 #include <jansson.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+
+#include "potholed/dtoa.h"
 
 #define PTR_LEN PH_PROBLEM_POINTER_LEN
 
@@ -819,33 +824,6 @@ static void push(struct enc *e, json_t *arr, json_t *v)
         e->ok = false;
 }
 
-static json_t *reals(struct enc *e, const double *x, size_t n, size_t stride)
-{
-    json_t *a = json_array();
-
-    if (a == NULL) {
-        e->ok = false;
-        return NULL;
-    }
-    for (size_t i = 0; i < n && e->ok; i++)
-        push(e, a, num(e, x[i * stride]));
-    return a;
-}
-
-/* An array of rows, rows x cols of x (row-major). */
-static json_t *rows_of(struct enc *e, const double *x, size_t rows, size_t cols)
-{
-    json_t *a = json_array();
-
-    if (a == NULL) {
-        e->ok = false;
-        return NULL;
-    }
-    for (size_t i = 0; i < rows && e->ok; i++)
-        push(e, a, reals(e, x + i * cols, cols, 1));
-    return a;
-}
-
 static char *finish(struct enc *e, json_t *root, size_t *len)
 {
     char *s = NULL;
@@ -858,103 +836,347 @@ static char *finish(struct enc *e, json_t *root, size_t *len)
     return s;
 }
 
-/* The members shared by the vehicle and the compute documents. */
-static void encode_modal(struct enc *e, json_t *o, const char *id,
-                         const struct ph_modal *md)
+/*
+ * The compute and vehicle documents are the large ones (a half car with
+ * 1000-point curves has over 20,000 numbers), so they are written straight
+ * into a growing buffer with dtoa_format rather than built as a jansson
+ * tree: the same members in the same order, compact, reals that read back
+ * exactly and always as reals, strings escaped as jansson escapes them.
+ * ok turns false at the first value jansson would have refused (a
+ * non-finite number, a string that is not UTF-8) or a failed allocation.
+ */
+struct out {
+    char *buf;
+    size_t len, cap;
+    bool ok;
+};
+
+#define OUT_INITIAL 4096
+
+/* Room for n more bytes and the NUL. */
+static bool reserve(struct out *o, size_t n)
 {
-    json_t *modes = json_array();
+    size_t cap;
+    char *b;
 
-    set(e, o, "vehicle_id", json_string(id));
-    set(e, o, "dofs", json_integer((json_int_t)md->n));
-    set(e, o, "contacts", json_integer((json_int_t)md->m));
-    set(e, o, "contact_positions", reals(e, md->l, md->m, 1));
-    for (size_t j = 0; j < md->n && modes && e->ok; j++) {
-        json_t *mo = json_object();
-
-        if (mo == NULL) {
-            e->ok = false;
-            break;
+    if (!o->ok)
+        return false;
+    if (o->len + n < o->cap)
+        return true;
+    cap = o->cap ? o->cap : OUT_INITIAL;
+    while (o->len + n >= cap) {
+        if (cap > SIZE_MAX / 2) {
+            o->ok = false;
+            return false;
         }
-        set(e, mo, "frequency_hz", num(e, md->frequency_hz[j]));
-        set(e, mo, "modal_mass", num(e, md->modal_mass[j]));
-        set(e, mo, "modal_stiffness", num(e, md->modal_stiffness[j]));
-        set(e, mo, "scaling", reals(e, md->scaling + j * md->m, md->m, 1));
-        set(e, mo, "shape", reals(e, md->shape + j * md->n, md->n, 1));
-        push(e, modes, mo);
+        cap *= 2;
     }
-    set(e, o, "modes", modes);
-    set(e, o, "lemma_residual", num(e, md->lemma_residual));
-    set(e, o, "statically_determinate",
-        json_boolean(md->statically_determinate));
-    if (md->static_forces != NULL)
-        set(e, o, "static_contact_forces",
-            reals(e, md->static_forces, md->m, 1));
+    b = realloc(o->buf, cap);
+    if (b == NULL) {
+        o->ok = false;
+        return false;
+    }
+    o->buf = b;
+    o->cap = cap;
+    return true;
 }
 
-static json_t *encode_harmonic(struct enc *e, const struct ph_harmonic *h,
-                               size_t m)
+static void put(struct out *o, const char *s, size_t n)
 {
-    json_t *o = json_object(), *idx = json_array();
+    if (!reserve(o, n))
+        return;
+    memcpy(o->buf + o->len, s, n);
+    o->len += n;
+}
 
-    if (o == NULL || idx == NULL) {
-        json_decref(o);
-        json_decref(idx);
-        e->ok = false;
-        return NULL;
+/* A literal: punctuation, "key": and the like. */
+#define PUT(o, lit) put((o), (lit), sizeof(lit) - 1)
+
+static void put_char(struct out *o, char c)
+{
+    if (!reserve(o, 1))
+        return;
+    o->buf[o->len++] = c;
+}
+
+static void put_real(struct out *o, double x)
+{
+    if (!isfinite(x)) {
+        o->ok = false;
+        return;
     }
-    set(e, o, "frequency_hz", num(e, h->frequency_hz));
-    for (size_t j = 0; j < h->nmodes; j++)
-        push(e, idx, json_integer((json_int_t)(h->first + j)));
-    set(e, o, "modes", idx);
-    set(e, o, "gamma", num(e, h->gamma));
-    set(e, o, "phi", h->has_phi ? num(e, h->phi) : json_null());
-    set(e, o, "alpha", h->alpha ? reals(e, h->alpha, m, 1) : json_null());
-    set(e, o, "coefficients", reals(e, h->coefficients, m, 1));
-    set(e, o, "phase", reals(e, h->phase, m, 1));
-    set(e, o, "envelope", reals(e, h->envelope, m, 1));
-    return o;
+    if (!reserve(o, DTOA_BUFSIZE))
+        return;
+    o->len += dtoa_format(x, o->buf + o->len);
+}
+
+static void put_index(struct out *o, size_t i)
+{
+    char d[24];
+    size_t n = sizeof(d);
+
+    do {
+        d[--n] = (char)('0' + i % 10);
+        i /= 10;
+    } while (i != 0);
+    put(o, d + n, sizeof(d) - n);
+}
+
+/* Bytes of the valid UTF-8 sequence at s (n left), or 0 (jansson's rules:
+ * no overlong forms, no surrogates, nothing above U+10FFFF). */
+static size_t utf8_seq(const unsigned char *s, size_t n)
+{
+    size_t len;
+    uint32_t cp;
+
+    if (s[0] < 0x80)
+        return 1;
+    if (s[0] < 0xC2 || s[0] > 0xF4)
+        return 0;
+    len = utf8_len(s[0]);
+    if (len > n)
+        return 0;
+    cp = s[0] & (len == 2 ? 0x1F : len == 3 ? 0x0F : 0x07);
+    for (size_t i = 1; i < len; i++) {
+        if ((s[i] & 0xC0) != 0x80)
+            return 0;
+        cp = cp << 6 | (s[i] & 0x3F);
+    }
+    if (cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF) ||
+        (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000))
+        return 0;
+    return len;
+}
+
+/* A JSON string of the n bytes of s, escaped as json_dumps escapes. */
+static void put_string(struct out *o, const char *s, size_t n)
+{
+    static const char HEX[] = "0123456789ABCDEF";
+    const unsigned char *u = (const unsigned char *)s;
+    size_t i = 0, run = 0;
+
+    put_char(o, '"');
+    while (i < n && o->ok) {
+        size_t len = utf8_seq(u + i, n - i);
+        char esc[6] = {'\\', 'u', '0', '0', 0, 0};
+
+        if (len == 0) {
+            o->ok = false;
+            return;
+        }
+        if (len > 1 || (u[i] >= 0x20 && u[i] != '"' && u[i] != '\\')) {
+            i += len;
+            continue;
+        }
+        put(o, s + run, i - run);
+        switch (u[i]) {
+        case '"':
+            PUT(o, "\\\"");
+            break;
+        case '\\':
+            PUT(o, "\\\\");
+            break;
+        case '\b':
+            PUT(o, "\\b");
+            break;
+        case '\f':
+            PUT(o, "\\f");
+            break;
+        case '\n':
+            PUT(o, "\\n");
+            break;
+        case '\r':
+            PUT(o, "\\r");
+            break;
+        case '\t':
+            PUT(o, "\\t");
+            break;
+        default:
+            esc[4] = HEX[u[i] >> 4];
+            esc[5] = HEX[u[i] & 0xF];
+            put(o, esc, sizeof(esc));
+        }
+        run = ++i;
+    }
+    put(o, s + run, n - run);
+    put_char(o, '"');
+}
+
+/* A C string (NULL fails, as json_string(NULL) does). */
+static void put_cstring(struct out *o, const char *s)
+{
+    if (s == NULL) {
+        o->ok = false;
+        return;
+    }
+    put_string(o, s, strlen(s));
+}
+
+/* s less an incomplete UTF-8 sequence at its end (text(), above). */
+static void put_text(struct out *o, const char *s)
+{
+    size_t n = strlen(s), i = n, need;
+
+    while (i > 0 && ((unsigned char)s[i - 1] & 0xC0) == 0x80 && n - i < 4)
+        i--;
+    if (i > 0) {
+        unsigned char lead = (unsigned char)s[i - 1];
+
+        need = utf8_len(lead);
+        if (lead >= 0x80 && n - (i - 1) < need)
+            n = i - 1;
+    }
+    put_string(o, s, n);
+}
+
+/* [x[0], x[stride], ...], n of them. */
+static void put_reals(struct out *o, const double *x, size_t n)
+{
+    put_char(o, '[');
+    for (size_t i = 0; i < n && o->ok; i++) {
+        if (i > 0)
+            put_char(o, ',');
+        put_real(o, x[i]);
+    }
+    put_char(o, ']');
+}
+
+/* An array of rows, rows x cols of x (row-major). */
+static void put_rows(struct out *o, const double *x, size_t rows, size_t cols)
+{
+    put_char(o, '[');
+    for (size_t i = 0; i < rows && o->ok; i++) {
+        if (i > 0)
+            put_char(o, ',');
+        put_reals(o, x + i * cols, cols);
+    }
+    put_char(o, ']');
 }
 
 /* [per harmonic [per contact [k]]] from x[(h * m + p) * k + i]. */
-static json_t *per_harmonic_contact(struct enc *e, const double *x, size_t H,
-                                    size_t m, size_t k)
+static void put_per_harmonic_contact(struct out *o, const double *x, size_t H,
+                                     size_t m, size_t k)
 {
-    json_t *a = json_array();
-
-    if (a == NULL) {
-        e->ok = false;
-        return NULL;
+    put_char(o, '[');
+    for (size_t h = 0; h < H && o->ok; h++) {
+        if (h > 0)
+            put_char(o, ',');
+        put_rows(o, x + h * m * k, m, k);
     }
-    for (size_t h = 0; h < H && e->ok; h++)
-        push(e, a, rows_of(e, x + h * m * k, m, k));
-    return a;
+    put_char(o, ']');
 }
 
-static json_t *encode_curves(struct enc *e, const struct ph_result *r)
+/* The members shared by the vehicle and the compute documents, after the
+ * opening brace. */
+static void put_modal(struct out *o, const char *id, const struct ph_modal *md)
+{
+    PUT(o, "\"vehicle_id\":");
+    put_cstring(o, id);
+    PUT(o, ",\"dofs\":");
+    put_index(o, md->n);
+    PUT(o, ",\"contacts\":");
+    put_index(o, md->m);
+    PUT(o, ",\"contact_positions\":");
+    put_reals(o, md->l, md->m);
+    PUT(o, ",\"modes\":[");
+    for (size_t j = 0; j < md->n && o->ok; j++) {
+        if (j > 0)
+            put_char(o, ',');
+        PUT(o, "{\"frequency_hz\":");
+        put_real(o, md->frequency_hz[j]);
+        PUT(o, ",\"modal_mass\":");
+        put_real(o, md->modal_mass[j]);
+        PUT(o, ",\"modal_stiffness\":");
+        put_real(o, md->modal_stiffness[j]);
+        PUT(o, ",\"scaling\":");
+        put_reals(o, md->scaling + j * md->m, md->m);
+        PUT(o, ",\"shape\":");
+        put_reals(o, md->shape + j * md->n, md->n);
+        put_char(o, '}');
+    }
+    PUT(o, "],\"lemma_residual\":");
+    put_real(o, md->lemma_residual);
+    if (md->statically_determinate)
+        PUT(o, ",\"statically_determinate\":true");
+    else
+        PUT(o, ",\"statically_determinate\":false");
+    if (md->static_forces != NULL) {
+        PUT(o, ",\"static_contact_forces\":");
+        put_reals(o, md->static_forces, md->m);
+    }
+}
+
+static void put_harmonic(struct out *o, const struct ph_harmonic *h, size_t m)
+{
+    PUT(o, "{\"frequency_hz\":");
+    put_real(o, h->frequency_hz);
+    PUT(o, ",\"modes\":[");
+    for (size_t j = 0; j < h->nmodes; j++) {
+        if (j > 0)
+            put_char(o, ',');
+        put_index(o, h->first + j);
+    }
+    PUT(o, "],\"gamma\":");
+    put_real(o, h->gamma);
+    PUT(o, ",\"phi\":");
+    if (h->has_phi)
+        put_real(o, h->phi);
+    else
+        PUT(o, "null");
+    PUT(o, ",\"alpha\":");
+    if (h->alpha != NULL)
+        put_reals(o, h->alpha, m);
+    else
+        PUT(o, "null");
+    PUT(o, ",\"coefficients\":");
+    put_reals(o, h->coefficients, m);
+    PUT(o, ",\"phase\":");
+    put_reals(o, h->phase, m);
+    PUT(o, ",\"envelope\":");
+    put_reals(o, h->envelope, m);
+    put_char(o, '}');
+}
+
+static void put_curves(struct out *o, const struct ph_result *r)
 {
     const struct ph_curves *c = &r->curves;
-    json_t *o = json_object();
 
-    if (o == NULL) {
-        e->ok = false;
-        return NULL;
-    }
+    put_char(o, '{');
     if (r->has_b_over_v) {
-        set(e, o, "b_over_v", reals(e, c->b_over_v, c->nbv, 1));
-        set(e, o, "phi", rows_of(e, c->phi, r->nharm, c->nbv));
-        set(e, o, "coefficients_vs_b_over_v",
-            per_harmonic_contact(e, c->coef_bv, r->nharm, r->m, c->nbv));
+        PUT(o, "\"b_over_v\":");
+        put_reals(o, c->b_over_v, c->nbv);
+        PUT(o, ",\"phi\":");
+        put_rows(o, c->phi, r->nharm, c->nbv);
+        PUT(o, ",\"coefficients_vs_b_over_v\":");
+        put_per_harmonic_contact(o, c->coef_bv, r->nharm, r->m, c->nbv);
     }
     if (r->has_speed) {
-        set(e, o, "speed", reals(e, c->speed, c->nspeed, 1));
-        set(e, o, "alpha",
-            c->alpha
-                ? per_harmonic_contact(e, c->alpha, r->nharm, r->m, c->nspeed)
-                : json_null());
-        set(e, o, "coefficients_vs_speed",
-            per_harmonic_contact(e, c->coef_speed, r->nharm, r->m, c->nspeed));
+        if (r->has_b_over_v)
+            put_char(o, ',');
+        PUT(o, "\"speed\":");
+        put_reals(o, c->speed, c->nspeed);
+        PUT(o, ",\"alpha\":");
+        if (c->alpha != NULL)
+            put_per_harmonic_contact(o, c->alpha, r->nharm, r->m, c->nspeed);
+        else
+            PUT(o, "null");
+        PUT(o, ",\"coefficients_vs_speed\":");
+        put_per_harmonic_contact(o, c->coef_speed, r->nharm, r->m, c->nspeed);
     }
-    return o;
+    put_char(o, '}');
+}
+
+/* The NUL-terminated document, or NULL (and the buffer freed). */
+static char *out_finish(struct out *o, size_t *len)
+{
+    if (reserve(o, 0)) {
+        o->buf[o->len] = '\0';
+        if (len != NULL)
+            *len = o->len;
+        return o->buf;
+    }
+    free(o->buf);
+    return NULL;
 }
 
 char *codec_encode_response(const struct ph_request *req, const char *id,
@@ -962,44 +1184,53 @@ char *codec_encode_response(const struct ph_request *req, const char *id,
                             const struct ph_result *res, const char *cache,
                             size_t *len)
 {
-    struct enc e = {true};
-    json_t *o = json_object(), *harm = json_array(), *warn = json_array();
+    struct out o = {NULL, 0, 0, true};
 
     (void)req;
-    if (o == NULL || harm == NULL || warn == NULL) {
-        json_decref(o);
-        json_decref(harm);
-        json_decref(warn);
-        return NULL;
+    put_char(&o, '{');
+    put_modal(&o, id, md);
+    PUT(&o, ",\"speed\":");
+    put_real(&o, res->speed);
+    PUT(&o, ",\"reference_time\":");
+    put_real(&o, res->reference_time);
+    PUT(&o, ",\"harmonics\":[");
+    for (size_t h = 0; h < res->nharm && o.ok; h++) {
+        if (h > 0)
+            put_char(&o, ',');
+        put_harmonic(&o, &res->harmonics[h], res->m);
     }
-    encode_modal(&e, o, id, md);
-    set(&e, o, "speed", num(&e, res->speed));
-    set(&e, o, "reference_time", num(&e, res->reference_time));
-    for (size_t h = 0; h < res->nharm && e.ok; h++)
-        push(&e, harm, encode_harmonic(&e, &res->harmonics[h], res->m));
-    set(&e, o, "harmonics", harm);
-    set(&e, o, "peak_bound", reals(&e, res->peak_bound, res->m, 1));
-    set(&e, o, "rms", reals(&e, res->rms, res->m, 1));
-    for (size_t w = 0; w < res->nwarnings; w++)
-        push(&e, warn, text(res->warnings[w]));
-    set(&e, o, "warnings", warn);
-    if (res->has_b_over_v || res->has_speed)
-        set(&e, o, "curves", encode_curves(&e, res));
-    if (cache != NULL)
-        set(&e, o, "cache", json_string(cache));
-    return finish(&e, o, len);
+    PUT(&o, "],\"peak_bound\":");
+    put_reals(&o, res->peak_bound, res->m);
+    PUT(&o, ",\"rms\":");
+    put_reals(&o, res->rms, res->m);
+    PUT(&o, ",\"warnings\":[");
+    for (size_t w = 0; w < res->nwarnings && o.ok; w++) {
+        if (w > 0)
+            put_char(&o, ',');
+        put_text(&o, res->warnings[w]);
+    }
+    put_char(&o, ']');
+    if (res->has_b_over_v || res->has_speed) {
+        PUT(&o, ",\"curves\":");
+        put_curves(&o, res);
+    }
+    if (cache != NULL) {
+        PUT(&o, ",\"cache\":");
+        put_cstring(&o, cache);
+    }
+    put_char(&o, '}');
+    return out_finish(&o, len);
 }
 
 char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
                            size_t *len)
 {
-    struct enc e = {true};
-    json_t *o = json_object();
+    struct out o = {NULL, 0, 0, true};
 
-    if (o == NULL)
-        return NULL;
-    encode_modal(&e, o, id, md);
-    return finish(&e, o, len);
+    put_char(&o, '{');
+    put_modal(&o, id, md);
+    put_char(&o, '}');
+    return out_finish(&o, len);
 }
 
 char *codec_encode_problem(const struct ph_problem *pb, size_t *len)

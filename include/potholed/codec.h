@@ -8,8 +8,9 @@
  * column; PH_E_INVALID, PH_E_DIMENSION or PH_E_LIMIT otherwise).
  *
  * Encoding returns a new NUL-terminated string that the caller frees, or
- * NULL when jansson refuses a value (a non-finite number would be one; the
- * engine never produces them) or memory runs out.
+ * NULL when a value cannot be written (a non-finite number would be one;
+ * the engine never produces them) or memory runs out.  Numbers are written
+ * in the shortest form that reads back as the same double (dtoa.h).
  */
 #ifndef POTHOLED_CODEC_H
 #define POTHOLED_CODEC_H

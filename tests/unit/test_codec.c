@@ -12,7 +12,7 @@
  * Encoding: the problem document (RFC 9457) against its struct, detail cut
  * inside a multi-byte UTF-8 character, and the compute and vehicle documents
  * parsed back with every number equal to the struct's value exactly (reals
- * are printed with 17 significant digits, which round-trips a double); a
+ * are printed in the shortest form that reads back, which round-trips a double); a
  * non-finite number makes the encoder return NULL.
  *
  * Documents are written with ' for " to stay readable; dq() converts them.
@@ -2148,4 +2148,314 @@ Test(codec, matrix_entries_beyond_the_range_name_the_entry)
         NULL, false, PH_E_INVALID, "/vehicle/free_stiffness/1/1");
     refuse(REQ(MATS(QM, QK, QS, "[[1e300]]", QL, ""), COS, ""), NULL, false,
            PH_E_INVALID, "/vehicle/contact_stiffness/0/0");
+}
+
+/* ---- encoding: the direct writer against the jansson encoder ------------ */
+
+/*
+ * The compute and vehicle encoders of src/codec.c before they wrote the
+ * document directly: a jansson tree of the same structs, kept here as the
+ * reference the direct writer must match (members, order, types, values).
+ */
+struct ref_enc {
+    bool ok;
+};
+
+static json_t *ref_num(struct ref_enc *e, double x)
+{
+    json_t *v = json_real(x);
+
+    if (v == NULL)
+        e->ok = false;
+    return v;
+}
+
+static json_t *ref_text(const char *s)
+{
+    size_t n = strlen(s), i = n, need;
+    unsigned char lead;
+
+    while (i > 0 && ((unsigned char)s[i - 1] & 0xC0) == 0x80 && n - i < 4)
+        i--;
+    if (i > 0) {
+        lead = (unsigned char)s[i - 1];
+        need = lead < 0x80 ? 1 : lead >= 0xF0 ? 4 : lead >= 0xE0 ? 3 : 2;
+        if (lead >= 0x80 && n - (i - 1) < need)
+            n = i - 1;
+    }
+    return json_stringn(s, n);
+}
+
+static void ref_set(struct ref_enc *e, json_t *obj, const char *key, json_t *v)
+{
+    if (v == NULL || json_object_set_new(obj, key, v) != 0)
+        e->ok = false;
+}
+
+static void ref_push(struct ref_enc *e, json_t *arr, json_t *v)
+{
+    if (v == NULL || json_array_append_new(arr, v) != 0)
+        e->ok = false;
+}
+
+static json_t *ref_reals(struct ref_enc *e, const double *x, size_t n)
+{
+    json_t *a = json_array();
+
+    for (size_t i = 0; i < n && e->ok; i++)
+        ref_push(e, a, ref_num(e, x[i]));
+    return a;
+}
+
+static json_t *ref_rows(struct ref_enc *e, const double *x, size_t rows,
+                        size_t cols)
+{
+    json_t *a = json_array();
+
+    for (size_t i = 0; i < rows && e->ok; i++)
+        ref_push(e, a, ref_reals(e, x + i * cols, cols));
+    return a;
+}
+
+static json_t *ref_phc(struct ref_enc *e, const double *x, size_t H, size_t m,
+                       size_t k)
+{
+    json_t *a = json_array();
+
+    for (size_t h = 0; h < H && e->ok; h++)
+        ref_push(e, a, ref_rows(e, x + h * m * k, m, k));
+    return a;
+}
+
+static void ref_modal(struct ref_enc *e, json_t *o, const char *id,
+                      const struct ph_modal *md)
+{
+    json_t *modes = json_array();
+
+    ref_set(e, o, "vehicle_id", json_string(id));
+    ref_set(e, o, "dofs", json_integer((json_int_t)md->n));
+    ref_set(e, o, "contacts", json_integer((json_int_t)md->m));
+    ref_set(e, o, "contact_positions", ref_reals(e, md->l, md->m));
+    for (size_t j = 0; j < md->n && e->ok; j++) {
+        json_t *mo = json_object();
+
+        ref_set(e, mo, "frequency_hz", ref_num(e, md->frequency_hz[j]));
+        ref_set(e, mo, "modal_mass", ref_num(e, md->modal_mass[j]));
+        ref_set(e, mo, "modal_stiffness", ref_num(e, md->modal_stiffness[j]));
+        ref_set(e, mo, "scaling", ref_reals(e, md->scaling + j * md->m, md->m));
+        ref_set(e, mo, "shape", ref_reals(e, md->shape + j * md->n, md->n));
+        ref_push(e, modes, mo);
+    }
+    ref_set(e, o, "modes", modes);
+    ref_set(e, o, "lemma_residual", ref_num(e, md->lemma_residual));
+    ref_set(e, o, "statically_determinate",
+            json_boolean(md->statically_determinate));
+    if (md->static_forces != NULL)
+        ref_set(e, o, "static_contact_forces",
+                ref_reals(e, md->static_forces, md->m));
+}
+
+static json_t *ref_harmonic(struct ref_enc *e, const struct ph_harmonic *h,
+                            size_t m)
+{
+    json_t *o = json_object(), *idx = json_array();
+
+    ref_set(e, o, "frequency_hz", ref_num(e, h->frequency_hz));
+    for (size_t j = 0; j < h->nmodes; j++)
+        ref_push(e, idx, json_integer((json_int_t)(h->first + j)));
+    ref_set(e, o, "modes", idx);
+    ref_set(e, o, "gamma", ref_num(e, h->gamma));
+    ref_set(e, o, "phi", h->has_phi ? ref_num(e, h->phi) : json_null());
+    ref_set(e, o, "alpha", h->alpha ? ref_reals(e, h->alpha, m) : json_null());
+    ref_set(e, o, "coefficients", ref_reals(e, h->coefficients, m));
+    ref_set(e, o, "phase", ref_reals(e, h->phase, m));
+    ref_set(e, o, "envelope", ref_reals(e, h->envelope, m));
+    return o;
+}
+
+static json_t *ref_curves(struct ref_enc *e, const struct ph_result *r)
+{
+    const struct ph_curves *c = &r->curves;
+    json_t *o = json_object();
+
+    if (r->has_b_over_v) {
+        ref_set(e, o, "b_over_v", ref_reals(e, c->b_over_v, c->nbv));
+        ref_set(e, o, "phi", ref_rows(e, c->phi, r->nharm, c->nbv));
+        ref_set(e, o, "coefficients_vs_b_over_v",
+                ref_phc(e, c->coef_bv, r->nharm, r->m, c->nbv));
+    }
+    if (r->has_speed) {
+        ref_set(e, o, "speed", ref_reals(e, c->speed, c->nspeed));
+        ref_set(e, o, "alpha",
+                c->alpha ? ref_phc(e, c->alpha, r->nharm, r->m, c->nspeed)
+                         : json_null());
+        ref_set(e, o, "coefficients_vs_speed",
+                ref_phc(e, c->coef_speed, r->nharm, r->m, c->nspeed));
+    }
+    return o;
+}
+
+static json_t *ref_response(const char *id, const struct ph_modal *md,
+                            const struct ph_result *res, const char *cache)
+{
+    struct ref_enc e = {true};
+    json_t *o = json_object(), *harm = json_array(), *warn = json_array();
+
+    ref_modal(&e, o, id, md);
+    ref_set(&e, o, "speed", ref_num(&e, res->speed));
+    ref_set(&e, o, "reference_time", ref_num(&e, res->reference_time));
+    for (size_t h = 0; h < res->nharm && e.ok; h++)
+        ref_push(&e, harm, ref_harmonic(&e, &res->harmonics[h], res->m));
+    ref_set(&e, o, "harmonics", harm);
+    ref_set(&e, o, "peak_bound", ref_reals(&e, res->peak_bound, res->m));
+    ref_set(&e, o, "rms", ref_reals(&e, res->rms, res->m));
+    for (size_t w = 0; w < res->nwarnings; w++)
+        ref_push(&e, warn, ref_text(res->warnings[w]));
+    ref_set(&e, o, "warnings", warn);
+    if (res->has_b_over_v || res->has_speed)
+        ref_set(&e, o, "curves", ref_curves(&e, res));
+    if (cache != NULL)
+        ref_set(&e, o, "cache", json_string(cache));
+    cr_assert(e.ok, "the reference encoder failed");
+    return o;
+}
+
+static json_t *ref_vehicle(const char *id, const struct ph_modal *md)
+{
+    struct ref_enc e = {true};
+    json_t *o = json_object();
+
+    ref_modal(&e, o, id, md);
+    cr_assert(e.ok, "the reference encoder failed");
+    return o;
+}
+
+/*
+ * The document s must equal the reference tree ref (stolen): json_equal,
+ * and the same text once both are dumped by jansson, which keeps member
+ * order, so the order is the reference's too.
+ */
+static void expect_same_document(const char *s, size_t len, json_t *ref)
+{
+    json_t *j = parse_output(s, len);
+    char *a, *b;
+
+    cr_assert(json_equal(j, ref), "the document differs from the reference");
+    a = json_dumps(j, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    b = json_dumps(ref, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    cr_assert_not_null(a);
+    cr_assert_not_null(b);
+    cr_assert_str_eq(a, b);
+    free(a);
+    free(b);
+    json_decref(j);
+    json_decref(ref);
+}
+
+static void expect_response_as_reference(const struct computed *c,
+                                         const struct ph_result *r,
+                                         const char *cache)
+{
+    size_t len = 0;
+    char *s = codec_encode_response(&c->req, c->id, &c->md, r, cache, &len);
+
+    expect_same_document(s, len, ref_response(c->id, &c->md, r, cache));
+    free(s);
+}
+
+static void expect_vehicle_as_reference(const struct computed *c)
+{
+    size_t len = 0;
+    char *s = codec_encode_vehicle(c->id, &c->md, &len);
+
+    expect_same_document(s, len, ref_vehicle(c->id, &c->md));
+    free(s);
+}
+
+Test(codec, encode_half_car_example_as_the_jansson_encoder)
+{
+    struct ph_limits lim = default_limits();
+    struct ph_problem pb;
+    struct computed c;
+    size_t n = 0;
+    char *doc = fx_read("examples/half-car.json", &n);
+
+    cr_assert_eq(decode_raw(doc, n, &lim, false, &c.req, &pb), PH_OK, "%s",
+                 pb.detail);
+    free(doc);
+    cr_assert_eq(engine_decompose(&c.req.vehicle, c.id, &c.md, &pb), PH_OK,
+                 "%s", pb.detail);
+    cr_assert_eq(engine_compute(&c.md, &c.req, &lim, &c.res, &pb), PH_OK, "%s",
+                 pb.detail);
+    cr_assert(c.res.has_b_over_v && c.res.has_speed);
+    cr_assert_eq(c.res.m, 2);
+    expect_response_as_reference(&c, &c.res, "miss");
+    expect_response_as_reference(&c, &c.res, NULL);
+    expect_vehicle_as_reference(&c);
+    computed_free(&c);
+}
+
+Test(codec, encode_other_documents_as_the_jansson_encoder)
+{
+    struct computed c;
+
+    compute(QC_CURVES, &c); /* both curves, one contact */
+    expect_response_as_reference(&c, &c.res, "hit");
+    expect_vehicle_as_reference(&c);
+    computed_free(&c);
+
+    /* No curves, warnings. */
+    compute(REQ(QC, "{'shape': 'cosine', 'depth': 0.5, 'width': 0.5}", ""), &c);
+    cr_assert_gt(c.res.nwarnings, 0);
+    expect_response_as_reference(&c, &c.res, NULL);
+    computed_free(&c);
+
+    /* Several irregularities: null phi and alpha, speed curves only. */
+    compute(REQ(HALF, "[" COS ", " COSX(", 'offset': 4") "]",
+                ", 'curves': {'speed': " GRID("10", "30", "3") "}"),
+            &c);
+    cr_assert_null(c.res.harmonics[0].alpha);
+    expect_response_as_reference(&c, &c.res, "miss");
+    computed_free(&c);
+
+    /* b/v curves only; unknown gravity DOFs (no static forces). */
+    compute(REQ(QMAT(""), COS, ", 'curves': {" BV("0.01", "0.2", "5") "}"), &c);
+    cr_assert_null(c.md.static_forces);
+    expect_response_as_reference(&c, &c.res, NULL);
+    expect_vehicle_as_reference(&c);
+    computed_free(&c);
+}
+
+Test(codec, encode_warnings_escaped_as_the_jansson_encoder)
+{
+    static const char *const texts[] = {
+        "quote \" backslash \\ slash / tab \t newline \n cr \r",
+        "controls \x01\x08\x0c\x1f and DEL \x7f",
+        "UTF-8: \xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80",
+        "cut inside a character: \xe2\x82", /* the cut is dropped */
+        "",
+    };
+    enum { NT = sizeof(texts) / sizeof(texts[0]) };
+    char warnings[NT][PH_WARNING_LEN];
+    struct computed c;
+    struct ph_result r;
+    size_t len = 0;
+    char *s;
+
+    compute(QC_CURVES, &c);
+    for (size_t i = 0; i < NT; i++)
+        snprintf(warnings[i], PH_WARNING_LEN, "%s", texts[i]);
+    r = c.res;
+    r.warnings = warnings;
+    r.nwarnings = NT;
+    expect_response_as_reference(&c, &r, "miss");
+
+    /* Bytes that are not UTF-8 refuse the document, as jansson did. */
+    snprintf(warnings[0], PH_WARNING_LEN, "bad \xff byte");
+    s = codec_encode_response(&c.req, c.id, &c.md, &r, "miss", &len);
+    cr_assert_null(s);
+    snprintf(warnings[0], PH_WARNING_LEN, "overlong \xc0\xaf");
+    s = codec_encode_response(&c.req, c.id, &c.md, &r, "miss", &len);
+    cr_assert_null(s);
+    computed_free(&c);
 }

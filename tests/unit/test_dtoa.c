@@ -1,0 +1,283 @@
+/*
+ * test_dtoa: dtoa_format (src/dtoa.c) prints every finite double so that
+ * strtod reads back the same bits, in at most 24 characters, as a JSON
+ * number that jansson reads as the same real.
+ *
+ * Round trips: DTOA_ROUNDTRIPS (default 20 million) random bit patterns
+ * from a fixed-seed xorshift (non-finite ones skipped) plus as many doubles
+ * of few decimal digits, and edge cases: zeros, subnormals, DBL_MIN,
+ * DBL_MAX, every power of two and of ten, integers 0 .. 10000, the paper's
+ * values, each with both signs.  A hundredth of the random ones and all
+ * the edge cases also go through json_loads.  The exact text of a few
+ * values pins the form (".0" after integral values, "1e-7", no '+').
+ */
+#include <criterion/criterion.h>
+#include <float.h>
+#include <jansson.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "potholed/dtoa.h"
+
+#define DEFAULT_ROUNDTRIPS 20000000UL
+#define MAX_LEN            24
+
+static unsigned long roundtrips(void)
+{
+    const char *s = getenv("DTOA_ROUNDTRIPS");
+    char *end;
+    unsigned long n;
+
+    if (s == NULL || *s == '\0')
+        return DEFAULT_ROUNDTRIPS;
+    n = strtoul(s, &end, 10);
+    cr_assert(*end == '\0' && n > 0, "DTOA_ROUNDTRIPS=%s: want a count", s);
+    return n;
+}
+
+static uint64_t xorshift(uint64_t *s)
+{
+    *s ^= *s << 13;
+    *s ^= *s >> 7;
+    *s ^= *s << 17;
+    return *s;
+}
+
+static uint64_t bits_of(double x)
+{
+    uint64_t b;
+
+    memcpy(&b, &x, sizeof(b));
+    return b;
+}
+
+static double of_bits(uint64_t b)
+{
+    double x;
+
+    memcpy(&x, &b, sizeof(x));
+    return x;
+}
+
+/* A JSON number (RFC 8259) with a '.' or an 'e', so a real. */
+static bool json_real_text(const char *s)
+{
+    const char *p = s;
+    bool frac = false, exp = false;
+
+    if (*p == '-')
+        p++;
+    if (*p == '0')
+        p++;
+    else if (*p >= '1' && *p <= '9')
+        while (*p >= '0' && *p <= '9')
+            p++;
+    else
+        return false;
+    if (*p == '.') {
+        frac = true;
+        if (!(*++p >= '0' && *p <= '9'))
+            return false;
+        while (*p >= '0' && *p <= '9')
+            p++;
+    }
+    if (*p == 'e') {
+        exp = true;
+        if (*++p == '-')
+            p++;
+        if (!(*p >= '1' && *p <= '9')) /* no '+', no leading zeros */
+            return false;
+        while (*p >= '0' && *p <= '9')
+            p++;
+    }
+    return *p == '\0' && (frac || exp);
+}
+
+/* x printed and read back by strtod: the same bits, the length bound. */
+static void check_strtod(double x)
+{
+    char buf[DTOA_BUFSIZE];
+    size_t len = dtoa_format(x, buf);
+    double y = strtod(buf, NULL);
+
+    cr_assert(len == strlen(buf) && len > 0 && len <= MAX_LEN,
+              "%a: \"%s\" has length %zu", x, buf, len);
+    cr_assert(bits_of(x) == bits_of(y), "%a: \"%s\" reads back as %a", x, buf,
+              y);
+}
+
+/* The same, through jansson and the JSON grammar. */
+static void check_json(double x)
+{
+    char buf[DTOA_BUFSIZE], doc[DTOA_BUFSIZE + 2];
+    json_error_t err;
+    json_t *a, *v;
+    double y;
+
+    dtoa_format(x, buf);
+    cr_assert(json_real_text(buf), "%a: \"%s\" is not a JSON real", x, buf);
+    snprintf(doc, sizeof(doc), "[%s]", buf);
+    a = json_loads(doc, 0, &err);
+    cr_assert_not_null(a, "%a: \"%s\": %s", x, buf, err.text);
+    v = json_array_get(a, 0);
+    cr_assert(json_is_real(v), "%a: \"%s\" is not read as a real", x, buf);
+    y = json_real_value(v);
+    cr_assert(y == x && signbit(y) == signbit(x), "%a: \"%s\" reads as %a", x,
+              buf, y);
+    json_decref(a);
+}
+
+static void check(double x)
+{
+    check_strtod(x);
+    check_strtod(-x);
+    check_json(x);
+    check_json(-x);
+}
+
+Test(dtoa, edge_cases)
+{
+    static const double some[] = {0.0,
+                                  DBL_TRUE_MIN,
+                                  4.9e-324,
+                                  5e-324,
+                                  1e-323,
+                                  DBL_MIN,
+                                  DBL_MIN - DBL_TRUE_MIN, /* last subnormal */
+                                  DBL_MIN + DBL_TRUE_MIN,
+                                  DBL_MAX,
+                                  1.7976931348623157e308,
+                                  DBL_EPSILON,
+                                  0.1,
+                                  0.2,
+                                  0.3,
+                                  1.0 / 3.0,
+                                  2.0 / 3.0,
+                                  9007199254740992.0, /* 2^53 */
+                                  9007199254740994.0, /* 2^53 + 2 */
+                                  9007199254740991.0,
+                                  1e16,
+                                  1e17,
+                                  123456789012345678.0,
+                                  1e-4,
+                                  1e-5,
+                                  23906.91634642426,
+                                  14.285633759783408,
+                                  392266.0,
+                                  2.4e7,
+                                  8e6,
+                                  0.005,
+                                  1.5e300,
+                                  1e-7};
+
+    for (size_t i = 0; i < sizeof(some) / sizeof(some[0]); i++)
+        check(some[i]);
+    check(-0.0);
+    for (int e = -1074; e <= 1023; e++) {
+        double p = ldexp(1.0, e);
+
+        check(p);
+        check(nextafter(p, 0.0));
+        check(nextafter(p, INFINITY));
+    }
+    for (int e = -323; e <= 308; e++) {
+        char s[16];
+        double p;
+
+        snprintf(s, sizeof(s), "1e%d", e);
+        p = strtod(s, NULL);
+        check(p);
+        check(nextafter(p, 0.0));
+        check(nextafter(p, INFINITY));
+    }
+    for (int n = 0; n <= 10000; n++)
+        check((double)n);
+}
+
+static void expect_text(double x, const char *want)
+{
+    char buf[DTOA_BUFSIZE];
+    size_t len = dtoa_format(x, buf);
+
+    cr_assert_str_eq(buf, want, "%a: \"%s\", want \"%s\"", x, buf, want);
+    cr_assert_eq(len, strlen(want));
+}
+
+Test(dtoa, form)
+{
+    expect_text(0.0, "0.0");
+    expect_text(-0.0, "-0.0");
+    expect_text(1.0, "1.0");
+    expect_text(20.0, "20.0");
+    expect_text(-392266.0, "-392266.0");
+    expect_text(9007199254740992.0, "9007199254740992.0");
+    expect_text(1e16, "10000000000000000.0");
+    expect_text(1e17, "1e17");
+    expect_text(0.1, "0.1");
+    expect_text(0.005, "0.005");
+    expect_text(1e-4, "0.0001");
+    expect_text(1.5e-5, "1.5e-5");
+    expect_text(1e-7, "1e-7");
+    expect_text(1.5e300, "1.5e300");
+    expect_text(5e-324, "5e-324");
+    expect_text(DBL_MAX, "1.7976931348623157e308");
+    expect_text(DBL_MIN, "2.2250738585072014e-308");
+    expect_text(23906.91634642426, "23906.91634642426");
+    expect_text(14.285633759783408, "14.285633759783408");
+    expect_text(1.0 / 3.0, "0.3333333333333333");
+    expect_text(-2.5, "-2.5");
+}
+
+Test(dtoa, non_finite_is_refused)
+{
+    char buf[DTOA_BUFSIZE] = "x";
+
+    cr_assert_eq(dtoa_format(NAN, buf), 0);
+    cr_assert_str_eq(buf, "");
+    cr_assert_eq(dtoa_format(INFINITY, buf), 0);
+    cr_assert_eq(dtoa_format(-INFINITY, buf), 0);
+}
+
+Test(dtoa, random_bit_patterns_round_trip)
+{
+    unsigned long n = roundtrips(), done = 0;
+    uint64_t s = UINT64_C(0x9E3779B97F4A7C15);
+
+    while (done < n) {
+        double x = of_bits(xorshift(&s));
+
+        if (!isfinite(x))
+            continue;
+        check_strtod(x);
+        if (done % 100 == 0)
+            check_json(x);
+        done++;
+    }
+    cr_assert_eq(done, n);
+}
+
+/* Doubles of 1 to 17 decimal digits (m / 10^j, m * 10^j), the kind a
+ * request carries, whose shortest text is short. */
+Test(dtoa, short_decimals_round_trip)
+{
+    unsigned long n = roundtrips() / 4;
+    uint64_t s = UINT64_C(88172645463325252);
+
+    for (unsigned long i = 0; i < n; i++) {
+        uint64_t r = xorshift(&s);
+        int digits = 1 + (int)(r % 17), e = (int)(r >> 8 & 0x3FF) % 600 - 300;
+        uint64_t m = (r >> 20) % 100000000000000000ULL;
+        char text[48];
+        double x;
+
+        for (int d = digits; d < 17; d++)
+            m /= 10;
+        snprintf(text, sizeof(text), "%llue%d", (unsigned long long)m, e);
+        x = strtod(text, NULL);
+        if (isfinite(x)) /* up to 1.7e316 was asked for */
+            check_strtod(x);
+    }
+}
