@@ -181,8 +181,16 @@ static bool vector_of(struct dec *d, json_t *a, const char *ptr, size_t want,
         return false;
     }
     for (size_t i = 0; i < n; i++) {
+        json_t *v = json_array_get(a, i);
+
+        /* The pointer is built only for an entry at fault: a 50-DOF
+         * matrix has thousands of good ones. */
+        if (json_is_number(v) && isfinite(json_number_value(v))) {
+            x[i] = json_number_value(v);
+            continue;
+        }
         ptr_index(p, ptr, i);
-        ok &= number_of(d, json_array_get(a, i), p, &x[i]);
+        ok &= number_of(d, v, p, &x[i]);
     }
     if (!ok) {
         free(x);
@@ -782,15 +790,6 @@ struct enc {
     bool ok;
 };
 
-static json_t *num(struct enc *e, double x)
-{
-    json_t *v = json_real(x); /* NULL for NaN and Inf */
-
-    if (v == NULL)
-        e->ok = false;
-    return v;
-}
-
 /*
  * A JSON string of s, dropping an incomplete UTF-8 sequence that truncation
  * into a fixed buffer may have left at its end (jansson refuses those).
@@ -1317,17 +1316,23 @@ static void printable(char *out, size_t len, const char *in)
 /* Bytes of a client-supplied string kept in a log line. */
 #define LOG_TEXT_MAX 256
 
-/* s cut to LOG_TEXT_MAX bytes as valid UTF-8 (a raw path may be anything:
- * invalid sequences are replaced). */
+/* s cut to fit len as printable ASCII (a raw path may be anything: other
+ * bytes become '?'), so it is valid UTF-8 whatever a client sent. */
+static void ascii_cut(char *out, size_t len, const char *s)
+{
+    size_t o = 0;
+
+    for (const unsigned char *p = (const unsigned char *)s; *p && o + 1 < len;
+         p++)
+        out[o++] = (*p < 0x20 || *p >= 0x7f) ? '?' : (char)*p;
+    out[o] = '\0';
+}
+
 static json_t *log_text(const char *s)
 {
     char buf[LOG_TEXT_MAX + 1];
-    size_t o = 0;
 
-    for (const unsigned char *p = (const unsigned char *)s;
-         *p && o < LOG_TEXT_MAX; p++)
-        buf[o++] = (*p < 0x20 || *p >= 0x7f) ? '?' : (char)*p;
-    buf[o] = '\0';
+    ascii_cut(buf, sizeof(buf), s);
     return json_string(buf);
 }
 
@@ -1339,25 +1344,36 @@ char *codec_encode_access_log(bool json, const char *method, const char *path,
 
     timestamp(t, sizeof(t));
     if (json) {
-        struct enc e = {true};
-        json_t *o = json_object();
+        /* Written directly: this runs once a request (jansson's tree cost
+         * a fifth of a small request's time). */
+        struct out o = {NULL, 0, 0, true};
+        char m[32], p[LOG_TEXT_MAX + 1], nums[96];
+        int n;
 
-        if (o == NULL)
-            return NULL;
-        set(&e, o, "time", json_string(t));
-        set(&e, o, "method", log_text(method));
-        set(&e, o, "path", log_text(path));
-        set(&e, o, "status", json_integer(status));
-        set(&e, o, "bytes", json_integer((json_int_t)bytes));
-        set(&e, o, "duration_ms", num(&e, seconds * 1e3));
-        set(&e, o, "vehicle_id",
-            vehicle_id ? json_string(vehicle_id) : json_null());
-        set(&e, o, "cache", cache ? json_string(cache) : json_null());
-        if (!e.ok) {
-            json_decref(o);
-            return NULL;
-        }
-        return json_line(o);
+        ascii_cut(m, sizeof(m), method);
+        ascii_cut(p, sizeof(p), path);
+        PUT(&o, "{\"time\":");
+        put_cstring(&o, t);
+        PUT(&o, ",\"method\":");
+        put_cstring(&o, m);
+        PUT(&o, ",\"path\":");
+        put_cstring(&o, p);
+        n = snprintf(nums, sizeof(nums),
+                     ",\"status\":%d,\"bytes\":%zu,\"duration_ms\":%.3f",
+                     status, bytes, isfinite(seconds) ? seconds * 1e3 : 0.0);
+        put(&o, nums, (size_t)n);
+        PUT(&o, ",\"vehicle_id\":");
+        if (vehicle_id != NULL)
+            put_cstring(&o, vehicle_id);
+        else
+            PUT(&o, "null");
+        PUT(&o, ",\"cache\":");
+        if (cache != NULL)
+            put_cstring(&o, cache);
+        else
+            PUT(&o, "null");
+        PUT(&o, "}\n");
+        return out_finish(&o, NULL);
     }
     {
         char m[32], p[LOG_TEXT_MAX + 1], *line = malloc(512 + LOG_TEXT_MAX);
