@@ -143,6 +143,10 @@ static bool number_member(struct dec *d, json_t *obj, const char *base,
 
     if (v == NULL)
         return false;
+    if (json_is_number(v) && isfinite(json_number_value(v))) {
+        *out = json_number_value(v); /* no pointer needed: nothing to say */
+        return true;
+    }
     ptr_key(ptr, base, key);
     return number_of(d, v, ptr, out);
 }
