@@ -17,7 +17,6 @@
 #include <unistd.h>
 
 #include "potholed/codec.h"
-#include "potholed/log.h"
 
 struct ph_http {
     struct MHD_Daemon *d;
@@ -170,7 +169,7 @@ static void access_log(const struct ph_service *svc, const char *method,
         seconds, rep->vehicle_id[0] ? rep->vehicle_id : NULL, rep->cache);
 
     if (line != NULL) {
-        log_write(line, strlen(line));
+        fputs(line, stderr); /* stderr is unbuffered: one write a line */
         free(line);
     }
 }
@@ -362,7 +361,7 @@ static void mhd_log(void *cls, const char *fmt, va_list ap)
     msg[strcspn(msg, "\n")] = '\0';
     line = codec_encode_log(svc->cfg.log_format == PH_LOG_JSON, "warning", msg);
     if (line != NULL) {
-        log_write(line, strlen(line));
+        fputs(line, stderr);
         free(line);
     }
 }

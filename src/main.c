@@ -18,7 +18,6 @@
 #include "potholed/config.h"
 #include "potholed/engine.h"
 #include "potholed/http.h"
-#include "potholed/log.h"
 #include "potholed/service.h"
 
 /* openapi.yaml, embedded at build time (build/gen/openapi.c). */
@@ -213,7 +212,7 @@ static void log_line(const struct ph_config *cfg, const char *level,
     va_end(ap);
     line = codec_encode_log(cfg->log_format == PH_LOG_JSON, level, msg);
     if (line != NULL) {
-        log_write(line, strlen(line));
+        fputs(line, stderr);
         free(line);
     }
 }
@@ -276,11 +275,8 @@ static int cmd_serve(int argc, char **argv)
     sigaddset(&sigs, SIGINT);
     pthread_sigmask(SIG_BLOCK, &sigs, NULL);
     signal(SIGPIPE, SIG_IGN);
-    if (log_start(2) != 0)
-        fprintf(stderr, "potholed: logging without a writer thread\n");
     h = http_start(&svc, &port);
     if (h == NULL) {
-        log_stop();
         service_free(&svc);
         return 1;
     }
@@ -291,7 +287,6 @@ static int cmd_serve(int argc, char **argv)
     http_stop(h);
     service_free(&svc);
     log_line(&cfg, "info", "stopped");
-    log_stop();
     return 0;
 }
 
