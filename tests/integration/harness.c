@@ -1286,3 +1286,16 @@ bool hx_expect_check(const struct hx_expect *ex, const json_t *response,
             return false;
     return true;
 }
+
+const struct hx_route HX_ROUTES[] = {
+    {"/coefficients", "POST, OPTIONS"},
+    {"/vehicles", "POST, OPTIONS"},
+    {"/vehicles/"
+     "9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987",
+     "GET, HEAD, OPTIONS"},
+    {"/livez", "GET, HEAD, OPTIONS"},
+    {"/readyz", "GET, HEAD, OPTIONS"},
+    {"/metrics", "GET, HEAD, OPTIONS"},
+    {"/openapi.yaml", "GET, HEAD, OPTIONS"},
+};
+const size_t HX_NROUTES = sizeof(HX_ROUTES) / sizeof(HX_ROUTES[0]);

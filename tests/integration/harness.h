@@ -255,4 +255,12 @@ void hx_sleep_ms(long ms);
 /* A NULL-terminated list of strings: daemon flags, or request headers. */
 #define HX_FLAGS(...) ((const char *const[]){__VA_ARGS__, NULL})
 
+/* Every route with its Allow header (a vehicle route under a made-up id),
+ * for the suites that sweep them all. */
+struct hx_route {
+    const char *path, *allow;
+};
+extern const struct hx_route HX_ROUTES[];
+extern const size_t HX_NROUTES;
+
 #endif

@@ -17,21 +17,6 @@
 
 #define ORIGINS "https://dash.example,http://localhost:3000"
 
-static const struct {
-    const char *path, *allow;
-} ROUTES[] = {
-    {"/coefficients", "POST, OPTIONS"},
-    {"/vehicles", "POST, OPTIONS"},
-    {"/vehicles/"
-     "9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987",
-     "GET, HEAD, OPTIONS"},
-    {"/livez", "GET, HEAD, OPTIONS"},
-    {"/readyz", "GET, HEAD, OPTIONS"},
-    {"/metrics", "GET, HEAD, OPTIONS"},
-    {"/openapi.yaml", "GET, HEAD, OPTIONS"},
-};
-#define NROUTES (sizeof(ROUTES) / sizeof(ROUTES[0]))
-
 static const char *const CORS_HEADERS[] = {
     "Access-Control-Allow-Origin",   "Access-Control-Allow-Methods",
     "Access-Control-Allow-Headers",  "Access-Control-Max-Age",
@@ -85,17 +70,17 @@ Test(http_cors, preflight_from_an_allowed_origin_on_every_route,
 
     hx_start(&d, HX_FLAGS("--cors-origin", ORIGINS));
     for (size_t o = 0; o < 2; o++)
-        for (size_t i = 0; i < NROUTES; i++) {
-            const char *method = ROUTES[i].allow[0] == 'P' ? "POST" : "GET";
+        for (size_t i = 0; i < HX_NROUTES; i++) {
+            const char *method = HX_ROUTES[i].allow[0] == 'P' ? "POST" : "GET";
             const char *v;
 
-            preflight(&d, ROUTES[i].path, ALLOWED[o], method, &r);
-            cr_assert_eq(r.status, 204, "OPTIONS %s: %ld", ROUTES[i].path,
+            preflight(&d, HX_ROUTES[i].path, ALLOWED[o], method, &r);
+            cr_assert_eq(r.status, 204, "OPTIONS %s: %ld", HX_ROUTES[i].path,
                          r.status);
-            cr_assert_str_eq(hx_header(&r, "Allow"), ROUTES[i].allow);
+            cr_assert_str_eq(hx_header(&r, "Allow"), HX_ROUTES[i].allow);
             v = hx_header(&r, "Access-Control-Allow-Origin");
             cr_assert_not_null(v, "OPTIONS %s from %s: no Allow-Origin",
-                               ROUTES[i].path, ALLOWED[o]);
+                               HX_ROUTES[i].path, ALLOWED[o]);
             cr_assert_str_eq(v, ALLOWED[o]);
             v = hx_header(&r, "Vary");
             cr_assert(v != NULL && list_has(v, "Origin"),
@@ -103,7 +88,7 @@ Test(http_cors, preflight_from_an_allowed_origin_on_every_route,
             v = hx_header(&r, "Access-Control-Allow-Methods");
             cr_assert_not_null(v, "no Access-Control-Allow-Methods");
             cr_assert(list_has(v, method) && list_has(v, "OPTIONS"),
-                      "Allow-Methods %s for %s", v, ROUTES[i].path);
+                      "Allow-Methods %s for %s", v, HX_ROUTES[i].path);
             v = hx_header(&r, "Access-Control-Allow-Headers");
             cr_assert(v != NULL && list_has(v, "Content-Type"),
                       "Allow-Headers %s", v);
@@ -186,14 +171,14 @@ Test(http_cors, disallowed_or_absent_origin_gets_no_cors_headers,
 
     hx_start(&d, HX_FLAGS("--cors-origin", ORIGINS));
     for (size_t o = 0; o < sizeof(DENIED) / sizeof(DENIED[0]); o++)
-        for (size_t i = 0; i < NROUTES; i++) {
+        for (size_t i = 0; i < HX_NROUTES; i++) {
             char origin[256];
             struct hx_req get = {
                 .method = "GET", .path = "/livez", .headers = HX_FLAGS(origin)};
 
-            preflight(&d, ROUTES[i].path, DENIED[o], "POST", &r);
+            preflight(&d, HX_ROUTES[i].path, DENIED[o], "POST", &r);
             cr_assert_eq(r.status, 204);
-            cr_assert_str_eq(hx_header(&r, "Allow"), ROUTES[i].allow);
+            cr_assert_str_eq(hx_header(&r, "Allow"), HX_ROUTES[i].allow);
             assert_no_cors(&r, DENIED[o]);
             hx_resp_free(&r);
             snprintf(origin, sizeof(origin), "Origin: %s", DENIED[o]);

@@ -553,21 +553,6 @@ Test(http_routes, vehicle_get_of_an_unknown_id_is_404, .fini = hx_cleanup,
 
 /* ---- OPTIONS, 404 and 405 ------------------------------------------------ */
 
-static const struct {
-    const char *path, *allow;
-} ROUTES[] = {
-    {"/coefficients", "POST, OPTIONS"},
-    {"/vehicles", "POST, OPTIONS"},
-    {"/vehicles/"
-     "9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987",
-     "GET, HEAD, OPTIONS"},
-    {"/livez", "GET, HEAD, OPTIONS"},
-    {"/readyz", "GET, HEAD, OPTIONS"},
-    {"/metrics", "GET, HEAD, OPTIONS"},
-    {"/openapi.yaml", "GET, HEAD, OPTIONS"},
-};
-#define NROUTES (sizeof(ROUTES) / sizeof(ROUTES[0]))
-
 Test(http_routes, options_on_every_route_is_204_with_allow, .fini = hx_cleanup,
      .timeout = 30)
 {
@@ -575,21 +560,21 @@ Test(http_routes, options_on_every_route_is_204_with_allow, .fini = hx_cleanup,
     struct hx_resp r;
 
     hx_start(&d, NULL);
-    for (size_t i = 0; i < NROUTES; i++) {
+    for (size_t i = 0; i < HX_NROUTES; i++) {
         /* An Origin, but no --cors-origin: no CORS headers. */
         struct hx_req rq = {
             .method = "OPTIONS",
-            .path = ROUTES[i].path,
+            .path = HX_ROUTES[i].path,
             .headers = HX_FLAGS("Origin: https://dashboard.example",
                                 "Access-Control-Request-Method: POST")};
 
         hx_do(&d, &rq, &r);
-        cr_assert_eq(r.status, 204, "OPTIONS %s: %ld", ROUTES[i].path,
+        cr_assert_eq(r.status, 204, "OPTIONS %s: %ld", HX_ROUTES[i].path,
                      r.status);
-        cr_assert_eq(r.len, 0, "OPTIONS %s has a body", ROUTES[i].path);
+        cr_assert_eq(r.len, 0, "OPTIONS %s has a body", HX_ROUTES[i].path);
         cr_assert_not_null(hx_header(&r, "Allow"), "OPTIONS %s: no Allow",
-                           ROUTES[i].path);
-        cr_assert_str_eq(hx_header(&r, "Allow"), ROUTES[i].allow);
+                           HX_ROUTES[i].path);
+        cr_assert_str_eq(hx_header(&r, "Allow"), HX_ROUTES[i].allow);
         cr_assert_null(hx_header(&r, "Access-Control-Allow-Origin"),
                        "CORS is off by default");
         cr_assert_null(hx_header(&r, "Access-Control-Allow-Methods"));
@@ -653,7 +638,7 @@ Test(http_routes, known_route_with_another_method_is_405_with_allow,
 
     hx_start(&d, NULL);
     for (size_t i = 0; i < sizeof(CASES) / sizeof(CASES[0]); i++) {
-        const char *path = ROUTES[CASES[i].route].path;
+        const char *path = HX_ROUTES[CASES[i].route].path;
         bool body = strcmp(CASES[i].method, "POST") == 0 ||
                     strcmp(CASES[i].method, "PUT") == 0 ||
                     strcmp(CASES[i].method, "PATCH") == 0;
@@ -668,7 +653,8 @@ Test(http_routes, known_route_with_another_method_is_405_with_allow,
         hx_assert_problem(&r, 405, "method-not-allowed");
         cr_assert_not_null(hx_header(&r, "Allow"), "%s %s: 405 without Allow",
                            CASES[i].method, path);
-        cr_assert_str_eq(hx_header(&r, "Allow"), ROUTES[CASES[i].route].allow);
+        cr_assert_str_eq(hx_header(&r, "Allow"),
+                         HX_ROUTES[CASES[i].route].allow);
         hx_resp_free(&r);
     }
     hx_stop(&d, 10.0);
