@@ -84,6 +84,25 @@ static ph_status overflow(struct ph_problem *pb)
                       "magnitudes of the request are out of range");
 }
 
+ph_status engine_validate_decompose(const struct ph_vehicle *v,
+                                    struct ph_modal *md, struct ph_problem *pb)
+{
+    ph_status st;
+
+    memset(md, 0, sizeof(*md));
+    st = vehicle_validate(v, pb);
+    if (st != PH_OK)
+        return st;
+    st = modal_decompose(v, md, pb);
+    if (st != PH_OK)
+        return st;
+    if (!modal_finite(md)) {
+        modal_free(md);
+        return overflow(pb);
+    }
+    return PH_OK;
+}
+
 ph_status engine_decompose(const struct ph_vehicle *v,
                            char id[PH_VEHICLE_ID_LEN + 1], struct ph_modal *md,
                            struct ph_problem *pb)
@@ -92,20 +111,12 @@ ph_status engine_decompose(const struct ph_vehicle *v,
     ph_status st;
 
     memset(md, 0, sizeof(*md));
-    st = vehicle_validate(v, pb);
-    if (st != PH_OK)
-        return st;
     if (hash_vehicle(v, tmp) != PH_OK)
         return error_fail(pb, PH_E_INTERNAL, NULL, "hashing failed");
-    st = modal_decompose(v, md, pb);
-    if (st != PH_OK)
-        return st;
-    if (!modal_finite(md)) {
-        modal_free(md);
-        return overflow(pb);
-    }
-    memcpy(id, tmp, sizeof(tmp));
-    return PH_OK;
+    st = engine_validate_decompose(v, md, pb);
+    if (st == PH_OK)
+        memcpy(id, tmp, sizeof(tmp));
+    return st;
 }
 
 ph_status engine_check_cost(size_t n, size_t m, const struct ph_request *req,

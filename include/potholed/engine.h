@@ -49,6 +49,11 @@ ph_status engine_decompose(const struct ph_vehicle *v,
                            char id[PH_VEHICLE_ID_LEN + 1], struct ph_modal *md,
                            struct ph_problem *pb);
 
+/* engine_decompose for a caller that has hashed the vehicle already (the
+ * daemon, which looks the id up in its cache first). */
+ph_status engine_validate_decompose(const struct ph_vehicle *v,
+                                    struct ph_modal *md, struct ph_problem *pb);
+
 /*
  * Refuses (PH_E_LIMIT) a request whose curves or work would exceed the
  * limits, for a vehicle of n modes and m contacts; checked before any work.

@@ -46,7 +46,7 @@ struct ph_cache_entry *handlers_decomposition(struct ph_service *svc,
         return e;
     }
     *hit = false;
-    if (engine_decompose(v, id, &md, pb) != PH_OK)
+    if (engine_validate_decompose(v, &md, pb) != PH_OK)
         return NULL;
     e = cache_put(svc->cache, id, &md, &inserted);
     if (e == NULL) {
