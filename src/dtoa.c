@@ -161,22 +161,34 @@ static size_t gen_digits(char *buf, int *k, struct diyfp w, struct diyfp mp,
     uint32_t p1 = (uint32_t)(mp.f >> shift);
     uint64_t p2 = mp.f & mask, dist = mp.f - w.f;
     size_t len = 0;
-    int n = 10;
+    uint32_t rem[10], q = p1;
+    char d[10];
+    int n;
 
-    while (n > 1 && p1 < POW10_32[n - 1])
-        n--;
-    /* The integral part: n digits of p1. */
+    /* The n digits of p1, found least significant first by division by
+     * the constant 10 (a multiplication; a division by POW10_32[i] is a
+     * real divide, and took a third of the time), with rem[i] = p1 mod
+     * 10^i, the part left after the digit above it. */
+    n = 0;
+    rem[0] = 0;
+    do {
+        d[n] = (char)('0' + q % 10);
+        q /= 10;
+        if (n + 1 < 10)
+            rem[n + 1] = rem[n] + (uint32_t)(d[n] - '0') * POW10_32[n];
+        n++;
+    } while (q != 0);
+    /* The integral part, most significant digit first. */
     while (n > 0) {
-        uint32_t pow10 = POW10_32[n - 1];
         uint64_t rest;
 
-        buf[len++] = (char)('0' + p1 / pow10);
-        p1 %= pow10;
         n--;
-        rest = ((uint64_t)p1 << shift) + p2;
+        buf[len++] = d[n];
+        rest = ((uint64_t)rem[n] << shift) + p2;
         if (rest <= delta) {
             *k += n;
-            grisu_round(buf, len, dist, delta, rest, (uint64_t)pow10 << shift);
+            grisu_round(buf, len, dist, delta, rest,
+                        (uint64_t)POW10_32[n] << shift);
             return len;
         }
     }
