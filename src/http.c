@@ -5,6 +5,7 @@
  * and the metrics.
  */
 #include "potholed/http.h"
+#include "potholed/logsink.h"
 
 #include <arpa/inet.h>
 #include <microhttpd.h>
@@ -169,7 +170,7 @@ static void access_log(const struct ph_service *svc, const char *method,
         seconds, rep->vehicle_id[0] ? rep->vehicle_id : NULL, rep->cache);
 
     if (line != NULL) {
-        fputs(line, stderr); /* stderr is unbuffered: one write a line */
+        logsink_write(line, strlen(line));
         free(line);
     }
 }
@@ -361,7 +362,7 @@ static void mhd_log(void *cls, const char *fmt, va_list ap)
     msg[strcspn(msg, "\n")] = '\0';
     line = codec_encode_log(svc->cfg.log_format == PH_LOG_JSON, "warning", msg);
     if (line != NULL) {
-        fputs(line, stderr);
+        logsink_write(line, strlen(line));
         free(line);
     }
 }

@@ -13,11 +13,13 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "potholed/codec.h"
 #include "potholed/config.h"
 #include "potholed/engine.h"
 #include "potholed/http.h"
+#include "potholed/logsink.h"
 #include "potholed/service.h"
 
 /* openapi.yaml, embedded at build time (build/gen/openapi.c). */
@@ -178,7 +180,7 @@ static int cmd_compute(int argc, char **argv)
         engine_request_free(&req);
         return refuse(&pb);
     }
-    out = codec_encode_response(&req, id, &md, &res, NULL, &outlen);
+    out = codec_encode_response(&req, id, &md, NULL, 0, &res, NULL, &outlen);
     coefficients_free(&res);
     modal_free(&md);
     engine_request_free(&req);
@@ -212,7 +214,10 @@ static void log_line(const struct ph_config *cfg, const char *level,
     va_end(ap);
     line = codec_encode_log(cfg->log_format == PH_LOG_JSON, level, msg);
     if (line != NULL) {
-        fputs(line, stderr);
+        /* After the access lines before it, and at once: these are rare,
+         * and a supervisor waits for "listening on". */
+        logsink_write(line, strlen(line));
+        logsink_flush();
         free(line);
     }
 }
@@ -275,8 +280,12 @@ static int cmd_serve(int argc, char **argv)
     sigaddset(&sigs, SIGINT);
     pthread_sigmask(SIG_BLOCK, &sigs, NULL);
     signal(SIGPIPE, SIG_IGN);
+    /* After the mask: the flusher thread must not take the signals. */
+    if (!logsink_start(STDERR_FILENO))
+        fprintf(stderr, "potholed: no log flusher thread; logging unbuffered\n");
     h = http_start(&svc, &port);
     if (h == NULL) {
+        logsink_stop();
         service_free(&svc);
         return 1;
     }
@@ -287,6 +296,7 @@ static int cmd_serve(int argc, char **argv)
     http_stop(h);
     service_free(&svc);
     log_line(&cfg, "info", "stopped");
+    logsink_stop();
     return 0;
 }
 
