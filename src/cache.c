@@ -13,6 +13,8 @@
 struct ph_cache_entry {
     char id[PH_VEHICLE_ID_LEN + 1];
     struct ph_modal md;
+    char *text; /* the encoded modal members, or NULL (owned) */
+    size_t text_len;
     size_t bytes;
     atomic_size_t refs;
     struct ph_cache_entry *next_in_bucket;
@@ -51,6 +53,7 @@ struct ph_cache *cache_new(size_t max_entries, size_t max_bytes)
 static void entry_free(struct ph_cache_entry *e)
 {
     modal_free(&e->md);
+    free(e->text);
     free(e);
 }
 
@@ -154,18 +157,28 @@ struct ph_cache_entry *cache_get(struct ph_cache *c, const char *id)
 struct ph_cache_entry *cache_put(struct ph_cache *c, const char *id,
                                  struct ph_modal *md, bool *inserted)
 {
+    return cache_put_text(c, id, md, NULL, 0, inserted);
+}
+
+struct ph_cache_entry *cache_put_text(struct ph_cache *c, const char *id,
+                                      struct ph_modal *md, char *text,
+                                      size_t text_len, bool *inserted)
+{
     struct ph_cache_entry *e = calloc(1, sizeof(*e)), *old;
     size_t b;
 
     *inserted = false;
     if (e == NULL) {
         modal_free(md);
+        free(text);
         return NULL;
     }
     memcpy(e->id, id, PH_VEHICLE_ID_LEN + 1);
     e->md = *md;
     memset(md, 0, sizeof(*md));
-    e->bytes = sizeof(*e) + e->md.bytes;
+    e->text = text;
+    e->text_len = text != NULL ? text_len : 0;
+    e->bytes = sizeof(*e) + e->md.bytes + e->text_len;
     atomic_init(&e->refs, 1); /* the caller's */
 
     pthread_mutex_lock(&c->lock);
@@ -205,6 +218,17 @@ const struct ph_modal *cache_entry_modal(const struct ph_cache_entry *e)
 const char *cache_entry_id(const struct ph_cache_entry *e)
 {
     return e->id;
+}
+
+size_t cache_entry_bytes(const struct ph_cache_entry *e)
+{
+    return e->bytes;
+}
+
+const char *cache_entry_text(const struct ph_cache_entry *e, size_t *len)
+{
+    *len = e->text_len;
+    return e->text;
 }
 
 void cache_stats(struct ph_cache *c, struct ph_cache_stats *out)

@@ -22,6 +22,7 @@
 #include <time.h>
 
 #include "potholed/dtoa.h"
+#include "potholed/jsonread.h"
 
 #define PTR_LEN PH_PROBLEM_POINTER_LEN
 
@@ -45,12 +46,22 @@ static size_t utf8_len(unsigned char lead)
  * base + "/" + key, with key escaped per RFC 6901 and cut to fit, never
  * inside a UTF-8 sequence (the key came validated from jansson).
  */
+/* base + "/" into out, cut to fit; returns the length (no snprintf: the
+ * decoder builds a pointer for many members it checks, mostly in vain). */
+static size_t ptr_base(char *out, const char *base)
+{
+    size_t o = strnlen(base, PTR_LEN - 2);
+
+    memmove(out, base, o);
+    out[o++] = '/';
+    out[o] = '\0';
+    return o;
+}
+
 static void ptr_key(char *out, const char *base, const char *key)
 {
-    size_t o = (size_t)snprintf(out, PTR_LEN, "%s/", base);
+    size_t o = ptr_base(out, base);
 
-    if (o >= PTR_LEN)
-        return;
     for (const char *k = key; *k;) {
         size_t len = utf8_len((unsigned char)*k);
 
@@ -72,7 +83,16 @@ static void ptr_key(char *out, const char *base, const char *key)
 
 static void ptr_index(char *out, const char *base, size_t i)
 {
-    snprintf(out, PTR_LEN, "%s/%zu", base, i);
+    char d[24];
+    size_t o = ptr_base(out, base), n = 0;
+
+    do {
+        d[n++] = (char)('0' + i % 10);
+        i /= 10;
+    } while (i != 0);
+    while (n > 0 && o + 1 < PTR_LEN)
+        out[o++] = d[--n];
+    out[o] = '\0';
 }
 
 static void fail(struct dec *d, ph_status code, const char *ptr,
@@ -663,17 +683,19 @@ static void decode_curves(struct dec *d, json_t *o, struct ph_query *q)
 /* Parses buf into a root object, or records why not. */
 static json_t *parse(struct dec *d, const char *buf, size_t len)
 {
-    json_error_t err;
-    json_t *root =
-        json_loadb(buf, len, JSON_REJECT_DUPLICATES | JSON_DECODE_ANY, &err);
+    struct jsonread_error err;
+    json_t *root = jsonread_load(buf, len, &err);
 
     if (root == NULL) {
-        enum json_error_code ec = json_error_code(&err);
-        ph_status code =
-            ec == json_error_numeric_overflow ? PH_E_INVALID : PH_E_JSON_SYNTAX;
-
-        error_fail(d->pb, code, NULL, "line %d, column %d: %s", err.line,
-                   err.column, err.text);
+        /* A number out of range is well-formed JSON that the contract
+         * cannot hold (422); anything else is not JSON (400). */
+        if (err.overflow)
+            error_fail(d->pb, PH_E_INVALID, err.pointer,
+                       "%s (line %d, column %d)", err.text, err.line,
+                       err.column);
+        else
+            error_fail(d->pb, PH_E_JSON_SYNTAX, NULL, "line %d, column %d: %s",
+                       err.line, err.column, err.text);
         return NULL;
     }
     if (!json_is_object(root)) {
@@ -1182,16 +1204,59 @@ static char *out_finish(struct out *o, size_t *len)
     return NULL;
 }
 
+/* Bytes enough for most answers of res: 4 kB and the harmonics, and 25 for
+ * each number of the curves (a sign, 17 digits, a point, "e-308" and a
+ * comma).  A guess, not a bound: the buffer still grows when it is short,
+ * and pages malloc maps but nobody writes cost nothing. */
+#define NUMBER_BYTES 25
+static size_t response_size_hint(const struct ph_result *res)
+{
+    const struct ph_curves *c = &res->curves;
+    size_t n = 0, hm = res->nharm * res->m;
+
+    if (res->has_b_over_v)
+        n += c->nbv * (1 + res->nharm + hm);
+    if (res->has_speed)
+        n += c->nspeed * (1 + 2 * hm);
+    return 4096 + res->nharm * (res->m + 1) * 8 * NUMBER_BYTES +
+           n * NUMBER_BYTES + DTOA_BUFSIZE;
+}
+
+/* The modal members: the cached text when there is one, else formatted. */
+static void put_modal_or_text(struct out *o, const char *id,
+                              const struct ph_modal *md, const char *text,
+                              size_t text_len)
+{
+    if (text != NULL)
+        put(o, text, text_len);
+    else
+        put_modal(o, id, md);
+}
+
+char *codec_encode_modal(const char *id, const struct ph_modal *md,
+                         size_t *len)
+{
+    struct out o = {NULL, 0, 0, true};
+
+    put_modal(&o, id, md);
+    return out_finish(&o, len);
+}
+
 char *codec_encode_response(const struct ph_request *req, const char *id,
-                            const struct ph_modal *md,
-                            const struct ph_result *res, const char *cache,
-                            size_t *len)
+                            const struct ph_modal *md, const char *modal_text,
+                            size_t modal_len, const struct ph_result *res,
+                            const char *cache, size_t *len)
 {
     struct out o = {NULL, 0, 0, true};
 
     (void)req;
+    /* The curves dominate a large answer: room for all of them at once
+     * (DTOA_BUFSIZE a number) spares the doubling reallocations, which
+     * copied and page-faulted a 400 kB answer several times over. */
+    if (!reserve(&o, response_size_hint(res)))
+        return NULL;
     put_char(&o, '{');
-    put_modal(&o, id, md);
+    put_modal_or_text(&o, id, md, modal_text, modal_len);
     PUT(&o, ",\"speed\":");
     put_real(&o, res->speed);
     PUT(&o, ",\"reference_time\":");
@@ -1226,12 +1291,13 @@ char *codec_encode_response(const struct ph_request *req, const char *id,
 }
 
 char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
+                           const char *modal_text, size_t modal_len,
                            size_t *len)
 {
     struct out o = {NULL, 0, 0, true};
 
     put_char(&o, '{');
-    put_modal(&o, id, md);
+    put_modal_or_text(&o, id, md, modal_text, modal_len);
     put_char(&o, '}');
     return out_finish(&o, len);
 }
@@ -1270,17 +1336,55 @@ char *codec_encode_problem(const struct ph_problem *pb, size_t *len)
 
 /* ---- log lines ---------------------------------------------------------- */
 
-/* UTC with milliseconds, ISO 8601. */
+/* The decimal digits of u into p (at most 20); returns their count. */
+static size_t utoa(char *p, unsigned long long u)
+{
+    char d[20];
+    size_t n = 0, i;
+
+    do {
+        d[n++] = (char)('0' + u % 10);
+        u /= 10;
+    } while (u != 0);
+    for (i = 0; i < n; i++)
+        p[i] = d[n - 1 - i];
+    return n;
+}
+
+/* UTC with milliseconds, ISO 8601.  The seconds are formatted once a second
+ * a thread (gmtime_r takes glibc's time-zone lock, snprintf is slow; this
+ * runs for every request). */
 static void timestamp(char *buf, size_t len)
 {
+    static _Thread_local time_t last = (time_t)-1;
+    static _Thread_local char secs[32];
     struct timespec ts;
-    struct tm tm;
+    size_t n;
+    long ms;
 
     clock_gettime(CLOCK_REALTIME, &ts);
-    gmtime_r(&ts.tv_sec, &tm);
-    snprintf(buf, len, "%04d-%02d-%02dT%02d:%02d:%02d.%03ldZ",
-             tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour,
-             tm.tm_min, tm.tm_sec, ts.tv_nsec / 1000000);
+    if (ts.tv_sec != last) {
+        struct tm tm;
+
+        gmtime_r(&ts.tv_sec, &tm);
+        snprintf(secs, sizeof(secs), "%04d-%02d-%02dT%02d:%02d:%02d",
+                 tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour,
+                 tm.tm_min, tm.tm_sec);
+        last = ts.tv_sec;
+    }
+    ms = ts.tv_nsec / 1000000;
+    n = strlen(secs);
+    if (len < n + 6) {
+        buf[0] = '\0';
+        return;
+    }
+    memcpy(buf, secs, n);
+    buf[n] = '.';
+    buf[n + 1] = (char)('0' + ms / 100);
+    buf[n + 2] = (char)('0' + ms / 10 % 10);
+    buf[n + 3] = (char)('0' + ms % 10);
+    buf[n + 4] = 'Z';
+    buf[n + 5] = '\0';
 }
 
 /* A JSON line of o (stolen), newline-terminated. */
@@ -1351,8 +1455,9 @@ char *codec_encode_access_log(bool json, const char *method, const char *path,
         /* Written directly: this runs once a request (jansson's tree cost
          * a fifth of a small request's time). */
         struct out o = {NULL, 0, 0, true};
-        char m[32], p[LOG_TEXT_MAX + 1], nums[96];
-        int n;
+        char m[32], p[LOG_TEXT_MAX + 1], nums[32];
+        unsigned long long us;
+        size_t n;
 
         ascii_cut(m, sizeof(m), method);
         ascii_cut(p, sizeof(p), path);
@@ -1362,10 +1467,22 @@ char *codec_encode_access_log(bool json, const char *method, const char *path,
         put_cstring(&o, m);
         PUT(&o, ",\"path\":");
         put_cstring(&o, p);
-        n = snprintf(nums, sizeof(nums),
-                     ",\"status\":%d,\"bytes\":%zu,\"duration_ms\":%.3f",
-                     status, bytes, isfinite(seconds) ? seconds * 1e3 : 0.0);
-        put(&o, nums, (size_t)n);
+        /* The numbers by hand: snprintf's %f was a tenth of the line's
+         * cost.  duration_ms with three decimals, from microseconds. */
+        us = isfinite(seconds) && seconds > 0 && seconds < 1e9
+                 ? (unsigned long long)(seconds * 1e6 + 0.5)
+                 : 0;
+        PUT(&o, ",\"status\":");
+        put(&o, nums, utoa(nums, (unsigned)(status > 0 ? status : 0)));
+        PUT(&o, ",\"bytes\":");
+        put(&o, nums, utoa(nums, bytes));
+        PUT(&o, ",\"duration_ms\":");
+        n = utoa(nums, us / 1000);
+        nums[n++] = '.';
+        nums[n++] = (char)('0' + us / 100 % 10);
+        nums[n++] = (char)('0' + us / 10 % 10);
+        nums[n++] = (char)('0' + us % 10);
+        put(&o, nums, n);
         PUT(&o, ",\"vehicle_id\":");
         if (vehicle_id != NULL)
             put_cstring(&o, vehicle_id);

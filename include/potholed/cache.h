@@ -52,12 +52,28 @@ struct ph_cache_entry *cache_get(struct ph_cache *c, const char *id);
 struct ph_cache_entry *cache_put(struct ph_cache *c, const char *id,
                                  struct ph_modal *md, bool *inserted);
 
+/*
+ * cache_put with the entry's text: the modal members of the answers as the
+ * codec encodes them (codec_encode_modal), text_len bytes, stolen (freed
+ * with the entry, or at once when NULL is returned; may be NULL).  Every
+ * answer about a vehicle starts with the same members, so a hit copies
+ * them instead of formatting some thirty numbers again; the entry's bytes
+ * count them.
+ */
+struct ph_cache_entry *cache_put_text(struct ph_cache *c, const char *id,
+                                      struct ph_modal *md, char *text,
+                                      size_t text_len, bool *inserted);
+
 /* Gives back a reference; the last one frees the entry. */
 void cache_unref(struct ph_cache_entry *e);
 
 /* Borrowed views of an entry, valid while the caller holds a reference. */
 const struct ph_modal *cache_entry_modal(const struct ph_cache_entry *e);
 const char *cache_entry_id(const struct ph_cache_entry *e);
+/* The bytes the entry counts against the cache's bound. */
+size_t cache_entry_bytes(const struct ph_cache_entry *e);
+/* The entry's text and its length, or NULL (and 0) when it has none. */
+const char *cache_entry_text(const struct ph_cache_entry *e, size_t *len);
 
 void cache_stats(struct ph_cache *c, struct ph_cache_stats *out);
 

@@ -43,16 +43,28 @@ ph_status codec_decode_vehicle_document(const char *buf, size_t len,
                                         struct ph_problem *pb);
 
 /*
- * The compute response.  cache, when not NULL, is added as "cache" (the
- * daemon's "hit" or "miss").  *len gets the length without the NUL.
+ * The members every answer about the vehicle id with decomposition md
+ * starts with ("vehicle_id" .. "static_contact_forces", no braces), a new
+ * string; *len gets its length.  The daemon keeps it in the cache entry.
+ */
+char *codec_encode_modal(const char *id, const struct ph_modal *md,
+                         size_t *len);
+
+/*
+ * The compute response.  Its modal members are modal_text (modal_len
+ * bytes, what codec_encode_modal gave for id and md) when it is not NULL,
+ * else formatted from id and md.  cache, when not NULL, is added as
+ * "cache" (the daemon's "hit" or "miss").  *len gets the length without
+ * the NUL.
  */
 char *codec_encode_response(const struct ph_request *req, const char *id,
-                            const struct ph_modal *md,
-                            const struct ph_result *res, const char *cache,
-                            size_t *len);
+                            const struct ph_modal *md, const char *modal_text,
+                            size_t modal_len, const struct ph_result *res,
+                            const char *cache, size_t *len);
 
-/* The vehicle document of POST and GET /vehicles. */
+/* The vehicle document of POST and GET /vehicles (modal_text as above). */
 char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
+                           const char *modal_text, size_t modal_len,
                            size_t *len);
 
 /* The RFC 9457 problem document of pb. */

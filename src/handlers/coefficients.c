@@ -50,9 +50,12 @@ void handle_coefficients(struct ph_service *svc,
     memcpy(reply->vehicle_id, cache_entry_id(e), sizeof(reply->vehicle_id));
     reply->cache = hit ? "hit" : "miss";
     if (engine_compute(cache_entry_modal(e), &rq, lim, &res, &pb) == PH_OK) {
-        reply->body =
-            codec_encode_response(&rq, cache_entry_id(e), cache_entry_modal(e),
-                                  &res, reply->cache, &reply->len);
+        size_t tl;
+        const char *text = cache_entry_text(e, &tl);
+
+        reply->body = codec_encode_response(&rq, cache_entry_id(e),
+                                            cache_entry_modal(e), text, tl,
+                                            &res, reply->cache, &reply->len);
         coefficients_free(&res);
         if (reply->body == NULL)
             error_fail(&pb, PH_E_NOMEM, NULL,

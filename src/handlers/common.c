@@ -6,6 +6,7 @@
 #include <strings.h>
 
 #include "potholed/engine.h"
+#include "potholed/codec.h"
 #include "potholed/handlers.h"
 
 bool handlers_json_body(const struct ph_http_request *req,
@@ -32,6 +33,8 @@ struct ph_cache_entry *handlers_decomposition(struct ph_service *svc,
     char id[PH_VEHICLE_ID_LEN + 1];
     struct ph_cache_entry *e;
     struct ph_modal md;
+    char *text;
+    size_t text_len = 0;
     bool inserted;
 
     /* The same bytes hash to the same id: a cached id was a valid vehicle
@@ -48,7 +51,10 @@ struct ph_cache_entry *handlers_decomposition(struct ph_service *svc,
     *hit = false;
     if (engine_validate_decompose(v, &md, pb) != PH_OK)
         return NULL;
-    e = cache_put(svc->cache, id, &md, &inserted);
+    /* The modal members of every answer about this vehicle, once (without
+     * them, when out of memory, the answers are formatted each time). */
+    text = codec_encode_modal(id, &md, &text_len);
+    e = cache_put_text(svc->cache, id, &md, text, text_len, &inserted);
     if (e == NULL) {
         error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
         return NULL;

@@ -13,9 +13,11 @@ static void vehicle_reply(struct ph_http_reply *reply, struct ph_cache_entry *e,
                           int status)
 {
     struct ph_problem pb;
+    size_t tl;
+    const char *text = cache_entry_text(e, &tl);
 
     reply->body = codec_encode_vehicle(cache_entry_id(e), cache_entry_modal(e),
-                                       &reply->len);
+                                       text, tl, &reply->len);
     memcpy(reply->vehicle_id, cache_entry_id(e), sizeof(reply->vehicle_id));
     if (reply->body == NULL) {
         error_problem_init(&pb);
@@ -53,7 +55,7 @@ void handle_vehicles_post(struct ph_service *svc,
                    "its decomposition (%zu bytes) is larger than the whole "
                    "cache (--cache-bytes %zu): it cannot be kept; send it "
                    "with each POST /coefficients instead",
-                   cache_entry_modal(e)->bytes, svc->cfg.cache_bytes);
+                   cache_entry_bytes(e), svc->cfg.cache_bytes);
         cache_unref(e);
         e = NULL;
     }

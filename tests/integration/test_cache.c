@@ -11,6 +11,7 @@
 #include <criterion/criterion.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <math.h>
 #include <string.h>
 
 #include "harness.h"
@@ -265,14 +266,14 @@ static json_t *chain(size_t n)
 Test(http_cache, byte_bound_holds_and_evicted_ids_are_404, .fini = hx_cleanup,
      .timeout = 30)
 {
-    enum { CARS = 6, BOUND = 1500 };
+    enum { CARS = 6, BOUND = 2500 };
     struct hx_daemon d;
     struct cache_sample s;
     struct hx_resp r;
     char ids[CARS][65], *big;
     double one = 0.0;
 
-    hx_start(&d, HX_FLAGS("--cache-bytes", "1500"));
+    hx_start(&d, HX_FLAGS("--cache-bytes", "2500"));
     cr_assert_eq(hx_scrape(&d, "potholed_cache_max_bytes"), BOUND);
     for (int k = 0; k < CARS; k++) {
         post_car(&d, k, 201, ids[k]);
@@ -282,9 +283,12 @@ Test(http_cache, byte_bound_holds_and_evicted_ids_are_404, .fini = hx_cleanup,
         cr_assert_geq(s.entries, 1, "after car %d: nothing cached", k);
         if (k == 0)
             one = s.bytes;
-        /* Every car is the same size, and the only evictions are those
-         * that make room. */
-        cr_assert_eq(s.bytes, s.entries * one);
+        /* Every car is about the same size (their matrices are; the
+         * cached text of their modes differs by a few digits), and the
+         * only evictions are those that make room. */
+        cr_assert_leq(fabs(s.bytes - s.entries * one), s.entries * 32.0,
+                      "after car %d: %g bytes for %g entries of ~%g", k,
+                      s.bytes, s.entries, one);
         cr_assert_eq(s.evictions, (double)(k + 1) - s.entries);
     }
     cr_assert_gt(one * CARS, BOUND, "the test needs the bound to bite");

@@ -228,3 +228,44 @@ Test(cache, concurrent_readers_and_writers)
     cr_expect_gt(st.evictions, 0);
     cache_free(c);
 }
+
+Test(cache, an_entry_text_is_kept_and_counted)
+{
+    struct ph_cache *c = cache_new(8, 1 << 20);
+    struct ph_cache_entry *e, *plain;
+    struct ph_cache_stats st;
+    struct ph_vehicle v;
+    struct ph_modal md;
+    char id[65], *text = strdup("\"vehicle_id\":\"bbbb\"");
+    const char *got;
+    size_t len = 0, before;
+    bool inserted;
+
+    cr_assert_not_null(c);
+    cr_assert_not_null(text);
+    put(c, 'a', &plain);
+    cr_expect_null(cache_entry_text(plain, &len), "cache_put keeps no text");
+    cr_expect_eq(len, 0);
+    cache_stats(c, &st);
+    before = st.bytes;
+    cr_expect_eq(before, cache_entry_bytes(plain));
+
+    memset(id, 'b', 64);
+    id[64] = '\0';
+    fx_quarter_car(&v, 8e6);
+    fx_modal(&v, &md);
+    vehicle_free(&v);
+    e = cache_put_text(c, id, &md, text, strlen(text), &inserted);
+    cr_assert_not_null(e);
+    cr_expect(inserted);
+    got = cache_entry_text(e, &len);
+    cr_expect_eq(got, text, "the text is stolen, not copied");
+    cr_expect_eq(len, strlen("\"vehicle_id\":\"bbbb\""));
+    /* The same vehicle with its text counts exactly the text more. */
+    cr_expect_eq(cache_entry_bytes(e), cache_entry_bytes(plain) + len);
+    cache_stats(c, &st);
+    cr_expect_eq(st.bytes, before + cache_entry_bytes(e));
+    cache_unref(plain);
+    cache_unref(e);
+    cache_free(c); /* frees the text with the entry (valgrind checks) */
+}

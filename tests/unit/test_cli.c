@@ -1131,9 +1131,9 @@ Test(cli, non_finite_number)
     at1 = strstr(s, "123456789");
     cr_assert_not_null(at1);
     memcpy(at1, "1e999    ", 9); /* JSON allows the spaces */
-    /* jansson refuses the overflow before the codec sees /speed, so the
-     * problem has no pointer; its detail names the text. */
-    p = refuse_raw(s, strlen(s), 422, INVALID, NULL);
+    /* The reader refuses the overflow before the codec sees /speed, and
+     * names both the member and the text. */
+    p = refuse_raw(s, strlen(s), 422, INVALID, "/speed");
     cr_assert_not_null(strstr(detail(p), "1e999"), "%s", detail(p));
     json_decref(p);
     free(s);

@@ -960,28 +960,39 @@ Test(codec, refuse_values_out_of_range)
  * refusal has no pointer, only the position in the detail. */
 Test(codec, refuse_non_finite_and_overflowing_numbers)
 {
-    static const char *const docs[] = {
-        REQV(QC, COS, ", 'speed': 1e999"),
-        REQV(QC, COS, ", 'speed': -1e999"),
-        REQ(QC, "{'shape': 'cosine', 'depth': 1e999, 'width': 1}", ""),
-        REQ(MATS("[[1e999, 0], [0, 4000]]", QK, QS, QKT, QL, ""), COS, ""),
-        REQV(QC, COS, ", 'speed': 123456789012345678901234567890"),
-        REQ("{'model': 'quarter_car', 'sprung_mass': "
-            "-123456789012345678901234567890, 'unsprung_mass': 4000, "
-            "'suspension_stiffness': 8e6, 'tire_stiffness': 2.4e7}",
-            COS, ""),
-        CURVES("{'speed': " GRID("1", "2", "99999999999999999999") "}"),
+    /* Well-formed numbers no double (or 64-bit integer) holds: 422, with
+     * the member's pointer, the number's text and its line and column. */
+    static const struct {
+        const char *doc, *ptr, *text;
+    } cases[] = {
+        {REQV(QC, COS, ", 'speed': 1e999"), "/speed", "1e999"},
+        {REQV(QC, COS, ", 'speed': -1e999"), "/speed", "-1e999"},
+        {REQ(QC, "{'shape': 'cosine', 'depth': 1e999, 'width': 1}", ""),
+         "/irregularity/depth", "1e999"},
+        {REQ(MATS("[[1e999, 0], [0, 4000]]", QK, QS, QKT, QL, ""), COS, ""),
+         "/vehicle/mass/0/0", "1e999"},
+        {REQV(QC, COS, ", 'speed': 123456789012345678901234567890"), "/speed",
+         "123456789012345678901234"},
+        {REQ("{'model': 'quarter_car', 'sprung_mass': "
+             "-123456789012345678901234567890, 'unsprung_mass': 4000, "
+             "'suspension_stiffness': 8e6, 'tire_stiffness': 2.4e7}",
+             COS, ""),
+         "/vehicle/sprung_mass", "-12345678901234567890123"},
+        {CURVES("{'speed': " GRID("1", "2", "99999999999999999999") "}"),
+         "/curves/speed/points", "99999999999999999999"},
     };
 
-    for (size_t i = 0; i < sizeof(docs) / sizeof(docs[0]); i++) {
+    for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
         struct ph_request req;
         struct ph_problem pb;
         struct ph_limits lim = default_limits();
 
-        refuse(docs[i], NULL, false, PH_E_INVALID, NULL);
-        decode(docs[i], &lim, false, &req, &pb);
+        refuse(cases[i].doc, NULL, false, PH_E_INVALID, cases[i].ptr);
+        decode(cases[i].doc, &lim, false, &req, &pb);
         cr_assert_not_null(strstr(pb.detail, "line 1, column "), "%s",
                            pb.detail);
+        cr_assert_not_null(strstr(pb.detail, cases[i].text), "%s: want %s",
+                           pb.detail, cases[i].text);
     }
 }
 
@@ -1880,7 +1891,7 @@ static void roundtrip(const struct computed *c, const char *cache)
 {
     size_t len = 0;
     char *s =
-        codec_encode_response(&c->req, c->id, &c->md, &c->res, cache, &len);
+        codec_encode_response(&c->req, c->id, &c->md, NULL, 0, &c->res, cache, &len);
     json_t *j = parse_output(s, len);
 
     expect_modal(j, c->id, &c->md);
@@ -1959,7 +1970,7 @@ Test(codec, encode_vehicle_round_trips)
     json_t *j;
 
     compute(REQ(HALF, COS, ""), &c);
-    s = codec_encode_vehicle(c.id, &c.md, &len);
+    s = codec_encode_vehicle(c.id, &c.md, NULL, 0, &len);
     j = parse_output(s, len);
     expect_modal(j, c.id, &c.md);
     cr_assert_null(json_object_get(j, "speed"));
@@ -1971,7 +1982,7 @@ Test(codec, encode_vehicle_round_trips)
     /* Unknown gravity DOFs: no static forces in the document. */
     compute(REQ(QMAT(""), COS, ""), &c);
     cr_assert_null(c.md.static_forces);
-    s = codec_encode_vehicle(c.id, &c.md, &len);
+    s = codec_encode_vehicle(c.id, &c.md, NULL, 0, &len);
     j = parse_output(s, len);
     expect_modal(j, c.id, &c.md);
     json_decref(j);
@@ -1992,7 +2003,7 @@ static void expect_refused(const struct computed *c, const struct ph_modal *md,
                            const struct ph_result *r, const char *what)
 {
     size_t len = 12345;
-    char *s = codec_encode_response(&c->req, c->id, md, r, "miss", &len);
+    char *s = codec_encode_response(&c->req, c->id, md, NULL, 0, r, "miss", &len);
 
     cr_assert_null(s, "%s: encoded anyway: %s", what, s);
 }
@@ -2073,14 +2084,14 @@ Test(codec, encode_refuses_non_finite_modal_numbers)
     md = c.md;
     md.lemma_residual = NAN;
     expect_refused(&c, &md, &c.res, "lemma_residual");
-    cr_assert_null(codec_encode_vehicle(c.id, &md, &len));
+    cr_assert_null(codec_encode_vehicle(c.id, &md, NULL, 0, &len));
 
     md = c.md;
     x = copy_of(c.md.shape, c.md.n * c.md.n);
     x[c.md.n * c.md.n - 1] = NAN;
     md.shape = x;
     expect_refused(&c, &md, &c.res, "shape");
-    cr_assert_null(codec_encode_vehicle(c.id, &md, &len));
+    cr_assert_null(codec_encode_vehicle(c.id, &md, NULL, 0, &len));
     free(x);
 
     md = c.md;
@@ -2088,7 +2099,7 @@ Test(codec, encode_refuses_non_finite_modal_numbers)
     x[0] = INFINITY;
     md.static_forces = x;
     expect_refused(&c, &md, &c.res, "static_contact_forces");
-    cr_assert_null(codec_encode_vehicle(c.id, &md, &len));
+    cr_assert_null(codec_encode_vehicle(c.id, &md, NULL, 0, &len));
     free(x);
 
     computed_free(&c);
@@ -2356,18 +2367,38 @@ static void expect_response_as_reference(const struct computed *c,
                                          const struct ph_result *r,
                                          const char *cache)
 {
-    size_t len = 0;
-    char *s = codec_encode_response(&c->req, c->id, &c->md, r, cache, &len);
+    size_t len = 0, tl = 0, len2 = 0;
+    char *s = codec_encode_response(&c->req, c->id, &c->md, NULL, 0, r, cache,
+                                    &len);
+    char *text = codec_encode_modal(c->id, &c->md, &tl);
+    char *s2;
 
+    /* From the cached text of the modal members: the very same bytes. */
+    cr_assert_not_null(text);
+    cr_assert_eq(strlen(text), tl);
+    s2 = codec_encode_response(&c->req, c->id, &c->md, text, tl, r, cache,
+                               &len2);
+    cr_assert_not_null(s2);
+    cr_expect_eq(len2, len);
+    cr_expect_str_eq(s2, s);
+    free(s2);
+    free(text);
     expect_same_document(s, len, ref_response(c->id, &c->md, r, cache));
     free(s);
 }
 
 static void expect_vehicle_as_reference(const struct computed *c)
 {
-    size_t len = 0;
-    char *s = codec_encode_vehicle(c->id, &c->md, &len);
+    size_t len = 0, tl = 0, len2 = 0;
+    char *s = codec_encode_vehicle(c->id, &c->md, NULL, 0, &len);
+    char *text = codec_encode_modal(c->id, &c->md, &tl);
+    char *s2 = codec_encode_vehicle(c->id, &c->md, text, tl, &len2);
 
+    cr_assert_not_null(s2);
+    cr_expect_eq(len2, len);
+    cr_expect_str_eq(s2, s);
+    free(s2);
+    free(text);
     expect_same_document(s, len, ref_vehicle(c->id, &c->md));
     free(s);
 }
@@ -2452,10 +2483,10 @@ Test(codec, encode_warnings_escaped_as_the_jansson_encoder)
 
     /* Bytes that are not UTF-8 refuse the document, as jansson did. */
     snprintf(warnings[0], PH_WARNING_LEN, "bad \xff byte");
-    s = codec_encode_response(&c.req, c.id, &c.md, &r, "miss", &len);
+    s = codec_encode_response(&c.req, c.id, &c.md, NULL, 0, &r, "miss", &len);
     cr_assert_null(s);
     snprintf(warnings[0], PH_WARNING_LEN, "overlong \xc0\xaf");
-    s = codec_encode_response(&c.req, c.id, &c.md, &r, "miss", &len);
+    s = codec_encode_response(&c.req, c.id, &c.md, NULL, 0, &r, "miss", &len);
     cr_assert_null(s);
     computed_free(&c);
 }

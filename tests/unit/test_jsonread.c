@@ -1,0 +1,360 @@
+/*
+ * test_jsonread: the codec's reader (src/jsonread.c) against jansson's own
+ * json_loadb with the flags the codec used before (JSON_REJECT_DUPLICATES |
+ * JSON_DECODE_ANY), the oracle: on every input both accept and build equal
+ * trees (json_equal, which tells an integer from a real), or both refuse.
+ *
+ * Inputs: the examples, a table of hand-picked cases (every escape,
+ * surrogate pairs, UTF-8 edge cases, number forms and their limits,
+ * duplicates, truncations), and JSONREAD_MUTATIONS (default 200000)
+ * deterministic random mutations of the examples: bytes flipped, inserted
+ * from a JSON-ish alphabet, deleted, or a cut.  Where the reader is
+ * deliberately stricter than jansson (nesting past JSONREAD_MAX_DEPTH) it
+ * is tested on its own, as are its error positions and pointers.
+ */
+#include <criterion/criterion.h>
+#include <jansson.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "potholed/jsonread.h"
+
+#define FLAGS (JSON_REJECT_DUPLICATES | JSON_DECODE_ANY)
+
+static char *slurp(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    char *buf;
+    long n;
+
+    cr_assert_not_null(f, "cannot open %s", path);
+    fseek(f, 0, SEEK_END);
+    n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    buf = malloc((size_t)n + 1);
+    cr_assert_not_null(buf);
+    cr_assert_eq(fread(buf, 1, (size_t)n, f), (size_t)n);
+    fclose(f);
+    buf[n] = '\0';
+    *len = (size_t)n;
+    return buf;
+}
+
+/* Whether the reader and jansson agree on buf; says how they differ. */
+static bool agree(const char *buf, size_t len, char *why, size_t why_len)
+{
+    struct jsonread_error e;
+    json_error_t je;
+    json_t *mine = jsonread_load(buf, len, &e);
+    json_t *theirs = json_loadb(buf, len, FLAGS, &je);
+    bool ok;
+
+    if (mine == NULL && theirs == NULL) {
+        ok = e.text[0] != '\0' && e.line >= 1 && e.column >= 1 &&
+             e.position <= len;
+        if (!ok)
+            snprintf(why, why_len, "refused without a position");
+    } else if (mine != NULL && theirs != NULL) {
+        ok = json_equal(mine, theirs);
+        if (!ok)
+            snprintf(why, why_len, "different trees");
+    } else if (mine == NULL) {
+        ok = false;
+        snprintf(why, why_len, "only the reader refused: %s at %d:%d",
+                 e.text, e.line, e.column);
+    } else {
+        ok = false;
+        snprintf(why, why_len, "only jansson refused: %s", je.text);
+    }
+    json_decref(mine);
+    json_decref(theirs);
+    return ok;
+}
+
+#define AGREE(s)                                                               \
+    do {                                                                       \
+        char why_[160];                                                        \
+        cr_expect(agree((s), sizeof(s) - 1, why_, sizeof(why_)), "%s: %s",     \
+                  (s), why_);                                                  \
+    } while (0)
+
+static const char *const EXAMPLES[] = {
+    "examples/quarter-car.json", "examples/half-car.json",
+    "examples/profile.json", "examples/sequence.json",
+    "examples/matrices-quarter-car.json"};
+
+Test(jsonread, examples_build_jansson_trees)
+{
+    for (size_t i = 0; i < sizeof(EXAMPLES) / sizeof(EXAMPLES[0]); i++) {
+        char path[4096], why[160];
+        size_t len;
+        char *doc;
+
+        snprintf(path, sizeof(path), "%s/%s", POTHOLED_SRCDIR, EXAMPLES[i]);
+        doc = slurp(path, &len);
+        cr_expect(agree(doc, len, why, sizeof(why)), "%s: %s", path, why);
+        free(doc);
+    }
+}
+
+Test(jsonread, accepted_forms)
+{
+    AGREE("{}");
+    AGREE("[]");
+    AGREE(" \t\r\n{ \"a\" : [ 1 , 2.5 , -3e2 , true , false , null ] } \n");
+    AGREE("\"top-level string\"");
+    AGREE("0");
+    AGREE("-0");
+    AGREE("-0.0");
+    AGREE("1E+2");
+    AGREE("1e-2");
+    AGREE("123.456e-789"); /* underflows to 0: accepted, as jansson does */
+    AGREE("9223372036854775807");
+    AGREE("-9223372036854775808");
+    AGREE("1.7976931348623157e308");
+    AGREE("4.9e-324");
+    AGREE("0.30000000000000004");
+    AGREE("{\"\": 1}");
+    AGREE("{\"a\": {\"a\": {\"a\": 1}}}");
+    AGREE("[\"\\\" \\\\ \\/ \\b \\f \\n \\r \\t\"]");
+    AGREE("\"\\u00e9\\u20AC\\ud83d\\ude00\"");
+    AGREE("\"caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80\"");
+    AGREE("\"\xed\x9f\xbf\"");      /* U+D7FF, just below the surrogates */
+    AGREE("\"\xee\x80\x80\"");      /* U+E000, just above */
+    AGREE("\"\xf4\x8f\xbf\xbf\"");  /* U+10FFFF, the last code point */
+    AGREE("{\"k\\u00e9y\": \"v\"}");
+    AGREE("[[[[[[[[[[[[[[[[[[[[1]]]]]]]]]]]]]]]]]]]]");
+}
+
+Test(jsonread, refused_forms)
+{
+    AGREE("");
+    AGREE("   ");
+    AGREE("{");
+    AGREE("}");
+    AGREE("[1,]");
+    AGREE("[,1]");
+    AGREE("{\"a\":1,}");
+    AGREE("{\"a\" 1}");
+    AGREE("{a: 1}");
+    AGREE("{'a': 1}");
+    AGREE("{\"a\":1}{}");
+    AGREE("{\"a\":1} x");
+    AGREE("{\"a\":1,\"a\":2}"); /* duplicate keys */
+    AGREE("{\"a\":{\"b\":1,\"b\":1}}");
+    AGREE("[01]");
+    AGREE("[1.]");
+    AGREE("[.5]");
+    AGREE("[+1]");
+    AGREE("[1e]");
+    AGREE("[1e+]");
+    AGREE("[-]");
+    AGREE("[0x10]");
+    AGREE("[NaN]");
+    AGREE("[Infinity]");
+    AGREE("[-Infinity]");
+    AGREE("[1e999]");
+    AGREE("[-1e999]");
+    AGREE("[9223372036854775808]");
+    AGREE("[-9223372036854775809]");
+    AGREE("[123456789012345678901234567890]");
+    AGREE("[tru]");
+    AGREE("[nul]");
+    AGREE("[True]");
+    AGREE("\"unterminated");
+    AGREE("\"a\tb\"");          /* a raw control character */
+    AGREE("\"\\x41\"");
+    AGREE("\"\\u12\"");
+    AGREE("\"\\u12G4\"");
+    AGREE("\"\\u0000\"");       /* NUL: refused (C strings) */
+    AGREE("\"\\ud83d\"");       /* a lone high surrogate */
+    AGREE("\"\\ude00\"");       /* a lone low surrogate */
+    AGREE("\"\\ud83d\\u0041\"");
+    AGREE("\"\xc3\"");          /* truncated sequence */
+    AGREE("\"\xc0\xaf\"");      /* overlong '/' */
+    AGREE("\"\xe0\x80\xaf\"");  /* overlong, three bytes */
+    AGREE("\"\xed\xa0\x80\"");  /* an encoded surrogate */
+    AGREE("\"\xf4\x90\x80\x80\""); /* past U+10FFFF */
+    AGREE("\"\xff\"");
+    AGREE("\"\x80\"");
+    AGREE("\xef\xbb\xbf{}");    /* a byte-order mark */
+    AGREE("[1]\x00");
+    AGREE("{\"a\x00\": 1}");
+}
+
+/* xorshift64*, fixed seed: the same mutations every run. */
+static uint64_t next(uint64_t *s)
+{
+    *s ^= *s >> 12;
+    *s ^= *s << 25;
+    *s ^= *s >> 27;
+    return *s * 2685821657736338717ULL;
+}
+
+Test(jsonread, random_mutations_agree_with_jansson, .timeout = 120)
+{
+    static const char ALPHABET[] = "{}[]:,\"\\/0123456789.eE+-tfnul \n\xc3\xa9"
+                                   "\xed\xf0\x80\xbf";
+    const char *env = getenv("JSONREAD_MUTATIONS");
+    unsigned long n = env != NULL ? strtoul(env, NULL, 10) : 200000UL;
+    uint64_t seed = 0x9E3779B97F4A7C15ULL;
+    char *docs[5];
+    size_t lens[5], accepted = 0, failures = 0;
+
+    for (int i = 0; i < 5; i++) {
+        char path[4096];
+
+        snprintf(path, sizeof(path), "%s/%s", POTHOLED_SRCDIR, EXAMPLES[i]);
+        docs[i] = slurp(path, &lens[i]);
+    }
+    for (unsigned long k = 0; k < n; k++) {
+        int which = (int)(next(&seed) % 5);
+        size_t len = lens[which], cap = len + 8, at;
+        char *buf = malloc(cap), why[160];
+        int edits = 1 + (int)(next(&seed) % 3);
+
+        cr_assert_not_null(buf);
+        memcpy(buf, docs[which], len);
+        for (int e = 0; e < edits && len > 0; e++) {
+            at = (size_t)(next(&seed) % len);
+            switch (next(&seed) % 4) {
+            case 0: /* replace */
+                buf[at] = ALPHABET[next(&seed) % (sizeof(ALPHABET) - 1)];
+                break;
+            case 1: /* insert */
+                if (len + 1 < cap) {
+                    memmove(buf + at + 1, buf + at, len - at);
+                    buf[at] = ALPHABET[next(&seed) % (sizeof(ALPHABET) - 1)];
+                    len++;
+                }
+                break;
+            case 2: /* delete */
+                memmove(buf + at, buf + at + 1, len - at - 1);
+                len--;
+                break;
+            default: /* cut */
+                len = at;
+                break;
+            }
+        }
+        if (agree(buf, len, why, sizeof(why))) {
+            struct jsonread_error e;
+            json_t *j = jsonread_load(buf, len, &e);
+
+            accepted += j != NULL;
+            json_decref(j);
+        } else if (failures++ < 10) {
+            cr_log_error("mutation %lu: %s: %.*s", k, why, (int)len, buf);
+        }
+        free(buf);
+    }
+    for (int i = 0; i < 5; i++)
+        free(docs[i]);
+    cr_expect_eq(failures, 0, "%zu of %lu mutations disagree", failures, n);
+    /* The mutations must exercise both outcomes to mean anything. */
+    cr_expect_gt(accepted, n / 50, "only %zu of %lu accepted", accepted, n);
+    cr_expect_lt(accepted, n - n / 50, "%zu of %lu accepted", accepted, n);
+}
+
+static json_t *load(const char *s, struct jsonread_error *e)
+{
+    return jsonread_load(s, strlen(s), e);
+}
+
+Test(jsonread, nesting_is_bounded)
+{
+    enum { DEEP = 100000 };
+    char *s = malloc(2 * DEEP + 1);
+    struct jsonread_error e;
+    json_t *j;
+
+    cr_assert_not_null(s);
+    /* At the bound: accepted. */
+    memset(s, '[', JSONREAD_MAX_DEPTH);
+    memset(s + JSONREAD_MAX_DEPTH, ']', JSONREAD_MAX_DEPTH);
+    j = jsonread_load(s, 2 * JSONREAD_MAX_DEPTH, &e);
+    cr_expect_not_null(j, "%s", e.text);
+    json_decref(j);
+    /* One past it, and 100000 deep (no stack overflow): refused at the
+     * opening bracket past the bound, as JSON syntax, not an overflow. */
+    memset(s, '[', DEEP);
+    memset(s + DEEP, ']', DEEP);
+    {
+        const size_t depths[] = {JSONREAD_MAX_DEPTH + 1, DEEP};
+
+        for (size_t i = 0; i < 2; i++) {
+            size_t depth = depths[i];
+
+            j = jsonread_load(s + DEEP - depth, 2 * depth, &e);
+            cr_expect_null(j, "%zu deep was accepted", depth);
+            json_decref(j);
+            cr_expect_str_eq(e.text, "nested too deep");
+            cr_expect_eq(e.position, (size_t)JSONREAD_MAX_DEPTH);
+            cr_expect(!e.overflow);
+        }
+    }
+    free(s);
+
+    /* Objects, and objects in arrays, the same (the object frames of the
+     * error path were once written one past the end). */
+    {
+        static const char *const opens[] = {"{\"a\":", "[{\"k\":[1,"};
+        static const char *const closes[] = {"}", "]}]"};
+
+        for (int k = 0; k < 2; k++) {
+            size_t lo = strlen(opens[k]), lc = strlen(closes[k]), n = 0;
+            char *t = malloc(DEEP * (lo + lc) + 2);
+
+            cr_assert_not_null(t);
+            for (int i = 0; i < DEEP; i++, n += lo)
+                memcpy(t + n, opens[k], lo);
+            t[n++] = '1';
+            for (int i = 0; i < DEEP; i++, n += lc)
+                memcpy(t + n, closes[k], lc);
+            j = jsonread_load(t, n, &e);
+            cr_expect_null(j);
+            json_decref(j);
+            cr_expect_str_eq(e.text, "nested too deep");
+            free(t);
+        }
+    }
+}
+
+Test(jsonread, errors_say_where)
+{
+    struct jsonread_error e;
+
+    cr_assert_null(load("{\n  \"a\": [1, 2,\n   ]}", &e));
+    cr_expect_eq(e.line, 3);
+    cr_expect_eq(e.column, 4);
+    cr_expect_eq(e.position, 19);
+    cr_expect(!e.overflow);
+
+    cr_assert_null(load("{\"a\": 1, \"a\": 2}", &e));
+    cr_expect_str_eq(e.text, "duplicate object key");
+    cr_expect_eq(e.column, 10);
+}
+
+Test(jsonread, overflows_name_their_member)
+{
+    struct jsonread_error e;
+
+    cr_assert_null(load("{\"vehicle\": {\"mass\": [[1, 2], [3, -1e999]]}}", &e));
+    cr_expect(e.overflow);
+    cr_expect_str_eq(e.pointer, "/vehicle/mass/1/1");
+    cr_expect_not_null(strstr(e.text, "-1e999"), "%s", e.text);
+
+    cr_assert_null(load("[{\"a/b~c\": 18446744073709551616}]", &e));
+    cr_expect(e.overflow);
+    cr_expect_str_eq(e.pointer, "/0/a~1b~0c");
+    cr_expect_not_null(strstr(e.text, "64 bits"), "%s", e.text);
+
+    /* A long number is cut in the message. */
+    cr_assert_null(load("[1234567890123456789012345678901234567890]", &e));
+    cr_expect(e.overflow);
+    cr_expect_str_eq(e.pointer, "/0");
+    cr_expect_not_null(strstr(e.text, "..."), "%s", e.text);
+    cr_expect_lt(strlen(e.text), sizeof(e.text) - 1);
+}
