@@ -33,7 +33,7 @@ ALL_LDFLAGS = $(SANFLAGS) $(LDFLAGS)
 # The engine and codec, shared by the binary, the tests and the benchmark.
 LIB_SRC := src/error.c src/vehicle.c src/modal.c src/irregularity.c \
            src/coefficients.c src/hash.c src/codec.c src/dtoa.c src/engine.c \
-           src/config.c src/cache.c src/metrics.c src/service.c \
+           src/config.c src/auth.c src/cache.c src/metrics.c src/service.c \
            src/routes.c src/http.c $(wildcard src/handlers/*.c)
 LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/%.o)
 

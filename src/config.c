@@ -11,7 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
-enum kind { SIZE, REAL, TEXT, LOGFMT };
+enum kind { SIZE, REAL, TEXT, LOGFMT, TOKENFILE };
 
 struct option {
     const char *flag; /* "--max-dofs"; the variable is POTHOLED_MAX_DOFS */
@@ -64,6 +64,9 @@ static const struct option OPTIONS[] = {
      "serve: origins allowed by CORS: none (default), *, or a comma list"},
     {"--log-format", LOGFMT, OFF(log_format), 0, 0,
      "serve: access log on stderr: json (default) or text"},
+    {"--auth-token-file", TOKENFILE, OFF(auth), 0, 0,
+     "serve: file with a bearer token that every route but /livez, "
+     "/readyz and\n      /metrics then requires (read once at start-up)"},
 };
 
 #define NOPTIONS (sizeof(OPTIONS) / sizeof(OPTIONS[0]))
@@ -177,6 +180,9 @@ static void current(struct ph_config *cfg, const struct option *o, char *buf,
         snprintf(buf, len, "%s",
                  cfg->log_format == PH_LOG_JSON ? "json" : "text");
         return;
+    case TOKENFILE:
+        snprintf(buf, len, "%s", cfg->auth ? "(set)" : "(none)");
+        return;
     }
 }
 
@@ -200,18 +206,33 @@ static void expected(const struct option *o, char *buf, size_t len)
     case LOGFMT:
         snprintf(buf, len, "json or text");
         return;
+    case TOKENFILE:
+        snprintf(buf, len, "a readable file holding one token");
+        return;
     }
 }
 
-/* Parses and range-checks text for o; false on any fault. */
+/*
+ * Parses and range-checks text for o; false on any fault, with why set
+ * when there is more to say than what o expects.
+ */
 static bool assign(struct ph_config *cfg, const struct option *o,
-                   const char *text)
+                   const char *text, char *why, size_t whylen)
 {
     char *end;
     double x;
 
+    why[0] = '\0';
     if (text == NULL)
         return false;
+    if (o->kind == TOKENFILE) {
+        /* Read now, once: the token never sits in the configuration, and
+         * a daemon whose token cannot be read never starts. */
+        if (!auth_load_token_file(text, cfg->auth_digest, why, whylen))
+            return false;
+        cfg->auth = true;
+        return true;
+    }
     if (o->kind == TEXT) {
         size_t cap = o->offset == OFF(bind) ? sizeof(cfg->bind)
                                             : sizeof(cfg->cors_origin);
@@ -257,17 +278,18 @@ static bool assign(struct ph_config *cfg, const struct option *o,
 }
 
 static void bad_value(FILE *err, const char *what, const char *val,
-                      const struct option *o)
+                      const struct option *o, const char *why)
 {
     char want[160];
 
     expected(o, want, sizeof(want));
-    fprintf(err, "potholed: bad value '%s' for %s: %s\n", val, what, want);
+    fprintf(err, "potholed: bad value '%s' for %s: %s\n", val, what,
+            why[0] ? why : want);
 }
 
 int config_parse(struct ph_config *cfg, int argc, char **argv, FILE *err)
 {
-    char name[64];
+    char name[64], why[256];
     int i;
 
     for (size_t k = 0; k < NOPTIONS; k++) {
@@ -275,8 +297,8 @@ int config_parse(struct ph_config *cfg, int argc, char **argv, FILE *err)
 
         env_name(&OPTIONS[k], name, sizeof(name));
         val = getenv(name);
-        if (val != NULL && !assign(cfg, &OPTIONS[k], val)) {
-            bad_value(err, name, val, &OPTIONS[k]);
+        if (val != NULL && !assign(cfg, &OPTIONS[k], val, why, sizeof(why))) {
+            bad_value(err, name, val, &OPTIONS[k], why);
             return -1;
         }
     }
@@ -302,8 +324,8 @@ int config_parse(struct ph_config *cfg, int argc, char **argv, FILE *err)
             val = eq + 1;
         else if (i + 1 < argc)
             val = argv[++i];
-        if (!assign(cfg, o, val)) {
-            bad_value(err, o->flag, val ? val : "", o);
+        if (!assign(cfg, o, val, why, sizeof(why))) {
+            bad_value(err, o->flag, val ? val : "", o, why);
             return -1;
         }
     }

@@ -136,6 +136,37 @@ static long long declared_length(struct MHD_Connection *c)
     return (long long)n;
 }
 
+/* How many Authorization headers a request carries: two could name two
+ * tokens, so routes_authorize refuses more than one. */
+static enum MHD_Result count_authorization(void *cls, enum MHD_ValueKind kind,
+                                           const char *key, const char *value)
+{
+    (void)kind;
+    (void)value;
+    if (strcasecmp(key, "Authorization") == 0)
+        ++*(size_t *)cls;
+    return MHD_YES;
+}
+
+/* The request as the handlers see it, without its body. */
+static struct ph_http_request request_of(const struct ph_service *svc,
+                                         struct MHD_Connection *c,
+                                         const char *method, const char *url)
+{
+    struct ph_http_request req = {.method = method,
+                                  .path = url,
+                                  .content_type = MHD_lookup_connection_value(
+                                      c, MHD_HEADER_KIND, "Content-Type"),
+                                  .body = "",
+                                  .authorization = MHD_lookup_connection_value(
+                                      c, MHD_HEADER_KIND, "Authorization")};
+
+    if (svc->cfg.auth)
+        MHD_get_connection_values(c, MHD_HEADER_KIND, count_authorization,
+                                  &req.authorizations);
+    return req;
+}
+
 static void add_cors(const struct ph_service *svc, struct MHD_Connection *c,
                      struct MHD_Response *r, const struct ph_http_reply *rep,
                      bool preflight)
@@ -151,11 +182,16 @@ static void add_cors(const struct ph_service *svc, struct MHD_Connection *c,
         MHD_add_response_header(r, "Access-Control-Allow-Origin", origin);
         MHD_add_response_header(r, "Vary", "Origin");
     }
-    MHD_add_response_header(r, "Access-Control-Expose-Headers", "Location");
+    /* A dashboard reads WWW-Authenticate to tell a missing token from a
+     * wrong one, and sends Authorization, which is not a CORS-safelisted
+     * header: the preflight must allow it or the browser never sends the
+     * request. */
+    MHD_add_response_header(r, "Access-Control-Expose-Headers",
+                            "Location, WWW-Authenticate");
     if (preflight) {
         MHD_add_response_header(r, "Access-Control-Allow-Methods", rep->allow);
         MHD_add_response_header(r, "Access-Control-Allow-Headers",
-                                "Content-Type");
+                                "Content-Type, Authorization");
         MHD_add_response_header(r, "Access-Control-Max-Age", "600");
     }
 }
@@ -203,6 +239,8 @@ static enum MHD_Result answer(struct ph_service *svc, struct MHD_Connection *c,
         MHD_add_response_header(r, "Location", rep->location);
     if (rep->allow[0])
         MHD_add_response_header(r, "Allow", rep->allow);
+    if (rep->www_authenticate != NULL)
+        MHD_add_response_header(r, "WWW-Authenticate", rep->www_authenticate);
     add_cors(svc, c, r, rep, preflight);
     if (close || atomic_load(&svc->draining))
         MHD_add_response_header(r, "Connection", "close");
@@ -268,6 +306,20 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
         if (code != PH_OK)
             return refuse(svc, c, method, url, st, code, why);
         declared = declared_length(c);
+        if (svc->cfg.auth &&
+            (declared > 0 || MHD_lookup_connection_value(
+                                 c, MHD_HEADER_KIND, "Transfer-Encoding"))) {
+            /* Without the token, not one byte of a body is buffered: the
+             * 401 goes out before the body is read, and the connection
+             * closes after it (libmicrohttpd closes after any answer
+             * queued this early).  A request without a body gets its 401
+             * from routes_dispatch and keeps its connection. */
+            struct ph_http_request req = request_of(svc, c, method, url);
+            struct ph_http_reply rep = {0};
+
+            if (!routes_authorize(svc, &req, &rep))
+                return answer(svc, c, method, url, st, &rep, true);
+        }
         if (declared > (long long)st->max) {
             char msg[128];
 
@@ -320,15 +372,13 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
     if (st->too_large)
         return too_large(svc, c, method, url, st);
     {
-        struct ph_http_request req = {
-            .method = method,
-            .path = url,
-            .content_type =
-                MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Content-Type"),
-            .body = st->body != NULL ? st->body : "",
-            .body_len = st->len};
+        struct ph_http_request req = request_of(svc, c, method, url);
         struct ph_http_reply rep = {0};
 
+        if (st->body != NULL) {
+            req.body = st->body;
+            req.body_len = st->len;
+        }
         routes_dispatch(svc, &req, &rep);
         return answer(svc, c, method, url, st, &rep, false);
     }

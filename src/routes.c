@@ -2,11 +2,13 @@
  * routes: the static route table (GNU Taler's exchange does the same):
  * each path with the methods it answers.  An unknown path is 404; a known
  * path with another method is 405 with Allow; OPTIONS answers 204 with
- * Allow (the HTTP layer adds the CORS headers of a preflight).
+ * Allow (the HTTP layer adds the CORS headers of a preflight).  When the
+ * daemon has a bearer token, a protected route asked without it is 401.
  */
 #include <stdio.h>
 #include <string.h>
 
+#include "potholed/auth.h"
 #include "potholed/handlers.h"
 #include "potholed/hash.h"
 #include "potholed/service.h"
@@ -71,6 +73,64 @@ static bool method_matches(const struct route *r, const char *method)
            (strcmp(r->method, "GET") == 0 && strcmp(method, "HEAD") == 0);
 }
 
+static const struct route *lookup(const char *path)
+{
+    for (size_t i = 0; i < NROUTES; i++)
+        if (path_matches(&ROUTES[i], path))
+            return &ROUTES[i];
+    return NULL;
+}
+
+/*
+ * Open without a token: liveness and readiness probes (a kubelet, a load
+ * balancer) and Prometheus scrapers seldom carry credentials, and these
+ * routes tell nothing but health and counters.
+ */
+static bool open_route(enum ph_route id)
+{
+    return id == PH_ROUTE_LIVEZ || id == PH_ROUTE_READYZ ||
+           id == PH_ROUTE_METRICS;
+}
+
+bool routes_authorize(const struct ph_service *svc,
+                      const struct ph_http_request *req,
+                      struct ph_http_reply *reply)
+{
+    const struct route *r;
+    enum ph_auth_verdict v;
+
+    if (!svc->cfg.auth)
+        return true;
+    r = lookup(req->path);
+    /* A CORS preflight is sent by the browser itself, and the Fetch
+     * standard never lets it carry credentials: refusing it would make
+     * every cross-origin call fail before it is made, so OPTIONS stays
+     * open (it answers only Allow and the CORS headers). */
+    if (r == NULL || strcmp(req->method, "OPTIONS") == 0 ||
+        !method_matches(r, req->method) || open_route(r->id))
+        return true;
+    v = auth_check(svc->cfg.auth_digest, req->authorization,
+                   req->authorizations);
+    if (v == PH_AUTH_OK)
+        return true;
+    reply->route = r->id;
+    reply->allow[0] = '\0';
+    /* RFC 6750 section 3: a challenge always, an error code only when a
+     * bearer credential was sent and refused. */
+    if (v == PH_AUTH_MISSING) {
+        service_refuse(reply, PH_E_UNAUTHORIZED,
+                       "this route needs a bearer token: send "
+                       "Authorization: Bearer <token>");
+        reply->www_authenticate = "Bearer realm=\"potholed\"";
+    } else {
+        service_refuse(reply, PH_E_UNAUTHORIZED,
+                       "the bearer token was not accepted");
+        reply->www_authenticate =
+            "Bearer realm=\"potholed\", error=\"invalid_token\"";
+    }
+    return false;
+}
+
 const char *routes_allow(const char *path)
 {
     for (size_t i = 0; i < NROUTES; i++)
@@ -83,14 +143,9 @@ const char *routes_allow(const char *path)
 void routes_dispatch(struct ph_service *svc, const struct ph_http_request *req,
                      struct ph_http_reply *reply)
 {
-    const struct route *found = NULL;
+    const struct route *found = lookup(req->path);
 
     reply->route = PH_ROUTE_NONE;
-    for (size_t i = 0; i < NROUTES; i++)
-        if (path_matches(&ROUTES[i], req->path)) {
-            found = &ROUTES[i];
-            break;
-        }
     if (found == NULL) {
         struct ph_problem pb;
 
@@ -119,5 +174,7 @@ void routes_dispatch(struct ph_service *svc, const struct ph_http_request *req,
         return;
     }
     reply->allow[0] = '\0';
+    if (!routes_authorize(svc, req, reply))
+        return;
     found->handler(svc, req, reply);
 }

@@ -13,6 +13,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "potholed/auth.h"
 #include "potholed/engine.h"
 
 enum ph_log_format { PH_LOG_JSON, PH_LOG_TEXT };
@@ -33,6 +34,11 @@ struct ph_config {
     size_t listen_backlog;   /* default 128                                */
     char cors_origin[1024];  /* "" none, "*", or comma-separated origins  */
     enum ph_log_format log_format; /* json (default) or text              */
+    /* --auth-token-file: when auth is set, every route but the probes and
+     * /metrics needs "Authorization: Bearer <token>".  Only the token's
+     * SHA-256 is kept (auth.h), never the token. */
+    bool auth;
+    unsigned char auth_digest[PH_AUTH_DIGEST_LEN];
 };
 
 void config_defaults(struct ph_config *cfg);

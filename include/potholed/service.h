@@ -32,6 +32,8 @@ struct ph_http_request {
     const char *content_type; /* NULL when absent                    */
     const char *body;         /* NULL when there is none             */
     size_t body_len;
+    const char *authorization; /* the first Authorization, or NULL    */
+    size_t authorizations;     /* how many Authorization headers came */
 };
 
 /* One reply.  body is owned (free) unless static_body is set. */
@@ -45,7 +47,8 @@ struct ph_http_reply {
     char allow[64];      /* "" or the Allow header             */
     enum ph_route route; /* for metrics and the access log     */
     char vehicle_id[PH_VEHICLE_ID_LEN + 1]; /* "" or the vehicle      */
-    const char *cache; /* "hit", "miss" or NULL              */
+    const char *cache;            /* "hit", "miss" or NULL              */
+    const char *www_authenticate; /* a static string, or NULL    */
 };
 
 /*
@@ -69,11 +72,26 @@ void service_reply_free(struct ph_http_reply *reply);
 /*
  * Routes a request (STYLE.md: a table, not an if-chain): an unknown path is
  * 404, a known path with another method 405 with Allow, OPTIONS 204 with
- * Allow; otherwise the route's handler fills reply.  Never fails: every
- * failure becomes a problem reply.
+ * Allow, a protected route without the right token 401 (routes_authorize);
+ * otherwise the route's handler fills reply.  Never fails: every failure
+ * becomes a problem reply.
  */
 void routes_dispatch(struct ph_service *svc, const struct ph_http_request *req,
                      struct ph_http_reply *reply);
+
+/*
+ * The bearer-token check of routes_dispatch on its own, so that the HTTP
+ * layer can refuse a request from its headers before it reads a body.
+ * Returns true when the request may go on: the daemon has no token, the
+ * credentials are right, or the route is open (GET and HEAD of /livez,
+ * /readyz and /metrics, OPTIONS everywhere), unknown or asked with a
+ * method it does not answer (routes_dispatch answers 404 or 405 then).
+ * Otherwise fills reply with the 401 and its WWW-Authenticate and returns
+ * false.
+ */
+bool routes_authorize(const struct ph_service *svc,
+                      const struct ph_http_request *req,
+                      struct ph_http_reply *reply);
 
 /* The Allow header of a path ("" when the path is unknown). */
 const char *routes_allow(const char *path);

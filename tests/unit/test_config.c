@@ -7,7 +7,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
+#include "potholed/auth.h"
 #include "potholed/config.h"
 
 /* Parses args (NULL-terminated) with stderr captured into buf. */
@@ -147,11 +149,116 @@ Test(config, usage_lists_every_flag_and_variable)
         "--max-irregularities", "POTHOLED_MAX_IRREGULARITIES",
         "--max-curve-values",   "POTHOLED_MAX_CURVE_VALUES",
         "--max-work",           "POTHOLED_MAX_WORK",
-        "--max-body-bytes",     "POTHOLED_MAX_BODY_BYTES"};
+        "--max-body-bytes",     "POTHOLED_MAX_BODY_BYTES",
+        "--auth-token-file",    "POTHOLED_AUTH_TOKEN_FILE"};
 
     cr_assert_not_null(f);
     config_usage(f);
     fclose(f);
     for (size_t i = 0; i < sizeof(names) / sizeof(names[0]); i++)
         cr_expect(strstr(buf, names[i]) != NULL, "%s missing", names[i]);
+}
+
+/* ---- --auth-token-file -------------------------------------------------- */
+
+/* Writes content to a new file under /tmp; returns its path (static). */
+static const char *token_file(const char *content)
+{
+    static char path[64];
+    int fd;
+
+    snprintf(path, sizeof(path), "/tmp/potholed-config-XXXXXX");
+    fd = mkstemp(path);
+    cr_assert_geq(fd, 0);
+    cr_assert_eq(write(fd, content, strlen(content)), (ssize_t)strlen(content));
+    close(fd);
+    return path;
+}
+
+Test(config, no_token_by_default)
+{
+    struct ph_config cfg;
+
+    config_defaults(&cfg);
+    cr_expect(!cfg.auth);
+}
+
+Test(config, token_file_by_flag_or_variable_and_the_flag_wins)
+{
+    struct ph_config cfg;
+    char a[64], b[64], buf[256] = "";
+    unsigned char da[PH_AUTH_DIGEST_LEN], db[PH_AUTH_DIGEST_LEN];
+    const char *none[] = {NULL};
+
+    snprintf(a, sizeof(a), "%s", token_file("tokenAAAAAAAAAAAAAAAA\n"));
+    snprintf(b, sizeof(b), "%s", token_file("tokenBBBBBBBBBBBBBBBB"));
+    cr_assert(auth_digest("tokenAAAAAAAAAAAAAAAA", 21, da));
+    cr_assert(auth_digest("tokenBBBBBBBBBBBBBBBB", 21, db));
+    {
+        const char *flag[] = {"--auth-token-file", b, NULL};
+
+        cr_expect_eq(parse(&cfg, flag, buf, sizeof(buf)), 2, "%s", buf);
+        cr_expect(cfg.auth);
+        cr_expect_eq(memcmp(cfg.auth_digest, db, sizeof(db)), 0);
+        setenv("POTHOLED_AUTH_TOKEN_FILE", a, 1);
+        cr_expect_eq(parse(&cfg, none, buf, sizeof(buf)), 0, "%s", buf);
+        cr_expect(cfg.auth);
+        cr_expect_eq(memcmp(cfg.auth_digest, da, sizeof(da)), 0);
+        cr_expect_eq(parse(&cfg, flag, buf, sizeof(buf)), 2, "%s", buf);
+        cr_expect_eq(memcmp(cfg.auth_digest, db, sizeof(db)), 0);
+        unsetenv("POTHOLED_AUTH_TOKEN_FILE");
+    }
+    unlink(a);
+    unlink(b);
+}
+
+Test(config, a_bad_token_file_is_refused_by_name_without_the_token)
+{
+    static const char *const contents[] = {"",
+                                           "\n",
+                                           "secret secretsecretsecret",
+                                           "secretsecret\tsecret\n",
+                                           "secretsecretsecret\n\n",
+                                           "secret"};
+    const char *absent = "/tmp/potholed-config-absent/none";
+
+    for (size_t i = 0; i <= sizeof(contents) / sizeof(contents[0]); i++) {
+        const char *path = i < sizeof(contents) / sizeof(contents[0])
+                               ? token_file(contents[i])
+                               : absent;
+        char p[64], buf[512] = "";
+        const char *flag[] = {"--auth-token-file", p, NULL};
+        const char *none[] = {NULL};
+        struct ph_config cfg;
+
+        snprintf(p, sizeof(p), "%s", path);
+        cr_expect_eq(parse(&cfg, flag, buf, sizeof(buf)), -1, "case %zu", i);
+        cr_expect(!cfg.auth);
+        cr_expect(strstr(buf, "--auth-token-file") != NULL, "%s", buf);
+        cr_expect(strstr(buf, p) != NULL, "the path is named: %s", buf);
+        cr_expect(strstr(buf, "secret") == NULL, "the token is quoted: %s",
+                  buf);
+        buf[0] = '\0';
+        setenv("POTHOLED_AUTH_TOKEN_FILE", p, 1);
+        cr_expect_eq(parse(&cfg, none, buf, sizeof(buf)), -1, "case %zu", i);
+        cr_expect(strstr(buf, "POTHOLED_AUTH_TOKEN_FILE") != NULL, "%s", buf);
+        cr_expect(strstr(buf, "secret") == NULL, "%s", buf);
+        unsetenv("POTHOLED_AUTH_TOKEN_FILE");
+        if (path != absent)
+            unlink(p);
+    }
+}
+
+/* An empty variable is an error, not "no token": a template that failed
+ * to fill it in must not start an open daemon. */
+Test(config, an_empty_token_file_variable_is_refused)
+{
+    struct ph_config cfg;
+    char buf[256] = "";
+    const char *none[] = {NULL};
+
+    setenv("POTHOLED_AUTH_TOKEN_FILE", "", 1);
+    cr_expect_eq(parse(&cfg, none, buf, sizeof(buf)), -1);
+    cr_expect(strstr(buf, "POTHOLED_AUTH_TOKEN_FILE") != NULL, "%s", buf);
+    unsetenv("POTHOLED_AUTH_TOKEN_FILE");
 }

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "fixtures.h"
+#include "potholed/auth.h"
 #include "potholed/service.h"
 
 static struct ph_service svc;
@@ -33,8 +34,11 @@ TestSuite(service, .init = setup, .fini = teardown);
 static json_t *call(const char *method, const char *path, const char *ctype,
                     const char *body, struct ph_http_reply *rep)
 {
-    struct ph_http_request req = {method, path, ctype, body,
-                                  body ? strlen(body) : 0};
+    struct ph_http_request req = {.method = method,
+                                  .path = path,
+                                  .content_type = ctype,
+                                  .body = body,
+                                  .body_len = body ? strlen(body) : 0};
     const char *text;
     json_error_t err;
     json_t *j = NULL;
@@ -370,8 +374,9 @@ Test(service, a_vehicle_too_big_for_the_cache_is_refused_by_vehicles)
 {
     struct ph_service tiny;
     struct ph_config cfg;
-    struct ph_http_request rq = {"POST", "/vehicles", "application/json", NULL,
-                                 0};
+    struct ph_http_request rq = {.method = "POST",
+                                 .path = "/vehicles",
+                                 .content_type = "application/json"};
     struct ph_http_reply rep = {0};
     const char *doc = "{\"vehicle\": {\"model\": \"quarter_car\", "
                       "\"sprung_mass\": 36000, \"unsprung_mass\": 4000, "
@@ -400,4 +405,273 @@ Test(service, a_vehicle_too_big_for_the_cache_is_refused_by_vehicles)
     cr_expect_eq(rep.status, 200);
     service_reply_free(&rep);
     service_free(&tiny);
+}
+
+/* ---- the bearer token (--auth-token-file) ------------------------------ */
+
+#define TOKEN "0123456789abcdef-TOKEN_for.tests~"
+
+static struct ph_service asvc;
+
+static void setup_auth(void)
+{
+    struct ph_config cfg;
+
+    config_defaults(&cfg);
+    cfg.auth = true;
+    cr_assert(auth_digest(TOKEN, strlen(TOKEN), cfg.auth_digest));
+    cr_assert_eq(service_init(&asvc, &cfg, "openapi: 3.1.0\n", 15), PH_OK);
+}
+
+static void teardown_auth(void)
+{
+    service_free(&asvc);
+}
+
+TestSuite(service_auth, .init = setup_auth, .fini = teardown_auth);
+
+static bool has(const char *text, size_t len, const char *needle)
+{
+    size_t n = strlen(needle);
+
+    for (size_t i = 0; i + n <= len; i++)
+        if (memcmp(text + i, needle, n) == 0)
+            return true;
+    return false;
+}
+
+/* Dispatches on asvc with count Authorization headers, the first value. */
+static json_t *call_auth(const char *method, const char *path,
+                         const char *value, size_t count,
+                         struct ph_http_reply *rep)
+{
+    bool post = strcmp(method, "POST") == 0;
+    const char *body = post && strcmp(path, "/vehicles") == 0
+                           ? "{\"vehicle\": {\"model\": \"quarter_car\", "
+                             "\"sprung_mass\": 36000, \"unsprung_mass\": "
+                             "4000, \"suspension_stiffness\": 8e6, "
+                             "\"tire_stiffness\": 2.4e7}}"
+                       : post ? QC
+                              : NULL;
+    struct ph_http_request req = {.method = method,
+                                  .path = path,
+                                  .content_type =
+                                      post ? "application/json" : NULL,
+                                  .body = body,
+                                  .body_len = body ? strlen(body) : 0,
+                                  .authorization = value,
+                                  .authorizations = count};
+    const char *text;
+    json_t *j = NULL;
+
+    memset(rep, 0, sizeof(*rep));
+    routes_dispatch(&asvc, &req, rep);
+    text = rep->static_body ? rep->static_body : rep->body;
+    if (text != NULL && rep->content_type != NULL &&
+        strstr(rep->content_type, "json") != NULL)
+        j = json_loadb(text, rep->len, 0, NULL);
+    /* Whatever the answer, it never carries the token. */
+    cr_expect(text == NULL || !has(text, rep->len, "TOKEN_for"),
+              "%s %s: the token is in the answer", method, path);
+    return j;
+}
+
+static const char *const PROTECTED[][2] = {
+    {"POST", "/coefficients"},
+    {"POST", "/vehicles"},
+    {"GET", "/vehicles/0000000000000000000000000000000000000000000000000000"
+            "000000000000"},
+    {"HEAD", "/vehicles/0000000000000000000000000000000000000000000000000000"
+             "000000000000"},
+    {"GET", "/openapi.yaml"},
+    {"HEAD", "/openapi.yaml"},
+};
+#define NPROTECTED (sizeof(PROTECTED) / sizeof(PROTECTED[0]))
+
+static void expect_401(json_t *j, const struct ph_http_reply *rep, bool invalid,
+                       const char *what)
+{
+    expect_problem(j, rep, 401, "/problems/unauthorized");
+    cr_expect_str_eq(rep->www_authenticate,
+                     invalid
+                         ? "Bearer realm=\"potholed\", error=\"invalid_token\""
+                         : "Bearer realm=\"potholed\"",
+                     "%s", what);
+    cr_expect_str_eq(rep->allow, "", "%s", what);
+    cr_expect_str_eq(rep->vehicle_id, "", "%s", what);
+}
+
+Test(service_auth, probes_and_metrics_are_open)
+{
+    static const char *const open[][2] = {
+        {"GET", "/livez"},   {"HEAD", "/livez"},  {"GET", "/readyz"},
+        {"HEAD", "/readyz"}, {"GET", "/metrics"}, {"HEAD", "/metrics"}};
+
+    for (size_t i = 0; i < sizeof(open) / sizeof(open[0]); i++) {
+        struct ph_http_reply rep;
+        json_t *j = call_auth(open[i][0], open[i][1], NULL, 0, &rep);
+
+        cr_expect_eq(rep.status, 200, "%s %s", open[i][0], open[i][1]);
+        cr_expect_null(rep.www_authenticate);
+        json_decref(j);
+        service_reply_free(&rep);
+        /* A wrong token on an open route is no reason to refuse. */
+        j = call_auth(open[i][0], open[i][1], "Bearer wrong", 1, &rep);
+        cr_expect_eq(rep.status, 200, "%s %s", open[i][0], open[i][1]);
+        json_decref(j);
+        service_reply_free(&rep);
+    }
+}
+
+Test(service_auth, preflights_need_no_token)
+{
+    static const char *paths[] = {"/coefficients", "/vehicles", "/vehicles/abc",
+                                  "/livez",        "/readyz",   "/metrics",
+                                  "/openapi.yaml"};
+
+    for (size_t i = 0; i < sizeof(paths) / sizeof(paths[0]); i++) {
+        struct ph_http_reply rep;
+
+        call_auth("OPTIONS", paths[i], NULL, 0, &rep);
+        cr_expect_eq(rep.status, 204, "%s", paths[i]);
+        cr_expect_neq(rep.allow[0], '\0');
+        service_reply_free(&rep);
+    }
+}
+
+Test(service_auth, protected_routes_without_a_token_are_401)
+{
+    for (size_t i = 0; i < NPROTECTED; i++) {
+        struct ph_http_reply rep;
+        json_t *j = call_auth(PROTECTED[i][0], PROTECTED[i][1], NULL, 0, &rep);
+
+        expect_401(j, &rep, false, PROTECTED[i][1]);
+        cr_expect_neq(rep.route, PH_ROUTE_NONE, "%s", PROTECTED[i][1]);
+        json_decref(j);
+        service_reply_free(&rep);
+        /* Another scheme is no bearer credential: no error code. */
+        j = call_auth(PROTECTED[i][0], PROTECTED[i][1],
+                      "Basic dXNlcjpwYXNzd29yZA==", 1, &rep);
+        expect_401(j, &rep, false, PROTECTED[i][1]);
+        json_decref(j);
+        service_reply_free(&rep);
+    }
+}
+
+Test(service_auth, the_right_token_reaches_the_handler)
+{
+    /* POST /vehicles is 200: POST /coefficients cached the same car. */
+    static const int want[] = {200, 200, 404, 404, 200, 200};
+    static const char *const spellings[] = {
+        "Bearer " TOKEN,     "bearer " TOKEN,       "BEARER " TOKEN,
+        "Bearer     " TOKEN, " Bearer " TOKEN "  ", "Bearer\t" TOKEN};
+
+    for (size_t s = 0; s < sizeof(spellings) / sizeof(spellings[0]); s++)
+        for (size_t i = 0; i < NPROTECTED; i++) {
+            struct ph_http_reply rep;
+            json_t *j = call_auth(PROTECTED[i][0], PROTECTED[i][1],
+                                  spellings[s], 1, &rep);
+
+            cr_expect_eq(rep.status, want[i], "'%s' %s %s: %d", spellings[s],
+                         PROTECTED[i][0], PROTECTED[i][1], rep.status);
+            cr_expect_null(rep.www_authenticate);
+            json_decref(j);
+            service_reply_free(&rep);
+        }
+}
+
+Test(service_auth, wrong_or_malformed_tokens_are_401_invalid_token)
+{
+    static const char *const bad[] = {
+        "Bearer " TOKEN "x",
+        "Bearer " TOKEN "=",
+        "Bearer 0123456789abcdef-TOKEN_for.tests",  /* a prefix      */
+        "Bearer 0123456789ABCDEF-TOKEN_for.tests~", /* another case  */
+        "Bearer 0123456789abcdef-TOKEN_for.tests!", /* same length   */
+        "Bearer",
+        "Bearer ",
+        "Bearer " TOKEN " " TOKEN,
+        "Bearer \"" TOKEN "\"",
+        "Bearer " TOKEN ",",
+        "Bearer access_token=" TOKEN,
+    };
+
+    for (size_t b = 0; b < sizeof(bad) / sizeof(bad[0]); b++)
+        for (size_t i = 0; i < NPROTECTED; i++) {
+            struct ph_http_reply rep;
+            json_t *j =
+                call_auth(PROTECTED[i][0], PROTECTED[i][1], bad[b], 1, &rep);
+
+            expect_401(j, &rep, true, bad[b]);
+            json_decref(j);
+            service_reply_free(&rep);
+        }
+}
+
+Test(service_auth, two_authorization_headers_are_refused)
+{
+    struct ph_http_reply rep;
+    json_t *j = call_auth("GET", "/openapi.yaml", "Bearer " TOKEN, 2, &rep);
+
+    expect_401(j, &rep, true, "two headers");
+    json_decref(j);
+    service_reply_free(&rep);
+}
+
+/* 404 and 405 come first, as without a token: they are the same for every
+ * client, and the contract documents 401 only where a handler waits. */
+Test(service_auth, routing_answers_come_before_the_token)
+{
+    struct ph_http_reply rep;
+    json_t *j = call_auth("GET", "/nope", NULL, 0, &rep);
+
+    expect_problem(j, &rep, 404, "/problems/not-found");
+    json_decref(j);
+    service_reply_free(&rep);
+    j = call_auth("GET", "/coefficients", NULL, 0, &rep);
+    expect_problem(j, &rep, 405, "/problems/method-not-allowed");
+    json_decref(j);
+    service_reply_free(&rep);
+    j = call_auth("POST", "/livez", NULL, 0, &rep);
+    expect_problem(j, &rep, 405, "/problems/method-not-allowed");
+    json_decref(j);
+    service_reply_free(&rep);
+}
+
+/* routes_authorize alone, as the HTTP layer calls it before a body. */
+Test(service_auth, authorize_decides_from_the_headers_alone)
+{
+    struct ph_http_request req = {.method = "POST", .path = "/coefficients"};
+    struct ph_http_reply rep = {0};
+
+    cr_expect(!routes_authorize(&asvc, &req, &rep));
+    cr_expect_eq(rep.status, 401);
+    cr_expect_eq(rep.route, PH_ROUTE_COEFFICIENTS);
+    service_reply_free(&rep);
+    req.authorization = "Bearer " TOKEN;
+    req.authorizations = 1;
+    cr_expect(routes_authorize(&asvc, &req, &rep));
+    cr_expect_eq(rep.status, 0, "nothing is answered when it may go on");
+    req.authorization = NULL;
+    req.authorizations = 0;
+    req.path = "/nope";
+    cr_expect(routes_authorize(&asvc, &req, &rep), "404 is dispatch's");
+    req.path = "/metrics";
+    req.method = "GET";
+    cr_expect(routes_authorize(&asvc, &req, &rep));
+}
+
+/* Without --auth-token-file an Authorization header changes nothing. */
+Test(service, no_token_configured_ignores_authorization)
+{
+    struct ph_http_request req = {.method = "GET",
+                                  .path = "/openapi.yaml",
+                                  .authorization = "Bearer anything",
+                                  .authorizations = 2};
+    struct ph_http_reply rep = {0};
+
+    routes_dispatch(&svc, &req, &rep);
+    cr_expect_eq(rep.status, 200);
+    cr_expect_null(rep.www_authenticate);
+    service_reply_free(&rep);
 }
