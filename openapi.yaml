@@ -49,7 +49,7 @@ info:
     |---|---|---|
     | 400 | `/problems/malformed-json` | Malformed JSON (the detail gives line and column; duplicate keys, invalid UTF-8, nesting too deep) |
     | 400 | `/problems/bad-request` | Bad request (the body could not be read) |
-    | 401 | `/problems/unauthorized` | Unauthorized (reserved: no operation requires credentials today) |
+    | 401 | `/problems/unauthorized` | Unauthorized (a protected operation without the right bearer token, when the daemon has one) |
     | 404 | `/problems/not-found` | Not found (no such path) |
     | 404 | `/problems/unknown-vehicle` | Vehicle not in the cache |
     | 405 | `/problems/method-not-allowed` | Method not allowed (with `Allow`) |
@@ -75,8 +75,21 @@ info:
 
     **CORS.** When the daemon is started with `--cors-origin` and a
     request's `Origin` is allowed, the preflight (`OPTIONS`) carries
-    `Access-Control-Allow-Origin`, `-Methods`, `-Headers` and `-Max-Age`;
-    `Allow` is always there.
+    `Access-Control-Allow-Origin`, `-Methods`, `-Headers` (`Content-Type,
+    Authorization`) and `-Max-Age`; `Allow` is always there.
+
+    **Authentication.** Off by default. A daemon started with
+    `--auth-token-file` requires `Authorization: Bearer <token>` (RFC 6750;
+    the scheme in any case) on the operations that carry the `bearerAuth`
+    security requirement: `POST /coefficients`, `POST /vehicles`,
+    `GET /vehicles/{id}` and `GET /openapi.yaml` (and their `HEAD`).
+    `/livez`, `/readyz`, `/metrics` and every `OPTIONS` preflight stay open.
+    Without the token, or with a wrong one, they answer 401 `unauthorized`
+    with `WWW-Authenticate: Bearer realm="potholed"`, plus
+    `error="invalid_token"` when a bearer credential was sent and refused.
+    Routing comes first: an unknown path is still 404, a wrong method still
+    405. The daemon speaks plain HTTP: run it behind a TLS-terminating proxy
+    whenever the token crosses a network (SECURITY.md).
 servers:
   - url: http://127.0.0.1:8080
     description: the daemon's default bind address and port (`--bind`, `--port`)
@@ -109,6 +122,8 @@ paths:
   /coefficients:
     post:
       operationId: computeCoefficients
+      security:
+        - bearerAuth: []
       tags: [compute]
       summary: Compute the contact-force coefficients of one passage
       description: |
@@ -166,6 +181,8 @@ paths:
                   value: {"vehicle_id":"9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987","dofs":2,"contacts":1,"contact_positions":[0.0],"modes":[{"frequency_hz":2.0474349837805916,"modal_mass":34042.199708009415,"modal_stiffness":5633750.2607058855,"scaling":[1.0537142561516399],"shape":[0.96892659209833554,0.24734845688765872]},{"frequency_hz":14.285633759783408,"modal_mass":4025.7248202924761,"modal_stiffness":32434174.267595991,"scaling":[0.73966277220166476],"shape":[-0.028353141521529936,0.99959796886841457]}],"lemma_residual":1.5522042910257976e-16,"statically_determinate":true,"static_contact_forces":[392266.0],"speed":20.0,"reference_time":0.059999999999999998,"harmonics":[{"frequency_hz":2.0474349837805916,"modes":[0],"gamma":0.12284609902683549,"phi":0.38219082675576543,"alpha":[62552.30286231247],"coefficients":[23906.916346424234],"phase":[1.9567287290197672],"envelope":[23906.916346424234]},{"frequency_hz":14.285633759783408,"modes":[1],"gamma":0.85713802558700447,"phi":1.6354084299507154,"alpha":[177447.69713768759],"coefficients":[290199.45977431571],"phase":[-2.0196104560880968],"envelope":[290199.45977431571]}],"peak_bound":[314106.37612073997],"rms":[205897.14313523099],"warnings":[],"cache":"miss"}
         '400':
           $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
         '404':
           $ref: '#/components/responses/UnknownVehicle'
         '405':
@@ -191,6 +208,8 @@ paths:
   /vehicles:
     post:
       operationId: cacheVehicle
+      security:
+        - bearerAuth: []
       tags: [vehicles]
       summary: Decompose a vehicle and cache it
       description: |
@@ -248,6 +267,8 @@ paths:
                   value: {"vehicle_id":"9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987","dofs":2,"contacts":1,"contact_positions":[0.0],"modes":[{"frequency_hz":2.0474349837805916,"modal_mass":34042.199708009415,"modal_stiffness":5633750.2607058855,"scaling":[1.0537142561516399],"shape":[0.96892659209833554,0.24734845688765872]},{"frequency_hz":14.285633759783408,"modal_mass":4025.7248202924761,"modal_stiffness":32434174.267595991,"scaling":[0.73966277220166476],"shape":[-0.028353141521529936,0.99959796886841457]}],"lemma_residual":1.5522042910257976e-16,"statically_determinate":true,"static_contact_forces":[392266.0]}
         '400':
           $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
         '405':
           $ref: '#/components/responses/MethodNotAllowed'
         '413':
@@ -273,6 +294,8 @@ paths:
       - $ref: '#/components/parameters/VehicleIdPath'
     get:
       operationId: getVehicle
+      security:
+        - bearerAuth: []
       tags: [vehicles]
       summary: The document of a cached vehicle
       responses:
@@ -284,6 +307,8 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/VehicleDocument'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
         '404':
           $ref: '#/components/responses/VehicleNotFound'
         '405':
@@ -400,6 +425,8 @@ paths:
   /openapi.yaml:
     get:
       operationId: openapi
+      security:
+        - bearerAuth: []
       tags: [operations]
       summary: This document
       responses:
@@ -411,6 +438,8 @@ paths:
             application/yaml:
               schema:
                 type: string
+        '401':
+          $ref: '#/components/responses/Unauthorized'
         '405':
           $ref: '#/components/responses/MethodNotAllowed'
         '500':
@@ -426,6 +455,16 @@ paths:
           $ref: '#/components/responses/Preflight'
 
 components:
+  securitySchemes:
+    bearerAuth:
+      type: http
+      scheme: bearer
+      description: |
+        The token of the file given to `--auth-token-file`
+        (`POTHOLED_AUTH_TOKEN_FILE`), read once at start-up: 16 to 1024
+        characters of RFC 6750's b64token alphabet. Required only when the
+        daemon was started with it; without it every operation is open.
+
   parameters:
     VehicleIdPath:
       name: id
@@ -457,9 +496,15 @@ components:
       schema:
         type: string
     AccessControlAllowHeaders:
-      description: The request headers a client may send (at least `Content-Type`); only when the origin is allowed.
+      description: The request headers a client may send (`Content-Type, Authorization`); only when the origin is allowed.
       schema:
         type: string
+    WWWAuthenticate:
+      description: 'The bearer challenge of RFC 6750: `Bearer realm="potholed"`, with `error="invalid_token"` when a bearer credential was sent and refused.'
+      required: true
+      schema:
+        type: string
+        pattern: ^Bearer realm="potholed"(, error="invalid_token")?$
     AccessControlMaxAge:
       description: Seconds a preflight may be cached; only when the origin is allowed.
       schema:
@@ -636,6 +681,34 @@ components:
                       - /problems/internal-error
                   status:
                     const: 500
+    Unauthorized:
+      description: |
+        The daemon was started with `--auth-token-file` and the request
+        carries no bearer token (no `Authorization`, or another scheme),
+        a malformed one, a wrong one, or more than one `Authorization`
+        header. A request with a body is refused from its headers, before
+        the body is read, and the connection is then closed.
+      headers:
+        WWW-Authenticate:
+          $ref: '#/components/headers/WWWAuthenticate'
+      content:
+        application/problem+json:
+          schema:
+            allOf:
+              - $ref: '#/components/schemas/Problem'
+              - properties:
+                  type:
+                    const: /problems/unauthorized
+                  status:
+                    const: 401
+          examples:
+            missing:
+              value:
+                type: /problems/unauthorized
+                title: Unauthorized
+                status: 401
+                detail: 'this route needs a bearer token: send Authorization: Bearer <token>'
+                errors: []
     Draining:
       description: The daemon is shutting down and takes no new work.
       content:

@@ -1449,6 +1449,49 @@ Test(cli, unknown_flag_is_named)
     cli_free(&r);
 }
 
+/* serve refuses to start on a token file it cannot use: exit 2, a message
+ * naming the flag or variable, and never the token, before listening. */
+Test(cli, serve_refuses_a_bad_token_file)
+{
+    static const char *const contents[] = {"", "two words-SECRET-x-x-x\n",
+                                           "SECRET\n", "a-SECRET-x-x-x\n\n"};
+    char path[64];
+    struct cli_run r;
+
+    for (size_t i = 0; i <= sizeof(contents) / sizeof(contents[0]); i++) {
+        char env[128];
+        struct cli_opts o = NO_INPUT;
+
+        snprintf(path, sizeof(path), "/tmp/potholed-cli-token-XXXXXX");
+        if (i < sizeof(contents) / sizeof(contents[0])) {
+            int fd = mkstemp(path);
+
+            cr_assert_geq(fd, 0);
+            cr_assert_eq(write(fd, contents[i], strlen(contents[i])),
+                         (ssize_t)strlen(contents[i]));
+            close(fd);
+        } else {
+            snprintf(path, sizeof(path), "/tmp/potholed-cli-no-such-file");
+        }
+        cli_run(&r, &NO_INPUT,
+                ARGS("serve", "--port", "0", "--auth-token-file", path));
+        cr_expect_eq(r.exit_status, 2, "case %zu: %d", i, r.exit_status);
+        cr_expect(strstr(r.err, "--auth-token-file") != NULL, "%s", r.err);
+        cr_expect(strstr(r.err, "SECRET") == NULL, "%s", r.err);
+        cr_expect(strstr(r.err, "listening") == NULL, "%s", r.err);
+        cli_free(&r);
+        snprintf(env, sizeof(env), "POTHOLED_AUTH_TOKEN_FILE=%s", path);
+        o.extra_env = env;
+        cli_run(&r, &o, ARGS("serve", "--port", "0"));
+        cr_expect_eq(r.exit_status, 2, "case %zu: %d", i, r.exit_status);
+        cr_expect(strstr(r.err, "POTHOLED_AUTH_TOKEN_FILE") != NULL, "%s",
+                  r.err);
+        cr_expect(strstr(r.err, "SECRET") == NULL, "%s", r.err);
+        cli_free(&r);
+        unlink(path);
+    }
+}
+
 /* ---- internal failure -------------------------------------------------- */
 
 #ifdef CLI_ASAN
