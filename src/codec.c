@@ -660,6 +660,23 @@ static void decode_curves(struct dec *d, json_t *o, struct ph_query *q)
                                     PH_MAX_SPEED, &q->speeds);
 }
 
+/*
+ * What jansson says about a document it refuses.  Its texts describe the
+ * client's bytes ("'}' expected near 'x'") and pass through, except the one
+ * that names jansson's own API (JSON_ALLOW_NUL): a problem document says
+ * nothing about the libraries behind it.
+ */
+static const char *json_reason(const json_error_t *err)
+{
+    switch (json_error_code(err)) {
+    case json_error_null_character:
+    case json_error_null_byte_in_key:
+        return "a string holds \\u0000, which is not accepted";
+    default:
+        return err->text;
+    }
+}
+
 /* Parses buf into a root object, or records why not. */
 static json_t *parse(struct dec *d, const char *buf, size_t len)
 {
@@ -673,7 +690,7 @@ static json_t *parse(struct dec *d, const char *buf, size_t len)
             ec == json_error_numeric_overflow ? PH_E_INVALID : PH_E_JSON_SYNTAX;
 
         error_fail(d->pb, code, NULL, "line %d, column %d: %s", err.line,
-                   err.column, err.text);
+                   err.column, json_reason(&err));
         return NULL;
     }
     if (!json_is_object(root)) {

@@ -17,9 +17,10 @@
 
 #include "harness.h"
 
-#define TOKEN     "itTOKEN-7f3a9c1e0b2d4f6a8c0e2b4d6f8a0c1e_x.y~z+/=="
-#define AUTH      "Authorization: Bearer " TOKEN
-#define WRONG     "Authorization: Bearer itTOKEN-7f3a9c1e0b2d4f6a8c0e2b4d6f8a0c1e_x.y~z+/="
+#define TOKEN "itTOKEN-7f3a9c1e0b2d4f6a8c0e2b4d6f8a0c1e_x.y~z+/=="
+#define AUTH  "Authorization: Bearer " TOKEN
+#define WRONG                                                                  \
+    "Authorization: Bearer itTOKEN-7f3a9c1e0b2d4f6a8c0e2b4d6f8a0c1e_x.y~z+/="
 #define CHALLENGE "Bearer realm=\"potholed\""
 #define INVALID   "Bearer realm=\"potholed\", error=\"invalid_token\""
 #define ORIGIN    "https://dash.example"
@@ -142,8 +143,8 @@ Test(http_auth, no_token_or_a_wrong_one_is_401_with_a_challenge,
      .fini = cleanup, .timeout = 60)
 {
     static const char *const wrong[] = {
-        WRONG, "Authorization: Bearer " TOKEN "A",
-        "Authorization: Bearer", "Authorization: Bearer " TOKEN " extra",
+        WRONG, "Authorization: Bearer " TOKEN "A", "Authorization: Bearer",
+        "Authorization: Bearer " TOKEN " extra",
         "Authorization: bearer itTOKEN"};
     struct hx_daemon d;
     struct hx_resp r;
@@ -265,8 +266,9 @@ Test(http_auth, refusals_are_counted_and_keep_the_connection, .fini = cleanup,
         hx_resp_free(&r);
     }
     curl_easy_cleanup(curl);
-    cr_assert_eq(hx_scrape(&d, "potholed_requests_total{route=\"/openapi.yaml\","
-                               "status=\"401\"}"),
+    cr_assert_eq(hx_scrape(&d,
+                           "potholed_requests_total{route=\"/openapi.yaml\","
+                           "status=\"401\"}"),
                  3.0);
     {
         const struct op post = {"POST", "/coefficients", true};
@@ -275,8 +277,9 @@ Test(http_auth, refusals_are_counted_and_keep_the_connection, .fini = cleanup,
         cr_assert_eq(r.status, 401);
         hx_resp_free(&r);
     }
-    cr_assert_eq(hx_scrape(&d, "potholed_requests_total{route=\"/coefficients\","
-                               "status=\"401\"}"),
+    cr_assert_eq(hx_scrape(&d,
+                           "potholed_requests_total{route=\"/coefficients\","
+                           "status=\"401\"}"),
                  1.0);
     hx_stop(&d, 10.0);
 }
@@ -318,8 +321,9 @@ Test(http_auth, a_body_without_the_token_is_not_read, .fini = cleanup,
         free(buf);
         close(fd);
     }
-    cr_assert_eq(hx_scrape(&d, "potholed_requests_total{route=\"/coefficients\","
-                               "status=\"413\"}"),
+    cr_assert_eq(hx_scrape(&d,
+                           "potholed_requests_total{route=\"/coefficients\","
+                           "status=\"413\"}"),
                  0.0);
     hx_stop(&d, 10.0);
 }
@@ -329,13 +333,13 @@ Test(http_auth, cors_lets_a_dashboard_send_the_token, .fini = cleanup,
 {
     struct hx_daemon d;
     struct hx_resp r;
-    struct hx_req pre = {
-        .method = "OPTIONS",
-        .path = "/coefficients",
-        .headers = HX_FLAGS("Origin: " ORIGIN,
-                            "Access-Control-Request-Method: POST",
-                            "Access-Control-Request-Headers: "
-                            "authorization, content-type")};
+    struct hx_req pre = {.method = "OPTIONS",
+                         .path = "/coefficients",
+                         .headers =
+                             HX_FLAGS("Origin: " ORIGIN,
+                                      "Access-Control-Request-Method: POST",
+                                      "Access-Control-Request-Headers: "
+                                      "authorization, content-type")};
     const struct op post = {"POST", "/coefficients", true};
     const char *v;
 
@@ -353,8 +357,8 @@ Test(http_auth, cors_lets_a_dashboard_send_the_token, .fini = cleanup,
     cr_assert_eq(r.status, 401);
     cr_assert_str_eq(hx_header(&r, "Access-Control-Allow-Origin"), ORIGIN);
     v = hx_header(&r, "Access-Control-Expose-Headers");
-    cr_assert(v != NULL && has_ci(v, "WWW-Authenticate"),
-              "Expose-Headers %s", v);
+    cr_assert(v != NULL && has_ci(v, "WWW-Authenticate"), "Expose-Headers %s",
+              v);
     hx_resp_free(&r);
     send_op(&d, &post, "Origin: " ORIGIN, AUTH, &r);
     cr_assert_eq(r.status, 200, "%ld %.300s", r.status, r.body);
@@ -365,8 +369,7 @@ Test(http_auth, cors_lets_a_dashboard_send_the_token, .fini = cleanup,
 
 /* Every request above, and the token in a query string, leave no trace of
  * it on stderr, in the JSON and in the text access log alike. */
-Test(http_auth, the_token_never_reaches_the_log, .fini = cleanup,
-     .timeout = 60)
+Test(http_auth, the_token_never_reaches_the_log, .fini = cleanup, .timeout = 60)
 {
     static const char *const formats[] = {"json", "text"};
 
