@@ -309,16 +309,22 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
         if (svc->cfg.auth &&
             (declared > 0 || MHD_lookup_connection_value(
                                  c, MHD_HEADER_KIND, "Transfer-Encoding"))) {
-            /* Without the token, not one byte of a body is buffered: the
-             * 401 goes out before the body is read, and the connection
-             * closes after it (libmicrohttpd closes after any answer
-             * queued this early).  A request without a body gets its 401
-             * from routes_dispatch and keeps its connection. */
+            /* Only a client with the token can make the daemon buffer a
+             * body: a 401, and any answer that does not depend on the body
+             * (404, 405, OPTIONS, the GET routes), goes out before the body
+             * is read, and the connection closes after it (libmicrohttpd
+             * closes after any answer queued this early).  A request
+             * without a body is answered as usual and keeps its
+             * connection. */
             struct ph_http_request req = request_of(svc, c, method, url);
             struct ph_http_reply rep = {0};
 
             if (!routes_authorize(svc, &req, &rep))
                 return answer(svc, c, method, url, st, &rep, true);
+            if (!routes_takes_body(&req)) {
+                routes_dispatch(svc, &req, &rep);
+                return answer(svc, c, method, url, st, &rep, true);
+            }
         }
         if (declared > (long long)st->max) {
             char msg[128];

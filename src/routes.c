@@ -131,6 +131,14 @@ bool routes_authorize(const struct ph_service *svc,
     return false;
 }
 
+bool routes_takes_body(const struct ph_http_request *req)
+{
+    const struct route *r = lookup(req->path);
+
+    return r != NULL && strcmp(r->method, "POST") == 0 &&
+           strcmp(req->method, "POST") == 0;
+}
+
 const char *routes_allow(const char *path)
 {
     for (size_t i = 0; i < NROUTES; i++)

@@ -93,6 +93,14 @@ bool routes_authorize(const struct ph_service *svc,
                       const struct ph_http_request *req,
                       struct ph_http_reply *reply);
 
+/*
+ * True when the request's answer depends on its body: a POST to a route
+ * that answers POST.  Every other answer (404, 405, OPTIONS, the GET
+ * routes) is the same whatever body comes, so the HTTP layer may give it
+ * without reading one.
+ */
+bool routes_takes_body(const struct ph_http_request *req);
+
 /* The Allow header of a path ("" when the path is unknown). */
 const char *routes_allow(const char *path);
 

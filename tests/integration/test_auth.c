@@ -287,7 +287,10 @@ Test(http_auth, refusals_are_counted_and_keep_the_connection, .fini = cleanup,
 /*
  * Without the token a body is refused from the headers: a declared body
  * far over --max-body-bytes is a 401, not a 413, and a chunked body gets
- * its 401 before the first chunk is sent; the connection closes.
+ * its 401 before the first chunk is sent; the connection closes.  An
+ * answer that does not depend on the body (404, 405, an open route, a
+ * preflight) goes out before the body too, so that no client without the
+ * token can make the daemon hold a body.
  */
 Test(http_auth, a_body_without_the_token_is_not_read, .fini = cleanup,
      .timeout = 60)
@@ -297,7 +300,16 @@ Test(http_auth, a_body_without_the_token_is_not_read, .fini = cleanup,
         "application/json\r\nContent-Length: 900000000\r\n\r\n",
         "POST /vehicles HTTP/1.1\r\nHost: x\r\nContent-Type: "
         "application/json\r\nTransfer-Encoding: chunked\r\n\r\n",
-        "GET /openapi.yaml HTTP/1.1\r\nHost: x\r\nContent-Length: 5\r\n\r\n"};
+        "GET /openapi.yaml HTTP/1.1\r\nHost: x\r\nContent-Length: 5\r\n\r\n",
+        "POST /nope HTTP/1.1\r\nHost: x\r\nContent-Type: "
+        "application/json\r\nContent-Length: 900000000\r\n\r\n",
+        "POST /livez HTTP/1.1\r\nHost: x\r\nContent-Type: "
+        "application/json\r\nContent-Length: 900000000\r\n\r\n",
+        "GET /metrics HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: "
+        "chunked\r\n\r\n",
+        "OPTIONS /coefficients HTTP/1.1\r\nHost: x\r\nContent-Length: "
+        "900000000\r\n\r\n"};
+    static const long status[] = {401, 401, 401, 404, 405, 200, 204};
     struct hx_daemon d;
 
     start(&d, NULL, NULL);
@@ -314,16 +326,17 @@ Test(http_auth, a_body_without_the_token_is_not_read, .fini = cleanup,
         buf = hx_raw_read(fd, 5.0, 1, &len, &closed);
         cr_assert_neq(hx_parse_response(buf, len, closed, &r), 0,
                       "case %zu: no answer before the body: %s", i, buf);
-        cr_assert_eq(r.status, 401, "case %zu: %ld", i, r.status);
-        cr_assert_str_eq(hx_header(&r, "WWW-Authenticate"), CHALLENGE);
+        cr_assert_eq(r.status, status[i], "case %zu: %ld", i, r.status);
+        if (status[i] == 401)
+            cr_assert_str_eq(hx_header(&r, "WWW-Authenticate"), CHALLENGE);
         cr_assert_str_eq(hx_header(&r, "Connection"), "close");
         hx_resp_free(&r);
         free(buf);
         close(fd);
     }
-    cr_assert_eq(hx_scrape(&d,
-                           "potholed_requests_total{route=\"/coefficients\","
-                           "status=\"413\"}"),
+    /* The HTTP layer counts its own 413s under "unknown". */
+    cr_assert_eq(hx_scrape(&d, "potholed_requests_total{route=\"unknown\","
+                               "status=\"413\"}"),
                  0.0);
     hx_stop(&d, 10.0);
 }

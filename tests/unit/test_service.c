@@ -661,6 +661,28 @@ Test(service_auth, authorize_decides_from_the_headers_alone)
     cr_expect(routes_authorize(&asvc, &req, &rep));
 }
 
+Test(service, only_a_post_to_a_post_route_takes_a_body)
+{
+    static const struct {
+        const char *method, *path;
+        bool takes;
+    } cases[] = {
+        {"POST", "/coefficients", true},  {"POST", "/vehicles", true},
+        {"GET", "/coefficients", false},  {"OPTIONS", "/vehicles", false},
+        {"POST", "/livez", false},        {"GET", "/livez", false},
+        {"POST", "/vehicles/abc", false}, {"POST", "/nope", false},
+        {"GET", "/openapi.yaml", false},
+    };
+
+    for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
+        struct ph_http_request req = {.method = cases[i].method,
+                                      .path = cases[i].path};
+
+        cr_expect_eq(routes_takes_body(&req), cases[i].takes, "%s %s",
+                     cases[i].method, cases[i].path);
+    }
+}
+
 /* Without --auth-token-file an Authorization header changes nothing. */
 Test(service, no_token_configured_ignores_authorization)
 {
