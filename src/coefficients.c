@@ -96,6 +96,38 @@ static double road_extent(const struct ph_road *road, double width)
     return road->extent;
 }
 
+/* S[j] = passage_sum(md, j, v) for every mode. */
+static void passage_sums(const struct ph_modal *md, double v,
+                         double complex *S)
+{
+    for (size_t j = 0; j < md->n; j++)
+        S[j] = passage_sum(md, j, v);
+}
+
+/* coefficients_modal with the passage sums S at v given: along a curve
+ * against b/v the speed, hence S, is the same at every point, and along a
+ * speed curve alpha needs the same S (eq. 33) as the coefficients. */
+static void modal_from_sums(const struct ph_modal *md,
+                            const struct ph_road *road, double v, double width,
+                            const double complex *S, double complex *c,
+                            double *t_free)
+{
+    size_t n = md->n, m = md->m;
+    double tf = (road_extent(road, width) + md->l_max) / v;
+
+    for (size_t j = 0; j < n; j++) {
+        double w = md->omega[j];
+        /* -i S_j w R(w) e^{i w t_free}, the last two in one factor. */
+        double complex base =
+            -I * S[j] * irregularity_road_spectrum_at(road, w, v, width, tf);
+
+        for (size_t p = 0; p < m; p++)
+            c[j * m + p] = md->ak[j * m + p] * base;
+    }
+    if (t_free != NULL)
+        *t_free = tf;
+}
+
 void coefficients_modal(const struct ph_modal *md, const struct ph_road *road,
                         double v, double width, double complex *c,
                         double *t_free)
@@ -130,15 +162,14 @@ void coefficients_amplitudes(const struct ph_grouping *g, size_t m,
         }
 }
 
-/* alpha_hp(v) = a_ref abs(sum_{j in h} a_jp k~_j S_j)  (eq. 33). */
+/* alpha_hp(v) = a_ref abs(sum_{j in h} a_jp k~_j S_j)  (eq. 33), from the
+ * passage sums S at v. */
 static void alphas(const struct ph_modal *md, const struct ph_grouping *g,
-                   double a_ref, double v, double complex *S, double *out,
+                   double a_ref, const double complex *S, double *out,
                    size_t stride)
 {
     size_t m = md->m;
 
-    for (size_t j = 0; j < md->n; j++)
-        S[j] = passage_sum(md, j, v);
     for (size_t h = 0; h < g->count; h++)
         for (size_t p = 0; p < m; p++) {
             double complex s = 0.0;
@@ -197,7 +228,8 @@ static ph_status curves_b_over_v(const struct ph_modal *md,
                                  const struct ph_road *road,
                                  const struct ph_grouping *g,
                                  const struct ph_query *q, double complex *c,
-                                 double *C, struct ph_curves *cv)
+                                 double complex *S, double *C,
+                                 struct ph_curves *cv)
 {
     size_t H = g->count, m = md->m, k = q->b_over_v.points;
     const struct ph_irregularity *irr = &road->items[0];
@@ -208,6 +240,7 @@ static ph_status curves_b_over_v(const struct ph_modal *md,
     cv->coef_bv = malloc(H * m * k * sizeof(double));
     if (!cv->b_over_v || !cv->phi || !cv->coef_bv)
         return PH_E_NOMEM;
+    passage_sums(md, q->speed, S); /* the speed is the curve's throughout */
     for (size_t i = 0; i < k; i++) {
         double bv = coefficients_grid_point(&q->b_over_v, i);
 
@@ -215,7 +248,7 @@ static ph_status curves_b_over_v(const struct ph_modal *md,
         for (size_t h = 0; h < H; h++)
             cv->phi[h * k + i] = irregularity_phi(irr, g->frequency_hz[h] * bv);
         /* The width varies, the depth and shape stay (Figs. 6, 7). */
-        coefficients_modal(md, road, q->speed, bv * q->speed, c, NULL);
+        modal_from_sums(md, road, q->speed, bv * q->speed, S, c, NULL);
         coefficients_amplitudes(g, m, c, C);
         for (size_t hp = 0; hp < H * m; hp++)
             cv->coef_bv[hp * k + i] = C[hp];
@@ -227,7 +260,8 @@ static ph_status curves_speed(const struct ph_modal *md,
                               const struct ph_road *road,
                               const struct ph_grouping *g,
                               const struct ph_query *q, double complex *c,
-                              double *C, struct ph_curves *cv)
+                              double complex *S, double *C,
+                              struct ph_curves *cv)
 {
     size_t H = g->count, m = md->m, k = q->speeds.points;
     bool single = road->count == 1;
@@ -243,10 +277,11 @@ static ph_status curves_speed(const struct ph_modal *md,
         double v = coefficients_grid_point(&q->speeds, i);
 
         cv->speed[i] = v;
-        /* alpha (Fig. 11) needs only S_j: c's storage serves as S. */
+        /* alpha (Fig. 11) and the coefficients share S_j at v. */
+        passage_sums(md, v, S);
         if (single)
-            alphas(md, g, road->items[0].amplitude, v, c, cv->alpha + i, k);
-        coefficients_modal(md, road, v, 0.0, c, NULL);
+            alphas(md, g, road->items[0].amplitude, S, cv->alpha + i, k);
+        modal_from_sums(md, road, v, 0.0, S, c, NULL);
         coefficients_amplitudes(g, m, c, C);
         for (size_t hp = 0; hp < H * m; hp++)
             cv->coef_speed[hp * k + i] = C[hp];
@@ -265,8 +300,10 @@ static ph_status fill_harmonics(const struct ph_modal *md,
     size_t m = md->m;
     bool single = road->count == 1;
 
-    if (single)
-        alphas(md, g, road->items[0].amplitude, q->speed, S, alpha_all, 1);
+    if (single) {
+        passage_sums(md, q->speed, S);
+        alphas(md, g, road->items[0].amplitude, S, alpha_all, 1);
+    }
     for (size_t h = 0; h < g->count; h++) {
         struct ph_harmonic *hm = &r->harmonics[h];
 
@@ -378,13 +415,13 @@ ph_status coefficients_compute(const struct ph_modal *md,
 
     if (q->want_b_over_v) {
         r.has_b_over_v = true;
-        st = curves_b_over_v(md, road, &g, q, c, C, &r.curves);
+        st = curves_b_over_v(md, road, &g, q, c, S, C, &r.curves);
         if (st != PH_OK)
             goto done;
     }
     if (q->want_speed) {
         r.has_speed = true;
-        st = curves_speed(md, road, &g, q, c, C, &r.curves);
+        st = curves_speed(md, road, &g, q, c, S, C, &r.curves);
     }
 
 done:

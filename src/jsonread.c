@@ -5,7 +5,7 @@
  * builds with JSON_REJECT_DUPLICATES | JSON_DECODE_ANY, for the codec to
  * walk.  It exists because jansson's reader went through a character
  * stream a byte at a time: 170 instructions a byte, two fifths of a small
- * request's whole cost (bench/README.md).  This one scans the buffer in
+ * request's whole cost (README, Benchmark).  This one scans the buffer in
  * place: plain strings are copied once, numbers are checked against the
  * grammar and then converted by strtod (reals) or by hand (integers).
  *

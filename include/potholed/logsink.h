@@ -6,8 +6,9 @@
  * logsink_start has run, lines are gathered in one bounded buffer and
  * written whole, in the order they were given, by whichever comes first:
  * the buffer filling up, or a flusher thread every LOGSINK_FLUSH_MS.  One
- * write(2) a request was a fifth of a small request's cost (bench/README.md);
- * batched, it is one write for hundreds of lines.  The price: a line can
+ * write(2) a line was the only system call a request made beyond the bare
+ * server's (strace, README's Benchmark); batched, it is one write for
+ * hundreds of lines.  The price: a line can
  * reach stderr up to LOGSINK_FLUSH_MS late, and lines still in the buffer
  * are lost if the process is killed (SIGKILL, a crash).  logsink_stop
  * flushes everything, so a drained exit loses nothing.
