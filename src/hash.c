@@ -12,16 +12,54 @@
 
 static const char TAG[] = "potholed-vehicle-v1"; /* hashed with its NUL */
 
-static int put_u64(EVP_MD_CTX *ctx, uint64_t x)
+/* The canonical bytes gather here and reach the digest a kilobyte at a
+ * time: one EVP_DigestUpdate per number cost more than the hashing. */
+struct sink {
+    EVP_MD_CTX *md;
+    size_t len;
+    unsigned char buf[1024];
+};
+
+static int sink_flush(struct sink *ctx)
+{
+    int ok = ctx->len == 0 || EVP_DigestUpdate(ctx->md, ctx->buf, ctx->len);
+
+    ctx->len = 0;
+    return ok;
+}
+
+static int put_bytes(struct sink *ctx, const void *p, size_t n)
+{
+    const unsigned char *b = p;
+
+    while (n > 0) {
+        size_t k = sizeof(ctx->buf) - ctx->len;
+
+        if (k == 0) {
+            if (!sink_flush(ctx))
+                return 0;
+            continue;
+        }
+        if (k > n)
+            k = n;
+        memcpy(ctx->buf + ctx->len, b, k);
+        ctx->len += k;
+        b += k;
+        n -= k;
+    }
+    return 1;
+}
+
+static int put_u64(struct sink *ctx, uint64_t x)
 {
     unsigned char b[8];
 
     for (int i = 0; i < 8; i++)
         b[i] = (unsigned char)(x >> (8 * i));
-    return EVP_DigestUpdate(ctx, b, sizeof(b));
+    return put_bytes(ctx, b, sizeof(b));
 }
 
-static int put_doubles(EVP_MD_CTX *ctx, const double *a, size_t count)
+static int put_doubles(struct sink *ctx, const double *a, size_t count)
 {
     for (size_t i = 0; i < count; i++) {
         double d = a[i] == 0.0 ? 0.0 : a[i]; /* -0 and +0 hash alike */
@@ -51,26 +89,25 @@ ph_status hash_vehicle(const struct ph_vehicle *v,
                        char id[PH_VEHICLE_ID_LEN + 1])
 {
     static const char hex[] = "0123456789abcdef";
-    EVP_MD_CTX *ctx = EVP_MD_CTX_new();
+    struct sink sink = {EVP_MD_CTX_new(), 0, {0}}, *ctx = &sink;
     unsigned char md[EVP_MAX_MD_SIZE], flag = v->gravity != NULL;
     unsigned int len = 0;
     size_t n = v->n, m = v->m;
     int ok;
 
     pthread_once(&sha256_once, fetch_sha256);
-    if (ctx == NULL || sha256 == NULL) {
-        EVP_MD_CTX_free(ctx);
+    if (sink.md == NULL || sha256 == NULL) {
+        EVP_MD_CTX_free(sink.md);
         return PH_E_INTERNAL;
     }
-    ok = EVP_DigestInit_ex(ctx, sha256, NULL) &&
-         EVP_DigestUpdate(ctx, TAG, sizeof(TAG)) && put_u64(ctx, n) &&
+    ok = EVP_DigestInit_ex(sink.md, sha256, NULL) &&
+         put_bytes(ctx, TAG, sizeof(TAG)) && put_u64(ctx, n) &&
          put_u64(ctx, m) && put_doubles(ctx, v->M, n * n) &&
          put_doubles(ctx, v->Kbar, n * n) && put_doubles(ctx, v->Sv, m * n) &&
          put_doubles(ctx, v->Kint, m * m) && put_doubles(ctx, v->l, m) &&
-         EVP_DigestUpdate(ctx, &flag, 1) &&
-         (!flag || EVP_DigestUpdate(ctx, v->gravity, n)) &&
-         EVP_DigestFinal_ex(ctx, md, &len);
-    EVP_MD_CTX_free(ctx);
+         put_bytes(ctx, &flag, 1) && (!flag || put_bytes(ctx, v->gravity, n)) &&
+         sink_flush(ctx) && EVP_DigestFinal_ex(sink.md, md, &len);
+    EVP_MD_CTX_free(sink.md);
     if (!ok || len != PH_VEHICLE_ID_LEN / 2)
         return PH_E_INTERNAL;
     for (unsigned int i = 0; i < len; i++) {
