@@ -776,6 +776,79 @@ int hx_connect(unsigned port)
     return fd;
 }
 
+int hx_connect_from(unsigned port, const char *src)
+{
+    struct sockaddr_in a;
+    int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+
+    if (fd < 0)
+        return -1;
+    memset(&a, 0, sizeof(a));
+    a.sin_family = AF_INET;
+    if (inet_pton(AF_INET, src, &a.sin_addr) != 1 ||
+        bind(fd, (struct sockaddr *)&a, sizeof(a)) != 0) {
+        int e = errno;
+
+        close(fd);
+        errno = e;
+        return -1;
+    }
+    a.sin_port = htons((uint16_t)port);
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (connect(fd, (struct sockaddr *)&a, sizeof(a)) != 0) {
+        int e = errno;
+
+        close(fd);
+        errno = e;
+        return -1;
+    }
+    {
+        struct timeval tv = {10, 0};
+
+        setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof(tv));
+    }
+    return fd;
+}
+
+size_t hx_send_lenient(int fd, const void *s, size_t len)
+{
+    const char *p = s;
+    size_t done = 0;
+
+    while (done < len) {
+        ssize_t w = send(fd, p + done, len - done, MSG_NOSIGNAL);
+
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0)
+            break; /* EPIPE, ECONNRESET, or the send timeout */
+        done += (size_t)w;
+    }
+    return done;
+}
+
+bool hx_peer_closed(int fd)
+{
+    char sink[4096];
+
+    for (;;) {
+        struct pollfd pf = {fd, POLLIN, 0};
+        ssize_t got;
+
+        if (poll(&pf, 1, 0) <= 0)
+            return false;
+        if (pf.revents & (POLLHUP | POLLERR))
+            return true;
+        got = recv(fd, sink, sizeof(sink), MSG_DONTWAIT);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
+            return false;
+        if (got <= 0)
+            return true;
+    }
+}
+
 void hx_send(int fd, const char *s, size_t len)
 {
     size_t done = 0;

@@ -161,9 +161,24 @@ void hx_contract_log(const char *method, const char *path,
 /* A connected socket to 127.0.0.1:port, or -1 with errno set. */
 int hx_connect(unsigned port);
 
+/* hx_connect from the local address src, another loopback address such
+ * as "127.0.0.2", so that the daemon sees a second client. */
+int hx_connect_from(unsigned port, const char *src);
+
 /* Writes all of s (asserting). */
 void hx_send(int fd, const char *s, size_t len);
 void hx_send_str(int fd, const char *s);
+
+/*
+ * Writes as much of s as the peer takes: a reset or a closed connection
+ * stops it instead of failing the test (a daemon may answer and close
+ * before a hostile body is all sent).  Returns the bytes written.
+ */
+size_t hx_send_lenient(int fd, const void *s, size_t len);
+
+/* Whether the peer has closed fd (end of file or a reset), without
+ * waiting; bytes it sent are read and dropped. */
+bool hx_peer_closed(int fd);
 
 /*
  * Reads from fd until the peer closes the connection, `responses` complete
