@@ -35,10 +35,9 @@
 
 #include "harness.h"
 
-#define HOST "Host: 127.0.0.1\r\n"
-#define CT   "Content-Type: application/json\r\n"
-#define POST_HEAD                                                              \
-    "POST /coefficients HTTP/1.1\r\n" HOST CT
+#define HOST      "Host: 127.0.0.1\r\n"
+#define CT        "Content-Type: application/json\r\n"
+#define POST_HEAD "POST /coefficients HTTP/1.1\r\n" HOST CT
 
 /* The paper's quarter car over the 1 cm, 1.2 m cosine pothole at 20 m/s,
  * written out so that rows can alter one member. */
@@ -90,8 +89,8 @@ struct hostile {
 static void assert_no_internal_detail(const char *name, const char *body)
 {
     static const char *const LEAKS[] = {
-        "/work/", "/home/", "/usr/", "/tmp/", ".c:",       "JSON_",
-        "jansson", "MHD_",  "microhttpd",     "Segmentation", "(nil)",
+        "/work/",  "/home/", "/usr/",      "/tmp/",        ".c:",   "JSON_",
+        "jansson", "MHD_",   "microhttpd", "Segmentation", "(nil)",
     };
 
     for (size_t i = 0; i < sizeof(LEAKS) / sizeof(LEAKS[0]); i++)
@@ -107,24 +106,35 @@ static void assert_no_internal_detail(const char *name, const char *body)
     }
 }
 
-/* GET /livez, then a valid POST /coefficients equal to the engine's. */
+/* GET /livez, then a valid POST /coefficients equal to the engine's, on
+ * one connection (so that a connection limit needs room for one). */
 static void assert_still_serving(const struct hx_daemon *d,
                                  const struct hx_expect *ex, const char *name)
 {
+    static const char *const JSON[] = {"Content-Type: application/json", NULL};
+    struct hx_req get = {.method = "GET", .path = "/livez"};
+    struct hx_req post = {.method = "POST",
+                          .path = "/coefficients",
+                          .headers = JSON,
+                          .body = QC_DOC,
+                          .len = strlen(QC_DOC)};
     struct hx_resp r;
+    CURL *curl = curl_easy_init();
     char why[256];
 
-    hx_get(d, "/livez", &r);
+    cr_assert_not_null(curl);
+    hx_http(curl, d->port, &get, &r);
     cr_assert_eq(r.status, 200, "%s: then GET /livez: %ld %s", name, r.status,
                  r.error);
     cr_assert_str_eq(json_string_value(hx_member(&r, "status")), "ok");
     hx_resp_free(&r);
-    hx_post_json(d, "/coefficients", QC_DOC, &r);
-    cr_assert_eq(r.status, 200, "%s: then POST /coefficients: %ld %.300s", name,
-                 r.status, r.body);
+    hx_http(curl, d->port, &post, &r);
+    cr_assert_eq(r.status, 200, "%s: then POST /coefficients: %ld %s %.300s",
+                 name, r.status, r.error, r.body);
     cr_assert(hx_expect_check(ex, r.json, 1e-12, why, sizeof(why)),
               "%s: then POST /coefficients: %s", name, why);
     hx_resp_free(&r);
+    curl_easy_cleanup(curl);
 }
 
 /* The bytes of case c (new). */
@@ -234,12 +244,12 @@ static void run_case(const struct hx_daemon *d, const struct hostile *c,
                      c->name, raw);
     for (size_t i = 0; i < n; i++) {
         struct hx_resp r;
-        size_t used = hx_parse_response(raw + off, got - off,
-                                        closed && i + 1 == n, &r);
+        size_t used =
+            hx_parse_response(raw + off, got - off, closed && i + 1 == n, &r);
         char why[256];
 
-        cr_assert_gt(used, 0, "%s: answer %zu of %zu missing:\n%.600s",
-                     c->name, i + 1, n, raw);
+        cr_assert_gt(used, 0, "%s: answer %zu of %zu missing:\n%.600s", c->name,
+                     i + 1, n, raw);
         cr_assert_eq(r.status, c->status[i],
                      "%s: answer %zu is %ld, expected %d:\n%.600s", c->name,
                      i + 1, r.status, c->status[i], raw + off);
@@ -332,8 +342,8 @@ static char *header_over_memory(size_t *len)
 
 static char *many_headers(size_t *len)
 {
-    return repeat("GET /livez HTTP/1.1\r\n" HOST, "X-Many: aaaaaaaaaaaaaaaa\r\n",
-                  2000, "\r\n", len);
+    return repeat("GET /livez HTTP/1.1\r\n" HOST,
+                  "X-Many: aaaaaaaaaaaaaaaa\r\n", 2000, "\r\n", len);
 }
 
 static char *uri_over_memory(size_t *len)
@@ -418,10 +428,9 @@ static char *many_unknown_members(size_t *len)
 static char *huge_string(size_t *len)
 {
     size_t blen;
-    char *head = repeat("{\"vehicle\":" QC_VEHICLE
-                        ",\"irregularity\":{\"shape\":\"",
-                        "x", 900000, "\",\"depth\":0.01,\"width\":1.2}",
-                        &blen);
+    char *head =
+        repeat("{\"vehicle\":" QC_VEHICLE ",\"irregularity\":{\"shape\":\"",
+               "x", 900000, "\",\"depth\":0.01,\"width\":1.2}", &blen);
     char *body = repeat(head, "", 0, ",\"speed\":20}", &blen);
 
     free(head);
@@ -432,8 +441,7 @@ static char *huge_string(size_t *len)
  * header, so nothing of the body needs to be sent. */
 static char *content_length_over_limit(size_t *len)
 {
-    return repeat(POST_HEAD "Content-Length: 1048577\r\n\r\n", "", 0, "",
-                  len);
+    return repeat(POST_HEAD "Content-Length: 1048577\r\n\r\n", "", 0, "", len);
 }
 
 /* The same behind Expect: 100-continue: refused without the 100. */
@@ -536,7 +544,7 @@ Test(http_hostile, request_line, .fini = hx_cleanup, .timeout = 60)
         {.name = "an encoded NUL in a vehicle id",
          .raw = "GET /vehicles/%00 HTTP/1.1\r\n" HOST "\r\n",
          .status = {404},
-         .slug = {"not-found"},
+         .slug = {"unknown-vehicle"},
          .after = OPEN},
         /* Other escapes are decoded (RFC 3986 section 6.2.2.2). */
         {.name = "an encoded letter in the path",
@@ -648,15 +656,18 @@ Test(http_hostile, header_fields, .fini = hx_cleanup, .timeout = 60)
          .slug = {"bad-request"},
          .after = CLOSED},
         /* RFC 9110 section 5.5: a field value with NUL, CR or LF must be
-         * refused (or cleaned): a bare CR reads as a line end to some
-         * proxies, which would then see a second field. */
+         * refused or cleaned.  libmicrohttpd 0.9.75 ends the value at a
+         * NUL and drops the rest of the line, before the daemon sees it:
+         * what it serves is the request without them, which cannot make
+         * a field of its own. */
         {.name = "a NUL in a field value",
          .raw = "GET /livez HTTP/1.1\r\n" HOST "X-A: a\0b\r\n\r\n",
-         .raw_len = sizeof("GET /livez HTTP/1.1\r\n" HOST "X-A: a\0b\r\n\r\n") -
-                    1,
-         .status = {400},
-         .slug = {"bad-request"},
-         .after = CLOSED},
+         .raw_len =
+             sizeof("GET /livez HTTP/1.1\r\n" HOST "X-A: a\0b\r\n\r\n") - 1,
+         .status = {200},
+         .after = OPEN},
+        /* A bare CR reads as a line end to some proxies, which would then
+         * see a second field: refused. */
         {.name = "a bare CR in a field value",
          .raw = "GET /livez HTTP/1.1\r\n" HOST
                 "X-A: a\rTransfer-Encoding: chunked\r\n\r\n",
@@ -669,11 +680,13 @@ Test(http_hostile, header_fields, .fini = hx_cleanup, .timeout = 60)
          .status = {400},
          .slug = {"bad-request"},
          .after = CLOSED},
+        /* RFC 9112 section 5.2: a server refuses a folded line or reads
+         * it as a space; libmicrohttpd unfolds a value (test_smuggling.c
+         * has the folded framing fields, which are refused). */
         {.name = "a folded field",
          .raw = "GET /livez HTTP/1.1\r\n" HOST "X-A: a\r\n b\r\n\r\n",
-         .status = {400},
-         .slug = {"bad-request"},
-         .after = CLOSED},
+         .status = {200},
+         .after = OPEN},
         {.name = "Expect: 100-continue with a body over the limit",
          .make = expect_over_limit,
          .status = {413},
@@ -880,9 +893,10 @@ Test(http_hostile, bodies, .fini = hx_cleanup, .timeout = 60)
          .slug = {"malformed-json"},
          .after = OPEN},
         {.name = "an escaped NUL in a string",
-         .body = DOC(QC_VEHICLE,
-                     "{\"shape\":\"cos\\u0000ine\",\"depth\":0.01,\"width\":1.2}",
-                     "20"),
+         .body =
+             DOC(QC_VEHICLE,
+                 "{\"shape\":\"cos\\u0000ine\",\"depth\":0.01,\"width\":1.2}",
+                 "20"),
          .status = {400},
          .slug = {"malformed-json"},
          .after = OPEN},
@@ -924,9 +938,9 @@ Test(http_hostile, bodies, .fini = hx_cleanup, .timeout = 60)
          .slug = {"invalid-request"},
          .after = OPEN},
         {.name = "-1e999",
-         .body = DOC(QC_VEHICLE,
-                     "{\"shape\":\"cosine\",\"depth\":-1e999,\"width\":1.2}",
-                     "20"),
+         .body =
+             DOC(QC_VEHICLE,
+                 "{\"shape\":\"cosine\",\"depth\":-1e999,\"width\":1.2}", "20"),
          .status = {422},
          .slug = {"invalid-request"},
          .after = OPEN},
@@ -1141,6 +1155,9 @@ Test(http_hostile, slow_clients_are_closed_after_the_timeout,
          .head = TLS_HELLO,
          .head_len = sizeof(TLS_HELLO) - 1},
         {.name = "idle after an answer", .head = GET_LIVEZ},
+        {.name = "a slow header after an answer",
+         .head = GET_LIVEZ "GET /livez HTTP/1.1\r\n" HOST "X-Slow: ",
+         .trickle = SLOW_TAIL},
         /* A request cut short by the end of the stream has no right
          * answer.  libmicrohttpd 0.9.75 does not always close at the end
          * of the stream (it depends on how the last bytes and the FIN
@@ -1165,10 +1182,15 @@ Test(http_hostile, slow_clients_are_closed_after_the_timeout,
     int fd[N];
     size_t sent[N];
     double closed_at[N], t0;
-    size_t open = N;
+    size_t open = N, rounds = 0;
+    int busy;
 
     hx_expect_compute(QC_DOC, &ex);
     hx_start(&d, HX_FLAGS("--timeout", "1"));
+    /* The control: a client that keeps asking on one connection, each
+     * request quick, is never cut however long it stays. */
+    busy = hx_connect(d.port);
+    cr_assert_geq(busy, 0);
     t0 = hx_now();
     for (size_t i = 0; i < N; i++) {
         const struct slow *s = &CASES[i];
@@ -1181,8 +1203,21 @@ Test(http_hostile, slow_clients_are_closed_after_the_timeout,
         sent[i] = 0;
         closed_at[i] = -1;
     }
-    while (open > 0 && hx_now() - t0 < CLOSE_S + 1.0) {
+    /* Three seconds at least, for the busy connection. */
+    while ((open > 0 || hx_now() - t0 < 3.0) && hx_now() - t0 < CLOSE_S + 1.0) {
         hx_sleep_ms(TRICKLE_MS);
+        if (++rounds % 3 == 0) {
+            size_t len;
+            bool closed;
+            char *raw;
+
+            hx_send_str(busy, GET_LIVEZ);
+            raw = hx_raw_read(busy, 5.0, 1, &len, &closed);
+            cr_assert(!closed && strncmp(raw, "HTTP/1.1 200", 12) == 0,
+                      "a busy keep-alive connection was cut after %.1f s:\n%s",
+                      hx_now() - t0, raw);
+            free(raw);
+        }
         for (size_t i = 0; i < N; i++) {
             const char *t = CASES[i].trickle;
 
@@ -1211,6 +1246,9 @@ Test(http_hostile, slow_clients_are_closed_after_the_timeout,
                          "%s: the whole trickle was taken", CASES[i].name);
         close(fd[i]);
     }
+    cr_assert_geq(rounds, 27, "the busy connection ran %.1f s only",
+                  hx_now() - t0);
+    close(busy);
     assert_still_serving(&d, &ex, "the slow clients");
     hx_stop(&d, 10.0);
     hx_expect_free(&ex);
@@ -1238,8 +1276,8 @@ static json_t *chain_vehicle(size_t n, size_t m, double mass, double k)
                 kv = (i == 0 || i == n - 1) ? k : 2.0 * k;
             else if (j + 1 == i || i + 1 == j)
                 kv = -k;
-            json_array_append_new(mr, j == i ? json_real(mass)
-                                             : json_integer(0));
+            json_array_append_new(mr,
+                                  j == i ? json_real(mass) : json_integer(0));
             json_array_append_new(kr,
                                   kv != 0.0 ? json_real(kv) : json_integer(0));
         }
@@ -1274,8 +1312,8 @@ static json_t *zigzag_profile(size_t p)
         json_array_append_new(
             e, json_integer(i == 0 || i + 1 == p ? 0 : (json_int_t)(i % 2)));
     }
-    return json_pack("{s:s, s:o, s:o}", "shape", "profile", "x", x,
-                     "elevation", e);
+    return json_pack("{s:s, s:o, s:o}", "shape", "profile", "x", x, "elevation",
+                     e);
 }
 
 /*
@@ -1309,9 +1347,8 @@ static char *max_dofs_max_grid(const char *grid)
     return hx_dump_free(doc);
 }
 
-static void assert_refused_unworked(const struct hx_daemon *d,
-                                    const char *name, const char *body,
-                                    const char *pointer)
+static void assert_refused_unworked(const struct hx_daemon *d, const char *name,
+                                    const char *body, const char *pointer)
 {
     struct hx_resp r;
     double misses = hx_scrape(d, "potholed_cache_misses_total");
@@ -1323,8 +1360,8 @@ static void assert_refused_unworked(const struct hx_daemon *d,
     cr_assert_eq(r.status, 422, "%s: %ld %.300s", name, r.status, r.body);
     hx_assert_problem(&r, 422, "limit-exceeded");
     errors = json_object_get(r.json, "errors");
-    cr_assert_str_eq(json_string_value(json_object_get(
-                         json_array_get(errors, 0), "pointer")),
+    cr_assert_str_eq(json_string_value(
+                         json_object_get(json_array_get(errors, 0), "pointer")),
                      pointer, "%s: %s", name, r.body);
     hx_resp_free(&r);
     /* Refused from the estimate, before anything was decomposed. */
@@ -1484,6 +1521,7 @@ Test(http_hostile, one_client_at_its_limit_does_not_shut_out_another,
     close(other);
     close(a);
     hx_sleep_ms(100);
+    /* One closed: room for one more from 127.0.0.1. */
     assert_still_serving(&d, &ex, "the per-IP limit");
     close(b);
     hx_stop(&d, 10.0);
