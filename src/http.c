@@ -7,7 +7,10 @@
 #include "potholed/http.h"
 
 #include <arpa/inet.h>
+#include <ctype.h>
 #include <microhttpd.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,11 +21,43 @@
 
 #include "potholed/codec.h"
 
+/*
+ * The connections, for two rules libmicrohttpd 0.9.75 cannot keep alone.
+ * Its timeout is an idle timeout, which a client that trickles a byte a
+ * second resets for ever; and at its connection limit it stops accepting,
+ * so that new connections wait in the listen queue instead of being
+ * turned away.  So every connection is registered from its start to its
+ * close: one past --connection-limit is shut down as it starts, and the
+ * reaper thread shuts down one whose request has taken longer than
+ * --timeout to arrive.  shutdown() from here is safe: libmicrohttpd gives
+ * the close notice before it closes the descriptor, and the entry leaves
+ * the registry under the lock at that notice, so a registered descriptor
+ * is always its connection's own.
+ */
+struct conn {
+    struct conn *prev, *next;
+    MHD_socket fd;
+    /* Monotonic ms at which the request now arriving began (the
+     * connection's start, or the end of the request before), or 0 while
+     * one is being answered. */
+    _Atomic long long since_ms;
+    bool cut; /* shut down by the reaper (under the lock) */
+};
+
 struct ph_http {
     struct MHD_Daemon *d;
     struct ph_service *svc;
-    MHD_socket quiesced; /* the listening socket after http_quiesce */
+    MHD_socket quiesced;  /* the listening socket after http_quiesce */
+    pthread_mutex_t lock; /* guards conns, nconns, stopping */
+    pthread_cond_t wake;
+    pthread_t reaper;
+    bool reaper_started, stopping;
+    struct conn *conns;
+    size_t nconns;
 };
+
+/* How often the reaper looks, in ms. */
+#define REAPER_PERIOD_MS 200
 
 /* Per-request state, from the first call to the completion callback. */
 struct request_state {
@@ -45,11 +80,177 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* Never 0, which marks a connection being answered. */
+static long long now_ms(void)
+{
+    return (long long)(now() * 1e3) + 1;
+}
+
+static void log_warning(const struct ph_service *svc, const char *msg)
+{
+    char *line =
+        codec_encode_log(svc->cfg.log_format == PH_LOG_JSON, "warning", msg);
+
+    if (line != NULL) {
+        fputs(line, stderr);
+        free(line);
+    }
+}
+
+/* The registry entry of c, or NULL (not registered: out of memory). */
+static struct conn *conn_of(struct MHD_Connection *c)
+{
+    const union MHD_ConnectionInfo *info =
+        MHD_get_connection_info(c, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
+
+    return info != NULL ? info->socket_context : NULL;
+}
+
+/* The request on c has arrived (answering it), or a next one may start. */
+static void conn_mark(struct MHD_Connection *c, bool answering)
+{
+    struct conn *k = conn_of(c);
+
+    if (k != NULL)
+        atomic_store(&k->since_ms, answering ? 0 : now_ms());
+}
+
+static void on_connection(void *cls, struct MHD_Connection *c,
+                          void **socket_context,
+                          enum MHD_ConnectionNotificationCode toe)
+{
+    struct ph_http *h = cls;
+    struct conn *k = *socket_context;
+
+    if (toe == MHD_CONNECTION_NOTIFY_CLOSED) {
+        if (k == NULL)
+            return;
+        pthread_mutex_lock(&h->lock);
+        if (k->prev != NULL)
+            k->prev->next = k->next;
+        else
+            h->conns = k->next;
+        if (k->next != NULL)
+            k->next->prev = k->prev;
+        h->nconns--;
+        pthread_mutex_unlock(&h->lock);
+        free(k);
+        *socket_context = NULL;
+        return;
+    }
+    {
+        const union MHD_ConnectionInfo *info =
+            MHD_get_connection_info(c, MHD_CONNECTION_INFO_CONNECTION_FD);
+        bool over;
+
+        if (info == NULL || (k = calloc(1, sizeof(*k))) == NULL)
+            return; /* unregistered: only libmicrohttpd's limits apply */
+        k->fd = info->connect_fd;
+        atomic_init(&k->since_ms, now_ms());
+        pthread_mutex_lock(&h->lock);
+        over = h->nconns >= h->svc->cfg.connection_limit;
+        if (!over) {
+            k->next = h->conns;
+            if (h->conns != NULL)
+                h->conns->prev = k;
+            h->conns = k;
+            h->nconns++;
+        }
+        pthread_mutex_unlock(&h->lock);
+        if (over) {
+            /* libmicrohttpd sees the end of the stream and closes it,
+             * unanswered, before reading anything. */
+            shutdown(k->fd, SHUT_RDWR);
+            free(k);
+            log_warning(h->svc, "connection limit (--connection-limit) "
+                                "reached: a new connection is closed");
+            return;
+        }
+        *socket_context = k;
+    }
+}
+
+static void *reaper_main(void *arg)
+{
+    struct ph_http *h = arg;
+    long long limit_ms = (long long)h->svc->cfg.timeout * 1000;
+
+    pthread_mutex_lock(&h->lock);
+    while (!h->stopping) {
+        long long t = now_ms();
+        struct timespec until;
+        size_t cut = 0;
+
+        for (struct conn *k = h->conns; k != NULL; k = k->next) {
+            long long since = atomic_load(&k->since_ms);
+
+            if (!k->cut && since != 0 && t - since > limit_ms) {
+                shutdown(k->fd, SHUT_RDWR);
+                k->cut = true;
+                cut++;
+            }
+        }
+        if (cut > 0) {
+            char msg[160];
+
+            snprintf(msg, sizeof(msg),
+                     "closed %zu connection(s) whose request took longer "
+                     "than --timeout (%zu s) to arrive",
+                     cut, h->svc->cfg.timeout);
+            pthread_mutex_unlock(&h->lock);
+            log_warning(h->svc, msg);
+            pthread_mutex_lock(&h->lock);
+        }
+        clock_gettime(CLOCK_MONOTONIC, &until);
+        until.tv_nsec += REAPER_PERIOD_MS * 1000000L;
+        if (until.tv_nsec >= 1000000000L) {
+            until.tv_sec++;
+            until.tv_nsec -= 1000000000L;
+        }
+        if (!h->stopping)
+            pthread_cond_timedwait(&h->wake, &h->lock, &until);
+    }
+    pthread_mutex_unlock(&h->lock);
+    return NULL;
+}
+
+/*
+ * libmicrohttpd's unescaping of the target, except that %00 stays as it
+ * is: a decoded NUL would end the path early, so that "/livez%00x" would
+ * reach /livez.  Returns the new length.
+ */
+static int hex_digit(char ch)
+{
+    return ch <= '9' ? ch - '0' : (tolower((unsigned char)ch) - 'a') + 10;
+}
+
+static size_t unescape(void *cls, struct MHD_Connection *c, char *s)
+{
+    char *out = s;
+    const char *in = s;
+
+    (void)cls;
+    (void)c;
+    while (*in != '\0') {
+        if (in[0] == '%' && isxdigit((unsigned char)in[1]) &&
+            isxdigit((unsigned char)in[2]) && !(in[1] == '0' && in[2] == '0')) {
+            *out++ = (char)(hex_digit(in[1]) * 16 + hex_digit(in[2]));
+            in += 3;
+        } else {
+            *out++ = *in++;
+        }
+    }
+    *out = '\0';
+    return (size_t)(out - s);
+}
+
 /* Counts the framing headers that libmicrohttpd would otherwise trust. */
 struct framing {
-    int content_length, transfer_encoding;
+    int content_length, transfer_encoding, host;
     bool te_chunked_only;
-    bool bad_name; /* a header name that is not an RFC 9110 token */
+    bool bad_name;  /* a header name that is not an RFC 9110 token */
+    bool bad_value; /* a value with NUL, CR, LF or another control */
+    bool bad_host;  /* a Host that is not host[:port] */
 };
 
 /* RFC 9110 tchar. */
@@ -60,12 +261,36 @@ static bool token_char(unsigned char ch)
            (ch != '\0' && strchr("!#$%&'*+-.^_`|~", ch) != NULL);
 }
 
+/* RFC 9110 section 5.5: field-content is visible characters, spaces and
+ * tabs.  (libmicrohttpd 0.9.75 ends a value at a NUL itself and drops
+ * the rest of its line, so a NUL never reaches this.) */
+static bool value_ok(const char *v)
+{
+    for (; *v; v++)
+        if (((unsigned char)*v < 0x20 && *v != '\t') || *v == 0x7f)
+            return false;
+    return true;
+}
+
+/* RFC 9112 section 3.2 and RFC 3986 section 3.2: uri-host [":" port], or
+ * empty. */
+static bool host_ok(const char *v)
+{
+    for (; *v; v++)
+        if (!isalnum((unsigned char)*v) &&
+            strchr("-._~!$&'()*+,;=:[]%", *v) == NULL)
+            return false;
+    return true;
+}
+
 static enum MHD_Result count_framing(void *cls, enum MHD_ValueKind kind,
-                                     const char *key, const char *value)
+                                     const char *key, size_t key_size,
+                                     const char *value, size_t value_size)
 {
     struct framing *f = cls;
 
     (void)kind;
+    (void)value_size;
     /* libmicrohttpd 0.9.75 keeps "Transfer-Encoding : chunked" under the
      * name "Transfer-Encoding " and a folded line under a merged name: a
      * proxy may read either as framing, so any name that is not a token,
@@ -73,10 +298,14 @@ static enum MHD_Result count_framing(void *cls, enum MHD_ValueKind kind,
     for (const char *k = key; *k; k++)
         if (!token_char((unsigned char)*k))
             f->bad_name = true;
-    if (*key == '\0' ||
+    if (*key == '\0' || strlen(key) != key_size ||
         (strncasecmp(key, "Content-Length", 14) == 0 && key[14] != '\0') ||
         (strncasecmp(key, "Transfer-Encoding", 17) == 0 && key[17] != '\0'))
         f->bad_name = true;
+    /* A bare CR reads as a line end to some proxies, which would then see
+     * a field that libmicrohttpd does not. */
+    if (value != NULL && !value_ok(value))
+        f->bad_value = true;
     if (strcasecmp(key, "Content-Length") == 0)
         f->content_length++;
     if (strcasecmp(key, "Transfer-Encoding") == 0) {
@@ -84,19 +313,41 @@ static enum MHD_Result count_framing(void *cls, enum MHD_ValueKind kind,
         if (value == NULL || strcasecmp(value, "chunked") != 0)
             f->te_chunked_only = false;
     }
+    if (strcasecmp(key, "Host") == 0) {
+        f->host++;
+        if (value != NULL && !host_ok(value))
+            f->bad_host = true;
+    }
     return MHD_YES;
 }
 
-/* PH_OK, or the refusal of a framing that smuggling relies on. */
-static ph_status check_framing(struct MHD_Connection *c, const char *version,
-                               const char **why)
+/* PH_OK, or the refusal of a request line or header that smuggling, or a
+ * proxy reading it otherwise, relies on. */
+static ph_status check_framing(struct MHD_Connection *c, const char *method,
+                               const char *version, const char **why)
 {
-    struct framing f = {0, 0, true, false};
+    struct framing f = {0, 0, 0, true, false, false, false};
 
-    MHD_get_connection_values(c, MHD_HEADER_KIND, count_framing, &f);
+    for (const char *m = method; *m; m++)
+        if (!token_char((unsigned char)*m)) {
+            *why = "the method is not a token (RFC 9110 section 9.1)";
+            return PH_E_BAD_REQUEST;
+        }
+    MHD_get_connection_values_n(c, MHD_HEADER_KIND, count_framing, &f);
     if (f.bad_name) {
         *why = "a header name is not a token (whitespace before the colon, "
                "or a folded line)";
+        return PH_E_BAD_REQUEST;
+    }
+    if (f.bad_value) {
+        *why = "a header value holds a control character (such as a bare "
+               "CR)";
+        return PH_E_BAD_REQUEST;
+    }
+    if (f.host > 1 || f.bad_host) {
+        /* RFC 9112 section 3.2. */
+        *why = f.host > 1 ? "a request must carry at most one Host"
+                          : "the Host is not a host name and port";
         return PH_E_BAD_REQUEST;
     }
     if (f.content_length > 0 && f.transfer_encoding > 0) {
@@ -118,6 +369,21 @@ static ph_status check_framing(struct MHD_Connection *c, const char *version,
         return PH_E_BAD_REQUEST;
     }
     return PH_OK;
+}
+
+/* The origin form of a target: RFC 9112 section 3.2.2 has a server accept
+ * the absolute form "http://authority/path" too, routed by its path. */
+static const char *origin_form(const char *url)
+{
+    size_t skip = strncasecmp(url, "http://", 7) == 0    ? 7
+                  : strncasecmp(url, "https://", 8) == 0 ? 8
+                                                         : 0;
+    const char *slash;
+
+    if (skip == 0)
+        return url;
+    slash = strchr(url + skip, '/');
+    return slash != NULL ? slash : "/";
 }
 
 /* The declared body size, or -1 when absent (chunked) or unreadable. */
@@ -206,6 +472,7 @@ static enum MHD_Result answer(struct ph_service *svc, struct MHD_Connection *c,
     add_cors(svc, c, r, rep, preflight);
     if (close || atomic_load(&svc->draining))
         MHD_add_response_header(r, "Connection", "close");
+    conn_mark(c, true);
     ok = MHD_queue_response(c, (unsigned)rep->status, r);
     MHD_destroy_response(r);
     {
@@ -252,6 +519,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
     struct ph_service *svc = cls;
     struct request_state *st = *con_cls;
 
+    url = origin_form(url);
     if (st == NULL) {
         const char *why = NULL;
         long long declared;
@@ -264,7 +532,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
         st->max = svc->cfg.max_body_bytes;
         *con_cls = st;
         metrics_inflight(svc->metrics, 1);
-        code = check_framing(c, version, &why);
+        code = check_framing(c, method, version, &why);
         if (code != PH_OK)
             return refuse(svc, c, method, url, st, code, why);
         declared = declared_length(c);
@@ -341,8 +609,8 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
     struct ph_service *svc = cls;
     struct request_state *st = *con_cls;
 
-    (void)c;
     (void)toe;
+    conn_mark(c, false); /* the next request's time starts now */
     if (st == NULL)
         return;
     metrics_inflight(svc->metrics, -1);
@@ -355,15 +623,18 @@ static void mhd_log(void *cls, const char *fmt, va_list ap)
 {
     const struct ph_service *svc = cls;
     char msg[512];
-    char *line;
 
     vsnprintf(msg, sizeof(msg), fmt, ap);
     msg[strcspn(msg, "\n")] = '\0';
-    line = codec_encode_log(svc->cfg.log_format == PH_LOG_JSON, "warning", msg);
-    if (line != NULL) {
-        fputs(line, stderr);
-        free(line);
-    }
+    log_warning(svc, msg);
+}
+
+/* Frees what http_start made besides the daemon. */
+static void registry_free(struct ph_http *h)
+{
+    pthread_cond_destroy(&h->wake);
+    pthread_mutex_destroy(&h->lock);
+    free(h);
 }
 
 struct ph_http *http_start(struct ph_service *svc, unsigned *port)
@@ -372,8 +643,12 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port)
     struct ph_http *h = calloc(1, sizeof(*h));
     struct sockaddr_in addr;
     const union MHD_DaemonInfo *info;
+    pthread_condattr_t ca;
     unsigned int flags =
         MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC | MHD_USE_ERROR_LOG;
+    /* Room above --connection-limit for the connections turned away in
+     * on_connection: libmicrohttpd's own limit only stops accepting. */
+    size_t mhd_limit = cfg->connection_limit + cfg->connection_limit / 8 + 8;
 
     if (h == NULL)
         return NULL;
@@ -387,24 +662,38 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port)
     }
     h->svc = svc;
     h->quiesced = MHD_INVALID_SOCKET;
+    pthread_mutex_init(&h->lock, NULL);
+    pthread_condattr_init(&ca);
+    pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
+    pthread_cond_init(&h->wake, &ca);
+    pthread_condattr_destroy(&ca);
     h->d = MHD_start_daemon(
         flags, (uint16_t)cfg->port, NULL, NULL, on_request, svc,
         MHD_OPTION_EXTERNAL_LOGGER, mhd_log, svc, MHD_OPTION_SOCK_ADDR,
         (struct sockaddr *)&addr, MHD_OPTION_THREAD_POOL_SIZE,
         (unsigned int)cfg->threads, MHD_OPTION_CONNECTION_LIMIT,
-        (unsigned int)cfg->connection_limit, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
+        (unsigned int)mhd_limit, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
         (unsigned int)cfg->per_ip_limit, MHD_OPTION_CONNECTION_TIMEOUT,
         (unsigned int)cfg->timeout, MHD_OPTION_LISTEN_BACKLOG_SIZE,
         (unsigned int)cfg->listen_backlog, MHD_OPTION_STRICT_FOR_CLIENT, (int)1,
-        MHD_OPTION_NOTIFY_COMPLETED, on_completed, svc, MHD_OPTION_END);
+        MHD_OPTION_NOTIFY_COMPLETED, on_completed, svc,
+        MHD_OPTION_NOTIFY_CONNECTION, on_connection, h,
+        MHD_OPTION_UNESCAPE_CALLBACK, unescape, NULL, MHD_OPTION_END);
     if (h->d == NULL) {
         fprintf(stderr,
                 "potholed: cannot listen on %s:%zu (in use, or not an "
                 "address of this machine?)\n",
                 cfg->bind, cfg->port);
-        free(h);
+        registry_free(h);
         return NULL;
     }
+    if (pthread_create(&h->reaper, NULL, reaper_main, h) != 0) {
+        fprintf(stderr, "potholed: cannot start the reaper thread\n");
+        MHD_stop_daemon(h->d);
+        registry_free(h);
+        return NULL;
+    }
+    h->reaper_started = true;
     info = MHD_get_daemon_info(h->d, MHD_DAEMON_INFO_BIND_PORT);
     *port = info != NULL ? info->port : (unsigned)cfg->port;
     return h;
@@ -425,8 +714,16 @@ void http_stop(struct ph_http *h)
 {
     if (h == NULL)
         return;
+    if (h->reaper_started) {
+        pthread_mutex_lock(&h->lock);
+        h->stopping = true;
+        pthread_cond_signal(&h->wake);
+        pthread_mutex_unlock(&h->lock);
+        pthread_join(h->reaper, NULL);
+    }
+    /* Its close notices still take the lock: destroyed after it. */
     MHD_stop_daemon(h->d);
     if (h->quiesced != MHD_INVALID_SOCKET)
         close(h->quiesced);
-    free(h);
+    registry_free(h);
 }
