@@ -671,9 +671,20 @@ static json_t *parse(struct dec *d, const char *buf, size_t len)
         enum json_error_code ec = json_error_code(&err);
         ph_status code =
             ec == json_error_numeric_overflow ? PH_E_INVALID : PH_E_JSON_SYNTAX;
+        /* jansson names its own flag for an escaped NUL, which is no
+         * business of the client's. */
+        char *flag = strstr(err.text, " without JSON_ALLOW_NUL");
 
-        error_fail(d->pb, code, NULL, "line %d, column %d: %s", err.line,
-                   err.column, err.text);
+        if (flag != NULL)
+            memmove(flag, flag + 23, strlen(flag + 23) + 1);
+        if (len >= 3 && memcmp(buf, "\xef\xbb\xbf", 3) == 0)
+            error_fail(d->pb, code, NULL,
+                       "line 1, column 1: a byte order mark, which JSON "
+                       "over a network must not have (RFC 8259 section "
+                       "8.1)");
+        else
+            error_fail(d->pb, code, NULL, "line %d, column %d: %s", err.line,
+                       err.column, err.text);
         return NULL;
     }
     if (!json_is_object(root)) {
