@@ -37,7 +37,8 @@ static const struct option OPTIONS[] = {
     {"--max-curve-values", REAL, OFF(limits.max_curve_values), 1, 1e9,
      "largest count of numbers in all curves of one response"},
     {"--max-work", REAL, OFF(limits.max_work), 1, 1e12,
-     "largest cost of one request, in complex exponentials"},
+     "largest cost of one request, in complex exponentials (the "
+     "default keeps one request under 1 s of one core)"},
     {"--max-body-bytes", SIZE, OFF(max_body_bytes), 2, 1073741824,
      "largest request body, in bytes"},
     {"--bind", TEXT, OFF(bind), 0, 0,

@@ -8,6 +8,14 @@
 #include <math.h>
 #include <string.h>
 
+/*
+ * max_work bounds the CPU time of one request.  A complex exponential
+ * costs about 20 ns, but 90 ns when its phase is past 1e8 rad (glibc's
+ * slow argument reduction), which a stiff, light vehicle at the slowest
+ * speed reaches for every one; at 5e6 the costliest request the other
+ * defaults admit takes about half a second of one core (README "Hostile
+ * clients"; 5e7 took four).
+ */
 void engine_default_limits(struct ph_limits *lim)
 {
     lim->max_dofs = 200;
@@ -16,7 +24,7 @@ void engine_default_limits(struct ph_limits *lim)
     lim->max_profile_points = 100000;
     lim->max_irregularities = 1000;
     lim->max_curve_values = 2e6;
-    lim->max_work = 5e7;
+    lim->max_work = 5e6;
 }
 
 void engine_request_free(struct ph_request *req)

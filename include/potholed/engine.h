@@ -23,7 +23,7 @@ struct ph_limits {
     size_t max_profile_points; /* samples of one profile, 100000       */
     size_t max_irregularities; /* items of one road, 1000              */
     double max_curve_values;   /* numbers in all curves, 2e6           */
-    double max_work;           /* coefficients_cost, 5e7               */
+    double max_work;           /* coefficients_cost, 5e6 (README)      */
 };
 
 void engine_default_limits(struct ph_limits *lim);

@@ -38,7 +38,7 @@ Test(engine, default_limits_are_the_documented_ones)
     cr_expect_eq(lim.max_profile_points, 100000);
     cr_expect_eq(lim.max_irregularities, 1000);
     cr_expect_eq(lim.max_curve_values, 2e6);
-    cr_expect_eq(lim.max_work, 5e7);
+    cr_expect_eq(lim.max_work, 5e6);
 }
 
 /* Curves count as if every mode were its own harmonic: for the quarter car
