@@ -546,6 +546,14 @@ Test(http_hostile, request_line, .fini = hx_cleanup, .timeout = 60)
          .status = {404},
          .slug = {"unknown-vehicle"},
          .after = OPEN},
+        /* libmicrohttpd 0.9.75 ends the target at a raw NUL before the
+         * daemon sees it, so this is served as /livez: the daemon cannot
+         * tell (README "Hostile clients"). */
+        {.name = "a raw NUL in the target",
+         .raw = "GET /livez\0junk HTTP/1.1\r\n" HOST "\r\n",
+         .raw_len = sizeof("GET /livez\0junk HTTP/1.1\r\n" HOST "\r\n") - 1,
+         .status = {200},
+         .after = OPEN},
         /* Other escapes are decoded (RFC 3986 section 6.2.2.2). */
         {.name = "an encoded letter in the path",
          .raw = "GET /%6civez HTTP/1.1\r\n" HOST "\r\n",
