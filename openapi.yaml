@@ -38,8 +38,24 @@ info:
     | samples of one profile (`--max-profile-points`) | 100000 |
     | irregularities in one request (`--max-irregularities`) | 1000 |
     | numbers in all curves of one response (`--max-curve-values`) | 2000000 |
-    | estimated cost of one request, complex exponentials (`--max-work`) | 5e7 |
+    | estimated cost of one request, complex exponentials (`--max-work`) | 5e6 |
     | bytes of the request body (`--max-body-bytes`) | 1048576 |
+
+    At these defaults the costliest request admitted takes about half a
+    second of one core (measured at 0.44 s; `bench/worst-case.py`), so one
+    request is bounded by 1 s of one core; a request whose estimate
+    exceeds a limit is refused with 422 before anything is computed.
+
+    **Connections.** A connection past `--connection-limit` or
+    `--per-ip-connection-limit` is closed at once, unanswered. A request
+    whose header and body have not arrived within `--timeout` seconds
+    (default 30) of its start is cut off, however slowly it trickles.
+    libmicrohttpd answers some malformed requests itself, before any
+    route, with a short HTML page and `Connection: close`: 400 (no request
+    line, a bad `Content-Length`, bad chunked encoding, no `Host` in
+    HTTP/1.1), 413 (a `Content-Length` or chunk size past 64 bits), 414
+    and 431 (a target or header beyond its 32 kB of connection memory)
+    and 505 (a version other than HTTP/1.x, such as the HTTP/2 preface).
 
     **Errors.** Every refusal is an RFC 9457 problem document
     (`application/problem+json`, schema `Problem`). Its `type` is one of
@@ -506,8 +522,11 @@ components:
         request smuggling relies on (both `Transfer-Encoding` and
         `Content-Length`, more than one `Content-Length`, a
         `Transfer-Encoding` other than a single `chunked`, a header name that
-        is not a token) or chunked encoding before HTTP/1.1. The connection
-        is closed after the answer.
+        is not a token) or chunked encoding before HTTP/1.1; a request that
+        a proxy in front could read otherwise (more than one `Host`, a
+        `Host` that is not host and port, a method that is not a token, a
+        control character such as a bare CR in a header value). The
+        connection is closed after the answer.
       headers:
         Connection:
           description: Always `close`.

@@ -52,7 +52,8 @@ static const struct option OPTIONS[] = {
     {"--cache-bytes", SIZE, OFF(cache_bytes), 1024, 68719476736.0,
      "serve: most bytes of matrices kept in the cache"},
     {"--timeout", SIZE, OFF(timeout), 1, 86400,
-     "serve: seconds an idle or slow connection is kept"},
+     "serve: seconds an idle connection is kept, and the most a request "
+     "may take to arrive"},
     {"--drain-seconds", SIZE, OFF(drain_seconds), 0, 3600,
      "serve: seconds requests in flight get to finish on SIGTERM"},
     {"--connection-limit", SIZE, OFF(connection_limit), 1, 65536,
