@@ -1535,3 +1535,41 @@ Test(http_hostile, one_client_at_its_limit_does_not_shut_out_another,
     hx_stop(&d, 10.0);
     hx_expect_free(&ex);
 }
+
+/*
+ * --timeout bounds how long a request takes to arrive, not how long it
+ * computes: a body complete 0.9 s into a --timeout of 1 s, whose compute
+ * takes about half a second more, is answered.
+ */
+Test(http_hostile, a_request_that_arrived_in_time_is_answered_however_long,
+     .fini = hx_cleanup, .timeout = 120)
+{
+    struct hx_daemon d;
+    struct hx_expect ex;
+    struct hx_resp r;
+    char *body = worst_case(12467), head[256], *raw, why[256];
+    size_t blen = strlen(body), len;
+    bool closed;
+    int fd;
+
+    hx_expect_compute(body, &ex);
+    hx_start(&d, HX_FLAGS("--timeout", "1"));
+    fd = hx_connect(d.port);
+    cr_assert_geq(fd, 0);
+    snprintf(head, sizeof(head), POST_HEAD "Content-Length: %zu\r\n\r\n", blen);
+    hx_send_str(fd, head);
+    hx_send(fd, body, blen / 2);
+    hx_sleep_ms(900);
+    hx_send(fd, body + blen / 2, blen - blen / 2);
+    raw = hx_raw_read(fd, 30.0, 1, &len, &closed);
+    cr_assert_gt(hx_parse_response(raw, len, closed, &r), 0,
+                 "no answer (closed: %d):\n%.300s", closed, raw);
+    cr_assert_eq(r.status, 200, "%ld %.300s", r.status, r.body);
+    cr_assert(hx_expect_check(&ex, r.json, 1e-12, why, sizeof(why)), "%s", why);
+    hx_resp_free(&r);
+    free(raw);
+    close(fd);
+    free(body);
+    hx_stop(&d, 10.0);
+    hx_expect_free(&ex);
+}
