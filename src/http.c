@@ -585,6 +585,9 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
         *upload_data_size = 0;
         return MHD_YES;
     }
+    /* The request has arrived: --timeout no longer runs while it is
+     * computed and answered. */
+    conn_mark(c, true);
     if (st->too_large)
         return too_large(svc, c, method, url, st);
     {
