@@ -57,7 +57,7 @@ struct ph_http {
 };
 
 /* How often the reaper looks, in ms. */
-#define REAPER_PERIOD_MS 200
+#define REAPER_PERIOD_MS 100
 
 /* Per-request state, from the first call to the completion callback. */
 struct request_state {

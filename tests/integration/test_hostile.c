@@ -1538,8 +1538,9 @@ Test(http_hostile, one_client_at_its_limit_does_not_shut_out_another,
 
 /*
  * --timeout bounds how long a request takes to arrive, not how long it
- * computes: a body complete 0.9 s into a --timeout of 1 s, whose compute
- * takes about half a second more, is answered.
+ * computes: a body complete 0.7 s into a --timeout of 1 s, whose compute
+ * takes about half a second more (past the reaper's look at 1.1 s at the
+ * latest), is answered.
  */
 Test(http_hostile, a_request_that_arrived_in_time_is_answered_however_long,
      .fini = hx_cleanup, .timeout = 120)
@@ -1559,7 +1560,7 @@ Test(http_hostile, a_request_that_arrived_in_time_is_answered_however_long,
     snprintf(head, sizeof(head), POST_HEAD "Content-Length: %zu\r\n\r\n", blen);
     hx_send_str(fd, head);
     hx_send(fd, body, blen / 2);
-    hx_sleep_ms(900);
+    hx_sleep_ms(700);
     hx_send(fd, body + blen / 2, blen - blen / 2);
     raw = hx_raw_read(fd, 30.0, 1, &len, &closed);
     cr_assert_gt(hx_parse_response(raw, len, closed, &r), 0,
