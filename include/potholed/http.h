@@ -4,7 +4,11 @@
  * appended into a buffer bounded at --max-body-bytes, the answer on the
  * last call, and the state freed in the completion callback and nowhere
  * else.  It also refuses what libmicrohttpd 0.9.75 lets through: request
- * smuggling framings, bodies over the limit, and the wrong media type.
+ * smuggling framings, requests a proxy could read otherwise (two Hosts, a
+ * bare CR in a value), bodies over the limit, and the wrong media type;
+ * and it keeps two rules libmicrohttpd cannot: a request must arrive
+ * within --timeout however slowly it trickles, and a connection past
+ * --connection-limit is closed at once (a reaper thread, http.c).
  */
 #ifndef POTHOLED_HTTP_H
 #define POTHOLED_HTTP_H
