@@ -37,7 +37,8 @@ static const struct option OPTIONS[] = {
     {"--max-curve-values", REAL, OFF(limits.max_curve_values), 1, 1e9,
      "largest count of numbers in all curves of one response"},
     {"--max-work", REAL, OFF(limits.max_work), 1, 1e12,
-     "largest cost of one request, in complex exponentials"},
+     "largest cost of one request, in complex exponentials (the "
+     "default keeps one request under 1 s of one core)"},
     {"--max-body-bytes", SIZE, OFF(max_body_bytes), 2, 1073741824,
      "largest request body, in bytes"},
     {"--bind", TEXT, OFF(bind), 0, 0,
@@ -51,7 +52,8 @@ static const struct option OPTIONS[] = {
     {"--cache-bytes", SIZE, OFF(cache_bytes), 1024, 68719476736.0,
      "serve: most bytes of matrices kept in the cache"},
     {"--timeout", SIZE, OFF(timeout), 1, 86400,
-     "serve: seconds an idle or slow connection is kept"},
+     "serve: seconds an idle connection is kept, and the most a request "
+     "may take to arrive"},
     {"--drain-seconds", SIZE, OFF(drain_seconds), 0, 3600,
      "serve: seconds requests in flight get to finish on SIGTERM"},
     {"--connection-limit", SIZE, OFF(connection_limit), 1, 65536,

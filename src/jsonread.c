@@ -593,6 +593,10 @@ json_t *jsonread_load(const char *buf, size_t len, struct jsonread_error *err)
     r.end = r.start + len;
     r.depth = 0;
     r.err = err;
+    if (len >= 3 && memcmp(buf, "\xef\xbb\xbf", 3) == 0)
+        return fail_at(&r, r.p, false,
+                       "a byte order mark, which JSON over a network must "
+                       "not have (RFC 8259 section 8.1)");
     root = value(&r);
     if (root == NULL) {
         if (err->text[0] == '\0')
