@@ -138,6 +138,135 @@ Test(http_drain, sigterm_finishes_the_request_in_flight_and_exits_0,
     free(qc);
 }
 
+/* Sends the whole of a POST /coefficients of body on fd, in one write. */
+static void send_request(int fd, const char *body)
+{
+    size_t blen = strlen(body), cap = blen + 256;
+    char *req = malloc(cap);
+    int n;
+
+    cr_assert_not_null(req);
+    n = snprintf(req, cap,
+                 "POST /coefficients HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                 "Content-Type: application/json\r\nContent-Length: "
+                 "%zu\r\n\r\n%s",
+                 blen, body);
+    cr_assert(n > 0 && (size_t)n < cap);
+    hx_send(fd, req, (size_t)n);
+    free(req);
+}
+
+/*
+ * Reads the one answer of a request sent on fd and checks it: a complete
+ * 200 (Content-Length bytes of body) with the engine's numbers, and a
+ * Connection header as conn asks.
+ */
+enum conn_check { CONN_KEPT, CONN_CLOSE, CONN_EITHER };
+static void expect_answer(int fd, const struct hx_expect *ex,
+                          enum conn_check want, const char *what, size_t i)
+{
+    struct hx_resp r;
+    size_t len;
+    bool closed;
+    char *raw = hx_raw_read(fd, 30.0, 1, &len, &closed), why[256];
+    const char *conn;
+
+    cr_assert_gt(hx_parse_response(raw, len, false, &r), 0,
+                 "%s %zu got no complete answer (%zu bytes%s):\n%.300s", what,
+                 i, len, closed ? ", then the connection closed" : "", raw);
+    hx_contract_log("POST", "/coefficients", &r);
+    cr_assert_eq(r.status, 200, "%s %zu: %.300s", what, i, r.body);
+    cr_assert(hx_expect_check(ex, r.json, 1e-12, why, sizeof(why)), "%s %zu: %s",
+              what, i, why);
+    conn = hx_header(&r, "Connection");
+    if (want == CONN_CLOSE)
+        cr_assert(conn != NULL && strcmp(conn, "close") == 0,
+                  "%s %zu: no Connection: close while draining", what, i);
+    else if (want == CONN_KEPT)
+        cr_assert(conn == NULL || strcmp(conn, "close") != 0,
+                  "%s %zu: closed before the signal", what, i);
+    hx_resp_free(&r);
+    free(raw);
+}
+
+/*
+ * Requests written on open keep-alive connections just before SIGTERM are
+ * requests the daemon has accepted, though it may not have read them yet:
+ * they sit in the socket buffers of connections it accepted long before.
+ * With one worker thread most of them are still unread when the signal
+ * comes, so the daemon sees no request in flight between two of them; it
+ * must answer every one, not stop there.
+ */
+#define KEEPALIVE 24
+Test(http_drain, requests_written_before_sigterm_on_open_connections_finish,
+     .fini = hx_cleanup, .timeout = 120)
+{
+    struct hx_daemon d;
+    struct hx_expect ex;
+    char *qc = quarter_car_request();
+    int fd[KEEPALIVE];
+
+    hx_expect_compute(qc, &ex);
+    hx_start(&d, HX_FLAGS("--drain-seconds", "20", "--threads", "1"));
+    /* Each connection answered once, and left open and idle. */
+    for (size_t i = 0; i < KEEPALIVE; i++) {
+        fd[i] = hx_connect(d.port);
+        cr_assert_geq(fd[i], 0, "connect: %s", strerror(errno));
+        send_request(fd[i], qc);
+        expect_answer(fd[i], &ex, CONN_KEPT, "warm-up on connection", i);
+    }
+    for (size_t i = 0; i < KEEPALIVE; i++)
+        send_request(fd[i], qc);
+    hx_signal(&d, SIGTERM);
+    for (size_t i = 0; i < KEEPALIVE; i++) {
+        /* Those answered before the signal was seen keep the connection. */
+        expect_answer(fd[i], &ex, CONN_EITHER,
+                      "request written before the signal on connection", i);
+        close(fd[i]);
+    }
+    cr_assert(hx_wait_exit(&d, 30.0), "still running after the drain");
+    cr_assert_eq(d.exit_status, 0, "exit status %d (signal %d)", d.exit_status,
+                 d.term_signal);
+    hx_expect_free(&ex);
+    free(qc);
+}
+
+/*
+ * A client answered just before SIGTERM sends its next request on the same
+ * keep-alive connection as the signal comes, before it can know of the
+ * drain.  The daemon, idle at the signal, must not close that connection
+ * at once: it answers what arrives on its open connections (with
+ * Connection: close) until they have been quiet for a while (0.2 s), so
+ * the request sent 20 ms after the drain began is answered in full.
+ */
+Test(http_drain, a_request_on_an_open_connection_just_after_sigterm_finishes,
+     .fini = hx_cleanup, .timeout = 60)
+{
+    struct hx_daemon d;
+    struct hx_expect ex;
+    char *qc = quarter_car_request();
+    int fd;
+
+    hx_expect_compute(qc, &ex);
+    hx_start(&d, HX_FLAGS("--drain-seconds", "10"));
+    fd = hx_connect(d.port);
+    cr_assert_geq(fd, 0, "connect: %s", strerror(errno));
+    send_request(fd, qc);
+    expect_answer(fd, &ex, CONN_KEPT, "before the signal, connection", 0);
+
+    hx_signal(&d, SIGTERM);
+    cr_assert(hx_log_wait(&d, "draining", 5.0), "no drain in the log");
+    hx_sleep_ms(20);
+    send_request(fd, qc);
+    expect_answer(fd, &ex, CONN_CLOSE, "after the signal, connection", 0);
+    close(fd);
+    cr_assert(hx_wait_exit(&d, 5.0), "still running after the drain");
+    cr_assert_eq(d.exit_status, 0, "exit status %d (signal %d)", d.exit_status,
+                 d.term_signal);
+    hx_expect_free(&ex);
+    free(qc);
+}
+
 Test(http_drain, a_request_that_never_finishes_waits_drain_seconds_only,
      .fini = hx_cleanup, .timeout = 60)
 {
