@@ -264,6 +264,10 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
         st->max = svc->cfg.max_body_bytes;
         *con_cls = st;
         metrics_inflight(svc->metrics, 1);
+        /* Counted first, tested second, so that the drain either waits
+         * for this request or this request sees that it is over. */
+        if (atomic_load(&svc->stopping))
+            return MHD_NO;
         code = check_framing(c, version, &why);
         if (code != PH_OK)
             return refuse(svc, c, method, url, st, code, why);

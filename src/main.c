@@ -217,25 +217,62 @@ static void log_line(const struct ph_config *cfg, const char *level,
     }
 }
 
+/* How long the open connections must have sent nothing before the drain
+ * ends: a client answered just before the signal may already be sending
+ * its next request on the same keep-alive connection. */
+#define DRAIN_QUIET_S 0.2
+
 /*
  * SIGTERM or SIGINT: /readyz turns 503, the listening socket is quiesced,
- * requests in flight get up to --drain-seconds to finish, then exit 0.
+ * and the requests on the connections already open are answered (with
+ * Connection: close) until none is in flight and none has begun for
+ * DRAIN_QUIET_S, for up to --drain-seconds in all.  Then svc->stopping
+ * refuses what still arrives, the requests that began before it finish
+ * (within the same time), and the caller stops the daemon.
+ *
+ * Requests are only counted once libmicrohttpd has read their headers,
+ * so "none in flight" alone would stop the daemon with requests unread in
+ * the sockets of the connections it has accepted, and close them without
+ * an answer.
  */
+static double monotonic_s(void)
+{
+    struct timespec t;
+
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
 static void drain(struct ph_service *svc, struct ph_http *h, int sig)
 {
     struct timespec tick = {0, 10 * 1000 * 1000};
-    double waited = 0.0;
+    double t0 = monotonic_s(), quiet_since = t0;
+    double end = t0 + (double)svc->cfg.drain_seconds;
+    unsigned long long begun;
     long left;
 
     atomic_store(&svc->draining, true);
     http_quiesce(h);
     log_line(&svc->cfg, "info", "signal %d: draining (up to %zu s)", sig,
              svc->cfg.drain_seconds);
-    while ((left = metrics_inflight_now(svc->metrics)) > 0 &&
-           waited < (double)svc->cfg.drain_seconds) {
+    begun = metrics_begun_now(svc->metrics);
+    for (;;) {
+        unsigned long long b;
+        double t;
+
         nanosleep(&tick, NULL);
-        waited += 0.01;
+        t = monotonic_s();
+        b = metrics_begun_now(svc->metrics);
+        if (metrics_inflight_now(svc->metrics) > 0 || b != begun)
+            quiet_since = t;
+        begun = b;
+        if (t - quiet_since >= DRAIN_QUIET_S || t >= end)
+            break;
     }
+    atomic_store(&svc->stopping, true);
+    while ((left = metrics_inflight_now(svc->metrics)) > 0 &&
+           monotonic_s() < end)
+        nanosleep(&tick, NULL);
     if (left > 0)
         log_line(&svc->cfg, "warning",
                  "drain time is up with %ld requests in flight", left);

@@ -29,6 +29,7 @@ struct ph_metrics {
     atomic_uint_fast64_t buckets[PH_ROUTE_COUNT][NBUCKET + 1];
     atomic_uint_fast64_t micros[PH_ROUTE_COUNT]; /* sum of durations */
     atomic_long inflight;
+    atomic_ullong begun;
 };
 
 const char *metrics_route_label(enum ph_route r)
@@ -69,6 +70,7 @@ struct ph_metrics *metrics_new(void)
         atomic_init(&m->micros[r], 0);
     }
     atomic_init(&m->inflight, 0);
+    atomic_init(&m->begun, 0);
     return m;
 }
 
@@ -101,12 +103,19 @@ void metrics_observe(struct ph_metrics *m, enum ph_route r, int status,
 
 void metrics_inflight(struct ph_metrics *m, int delta)
 {
+    if (delta > 0)
+        atomic_fetch_add(&m->begun, (unsigned long long)delta);
     atomic_fetch_add(&m->inflight, delta);
 }
 
 long metrics_inflight_now(struct ph_metrics *m)
 {
     return atomic_load(&m->inflight);
+}
+
+unsigned long long metrics_begun_now(struct ph_metrics *m)
+{
+    return atomic_load(&m->begun);
 }
 
 /* A growing text buffer; ok turns false on allocation failure. */

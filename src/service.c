@@ -22,6 +22,7 @@ ph_status service_init(struct ph_service *svc, const struct ph_config *cfg,
         return PH_E_NOMEM;
     }
     atomic_init(&svc->draining, false);
+    atomic_init(&svc->stopping, false);
     svc->openapi = openapi;
     svc->openapi_len = openapi_len;
     return PH_OK;

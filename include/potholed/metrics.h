@@ -36,6 +36,9 @@ void metrics_observe(struct ph_metrics *m, enum ph_route r, int status,
 /* Requests in flight: +1 when one starts, -1 when it completes. */
 void metrics_inflight(struct ph_metrics *m, int delta);
 long metrics_inflight_now(struct ph_metrics *m);
+/* Requests begun since start (each +1 of metrics_inflight): the drain
+ * tells from it whether anything arrived between two looks. */
+unsigned long long metrics_begun_now(struct ph_metrics *m);
 
 /*
  * The exposition text: new, NUL-terminated, caller frees; NULL when out of

@@ -21,6 +21,10 @@ struct ph_service {
     struct ph_cache *cache;
     struct ph_metrics *metrics;
     atomic_bool draining;
+    /* Set when the drain is over, just before the daemon stops: a request
+     * begun after it is refused without an answer (its connection
+     * closed), since libmicrohttpd would not send one any more. */
+    atomic_bool stopping;
     const char *openapi; /* the spec, embedded at build time (borrowed) */
     size_t openapi_len;
 };

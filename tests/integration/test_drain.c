@@ -176,8 +176,8 @@ static void expect_answer(int fd, const struct hx_expect *ex,
                  i, len, closed ? ", then the connection closed" : "", raw);
     hx_contract_log("POST", "/coefficients", &r);
     cr_assert_eq(r.status, 200, "%s %zu: %.300s", what, i, r.body);
-    cr_assert(hx_expect_check(ex, r.json, 1e-12, why, sizeof(why)), "%s %zu: %s",
-              what, i, why);
+    cr_assert(hx_expect_check(ex, r.json, 1e-12, why, sizeof(why)),
+              "%s %zu: %s", what, i, why);
     conn = hx_header(&r, "Connection");
     if (want == CONN_CLOSE)
         cr_assert(conn != NULL && strcmp(conn, "close") == 0,
