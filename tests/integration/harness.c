@@ -7,6 +7,7 @@
 
 #include <arpa/inet.h>
 #include <criterion/criterion.h>
+#include <criterion/hooks.h>
 #include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
@@ -31,6 +32,49 @@
 #include "potholed/codec.h"
 #include "potholed/config.h"
 #include "potholed/engine.h"
+
+/* ---- POTHOLED_TEST_SLOW -------------------------------------------------- */
+
+double hx_slow(void)
+{
+    static double factor; /* 0 until read; the same in every thread */
+    const char *s;
+    char *end;
+    double f;
+
+    if (factor > 0)
+        return factor;
+    s = getenv("POTHOLED_TEST_SLOW");
+    f = 1.0;
+    if (s != NULL && *s != '\0') {
+        f = strtod(s, &end);
+        if (*end != '\0' || !(f >= 1.0 && f <= 100.0)) {
+            fprintf(stderr,
+                    "POTHOLED_TEST_SLOW=%s: want a factor from 1 to "
+                    "100\n",
+                    s);
+            exit(2);
+        }
+    }
+    factor = f;
+    return f;
+}
+
+/* In the runner, before any test: the .timeout of every test of the
+ * binary (unit suites too) times hx_slow(). */
+ReportHook(PRE_ALL)(struct criterion_test_set *set)
+{
+    double f = hx_slow();
+
+    FOREACH_SET(struct criterion_suite_set * suite, set->suites)
+    {
+        FOREACH_SET(struct criterion_test * t, suite->tests)
+        {
+            if (t->data->timeout > 0)
+                t->data->timeout *= f;
+        }
+    }
+}
 
 extern char **environ;
 

@@ -37,9 +37,19 @@
 #error "POTHOLED_SRCDIR must name the source tree"
 #endif
 
+/*
+ * POTHOLED_TEST_SLOW: a factor (1 to 100, default 1) for every time limit
+ * of the test binary, for runs that are slow on purpose, such as `make
+ * test-valgrind`.  It multiplies each test's Criterion .timeout (a hook in
+ * harness.c, before any test starts) and the limits below; the suites
+ * multiply their own waits by hx_slow().  A plain run keeps the margins it
+ * always had.
+ */
+double hx_slow(void);
+
 /* Seconds a daemon gets to print its port, a request to be answered. */
-#define HX_START_TIMEOUT_S 15.0
-#define HX_HTTP_TIMEOUT_S  15.0
+#define HX_START_TIMEOUT_S (15.0 * hx_slow())
+#define HX_HTTP_TIMEOUT_S  (15.0 * hx_slow())
 
 /* ---- the daemon --------------------------------------------------------- */
 

@@ -7,11 +7,17 @@
  * flight is answered 200 (the engine's numbers) once its body is
  * finished, and the process exits 0 within --drain-seconds.  A request
  * that never finishes holds the exit back for --drain-seconds and no
- * longer.
+ * longer.  Under load (slow requests in flight and clients sending without
+ * pause) every request the daemon accepted is answered in full, and the
+ * clients' next connections are refused; requests written on open
+ * keep-alive connections just before or after the signal are answered.
+ * Waits scale with POTHOLED_TEST_SLOW (hx_slow()).
  */
 #include <criterion/criterion.h>
 #include <errno.h>
+#include <pthread.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -46,7 +52,7 @@ static int start_slow_request(const struct hx_daemon *d, const char *body)
 static void wait_inflight(CURL *curl, unsigned port, double want)
 {
     struct hx_req rq = {.method = "GET", .path = "/metrics"};
-    double deadline = hx_now() + 10.0, v = 0;
+    double deadline = hx_now() + 10.0 * hx_slow(), v = 0;
 
     while (hx_now() < deadline) {
         struct hx_resp r;
@@ -88,7 +94,8 @@ Test(http_drain, sigterm_finishes_the_request_in_flight_and_exits_0,
 
     t0 = hx_now();
     hx_signal(&d, SIGTERM);
-    cr_assert(hx_log_wait(&d, "draining", 5.0), "no drain in the log");
+    cr_assert(hx_log_wait(&d, "draining", 5.0 * hx_slow()),
+              "no drain in the log");
 
     /* Not ready any more, on a connection it already had. */
     cr_assert(hx_http(ka_ready, d.port, &readyz, &r), "%s", r.error);
@@ -109,7 +116,7 @@ Test(http_drain, sigterm_finishes_the_request_in_flight_and_exits_0,
 
     /* The request in flight completes, with the engine's numbers. */
     hx_send(fd, qc + half, strlen(qc) - half);
-    raw = hx_raw_read(fd, 10.0, 1, &len, &closed);
+    raw = hx_raw_read(fd, 10.0 * hx_slow(), 1, &len, &closed);
     cr_assert_gt(hx_parse_response(raw, len, false, &r), 0,
                  "the request in flight got no answer:\n%s", raw);
     hx_contract_log("POST", "/coefficients", &r);
@@ -120,7 +127,8 @@ Test(http_drain, sigterm_finishes_the_request_in_flight_and_exits_0,
     free(raw);
     close(fd);
 
-    cr_assert(hx_wait_exit(&d, 5.0), "still running after the drain");
+    cr_assert(hx_wait_exit(&d, 5.0 * hx_slow()),
+              "still running after the drain");
     cr_assert_eq(d.exit_status, 0, "exit status %d (signal %d)", d.exit_status,
                  d.term_signal);
     cr_assert_lt(hx_now() - t0, 5.0, "exited after --drain-seconds");
@@ -168,7 +176,7 @@ static void expect_answer(int fd, const struct hx_expect *ex,
     struct hx_resp r;
     size_t len;
     bool closed;
-    char *raw = hx_raw_read(fd, 30.0, 1, &len, &closed), why[256];
+    char *raw = hx_raw_read(fd, 30.0 * hx_slow(), 1, &len, &closed), why[256];
     const char *conn;
 
     cr_assert_gt(hx_parse_response(raw, len, false, &r), 0,
@@ -224,7 +232,8 @@ Test(http_drain, requests_written_before_sigterm_on_open_connections_finish,
                       "request written before the signal on connection", i);
         close(fd[i]);
     }
-    cr_assert(hx_wait_exit(&d, 30.0), "still running after the drain");
+    cr_assert(hx_wait_exit(&d, 30.0 * hx_slow()),
+              "still running after the drain");
     cr_assert_eq(d.exit_status, 0, "exit status %d (signal %d)", d.exit_status,
                  d.term_signal);
     hx_expect_free(&ex);
@@ -255,14 +264,152 @@ Test(http_drain, a_request_on_an_open_connection_just_after_sigterm_finishes,
     expect_answer(fd, &ex, CONN_KEPT, "before the signal, connection", 0);
 
     hx_signal(&d, SIGTERM);
-    cr_assert(hx_log_wait(&d, "draining", 5.0), "no drain in the log");
+    cr_assert(hx_log_wait(&d, "draining", 5.0 * hx_slow()),
+              "no drain in the log");
     hx_sleep_ms(20);
     send_request(fd, qc);
     expect_answer(fd, &ex, CONN_CLOSE, "after the signal, connection", 0);
     close(fd);
-    cr_assert(hx_wait_exit(&d, 5.0), "still running after the drain");
+    cr_assert(hx_wait_exit(&d, 5.0 * hx_slow()),
+              "still running after the drain");
     cr_assert_eq(d.exit_status, 0, "exit status %d (signal %d)", d.exit_status,
                  d.term_signal);
+    hx_expect_free(&ex);
+    free(qc);
+}
+
+/*
+ * SIGTERM under load.  SLOW_N requests are in flight (headers and half the
+ * body sent) and LOADERS threads send the quarter car without pause over
+ * keep-alive connections.  After the signal every slow request, once its
+ * body is finished, is answered 200 in full with the engine's numbers and
+ * Connection: close; every loader's request is answered 200 in full (a
+ * truncated body fails hx_http) until its next connection is refused,
+ * which must happen, and only once the signal was sent.
+ */
+#define SLOW_N   12
+#define LOADERS  4
+#define LOAD_MAX 100000 /* a bound on each loader's requests */
+
+struct loader {
+    pthread_t thread;
+    unsigned port;
+    const char *doc;
+    const struct hx_expect *ex;
+    const atomic_bool *signalled;
+    double deadline;
+    size_t ok;
+    bool refused;
+    char failure[512]; /* the first failure, "" if none */
+};
+
+static void *load(void *arg)
+{
+    struct loader *l = arg;
+    CURL *curl = curl_easy_init();
+    const char *refused = curl_easy_strerror(CURLE_COULDNT_CONNECT);
+
+    if (curl == NULL) {
+        snprintf(l->failure, sizeof(l->failure), "curl_easy_init failed");
+        return NULL;
+    }
+    for (size_t k = 0; k < LOAD_MAX && l->failure[0] == '\0'; k++) {
+        struct hx_req rq = {.method = "POST",
+                            .path = "/coefficients",
+                            .headers =
+                                HX_FLAGS("Content-Type: application/json"),
+                            .body = l->doc,
+                            .len = strlen(l->doc)};
+        struct hx_resp r;
+        /* Read before the request: refusal is allowed only after this. */
+        bool after = atomic_load(l->signalled);
+        char why[256];
+
+        if (hx_now() > l->deadline) {
+            snprintf(l->failure, sizeof(l->failure),
+                     "request %zu: still answered, never refused", k);
+        } else if (!hx_http(curl, l->port, &rq, &r)) {
+            if (after && strstr(r.error, refused) != NULL)
+                l->refused = true;
+            else
+                snprintf(l->failure, sizeof(l->failure),
+                         "request %zu (%s the signal): %s", k,
+                         after ? "after" : "before", r.error);
+            hx_resp_free(&r);
+            break;
+        } else if (r.status != 200 || r.json == NULL) {
+            snprintf(l->failure, sizeof(l->failure), "request %zu: %ld %.300s",
+                     k, r.status, r.body);
+        } else if (!hx_expect_check(l->ex, r.json, 1e-12, why, sizeof(why))) {
+            snprintf(l->failure, sizeof(l->failure), "request %zu: %s", k, why);
+        } else {
+            l->ok++;
+        }
+        hx_resp_free(&r);
+    }
+    curl_easy_cleanup(curl);
+    return NULL;
+}
+
+Test(http_drain, sigterm_under_load_answers_every_accepted_request,
+     .fini = hx_cleanup, .timeout = 120)
+{
+    struct hx_daemon d;
+    struct hx_expect ex;
+    struct loader l[LOADERS];
+    atomic_bool signalled;
+    CURL *ka = curl_easy_init();
+    char *qc = quarter_car_request(), *log;
+    size_t half = strlen(qc) / 2, total = 0;
+    int slow[SLOW_N], fresh;
+
+    cr_assert_not_null(ka);
+    atomic_init(&signalled, false);
+    hx_expect_compute(qc, &ex);
+    hx_start(&d, HX_FLAGS("--drain-seconds", "60", "--threads", "2"));
+    for (size_t i = 0; i < SLOW_N; i++)
+        slow[i] = start_slow_request(&d, qc);
+    wait_inflight(ka, d.port, SLOW_N + 1);
+    curl_easy_cleanup(ka);
+    for (size_t i = 0; i < LOADERS; i++) {
+        l[i] = (struct loader){.port = d.port,
+                               .doc = qc,
+                               .ex = &ex,
+                               .signalled = &signalled,
+                               .deadline = hx_now() + 60.0 * hx_slow()};
+        cr_assert_eq(pthread_create(&l[i].thread, NULL, load, &l[i]), 0);
+    }
+    hx_sleep_ms(300); /* the loaders are busy */
+
+    atomic_store(&signalled, true);
+    hx_signal(&d, SIGTERM);
+    cr_assert(hx_log_wait(&d, "draining", 5.0 * hx_slow()),
+              "no drain in the log");
+    fresh = hx_connect(d.port);
+    cr_assert_lt(fresh, 0, "a new connection was accepted while draining");
+    cr_assert_eq(errno, ECONNREFUSED, "connect: %s", strerror(errno));
+    for (size_t i = 0; i < LOADERS; i++) {
+        pthread_join(l[i].thread, NULL);
+        cr_assert_eq(l[i].failure[0], '\0', "loader %zu: %s", i, l[i].failure);
+        cr_assert(l[i].refused, "loader %zu was never refused", i);
+        total += l[i].ok;
+    }
+    cr_assert_gt(total, 0, "the loaders got no answer");
+    /* The slow requests are still in flight: the daemon waits for them. */
+    cr_assert(!hx_wait_exit(&d, 0.1), "exited with requests in flight");
+    for (size_t i = 0; i < SLOW_N; i++)
+        hx_send(slow[i], qc + half, strlen(qc) - half);
+    for (size_t i = 0; i < SLOW_N; i++) {
+        expect_answer(slow[i], &ex, CONN_CLOSE, "slow request", i);
+        close(slow[i]);
+    }
+    cr_assert(hx_wait_exit(&d, 10.0 * hx_slow()),
+              "still running after the drain");
+    cr_assert_eq(d.exit_status, 0, "exit status %d (signal %d)", d.exit_status,
+                 d.term_signal);
+    log = hx_log(&d);
+    cr_assert(strstr(log, "drained: no request in flight") != NULL, "%s", log);
+    free(log);
     hx_expect_free(&ex);
     free(qc);
 }
@@ -286,18 +433,19 @@ Test(http_drain, a_request_that_never_finishes_waits_drain_seconds_only,
 
     t0 = hx_now();
     hx_signal(&d, SIGTERM);
-    cr_assert(hx_wait_exit(&d, 5.0), "still running 5 s after SIGTERM");
+    cr_assert(hx_wait_exit(&d, 5.0 * hx_slow()), "still running after SIGTERM");
     took = hx_now() - t0;
     cr_assert_eq(d.exit_status, 0, "exit status %d (signal %d)", d.exit_status,
                  d.term_signal);
     cr_assert_geq(took, 0.9, "exited after %.2f s: it did not wait", took);
-    cr_assert_lt(took, 3.0, "exited after %.2f s, drain-seconds is 1", took);
+    cr_assert_lt(took, 1.0 + 2.0 * hx_slow(),
+                 "exited after %.2f s, drain-seconds is 1", took);
     log = hx_log(&d);
     cr_assert(strstr(log, "drain time is up with 1 requests in flight") != NULL,
               "%s", log);
     free(log);
     /* The abandoned request's connection is closed, unanswered. */
-    raw = hx_raw_read(fd, 2.0, 0, &len, &closed);
+    raw = hx_raw_read(fd, 2.0 * hx_slow(), 0, &len, &closed);
     cr_assert(closed, "the connection outlived the daemon");
     cr_assert_eq(len, 0, "an answer came: %s", raw);
     free(raw);
@@ -318,9 +466,9 @@ Test(http_drain, sigint_drains_an_idle_daemon_at_once, .fini = hx_cleanup,
     hx_resp_free(&r);
     t0 = hx_now();
     hx_signal(&d, SIGINT);
-    cr_assert(hx_wait_exit(&d, 5.0), "still running 5 s after SIGINT");
+    cr_assert(hx_wait_exit(&d, 5.0 * hx_slow()), "still running after SIGINT");
     cr_assert_eq(d.exit_status, 0);
-    cr_assert_lt(hx_now() - t0, 2.0, "an idle drain took %.2f s",
+    cr_assert_lt(hx_now() - t0, 2.0 * hx_slow(), "an idle drain took %.2f s",
                  hx_now() - t0);
     cr_assert(hx_log_wait(&d, "signal 2: draining", 1.0));
     cr_assert(hx_log_wait(&d, "drained: no request in flight", 1.0));
