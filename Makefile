@@ -122,6 +122,46 @@ bench: deps
 	$(BENCH_BIN)
 	sh bench/http-bench.sh $(BUILD)
 
+# --- reliability: valgrind and soak (README "Reliability") ----------------
+# `make test-valgrind`: the Criterion binary under memcheck, and with it
+# every daemon and `potholed compute` it starts (--trace-children: those
+# are ours; promtool, sh and node are not and run natively).  Every
+# process logs to build/valgrind/PID.log; scripts/valgrind-report.sh fails
+# the target on any memory error or definite or indirect leak in any of
+# them.  POTHOLED_TEST_SLOW scales the tests' time limits.  Two exceptions,
+# both still run by `make test` and the sanitizer build:
+# - cli::out_of_memory_is_a_500 runs `compute` under RLIMIT_AS, which
+#   valgrind itself cannot start under;
+# - the 20 million dtoa round trips are 200 000 here (DTOA_ROUNDTRIPS).
+.PHONY: test-valgrind soak
+VALGRIND_LOG := $(abspath $(BUILD))/valgrind
+VALGRIND_SLOW ?= 10
+VALGRIND := valgrind --tool=memcheck --trace-children=yes \
+            --trace-children-skip='*/promtool,*/sh,*/node' \
+            --leak-check=full --show-leak-kinds=definite,indirect \
+            --errors-for-leak-kinds=definite,indirect --error-exitcode=99 \
+            --suppressions=$(CURDIR)/tests/valgrind.supp \
+            --log-file=$(VALGRIND_LOG)/%p.log
+
+test-valgrind: deps
+	@$(MAKE) --no-print-directory $(BIN) $(TEST_BIN)
+	@rm -rf $(VALGRIND_LOG) && mkdir -p $(VALGRIND_LOG)
+	@rm -f $(CONTRACT_LOG)
+	@status=0; \
+	POTHOLED_TEST_SLOW=$(VALGRIND_SLOW) DTOA_ROUNDTRIPS=200000 \
+	POTHOLED_CONTRACT_LOG=$(CONTRACT_LOG) \
+	    $(VALGRIND) $(TEST_BIN) --jobs=2 \
+	    --filter '!(cli/out_of_memory_is_a_500)' || status=1; \
+	sh scripts/valgrind-report.sh $(VALGRIND_LOG) || status=1; \
+	exit $$status
+
+# `make soak`: the daemon under wrk for SOAK_SECONDS, then SIGTERM under
+# load (bench/soak.sh prints the figures and fails on any violation).
+SOAK_SECONDS ?= 60
+soak: deps
+	@$(MAKE) --no-print-directory $(BIN)
+	SOAK_SECONDS=$(SOAK_SECONDS) nice -n 10 sh bench/soak.sh $(BUILD)
+
 format:
 	clang-format -i src/*.c include/potholed/*.h tests/*/*.c tests/*/*.h \
 	    bench/*.c

@@ -15,6 +15,8 @@ libmicrohttpd-dev
 libcurl4-openssl-dev
 prometheus
 python3
+valgrind
+wrk
 "
 
 missing=""

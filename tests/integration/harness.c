@@ -175,12 +175,24 @@ void hx_cleanup(void)
         if (!registry[i].used)
             continue;
         if (registry[i].running) {
-            double deadline = hx_now() + 5.0;
+            /* SIGTERM first, so that the daemon exits as it would in
+             * production and valgrind (make test-valgrind) checks its
+             * leaks; SIGKILL when it has not exited in time (a request
+             * left in flight holds the drain). */
+            double deadline = hx_now() + 2.0 * hx_slow();
+            bool gone = false;
 
-            kill(registry[i].pid, SIGKILL);
-            while (waitpid(registry[i].pid, NULL, WNOHANG) == 0 &&
+            kill(registry[i].pid, SIGTERM);
+            while (!(gone = waitpid(registry[i].pid, NULL, WNOHANG) != 0) &&
                    hx_now() < deadline)
                 hx_sleep_ms(2);
+            if (!gone) {
+                deadline = hx_now() + 5.0;
+                kill(registry[i].pid, SIGKILL);
+                while (waitpid(registry[i].pid, NULL, WNOHANG) == 0 &&
+                       hx_now() < deadline)
+                    hx_sleep_ms(2);
+            }
         }
         unlink(registry[i].log_path);
         memset(&registry[i], 0, sizeof(registry[i]));

@@ -4,8 +4,9 @@
  * - The daemon: hx_start runs the real binary (POTHOLED_BIN serve --port 0
  *   --bind 127.0.0.1 and the test's flags) with its stderr in a temporary
  *   file, and reads the port from its "listening on" line.  Every daemon is
- *   registered; hx_cleanup, each test's .fini, kills (SIGKILL) and reaps
- *   whatever is still running, and the daemon also dies with the test
+ *   registered; hx_cleanup, each test's .fini, stops (SIGTERM, then
+ *   SIGKILL after 2 s) and reaps whatever is still running, and the
+ *   daemon also dies with the test
  *   process (PR_SET_PDEATHSIG), so a failed assertion never leaves one
  *   behind.
  * - HTTP through libcurl: hx_http never asserts, so worker threads may call
@@ -85,7 +86,7 @@ bool hx_wait_exit(struct hx_daemon *d, double timeout_s);
  */
 void hx_stop(struct hx_daemon *d, double timeout_s);
 
-/* .fini of every test: kills and reaps the daemons still running. */
+/* .fini of every test: stops and reaps the daemons still running. */
 void hx_cleanup(void);
 
 /* What the daemon has written on stderr so far (new, NUL-terminated). */
