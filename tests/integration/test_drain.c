@@ -414,6 +414,67 @@ Test(http_drain, sigterm_under_load_answers_every_accepted_request,
     free(qc);
 }
 
+/*
+ * Connections the kernel completed before the signal but the daemon had
+ * not accepted yet wait in the listen backlog; their clients' connect()
+ * succeeded and they may have sent a whole request.  Quiescing must not
+ * reset them.  With one worker thread busy on a large answer (the half
+ * car with two 30 000-point curves, about 0.1 s of CPU), BACKLOG_N
+ * connections are opened and sent a request, and SIGTERM follows at once:
+ * every one of them is answered in full, as is the large request.
+ */
+#define BACKLOG_N 8
+Test(http_drain, connections_in_the_backlog_at_sigterm_are_answered,
+     .fini = hx_cleanup, .timeout = 120)
+{
+    struct hx_daemon d;
+    struct hx_expect ex;
+    struct hx_resp r;
+    json_t *big = hx_request(hx_half_car(), 0.01, 1.0, 10.0);
+    char *qc = quarter_car_request(), *bigdoc, *raw;
+    int heavy, fd[BACKLOG_N];
+    size_t len;
+    bool closed;
+
+    json_object_set_new(big, "curves",
+                        json_pack("{s:{s:f, s:f, s:i}, s:{s:f, s:f, s:i}}",
+                                  "b_over_v", "min", 0.005, "max", 1.0,
+                                  "points", 30000, "speed", "min", 2.0, "max",
+                                  40.0, "points", 60000));
+    bigdoc = hx_dump_free(big);
+    hx_expect_compute(qc, &ex);
+    hx_start(&d, HX_FLAGS("--drain-seconds", "60", "--threads", "1"));
+    heavy = hx_connect(d.port);
+    cr_assert_geq(heavy, 0, "connect: %s", strerror(errno));
+    send_request(heavy, bigdoc);
+    hx_sleep_ms(50); /* the one worker thread is computing it */
+    for (size_t i = 0; i < BACKLOG_N; i++) {
+        fd[i] = hx_connect(d.port);
+        cr_assert_geq(fd[i], 0, "connect: %s", strerror(errno));
+        send_request(fd[i], qc);
+    }
+    hx_signal(&d, SIGTERM);
+
+    raw = hx_raw_read(heavy, 60.0 * hx_slow(), 1, &len, &closed);
+    cr_assert_gt(hx_parse_response(raw, len, false, &r), 0,
+                 "the large request got no complete answer (%zu bytes)", len);
+    cr_assert_eq(r.status, 200, "%.300s", r.body);
+    hx_resp_free(&r);
+    free(raw);
+    close(heavy);
+    for (size_t i = 0; i < BACKLOG_N; i++) {
+        expect_answer(fd[i], &ex, CONN_EITHER, "connection in the backlog", i);
+        close(fd[i]);
+    }
+    cr_assert(hx_wait_exit(&d, 30.0 * hx_slow()),
+              "still running after the drain");
+    cr_assert_eq(d.exit_status, 0, "exit status %d (signal %d)", d.exit_status,
+                 d.term_signal);
+    hx_expect_free(&ex);
+    free(bigdoc);
+    free(qc);
+}
+
 Test(http_drain, a_request_that_never_finishes_waits_drain_seconds_only,
      .fini = hx_cleanup, .timeout = 60)
 {
