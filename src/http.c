@@ -7,6 +7,8 @@
 #include "potholed/http.h"
 
 #include <arpa/inet.h>
+#include <errno.h>
+#include <fcntl.h>
 #include <microhttpd.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -414,15 +416,49 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port)
     return h;
 }
 
+/* More than any listen backlog Linux grants (somaxconn is 4096). */
+#define ADOPT_MAX 65536
+
+/*
+ * Accepts the connections waiting in the quiesced socket's backlog and
+ * hands them to libmicrohttpd, which serves them like the others.  The
+ * kernel completed them before the quiesce: their clients' connect()
+ * succeeded and their requests may be sent, so shutting the socket down
+ * with them inside would reset them unanswered.
+ */
+static void adopt_backlog(struct ph_http *h)
+{
+    int flags = fcntl(h->quiesced, F_GETFL);
+
+    if (flags < 0 || fcntl(h->quiesced, F_SETFL, flags | O_NONBLOCK) != 0)
+        return;
+    for (size_t n = 0; n < ADOPT_MAX; n++) {
+        struct sockaddr_storage sa;
+        socklen_t len = sizeof(sa);
+        int fd = accept(h->quiesced, (struct sockaddr *)&sa, &len);
+
+        if (fd < 0) {
+            if (errno == EINTR || errno == ECONNABORTED)
+                continue;
+            return; /* EAGAIN: the backlog is empty */
+        }
+        fcntl(fd, F_SETFD, FD_CLOEXEC);
+        /* It closes fd itself when it cannot take the connection. */
+        MHD_add_connection(h->d, fd, (struct sockaddr *)&sa, len);
+    }
+}
+
 void http_quiesce(struct ph_http *h)
 {
     /* libmicrohttpd's threads may still hold the socket, so it is closed
      * only after MHD_stop_daemon; shutting it down now takes it out of the
-     * listening state on Linux, so new connections are refused at once
-     * instead of waiting in the backlog. */
+     * listening state on Linux, so new connections are refused at once.
+     * What already waits in the backlog is taken over first. */
     h->quiesced = MHD_quiesce_daemon(h->d);
-    if (h->quiesced != MHD_INVALID_SOCKET)
+    if (h->quiesced != MHD_INVALID_SOCKET) {
+        adopt_backlog(h);
         shutdown(h->quiesced, SHUT_RDWR);
+    }
 }
 
 void http_stop(struct ph_http *h)
