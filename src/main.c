@@ -217,6 +217,14 @@ static void log_line(const struct ph_config *cfg, const char *level,
     }
 }
 
+static double monotonic_s(void)
+{
+    struct timespec t;
+
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
 /* How long the open connections must have sent nothing before the drain
  * ends: a client answered just before the signal may already be sending
  * its next request on the same keep-alive connection. */
@@ -235,14 +243,6 @@ static void log_line(const struct ph_config *cfg, const char *level,
  * the sockets of the connections it has accepted, and close them without
  * an answer.
  */
-static double monotonic_s(void)
-{
-    struct timespec t;
-
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 static void drain(struct ph_service *svc, struct ph_http *h, int sig)
 {
     struct timespec tick = {0, 10 * 1000 * 1000};
