@@ -238,10 +238,9 @@ delta() { # delta NAME: the growth of a counter over the soak
 hits=$(delta potholed_cache_hits_total)
 misses=$(delta potholed_cache_misses_total)
 evictions=$(delta potholed_cache_evictions_total)
-for c in hits misses evictions; do
-    eval "v=\$$c"
-    [ "$v" -gt 0 ] || fail "no cache $c during the soak"
-done
+[ "$hits" -gt 0 ] || fail "no cache hit during the soak"
+[ "$misses" -gt 0 ] || fail "no cache miss during the soak"
+[ "$evictions" -gt 0 ] || fail "no eviction during the soak"
 rss_limit=$(awk -v s="$RSS0" -v k="$SLACK" 'BEGIN { printf "%.0f", s * 1.1 + k }')
 [ "$RSS1" -le "$rss_limit" ] ||
     fail "VmRSS grew from $RSS0 to $RSS1 KiB (limit $rss_limit KiB)"
