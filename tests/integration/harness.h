@@ -4,8 +4,9 @@
  * - The daemon: hx_start runs the real binary (POTHOLED_BIN serve --port 0
  *   --bind 127.0.0.1 and the test's flags) with its stderr in a temporary
  *   file, and reads the port from its "listening on" line.  Every daemon is
- *   registered; hx_cleanup, each test's .fini, kills (SIGKILL) and reaps
- *   whatever is still running, and the daemon also dies with the test
+ *   registered; hx_cleanup, each test's .fini, stops (SIGTERM, then
+ *   SIGKILL after 2 s) and reaps whatever is still running, and the
+ *   daemon also dies with the test
  *   process (PR_SET_PDEATHSIG), so a failed assertion never leaves one
  *   behind.
  * - HTTP through libcurl: hx_http never asserts, so worker threads may call
@@ -37,9 +38,19 @@
 #error "POTHOLED_SRCDIR must name the source tree"
 #endif
 
+/*
+ * POTHOLED_TEST_SLOW: a factor (1 to 100, default 1) for every time limit
+ * of the test binary, for runs that are slow on purpose, such as `make
+ * test-valgrind`.  It multiplies each test's Criterion .timeout (a hook in
+ * harness.c, before any test starts) and the limits below; the suites
+ * multiply their own waits by hx_slow().  A plain run keeps the margins it
+ * always had.
+ */
+double hx_slow(void);
+
 /* Seconds a daemon gets to print its port, a request to be answered. */
-#define HX_START_TIMEOUT_S 15.0
-#define HX_HTTP_TIMEOUT_S  15.0
+#define HX_START_TIMEOUT_S (15.0 * hx_slow())
+#define HX_HTTP_TIMEOUT_S  (15.0 * hx_slow())
 
 /* ---- the daemon --------------------------------------------------------- */
 
@@ -75,7 +86,7 @@ bool hx_wait_exit(struct hx_daemon *d, double timeout_s);
  */
 void hx_stop(struct hx_daemon *d, double timeout_s);
 
-/* .fini of every test: kills and reaps the daemons still running. */
+/* .fini of every test: stops and reaps the daemons still running. */
 void hx_cleanup(void);
 
 /* What the daemon has written on stderr so far (new, NUL-terminated). */
