@@ -2,9 +2,21 @@
 # Installs the Debian packages potholed builds and tests with, and only the
 # ones that are missing, so that `make test` alone works on a fresh Debian 12
 # machine.  This file is the one list of those packages.
+#
+#   sh scripts/install-deps.sh [GROUP...]      (no GROUP: test)
+#
+# Groups:
+#   build   compile, and run the Criterion suite (unit and integration: the
+#           integration suites need promtool, from prometheus).  The
+#           Dockerfile's build stage installs this group.
+#   test    build, plus Node.js for the contract suite: what `make test`
+#           needs.
+#   image   podman, buildah and debootstrap, for `make image` and
+#           `make image-test` (about 60 MB; only those targets install it).
+#   deploy  yamllint and Node.js, for `make deploy-check`.
 set -eu
 
-PACKAGES="
+BUILD_PACKAGES="
 build-essential
 pkg-config
 libjansson-dev
@@ -16,16 +28,57 @@ libcurl4-openssl-dev
 prometheus
 python3
 "
+# podman needs no uidmap or fuse-overlayfs as root (its overlay driver is
+# the kernel's); curl and iproute2 are for the checks of image-test.
+IMAGE_PACKAGES="
+podman
+buildah
+debootstrap
+curl
+iproute2
+python3
+"
+DEPLOY_PACKAGES="
+yamllint
+"
+
+[ $# -gt 0 ] || set -- test
+packages=""
+node=no
+for group in "$@"; do
+    case $group in
+    build) packages="$packages $BUILD_PACKAGES" ;;
+    test)
+        packages="$packages $BUILD_PACKAGES"
+        node=yes
+        ;;
+    image) packages="$packages $IMAGE_PACKAGES" ;;
+    deploy)
+        packages="$packages $DEPLOY_PACKAGES"
+        node=yes
+        ;;
+    *)
+        echo "install-deps: unknown group '$group' (build, test, image," \
+            "deploy)" >&2
+        exit 2
+        ;;
+    esac
+done
 
 missing=""
-# Node.js runs the OpenAPI lint and contract checks (tools/); any packaged
-# node 18 or newer will do, so only install Debian's when there is none.
-if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+# Node.js runs the OpenAPI lint and contract checks and the manifest checks
+# (tools/); any packaged node 18 or newer will do, so only install Debian's
+# when there is none.
+if [ "$node" = yes ] &&
+    { ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; }; then
     missing="nodejs npm"
 fi
-for p in $PACKAGES; do
+for p in $packages; do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
-        missing="$missing $p"
+        case " $missing " in
+        *" $p "*) ;;
+        *) missing="$missing $p" ;;
+        esac
     fi
 done
 
