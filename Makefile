@@ -50,7 +50,8 @@ NODE_TOOLS := tools/node_modules/.installed
 
 SHARED_CHECK := ../shared/check-paper.py
 
-.PHONY: all test check deps bench format clean run
+.PHONY: all test check deps bench format clean run image image-test \
+        deploy-check
 
 all: $(BIN)
 
@@ -121,6 +122,33 @@ bench: deps
 	@$(MAKE) --no-print-directory $(BIN) $(BENCH_BIN) $(BARE_BIN)
 	$(BENCH_BIN)
 	sh bench/http-bench.sh $(BUILD)
+
+# The container image and the Kubernetes manifests (README, "Container and
+# Kubernetes").  Their packages are a group of their own in install-deps.sh,
+# installed by these targets only, so `make test` does not need them.
+# `make image`: the image with podman or docker, whichever is installed
+# (podman, from the image group, when there is neither).
+image:
+	@command -v podman >/dev/null 2>&1 || docker info >/dev/null 2>&1 || \
+	    sh scripts/install-deps.sh image
+	bash scripts/image.sh build
+
+# `make image-test`: builds the image as it can be built here, runs the
+# daemon from it and checks it (scripts/image.sh, tests/image/check.py).
+image-test: deps
+	@sh scripts/install-deps.sh image
+	@$(MAKE) --no-print-directory $(BIN)
+	bash scripts/image.sh test
+
+# `make deploy-check`: yamllint, then deploy/ rendered with kustomize and
+# validated against the Kubernetes schemas and the deployment's
+# requirements (tools/deploy-check.mjs), all offline.
+deploy-check: deps
+	@sh scripts/install-deps.sh deploy
+	@$(MAKE) --no-print-directory $(BIN) $(NODE_TOOLS)
+	yamllint --strict deploy/
+	node tools/deploy-check.mjs --selftest --potholed $(BIN) \
+	    deploy/base deploy/overlays/example
 
 format:
 	clang-format -i src/*.c include/potholed/*.h tests/*/*.c tests/*/*.h \
