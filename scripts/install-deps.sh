@@ -11,8 +11,8 @@
 #           Dockerfile's build stage installs this group.
 #   test    build, plus Node.js for the contract suite: what `make test`
 #           needs.
-#   image   podman, buildah and debootstrap, for `make image` and
-#           `make image-test` (about 60 MB; only those targets install it).
+#   image   podman and debootstrap, for `make image` and `make image-test`
+#           (only those targets install it).
 #   deploy  yamllint and Node.js, for `make deploy-check`.
 set -eu
 
@@ -29,12 +29,10 @@ prometheus
 python3
 "
 # podman needs no uidmap or fuse-overlayfs as root (its overlay driver is
-# the kernel's); curl and iproute2 are for the checks of image-test.
+# the kernel's); iproute2 (ip netns) and python3 run image-test's checks.
 IMAGE_PACKAGES="
 podman
-buildah
 debootstrap
-curl
 iproute2
 python3
 "
