@@ -251,6 +251,11 @@ image_test() {
 
 trap cleanup EXIT
 trap 'exit 130' INT TERM HUP
+# One build or test at a time on a machine: they share the tags, the base
+# and podman's layer cache.
+mkdir -p "$CACHE"
+exec 9>"$CACHE/lock"
+flock -w 3600 9 || die "another image.sh still holds $CACHE/lock after an hour"
 case ${1:-} in
 build) build ;;
 test) image_test ;;

@@ -54,7 +54,8 @@ Test(http_routing, routing_keys_change_no_answer)
     } keyed[] = {
         {"/coefficients", "X-Vehicle-Id: fleet-truck-42"},
         {"/coefficients?vehicle=fleet-truck-42", NULL},
-        {"/coefficients?vehicle=fleet-truck-42", "X-Vehicle-Id: fleet-truck-42"},
+        {"/coefficients?vehicle=fleet-truck-42",
+         "X-Vehicle-Id: fleet-truck-42"},
     };
 
     hx_start(&d, NULL);
