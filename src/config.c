@@ -11,7 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
-enum kind { SIZE, REAL, TEXT, LOGFMT, TOKENFILE };
+enum kind { SIZE, REAL, TEXT, LOGFMT, TOKENFILE, OUTFMT };
 
 struct option {
     const char *flag; /* "--max-dofs"; the variable is POTHOLED_MAX_DOFS */
@@ -40,6 +40,8 @@ static const struct option OPTIONS[] = {
      "largest cost of one request, in complex exponentials"},
     {"--max-body-bytes", SIZE, OFF(max_body_bytes), 2, 1073741824,
      "largest request body, in bytes"},
+    {"--format", OUTFMT, OFF(format), 0, 0,
+     "compute: the response as json (default) or csv (one row per point)"},
     {"--bind", TEXT, OFF(bind), 0, 0,
      "serve: IPv4 address to listen on (0.0.0.0 for every interface)"},
     {"--port", SIZE, OFF(port), 0, 65535,
@@ -90,6 +92,7 @@ void config_defaults(struct ph_config *cfg)
     cfg->listen_backlog = 128;
     cfg->cors_origin[0] = '\0';
     cfg->log_format = PH_LOG_JSON;
+    cfg->format = PH_FORMAT_JSON;
 }
 
 /* A comma list of http(s) origins without paths, or "*", or "". */
@@ -183,6 +186,9 @@ static void current(struct ph_config *cfg, const struct option *o, char *buf,
     case TOKENFILE:
         snprintf(buf, len, "%s", cfg->auth ? "(set)" : "(none)");
         return;
+    case OUTFMT:
+        snprintf(buf, len, "%s", cfg->format == PH_FORMAT_CSV ? "csv" : "json");
+        return;
     }
 }
 
@@ -208,6 +214,9 @@ static void expected(const struct option *o, char *buf, size_t len)
         return;
     case TOKENFILE:
         snprintf(buf, len, "a readable file holding one token");
+        return;
+    case OUTFMT:
+        snprintf(buf, len, "json or csv");
         return;
     }
 }
@@ -244,6 +253,15 @@ static bool assign(struct ph_config *cfg, const struct option *o,
                                    : !cors_list_ok(text))
             return false;
         memcpy(field(cfg, o), text, strlen(text) + 1);
+        return true;
+    }
+    if (o->kind == OUTFMT) {
+        if (strcmp(text, "json") == 0)
+            cfg->format = PH_FORMAT_JSON;
+        else if (strcmp(text, "csv") == 0)
+            cfg->format = PH_FORMAT_CSV;
+        else
+            return false;
         return true;
     }
     if (o->kind == LOGFMT) {

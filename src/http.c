@@ -32,6 +32,7 @@ struct request_state {
     size_t len, cap, max; /* cap <= max: bounded at creation */
     bool too_large;
     size_t discarded; /* bytes dropped after the limit was crossed */
+    char *accept;     /* several Accept headers joined, or NULL     */
 };
 
 /* How much past --max-body-bytes is read and dropped before a body that
@@ -149,9 +150,62 @@ static enum MHD_Result count_authorization(void *cls, enum MHD_ValueKind kind,
     return MHD_YES;
 }
 
+/* Joins the values of every Accept header: RFC 9110 section 5.3 makes
+ * several field lines one comma list. */
+struct joined {
+    char *text;
+    size_t len, count;
+    bool failed;
+};
+
+static enum MHD_Result join_accept(void *cls, enum MHD_ValueKind kind,
+                                   const char *key, const char *value)
+{
+    struct joined *j = cls;
+    size_t n = value != NULL ? strlen(value) : 0;
+    char *t;
+
+    (void)kind;
+    if (strcasecmp(key, "Accept") != 0 || j->failed)
+        return MHD_YES;
+    /* Bounded: the headers fit in the connection's memory pool. */
+    t = realloc(j->text, j->len + n + 3);
+    if (t == NULL) {
+        j->failed = true;
+        return MHD_YES;
+    }
+    j->text = t;
+    if (j->count++ > 0) {
+        memcpy(j->text + j->len, ", ", 2);
+        j->len += 2;
+    }
+    memcpy(j->text + j->len, value != NULL ? value : "", n);
+    j->len += n;
+    j->text[j->len] = '\0';
+    return MHD_YES;
+}
+
+/* The Accept of a request: the header itself when there is one, the
+ * joined list (kept in st until the request completes) when several. */
+static const char *accept_of(struct MHD_Connection *c, struct request_state *st)
+{
+    struct joined j = {NULL, 0, 0, false};
+
+    if (st->accept != NULL)
+        return st->accept;
+    MHD_get_connection_values(c, MHD_HEADER_KIND, join_accept, &j);
+    if (j.count <= 1 || j.failed) {
+        free(j.text);
+        return MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Accept");
+    }
+    st->accept = j.text;
+    return st->accept;
+}
+
 /* The request as the handlers see it, without its body. */
 static struct ph_http_request request_of(const struct ph_service *svc,
                                          struct MHD_Connection *c,
+                                         struct request_state *st,
                                          const char *method, const char *url)
 {
     struct ph_http_request req = {.method = method,
@@ -160,7 +214,10 @@ static struct ph_http_request request_of(const struct ph_service *svc,
                                       c, MHD_HEADER_KIND, "Content-Type"),
                                   .body = "",
                                   .authorization = MHD_lookup_connection_value(
-                                      c, MHD_HEADER_KIND, "Authorization")};
+                                      c, MHD_HEADER_KIND, "Authorization"),
+                                  .accept = accept_of(c, st),
+                                  .if_none_match = MHD_lookup_connection_value(
+                                      c, MHD_HEADER_KIND, "If-None-Match")};
 
     if (svc->cfg.auth)
         MHD_get_connection_values(c, MHD_HEADER_KIND, count_authorization,
@@ -242,6 +299,8 @@ static enum MHD_Result answer(struct ph_service *svc, struct MHD_Connection *c,
         MHD_add_response_header(r, "Allow", rep->allow);
     if (rep->www_authenticate != NULL)
         MHD_add_response_header(r, "WWW-Authenticate", rep->www_authenticate);
+    for (size_t i = 0; i < rep->nheaders; i++)
+        MHD_add_response_header(r, rep->headers[i].name, rep->headers[i].value);
     add_cors(svc, c, r, rep, preflight);
     if (close || atomic_load(&svc->draining))
         MHD_add_response_header(r, "Connection", "close");
@@ -317,7 +376,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
              * closes after any answer queued this early).  A request
              * without a body is answered as usual and keeps its
              * connection. */
-            struct ph_http_request req = request_of(svc, c, method, url);
+            struct ph_http_request req = request_of(svc, c, st, method, url);
             struct ph_http_reply rep = {0};
 
             if (!routes_authorize(svc, &req, &rep))
@@ -379,7 +438,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
     if (st->too_large)
         return too_large(svc, c, method, url, st);
     {
-        struct ph_http_request req = request_of(svc, c, method, url);
+        struct ph_http_request req = request_of(svc, c, st, method, url);
         struct ph_http_reply rep = {0};
 
         if (st->body != NULL) {
@@ -404,6 +463,7 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
         return;
     metrics_inflight(svc->metrics, -1);
     free(st->body);
+    free(st->accept);
     free(st);
     *con_cls = NULL;
 }

@@ -17,6 +17,7 @@
 
 #include "potholed/codec.h"
 #include "potholed/config.h"
+#include "potholed/csv.h"
 #include "potholed/engine.h"
 #include "potholed/http.h"
 #include "potholed/logsink.h"
@@ -180,7 +181,11 @@ static int cmd_compute(int argc, char **argv)
         engine_request_free(&req);
         return refuse(&pb);
     }
-    out = codec_encode_response(&req, id, &md, NULL, 0, &res, NULL, &outlen);
+    if (cfg.format == PH_FORMAT_CSV)
+        out = csv_encode_coefficients(&req, &res, &outlen);
+    else
+        out = codec_encode_response(&req, id, &md, NULL, 0, &res, NULL,
+                                    &outlen);
     coefficients_free(&res);
     modal_free(&md);
     engine_request_free(&req);
@@ -191,8 +196,11 @@ static int cmd_compute(int argc, char **argv)
                    "out of memory while encoding the response");
         return refuse(&pb);
     }
+    /* A CSV table ends with its last row's CRLF already. */
     status = fwrite(out, 1, outlen, stdout) == outlen &&
-                     fputc('\n', stdout) != EOF && fflush(stdout) == 0
+                     (cfg.format == PH_FORMAT_CSV ||
+                      fputc('\n', stdout) != EOF) &&
+                     fflush(stdout) == 0
                  ? 0
                  : 1;
     free(out);
@@ -273,6 +281,8 @@ static int cmd_serve(int argc, char **argv)
         fprintf(stderr, "potholed: out of memory\n");
         return 1;
     }
+    svc.assets = potholed_assets;
+    svc.nassets = potholed_nassets;
     /* Every thread libmicrohttpd starts inherits this mask, so the signals
      * reach sigwait below and nothing else. */
     sigemptyset(&sigs);

@@ -65,6 +65,16 @@ void service_refuse(struct ph_http_reply *reply, ph_status code,
     service_problem(reply, &pb);
 }
 
+void service_add_header(struct ph_http_reply *reply, const char *name,
+                        const char *value)
+{
+    if (reply->nheaders < PH_REPLY_HEADERS) {
+        reply->headers[reply->nheaders].name = name;
+        reply->headers[reply->nheaders].value = value;
+        reply->nheaders++;
+    }
+}
+
 void service_reply_free(struct ph_http_reply *reply)
 {
     free(reply->body);

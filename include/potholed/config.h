@@ -17,10 +17,13 @@
 #include "potholed/engine.h"
 
 enum ph_log_format { PH_LOG_JSON, PH_LOG_TEXT };
+/* What `potholed compute` prints: the JSON document or the CSV table. */
+enum ph_out_format { PH_FORMAT_JSON, PH_FORMAT_CSV };
 
 struct ph_config {
     struct ph_limits limits;
     size_t max_body_bytes; /* request body, default 1 MiB                */
+    enum ph_out_format format; /* compute --format, default json        */
     /* The daemon (serve). */
     char bind[64];           /* listen address, default 127.0.0.1          */
     size_t port;             /* default 8080; 0 picks a free port          */

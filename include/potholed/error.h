@@ -23,6 +23,7 @@
     X(PH_E_UNKNOWN_VEHICLE, 404, "unknown-vehicle",                            \
       "Vehicle not in the cache")                                              \
     X(PH_E_METHOD, 405, "method-not-allowed", "Method not allowed")            \
+    X(PH_E_NOT_ACCEPTABLE, 406, "not-acceptable", "Not acceptable")            \
     X(PH_E_TOO_LARGE, 413, "body-too-large", "Request body too large")         \
     X(PH_E_MEDIA_TYPE, 415, "unsupported-media-type",                          \
       "Unsupported media type")                                                \

@@ -18,6 +18,8 @@ ph_handler handle_livez;         /* GET /livez           */
 ph_handler handle_readyz;        /* GET /readyz          */
 ph_handler handle_metrics;       /* GET /metrics         */
 ph_handler handle_openapi;       /* GET /openapi.yaml    */
+ph_handler handle_dashboard;     /* GET /                */
+ph_handler handle_asset;         /* GET /assets/{name}   */
 
 /*
  * Shared by the POST handlers: refuses (415) a body that is not JSON.
@@ -25,6 +27,15 @@ ph_handler handle_openapi;       /* GET /openapi.yaml    */
  */
 bool handlers_json_body(const struct ph_http_request *req,
                         struct ph_http_reply *reply);
+
+/*
+ * Content negotiation of the routes that answer JSON or CSV (RFC 9110
+ * section 12.5.1): sets *csv when Accept prefers text/csv, and refuses
+ * (406, with the types on offer) an Accept that takes neither.  Returns
+ * true when the request may go on.
+ */
+bool handlers_negotiate(const struct ph_http_request *req,
+                        struct ph_http_reply *reply, bool *csv);
 
 /*
  * The decomposition of a decoded vehicle from the cache, or computed and

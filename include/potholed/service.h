@@ -11,6 +11,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "potholed/assets.h"
 #include "potholed/cache.h"
 #include "potholed/config.h"
 #include "potholed/error.h"
@@ -23,6 +24,10 @@ struct ph_service {
     atomic_bool draining;
     const char *openapi; /* the spec, embedded at build time (borrowed) */
     size_t openapi_len;
+    /* The dashboard's files (borrowed; NULL and 0 serve no dashboard):
+     * main sets them after service_init. */
+    const struct ph_asset *assets;
+    size_t nassets;
 };
 
 /* One request as the handlers see it; every pointer is borrowed. */
@@ -34,6 +39,14 @@ struct ph_http_request {
     size_t body_len;
     const char *authorization; /* the first Authorization, or NULL    */
     size_t authorizations;     /* how many Authorization headers came */
+    const char *accept;        /* every Accept, comma-joined, or NULL */
+    const char *if_none_match; /* the first If-None-Match, or NULL    */
+};
+
+/* Headers a reply adds beside the ones it has members for. */
+#define PH_REPLY_HEADERS 6
+struct ph_reply_header {
+    const char *name, *value; /* static or borrowed for the reply's life */
 };
 
 /* One reply.  body is owned (free) unless static_body is set. */
@@ -49,6 +62,8 @@ struct ph_http_reply {
     char vehicle_id[PH_VEHICLE_ID_LEN + 1]; /* "" or the vehicle      */
     const char *cache;            /* "hit", "miss" or NULL              */
     const char *www_authenticate; /* a static string, or NULL    */
+    struct ph_reply_header headers[PH_REPLY_HEADERS];
+    size_t nheaders;
 };
 
 /*
@@ -65,6 +80,11 @@ void service_problem(struct ph_http_reply *reply, const struct ph_problem *pb);
 /* A problem of one code and detail, for the HTTP layer's own refusals. */
 void service_refuse(struct ph_http_reply *reply, ph_status code,
                     const char *detail);
+
+/* Adds a header to the reply (name and value must outlive it); past
+ * PH_REPLY_HEADERS, a programming error, the header is dropped. */
+void service_add_header(struct ph_http_reply *reply, const char *name,
+                        const char *value);
 
 /* Frees the reply's body and zeroes it. */
 void service_reply_free(struct ph_http_reply *reply);

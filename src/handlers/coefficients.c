@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "potholed/codec.h"
+#include "potholed/csv.h"
 #include "potholed/engine.h"
 #include "potholed/handlers.h"
 
@@ -18,9 +19,12 @@ void handle_coefficients(struct ph_service *svc,
     struct ph_request rq;
     struct ph_cache_entry *e = NULL;
     struct ph_result res;
-    bool hit = false, kept;
+    bool hit = false, kept, csv;
 
-    if (!handlers_json_body(req, reply))
+    /* The answer depends on Accept, whatever it turns out to be. */
+    service_add_header(reply, "Vary", "Accept");
+    if (!handlers_json_body(req, reply) ||
+        !handlers_negotiate(req, reply, &csv))
         return;
     error_problem_init(&pb);
     if (codec_decode_request(req->body, req->body_len, lim, true, &rq, &pb) !=
@@ -53,9 +57,12 @@ void handle_coefficients(struct ph_service *svc,
         size_t tl;
         const char *text = cache_entry_text(e, &tl);
 
-        reply->body = codec_encode_response(&rq, cache_entry_id(e),
-                                            cache_entry_modal(e), text, tl,
-                                            &res, reply->cache, &reply->len);
+        if (csv)
+            reply->body = csv_encode_coefficients(&rq, &res, &reply->len);
+        else
+            reply->body = codec_encode_response(
+                &rq, cache_entry_id(e), cache_entry_modal(e), text, tl, &res,
+                reply->cache, &reply->len);
         coefficients_free(&res);
         if (reply->body == NULL)
             error_fail(&pb, PH_E_NOMEM, NULL,
@@ -63,7 +70,7 @@ void handle_coefficients(struct ph_service *svc,
     }
     if (reply->body != NULL) {
         reply->status = 200;
-        reply->content_type = "application/json";
+        reply->content_type = csv ? PH_CSV_MEDIA_TYPE : "application/json";
     } else {
         service_problem(reply, &pb);
     }

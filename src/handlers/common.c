@@ -8,6 +8,7 @@
 #include "potholed/engine.h"
 #include "potholed/codec.h"
 #include "potholed/handlers.h"
+#include "potholed/negotiate.h"
 
 bool handlers_json_body(const struct ph_http_request *req,
                         struct ph_http_reply *reply)
@@ -23,6 +24,24 @@ bool handlers_json_body(const struct ph_http_request *req,
                    "the body must be JSON: send Content-Type: "
                    "application/json");
     return false;
+}
+
+bool handlers_negotiate(const struct ph_http_request *req,
+                        struct ph_http_reply *reply, bool *csv)
+{
+    static const char *const OFFERED[] = {"application/json", "text/csv"};
+    size_t chosen;
+
+    if (!negotiate_media(req->accept, OFFERED, 2, &chosen)) {
+        /* RFC 9110 lets a server ignore an Accept it cannot meet; a
+         * pipeline that asks for a type it cannot parse is better told. */
+        service_refuse(reply, PH_E_NOT_ACCEPTABLE,
+                       "this route answers application/json or text/csv: "
+                       "send an Accept that takes one of them");
+        return false;
+    }
+    *csv = chosen == 1;
+    return true;
 }
 
 struct ph_cache_entry *handlers_decomposition(struct ph_service *svc,

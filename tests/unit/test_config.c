@@ -262,3 +262,21 @@ Test(config, an_empty_token_file_variable_is_refused)
     cr_expect(strstr(buf, "POTHOLED_AUTH_TOKEN_FILE") != NULL, "%s", buf);
     unsetenv("POTHOLED_AUTH_TOKEN_FILE");
 }
+
+Test(config, format_is_json_or_csv)
+{
+    struct ph_config cfg;
+    char *argv1[] = {"--format", "csv", "FILE"};
+    char *argv2[] = {"--format=json"};
+    char *argv3[] = {"--format", "xml"};
+    FILE *null = fopen("/dev/null", "w");
+
+    config_defaults(&cfg);
+    cr_assert_eq(cfg.format, PH_FORMAT_JSON);
+    cr_assert_eq(config_parse(&cfg, 3, argv1, null), 2);
+    cr_assert_eq(cfg.format, PH_FORMAT_CSV);
+    cr_assert_eq(config_parse(&cfg, 1, argv2, null), 1);
+    cr_assert_eq(cfg.format, PH_FORMAT_JSON);
+    cr_assert_eq(config_parse(&cfg, 2, argv3, null), -1);
+    fclose(null);
+}

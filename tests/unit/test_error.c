@@ -31,6 +31,7 @@ static const struct mapping MAPPINGS[] = {
     {PH_E_NOT_FOUND, 404, "not-found", "Not found"},
     {PH_E_UNKNOWN_VEHICLE, 404, "unknown-vehicle", "Vehicle not in the cache"},
     {PH_E_METHOD, 405, "method-not-allowed", "Method not allowed"},
+    {PH_E_NOT_ACCEPTABLE, 406, "not-acceptable", "Not acceptable"},
     {PH_E_TOO_LARGE, 413, "body-too-large", "Request body too large"},
     {PH_E_MEDIA_TYPE, 415, "unsupported-media-type", "Unsupported media type"},
     {PH_E_INVALID, 422, "invalid-request", "Invalid request"},
