@@ -64,7 +64,24 @@ $(BUILD)/gen/openapi.c: openapi.yaml scripts/embed.py
 	@mkdir -p $(dir $@)
 	python3 scripts/embed.py openapi.yaml potholed_openapi > $@
 
-$(BIN): $(BUILD)/src/main.o $(BUILD)/gen/openapi.o $(LIB_OBJ)
+# The dashboard (GET /): web/ bundled by esbuild with uPlot (both pinned in
+# tools/package-lock.json) into one JS and one CSS file, then embedded with
+# the page and its icon, each file under a name that carries its hash.
+WEB_SRC := $(wildcard web/src/*.js web/src/*.css)
+WEB_OUT := $(BUILD)/web
+$(WEB_OUT)/app.js: $(WEB_SRC) $(NODE_TOOLS)
+	@mkdir -p $(dir $@)
+	NODE_PATH=tools/node_modules tools/node_modules/.bin/esbuild \
+	    web/src/main.js --bundle --minify --format=iife --target=es2020 \
+	    --outdir=$(WEB_OUT) --entry-names=app --log-level=warning
+$(BUILD)/gen/assets.c: $(WEB_OUT)/app.js web/index.html web/icon.svg \
+                      scripts/embed-assets.py
+	@mkdir -p $(dir $@)
+	python3 scripts/embed-assets.py web/index.html app.js=$(WEB_OUT)/app.js \
+	    app.css=$(WEB_OUT)/app.css icon.svg=web/icon.svg > $@
+
+$(BIN): $(BUILD)/src/main.o $(BUILD)/gen/openapi.o $(BUILD)/gen/assets.o \
+        $(LIB_OBJ)
 	$(CC) $(ALL_LDFLAGS) $^ $(LIBS) -o $@
 
 # The tests find the binary, the examples and the contract log these ways.

@@ -53,6 +53,7 @@ info:
     | 404 | `/problems/not-found` | Not found (no such path) |
     | 404 | `/problems/unknown-vehicle` | Vehicle not in the cache |
     | 405 | `/problems/method-not-allowed` | Method not allowed (with `Allow`) |
+    | 406 | `/problems/not-acceptable` | Not acceptable (an `Accept` that takes neither `application/json` nor `text/csv`, on `POST /coefficients`) |
     | 413 | `/problems/body-too-large` | Request body too large |
     | 415 | `/problems/unsupported-media-type` | Unsupported media type (a POST body must be `application/json`) |
     | 422 | `/problems/invalid-request` | Invalid request (wrong type, unknown or missing member, non-finite or out-of-range number) |
@@ -73,6 +74,40 @@ info:
     (the same status and headers, no body). `OPTIONS` on every path is a
     204 CORS preflight.
 
+    **Content negotiation.** `POST /coefficients` answers JSON or CSV by
+    the request's `Accept` (RFC 9110 section 12.5.1): the highest `q`
+    wins, then the more specific media range (`text/csv, */*` is CSV),
+    then JSON. No `Accept`, `*/*`, or an `Accept` with no element that
+    parses, is JSON. An `Accept` that takes neither (`application/xml`, or
+    `text/csv;q=0, application/json;q=0`) is 406 `not-acceptable`; RFC
+    9110 would let the server ignore it, but a pipeline that asked for a
+    type it can parse is better told than handed another. Errors are
+    `application/problem+json` whatever `Accept` says. The other routes
+    have one representation each and do not read `Accept`.
+
+    **CSV** (`text/csv; charset=utf-8; header=present`, RFC 4180, CRLF
+    line ends) is one table, a row per point. The header names each column
+    by quantity, harmonic, contact and unit, harmonics and contacts counted
+    from 1 (`h1` is `harmonics[0]`): `sweep, b_over_v [s], speed [m/s],
+    phi hH [1]` for each harmonic, then `alpha hH cP [N]` and
+    `coefficient hH cP [N]` for each harmonic and contact. The first row
+    (sweep `point`) is the request's own (b/v, v) with the values of
+    `harmonics`; then one row per point of the b/v curves (sweep
+    `b_over_v`) and of the speed curves (sweep `speed`). b is the
+    irregularity's width, or the overall extent of a sequence. A cell the
+    JSON document has no value for (phi along the speed curves, alpha
+    along b/v, phi and alpha of a sequence) is empty; every other number is
+    written exactly as the JSON writes it.
+
+    **The dashboard.** `GET /` is a page that drives this API from a
+    browser: its script, style and icon are under `/assets/`, with a hash
+    of their content in their names, and nothing is fetched from any other
+    origin. The page is revalidated (`Cache-Control: no-cache`, `ETag`,
+    304 to a matching `If-None-Match`); the files are cached for a year.
+    The page runs under a `Content-Security-Policy` that allows this
+    origin only and no inline script or style. Both routes are open when
+    the daemon has a bearer token: the page asks for the token itself.
+
     **CORS.** When the daemon is started with `--cors-origin` and a
     request's `Origin` is allowed, the preflight (`OPTIONS`) carries
     `Access-Control-Allow-Origin`, `-Methods`, `-Headers` (`Content-Type,
@@ -83,7 +118,8 @@ info:
     the scheme in any case) on the operations that carry the `bearerAuth`
     security requirement: `POST /coefficients`, `POST /vehicles`,
     `GET /vehicles/{id}` and `GET /openapi.yaml` (and their `HEAD`).
-    `/livez`, `/readyz`, `/metrics` and every `OPTIONS` preflight stay open.
+    `/livez`, `/readyz`, `/metrics`, the dashboard (`/` and `/assets/`) and
+    every `OPTIONS` preflight stay open.
     Without the token, or with a wrong one, they answer 401 `unauthorized`
     with `WWW-Authenticate: Bearer realm="potholed"`, plus
     `error="invalid_token"` when a bearer credential was sent and refused.
@@ -101,6 +137,8 @@ tags:
     description: The vehicle cache, keyed by the content hash of the built model.
   - name: operations
     description: Health, readiness, metrics and this document.
+  - name: dashboard
+    description: The page that drives this API from a browser, and its files.
 
 # Not an OpenAPI member: what any path not under `paths` answers, with any
 # method. tools/contract-check.mjs validates such responses against it.
@@ -170,7 +208,10 @@ paths:
                       points: 3
       responses:
         '200':
-          description: The coefficients of the passage.
+          description: The coefficients of the passage, as JSON or, when `Accept` prefers it, as CSV (see **CSV** above).
+          headers:
+            Vary:
+              $ref: '#/components/headers/VaryAccept'
           content:
             application/json:
               schema:
@@ -179,6 +220,14 @@ paths:
                 quarter-car:
                   summary: The response to the quarter-car example
                   value: {"vehicle_id":"9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987","dofs":2,"contacts":1,"contact_positions":[0.0],"modes":[{"frequency_hz":2.0474349837805916,"modal_mass":34042.199708009415,"modal_stiffness":5633750.2607058855,"scaling":[1.0537142561516399],"shape":[0.96892659209833554,0.24734845688765872]},{"frequency_hz":14.285633759783408,"modal_mass":4025.7248202924761,"modal_stiffness":32434174.267595991,"scaling":[0.73966277220166476],"shape":[-0.028353141521529936,0.99959796886841457]}],"lemma_residual":1.5522042910257976e-16,"statically_determinate":true,"static_contact_forces":[392266.0],"speed":20.0,"reference_time":0.059999999999999998,"harmonics":[{"frequency_hz":2.0474349837805916,"modes":[0],"gamma":0.12284609902683549,"phi":0.38219082675576543,"alpha":[62552.30286231247],"coefficients":[23906.916346424234],"phase":[1.9567287290197672],"envelope":[23906.916346424234]},{"frequency_hz":14.285633759783408,"modes":[1],"gamma":0.85713802558700447,"phi":1.6354084299507154,"alpha":[177447.69713768759],"coefficients":[290199.45977431571],"phase":[-2.0196104560880968],"envelope":[290199.45977431571]}],"peak_bound":[314106.37612073997],"rms":[205897.14313523099],"warnings":[],"cache":"miss"}
+            text/csv; charset=utf-8; header=present:
+              schema:
+                type: string
+                description: The RFC 4180 table described under **CSV** above.
+              examples:
+                quarter-car:
+                  summary: The quarter-car example without curves
+                  value: "sweep,b_over_v [s],speed [m/s],phi h1 [1],phi h2 [1],alpha h1 c1 [N],alpha h2 c1 [N],coefficient h1 c1 [N],coefficient h2 c1 [N]\r\npoint,0.06,20.0,0.38219082675576543,1.6354084299507154,62552.30286231247,177447.6971376876,23906.916346424234,290199.4597743157\r\n"
         '400':
           $ref: '#/components/responses/BadRequest'
         '401':
@@ -187,6 +236,8 @@ paths:
           $ref: '#/components/responses/UnknownVehicle'
         '405':
           $ref: '#/components/responses/MethodNotAllowed'
+        '406':
+          $ref: '#/components/responses/NotAcceptable'
         '413':
           $ref: '#/components/responses/BodyTooLarge'
         '415':
@@ -454,6 +505,118 @@ paths:
         '204':
           $ref: '#/components/responses/Preflight'
 
+  /:
+    get:
+      operationId: dashboard
+      tags: [dashboard]
+      summary: The dashboard
+      description: |
+        The page of the dashboard: presets of the paper's vehicles and a
+        3-axle truck, forms for every model, the irregularities, the
+        modes and harmonics tables, the curves of the paper's Figs. 6 to 11
+        per contact, the time history when `POST /simulate` exists, and an
+        overlay of two vehicles. Open without a token.
+      responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
+        '200':
+          description: The page.
+          headers:
+            ETag:
+              $ref: '#/components/headers/ETag'
+            Cache-Control:
+              description: '`no-cache`: revalidate each time (cheap: a 304).'
+              required: true
+              schema:
+                type: string
+                const: no-cache
+            Content-Security-Policy:
+              $ref: '#/components/headers/ContentSecurityPolicy'
+            X-Content-Type-Options:
+              $ref: '#/components/headers/NoSniff'
+          content:
+            text/html; charset=utf-8:
+              schema:
+                type: string
+        '304':
+          $ref: '#/components/responses/NotModified'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+    options:
+      operationId: preflightDashboard
+      tags: [dashboard]
+      summary: CORS preflight of /
+      responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
+        '204':
+          $ref: '#/components/responses/Preflight'
+
+  /assets/{name}:
+    parameters:
+      - name: name
+        in: path
+        required: true
+        description: A file the page names, such as `app.0123456789ab.js` (its name carries a hash of its content).
+        schema:
+          type: string
+    get:
+      operationId: dashboardAsset
+      tags: [dashboard]
+      summary: A file of the dashboard
+      description: The script, style sheet or icon of the page, built into the binary. Open without a token.
+      responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
+        '200':
+          description: The file.
+          headers:
+            ETag:
+              $ref: '#/components/headers/ETag'
+            Cache-Control:
+              description: The name changes with the content, so the file is cached for good.
+              required: true
+              schema:
+                type: string
+                const: public, max-age=31536000, immutable
+            X-Content-Type-Options:
+              $ref: '#/components/headers/NoSniff'
+          content:
+            text/javascript; charset=utf-8:
+              schema:
+                type: string
+            text/css; charset=utf-8:
+              schema:
+                type: string
+            image/svg+xml:
+              schema:
+                type: string
+        '304':
+          $ref: '#/components/responses/NotModified'
+        '404':
+          description: No such file (the page names the current ones).
+          content:
+            application/problem+json:
+              schema:
+                allOf:
+                  - $ref: '#/components/schemas/Problem'
+                  - properties:
+                      type:
+                        const: /problems/not-found
+                      status:
+                        const: 404
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+    options:
+      operationId: preflightDashboardAsset
+      tags: [dashboard]
+      summary: CORS preflight of /assets/{name}
+      responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
+        '204':
+          $ref: '#/components/responses/Preflight'
+
 components:
   securitySchemes:
     bearerAuth:
@@ -475,6 +638,30 @@ components:
         $ref: '#/components/schemas/VehicleId'
 
   headers:
+    ETag:
+      description: A strong entity-tag of the content (RFC 9110 section 8.8.3).
+      required: true
+      schema:
+        type: string
+        pattern: ^"[0-9a-f]{32}"$
+    VaryAccept:
+      description: The answer depends on `Accept` (JSON or CSV).
+      required: true
+      schema:
+        type: string
+        const: Accept
+    ContentSecurityPolicy:
+      description: This origin only; no inline script or style, no plugin, no framing.
+      required: true
+      schema:
+        type: string
+        pattern: ^default-src 'self'; script-src 'self'; style-src 'self';
+    NoSniff:
+      description: Browsers take the Content-Type as given.
+      required: true
+      schema:
+        type: string
+        const: nosniff
     Location:
       description: The vehicle's resource, `/vehicles/{vehicle_id}`.
       required: true
@@ -512,6 +699,26 @@ components:
         pattern: ^[0-9]+$
 
   responses:
+    NotModified:
+      description: The `If-None-Match` of the request matches the `ETag`; no body.
+      headers:
+        ETag:
+          $ref: '#/components/headers/ETag'
+    NotAcceptable:
+      description: The `Accept` of the request takes neither `application/json` nor `text/csv`.
+      headers:
+        Vary:
+          $ref: '#/components/headers/VaryAccept'
+      content:
+        application/problem+json:
+          schema:
+            allOf:
+              - $ref: '#/components/schemas/Problem'
+              - properties:
+                  type:
+                    const: /problems/not-acceptable
+                  status:
+                    const: 406
     Preflight:
       description: CORS preflight. `Allow` always; the `Access-Control-*` headers only when an allowed `Origin` asks.
       headers:
@@ -1373,6 +1580,7 @@ components:
             - /problems/not-found
             - /problems/unknown-vehicle
             - /problems/method-not-allowed
+            - /problems/not-acceptable
             - /problems/body-too-large
             - /problems/unsupported-media-type
             - /problems/invalid-request

@@ -48,6 +48,10 @@ const char *metrics_route_label(enum ph_route r)
         return "/metrics";
     case PH_ROUTE_OPENAPI:
         return "/openapi.yaml";
+    case PH_ROUTE_DASHBOARD:
+        return "/";
+    case PH_ROUTE_ASSET:
+        return "/assets/{name}";
     case PH_ROUTE_NONE:
     case PH_ROUTE_COUNT:
         break;

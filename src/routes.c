@@ -51,6 +51,15 @@ static const struct route ROUTES[] = {
      .path = "/openapi.yaml",
      .id = PH_ROUTE_OPENAPI,
      .handler = handle_openapi},
+    {.method = "GET",
+     .path = "/",
+     .id = PH_ROUTE_DASHBOARD,
+     .handler = handle_dashboard},
+    {.method = "GET",
+     .path = "/assets/",
+     .prefix = true,
+     .id = PH_ROUTE_ASSET,
+     .handler = handle_asset},
 };
 
 #define NROUTES (sizeof(ROUTES) / sizeof(ROUTES[0]))
@@ -84,12 +93,16 @@ static const struct route *lookup(const char *path)
 /*
  * Open without a token: liveness and readiness probes (a kubelet, a load
  * balancer) and Prometheus scrapers seldom carry credentials, and these
- * routes tell nothing but health and counters.
+ * routes tell nothing but health and counters.  The dashboard's page and
+ * files are open too: a browser cannot send a bearer token when it
+ * navigates, they are the same for everyone (the source tree's web/), and
+ * the page asks for the token before it calls a protected route.
  */
 static bool open_route(enum ph_route id)
 {
     return id == PH_ROUTE_LIVEZ || id == PH_ROUTE_READYZ ||
-           id == PH_ROUTE_METRICS;
+           id == PH_ROUTE_METRICS || id == PH_ROUTE_DASHBOARD ||
+           id == PH_ROUTE_ASSET;
 }
 
 bool routes_authorize(const struct ph_service *svc,
@@ -176,8 +189,7 @@ void routes_dispatch(struct ph_service *svc, const struct ph_http_request *req,
 
         error_problem_init(&pb);
         error_fail(&pb, PH_E_METHOD, NULL, "%s answers %s only",
-                   found->prefix ? "/vehicles/{id}" : found->path,
-                   reply->allow);
+                   metrics_route_label(found->id), reply->allow);
         service_problem(reply, &pb);
         return;
     }

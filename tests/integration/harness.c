@@ -1297,5 +1297,7 @@ const struct hx_route HX_ROUTES[] = {
     {"/readyz", "GET, HEAD, OPTIONS"},
     {"/metrics", "GET, HEAD, OPTIONS"},
     {"/openapi.yaml", "GET, HEAD, OPTIONS"},
+    {"/", "GET, HEAD, OPTIONS"},
+    {"/assets/app.000000000000.js", "GET, HEAD, OPTIONS"},
 };
 const size_t HX_NROUTES = sizeof(HX_ROUTES) / sizeof(HX_ROUTES[0]);

@@ -1,0 +1,56 @@
+// api: the daemon's HTTP API, same origin only (the page's CSP allows
+// nothing else), with the bearer token when the daemon asks for one.
+
+let token = null;
+
+export function setToken(t) {
+  token = t || null;
+}
+
+export class ApiError extends Error {
+  constructor(status, problem) {
+    super(problem?.detail ?? `HTTP ${status}`);
+    this.status = status;
+    this.problem = problem;
+  }
+}
+
+// POST (or GET when body is undefined) path; returns the parsed JSON, or
+// the text for other types; throws ApiError with the problem document.
+export async function call(path, body, { accept, method } = {}) {
+  const headers = {};
+  if (body !== undefined) headers['Content-Type'] = 'application/json';
+  if (accept) headers.Accept = accept;
+  if (token) headers.Authorization = `Bearer ${token}`;
+  const r = await fetch(path, {
+    method: method ?? (body === undefined ? 'GET' : 'POST'),
+    headers,
+    body: body === undefined ? undefined : JSON.stringify(body),
+    cache: 'no-store',
+    credentials: 'omit',
+  });
+  const type = r.headers.get('Content-Type') ?? '';
+  if (!r.ok) {
+    let problem = null;
+    if (/json/.test(type)) {
+      try {
+        problem = await r.json();
+      } catch {
+        problem = null;
+      }
+    }
+    throw new ApiError(r.status, problem);
+  }
+  if (/^application\/json/.test(type)) return r.json();
+  return r.text();
+}
+
+// What this daemon offers beyond the coefficients, read from its own
+// openapi.yaml: CSV, POST /simulate and the damping members (issue 6).
+export function featuresOf(spec) {
+  return {
+    simulate: /^ {2}\/simulate:\s*$/m.test(spec),
+    damping: /\bsuspension_damping\b/.test(spec),
+    csv: /text\/csv/.test(spec),
+  };
+}

@@ -1,0 +1,139 @@
+// plots: every chart is uPlot's (pinned in tools/package-lock.json, built
+// into the binary): one series a harmonic, the legend as hover read-out,
+// linear or log axes, and a point on each curve at the current (b, v).
+// What is here is only uPlot's configuration and its keyboard cursor.
+
+import uPlot from 'uplot';
+import 'uplot/dist/uPlot.min.css';
+import { h, fmt, newId } from './dom.js';
+
+const COLORS = ['#1b5e8a', '#c0392b', '#2e7d32', '#8e44ad', '#d35400', '#00838f', '#6d4c41', '#455a64'];
+
+// name -> {u, spec, markerIndex, x}: what the page plots, for a reader
+// (and the browser tests) to check against the API's numbers.
+export const plotted = {};
+
+// The x array with the marker's x inserted (unless it is on the grid),
+// and each curve's y with the marker's value there.
+function withMarker(x, curves, markerX) {
+  const xs = x.slice();
+  const ys = curves.map((c) => c.y.slice());
+  if (markerX === null || markerX === undefined) return { xs, ys, markerIndex: null };
+  let i = xs.findIndex((v) => v >= markerX);
+  if (i < 0) i = xs.length;
+  if (xs[i] !== markerX) {
+    xs.splice(i, 0, markerX);
+    curves.forEach((c, k) => ys[k].splice(i, 0, c.marker ?? null));
+  }
+  return { xs, ys, markerIndex: i };
+}
+
+function options(spec, width, markerIndex) {
+  const log = (on) => (on ? { distr: 3 } : { distr: 1 });
+  return {
+    width,
+    height: 260,
+    scales: { x: { time: false, ...log(spec.logX) }, y: log(spec.logY) },
+    axes: [
+      { label: spec.xLabel, values: (u, vals) => vals.map((v) => fmt(v, 3)) },
+      { label: spec.yLabel, size: 64, values: (u, vals) => vals.map((v) => fmt(v, 3)) },
+    ],
+    legend: { live: true },
+    cursor: { focus: { prox: 16 } },
+    series: [
+      { label: spec.xLabel, value: (u, v) => fmt(v) },
+      ...spec.curves.map((c, k) => ({
+        label: c.label,
+        stroke: COLORS[(c.color ?? k) % COLORS.length],
+        width: 1.5,
+        dash: c.dash ? [6, 4] : undefined,
+        spanGaps: true,
+        value: (u, v) => fmt(v),
+        points: {
+          show: false,
+          size: 9,
+          fill: COLORS[(c.color ?? k) % COLORS.length],
+          filter: () => (markerIndex === null ? null : [markerIndex]),
+        },
+      })),
+    ],
+  };
+}
+
+function draw(entry) {
+  const { spec, root } = entry;
+  const { xs, ys, markerIndex } = withMarker(spec.x, spec.curves, spec.markerX);
+  // A log axis has no place for zero or negative values: they are gaps.
+  const data = [xs, ...ys.map((y) => (spec.logY ? y.map((v) => (v > 0 ? v : null)) : y))];
+  entry.u?.destroy();
+  const width = Math.max(320, Math.min(600, root.clientWidth || 520));
+  entry.u = new uPlot(options(spec, width, markerIndex), data, entry.chart);
+  entry.markerIndex = markerIndex;
+  entry.x = xs;
+  entry.index = markerIndex ?? 0;
+}
+
+// Moves the read-out along the curve with the arrow keys (Home, End).
+function onKey(entry, ev) {
+  const { u } = entry;
+  const n = u.data[0].length;
+  const step = ev.shiftKey ? 10 : 1;
+  let i = u.cursor.idx ?? entry.index;
+  if (ev.key === 'ArrowRight') i = Math.min(n - 1, i + step);
+  else if (ev.key === 'ArrowLeft') i = Math.max(0, i - step);
+  else if (ev.key === 'Home') i = 0;
+  else if (ev.key === 'End') i = n - 1;
+  else if (ev.key === 'm' || ev.key === 'M') i = entry.markerIndex ?? i;
+  else return;
+  ev.preventDefault();
+  entry.index = i;
+  const first = u.data.slice(1).map((s) => s[i]).find((v) => v !== null && v !== undefined);
+  u.setCursor({
+    left: u.valToPos(u.data[0][i], 'x'),
+    top: first === undefined ? u.bbox.height / 2 / devicePixelRatio : u.valToPos(first, 'y'),
+  });
+}
+
+// A figure with its caption, its axis switches and the chart.
+// spec: {name, title, xLabel, yLabel, x, curves: [{label, y, marker,
+// color, dash}], markerX, logX, logY, note}
+export function plot(container, spec) {
+  const id = newId('plot');
+  const chart = h('div', {
+    class: 'chart', tabindex: 0, role: 'group',
+    'aria-label': `${spec.title}. Arrow keys move the read-out along the curves, Home and End go to the ends, M to the current point.`,
+    'aria-describedby': `${id}-cap`,
+  });
+  const entry = { spec, chart, u: null };
+  const toggle = (axis, label) => {
+    const cid = newId('log');
+    const box = h('input', { type: 'checkbox', id: cid, checked: spec[axis] });
+    box.addEventListener('change', () => {
+      spec[axis] = box.checked;
+      draw(entry);
+    });
+    return h('span', { class: 'toggle' }, box, h('label', { for: cid }, label));
+  };
+  const root = h('figure', { class: 'plot', dataset: { plot: spec.name } },
+    h('figcaption', { id: `${id}-cap` }, spec.title, spec.note ? h('span', { class: 'note' }, ` ${spec.note}`) : null),
+    h('div', { class: 'toggles' }, toggle('logX', 'log x axis'), toggle('logY', 'log y axis')),
+    chart);
+  entry.root = root;
+  container.append(root);
+  chart.addEventListener('keydown', (ev) => onKey(entry, ev));
+  draw(entry);
+  plotted[spec.name] = entry;
+  return entry;
+}
+
+// A placeholder where a plot cannot be drawn, saying why.
+export function noPlot(container, title, why) {
+  container.append(h('figure', { class: 'plot empty' }, h('figcaption', {}, title), h('p', { class: 'note' }, why)));
+}
+
+export function clearPlots() {
+  for (const k of Object.keys(plotted)) {
+    plotted[k].u?.destroy();
+    delete plotted[k];
+  }
+}
