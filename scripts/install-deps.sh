@@ -1,7 +1,9 @@
 #!/bin/sh
 # Installs the Debian packages potholed builds and tests with, and only the
 # ones that are missing, so that `make test` alone works on a fresh Debian 12
-# machine.  This file is the one list of those packages.
+# machine.  This file is the one list of those packages.  chromium (and a
+# font for its screenshots) runs the dashboard's browser tests
+# (tests/browser/), driven by playwright-core from tools/.
 set -eu
 
 PACKAGES="
@@ -15,6 +17,8 @@ libmicrohttpd-dev
 libcurl4-openssl-dev
 prometheus
 python3
+chromium
+fonts-dejavu-core
 "
 
 missing=""

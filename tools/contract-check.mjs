@@ -14,7 +14,8 @@
 // {id} match one non-empty segment; literal segments win) and method; the
 // response by status (exact, then 1XX..5XX, then default); the content type
 // must be one the response lists (same type/subtype, and every parameter the
-// spec names present with the same value); a JSON body is validated with Ajv
+// spec names present with the same value); a text/csv body must be RFC 4180
+// (CRLF records, each as wide as the header); a JSON body is validated with Ajv
 // (JSON Schema 2020-12, as OpenAPI 3.1 uses); every required response header
 // must be present and match its schema.  An undocumented path, method or
 // status is a failure.  Three conventions of the daemon are honoured:
@@ -262,6 +263,55 @@ function mediaMatches(specKey, actual) {
   return Object.entries(s.params).every(([k, v]) => a.params[k] === v);
 }
 
+function isCsvMedia(text) {
+  const { type, subtype } = parseMediaType(text);
+  return type === 'text' && subtype === 'csv';
+}
+
+// RFC 4180: CRLF-ended records, optionally quoted fields ("" for a quote),
+// and, with header=present, every record as wide as the header.  Returns
+// the problems found (at most a few).
+function csvProblems(text) {
+  const problems = [];
+  let width = -1;
+  let fields = 1;
+  let record = 0;
+  let quoted = false;
+  let atStart = true;
+  for (let i = 0; i < text.length && problems.length < 3; i++) {
+    const ch = text[i];
+    if (quoted) {
+      if (ch === '"' && text[i + 1] === '"') i++;
+      else if (ch === '"') quoted = false;
+      continue;
+    }
+    if (ch === '"' && atStart) {
+      quoted = true;
+      atStart = false;
+    } else if (ch === ',') {
+      fields++;
+      atStart = true;
+    } else if (ch === '\r' && text[i + 1] === '\n') {
+      if (width < 0) width = fields;
+      else if (fields !== width) problems.push(`CSV record ${record + 1} has ${fields} fields, the header ${width}`);
+      record++;
+      fields = 1;
+      atStart = true;
+      i++;
+    } else if (ch === '\r' || ch === '\n') {
+      problems.push(`CSV record ${record + 1}: a bare ${ch === '\r' ? 'CR' : 'LF'} (records end in CRLF)`);
+    } else if (ch === '"') {
+      problems.push(`CSV record ${record + 1}: a quote inside an unquoted field`);
+    } else {
+      atStart = false;
+    }
+  }
+  if (quoted) problems.push('CSV: a quoted field is not closed');
+  else if (text.length > 0 && !text.endsWith('\r\n')) problems.push('CSV: the last record does not end in CRLF');
+  if (record === 0 && problems.length === 0) problems.push('CSV: no header record');
+  return problems;
+}
+
 function isJsonMedia(text) {
   const { type, subtype } = parseMediaType(text);
   return type === 'application' && (subtype === 'json' || subtype.endsWith('+json'));
@@ -394,6 +444,7 @@ function checkEntry(spec, entry) {
     problems.push('no body');
     return { problems, seen };
   }
+  if (isCsvMedia(mediaKey) && typeof instance === 'string') problems.push(...csvProblems(instance));
   if (media.schema) {
     const v = validatorFor(spec, `${loc}:body:${mediaKey}`, media.schema);
     if (!v(instance)) {

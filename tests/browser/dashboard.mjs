@@ -261,8 +261,9 @@ const CASES = {
       { setup: async () => page.locator(scope).getByLabel(/^Sprung mass/).fill('-36000'), pointer: '/vehicle/sprung_mass', label: 'Sprung mass' },
       {
         setup: async () => {
+          const before = await generation(page);
           await page.selectOption('[data-test="preset-A"]', 'half-car');
-          await settled(page, await generation(page) - 0);
+          await settled(page, before);
           await page.locator(scope).getByLabel('Axle 2: Tyre stiffness').fill('stiff');
         },
         pointer: '/vehicle/axles/1/tire_stiffness', label: 'Axle 2: Tyre stiffness',

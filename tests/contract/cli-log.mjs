@@ -9,7 +9,8 @@
 // - every examples/*.json: a 200 of POST /coefficients (the document plus
 //   "cache": "miss", which only the daemon adds), and its modal members as
 //   the 201 of POST /vehicles (with Location) and the 200 of GET
-//   /vehicles/{id} (the codec encodes both with the same function);
+//   /vehicles/{id} (the codec encodes both with the same function), and
+//   its CSV table (`compute --format csv`) as the text/csv 200;
 // - bad requests: the problem document potholed prints on stderr, as the
 //   POST /coefficients response of its status.
 // Run from the project root; BINARY defaults to build/potholed.
@@ -38,7 +39,11 @@ function emit(method, path, status, contentType, body, headers = {}) {
 for (const f of readdirSync('examples').filter((n) => n.endsWith('.json')).sort()) {
   const { status, doc } = compute(readFileSync(`examples/${f}`, 'utf8'));
   if (status !== 200) throw new Error(`examples/${f}: status ${status}: ${JSON.stringify(doc)}`);
-  emit('POST', '/coefficients', 200, 'application/json', { ...doc, cache: 'miss' });
+  emit('POST', '/coefficients', 200, 'application/json', { ...doc, cache: 'miss' }, { vary: 'Accept' });
+  // The same request as Accept: text/csv would have it.
+  const csv = spawnSync(bin, ['compute', '--format', 'csv', `examples/${f}`], { encoding: 'utf8', maxBuffer: 1 << 28 });
+  if (csv.status !== 0) throw new Error(`examples/${f} --format csv: ${csv.stderr}`);
+  emit('POST', '/coefficients', 200, 'text/csv; charset=utf-8; header=present', csv.stdout, { vary: 'Accept' });
   const vehicle = Object.fromEntries(MODAL.filter((k) => k in doc).map((k) => [k, doc[k]]));
   const location = `/vehicles/${doc.vehicle_id}`;
   emit('POST', '/vehicles', 201, 'application/json', vehicle, { location });

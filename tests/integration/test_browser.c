@@ -1,0 +1,159 @@
+/*
+ * test_browser: the dashboard in headless Chromium.  Each test starts a
+ * daemon and runs tests/browser/dashboard.mjs (Debian's chromium, driven
+ * by playwright-core from tools/package-lock.json) on some of its cases,
+ * then asserts, case by case, what the script's JSON report says.  The
+ * script writes build/browser/dashboard-half-car.png for a reviewer.
+ *
+ * Two tests cover issue 6 (damping, POST /simulate).  Until that API is
+ * merged, each asks the daemon first and skips itself, saying so in the
+ * log, only when the daemon answers that the feature does not exist; the
+ * page's side of both is tested now against a stand-in in the browser
+ * (the case mocked_issue6_views).
+ */
+#include <criterion/criterion.h>
+#include <jansson.h>
+#include <libgen.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include "harness.h"
+
+/* build/browser (beside POTHOLED_BIN), created. */
+static void out_dir(char *out, size_t len)
+{
+    char bin[1024];
+
+    snprintf(bin, sizeof(bin), "%s", POTHOLED_BIN);
+    snprintf(out, len, "%s/browser", dirname(bin));
+    mkdir(out, 0755);
+}
+
+/* Runs the script on cases (a comma list) against d and asserts that each
+ * case is in the report and passed. */
+static void run_cases(const struct hx_daemon *d, const char *tag,
+                      const char *cases)
+{
+    char dir[1100], report[1200], log[1200], cmd[4096];
+    json_error_t err;
+    json_t *rep, *list;
+    size_t idx, n = 0;
+    json_t *c;
+    int st;
+
+    out_dir(dir, sizeof(dir));
+    snprintf(report, sizeof(report), "%s/report-%s.json", dir, tag);
+    snprintf(log, sizeof(log), "%s/%s.log", dir, tag);
+    remove(report);
+    snprintf(cmd, sizeof(cmd),
+             "cd '%s' && node tests/browser/dashboard.mjs --base "
+             "http://127.0.0.1:%u --out '%s' --cases %s --report '%s' > '%s' "
+             "2>&1",
+             POTHOLED_SRCDIR, d->port, dir, cases, report, log);
+    st = system(cmd);
+    cr_assert_neq(st, -1);
+    rep = json_load_file(report, 0, &err);
+    cr_assert_not_null(rep, "no report from the browser run (exit %d): see %s",
+                       WIFEXITED(st) ? WEXITSTATUS(st) : -1, log);
+    list = json_object_get(rep, "cases");
+    json_array_foreach(list, idx, c)
+    {
+        const char *name = json_string_value(json_object_get(c, "name"));
+        const char *status = json_string_value(json_object_get(c, "status"));
+        const char *detail = json_string_value(json_object_get(c, "detail"));
+        json_int_t ms = json_integer_value(json_object_get(c, "ms"));
+
+        cr_log_info("browser %s: %s in %lld ms: %s", name, status,
+                    (long long)ms, detail ? detail : "");
+        cr_expect_str_eq(status, "pass", "browser case %s: %s", name,
+                         detail ? detail : "(no detail)");
+        n++;
+    }
+    /* Every case asked for ran (a comma list of n names has n-1 commas). */
+    {
+        size_t want = 1;
+
+        for (const char *p = cases; *p; p++)
+            want += *p == ',';
+        cr_assert_eq(n, want, "%zu of %zu cases reported: see %s", n, want,
+                     log);
+    }
+    cr_expect_eq(WIFEXITED(st) ? WEXITSTATUS(st) : -1, 0, "see %s", log);
+    json_decref(rep);
+}
+
+Test(browser, the_dashboard, .fini = hx_cleanup, .timeout = 300)
+{
+    struct hx_daemon d;
+
+    hx_start(&d, NULL);
+    run_cases(&d, "dashboard",
+              "load,half_car,invalid_vehicle,overlay,keyboard,road,csv,"
+              "mocked_issue6_views");
+    hx_stop(&d, 10.0);
+}
+
+/*
+ * GATED ON ISSUE 6 (POST /simulate): skipped while the daemon answers 404
+ * for the route.  After the merge, delete the skip below so that a missing
+ * route fails instead.
+ */
+Test(browser, the_time_history_of_simulate, .fini = hx_cleanup,
+     .timeout = 180)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    char *body;
+    json_t *doc =
+        hx_request(hx_quarter_car(36000, 4000, 8e6, 2.4e7), 0.01, 1.2, 20);
+
+    json_object_set_new(doc, "duration", json_real(1.0));
+    json_object_set_new(doc, "sample_rate", json_real(200.0));
+    body = hx_dump_free(doc);
+    hx_start(&d, NULL);
+    hx_post_json(&d, "/simulate", body, &r);
+    free(body);
+    if (r.status == 404) {
+        hx_resp_free(&r);
+        hx_stop(&d, 10.0);
+        cr_skip_test("POST /simulate answers 404 on this daemon: issue 6 "
+                     "(damping and time histories) is not merged yet");
+    }
+    cr_assert_eq(r.status, 200, "POST /simulate: %ld %s", r.status, r.body);
+    hx_resp_free(&r);
+    run_cases(&d, "simulate", "history_api");
+    hx_stop(&d, 10.0);
+}
+
+/*
+ * GATED ON ISSUE 6 (damping members): skipped while the daemon refuses
+ * suspension_damping as an unknown member.  After the merge, delete the
+ * skip below so that a refusal fails instead.
+ */
+Test(browser, damping_fields_reach_the_api, .fini = hx_cleanup, .timeout = 180)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    json_t *v = hx_quarter_car(36000, 4000, 8e6, 2.4e7);
+    char *body;
+
+    json_object_set_new(v, "suspension_damping", json_real(20000.0));
+    body = hx_dump_free(hx_request(v, 0.01, 1.2, 20));
+    hx_start(&d, NULL);
+    hx_post_json(&d, "/coefficients", body, &r);
+    free(body);
+    if (r.status == 422 && strstr(r.body, "/vehicle/suspension_damping")) {
+        hx_resp_free(&r);
+        hx_stop(&d, 10.0);
+        cr_skip_test("POST /coefficients refuses /vehicle/suspension_damping "
+                     "on this daemon: issue 6 (damping) is not merged yet");
+    }
+    cr_assert_eq(r.status, 200, "a damped quarter car: %ld %s", r.status,
+                 r.body);
+    hx_resp_free(&r);
+    run_cases(&d, "damping", "damping_api");
+    hx_stop(&d, 10.0);
+}
