@@ -645,11 +645,11 @@ components:
         type: string
         pattern: ^"[0-9a-f]{32}"$
     VaryAccept:
-      description: The answer depends on `Accept` (JSON or CSV).
+      description: The answer depends on `Accept` (JSON or CSV); `Origin` joins it when CORS allows a list of origins.
       required: true
       schema:
         type: string
-        const: Accept
+        pattern: (^|, *)Accept(,|$)
     ContentSecurityPolicy:
       description: This origin only; no inline script or style, no plugin, no framing.
       required: true

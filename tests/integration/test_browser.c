@@ -101,8 +101,7 @@ Test(browser, the_dashboard, .fini = hx_cleanup, .timeout = 300)
  * for the route.  After the merge, delete the skip below so that a missing
  * route fails instead.
  */
-Test(browser, the_time_history_of_simulate, .fini = hx_cleanup,
-     .timeout = 180)
+Test(browser, the_time_history_of_simulate, .fini = hx_cleanup, .timeout = 180)
 {
     struct hx_daemon d;
     struct hx_resp r;

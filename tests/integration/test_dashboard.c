@@ -138,8 +138,8 @@ Test(dashboard_live, revalidation_head_404_and_405, .fini = hx_cleanup,
 
     snprintf(inm, sizeof(inm), "If-None-Match: %s", etag);
     {
-        struct hx_req rq = {.method = "GET", .path = "/",
-                            .headers = HX_FLAGS(inm)};
+        struct hx_req rq = {
+            .method = "GET", .path = "/", .headers = HX_FLAGS(inm)};
 
         hx_do(&d, &rq, &r);
         cr_assert_eq(r.status, 304);
@@ -148,7 +148,8 @@ Test(dashboard_live, revalidation_head_404_and_405, .fini = hx_cleanup,
         hx_resp_free(&r);
     }
     {
-        struct hx_req rq = {.method = "GET", .path = "/",
+        struct hx_req rq = {.method = "GET",
+                            .path = "/",
                             .headers = HX_FLAGS("If-None-Match: \"stale\"")};
 
         hx_do(&d, &rq, &r);
@@ -157,7 +158,8 @@ Test(dashboard_live, revalidation_head_404_and_405, .fini = hx_cleanup,
     }
     cr_assert_gt(n, 0);
     {
-        struct hx_req rq = {.method = "GET", .path = paths[0],
+        struct hx_req rq = {.method = "GET",
+                            .path = paths[0],
                             .headers = HX_FLAGS("If-None-Match: *")};
 
         hx_do(&d, &rq, &r);
@@ -257,13 +259,16 @@ Test(dashboard_live, open_when_the_api_needs_a_token, .fini = hx_cleanup,
     hx_stop(&d, 10.0);
 }
 
-/* ---- CSV ------------------------------------------------------------------ */
+/* ---- CSV ------------------------------------------------------------------
+ */
 
 static void post_accept(const struct hx_daemon *d, const char *body,
                         const char *const *headers, struct hx_resp *r)
 {
-    struct hx_req rq = {.method = "POST", .path = "/coefficients",
-                        .headers = headers, .body = body,
+    struct hx_req rq = {.method = "POST",
+                        .path = "/coefficients",
+                        .headers = headers,
+                        .body = body,
                         .len = strlen(body)};
 
     hx_do(d, &rq, r);
@@ -305,18 +310,18 @@ static json_t *json_cell(json_t *doc, const char *sweep, const char *name,
     if (strcmp(q, "phi") == 0)
         return NULL;
     return json_array_get(
-        json_array_get(json_array_get(json_object_get(curves,
-                                                      strcmp(q, "alpha") == 0
-                                                          ? "alpha"
-                                                          : "coefficients_vs_"
-                                                            "speed"),
-                                      h - 1),
-                       p - 1),
+        json_array_get(
+            json_array_get(json_object_get(curves, strcmp(q, "alpha") == 0
+                                                       ? "alpha"
+                                                       : "coefficients_vs_"
+                                                         "speed"),
+                           h - 1),
+            p - 1),
         k);
 }
 
-Test(dashboard_live, csv_holds_the_numbers_of_the_json_answer, .fini = hx_cleanup,
-     .timeout = 60)
+Test(dashboard_live, csv_holds_the_numbers_of_the_json_answer,
+     .fini = hx_cleanup, .timeout = 60)
 {
     struct hx_daemon d;
     struct hx_resp rj, rc;
@@ -331,7 +336,8 @@ Test(dashboard_live, csv_holds_the_numbers_of_the_json_answer, .fini = hx_cleanu
     cr_assert_eq(rj.status, 200);
     post_accept(&d, body, HX_FLAGS(HDR_JSON, "Accept: text/csv"), &rc);
     cr_assert_eq(rc.status, 200, "%s", rc.body);
-    cr_assert_str_eq(rc.content_type, "text/csv; charset=utf-8; header=present");
+    cr_assert_str_eq(rc.content_type,
+                     "text/csv; charset=utf-8; header=present");
     cr_assert_str_eq(hx_header(&rc, "Vary"), "Accept");
     cr_assert_str_eq(hx_header(&rj, "Vary"), "Accept");
 
@@ -425,11 +431,11 @@ Test(dashboard_live, accept_is_negotiated, .fini = hx_cleanup, .timeout = 60)
         struct hx_resp r;
 
         post_accept(&d, body, cases[i].headers, &r);
-        cr_assert_eq(r.status, cases[i].status, "case %zu: %ld %s", i,
-                     r.status, r.body);
-        cr_assert(strncmp(r.content_type, cases[i].type,
-                          strlen(cases[i].type)) == 0,
-                  "case %zu: %s", i, r.content_type);
+        cr_assert_eq(r.status, cases[i].status, "case %zu: %ld %s", i, r.status,
+                     r.body);
+        cr_assert(
+            strncmp(r.content_type, cases[i].type, strlen(cases[i].type)) == 0,
+            "case %zu: %s", i, r.content_type);
         cr_assert_str_eq(hx_header(&r, "Vary"), "Accept");
         if (r.status == 406)
             hx_assert_problem(&r, 406, "not-acceptable");

@@ -595,7 +595,7 @@ Test(http_routes, unknown_route_is_404, .fini = hx_cleanup, .timeout = 30)
     static const struct {
         const char *method, *path;
     } CASES[] = {
-        {"GET", "/"},
+        {"GET", "/assets/"}, /* "/" is the dashboard */
         {"GET", "/nowhere"},
         {"POST", "/coefficients/extra"},
         {"GET", "/vehicles/"},

@@ -50,8 +50,8 @@ static size_t lines(const char *s)
 Test(cli_csv, the_half_car_as_a_table, .timeout = 60)
 {
     int st;
-    char *csv = run(POTHOLED_BIN " compute --format csv examples/half-car.json",
-                    &st);
+    char *csv =
+        run(POTHOLED_BIN " compute --format csv examples/half-car.json", &st);
     char *js = run(POTHOLED_BIN " compute examples/half-car.json", &st);
     json_error_t err;
     json_t *doc = json_loads(js, 0, &err);

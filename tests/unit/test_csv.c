@@ -93,9 +93,10 @@ static void expect_empty(const struct table *t, size_t r, size_t c)
 
 Test(csv, the_writer_names_quotes_repeats_and_leaves_empty)
 {
-    static const struct ph_csv_column cols[] = {
-        {"time", 0, 0, "s"}, {"force", 0, 2, "N"}, {"phi", 3, 0, "1"},
-        {"alpha", 1, 2, "N"}};
+    static const struct ph_csv_column cols[] = {{"time", 0, 0, "s"},
+                                                {"force", 0, 2, "N"},
+                                                {"phi", 3, 0, "1"},
+                                                {"alpha", 1, 2, "N"}};
     const double t[] = {0.0, 0.5, 1.0}, f = -1.25e-7;
     struct ph_csv_cells cells[] = {{t, 1}, {&f, 0}, {NULL, 0}, {t + 2, 0}};
     struct ph_csv *w = csv_new("label, \"quoted\"", cols, 4, 0);
@@ -107,13 +108,12 @@ Test(csv, the_writer_names_quotes_repeats_and_leaves_empty)
     csv_block(w, "plain", cells, 1);
     text = csv_finish(w, &len);
     cr_assert_not_null(text);
-    cr_assert_str_eq(text,
-                     "\"label, \"\"quoted\"\"\",time [s],force c2 [N],"
-                     "phi h3 [1],alpha h1 c2 [N]\r\n"
-                     "\"a,b\",0.0,-1.25e-7,,1.0\r\n"
-                     "\"a,b\",0.5,-1.25e-7,,1.0\r\n"
-                     "\"a,b\",1.0,-1.25e-7,,1.0\r\n"
-                     "plain,0.0,-1.25e-7,,1.0\r\n");
+    cr_assert_str_eq(text, "\"label, \"\"quoted\"\"\",time [s],force c2 [N],"
+                           "phi h3 [1],alpha h1 c2 [N]\r\n"
+                           "\"a,b\",0.0,-1.25e-7,,1.0\r\n"
+                           "\"a,b\",0.5,-1.25e-7,,1.0\r\n"
+                           "\"a,b\",1.0,-1.25e-7,,1.0\r\n"
+                           "plain,0.0,-1.25e-7,,1.0\r\n");
     cr_assert_eq(len, strlen(text));
     free(text);
 }
@@ -250,7 +250,8 @@ Test(csv, the_half_car_table_holds_the_json_numbers, .timeout = 60)
     for (size_t k = 0; k < nbv; k++) {
         r = 2 + k;
         cr_assert_str_eq(t->cells[r][0], "b_over_v");
-        cr_expect_eq(num(t, r, 1), jnum(path(curves, "b_over_v", (int)k, -1, -1)));
+        cr_expect_eq(num(t, r, 1),
+                     jnum(path(curves, "b_over_v", (int)k, -1, -1)));
         cr_expect_eq(num(t, r, 2), v);
         for (size_t h = 0; h < H; h++) {
             snprintf(name, sizeof(name), "phi h%zu [1]", h + 1);
@@ -260,8 +261,8 @@ Test(csv, the_half_car_table_holds_the_json_numbers, .timeout = 60)
                 snprintf(name, sizeof(name), "alpha h%zu c%zu [N]", h + 1,
                          p + 1);
                 expect_empty(t, r, column(t, name));
-                snprintf(name, sizeof(name), "coefficient h%zu c%zu [N]",
-                         h + 1, p + 1);
+                snprintf(name, sizeof(name), "coefficient h%zu c%zu [N]", h + 1,
+                         p + 1);
                 cr_expect_eq(num(t, r, column(t, name)),
                              jnum(path(curves, "coefficients_vs_b_over_v",
                                        (int)h, (int)p, (int)k)));
@@ -282,14 +283,14 @@ Test(csv, the_half_car_table_holds_the_json_numbers, .timeout = 60)
             for (size_t p = 0; p < m; p++) {
                 snprintf(name, sizeof(name), "alpha h%zu c%zu [N]", h + 1,
                          p + 1);
+                cr_expect_eq(
+                    num(t, r, column(t, name)),
+                    jnum(path(curves, "alpha", (int)h, (int)p, (int)k)));
+                snprintf(name, sizeof(name), "coefficient h%zu c%zu [N]", h + 1,
+                         p + 1);
                 cr_expect_eq(num(t, r, column(t, name)),
-                             jnum(path(curves, "alpha", (int)h, (int)p,
-                                       (int)k)));
-                snprintf(name, sizeof(name), "coefficient h%zu c%zu [N]",
-                         h + 1, p + 1);
-                cr_expect_eq(num(t, r, column(t, name)),
-                             jnum(path(curves, "coefficients_vs_speed",
-                                       (int)h, (int)p, (int)k)));
+                             jnum(path(curves, "coefficients_vs_speed", (int)h,
+                                       (int)p, (int)k)));
             }
         }
     }
@@ -312,9 +313,9 @@ Test(csv, a_sequence_has_no_phi_and_no_alpha)
         expect_empty(t, 1, c);
         expect_empty(t, 2, c);
     }
-    cr_expect_eq(num(t, 1, t->ncols - 1),
-                 jnum(path(json_array_get(harm, H - 1), "coefficients", 1, -1,
-                           -1)));
+    cr_expect_eq(
+        num(t, 1, t->ncols - 1),
+        jnum(path(json_array_get(harm, H - 1), "coefficients", 1, -1, -1)));
     both_free(&b);
 }
 

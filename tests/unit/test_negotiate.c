@@ -25,13 +25,13 @@ static const struct accept_case ACCEPTS[] = {
     {"TEXT/CSV", 1},
     {"text/*", 1},
     {"application/*", 0},
-    {"text/csv, application/json", 0},     /* a tie: the server's order */
-    {"text/csv, */*", 1},                  /* a tie: the exact range */
+    {"text/csv, application/json", 0}, /* a tie: the server's order */
+    {"text/csv, */*", 1},              /* a tie: the exact range */
     {"text/csv;q=0.5, application/json", 0},
     {"application/json;q=0.5, text/csv", 1},
     {"application/json;q=0.5, text/csv;q=0.51", 1},
     {"application/json; q=0.999, text/csv; q=1.000", 1},
-    {"text/csv;q=0, */*", 0},              /* exact q=0 beats the wildcard */
+    {"text/csv;q=0, */*", 0}, /* exact q=0 beats the wildcard */
     {"application/json;q=0, */*", 1},
     {"application/json;q=0, text/csv;q=0", -1},
     {"application/xml", -1},
@@ -39,12 +39,12 @@ static const struct accept_case ACCEPTS[] = {
     {"*/*;q=0", -1},
     {"text/csv;charset=utf-8;header=present", 1}, /* parameters ignored */
     {"text/csv;foo=\"a,b\";q=0.9, application/json;q=0.8", 1}, /* quoted */
-    {"text/csv;q=2, application/json;q=0.1", 0},   /* q=2 is no element */
+    {"text/csv;q=2, application/json;q=0.1", 0},      /* q=2 is no element */
     {"text/csv;q=0.1234, application/json;q=0.1", 0}, /* four decimals */
-    {"text/csv;q=abc", 0},      /* nothing parses: as if absent */
-    {"csv", 0},                 /* no slash: as if absent */
-    {"*/csv", 0},               /* not a media range */
-    {" ,, text/csv , ", 1},     /* empty elements */
+    {"text/csv;q=abc", 0},  /* nothing parses: as if absent */
+    {"csv", 0},             /* no slash: as if absent */
+    {"*/csv", 0},           /* not a media range */
+    {" ,, text/csv , ", 1}, /* empty elements */
     {"text/csv;q=1.0, application/json;q=1", 0}, /* equal q: JSON */
     {"application/json;level=1;q=0.2, text/csv;q=0.3", 1},
     {"text/csv ; q = 0.3", 0}, /* RFC 9110: no spaces around '=' */
@@ -91,8 +91,8 @@ Test(negotiate, a_long_header_is_walked_once)
     size_t n = 0, chosen = 0;
 
     for (int i = 0; i < 2000; i++)
-        n += (size_t)snprintf(accept + n, sizeof(accept) - n,
-                              "image/x%04d, ", i);
+        n += (size_t)snprintf(accept + n, sizeof(accept) - n, "image/x%04d, ",
+                              i);
     snprintf(accept + n, sizeof(accept) - n, "text/csv");
     cr_assert(negotiate_media(accept, OFFERED, 2, &chosen));
     cr_assert_eq(chosen, 1);
@@ -116,7 +116,7 @@ static const struct etag_case ETAGS[] = {
     {"\"other\",W/" TAG " , \"x\"", true},
     {"\"other\"", false},
     {"\"0123456789abcdef0123456789abcde\"", false}, /* one digit short */
-    {"0123456789abcdef0123456789abcdef", false},   /* unquoted */
+    {"0123456789abcdef0123456789abcdef", false},    /* unquoted */
     {"\"open", false},
     {"*, " TAG, false}, /* '*' only alone */
     {"\"a\" \"b\"", false},
