@@ -4,6 +4,10 @@
 //
 //   node tests/browser/dashboard.mjs --base http://127.0.0.1:PORT
 //        --out DIR --cases load,half_car,... [--report FILE]
+//        [--auth-base http://127.0.0.1:PORT2 --token TOKEN]
+//
+// --auth-base names a second daemon, started with --auth-token-file
+// holding TOKEN, for the case "token".
 //
 // Every case opens a fresh page and fails on a console error, an uncaught
 // exception, a failed request, an HTTP error it did not provoke on purpose,
@@ -29,13 +33,15 @@ function args() {
     else if (v[i] === '--out') a.out = v[++i];
     else if (v[i] === '--report') a.report = v[++i];
     else if (v[i] === '--cases') a.cases = v[++i].split(',').filter(Boolean);
+    else if (v[i] === '--auth-base') a.authBase = v[++i];
+    else if (v[i] === '--token') a.token = v[++i];
     else throw new Error(`unknown argument ${v[i]}`);
   }
   if (!a.base || !a.out || !a.cases.length) throw new Error('need --base, --out and --cases');
   return a;
 }
 const opt = args();
-const origin = new URL(opt.base).origin;
+let origin = new URL(opt.base).origin; // the daemon the current case uses
 mkdirSync(opt.out, { recursive: true });
 
 class Failure extends Error {}
@@ -461,6 +467,37 @@ const CASES = {
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
     return `stand-in /simulate drawn (${n} samples); suspension_damping sent (the daemon answered ${real.status})`;
+  },
+
+  // A daemon with a token: the page loads without it, asks for it when the
+  // API answers 401, and then sends it with every call.
+  async token(browser) {
+    check(opt.authBase && opt.token, 'the case needs --auth-base and --token');
+    const saved = origin;
+    origin = new URL(opt.authBase).origin;
+    try {
+      const { ctx, page, w } = await open(browser, { expectStatus: [401] });
+      const sent = [];
+      page.on('request', (r) => {
+        if (new URL(r.url()).pathname !== '/') sent.push([new URL(r.url()).pathname, r.headers().authorization]);
+      });
+      await page.goto(`${opt.authBase}/`);
+      await page.waitForSelector('#auth:not([hidden])', { timeout: 20000 });
+      const asked = sent.find(([p]) => p === '/openapi.yaml');
+      check(asked && asked[1] === undefined, `the first /openapi.yaml was sent with ${asked?.[1]}`);
+      await page.getByLabel(/^Bearer token/).fill(opt.token);
+      await page.getByRole('button', { name: 'Use this token' }).click();
+      check(await settled(page, 0) === 'done', await page.textContent('#status'));
+      const post = sent.filter(([p]) => p === '/coefficients');
+      check(post.length > 0 && post.every(([, a]) => a === `Bearer ${opt.token}`), `POST /coefficients sent ${JSON.stringify(post)}`);
+      const assets = sent.filter(([p]) => p.startsWith('/assets/'));
+      check(assets.every(([, a]) => a === undefined), 'a file of the page was asked for with the token');
+      check(w.errors.length === 0, w.errors.join('; '));
+      await ctx.close();
+      return `token asked for after a 401, then sent with ${post.length} POST /coefficients`;
+    } finally {
+      origin = saved;
+    }
   },
 
   // Gated on issue 6 (test_browser.c skips it while POST /simulate is 404).

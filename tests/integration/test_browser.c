@@ -19,6 +19,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "harness.h"
 
@@ -35,7 +36,7 @@ static void out_dir(char *out, size_t len)
 /* Runs the script on cases (a comma list) against d and asserts that each
  * case is in the report and passed. */
 static void run_cases(const struct hx_daemon *d, const char *tag,
-                      const char *cases)
+                      const char *cases, const char *extra)
 {
     char dir[1100], report[1200], log[1200], cmd[4096];
     json_error_t err;
@@ -50,9 +51,9 @@ static void run_cases(const struct hx_daemon *d, const char *tag,
     remove(report);
     snprintf(cmd, sizeof(cmd),
              "cd '%s' && node tests/browser/dashboard.mjs --base "
-             "http://127.0.0.1:%u --out '%s' --cases %s --report '%s' > '%s' "
-             "2>&1",
-             POTHOLED_SRCDIR, d->port, dir, cases, report, log);
+             "http://127.0.0.1:%u --out '%s' --cases %s --report '%s' %s > "
+             "'%s' 2>&1",
+             POTHOLED_SRCDIR, d->port, dir, cases, report, extra, log);
     st = system(cmd);
     cr_assert_neq(st, -1);
     rep = json_load_file(report, 0, &err);
@@ -85,14 +86,30 @@ static void run_cases(const struct hx_daemon *d, const char *tag,
     json_decref(rep);
 }
 
+#define TOKEN "browser-test-token-0123456789abcdef"
+
+/* Every case of the page, one browser for all; the case "token" uses a
+ * second daemon that has a bearer token. */
 Test(browser, the_dashboard, .fini = hx_cleanup, .timeout = 300)
 {
-    struct hx_daemon d;
+    char path[] = "/tmp/potholed-browser-token-XXXXXX", extra[256];
+    int fd = mkstemp(path);
+    struct hx_daemon d, da;
 
+    cr_assert_geq(fd, 0);
+    cr_assert_eq(write(fd, TOKEN "\n", strlen(TOKEN) + 1),
+                 (ssize_t)strlen(TOKEN) + 1);
+    close(fd);
     hx_start(&d, NULL);
+    hx_start(&da, HX_FLAGS("--auth-token-file", path));
+    unlink(path);
+    snprintf(extra, sizeof(extra),
+             "--auth-base http://127.0.0.1:%u --token " TOKEN, da.port);
     run_cases(&d, "dashboard",
               "load,half_car,invalid_vehicle,overlay,keyboard,road,csv,"
-              "mocked_issue6_views");
+              "token,mocked_issue6_views",
+              extra);
+    hx_stop(&da, 10.0);
     hx_stop(&d, 10.0);
 }
 
@@ -123,7 +140,7 @@ Test(browser, the_time_history_of_simulate, .fini = hx_cleanup, .timeout = 180)
     }
     cr_assert_eq(r.status, 200, "POST /simulate: %ld %s", r.status, r.body);
     hx_resp_free(&r);
-    run_cases(&d, "simulate", "history_api");
+    run_cases(&d, "simulate", "history_api", "");
     hx_stop(&d, 10.0);
 }
 
@@ -153,6 +170,6 @@ Test(browser, damping_fields_reach_the_api, .fini = hx_cleanup, .timeout = 180)
     cr_assert_eq(r.status, 200, "a damped quarter car: %ld %s", r.status,
                  r.body);
     hx_resp_free(&r);
-    run_cases(&d, "damping", "damping_api");
+    run_cases(&d, "damping", "damping_api", "");
     hx_stop(&d, 10.0);
 }
