@@ -86,6 +86,14 @@ static void run_cases(const struct hx_daemon *d, const char *tag,
     json_decref(rep);
 }
 
+/* Skips the running test, saying why on stderr too: Criterion shows a
+ * skip's reason only with --verbose, and make test runs it without. */
+#define skip(test, why)                                                        \
+    do {                                                                       \
+        fprintf(stderr, "[SKIP] browser::%s: %s\n", test, why);                \
+        cr_skip_test("%s", why);                                               \
+    } while (0)
+
 #define TOKEN "browser-test-token-0123456789abcdef"
 
 /* Every case of the page, one browser for all; the case "token" uses a
@@ -135,8 +143,9 @@ Test(browser, the_time_history_of_simulate, .fini = hx_cleanup, .timeout = 180)
     if (r.status == 404) {
         hx_resp_free(&r);
         hx_stop(&d, 10.0);
-        cr_skip_test("POST /simulate answers 404 on this daemon: issue 6 "
-                     "(damping and time histories) is not merged yet");
+        skip("the_time_history_of_simulate",
+             "POST /simulate answers 404 on this daemon: issue 6 (damping "
+             "and time histories) is not merged yet");
     }
     cr_assert_eq(r.status, 200, "POST /simulate: %ld %s", r.status, r.body);
     hx_resp_free(&r);
@@ -164,8 +173,9 @@ Test(browser, damping_fields_reach_the_api, .fini = hx_cleanup, .timeout = 180)
     if (r.status == 422 && strstr(r.body, "/vehicle/suspension_damping")) {
         hx_resp_free(&r);
         hx_stop(&d, 10.0);
-        cr_skip_test("POST /coefficients refuses /vehicle/suspension_damping "
-                     "on this daemon: issue 6 (damping) is not merged yet");
+        skip("damping_fields_reach_the_api",
+             "POST /coefficients refuses /vehicle/suspension_damping on "
+             "this daemon: issue 6 (damping) is not merged yet");
     }
     cr_assert_eq(r.status, 200, "a damped quarter car: %ld %s", r.status,
                  r.body);
