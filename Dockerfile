@@ -26,15 +26,24 @@ RUN sh scripts/install-deps.sh build && rm -rf /var/lib/apt/lists/*
 
 # Only what the build and the tests read, so that a change to README.md,
 # deploy/ or the image's own checks does not invalidate the build.
+# The pinned Node tools first (esbuild and uPlot bundle the dashboard,
+# web/, into the binary): npm ci reaches the npm registry, once per change
+# of the lockfile.
+COPY tools/package.json tools/package-lock.json tools/
+RUN cd tools && npm ci --no-audit --no-fund --loglevel=error \
+    && touch node_modules/.installed
 COPY Makefile openapi.yaml ./
-COPY scripts/embed.py scripts/
+COPY scripts/embed.py scripts/embed-assets.py scripts/
 COPY include include
 COPY src src
+COPY web web
 COPY tests tests
 COPY examples examples
 RUN make -j2 build/potholed build/potholed-tests
-# Criterion prints its summary last; a failing test fails the build.
-RUN build/potholed-tests --jobs=2
+# Criterion prints its summary last; a failing test fails the build.  The
+# browser suite needs Chromium, which this stage does not install: it runs
+# in `make test` on the host.
+RUN build/potholed-tests --jobs=2 --filter '!(browser/*)'
 
 FROM docker.io/library/debian:bookworm-slim
 

@@ -6,11 +6,13 @@
 #   sh scripts/install-deps.sh [GROUP...]      (no GROUP: test)
 #
 # Groups:
-#   build   compile, and run the Criterion suite (unit and integration: the
-#           integration suites need promtool, from prometheus).  The
-#           Dockerfile's build stage installs this group.
-#   test    build, plus Node.js for the contract suite: what `make test`
-#           needs.
+#   build   compile (Node.js bundles the dashboard, web/), and run the
+#           Criterion suite but its browser tests (the integration suites
+#           need promtool, from prometheus).  The Dockerfile's build stage
+#           installs this group.
+#   test    build, plus chromium (and a font for its screenshots) for the
+#           dashboard's browser tests (tests/browser/, driven by
+#           playwright-core from tools/): what `make test` needs.
 #   image   podman and debootstrap, for `make image` and `make image-test`
 #           (only those targets install it).
 #   deploy  yamllint and Node.js, for `make deploy-check`.
@@ -30,6 +32,10 @@ python3
 valgrind
 wrk
 "
+TEST_PACKAGES="
+chromium
+fonts-dejavu-core
+"
 # podman needs no uidmap or fuse-overlayfs as root (its overlay driver is
 # the kernel's); iproute2 (ip netns) and python3 run image-test's checks.
 IMAGE_PACKAGES="
@@ -47,9 +53,12 @@ packages=""
 node=no
 for group in "$@"; do
     case $group in
-    build) packages="$packages $BUILD_PACKAGES" ;;
-    test)
+    build)
         packages="$packages $BUILD_PACKAGES"
+        node=yes
+        ;;
+    test)
+        packages="$packages $BUILD_PACKAGES $TEST_PACKAGES"
         node=yes
         ;;
     image) packages="$packages $IMAGE_PACKAGES" ;;
