@@ -31,7 +31,8 @@ ALL_CFLAGS  = $(CSTD) $(WARN) $(OPT) $(SANFLAGS) -Iinclude -MMD -MP $(CFLAGS)
 ALL_LDFLAGS = $(SANFLAGS) $(LDFLAGS)
 
 # The engine and codec, shared by the binary, the tests and the benchmark.
-LIB_SRC := src/error.c src/vehicle.c src/modal.c src/irregularity.c \
+LIB_SRC := src/error.c src/vehicle.c src/modal.c src/damping.c src/simulate.c \
+           src/irregularity.c \
            src/coefficients.c src/hash.c src/codec.c src/jsonread.c src/dtoa.c src/engine.c \
            src/config.c src/cache.c src/metrics.c src/service.c \
            src/routes.c src/http.c src/logsink.c $(wildcard src/handlers/*.c)

@@ -147,7 +147,7 @@ int main(void)
             cmax = fmax(cmax, cabs(c[i]));
         for (size_t w = 0; w < 5; w++)
             for (size_t s = 0; s < 6; s++) {
-                struct oracle_vehicle ov = {4, 2, v.M, K, v.Sv, v.Kint, v.l};
+                struct oracle_vehicle ov = {4, 2, v.M, K, v.Sv, v.Kint, v.l, NULL, NULL};
                 struct oracle_irregularity oi = {
                     ORACLE_COSINE, 0.01, 1.0, 0.0, 0, NULL, NULL};
                 struct oracle_options opt = {windows[w], 0.0};

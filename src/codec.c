@@ -21,6 +21,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "potholed/damping.h"
 #include "potholed/dtoa.h"
 #include "potholed/jsonread.h"
 
@@ -292,13 +293,23 @@ static bool matrix_of(struct dec *d, json_t *a, const char *ptr, size_t rows,
     return true;
 }
 
-static const char *const QUARTER_CAR[] = {
-    "model",          "sprung_mass", "unsprung_mass", "suspension_stiffness",
-    "tire_stiffness", NULL};
+static const char *const QUARTER_CAR[] = {"model",
+                                          "sprung_mass",
+                                          "unsprung_mass",
+                                          "suspension_stiffness",
+                                          "tire_stiffness",
+                                          "suspension_damping",
+                                          "tire_damping",
+                                          "damping_method",
+                                          NULL};
 static const char *const RIGID_BODY[] = {"model", "mass", "pitch_inertia",
-                                         "axles", NULL};
-static const char *const AXLE[] = {"position", "unsprung_mass",
-                                   "suspension_stiffness", "tire_stiffness",
+                                         "axles", "damping_method", NULL};
+static const char *const AXLE[] = {"position",
+                                   "unsprung_mass",
+                                   "suspension_stiffness",
+                                   "tire_stiffness",
+                                   "suspension_damping",
+                                   "tire_damping",
                                    NULL};
 static const char *const MATRICES[] = {"model",
                                        "mass",
@@ -307,22 +318,65 @@ static const char *const MATRICES[] = {"model",
                                        "contact_stiffness",
                                        "contact_positions",
                                        "gravity_dofs",
+                                       "free_damping",
+                                       "contact_damping",
+                                       "damping_method",
                                        NULL};
+
+/* An optional number member into *out (left as it is when absent). */
+static void optional_number(struct dec *d, json_t *obj, const char *base,
+                            const char *key, double *out)
+{
+    if (json_object_get(obj, key) != NULL)
+        number_member(d, obj, base, key, false, out);
+}
+
+/* "damping_method": "exact" (the default) or "modal". */
+static enum ph_damping_method damping_method(struct dec *d, json_t *o)
+{
+    json_t *j = json_object_get(o, "damping_method");
+    const char *s = json_is_string(j) ? json_string_value(j) : NULL;
+
+    if (j == NULL || (s != NULL && strcmp(s, "exact") == 0))
+        return PH_DAMPING_EXACT;
+    if (s != NULL && strcmp(s, "modal") == 0)
+        return PH_DAMPING_MODAL;
+    fail(d, PH_E_INVALID, "/vehicle/damping_method",
+         "must be \"exact\" or \"modal\"");
+    return PH_DAMPING_EXACT;
+}
+
+/* A built vehicle takes its method, and zero damping makes it undamped. */
+static ph_status finish_damping(ph_status st, enum ph_damping_method method,
+                                struct ph_vehicle *v)
+{
+    if (st == PH_OK) {
+        vehicle_drop_zero_damping(v);
+        v->method = method;
+    }
+    return st;
+}
 
 static ph_status decode_quarter_car(struct dec *d, json_t *o,
                                     struct ph_vehicle *out)
 {
     const char *b = "/vehicle";
-    double ms = 0, mu = 0, ks = 0, kt = 0;
+    double ms = 0, mu = 0, ks = 0, kt = 0, cs = 0, ct = 0;
+    enum ph_damping_method method;
 
     only_members(d, o, b, QUARTER_CAR);
     number_member(d, o, b, "sprung_mass", true, &ms);
     number_member(d, o, b, "unsprung_mass", true, &mu);
     number_member(d, o, b, "suspension_stiffness", true, &ks);
     number_member(d, o, b, "tire_stiffness", true, &kt);
+    optional_number(d, o, b, "suspension_damping", &cs);
+    optional_number(d, o, b, "tire_damping", &ct);
+    method = damping_method(d, o);
     if (failed(d))
         return d->pb->code;
-    return vehicle_quarter_car(ms, mu, ks, kt, out, d->pb);
+    return finish_damping(
+        vehicle_quarter_car_damped(ms, mu, ks, kt, cs, ct, out, d->pb), method,
+        out);
 }
 
 static ph_status decode_rigid_body(struct dec *d, json_t *o,
@@ -332,11 +386,14 @@ static ph_status decode_rigid_body(struct dec *d, json_t *o,
     double mass = 0, inertia = 0;
     json_t *axles;
     struct ph_axle *ax;
+    struct ph_axle_damping *dm;
     size_t k;
     struct ph_vehicle_limits vl = {d->lim->max_dofs, d->lim->max_contacts};
     ph_status st;
+    enum ph_damping_method method;
 
     only_members(d, o, b, RIGID_BODY);
+    method = damping_method(d, o);
     number_member(d, o, b, "mass", true, &mass);
     number_member(d, o, b, "pitch_inertia", true, &inertia);
     axles = member(d, o, b, "axles", true);
@@ -352,8 +409,12 @@ static ph_status decode_rigid_body(struct dec *d, json_t *o,
         return vehicle_rigid_body(mass, inertia, NULL, k, &vl, out, d->pb);
     }
     ax = calloc(k ? k : 1, sizeof(*ax));
-    if (ax == NULL)
+    dm = calloc(k ? k : 1, sizeof(*dm));
+    if (ax == NULL || dm == NULL) {
+        free(ax);
+        free(dm);
         return error_fail(d->pb, PH_E_NOMEM, NULL, "out of memory");
+    }
     for (size_t i = 0; i < k; i++) {
         json_t *a = json_array_get(axles, i);
         char ab[PTR_LEN];
@@ -369,14 +430,18 @@ static ph_status decode_rigid_body(struct dec *d, json_t *o,
         number_member(d, a, ab, "suspension_stiffness", true,
                       &ax[i].suspension_stiffness);
         number_member(d, a, ab, "tire_stiffness", true, &ax[i].tire_stiffness);
+        optional_number(d, a, ab, "suspension_damping", &dm[i].suspension);
+        optional_number(d, a, ab, "tire_damping", &dm[i].tire);
     }
     if (failed(d)) {
         free(ax);
+        free(dm);
         return d->pb->code;
     }
-    st = vehicle_rigid_body(mass, inertia, ax, k, &vl, out, d->pb);
+    st = vehicle_rigid_body_damped(mass, inertia, ax, dm, k, &vl, out, d->pb);
     free(ax);
-    return st;
+    free(dm);
+    return finish_damping(st, method, out);
 }
 
 static ph_status decode_matrices(struct dec *d, json_t *o,
@@ -384,13 +449,18 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
 {
     const char *b = "/vehicle";
     const struct ph_limits *lim = d->lim;
-    json_t *jm, *jk, *js, *jc, *jl, *jg;
+    json_t *jm, *jk, *js, *jc, *jl, *jg, *jcb, *jci;
     double *M = NULL, *Kbar = NULL, *Sv = NULL, *Kint = NULL, *l = NULL;
+    double *Cbar = NULL, *Cint = NULL;
     size_t n = 0, nc = 0, m = 0, c = 0, r = 0;
     struct ph_vehicle v;
+    enum ph_damping_method method;
 
     memset(out, 0, sizeof(*out));
     only_members(d, o, b, MATRICES);
+    method = damping_method(d, o);
+    jcb = json_object_get(o, "free_damping");
+    jci = json_object_get(o, "contact_damping");
     jm = member(d, o, b, "mass", true);
     jk = member(d, o, b, "free_stiffness", true);
     js = member(d, o, b, "sensor", true);
@@ -416,6 +486,11 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
                    &c) ||
         !vector_of(d, jl, "/vehicle/contact_positions", m, m, &l, NULL))
         goto fail;
+    if ((jcb != NULL && !matrix_of(d, jcb, "/vehicle/free_damping", n, n, n, n,
+                                   &Cbar, &r, &c)) ||
+        (jci != NULL && !matrix_of(d, jci, "/vehicle/contact_damping", m, m, m,
+                                   m, &Cint, &r, &c)))
+        goto fail;
     {
         /* The range of every entry, named to the entry. */
         const struct {
@@ -425,10 +500,13 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
         } mats[] = {{"mass", M, n, n},
                     {"free_stiffness", Kbar, n, n},
                     {"sensor", Sv, m, n},
-                    {"contact_stiffness", Kint, m, m}};
+                    {"contact_stiffness", Kint, m, m},
+                    {"free_damping", Cbar, n, n},
+                    {"contact_damping", Cint, m, m}};
 
-        for (size_t k = 0; k < 4; k++)
-            for (size_t i = 0; i < mats[k].rows * mats[k].cols; i++)
+        for (size_t k = 0; k < 6; k++)
+            for (size_t i = 0;
+                 mats[k].a != NULL && i < mats[k].rows * mats[k].cols; i++)
                 if (!(fabs(mats[k].a[i]) <= PH_MAX_PARAMETER)) {
                     char p[PTR_LEN];
 
@@ -448,6 +526,17 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
     memcpy(v.Sv, Sv, m * n * sizeof(double));
     memcpy(v.Kint, Kint, m * m * sizeof(double));
     memcpy(v.l, l, m * sizeof(double));
+    if (Cbar != NULL || Cint != NULL) {
+        if (vehicle_alloc_damping(&v) != PH_OK) {
+            vehicle_free(&v);
+            fail(d, PH_E_NOMEM, NULL, "out of memory");
+            goto fail;
+        }
+        if (Cbar != NULL)
+            memcpy(v.Cbar, Cbar, n * n * sizeof(double));
+        if (Cint != NULL)
+            memcpy(v.Cint, Cint, m * m * sizeof(double));
+    }
     if (jg != NULL) {
         if (!json_is_array(jg)) {
             fail(d, PH_E_INVALID, "/vehicle/gravity_dofs",
@@ -479,14 +568,18 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
     free(Sv);
     free(Kint);
     free(l);
+    free(Cbar);
+    free(Cint);
     *out = v;
-    return PH_OK;
+    return finish_damping(PH_OK, method, out);
 fail:
     free(M);
     free(Kbar);
     free(Sv);
     free(Kint);
     free(l);
+    free(Cbar);
+    free(Cint);
     return d->pb->code;
 }
 
@@ -1091,6 +1184,36 @@ static void put_per_harmonic_contact(struct out *o, const double *x, size_t H,
     put_char(o, ']');
 }
 
+/* The damped decomposition's members (MATH.md section 6). */
+static void put_damped_modes(struct out *o, const struct ph_damped *dd)
+{
+    if (dd->method == PH_DAMPING_MODAL)
+        PUT(o, ",\"damping_method\":\"modal\"");
+    else
+        PUT(o, ",\"damping_method\":\"exact\"");
+    PUT(o, ",\"nonproportionality\":");
+    put_real(o, dd->nonproportionality);
+    PUT(o, ",\"damped_modes\":[");
+    for (size_t k = 0; k < dd->count && o->ok; k++) {
+        double complex l = dd->lambda[k];
+
+        if (k > 0)
+            put_char(o, ',');
+        PUT(o, "{\"eigenvalue\":[");
+        put_real(o, creal(l));
+        put_char(o, ',');
+        put_real(o, cimag(l));
+        PUT(o, "],\"frequency_hz\":");
+        put_real(o, cimag(l) / (2.0 * M_PI));
+        PUT(o, ",\"decay_rate\":");
+        put_real(o, -creal(l));
+        PUT(o, ",\"damping_ratio\":");
+        put_real(o, -creal(l) / cabs(l));
+        put_char(o, '}');
+    }
+    put_char(o, ']');
+}
+
 /* The members shared by the vehicle and the compute documents, after the
  * opening brace. */
 static void put_modal(struct out *o, const char *id, const struct ph_modal *md)
@@ -1129,12 +1252,20 @@ static void put_modal(struct out *o, const char *id, const struct ph_modal *md)
         PUT(o, ",\"static_contact_forces\":");
         put_reals(o, md->static_forces, md->m);
     }
+    if (md->damped != NULL)
+        put_damped_modes(o, md->damped);
 }
 
 static void put_harmonic(struct out *o, const struct ph_harmonic *h, size_t m)
 {
     PUT(o, "{\"frequency_hz\":");
     put_real(o, h->frequency_hz);
+    if (h->damped) {
+        PUT(o, ",\"decay_rate\":");
+        put_real(o, h->decay_rate);
+        PUT(o, ",\"damping_ratio\":");
+        put_real(o, h->damping_ratio);
+    }
     PUT(o, ",\"modes\":[");
     for (size_t j = 0; j < h->nmodes; j++) {
         if (j > 0)
@@ -1171,7 +1302,10 @@ static void put_curves(struct out *o, const struct ph_result *r)
         PUT(o, "\"b_over_v\":");
         put_reals(o, c->b_over_v, c->nbv);
         PUT(o, ",\"phi\":");
-        put_rows(o, c->phi, r->nharm, c->nbv);
+        if (c->phi != NULL)
+            put_rows(o, c->phi, r->nharm, c->nbv);
+        else
+            PUT(o, "null");
         PUT(o, ",\"coefficients_vs_b_over_v\":");
         put_per_harmonic_contact(o, c->coef_bv, r->nharm, r->m, c->nbv);
     }

@@ -11,6 +11,8 @@
 #define _GNU_SOURCE /* sincos */
 #include "potholed/coefficients.h"
 
+#include "potholed/damping.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -159,6 +161,9 @@ double coefficients_grid_point(const struct ph_grid *g, size_t k)
 double coefficients_cost(size_t n, size_t m, const struct ph_road *road,
                          const struct ph_query *q)
 {
+    /* A damped vehicle's kernel costs the same per decaying mode (the
+     * complex spectrum's terms are one or two exponentials each too); the
+     * caller passes the count of decaying modes as n. */
     double per_mode = (double)m + 1.0, evals = 1.0;
 
     for (size_t k = 0; k < road->count; k++)
@@ -321,6 +326,137 @@ static void add_warnings(const struct ph_modal *md, struct ph_result *r)
                      p, r->peak_bound[p], md->static_forces[p]);
 }
 
+/* The peak bound, rms and warnings of r from its harmonics. */
+static void bounds(const struct ph_modal *md, struct ph_result *r)
+{
+    for (size_t p = 0; p < r->m; p++) {
+        double sum = 0.0, sq = 0.0;
+
+        for (size_t h = 0; h < r->nharm; h++) {
+            double ch = r->harmonics[h].coefficients[p];
+
+            sum += ch;
+            sq += ch * ch;
+        }
+        r->peak_bound[p] = sum;
+        r->rms[p] = sqrt(sq / 2.0);
+    }
+    add_warnings(md, r);
+}
+
+/* Amplitudes |d_kp| of a damped vehicle, at speed v and width. */
+static void damped_amplitudes(const struct ph_modal *md,
+                              const struct ph_road *road, double v,
+                              double width, double complex *d, double *C)
+{
+    size_t cm = md->damped->count * md->m;
+
+    damping_coefficients(md, road, v, width, d, NULL);
+    for (size_t i = 0; i < cm; i++)
+        C[i] = cabs(d[i]);
+}
+
+/*
+ * coefficients_compute for a damped vehicle: one decaying harmonic per
+ * decaying mode (MATH.md section 6), no phi or alpha, and the curves of
+ * its amplitudes against b/v and speed.
+ */
+static ph_status compute_damped(const struct ph_modal *md,
+                                const struct ph_road *road,
+                                const struct ph_query *q, struct ph_result *out)
+{
+    const struct ph_damped *dd = md->damped;
+    size_t K = dd->count, m = md->m;
+    struct ph_result r = {0};
+    struct ph_curves *cv = &r.curves;
+    double complex *d = malloc(K * m * sizeof(*d));
+    double *C = malloc(K * m * sizeof(double));
+    bool single = road->count == 1;
+    ph_status st = PH_E_NOMEM;
+
+    r.m = m;
+    r.damped = true;
+    r.speed = q->speed;
+    r.nharm = K;
+    r.harmonics = calloc(K, sizeof(*r.harmonics));
+    r.peak_bound = calloc(m, sizeof(double));
+    r.rms = calloc(m, sizeof(double));
+    r.warnings = calloc(m, sizeof(*r.warnings));
+    if (!d || !C || !r.harmonics || !r.peak_bound || !r.rms || !r.warnings)
+        goto done;
+    damping_coefficients(md, road, q->speed, 0.0, d, &r.reference_time);
+    for (size_t k = 0; k < K; k++) {
+        struct ph_harmonic *hm = &r.harmonics[k];
+        double complex l = dd->lambda[k];
+
+        hm->damped = true;
+        hm->frequency_hz = cimag(l) / (2.0 * M_PI);
+        hm->decay_rate = -creal(l);
+        hm->damping_ratio = -creal(l) / cabs(l);
+        hm->first = k;
+        hm->nmodes = 1;
+        hm->gamma = hm->frequency_hz *
+                    (single ? road->items[0].width : road->extent) / q->speed;
+        hm->coefficients = malloc(m * sizeof(double));
+        hm->phase = malloc(m * sizeof(double));
+        hm->envelope = malloc(m * sizeof(double));
+        if (!hm->coefficients || !hm->phase || !hm->envelope)
+            goto done;
+        for (size_t p = 0; p < m; p++) {
+            hm->coefficients[p] = cabs(d[k * m + p]);
+            hm->phase[p] = carg(d[k * m + p]);
+            hm->envelope[p] = hm->coefficients[p];
+        }
+    }
+    bounds(md, &r);
+    if (q->want_b_over_v) {
+        size_t np = q->b_over_v.points;
+
+        r.has_b_over_v = true;
+        cv->nbv = np;
+        cv->b_over_v = malloc(np * sizeof(double));
+        cv->coef_bv = malloc(K * m * np * sizeof(double));
+        if (!cv->b_over_v || !cv->coef_bv)
+            goto done;
+        for (size_t i = 0; i < np; i++) {
+            double bv = coefficients_grid_point(&q->b_over_v, i);
+
+            cv->b_over_v[i] = bv;
+            damped_amplitudes(md, road, q->speed, bv * q->speed, d, C);
+            for (size_t hp = 0; hp < K * m; hp++)
+                cv->coef_bv[hp * np + i] = C[hp];
+        }
+    }
+    if (q->want_speed) {
+        size_t np = q->speeds.points;
+
+        r.has_speed = true;
+        cv->nspeed = np;
+        cv->speed = malloc(np * sizeof(double));
+        cv->coef_speed = malloc(K * m * np * sizeof(double));
+        if (!cv->speed || !cv->coef_speed)
+            goto done;
+        for (size_t i = 0; i < np; i++) {
+            double v = coefficients_grid_point(&q->speeds, i);
+
+            cv->speed[i] = v;
+            damped_amplitudes(md, road, v, 0.0, d, C);
+            for (size_t hp = 0; hp < K * m; hp++)
+                cv->coef_speed[hp * np + i] = C[hp];
+        }
+    }
+    st = PH_OK;
+done:
+    free(d);
+    free(C);
+    if (st != PH_OK) {
+        coefficients_free(&r);
+        return st;
+    }
+    *out = r;
+    return PH_OK;
+}
+
 ph_status coefficients_compute(const struct ph_modal *md,
                                const struct ph_road *road,
                                const struct ph_query *q, struct ph_result *out,
@@ -339,6 +475,11 @@ ph_status coefficients_compute(const struct ph_modal *md,
                           "curves against b/v are defined for a single "
                           "irregularity; for several only the speed curves "
                           "exist");
+    if (md->damped != NULL) {
+        if (compute_damped(md, road, q, out) != PH_OK)
+            return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+        return PH_OK;
+    }
     if (coefficients_group(md, q->tolerance, &g) != PH_OK)
         return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
 

@@ -5,6 +5,8 @@
  */
 #include "potholed/engine.h"
 
+#include "potholed/damping.h"
+
 #include <math.h>
 #include <string.h>
 
@@ -67,8 +69,13 @@ static bool result_finite(const struct ph_result *r)
             !all_finite(hm->envelope, m))
             return false;
     }
-    if (r->has_b_over_v && (!all_finite(c->phi, H * c->nbv) ||
-                            !all_finite(c->coef_bv, H * m * c->nbv)))
+    for (size_t h = 0; r->damped && h < H; h++)
+        if (!isfinite(r->harmonics[h].decay_rate) ||
+            !isfinite(r->harmonics[h].damping_ratio))
+            return false;
+    if (r->has_b_over_v &&
+        ((c->phi != NULL && !all_finite(c->phi, H * c->nbv)) ||
+         !all_finite(c->coef_bv, H * m * c->nbv)))
         return false;
     if (r->has_speed &&
         ((c->alpha && !all_finite(c->alpha, H * m * c->nspeed)) ||
@@ -100,6 +107,14 @@ ph_status engine_validate_decompose(const struct ph_vehicle *v,
         modal_free(md);
         return overflow(pb);
     }
+    if (vehicle_is_damped(v)) {
+        st = damping_decompose(v, md, &md->damped, pb);
+        if (st != PH_OK) {
+            modal_free(md);
+            return st;
+        }
+        md->bytes += md->damped->bytes;
+    }
     return PH_OK;
 }
 
@@ -119,11 +134,51 @@ ph_status engine_decompose(const struct ph_vehicle *v,
     return st;
 }
 
-ph_status engine_check_cost(size_t n, size_t m, const struct ph_request *req,
+/* The decaying modes a damped vehicle the request carries may have (2n),
+ * or n; and the cost of its decomposition. */
+static size_t request_modes(size_t n, const struct ph_request *req,
+                            double *decompose)
+{
+    *decompose = 0.0;
+    if (!req->has_vehicle || !vehicle_is_damped(&req->vehicle))
+        return n;
+    *decompose = damping_decompose_cost(n, req->vehicle.method);
+    return 2 * n;
+}
+
+static ph_status too_much_work(double work, const struct ph_limits *lim,
+                               const char *hint, struct ph_problem *pb)
+{
+    return error_fail(pb, PH_E_LIMIT, "",
+                      "the request would cost about %.3g complex "
+                      "exponentials; the limit is %.3g: %s",
+                      work, lim->max_work, hint);
+}
+
+ph_status engine_check_vehicle(const struct ph_vehicle *v,
+                               const struct ph_limits *lim,
+                               struct ph_problem *pb)
+{
+    double work;
+
+    if (!vehicle_is_damped(v))
+        return PH_OK;
+    work = damping_decompose_cost(v->n, v->method);
+    if (work > lim->max_work)
+        return too_much_work(work, lim,
+                             "the exact decomposition of a damped vehicle "
+                             "costs (2n)^3: fewer DOFs, or the modal method",
+                             pb);
+    return PH_OK;
+}
+
+/* engine_check_cost with the modes counted: n harmonics at most. */
+static ph_status check_cost(size_t modes, size_t m, double decompose,
+                            const struct ph_request *req,
                             const struct ph_limits *lim, struct ph_problem *pb)
 {
     const struct ph_query *q = &req->query;
-    double H = (double)n, values = 0.0, work;
+    double H = (double)modes, values = 0.0, work;
 
     /* At most n harmonics: the bound holds whatever the grouping. */
     if (q->want_b_over_v)
@@ -135,15 +190,88 @@ ph_status engine_check_cost(size_t n, size_t m, const struct ph_request *req,
                           "the curves would hold up to %.0f numbers for %zu "
                           "modes and %zu contacts; the limit is %.0f: ask "
                           "for fewer points",
-                          values, n, m, lim->max_curve_values);
-    work = coefficients_cost(n, m, &req->road, q);
+                          values, modes, m, lim->max_curve_values);
+    work = coefficients_cost(modes, m, &req->road, q) + decompose;
     if (work > lim->max_work)
-        return error_fail(pb, PH_E_LIMIT, "",
-                          "the request would cost about %.3g complex "
-                          "exponentials; the limit is %.3g: ask for fewer "
-                          "curve points or a shorter profile",
-                          work, lim->max_work);
+        return too_much_work(work, lim,
+                             "ask for fewer curve points or a shorter "
+                             "profile",
+                             pb);
     return PH_OK;
+}
+
+ph_status engine_check_cost(size_t n, size_t m, const struct ph_request *req,
+                            const struct ph_limits *lim, struct ph_problem *pb)
+{
+    double decompose;
+    size_t modes = request_modes(n, req, &decompose);
+
+    return check_cost(modes, m, decompose, req, lim, pb);
+}
+
+/* The decaying modes of a decomposition (n for an undamped vehicle). */
+static size_t modes_of(const struct ph_modal *md)
+{
+    return md->damped != NULL ? md->damped->count : md->n;
+}
+
+static ph_status check_simulate(size_t modes, size_t m, double decompose,
+                                const struct ph_request *req,
+                                const struct ph_limits *lim,
+                                struct ph_problem *pb)
+{
+    const struct ph_sim_query *q = &req->sim;
+    size_t N = simulate_samples(q->duration, q->sample_rate);
+    double values = (double)N * (double)m, work;
+
+    if (N == 0 || values > PH_MAX_SAMPLES)
+        return error_fail(pb, PH_E_LIMIT, "/sample_rate",
+                          "%.6g s at %.6g Hz for %zu contacts is %.4g "
+                          "samples in all; the limit is %d: ask for a "
+                          "shorter duration or a lower sample rate",
+                          q->duration, q->sample_rate, m,
+                          N == 0 ? INFINITY : values, PH_MAX_SAMPLES);
+    work = simulate_cost(modes, m, &req->road, N) + decompose;
+    if (work > lim->max_work)
+        return too_much_work(work, lim,
+                             "ask for fewer samples or a shorter profile",
+                             pb);
+    return PH_OK;
+}
+
+ph_status engine_check_simulate(size_t n, size_t m,
+                                const struct ph_request *req,
+                                const struct ph_limits *lim,
+                                struct ph_problem *pb)
+{
+    double decompose;
+    size_t modes = request_modes(n, req, &decompose);
+
+    return check_simulate(modes, m, decompose, req, lim, pb);
+}
+
+static bool sim_finite(const struct ph_sim_result *r)
+{
+    return all_finite(r->force, r->m * r->samples) &&
+           all_finite(r->peak_force, r->m) && isfinite(r->reference_time);
+}
+
+ph_status engine_simulate(const struct ph_modal *md,
+                          const struct ph_request *req,
+                          const struct ph_limits *lim,
+                          struct ph_sim_result *out, struct ph_problem *pb)
+{
+    ph_status st = check_simulate(modes_of(md), md->m, 0.0, req, lim, pb);
+
+    memset(out, 0, sizeof(*out));
+    if (st != PH_OK)
+        return st;
+    st = simulate_run(md, &req->road, &req->sim, out, pb);
+    if (st == PH_OK && !sim_finite(out)) {
+        simulate_free(out);
+        return overflow(pb);
+    }
+    return st;
 }
 
 ph_status engine_compute(const struct ph_modal *md,
@@ -151,7 +279,7 @@ ph_status engine_compute(const struct ph_modal *md,
                          const struct ph_limits *lim, struct ph_result *out,
                          struct ph_problem *pb)
 {
-    ph_status st = engine_check_cost(md->n, md->m, req, lim, pb);
+    ph_status st = check_cost(modes_of(md), md->m, 0.0, req, lim, pb);
 
     memset(out, 0, sizeof(*out));
     if (st != PH_OK)

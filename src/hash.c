@@ -35,6 +35,20 @@ static int put_doubles(EVP_MD_CTX *ctx, const double *a, size_t count)
 }
 
 /*
+ * The damping of a damped vehicle, after everything an undamped one hashes
+ * (so an undamped vehicle keeps the id it always had): the byte 'D', the
+ * method (0 exact, 1 modal: the cached decomposition differs), Cbar, Cint.
+ */
+static int put_damping(EVP_MD_CTX *ctx, const struct ph_vehicle *v)
+{
+    unsigned char tag[2] = {'D', v->method == PH_DAMPING_MODAL ? 1 : 0};
+
+    return EVP_DigestUpdate(ctx, tag, sizeof(tag)) &&
+           put_doubles(ctx, v->Cbar, v->n * v->n) &&
+           put_doubles(ctx, v->Cint, v->m * v->m);
+}
+
+/*
  * OpenSSL 3 looks the algorithm up in its provider on every
  * EVP_DigestInit_ex(EVP_sha256()); fetching it once saves that on every
  * request.
@@ -69,6 +83,7 @@ ph_status hash_vehicle(const struct ph_vehicle *v,
          put_doubles(ctx, v->Kint, m * m) && put_doubles(ctx, v->l, m) &&
          EVP_DigestUpdate(ctx, &flag, 1) &&
          (!flag || EVP_DigestUpdate(ctx, v->gravity, n)) &&
+         (!vehicle_is_damped(v) || put_damping(ctx, v)) &&
          EVP_DigestFinal_ex(ctx, md, &len);
     EVP_MD_CTX_free(ctx);
     if (!ok || len != PH_VEHICLE_ID_LEN / 2)

@@ -146,6 +146,142 @@ static double complex spectrum_shifted(const struct ph_irregularity *irr,
     return amp * expi(w * shift - M_PI * fmod(g, 2.0));
 }
 
+/* ---- complex frequencies (damped vehicles) ---------------------------- */
+
+/*
+ * Beyond this pi Im(gamma) (or |Re z| of a profile segment) the closed forms
+ * are evaluated through their exponentials, which then differ in magnitude
+ * by more than e^40: no cancellation, and no cosh or sinh to overflow.
+ */
+#define LAPLACE_LARGE 20.0
+
+/* sin(pi z) for complex z, the real part reduced exactly. */
+static double complex csinpi(double complex z)
+{
+    double x = creal(z), y = cimag(z);
+
+    return irregularity_sinpi(x) * cosh(M_PI * y) +
+           I * irregularity_cospi(x) * sinh(M_PI * y);
+}
+
+/* sin(pi d) / d for complex d, continuous through d = 0 where it is pi. */
+static double complex cspd(double complex d)
+{
+    if (cabs(d) < SINC_SERIES / M_PI) {
+        double complex x2 = (M_PI * d) * (M_PI * d);
+
+        return M_PI * (1.0 - x2 / 6.0 + x2 * x2 / 120.0);
+    }
+    return csinpi(d) / d;
+}
+
+/* sinh(z) / z for complex z. */
+static double complex cshc(double complex z)
+{
+    if (cabs(z) < SINC_SERIES) {
+        double complex z2 = z * z;
+
+        return 1.0 + z2 / 6.0 + z2 * z2 / 120.0;
+    }
+    return csinh(z) / z;
+}
+
+/* sin(pi g) / (1 - g^2), the branches of cosine_factor; it is odd in g. */
+static double complex ccosine_factor(double complex g)
+{
+    if (creal(g) < 0)
+        return -ccosine_factor(-g);
+    if (creal(g) < 0.5)
+        return csinpi(g) / ((1.0 - g) * (1.0 + g));
+    return cspd(1.0 - g) / (1.0 + g);
+}
+
+/* 4 g cos(pi g) / (1 - 4 g^2) = 2 g spd(1/2 - g) / (1 + 2 g); odd in g. */
+static double complex chalf_sine_factor(double complex g)
+{
+    if (creal(g) < 0)
+        return -chalf_sine_factor(-g);
+    return 2.0 * g * cspd(0.5 - g) / (1.0 + 2.0 * g);
+}
+
+/*
+ * Y of a profile at offset 0, referred to tau: sum_k dr_k e^{s (tau - tm_k)}
+ * shc(s h_k / 2), or, for a strongly decaying s, the same term as
+ * dr_k (e^{s (tau - t_k)} - e^{s (tau - t_k+1)}) / (s h_k).
+ */
+static double complex profile_laplace(const struct ph_irregularity *irr,
+                                      double complex s, double v, double width,
+                                      double tau)
+{
+    double scale = (width / irr->width) / v;
+    double complex sum = 0.0;
+
+    for (size_t k = 0; k + 1 < irr->npoints; k++) {
+        double dr = irr->r[k + 1] - irr->r[k];
+        double t0 = irr->x[k] * scale, t1 = irr->x[k + 1] * scale;
+        double h = t1 - t0, tm = 0.5 * (t0 + t1);
+
+        if (dr == 0.0)
+            continue;
+        if (fabs(creal(s)) * h * 0.5 > LAPLACE_LARGE)
+            sum += dr * (cexp(s * (tau - t0)) - cexp(s * (tau - t1))) / (s * h);
+        else
+            sum += dr * cexp(s * (tau - tm)) * cshc(0.5 * s * h);
+    }
+    return sum;
+}
+
+/*
+ * Y of one irregularity at offset 0 referred to tau (>= its duration b/v).
+ * The cosine and half sine are -a i e^{s (tau - T/2)} F(gamma), T = b / v,
+ * gamma = s T / (2 pi i), F the factor of the real closed form; the phase
+ * of e^{-i pi gamma} is reduced exactly as on the real axis.  For
+ * pi Im(gamma) > LAPLACE_LARGE they are written with their exponentials:
+ * -(a/2) (e^{s tau} - e^{s (tau - T)}) / (1 - gamma^2) and
+ * -a 2 i gamma (e^{s tau} + e^{s (tau - T)}) / (1 - 4 gamma^2).
+ */
+static double complex laplace_shifted(const struct ph_irregularity *irr,
+                                      double complex s, double v, double width,
+                                      double tau)
+{
+    double T = width / v;
+    double complex g = s * T / (2.0 * M_PI * I), f;
+    double gr = creal(g), gi = cimag(g);
+    double complex ph;
+
+    if (irr->shape == PH_SHAPE_PROFILE)
+        return profile_laplace(irr, s, v, width, tau);
+    if (M_PI * fabs(gi) > LAPLACE_LARGE) {
+        double complex e0 = cexp(s * tau), e1 = cexp(s * (tau - T));
+
+        if (irr->shape == PH_SHAPE_COSINE)
+            return -0.5 * irr->depth * (e0 - e1) / ((1.0 - g) * (1.0 + g));
+        return -irr->depth * 2.0 * I * g * (e0 + e1) /
+               ((1.0 - 2.0 * g) * (1.0 + 2.0 * g));
+    }
+    /* e^{s tau - i pi gamma}: modulus e^{Re(s) (tau - T/2)}. */
+    ph = cexp(creal(s) * (tau - 0.5 * T) +
+              I * (cimag(s) * tau - M_PI * fmod(gr, 2.0)));
+    f = irr->shape == PH_SHAPE_COSINE ? ccosine_factor(g)
+                                      : chalf_sine_factor(g);
+    return -irr->depth * I * ph * f;
+}
+
+double complex irregularity_road_laplace_at(const struct ph_road *road,
+                                            double complex s, double v,
+                                            double width, double t_ref)
+{
+    double complex sum = 0.0;
+
+    for (size_t k = 0; k < road->count; k++) {
+        const struct ph_irregularity *irr = &road->items[k];
+        double b = (width > 0 && road->count == 1) ? width : irr->width;
+
+        sum += laplace_shifted(irr, s, v, b, t_ref - irr->offset / v);
+    }
+    return sum;
+}
+
 double complex irregularity_spectrum(const struct ph_irregularity *irr,
                                      double w, double v, double width)
 {

@@ -7,6 +7,8 @@
  */
 #include "potholed/modal.h"
 
+#include "potholed/damping.h"
+
 #include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
@@ -32,6 +34,8 @@ void modal_free(struct ph_modal *md)
     free(md->ak);
     free(md->l);
     free(md->static_forces);
+    free(md->kint);
+    damping_free(md->damped);
     memset(md, 0, sizeof(*md));
 }
 
@@ -49,16 +53,18 @@ static ph_status modal_alloc(struct ph_modal *md, size_t n, size_t m,
     md->scaling = malloc(n * m * sizeof(double));
     md->ak = malloc(n * m * sizeof(double));
     md->l = malloc(m * sizeof(double));
+    md->kint = malloc(m * m * sizeof(double));
     if (with_static)
         md->static_forces = malloc(m * sizeof(double));
     if (!md->omega || !md->frequency_hz || !md->modal_mass ||
         !md->modal_stiffness || !md->shape || !md->scaling || !md->ak ||
-        !md->l || (with_static && !md->static_forces)) {
+        !md->l || !md->kint || (with_static && !md->static_forces)) {
         modal_free(md);
         return PH_E_NOMEM;
     }
-    md->bytes = sizeof(*md) + sizeof(double) * (4 * n + n * n + 2 * n * m + m +
-                                                (with_static ? m : 0));
+    md->bytes =
+        sizeof(*md) + sizeof(double) * (4 * n + n * n + 2 * n * m + m + m * m +
+                                        (with_static ? m : 0));
     return PH_OK;
 }
 
@@ -268,6 +274,7 @@ ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,
     }
 
     memcpy(md.l, v->l, m * sizeof(double));
+    memcpy(md.kint, v->Kint, m * m * sizeof(double));
     md.l_max = vehicle_max_position(v);
 
 done:

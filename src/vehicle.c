@@ -42,7 +42,50 @@ void vehicle_free(struct ph_vehicle *v)
     free(v->Kint);
     free(v->l);
     free(v->gravity);
+    free(v->Cbar);
+    free(v->Cint);
     memset(v, 0, sizeof(*v));
+}
+
+ph_status vehicle_alloc_damping(struct ph_vehicle *v)
+{
+    double *cb = calloc(v->n * v->n, sizeof(double));
+    double *ci = calloc(v->m * v->m, sizeof(double));
+
+    if (cb == NULL || ci == NULL) {
+        free(cb);
+        free(ci);
+        return PH_E_NOMEM;
+    }
+    free(v->Cbar);
+    free(v->Cint);
+    v->Cbar = cb;
+    v->Cint = ci;
+    return PH_OK;
+}
+
+bool vehicle_is_damped(const struct ph_vehicle *v)
+{
+    return v->Cbar != NULL && v->Cint != NULL;
+}
+
+static bool all_zero(const double *a, size_t count)
+{
+    for (size_t i = 0; i < count; i++)
+        if (a[i] != 0.0)
+            return false;
+    return true;
+}
+
+void vehicle_drop_zero_damping(struct ph_vehicle *v)
+{
+    if ((v->Cbar == NULL || all_zero(v->Cbar, v->n * v->n)) &&
+        (v->Cint == NULL || all_zero(v->Cint, v->m * v->m))) {
+        free(v->Cbar);
+        free(v->Cint);
+        v->Cbar = NULL;
+        v->Cint = NULL;
+    }
 }
 
 /* Records a problem unless 0 < x <= PH_MAX_PARAMETER; true when it is. */
@@ -55,10 +98,33 @@ static bool positive(struct ph_problem *pb, const char *ptr, double x)
     return false;
 }
 
+/* Records a problem unless 0 <= x <= PH_MAX_PARAMETER; true when it is. */
+static bool non_negative(struct ph_problem *pb, const char *ptr, double x)
+{
+    if (x >= 0 && x <= PH_MAX_PARAMETER)
+        return true;
+    error_fail(pb, PH_E_INVALID, ptr, "must be a number >= 0 and <= %g",
+               PH_MAX_PARAMETER);
+    return false;
+}
+
 ph_status vehicle_quarter_car(double sprung_mass, double unsprung_mass,
                               double suspension_stiffness,
                               double tire_stiffness, struct ph_vehicle *out,
                               struct ph_problem *pb)
+{
+    return vehicle_quarter_car_damped(sprung_mass, unsprung_mass,
+                                      suspension_stiffness, tire_stiffness,
+                                      0.0, 0.0, out, pb);
+}
+
+ph_status vehicle_quarter_car_damped(double sprung_mass, double unsprung_mass,
+                                     double suspension_stiffness,
+                                     double tire_stiffness,
+                                     double suspension_damping,
+                                     double tire_damping,
+                                     struct ph_vehicle *out,
+                                     struct ph_problem *pb)
 {
     bool ok = true;
     struct ph_vehicle v;
@@ -68,10 +134,24 @@ ph_status vehicle_quarter_car(double sprung_mass, double unsprung_mass,
     ok &= positive(pb, "/vehicle/unsprung_mass", unsprung_mass);
     ok &= positive(pb, "/vehicle/suspension_stiffness", suspension_stiffness);
     ok &= positive(pb, "/vehicle/tire_stiffness", tire_stiffness);
+    ok &= non_negative(pb, "/vehicle/suspension_damping", suspension_damping);
+    ok &= non_negative(pb, "/vehicle/tire_damping", tire_damping);
     if (!ok)
         return pb->code;
     if (vehicle_alloc(&v, 2, 1, true) != PH_OK)
         return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    if ((suspension_damping != 0.0 || tire_damping != 0.0) &&
+        vehicle_alloc_damping(&v) != PH_OK) {
+        vehicle_free(&v);
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    }
+    if (v.Cbar != NULL) {
+        v.Cbar[0] = suspension_damping;
+        v.Cbar[1] = -suspension_damping;
+        v.Cbar[2] = -suspension_damping;
+        v.Cbar[3] = suspension_damping;
+        v.Cint[0] = tire_damping;
+    }
     /* DOFs [sprung, unsprung]. */
     v.M[0] = sprung_mass;
     v.M[3] = unsprung_mass;
@@ -93,11 +173,24 @@ ph_status vehicle_rigid_body(double mass, double pitch_inertia,
                              const struct ph_vehicle_limits *lim,
                              struct ph_vehicle *out, struct ph_problem *pb)
 {
+    return vehicle_rigid_body_damped(mass, pitch_inertia, axles, NULL, naxles,
+                                     lim, out, pb);
+}
+
+ph_status vehicle_rigid_body_damped(double mass, double pitch_inertia,
+                                    const struct ph_axle *axles,
+                                    const struct ph_axle_damping *damping,
+                                    size_t naxles,
+                                    const struct ph_vehicle_limits *lim,
+                                    struct ph_vehicle *out,
+                                    struct ph_problem *pb)
+{
     bool ok = true;
     char ptr[PH_PROBLEM_POINTER_LEN];
     struct ph_vehicle v;
     size_t n, k = naxles;
     double xmax = -INFINITY;
+    bool damped = false;
 
     memset(out, 0, sizeof(*out));
     ok &= positive(pb, "/vehicle/mass", mass);
@@ -124,6 +217,14 @@ ph_status vehicle_rigid_body(double mass, double pitch_inertia,
         ok &= positive(pb, ptr, axles[i].suspension_stiffness);
         snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/tire_stiffness", i);
         ok &= positive(pb, ptr, axles[i].tire_stiffness);
+        if (damping != NULL) {
+            snprintf(ptr, sizeof(ptr),
+                     "/vehicle/axles/%zu/suspension_damping", i);
+            ok &= non_negative(pb, ptr, damping[i].suspension);
+            snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/tire_damping", i);
+            ok &= non_negative(pb, ptr, damping[i].tire);
+            damped |= damping[i].suspension != 0.0 || damping[i].tire != 0.0;
+        }
         if (fabs(axles[i].position) <= PH_MAX_LENGTH &&
             axles[i].position > xmax)
             xmax = axles[i].position;
@@ -134,6 +235,10 @@ ph_status vehicle_rigid_body(double mass, double pitch_inertia,
     n = k + 2;
     if (vehicle_alloc(&v, n, k, true) != PH_OK)
         return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    if (damped && vehicle_alloc_damping(&v) != PH_OK) {
+        vehicle_free(&v);
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    }
     /* DOFs [heave, pitch, axle_1 .. axle_k]. */
     v.M[0] = mass;
     v.M[n + 1] = pitch_inertia;
@@ -143,15 +248,22 @@ ph_status vehicle_rigid_body(double mass, double pitch_inertia,
         double u[3] = {1.0, axles[i].position, -1.0};
         size_t idx[3] = {0, 1, a};
         double ks = axles[i].suspension_stiffness;
+        double cs = damped ? damping[i].suspension : 0.0;
 
         v.M[a * n + a] = axles[i].unsprung_mass;
         v.gravity[a] = 1;
-        /* Kbar += k_s u u^T, u = e_heave + x_i e_pitch - e_axle_i. */
+        /* Kbar += k_s u u^T, u = e_heave + x_i e_pitch - e_axle_i; the
+         * damper acts along the same u, so Cbar += c_s u u^T. */
         for (int r = 0; r < 3; r++)
-            for (int c = 0; c < 3; c++)
+            for (int c = 0; c < 3; c++) {
                 v.Kbar[idx[r] * n + idx[c]] += ks * u[r] * u[c];
+                if (damped)
+                    v.Cbar[idx[r] * n + idx[c]] += cs * u[r] * u[c];
+            }
         v.Sv[i * n + a] = 1.0;
         v.Kint[i * k + i] = axles[i].tire_stiffness;
+        if (damped)
+            v.Cint[i * k + i] = damping[i].tire;
         v.l[i] = xmax - axles[i].position;
     }
     *out = v;
@@ -216,6 +328,77 @@ static bool all_finite(const double *a, size_t count)
     return true;
 }
 
+/*
+ * Positive semidefinite to rounding: the smallest eigenvalue (LAPACK dsyev
+ * of a copy) at least -PSD_TOL of the largest magnitude.  PH_OK, PH_E_INVALID
+ * (recorded at ptr), PH_E_NOMEM or PH_E_NO_CONVERGENCE.
+ */
+#define PSD_TOL 1e-9
+static ph_status semidefinite(const double *a, size_t n, const char *ptr,
+                              const char *what, struct ph_problem *pb)
+{
+    double *w = malloc(n * n * sizeof(double)), *ev = malloc(n * sizeof(double));
+    lapack_int info;
+    double lo, hi;
+
+    if (w == NULL || ev == NULL) {
+        free(w);
+        free(ev);
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    }
+    memcpy(w, a, n * n * sizeof(double));
+    info = LAPACKE_dsyev(LAPACK_ROW_MAJOR, 'N', 'U', (lapack_int)n, w,
+                         (lapack_int)n, ev);
+    lo = ev[0];
+    hi = fmax(fabs(ev[0]), fabs(ev[n - 1]));
+    free(w);
+    free(ev);
+    if (info != 0)
+        return error_fail(pb, info > 0 ? PH_E_NO_CONVERGENCE : PH_E_INTERNAL,
+                          NULL, "dsyev failed (info %d)", (int)info);
+    if (lo < -PSD_TOL * hi)
+        return error_fail(pb, PH_E_INVALID, ptr,
+                          "%s must be positive semidefinite (dampers "
+                          "dissipate): it has the eigenvalue %.6g",
+                          what, lo);
+    return PH_OK;
+}
+
+static ph_status validate_damping(const struct ph_vehicle *v,
+                                  struct ph_problem *pb)
+{
+    size_t n = v->n, m = v->m;
+    double *C;
+    ph_status st;
+
+    if (!all_finite(v->Cbar, n * n))
+        return error_fail(pb, PH_E_INVALID, "/vehicle/free_damping",
+                          "every entry must be finite");
+    if (!all_finite(v->Cint, m * m))
+        return error_fail(pb, PH_E_INVALID, "/vehicle/contact_damping",
+                          "every entry must be finite");
+    if (!symmetric(pb, "/vehicle/free_damping", v->Cbar, n) ||
+        !symmetric(pb, "/vehicle/contact_damping", v->Cint, m))
+        return pb->code;
+    st = semidefinite(v->Cint, m, "/vehicle/contact_damping",
+                      "the contact damping", pb);
+    if (st != PH_OK)
+        return st;
+    C = malloc(n * n * sizeof(double));
+    if (C == NULL)
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    vehicle_damping(v, C);
+    if (!all_finite(C, n * n))
+        st = error_fail(pb, PH_E_LIMIT, "/vehicle",
+                        "the damping matrix C = Cbar + Sv^T Cint Sv overflows "
+                        "double precision");
+    else
+        st = semidefinite(C, n, "/vehicle/free_damping",
+                          "the damping C = Cbar + Sv^T Cint Sv", pb);
+    free(C);
+    return st;
+}
+
 ph_status vehicle_validate(const struct ph_vehicle *v, struct ph_problem *pb)
 {
     size_t n = v->n, m = v->m;
@@ -268,6 +451,8 @@ ph_status vehicle_validate(const struct ph_vehicle *v, struct ph_problem *pb)
                    : error_fail(pb, PH_E_INVALID, "/vehicle/contact_stiffness",
                                 "the contact stiffness must be positive "
                                 "definite: every contact needs a tyre");
+    if (vehicle_is_damped(v))
+        return validate_damping(v, pb);
     return PH_OK;
 }
 
@@ -292,6 +477,36 @@ void vehicle_supported_stiffness(const struct ph_vehicle *v, double *K)
                     K[i * n + j] += spi * v->Sv[q * n + j];
             }
         }
+}
+
+/* Kbar + Sv^T Kint Sv or Cbar + Sv^T Cint Sv into out. */
+static void assemble(const struct ph_vehicle *v, const double *bar,
+                     const double *cint, double *out)
+{
+    size_t n = v->n, m = v->m;
+
+    memcpy(out, bar, n * n * sizeof(double));
+    /* out += Sv^T X Sv, skipping the zeros of a sparse sensor. */
+    for (size_t p = 0; p < m; p++)
+        for (size_t q = 0; q < m; q++) {
+            double xpq = cint[p * m + q];
+
+            if (xpq == 0.0)
+                continue;
+            for (size_t i = 0; i < n; i++) {
+                double spi = v->Sv[p * n + i] * xpq;
+
+                if (spi == 0.0)
+                    continue;
+                for (size_t j = 0; j < n; j++)
+                    out[i * n + j] += spi * v->Sv[q * n + j];
+            }
+        }
+}
+
+void vehicle_damping(const struct ph_vehicle *v, double *C)
+{
+    assemble(v, v->Cbar, v->Cint, C);
 }
 
 double vehicle_max_position(const struct ph_vehicle *v)

@@ -45,12 +45,23 @@ struct ph_grouping {
     double *frequency_hz; /* count: mean frequency of its modes          */
 };
 
+/*
+ * One harmonic.  For a damped vehicle (MATH.md section 6) it is one
+ * decaying mode k of md->damped (first = k, nmodes = 1): frequency_hz the
+ * damped frequency Im(lambda) / (2 pi) (0 for a real eigenvalue),
+ * decay_rate -Re(lambda), damping_ratio -Re(lambda) / |lambda|, no phi and
+ * no alpha, and F_p(t) ~ sum_h C_hp e^{-decay (t - t_free)}
+ * cos(2 pi f_h (t - t_free) + phase_hp).
+ */
 struct ph_harmonic {
     double frequency_hz;
     size_t first, nmodes;
+    bool damped;          /* a decaying harmonic                       */
+    double decay_rate;    /* 1/s, when damped                          */
+    double damping_ratio; /* when damped                               */
     double gamma;         /* f b / v, b the overall extent             */
     double phi;           /* Phi(gamma); valid when has_phi            */
-    bool has_phi;         /* one irregularity only                     */
+    bool has_phi;         /* one irregularity only, undamped           */
     double *alpha;        /* m, or NULL for several irregularities     */
     double *coefficients; /* m, C_hp                                   */
     double *phase;        /* m, rad                                    */
@@ -64,6 +75,7 @@ struct ph_curves {
     double *coef_bv;    /* H x m x nbv: [(h * m + p) * nbv + k]         */
     double *speed;      /* nspeed, m/s                                  */
     double *alpha;      /* H x m x nspeed, or NULL for several irregs.  */
+                        /* phi and alpha are NULL for a damped vehicle  */
     double *coef_speed; /* H x m x nspeed                               */
 };
 
@@ -71,6 +83,7 @@ struct ph_curves {
 
 struct ph_result {
     size_t m, nharm;
+    bool damped; /* the harmonics are decaying ones (md->damped)    */
     double speed;
     double reference_time;         /* t_free = (b + l_max) / v         */
     struct ph_harmonic *harmonics; /* nharm                            */
@@ -116,7 +129,9 @@ double coefficients_cost(size_t n, size_t m, const struct ph_road *road,
 /*
  * Computes everything for one query.  Returns PH_OK and fills *out (owned by
  * the caller), PH_E_INVALID when b/v curves are asked for several
- * irregularities, or PH_E_NOMEM; on failure *out is zeroed.
+ * irregularities, or PH_E_NOMEM; on failure *out is zeroed.  For a damped
+ * vehicle (md->damped) the harmonics are its decaying modes, one each
+ * (frequency_tolerance does not group them), from damping_coefficients.
  */
 ph_status coefficients_compute(const struct ph_modal *md,
                                const struct ph_road *road,

@@ -13,6 +13,7 @@
 #include "potholed/hash.h"
 #include "potholed/irregularity.h"
 #include "potholed/modal.h"
+#include "potholed/simulate.h"
 #include "potholed/vehicle.h"
 
 /* Limits on what one request may ask (README "Limits"). */
@@ -36,14 +37,16 @@ struct ph_request {
     struct ph_road road;
     bool road_is_array; /* the request gave a JSON array      */
     struct ph_query query;
+    struct ph_sim_query sim; /* a simulate request's (speed too) */
 };
 
 void engine_request_free(struct ph_request *req);
 
 /*
- * Validates the vehicle, hashes it and decomposes it.  Returns PH_OK with
- * *md filled (caller owns it) and id written, or the failure (nothing
- * allocated, *md zeroed).
+ * Validates the vehicle, hashes it and decomposes it (a damped vehicle by
+ * its damping method too: md->damped).  Returns PH_OK with *md filled
+ * (caller owns it) and id written, or the failure (nothing allocated, *md
+ * zeroed).
  */
 ph_status engine_decompose(const struct ph_vehicle *v,
                            char id[PH_VEHICLE_ID_LEN + 1], struct ph_modal *md,
@@ -56,15 +59,44 @@ ph_status engine_validate_decompose(const struct ph_vehicle *v,
 
 /*
  * Refuses (PH_E_LIMIT) a request whose curves or work would exceed the
- * limits, for a vehicle of n modes and m contacts; checked before any work.
+ * limits, for a vehicle of n DOFs and m contacts; checked before any work.
+ * When the request carries its vehicle and that vehicle is damped, the
+ * work counts 2n decaying modes and the exact decomposition
+ * (damping_decompose_cost).
  */
 ph_status engine_check_cost(size_t n, size_t m, const struct ph_request *req,
                             const struct ph_limits *lim, struct ph_problem *pb);
+
+/*
+ * Refuses (PH_E_LIMIT) a vehicle whose decomposition alone would exceed
+ * --max-work (a damped vehicle by the exact method: (2n)^3); for POST
+ * /vehicles, which has no other cost.
+ */
+ph_status engine_check_vehicle(const struct ph_vehicle *v,
+                               const struct ph_limits *lim,
+                               struct ph_problem *pb);
 
 /* engine_check_cost, then coefficients_compute on md. */
 ph_status engine_compute(const struct ph_modal *md,
                          const struct ph_request *req,
                          const struct ph_limits *lim, struct ph_result *out,
                          struct ph_problem *pb);
+
+/*
+ * Refuses (PH_E_LIMIT) a time history of more than PH_MAX_SAMPLES numbers
+ * (samples x contacts) or more work than --max-work (simulate_cost, and
+ * the decomposition of a damped vehicle the request carries), for a vehicle
+ * of n DOFs and m contacts; before any work.
+ */
+ph_status engine_check_simulate(size_t n, size_t m,
+                                const struct ph_request *req,
+                                const struct ph_limits *lim,
+                                struct ph_problem *pb);
+
+/* engine_check_simulate for md's decaying modes, then simulate_run. */
+ph_status engine_simulate(const struct ph_modal *md,
+                          const struct ph_request *req,
+                          const struct ph_limits *lim,
+                          struct ph_sim_result *out, struct ph_problem *pb);
 
 #endif

@@ -34,6 +34,8 @@
       "Supported stiffness is not positive definite")                          \
     X(PH_E_DIMENSION, 422, "dimension-mismatch", "Dimensions disagree")        \
     X(PH_E_LIMIT, 422, "limit-exceeded", "Request exceeds a limit")            \
+    X(PH_E_ILL_CONDITIONED, 422, "ill-conditioned",                            \
+      "Damped modes are ill-conditioned")                                      \
     X(PH_E_DRAINING, 503, "draining", "Service is shutting down")              \
     X(PH_E_NO_CONVERGENCE, 500, "no-convergence",                              \
       "Eigensolver did not converge")                                          \

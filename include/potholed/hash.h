@@ -8,7 +8,10 @@
  *   "potholed-vehicle-v1\0", n and m as 64-bit little-endian integers,
  *   M, Kbar, S_v, K_int (row-major) and l as IEEE-754 binary64
  *   little-endian (-0 written as +0), then one byte 0 (gravity DOFs unknown)
- *   or 1 followed by n bytes of 0/1 flags.
+ *   or 1 followed by n bytes of 0/1 flags;
+ *   and for a damped vehicle only (so an undamped vehicle's id is the one it
+ *   always had): the byte 'D', one byte for the damping method (0 exact,
+ *   1 modal), Cbar and Cint (row-major, binary64 as above).
  */
 #ifndef POTHOLED_HASH_H
 #define POTHOLED_HASH_H

@@ -83,6 +83,21 @@ double complex irregularity_road_spectrum_at(const struct ph_road *road,
                                              double t_ref);
 
 /*
+ * The spectrum at a complex frequency s, for damped vehicles (MATH.md
+ * section 6): Y(s) = s P(s) e^{s t_ref}, P(s) = integral r(v t) e^{-s t} dt,
+ * of the whole road (each irregularity at its offset; width as above).
+ * On the imaginary axis, Y(i w) = i w R(w) e^{i w t_ref}, i times
+ * irregularity_road_spectrum_at.  The closed forms are those of the real
+ * frequency with gamma = s b / (2 pi i v) complex, removable singularities
+ * cancelled the same way.  For Re s <= 0 and t_ref at or after the end of
+ * the road (extent / v), every exponential it forms has modulus <= 1, so it
+ * is finite for every finite input however strongly s decays.
+ */
+double complex irregularity_road_laplace_at(const struct ph_road *road,
+                                            double complex s, double v,
+                                            double width, double t_ref);
+
+/*
  * The dynamic amplification factor Phi(gamma) = abs(w R) / a_ref of one
  * irregularity, gamma = f b / v (eq. 19, eq. 20).
  */

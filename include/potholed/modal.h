@@ -20,6 +20,8 @@
 /* Below this Lemma 1 residual a vehicle is statically determinate. */
 #define PH_DETERMINATE_TOL 1e-9
 
+struct ph_damped; /* damping.h */
+
 struct ph_modal {
     size_t n, m;
     double *omega;               /* n circular frequencies, rad/s, ascending  */
@@ -36,7 +38,12 @@ struct ph_modal {
     double lemma_direct;         /* max|K_int S_v K^-1 S_v^T K_int - K_int| / */
                                  /* max|K_int|, by a linear solve with K      */
     bool statically_determinate; /* lemma_residual < PH_DETERMINATE_TOL   */
-    size_t bytes;                /* heap bytes held, for the cache bound  */
+    double *kint;                /* m x m contact stiffness (copy), for the  */
+                                 /* road's direct term in a time history     */
+    /* The damped decomposition (damping.h), owned, or NULL for an undamped
+     * vehicle: then every result is that of MATH.md section 4. */
+    struct ph_damped *damped;
+    size_t bytes; /* heap bytes held (the damped part too), for the cache */
 };
 
 /*
@@ -50,7 +57,8 @@ struct ph_modal {
 ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,
                           struct ph_problem *pb);
 
-/* Frees the arrays of *md and zeroes it; safe on a zeroed struct. */
+/* Frees the arrays of *md (and its damped part) and zeroes it; safe on a
+ * zeroed struct. */
 void modal_free(struct ph_modal *md);
 
 #endif

@@ -6,21 +6,30 @@
  *
  *   It integrates, from rest at t = 0,
  *
- *       M z'' + K z = S_v^T K_int u(t),   u_s(t) = r(v t - l_s),
+ *       M z'' + C z' + K z = S_v^T (K_int u(t) + C_int u'(t)),
+ *       u_s(t) = r(v t - l_s),
  *
- *   with r(x) evaluated directly from the definition of each irregularity
- *   (never a spectrum, never a modal decomposition), and returns the contact
- *   forces F = K_int (S_v z - u) at sample times (oracle_forces), or fits
- *   them over [t_free, t_free + window] with the caller's frequencies
- *   (oracle_fit).  Nothing here is shared with the engine under src/.
+ *   with r(x) and its slope r'(x) evaluated directly from the definition of
+ *   each irregularity (never a spectrum, never a modal decomposition), and
+ *   returns the contact forces F = K_int (S_v z - u) + C_int (S_v z' - u')
+ *   at sample times (oracle_forces), or fits them over [t_free, t_free +
+ *   window] with the caller's frequencies (oracle_fit) or decaying modes
+ *   (oracle_fit_decaying).  C = C_int = 0 (NULL) is the undamped vehicle.
+ *   Nothing here is shared with the engine under src/.
  *
  * Why it is built this way
  *
- *   - First-order form x = [z; z'], x' = [z'; -A z + B u(t)] with
- *     A = M^{-1} K and B = M^{-1} S_v^T K_int, both formed once from one
- *     Cholesky factorisation of M (LAPACKE dpotrf/dpotrs).  Forming them
- *     once keeps each right-hand side evaluation a pair of small dense
- *     matrix-vector products.
+ *   - First-order form x = [z; z'], x' = [z'; -A z - D z' + B u + E u'] with
+ *     A = M^{-1} K, D = M^{-1} C, B = M^{-1} S_v^T K_int and E = M^{-1} S_v^T
+ *     C_int, all formed once from one Cholesky factorisation of M (LAPACKE
+ *     dpotrf/dpotrs).  Forming them once keeps each right-hand side
+ *     evaluation a few small dense matrix-vector products.
+ *
+ *   - The damper's input u'(t) jumps where the slope of the road does (a
+ *     profile knot, the ends of a half sine).  Those are break points, and
+ *     within a segment between break points every RK4 stage takes the
+ *     slope of the piece the segment's midpoint lies on (the continuous
+ *     extension up to its ends), so each segment sees a smooth input.
  *
  *   - Classical RK4, segment by segment.  u(t) is continuous but its
  *     derivative jumps where a contact enters or leaves an irregularity and
@@ -78,6 +87,7 @@
 #include <complex.h>
 #include <lapacke.h>
 #include <math.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -102,8 +112,11 @@ struct system {
     size_t n, m;
     double *A;          /* n x n, M^{-1} K, row-major                       */
     double *B;          /* n x m, M^{-1} S_v^T K_int, row-major             */
+    double *D;          /* n x n, M^{-1} C, or NULL (undamped)              */
+    double *E;          /* n x m, M^{-1} S_v^T C_int, or NULL               */
     const double *Sv;   /* m x n                                            */
     const double *Kint; /* m x m                                            */
+    const double *Cint; /* m x m, or NULL                                   */
     const double *l;    /* m                                                */
     double *work;       /* m scratch values, for forces_at                  */
     const struct oracle_irregularity *irr;
@@ -164,48 +177,118 @@ static double road(const struct oracle_irregularity *irr, size_t nirr, double x)
     return r;
 }
 
-/* bu = B u(t), with u_s(t) = r(v t - l_s); u (m) is scratch.               */
-static void input(const struct system *sys, double t, double *u, double *bu)
+/*
+ * dr/dx at x of the piece that xref lies on (xref in [start, end) of a
+ * shaped irregularity, or in [x_k, x_k+1) of a profile segment), the
+ * piece's formula extended continuously to x; 0 when xref is on none.
+ */
+static double road_slope(const struct oracle_irregularity *irr, size_t nirr,
+                         double x, double xref)
 {
-    size_t i, s;
+    double g = 0.0;
+    size_t k;
 
-    for (s = 0; s < sys->m; s++)
+    for (k = 0; k < nirr; k++) {
+        const struct oracle_irregularity *q = &irr[k];
+        double xi = x - q->offset, xr = xref - q->offset;
+
+        switch (q->shape) {
+        case ORACLE_COSINE:
+            /* d/dx [-a sin^2(pi x/b)] = -a (pi/b) sin(2 pi x/b) */
+            if (xr >= 0.0 && xr < q->width)
+                g -= q->depth * (pi / q->width) * sin(two_pi * xi / q->width);
+            break;
+        case ORACLE_HALF_SINE:
+            if (xr >= 0.0 && xr < q->width)
+                g -= q->depth * (pi / q->width) * cos(pi * xi / q->width);
+            break;
+        case ORACLE_PROFILE: {
+            double s = xr + q->x[0];
+            size_t lo = 0, hi = q->npoints - 1;
+
+            if (!(s >= q->x[0] && s < q->x[hi]))
+                break;
+            while (hi - lo > 1) {
+                size_t mid = lo + (hi - lo) / 2;
+
+                if (q->x[mid] <= s)
+                    lo = mid;
+                else
+                    hi = mid;
+            }
+            g += (q->r[hi] - q->r[lo]) / (q->x[hi] - q->x[lo]);
+            break;
+        }
+        }
+    }
+    return g;
+}
+
+/*
+ * bu = B u(t) + E u'(t), with u_s(t) = r(v t - l_s) and u' its slope on the
+ * piece of time tref (the segment's midpoint); u (2m) is scratch.
+ */
+static void input(const struct system *sys, double t, double tref, double *u,
+                  double *bu)
+{
+    size_t i, s, m = sys->m;
+    double *du = u + m;
+
+    for (s = 0; s < m; s++) {
         u[s] = road(sys->irr, sys->nirr, sys->speed * t - sys->l[s]);
+        du[s] = sys->E == NULL ? 0.0
+                               : sys->speed *
+                                     road_slope(sys->irr, sys->nirr,
+                                                sys->speed * t - sys->l[s],
+                                                sys->speed * tref - sys->l[s]);
+    }
     for (i = 0; i < sys->n; i++) {
         double acc = 0.0;
 
-        for (s = 0; s < sys->m; s++)
-            acc += sys->B[i * sys->m + s] * u[s];
+        for (s = 0; s < m; s++) {
+            acc += sys->B[i * m + s] * u[s];
+            if (sys->E != NULL)
+                acc += sys->E[i * m + s] * du[s];
+        }
         bu[i] = acc;
     }
 }
 
-/* F = K_int (S_v z - u(t)) into f (m); sys->work is used as scratch.       */
+/* F = K_int (S_v z - u(t)) + C_int (S_v z' - u'(t+)) into f (m); sys->work
+ * (2m) is used as scratch.                                                 */
 static void forces_at(const struct system *sys, const double *x, double t,
                       double *f)
 {
     size_t n = sys->n, m = sys->m, p, q, i;
-    double *d = sys->work;
+    double *d = sys->work, *dv = sys->work + m;
 
     for (q = 0; q < m; q++) {
-        double acc = 0.0;
+        double acc = 0.0, accv = 0.0, xq = sys->speed * t - sys->l[q];
 
-        for (i = 0; i < n; i++)
+        for (i = 0; i < n; i++) {
             acc += sys->Sv[q * n + i] * x[i];
-        d[q] = acc - road(sys->irr, sys->nirr, sys->speed * t - sys->l[q]);
+            accv += sys->Sv[q * n + i] * x[n + i];
+        }
+        d[q] = acc - road(sys->irr, sys->nirr, xq);
+        dv[q] = sys->Cint == NULL
+                    ? 0.0
+                    : accv - sys->speed * road_slope(sys->irr, sys->nirr, xq, xq);
     }
     for (p = 0; p < m; p++) {
         double acc = 0.0;
 
-        for (q = 0; q < m; q++)
+        for (q = 0; q < m; q++) {
             acc += sys->Kint[p * m + q] * d[q];
+            if (sys->Cint != NULL)
+                acc += sys->Cint[p * m + q] * dv[q];
+        }
         f[p] = acc;
     }
 }
 
 /* ---- integrator ---------------------------------------------------------- */
 
-/* xd = [z'; -A z + bu] for x = [z; z'].                                    */
+/* xd = [z'; -A z - D z' + bu] for x = [z; z'].                             */
 static void rhs(const struct system *sys, const double *x, const double *bu,
                 double *xd)
 {
@@ -217,6 +300,12 @@ static void rhs(const struct system *sys, const double *x, const double *bu,
 
         for (j = 0; j < n; j++)
             acc += a[j] * x[j];
+        if (sys->D != NULL) {
+            const double *dd = &sys->D[i * n];
+
+            for (j = 0; j < n; j++)
+                acc += dd[j] * x[n + j];
+        }
         xd[i] = x[n + i];
         xd[n + i] = bu[i] - acc;
     }
@@ -262,7 +351,7 @@ static int integrate(const struct system *sys, const double *brk, size_t nb,
     double *x, *k, *u, *bu0, *bum, *bu1, *tmp;
     double tc = 0.0;
 
-    x = calloc(dim * 6 + 3 * n + m, sizeof(*x));
+    x = calloc(dim * 6 + 3 * n + 2 * m, sizeof(*x));
     if (!x)
         return -1;
     k = x + dim;
@@ -272,7 +361,7 @@ static int integrate(const struct system *sys, const double *brk, size_t nb,
     u = bu1 + n;
 
     for (;;) {
-        double tn, len, steps;
+        double tn, len, steps, tm;
         size_t ns, j;
 
         while (is < nt && ts[is] <= tc) {
@@ -292,15 +381,17 @@ static int integrate(const struct system *sys, const double *brk, size_t nb,
         if (steps < 1.0)
             steps = 1.0;
         ns = (size_t)steps * refine;
-        input(sys, tc, u, bu0);
+        /* The slope of the pieces this segment lies on: its midpoint's. */
+        tm = 0.5 * (tc + tn);
+        input(sys, tc, tm, u, bu0);
         for (j = 0; j < ns; j++) {
             /* Times from the segment start, so no drift accumulates. */
             double t0 = tc + len * (double)j / (double)ns;
             double t1 =
                 j + 1 == ns ? tn : tc + len * (double)(j + 1) / (double)ns;
 
-            input(sys, 0.5 * (t0 + t1), u, bum);
-            input(sys, t1, u, bu1);
+            input(sys, 0.5 * (t0 + t1), tm, u, bum);
+            input(sys, t1, tm, u, bu1);
             rk4_step(sys, x, t1 - t0, bu0, bum, bu1, k);
             tmp = bu0;
             bu0 = bu1;
@@ -367,6 +458,14 @@ static int check_vehicle(const struct oracle_vehicle *veh)
             return -1;
     for (s = 0; s < veh->m; s++)
         if (!is_finite(veh->l[s]) || veh->l[s] < 0.0)
+            return -1;
+    if ((veh->C == NULL) != (veh->Cint == NULL))
+        return -1;
+    for (i = 0; veh->C != NULL && i < veh->n * veh->n; i++)
+        if (!is_finite(veh->C[i]))
+            return -1;
+    for (i = 0; veh->Cint != NULL && i < veh->m * veh->m; i++)
+        if (!is_finite(veh->Cint[i]))
             return -1;
     return 0;
 }
@@ -476,6 +575,8 @@ static void system_free(struct system *sys)
 {
     free(sys->A);
     free(sys->B);
+    free(sys->D);
+    free(sys->E);
     free(sys->work);
 }
 
@@ -493,6 +594,7 @@ static int system_init(struct system *sys, const struct oracle_vehicle *veh,
     sys->m = m;
     sys->Sv = veh->Sv;
     sys->Kint = veh->Kint;
+    sys->Cint = veh->Cint;
     sys->l = veh->l;
     sys->irr = irr;
     sys->nirr = nirr;
@@ -501,9 +603,22 @@ static int system_init(struct system *sys, const struct oracle_vehicle *veh,
     L = malloc(n * n * sizeof(*L));
     sys->A = malloc(n * n * sizeof(*sys->A));
     sys->B = calloc(n * m, sizeof(*sys->B));
-    sys->work = malloc(m * sizeof(*sys->work));
-    if (!L || !sys->A || !sys->B || !sys->work)
+    sys->work = malloc(2 * m * sizeof(*sys->work));
+    if (veh->C != NULL) {
+        sys->D = malloc(n * n * sizeof(*sys->D));
+        sys->E = calloc(n * m, sizeof(*sys->E));
+    }
+    if (!L || !sys->A || !sys->B || !sys->work ||
+        (veh->C != NULL && (!sys->D || !sys->E)))
         goto out;
+    if (veh->C != NULL) {
+        memcpy(sys->D, veh->C, n * n * sizeof(*sys->D));
+        for (i = 0; i < n; i++)
+            for (j = 0; j < m; j++)
+                for (s = 0; s < m; s++)
+                    sys->E[i * m + j] +=
+                        veh->Sv[s * n + i] * veh->Cint[s * m + j];
+    }
     memcpy(L, veh->M, n * n * sizeof(*L));
     memcpy(sys->A, veh->K, n * n * sizeof(*sys->A));
     /* B = S_v^T K_int before the solve. */
@@ -521,12 +636,34 @@ static int system_init(struct system *sys, const struct oracle_vehicle *veh,
     if (LAPACKE_dpotrs(LAPACK_ROW_MAJOR, 'L', (lapack_int)n, (lapack_int)m, L,
                        (lapack_int)n, sys->B, (lapack_int)m) != 0)
         goto out;
+    if (sys->D != NULL &&
+        (LAPACKE_dpotrs(LAPACK_ROW_MAJOR, 'L', (lapack_int)n, (lapack_int)n, L,
+                        (lapack_int)n, sys->D, (lapack_int)n) != 0 ||
+         LAPACKE_dpotrs(LAPACK_ROW_MAJOR, 'L', (lapack_int)n, (lapack_int)m, L,
+                        (lapack_int)n, sys->E, (lapack_int)m) != 0))
+        goto out;
     ok = 0;
 out:
     free(L);
     if (ok)
         system_free(sys);
     return ok;
+}
+
+/* ||M^{-1} C||_inf, or 0 for an undamped vehicle.                          */
+static double damping_rate(const struct system *sys)
+{
+    double norm = 0.0;
+    size_t i, j, n = sys->n;
+
+    for (i = 0; sys->D != NULL && i < n; i++) {
+        double row = 0.0;
+
+        for (j = 0; j < n; j++)
+            row += fabs(sys->D[i * n + j]);
+        norm = fmax(norm, row);
+    }
+    return norm;
 }
 
 /* Guards against plans that would run for hours (or overflow size_t).      */
@@ -573,6 +710,9 @@ int oracle_forces(const struct oracle_vehicle *veh,
         max_step = shortest_passage(irr, nirr, speed) / STEPS_PER_SCALE;
         if (norm > 0.0)
             max_step = fmin(max_step, two_pi / sqrt(norm) / STEPS_PER_SCALE);
+        if (damping_rate(&sys) > 0.0)
+            max_step =
+                fmin(max_step, 1.0 / damping_rate(&sys) / STEPS_PER_SCALE);
         if (!is_finite(max_step)) /* no input, no stiffness: any step will do */
             max_step = fmax(t[nt - 1], 1.0);
     }
@@ -696,6 +836,158 @@ out:
     free(a);
     free(b);
     free(jpvt);
+    system_free(&sys);
+    return ret;
+}
+
+/*
+ * Column j0 (and j0 + 1 for a pair) of the decaying basis at tau:
+ * e^{s tau} cos(w tau) and -e^{s tau} sin(w tau) for lambda = s + i w, w > 0,
+ * or e^{s tau} alone for a real lambda, so that Re[c e^{lambda tau}] is
+ * Re(c) col0 + Im(c) col1.
+ */
+static void decaying_basis(double complex lambda, double tau, double *c0,
+                           double *c1)
+{
+    double e = exp(creal(lambda) * tau), w = cimag(lambda);
+
+    *c0 = e * cos(w * tau);
+    *c1 = -e * sin(w * tau);
+}
+
+int oracle_fit_decaying(const struct oracle_vehicle *veh,
+                        const struct oracle_irregularity *irr, size_t nirr,
+                        double speed, const double complex *lambda,
+                        size_t nlam, double t_free,
+                        const struct oracle_options *opt, double complex *c,
+                        double *residual)
+{
+    struct system sys;
+    double *brk = NULL, *ts = NULL, *fs = NULL, *a = NULL, *b = NULL;
+    lapack_int *jpvt = NULL, rank = 0;
+    size_t *col = NULL, nb, ns, nc = 0, m, k, j, p;
+    double scale = INFINITY, max_step, window, steps, fpeak, rmax;
+    int ret = -1;
+
+    if (check_vehicle(veh) || check_irregularities(irr, nirr) ||
+        !is_finite(speed) || speed <= 0.0 || !lambda || nlam == 0 ||
+        !is_finite(t_free) || t_free < 0.0 || !opt || !c ||
+        !is_finite(opt->window) || opt->window <= 0.0 ||
+        !is_finite(opt->max_step) || opt->max_step < 0.0)
+        return -1;
+    for (j = 0; j < nlam; j++) {
+        double s = creal(lambda[j]), w = cimag(lambda[j]);
+
+        if (!is_finite(s) || !is_finite(w) || w < 0.0 || s > 0.0 ||
+            (s == 0.0 && w == 0.0))
+            return -1;
+        if (w > 0.0)
+            scale = fmin(scale, two_pi / w);
+        if (s < 0.0)
+            scale = fmin(scale, -1.0 / s);
+        nc += w > 0.0 ? 2 : 1;
+    }
+    m = veh->m;
+    window = opt->window;
+    if (system_init(&sys, veh, irr, nirr, speed))
+        return -1;
+
+    max_step = opt->max_step;
+    if (max_step == 0.0) {
+        max_step = fmin(scale, shortest_passage(irr, nirr, speed));
+        if (damping_rate(&sys) > 0.0)
+            max_step = fmin(max_step, 1.0 / damping_rate(&sys));
+        max_step /= STEPS_PER_SCALE;
+    }
+
+    /* Uniform samples t_free + window * k / (ns - 1), k = 0..ns-1. */
+    steps = ceil(window / (scale / SAMPLES_PER_PERIOD));
+    if (!is_finite(steps) || steps > 1e9) {
+        system_free(&sys);
+        return -1;
+    }
+    ns = (size_t)steps + 1;
+    if (ns < 4 * nc)
+        ns = 4 * nc;
+
+    ts = malloc(ns * sizeof(*ts));
+    fs = malloc(ns * m * sizeof(*fs));
+    a = malloc(ns * nc * sizeof(*a));
+    b = malloc(ns * m * sizeof(*b));
+    jpvt = calloc(nc, sizeof(*jpvt));
+    col = malloc(nlam * sizeof(*col));
+    if (!ts || !fs || !a || !b || !jpvt || !col)
+        goto out;
+    for (k = 0; k < ns; k++)
+        ts[k] = t_free + window * (double)k / (double)(ns - 1);
+    ts[ns - 1] = t_free + window;
+
+    if (break_points(veh, irr, nirr, speed, &brk, &nb) ||
+        plan_ok(t_free + window, max_step, nb + ns) ||
+        integrate_best(&sys, brk, nb, ts, ns, max_step, fs))
+        goto out;
+
+    /* Column-major design matrix, one or two columns per lambda. */
+    for (j = 0, nc = 0; j < nlam; j++) {
+        bool pair = cimag(lambda[j]) > 0.0;
+
+        col[j] = nc;
+        for (k = 0; k < ns; k++) {
+            double c0, c1;
+
+            decaying_basis(lambda[j], ts[k] - t_free, &c0, &c1);
+            a[nc * ns + k] = c0;
+            if (pair)
+                a[(nc + 1) * ns + k] = c1;
+        }
+        nc += pair ? 2 : 1;
+    }
+    fpeak = 0.0;
+    for (p = 0; p < m; p++) {
+        for (k = 0; k < ns; k++) {
+            b[p * ns + k] = fs[k * m + p];
+            fpeak = fmax(fpeak, fabs(fs[k * m + p]));
+        }
+    }
+    if (LAPACKE_dgelsy(LAPACK_COL_MAJOR, (lapack_int)ns, (lapack_int)nc,
+                       (lapack_int)m, a, (lapack_int)ns, b, (lapack_int)ns,
+                       jpvt, FIT_RCOND, &rank) != 0 ||
+        rank < (lapack_int)nc)
+        goto out; /* singular fit: the modes are not resolved */
+
+    rmax = 0.0;
+    for (p = 0; p < m; p++) {
+        for (k = 0; k < ns; k++) {
+            double model = 0.0, tau = ts[k] - t_free;
+
+            for (j = 0; j < nlam; j++) {
+                double c0, c1;
+
+                decaying_basis(lambda[j], tau, &c0, &c1);
+                model += b[p * ns + col[j]] * c0;
+                if (cimag(lambda[j]) > 0.0)
+                    model += b[p * ns + col[j] + 1] * c1;
+            }
+            rmax = fmax(rmax, fabs(fs[k * m + p] - model));
+        }
+    }
+    for (j = 0; j < nlam; j++)
+        for (p = 0; p < m; p++)
+            c[j * m + p] = b[p * ns + col[j]] +
+                           (cimag(lambda[j]) > 0.0
+                                ? I * b[p * ns + col[j] + 1]
+                                : 0.0);
+    if (residual)
+        *residual = fpeak > 0.0 ? rmax / fpeak : (rmax > 0.0 ? INFINITY : 0.0);
+    ret = 0;
+out:
+    free(brk);
+    free(ts);
+    free(fs);
+    free(a);
+    free(b);
+    free(jpvt);
+    free(col);
     system_free(&sys);
     return ret;
 }

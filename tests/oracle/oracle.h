@@ -2,18 +2,22 @@
  * oracle: the independent time-domain reference the tests trust.
  *
  * It integrates the equation of motion of a linear vehicle on a road
- * irregularity (Pesterev, Bergman & Tan 2003, eq. 5)
+ * irregularity (Pesterev, Bergman & Tan 2003, eq. 5; with damping, section
+ * 5.2 and MATH.md section 6)
  *
- *     M z'' + K z = S_v^T K_int S_r r(v t),   (S_r r)(x)_s = r(x - l_s),
+ *     M z'' + C z' + K z = S_v^T (K_int S_r r + C_int S_r r'),
+ *     (S_r r)(t)_s = r(v t - l_s),  r' its time derivative,
  *
  * from rest at t = 0 (the leading contact reaches x = 0 of the road), by
  * classical RK4 with every break point of the input (each contact entering and
  * leaving each irregularity, each profile knot) on a step boundary, and then
  * fits, by linear least squares, the free vibration of the contact forces
  *
- *     F_c(t) = K_int (S_v z - S_r r(v t))
+ *     F_c(t) = K_int (S_v z - S_r r) + C_int (S_v z' - S_r r')
  *
- * after t_free with the model  F_p(t) = sum_j Re[c_jp e^{i w_j (t - t_free)}].
+ * after t_free with the model  F_p(t) = sum_j Re[c_jp e^{i w_j (t - t_free)}]
+ * (oracle_fit), or sum_j Re[c_jp e^{lambda_j (t - t_free)}] for a damped
+ * vehicle's decaying modes (oracle_fit_decaying).
  *
  * It shares no code with the engine under src/: it evaluates r(x) directly
  * from its definition (never a spectrum) and uses no modal decomposition.
@@ -51,6 +55,9 @@ struct oracle_vehicle {
     const double *Sv;   /* m x n sensor                                      */
     const double *Kint; /* m x m contact stiffness                           */
     const double *l;    /* m contact positions behind the leading one        */
+    /* Damping, or both NULL for an undamped vehicle: */
+    const double *C;    /* n x n supported damping Cbar + S_v^T C_int S_v    */
+    const double *Cint; /* m x m contact damping                             */
 };
 
 struct oracle_options {
@@ -77,11 +84,30 @@ int oracle_fit(const struct oracle_vehicle *veh,
                double *residual);
 
 /*
+ * oracle_fit for a damped vehicle: the basis is the decaying modes
+ * lambda[0..nlam-1] (Im >= 0; distinct), the model F_p(t) = sum_j
+ * Re[c_jp e^{lambda_j (t - t_free)}] (c_jp real for a real lambda_j), and the
+ * samples are spaced by at most 1/40 of the shortest period and of the
+ * shortest decay time of the basis.  The default max_step (0) is 1/1000 of
+ * the shortest of those, of the shortest passage, and of 1 / ||M^-1 C||_inf.
+ * Returns 0 or -1 as oracle_fit.
+ */
+int oracle_fit_decaying(const struct oracle_vehicle *veh,
+                        const struct oracle_irregularity *irr, size_t nirr,
+                        double speed, const double complex *lambda,
+                        size_t nlam, double t_free,
+                        const struct oracle_options *opt, double complex *c,
+                        double *residual);
+
+/*
  * The contact forces F_c(t) at the sample times t[0..nt-1] (ascending,
  * >= 0), from the same integration; f[k * m + p].  Returns 0, or -1 on
  * failure.  Used by tests that look at the passage itself.
  * max_step = 0 means a default: the shortest-passage rule of oracle_options
- * and 2 pi / omega_max / 1000 with omega_max^2 <= ||M^{-1} K||_inf.
+ * and 2 pi / omega_max / 1000 with omega_max^2 <= ||M^{-1} K||_inf, and for a
+ * damped vehicle 1 / ||M^{-1} C||_inf / 1000.  Where the road's slope jumps
+ * (a profile knot, the ends of a half sine) the damper force jumps with it:
+ * a sample at that instant takes the value just after it.
  */
 int oracle_forces(const struct oracle_vehicle *veh,
                   const struct oracle_irregularity *irr, size_t nirr,

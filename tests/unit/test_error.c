@@ -41,6 +41,8 @@ static const struct mapping MAPPINGS[] = {
      "Supported stiffness is not positive definite"},
     {PH_E_DIMENSION, 422, "dimension-mismatch", "Dimensions disagree"},
     {PH_E_LIMIT, 422, "limit-exceeded", "Request exceeds a limit"},
+    {PH_E_ILL_CONDITIONED, 422, "ill-conditioned",
+     "Damped modes are ill-conditioned"},
     {PH_E_DRAINING, 503, "draining", "Service is shutting down"},
     {PH_E_NO_CONVERGENCE, 500, "no-convergence",
      "Eigensolver did not converge"},
