@@ -13,6 +13,16 @@ info:
     the paper leaves open. The command line `potholed compute` prints the
     same documents as `POST /coefficients`, without `cache`.
 
+    **Damped vehicles.** Every vehicle model takes optional dampers (N s/m;
+    `damping_method` `exact` or `modal`, MATH.md section 6). Without
+    damping, or with zero damping everywhere, everything is as for the
+    undamped vehicle, byte for byte. With damping the harmonics are
+    decaying harmonics (`DampedHarmonic`), one per conjugate pair of
+    state-space eigenvalues (or per real eigenvalue), and the vehicle
+    document lists those eigenvalues (`damped_modes`) beside the undamped
+    `modes`. `POST /simulate` (and `potholed simulate`) gives the contact
+    forces in time, during and after the passage, damped or not.
+
     Units are SI throughout: kg, kg m^2, N/m, m, m/s, s, Hz, N; angles in
     radians. Every number in a response is finite and is printed with 17
     significant digits.
@@ -40,6 +50,13 @@ info:
     | numbers in all curves of one response (`--max-curve-values`) | 2000000 |
     | estimated cost of one request, complex exponentials (`--max-work`) | 5e7 |
     | bytes of the request body (`--max-body-bytes`) | 1048576 |
+    | numbers in the forces of one time history (samples x contacts) | 1000000 (fixed) |
+
+    The work estimate counts, for a damped vehicle, up to 2n decaying modes
+    in place of n, and (2n)^3 for its exact decomposition when the request
+    carries the vehicle (`POST /vehicles` too); for `POST /simulate`,
+    (samples + 2 x contacts x road pieces) x modes x (2 + contacts) +
+    samples x contacts^2.
 
     **Errors.** Every refusal is an RFC 9457 problem document
     (`application/problem+json`, schema `Problem`). Its `type` is one of
@@ -61,6 +78,7 @@ info:
     | 422 | `/problems/stiffness-not-positive-definite` | Supported stiffness is not positive definite (a mechanism, or a vehicle not resting on the ground) |
     | 422 | `/problems/dimension-mismatch` | Dimensions disagree |
     | 422 | `/problems/limit-exceeded` | Request exceeds a limit (also: a result that would overflow double precision) |
+    | 422 | `/problems/ill-conditioned` | Damped modes are ill-conditioned (a mode damped so near critically that its eigenvectors are nearly parallel; condition number above 1e5) |
     | 503 | `/problems/draining` | Service is shutting down |
     | 500 | `/problems/no-convergence` | Eigensolver did not converge |
     | 500 | `/problems/out-of-memory` | Out of memory |
@@ -182,6 +200,83 @@ paths:
       operationId: preflightCoefficients
       tags: [compute]
       summary: CORS preflight of /coefficients
+      responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
+        '204':
+          $ref: '#/components/responses/Preflight'
+
+  /simulate:
+    post:
+      operationId: simulate
+      tags: [compute]
+      summary: The contact forces in time, during and after the passage
+      description: |
+        The dynamic contact forces F_c(t) at t_i = i / sample_rate, from
+        the leading contact reaching the irregularity (t = 0) to
+        `duration`, for a damped or an undamped vehicle. They are computed
+        from the exact state transition of the vehicle's decaying modes for
+        the road's pieces (linear for a profile segment, a sinusoid for a
+        cosine or half sine: closed forms), so there is no time-stepping
+        error; after `reference_time` they are the sum of the harmonics of
+        `POST /coefficients`. At most 1000000 numbers (samples x contacts;
+        422 `limit-exceeded` beyond). The vehicle may be named by the
+        `vehicle_id` of a cached one; its decomposition is cached as for
+        `POST /coefficients`.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SimulateRequest'
+            examples:
+              damped-quarter-car:
+                summary: The paper's quarter car with dampers over the 1 cm, 1.2 m cosine pothole at 20 m/s, 50 ms at 100 Hz
+                value:
+                  vehicle:
+                    model: quarter_car
+                    sprung_mass: 36000
+                    unsprung_mass: 4000
+                    suspension_stiffness: 8.0e+6
+                    tire_stiffness: 2.4e+7
+                    suspension_damping: 3.0e+5
+                    tire_damping: 2.0e+4
+                  irregularity:
+                    shape: cosine
+                    depth: 0.01
+                    width: 1.2
+                  speed: 20
+                  duration: 0.05
+                  sample_rate: 100
+      responses:
+        '200':
+          description: The time history.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SimulateResponse'
+              examples:
+                damped-quarter-car:
+                  summary: The response to the example
+                  value: {"vehicle_id":"4131783d10dc4b412bf210e826873ca5aa1a356b6ef1ff08e0a81ae191645bd1","contacts":1,"speed":20.0,"duration":0.05,"sample_rate":100.0,"reference_time":0.06,"time":[0.0,0.01,0.02,0.03,0.04,0.05],"contact_forces":[[0.0,64575.38569880579,149694.9427467596,126850.02308145302,-11394.485865521798,-138472.23721223354]],"peak_force":[149694.9427467596],"peak_time":[0.02],"cache":"miss"}
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '404':
+          $ref: '#/components/responses/UnknownVehicle'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '413':
+          $ref: '#/components/responses/BodyTooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Unprocessable'
+        '500':
+          $ref: '#/components/responses/InternalError'
+    options:
+      operationId: preflightSimulate
+      tags: [compute]
+      summary: CORS preflight of /simulate
       responses:
         '400':
           $ref: '#/components/responses/FramingError'
@@ -593,8 +688,9 @@ components:
         unknown or missing member, non-finite or out-of-range number, a
         number too large for a double, a document that is not an object),
         `not-symmetric`, `mass-not-positive-definite`,
-        `stiffness-not-positive-definite`, `dimension-mismatch` or
-        `limit-exceeded`. `errors[].pointer` names each member at fault.
+        `stiffness-not-positive-definite`, `dimension-mismatch`,
+        `limit-exceeded` or `ill-conditioned` (a damped vehicle).
+        `errors[].pointer` names each member at fault.
       content:
         application/problem+json:
           schema:
@@ -609,6 +705,7 @@ components:
                       - /problems/stiffness-not-positive-definite
                       - /problems/dimension-mismatch
                       - /problems/limit-exceeded
+                      - /problems/ill-conditioned
                   status:
                     const: 422
           examples:
@@ -677,6 +774,23 @@ components:
       minimum: 0
       maximum: 1000000
       default: 0
+    Damping:
+      description: A damping coefficient of a built-in model, N s/m, >= 0 and at most 1e30; default 0 (no damper).
+      type: number
+      minimum: 0
+      maximum: 1.0e+30
+      default: 0
+    DampingMethod:
+      description: |
+        How a damped vehicle is decomposed (MATH.md section 6): `exact`, the
+        state-space eigenproblem of Q = [[0, I], [-M^-1 K, -M^-1 C]]; or
+        `modal`, the undamped modes with the modal damping phi_j^T C phi_j
+        and the off-diagonal modal damping dropped (exact for proportional
+        damping; see `nonproportionality`). Ignored for an undamped
+        vehicle. Part of the `vehicle_id` of a damped vehicle.
+      type: string
+      enum: [exact, modal]
+      default: exact
 
     # ---- vehicles ------------------------------------------------------------
     Vehicle:
@@ -722,6 +836,14 @@ components:
         tire_stiffness:
           $ref: '#/components/schemas/Parameter'
           description: Tyre stiffness k_t, N/m, > 0 and <= 1e30.
+        suspension_damping:
+          $ref: '#/components/schemas/Damping'
+          description: Suspension damper c_s, N s/m, in parallel with k_s; >= 0, default 0.
+        tire_damping:
+          $ref: '#/components/schemas/Damping'
+          description: Tyre damper c_t, N s/m, in parallel with k_t; >= 0, default 0.
+        damping_method:
+          $ref: '#/components/schemas/DampingMethod'
     RigidBody:
       description: |
         A pitch-plane rigid body on any number of axles. The DOFs are
@@ -750,6 +872,8 @@ components:
           minItems: 2
           items:
             $ref: '#/components/schemas/Axle'
+        damping_method:
+          $ref: '#/components/schemas/DampingMethod'
     Axle:
       type: object
       additionalProperties: false
@@ -769,6 +893,12 @@ components:
         tire_stiffness:
           $ref: '#/components/schemas/Parameter'
           description: Tyre stiffness between the axle and the road, N/m, > 0 and <= 1e30.
+        suspension_damping:
+          $ref: '#/components/schemas/Damping'
+          description: Suspension damper, N s/m, acting along the suspension spring; >= 0, default 0.
+        tire_damping:
+          $ref: '#/components/schemas/Damping'
+          description: Tyre damper between the axle and the road, N s/m; >= 0, default 0.
     Matrices:
       description: |
         The paper's notation, matrices as arrays of rows: n DOFs (at most
@@ -810,6 +940,14 @@ components:
           items:
             type: integer
             enum: [0, 1]
+        free_damping:
+          $ref: '#/components/schemas/Matrix'
+          description: Cbar, n x n, N s/m; the damping of the vehicle with no dampers to the ground; symmetric. Default 0. C = Cbar + S_v^T C_int S_v must be positive semidefinite (dampers dissipate; `invalid-request` otherwise).
+        contact_damping:
+          $ref: '#/components/schemas/Matrix'
+          description: C_int, m x m, N s/m; the interaction (tyre) damping; symmetric positive semidefinite. Default 0.
+        damping_method:
+          $ref: '#/components/schemas/DampingMethod'
     VehicleRequest:
       description: The body of `POST /vehicles`.
       type: object
@@ -971,6 +1109,47 @@ components:
         curves:
           $ref: '#/components/schemas/CurveRequest'
 
+    SimulateRequest:
+      description: |
+        The body of `POST /simulate` (README "Time histories"): exactly one
+        of `vehicle` and `vehicle_id` (a cached vehicle; 404
+        `unknown-vehicle` when it is not cached; `potholed simulate` takes
+        `vehicle` only).
+      type: object
+      additionalProperties: false
+      required: [irregularity, speed, duration, sample_rate]
+      oneOf:
+        - required: [vehicle]
+        - required: [vehicle_id]
+      properties:
+        vehicle:
+          $ref: '#/components/schemas/Vehicle'
+        vehicle_id:
+          $ref: '#/components/schemas/VehicleId'
+        irregularity:
+          description: One irregularity, or an array of them (as for `POST /coefficients`).
+          oneOf:
+            - $ref: '#/components/schemas/Irregularity'
+            - type: array
+              minItems: 1
+              items:
+                $ref: '#/components/schemas/Irregularity'
+        speed:
+          description: Speed v, m/s, from 1e-3 to 1e4.
+          type: number
+          minimum: 0.001
+          maximum: 10000
+        duration:
+          description: The time span, s, from the leading contact reaching the irregularity (t = 0); > 0 and <= 1e6.
+          type: number
+          exclusiveMinimum: 0
+          maximum: 1000000
+        sample_rate:
+          description: Samples per second, Hz, > 0 and <= 1e9. The samples are t_i = i / sample_rate for i = 0 .. floor(duration x sample_rate); their number times the contacts may be at most 1000000 (422 `limit-exceeded` beyond).
+          type: number
+          exclusiveMinimum: 0
+          maximum: 1000000000
+
     # ---- responses -----------------------------------------------------------
     Mode:
       description: One mode of the undamped vehicle (paper section 2).
@@ -1056,6 +1235,123 @@ components:
           items:
             type: number
             minimum: 0
+    DampedHarmonic:
+      description: |
+        One decaying harmonic of a damped vehicle after `reference_time`
+        (MATH.md section 6): one conjugate pair of state-space eigenvalues
+        lambda (Im > 0), or one real eigenvalue (frequency 0). At contact p
+        it contributes coefficients[p] e^{-decay_rate (t - t_free)}
+        cos(2 pi frequency_hz (t - t_free) + phase[p]). Harmonics are not
+        grouped (`frequency_tolerance` does not apply); `phi` and `alpha`
+        are null.
+      type: object
+      additionalProperties: false
+      required: [frequency_hz, decay_rate, damping_ratio, modes, gamma, phi, alpha, coefficients, phase, envelope]
+      properties:
+        frequency_hz:
+          description: The damped frequency Im(lambda) / (2 pi), Hz; 0 for a real eigenvalue.
+          type: number
+          minimum: 0
+        decay_rate:
+          description: -Re(lambda), 1/s, >= 0.
+          type: number
+          minimum: 0
+        damping_ratio:
+          description: -Re(lambda) / |lambda|, dimensionless, from 0 to 1 (1 for a real eigenvalue).
+          type: number
+          minimum: 0
+          maximum: 1
+        modes:
+          description: The index of its entry in `damped_modes` (one).
+          type: array
+          minItems: 1
+          maxItems: 1
+          items:
+            type: integer
+            minimum: 0
+        gamma:
+          description: frequency_hz b / v, dimensionless; b is the overall extent for a sequence.
+          type: number
+          minimum: 0
+        phi:
+          description: Always null for a damped vehicle.
+          type: 'null'
+        alpha:
+          description: Always null for a damped vehicle.
+          type: 'null'
+        coefficients:
+          description: The amplitude |d_hp| at `reference_time`, N, one per contact.
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+        phase:
+          description: arg(d_hp), rad, in [-pi, pi]; 0 or pi for a real eigenvalue. One per contact.
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: -3.1415926535897931
+            maximum: 3.1415926535897931
+        envelope:
+          description: Equal to `coefficients` (one term).
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+    DampedMode:
+      description: One state-space eigenvalue lambda of a damped vehicle (Im >= 0; a conjugate pair is listed once).
+      type: object
+      additionalProperties: false
+      required: [eigenvalue, frequency_hz, decay_rate, damping_ratio]
+      properties:
+        eigenvalue:
+          description: '[Re(lambda), Im(lambda)], 1/s; Re <= 0, Im >= 0.'
+          type: array
+          minItems: 2
+          maxItems: 2
+          items:
+            type: number
+        frequency_hz:
+          description: Im(lambda) / (2 pi), Hz.
+          type: number
+          minimum: 0
+        decay_rate:
+          description: -Re(lambda), 1/s.
+          type: number
+          minimum: 0
+        damping_ratio:
+          description: -Re(lambda) / |lambda|.
+          type: number
+          minimum: 0
+          maximum: 1
+    DampedMembers:
+      description: The members a damped vehicle adds to the vehicle and compute documents (all three or none).
+      dependentRequired:
+        damping_method: [nonproportionality, damped_modes]
+        nonproportionality: [damping_method, damped_modes]
+        damped_modes: [damping_method, nonproportionality]
+    DampingMethodUsed:
+      description: The method the damped vehicle was decomposed by.
+      type: string
+      enum: [exact, modal]
+    Nonproportionality:
+      description: |
+        max over j != k of |c~_jk| / sqrt(c~_jj c~_kk), c~ = Phi^T C Phi the
+        modal damping (any normalisation of the modes gives the same):
+        0 for proportional damping (C = a M + b K), at most 1. It is how far
+        the modal method's dropped coupling reaches, reported with either
+        method.
+      type: number
+      minimum: 0
+    DampedModes:
+      description: The state-space eigenvalues, by ascending damped frequency, then decay rate; harmonic h is entry h.
+      type: array
+      minItems: 1
+      items:
+        $ref: '#/components/schemas/DampedMode'
     CurveValues:
       description: '[harmonic][contact][grid point] values.'
       type: array
@@ -1094,15 +1390,17 @@ components:
             type: number
             exclusiveMinimum: 0
         phi:
-          description: Phi_h(b/v) = Phi(f_h b/v), [harmonic][point], dimensionless (Fig. 10).
-          type: array
-          minItems: 1
-          items:
-            type: array
-            minItems: 2
-            items:
-              type: number
-              minimum: 0
+          description: Phi_h(b/v) = Phi(f_h b/v), [harmonic][point], dimensionless (Fig. 10); null for a damped vehicle.
+          oneOf:
+            - type: array
+              minItems: 1
+              items:
+                type: array
+                minItems: 2
+                items:
+                  type: number
+                  minimum: 0
+            - type: 'null'
         coefficients_vs_b_over_v:
           $ref: '#/components/schemas/CurveValues'
           description: C_hp against b/v at the request's speed, N, [harmonic][contact][point] (Figs. 6, 7).
@@ -1114,7 +1412,7 @@ components:
             type: number
             exclusiveMinimum: 0
         alpha:
-          description: alpha_hp(v), N, [harmonic][contact][point] (Fig. 11); null for a sequence of two or more irregularities.
+          description: alpha_hp(v), N, [harmonic][contact][point] (Fig. 11); null for a sequence of two or more irregularities, and for a damped vehicle.
           oneOf:
             - $ref: '#/components/schemas/CurveValues'
             - type: 'null'
@@ -1122,6 +1420,8 @@ components:
           $ref: '#/components/schemas/CurveValues'
           description: C_hp against speed at the request's irregularity, N, [harmonic][contact][point] (Figs. 8, 9).
     ComputeResponse:
+      allOf:
+        - $ref: '#/components/schemas/DampedMembers'
       description: |
         The response of `POST /coefficients` (README "Response document");
         `potholed compute` prints the same document without `cache`. After
@@ -1170,6 +1470,12 @@ components:
           $ref: '#/components/schemas/StaticallyDeterminate'
         static_contact_forces:
           $ref: '#/components/schemas/StaticContactForces'
+        damping_method:
+          $ref: '#/components/schemas/DampingMethodUsed'
+        nonproportionality:
+          $ref: '#/components/schemas/Nonproportionality'
+        damped_modes:
+          $ref: '#/components/schemas/DampedModes'
         speed:
           description: The request's speed v, m/s.
           type: number
@@ -1179,11 +1485,13 @@ components:
           type: number
           exclusiveMinimum: 0
         harmonics:
-          description: The harmonics, by ascending frequency.
+          description: The harmonics, by ascending frequency; decaying harmonics for a damped vehicle.
           type: array
           minItems: 1
           items:
-            $ref: '#/components/schemas/Harmonic'
+            oneOf:
+              - $ref: '#/components/schemas/Harmonic'
+              - $ref: '#/components/schemas/DampedHarmonic'
         peak_bound:
           description: sum_h C_hp, N, per contact; no dynamic force after the passage can exceed it.
           type: array
@@ -1209,6 +1517,74 @@ components:
           description: Whether the vehicle's decomposition was found in the cache (`hit`, no eigensolver run) or computed and cached (`miss`).
           type: string
           enum: [hit, miss]
+    SimulateResponse:
+      description: |
+        The response of `POST /simulate`; `potholed simulate` prints the
+        same document without `cache`. `contact_forces[p][i]` is the
+        dynamic contact force F_p(t_i) = (K_int (S_v z - S_r r) + C_int
+        (S_v z' - S_r r'))_p, N, at `time[i]`; where the road's slope jumps
+        (a profile knot, the ends of a half sine) with tyre damping, a
+        sample at that instant takes the value just after it.
+      type: object
+      additionalProperties: false
+      required: [vehicle_id, contacts, speed, duration, sample_rate, reference_time, time, contact_forces, peak_force, peak_time, cache]
+      properties:
+        vehicle_id:
+          $ref: '#/components/schemas/VehicleId'
+        contacts:
+          description: m, the contacts.
+          type: integer
+          minimum: 1
+        speed:
+          description: The request's speed, m/s.
+          type: number
+          exclusiveMinimum: 0
+        duration:
+          description: The request's duration, s.
+          type: number
+          exclusiveMinimum: 0
+        sample_rate:
+          description: The request's sample rate, Hz.
+          type: number
+          exclusiveMinimum: 0
+        reference_time:
+          description: t_free = (b + l_max) / v, s; after it the forces are the sum of the harmonics of `POST /coefficients`.
+          type: number
+          exclusiveMinimum: 0
+        time:
+          description: The sample times t_i = i / sample_rate, s, from 0.
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+        contact_forces:
+          description: Per contact, the dynamic force at each sample time, N.
+          type: array
+          minItems: 1
+          items:
+            type: array
+            minItems: 1
+            items:
+              type: number
+        peak_force:
+          description: Per contact, the largest |F_p(t_i)| over the samples, N.
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+        peak_time:
+          description: Per contact, the first sample time where `peak_force` is reached, s.
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+        cache:
+          description: Whether the vehicle's decomposition was found in the cache.
+          type: string
+          enum: [hit, miss]
     ContactPositions:
       description: l, m, per contact; each contact's distance behind the leading contact (the smallest is 0).
       type: array
@@ -1230,7 +1606,9 @@ components:
       items:
         type: number
     VehicleDocument:
-      description: A cached vehicle, as `POST /vehicles` and `GET /vehicles/{id}` return it; the modal members of the compute response.
+      allOf:
+        - $ref: '#/components/schemas/DampedMembers'
+      description: A cached vehicle, as `POST /vehicles` and `GET /vehicles/{id}` return it; the modal members of the compute response. A damped vehicle adds `damping_method`, `nonproportionality` and `damped_modes`.
       type: object
       additionalProperties: false
       required:
@@ -1266,6 +1644,12 @@ components:
           $ref: '#/components/schemas/StaticallyDeterminate'
         static_contact_forces:
           $ref: '#/components/schemas/StaticContactForces'
+        damping_method:
+          $ref: '#/components/schemas/DampingMethodUsed'
+        nonproportionality:
+          $ref: '#/components/schemas/Nonproportionality'
+        damped_modes:
+          $ref: '#/components/schemas/DampedModes'
     Liveness:
       type: object
       additionalProperties: false
@@ -1308,6 +1692,7 @@ components:
             - /problems/stiffness-not-positive-definite
             - /problems/dimension-mismatch
             - /problems/limit-exceeded
+            - /problems/ill-conditioned
             - /problems/draining
             - /problems/no-convergence
             - /problems/out-of-memory

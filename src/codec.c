@@ -805,6 +805,49 @@ static const char *const REQUEST_ID[] = {
     "vehicle", "vehicle_id", "irregularity", "speed", "frequency_tolerance",
     "curves",  NULL};
 
+/* "vehicle" or "vehicle_id" of a request document into req. */
+static void decode_vehicle_or_id(struct dec *d, json_t *root,
+                                 bool allow_vehicle_id, struct ph_request *req)
+{
+    json_t *jv = json_object_get(root, "vehicle");
+    json_t *jid = allow_vehicle_id ? json_object_get(root, "vehicle_id") : NULL;
+
+    if (jv != NULL && jid != NULL) {
+        fail(d, PH_E_INVALID, "/vehicle_id",
+             "give either \"vehicle\" or \"vehicle_id\", not both");
+    } else if (jid != NULL) {
+        if (!json_is_string(jid) || !hash_is_id(json_string_value(jid)))
+            fail(d, PH_E_INVALID, "/vehicle_id",
+                 "must be 64 lowercase hexadecimal digits");
+        else
+            memcpy(req->vehicle_id, json_string_value(jid),
+                   PH_VEHICLE_ID_LEN + 1);
+    } else if (jv == NULL) {
+        fail(d, PH_E_INVALID, "/vehicle",
+             allow_vehicle_id ? "is required (or \"vehicle_id\" of a "
+                                "cached vehicle)"
+                              : "is required");
+    } else if (decode_vehicle(d, jv, &req->vehicle) == PH_OK) {
+        req->has_vehicle = true;
+    }
+}
+
+/* "irregularity" and "speed", shared by both request documents. */
+static void decode_road_and_speed(struct dec *d, json_t *root,
+                                  struct ph_request *req)
+{
+    json_t *j = member(d, root, "", "irregularity", true);
+
+    if (j != NULL)
+        decode_road(d, j, req);
+    number_member(d, root, "", "speed", true, &req->query.speed);
+    if (json_object_get(root, "speed") != NULL && !failed(d) &&
+        !(req->query.speed >= PH_MIN_SPEED && req->query.speed <= PH_MAX_SPEED))
+        error_fail(d->pb, PH_E_INVALID, "/speed",
+                   "must be a speed from %g to %g m/s", PH_MIN_SPEED,
+                   PH_MAX_SPEED);
+}
+
 ph_status codec_decode_request(const char *buf, size_t len,
                                const struct ph_limits *lim,
                                bool allow_vehicle_id, struct ph_request *out,
@@ -812,7 +855,7 @@ ph_status codec_decode_request(const char *buf, size_t len,
 {
     struct dec d = {lim, pb};
     struct ph_request req;
-    json_t *root, *jv, *jid, *j;
+    json_t *root, *j;
 
     memset(out, 0, sizeof(*out));
     memset(&req, 0, sizeof(req));
@@ -820,37 +863,8 @@ ph_status codec_decode_request(const char *buf, size_t len,
     if (root == NULL)
         return pb->code;
     only_members(&d, root, "", allow_vehicle_id ? REQUEST_ID : REQUEST);
-
-    jv = json_object_get(root, "vehicle");
-    jid = allow_vehicle_id ? json_object_get(root, "vehicle_id") : NULL;
-    if (jv != NULL && jid != NULL) {
-        fail(&d, PH_E_INVALID, "/vehicle_id",
-             "give either \"vehicle\" or \"vehicle_id\", not both");
-    } else if (jid != NULL) {
-        if (!json_is_string(jid) || !hash_is_id(json_string_value(jid)))
-            fail(&d, PH_E_INVALID, "/vehicle_id",
-                 "must be 64 lowercase hexadecimal digits");
-        else
-            memcpy(req.vehicle_id, json_string_value(jid),
-                   PH_VEHICLE_ID_LEN + 1);
-    } else if (jv == NULL) {
-        fail(&d, PH_E_INVALID, "/vehicle",
-             allow_vehicle_id ? "is required (or \"vehicle_id\" of a "
-                                "cached vehicle)"
-                              : "is required");
-    } else if (decode_vehicle(&d, jv, &req.vehicle) == PH_OK) {
-        req.has_vehicle = true;
-    }
-
-    j = member(&d, root, "", "irregularity", true);
-    if (j != NULL)
-        decode_road(&d, j, &req);
-    number_member(&d, root, "", "speed", true, &req.query.speed);
-    if (json_object_get(root, "speed") != NULL && !failed(&d) &&
-        !(req.query.speed >= PH_MIN_SPEED && req.query.speed <= PH_MAX_SPEED))
-        error_fail(pb, PH_E_INVALID, "/speed",
-                   "must be a speed from %g to %g m/s", PH_MIN_SPEED,
-                   PH_MAX_SPEED);
+    decode_vehicle_or_id(&d, root, allow_vehicle_id, &req);
+    decode_road_and_speed(&d, root, &req);
     req.query.tolerance = PH_DEFAULT_TOLERANCE;
     if (json_object_get(root, "frequency_tolerance") != NULL &&
         number_member(&d, root, "", "frequency_tolerance", false,
@@ -864,6 +878,59 @@ ph_status codec_decode_request(const char *buf, size_t len,
              "curves against b/v are defined for a single irregularity; "
              "for several only the speed curves exist");
 
+    json_decref(root);
+    if (failed(&d)) {
+        engine_request_free(&req);
+        return pb->code;
+    }
+    *out = req;
+    return PH_OK;
+}
+
+static const char *const SIMULATE[] = {"vehicle", "irregularity", "speed",
+                                       "duration", "sample_rate", NULL};
+static const char *const SIMULATE_ID[] = {
+    "vehicle",  "vehicle_id",  "irregularity", "speed",
+    "duration", "sample_rate", NULL};
+
+/* A number member that must lie in (0, hi]. */
+static void positive_member(struct dec *d, json_t *root, const char *key,
+                            double hi, const char *unit, double *out)
+{
+    char ptr[PTR_LEN];
+
+    if (!number_member(d, root, "", key, true, out))
+        return;
+    if (!(*out > 0 && *out <= hi)) {
+        ptr_key(ptr, "", key);
+        error_fail(d->pb, PH_E_INVALID, ptr, "must be a number > 0 and <= %g %s",
+                   hi, unit);
+    }
+}
+
+ph_status codec_decode_simulate(const char *buf, size_t len,
+                                const struct ph_limits *lim,
+                                bool allow_vehicle_id, struct ph_request *out,
+                                struct ph_problem *pb)
+{
+    struct dec d = {lim, pb};
+    struct ph_request req;
+    json_t *root;
+
+    memset(out, 0, sizeof(*out));
+    memset(&req, 0, sizeof(req));
+    root = parse(&d, buf, len);
+    if (root == NULL)
+        return pb->code;
+    only_members(&d, root, "", allow_vehicle_id ? SIMULATE_ID : SIMULATE);
+    decode_vehicle_or_id(&d, root, allow_vehicle_id, &req);
+    decode_road_and_speed(&d, root, &req);
+    positive_member(&d, root, "duration", PH_MAX_DURATION, "s",
+                    &req.sim.duration);
+    positive_member(&d, root, "sample_rate", PH_MAX_SAMPLE_RATE, "Hz",
+                    &req.sim.sample_rate);
+    req.sim.speed = req.query.speed;
+    req.query.tolerance = PH_DEFAULT_TOLERANCE;
     json_decref(root);
     if (failed(&d)) {
         engine_request_free(&req);
@@ -1416,6 +1483,44 @@ char *codec_encode_response(const struct ph_request *req, const char *id,
         PUT(&o, ",\"curves\":");
         put_curves(&o, res);
     }
+    if (cache != NULL) {
+        PUT(&o, ",\"cache\":");
+        put_cstring(&o, cache);
+    }
+    put_char(&o, '}');
+    return out_finish(&o, len);
+}
+
+char *codec_encode_simulate(const char *id, const struct ph_sim_result *res,
+                            const struct ph_sim_query *q, const char *cache,
+                            size_t *len)
+{
+    struct out o = {NULL, 0, 0, true};
+    size_t N = res->samples, m = res->m;
+
+    /* A large answer (up to a million numbers): room for all at once. */
+    if (!reserve(&o, 1024 + N * (m + 1) * NUMBER_BYTES))
+        return NULL;
+    PUT(&o, "{\"vehicle_id\":");
+    put_cstring(&o, id);
+    PUT(&o, ",\"contacts\":");
+    put_index(&o, m);
+    PUT(&o, ",\"speed\":");
+    put_real(&o, res->speed);
+    PUT(&o, ",\"duration\":");
+    put_real(&o, q->duration);
+    PUT(&o, ",\"sample_rate\":");
+    put_real(&o, q->sample_rate);
+    PUT(&o, ",\"reference_time\":");
+    put_real(&o, res->reference_time);
+    PUT(&o, ",\"time\":");
+    put_reals(&o, res->time, N);
+    PUT(&o, ",\"contact_forces\":");
+    put_rows(&o, res->force, m, N);
+    PUT(&o, ",\"peak_force\":");
+    put_reals(&o, res->peak_force, m);
+    PUT(&o, ",\"peak_time\":");
+    put_reals(&o, res->peak_time, m);
     if (cache != NULL) {
         PUT(&o, ",\"cache\":");
         put_cstring(&o, cache);

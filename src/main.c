@@ -1,7 +1,8 @@
 /*
  * main: the command line.  `potholed compute [FILE|-]` reads one request
- * document and prints the response document; the daemon (`serve`) serves
- * the same documents.  Exit status: 0 done, 2 the request or the command
+ * document and prints the response document, `potholed simulate [FILE|-]`
+ * the same for a time history; the daemon (`serve`) serves the same
+ * documents.  Exit status: 0 done, 2 the request or the command
  * line was refused (the problem document is on stderr), 1 internal failure.
  */
 #include <dlfcn.h>
@@ -41,6 +42,10 @@ static void usage(FILE *out)
             "document (FILE, or\n"
             "                                        stdin), print the "
             "response on stdout\n"
+            "  potholed simulate [OPTIONS] [FILE|-]  read a simulate "
+            "document, print the\n"
+            "                                        contact forces in "
+            "time\n"
             "  potholed serve [OPTIONS]              run the HTTP daemon "
             "(see README)\n"
             "  potholed --help | --version\n\n"
@@ -128,6 +133,67 @@ static char *slurp(FILE *f, size_t max, size_t *len, struct ph_problem *pb)
     return NULL;
 }
 
+/*
+ * The options and the one FILE (or stdin) of a command that reads a
+ * request document: returns the document (new) and its length, or NULL
+ * with *status the exit status (the problem printed).
+ */
+static char *read_document(const char *cmd, int argc, char **argv,
+                           struct ph_config *cfg, size_t *len, int *status)
+{
+    struct ph_problem pb;
+    const char *path = "-";
+    FILE *in = stdin;
+    char *buf;
+    int first;
+
+    error_problem_init(&pb);
+    config_defaults(cfg);
+    first = config_parse(cfg, argc, argv, stderr);
+    *status = 2;
+    if (first < 0)
+        return NULL;
+    if (first < argc)
+        path = argv[first++];
+    if (first < argc) {
+        fprintf(stderr, "potholed: %s takes one FILE (see --help)\n", cmd);
+        return NULL;
+    }
+    if (strcmp(path, "-") != 0) {
+        in = fopen(path, "rb");
+        if (in == NULL) {
+            fprintf(stderr, "potholed: cannot open '%s'\n", path);
+            return NULL;
+        }
+    }
+    buf = slurp(in, cfg->max_body_bytes, len, &pb);
+    if (in != stdin)
+        fclose(in);
+    if (buf == NULL)
+        *status = refuse(&pb);
+    return buf;
+}
+
+/* Prints a response document and a newline; the exit status. */
+static int print_document(char *out, size_t outlen, struct ph_problem *pb)
+{
+    int status;
+
+    if (out == NULL) {
+        /* The engine hands over finite numbers only, so a failed encoding
+         * is a failed allocation. */
+        error_fail(pb, PH_E_NOMEM, NULL,
+                   "out of memory while encoding the response");
+        return refuse(pb);
+    }
+    status = fwrite(out, 1, outlen, stdout) == outlen &&
+                     fputc('\n', stdout) != EOF && fflush(stdout) == 0
+                 ? 0
+                 : 1;
+    free(out);
+    return status;
+}
+
 static int cmd_compute(int argc, char **argv)
 {
     struct ph_config cfg;
@@ -137,34 +203,12 @@ static int cmd_compute(int argc, char **argv)
     struct ph_result res;
     char id[PH_VEHICLE_ID_LEN + 1], *buf, *out;
     size_t len = 0, outlen = 0;
-    const char *path = "-";
-    FILE *in = stdin;
-    int first, status;
+    int status;
 
     error_problem_init(&pb);
-    config_defaults(&cfg);
-    first = config_parse(&cfg, argc, argv, stderr);
-    if (first < 0)
-        return 2;
-    if (first < argc)
-        path = argv[first++];
-    if (first < argc) {
-        fprintf(stderr, "potholed: compute takes one FILE (see --help)\n");
-        return 2;
-    }
-    if (strcmp(path, "-") != 0) {
-        in = fopen(path, "rb");
-        if (in == NULL) {
-            fprintf(stderr, "potholed: cannot open '%s'\n", path);
-            return 2;
-        }
-    }
-    buf = slurp(in, cfg.max_body_bytes, &len, &pb);
-    if (in != stdin)
-        fclose(in);
+    buf = read_document("compute", argc, argv, &cfg, &len, &status);
     if (buf == NULL)
-        return refuse(&pb);
-
+        return status;
     status = codec_decode_request(buf, len, &cfg.limits, false, &req, &pb);
     free(buf);
     if (status != PH_OK)
@@ -184,19 +228,44 @@ static int cmd_compute(int argc, char **argv)
     coefficients_free(&res);
     modal_free(&md);
     engine_request_free(&req);
-    if (out == NULL) {
-        /* The engine hands over finite numbers only (engine_compute), so a
-         * failed encoding is a failed allocation. */
-        error_fail(&pb, PH_E_NOMEM, NULL,
-                   "out of memory while encoding the response");
+    return print_document(out, outlen, &pb);
+}
+
+static int cmd_simulate(int argc, char **argv)
+{
+    struct ph_config cfg;
+    struct ph_problem pb;
+    struct ph_request req;
+    struct ph_modal md;
+    struct ph_sim_result res;
+    char id[PH_VEHICLE_ID_LEN + 1], *buf, *out;
+    size_t len = 0, outlen = 0;
+    int status;
+
+    error_problem_init(&pb);
+    buf = read_document("simulate", argc, argv, &cfg, &len, &status);
+    if (buf == NULL)
+        return status;
+    status = codec_decode_simulate(buf, len, &cfg.limits, false, &req, &pb);
+    free(buf);
+    if (status != PH_OK)
+        return refuse(&pb);
+    if (engine_check_simulate(req.vehicle.n, req.vehicle.m, &req,
+                              &cfg.limits, &pb) != PH_OK ||
+        engine_decompose(&req.vehicle, id, &md, &pb) != PH_OK) {
+        engine_request_free(&req);
         return refuse(&pb);
     }
-    status = fwrite(out, 1, outlen, stdout) == outlen &&
-                     fputc('\n', stdout) != EOF && fflush(stdout) == 0
-                 ? 0
-                 : 1;
-    free(out);
-    return status;
+    if (engine_simulate(&md, &req, &cfg.limits, &res, &pb) != PH_OK) {
+        modal_free(&md);
+        engine_request_free(&req);
+        return refuse(&pb);
+    }
+    out = codec_encode_simulate(id, &res, &req.sim, NULL, &outlen);
+    simulate_free(&res);
+    modal_free(&md);
+    engine_request_free(&req);
+    return print_document(out, outlen, &pb);
 }
 
 static void log_line(const struct ph_config *cfg, const char *level,
@@ -317,6 +386,8 @@ int main(int argc, char **argv)
     }
     if (strcmp(argv[1], "compute") == 0)
         return cmd_compute(argc - 2, argv + 2);
+    if (strcmp(argv[1], "simulate") == 0)
+        return cmd_simulate(argc - 2, argv + 2);
     if (strcmp(argv[1], "serve") == 0)
         return cmd_serve(argc - 2, argv + 2);
     fprintf(stderr, "potholed: unknown command '%s' (see --help)\n", argv[1]);

@@ -48,6 +48,8 @@ const char *metrics_route_label(enum ph_route r)
         return "/metrics";
     case PH_ROUTE_OPENAPI:
         return "/openapi.yaml";
+    case PH_ROUTE_SIMULATE:
+        return "/simulate";
     case PH_ROUTE_NONE:
     case PH_ROUTE_COUNT:
         break;

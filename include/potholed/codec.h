@@ -36,6 +36,18 @@ ph_status codec_decode_request(const char *buf, size_t len,
                                bool allow_vehicle_id, struct ph_request *out,
                                struct ph_problem *pb);
 
+/*
+ * A simulate request document (README "Time histories"): "vehicle" (or,
+ * with allow_vehicle_id, "vehicle_id"), "irregularity", "speed", "duration"
+ * and "sample_rate", into out->sim (and out->query.speed).  As
+ * codec_decode_request otherwise; the number of samples is the engine's to
+ * check (engine_check_simulate), since it depends on the contacts.
+ */
+ph_status codec_decode_simulate(const char *buf, size_t len,
+                                const struct ph_limits *lim,
+                                bool allow_vehicle_id, struct ph_request *out,
+                                struct ph_problem *pb);
+
 /* A {"vehicle": Vehicle} document (POST /vehicles). */
 ph_status codec_decode_vehicle_document(const char *buf, size_t len,
                                         const struct ph_limits *lim,
@@ -61,6 +73,16 @@ char *codec_encode_response(const struct ph_request *req, const char *id,
                             const struct ph_modal *md, const char *modal_text,
                             size_t modal_len, const struct ph_result *res,
                             const char *cache, size_t *len);
+
+/*
+ * The simulate response of vehicle id for query q: "vehicle_id",
+ * "contacts", "speed", "duration", "sample_rate", "reference_time", "time",
+ * "contact_forces" (per contact), "peak_force", "peak_time", and "cache"
+ * when not NULL.  A new string, *len its length.
+ */
+char *codec_encode_simulate(const char *id, const struct ph_sim_result *res,
+                            const struct ph_sim_query *q, const char *cache,
+                            size_t *len);
 
 /* The vehicle document of POST and GET /vehicles (modal_text as above). */
 char *codec_encode_vehicle(const char *id, const struct ph_modal *md,

@@ -12,6 +12,7 @@ typedef void ph_handler(struct ph_service *svc,
                         struct ph_http_reply *reply);
 
 ph_handler handle_coefficients;  /* POST /coefficients   */
+ph_handler handle_simulate;      /* POST /simulate       */
 ph_handler handle_vehicles_post; /* POST /vehicles      */
 ph_handler handle_vehicle_get;   /* GET /vehicles/{id}   */
 ph_handler handle_livez;         /* GET /livez           */

@@ -18,6 +18,7 @@ enum ph_route {
     PH_ROUTE_READYZ,
     PH_ROUTE_METRICS,
     PH_ROUTE_OPENAPI,
+    PH_ROUTE_SIMULATE,
     PH_ROUTE_NONE,
     PH_ROUTE_COUNT
 };

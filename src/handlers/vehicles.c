@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "potholed/codec.h"
+#include "potholed/engine.h"
 #include "potholed/handlers.h"
 
 /* The vehicle document of a referenced entry into reply. */
@@ -47,7 +48,11 @@ void handle_vehicles_post(struct ph_service *svc,
         service_problem(reply, &pb);
         return;
     }
-    e = handlers_decomposition(svc, &v, &hit, &kept, &pb);
+    /* A damped vehicle's exact decomposition has a cost of its own. */
+    if (engine_check_vehicle(&v, &svc->cfg.limits, &pb) == PH_OK)
+        e = handlers_decomposition(svc, &v, &hit, &kept, &pb);
+    else
+        e = NULL;
     vehicle_free(&v);
     if (e != NULL && !kept) {
         /* A Location that would 404 at once is no answer. */

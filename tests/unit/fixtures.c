@@ -185,3 +185,108 @@ double fx_rel(double a, double b)
 {
     return fabs(a - b) / fmax(fabs(b), 1e-300);
 }
+
+/* ---- damped vehicles ---------------------------------------------------- */
+
+void fx_damped_quarter_car(struct ph_vehicle *v)
+{
+    struct ph_problem pb;
+
+    error_problem_init(&pb);
+    cr_assert_eq(vehicle_quarter_car_damped(36000, 4000, 8e6, 2.4e7, 3e5, 2e4,
+                                            v, &pb),
+                 PH_OK, "%s", pb.detail);
+}
+
+void fx_damped_half_car(struct ph_vehicle *v)
+{
+    const struct ph_axle ax[2] = {{1.5, 2000, 4e6, 1.2e7},
+                                  {-1.5, 2000, 4e6, 1.2e7}};
+    /* Front and rear dampers differ, so the damping is not proportional
+     * and the two axle-hop modes decay at different rates. */
+    const struct ph_axle_damping dm[2] = {{1.5e5, 1e4}, {0.8e5, 3e3}};
+    struct ph_vehicle_limits lim = {200, 64};
+    struct ph_problem pb;
+
+    error_problem_init(&pb);
+    cr_assert_eq(vehicle_rigid_body_damped(36000, 144000, ax, dm, 2, &lim, v,
+                                           &pb),
+                 PH_OK, "%s", pb.detail);
+}
+
+void fx_damped_matrices8(struct ph_vehicle *v)
+{
+    /* The dampers of fx_matrices8's suspensions (along its springs), tyres
+     * and fifth wheel, in no proportion to the springs. */
+    static const struct {
+        size_t body;
+        double x, cs, ct;
+    } ax[4] = {{0, 1.8, 8e3, 500},
+               {0, -1.8, 2e4, 800},
+               {1, -4.0, 1.5e4, 600},
+               {1, -5.3, 2e4, 700}};
+    const size_t n = 8, m = 4;
+
+    fx_matrices8(v);
+    cr_assert_eq(vehicle_alloc_damping(v), PH_OK);
+    for (size_t i = 0; i < m; i++) {
+        size_t a = 4 + i, b = 2 * ax[i].body;
+        size_t idx[3] = {b, b + 1, a};
+        double u[3] = {1.0, ax[i].x, -1.0};
+
+        spring(v->Cbar, n, ax[i].cs, idx, u, 3);
+        v->Cint[i * m + i] = ax[i].ct;
+    }
+    {
+        size_t idx[4] = {0, 1, 2, 3};
+        double u[4] = {1.0, -1.2, -1.0, -5.0};
+
+        spring(v->Cbar, n, 4e4, idx, u, 4);
+    }
+}
+
+void fx_damped_vehicle(enum fx_kind kind, struct ph_vehicle *v)
+{
+    switch (kind) {
+    case FX_QUARTER:
+        fx_damped_quarter_car(v);
+        return;
+    case FX_HALF:
+        fx_damped_half_car(v);
+        return;
+    case FX_TRIDEM:
+    case FX_MATRICES8:
+    case FX_NKINDS:
+        fx_damped_matrices8(v);
+        return;
+    }
+}
+
+void fx_decompose(const struct ph_vehicle *v, struct ph_modal *md)
+{
+    struct ph_problem pb;
+
+    error_problem_init(&pb);
+    cr_assert_eq(engine_validate_decompose(v, md, &pb), PH_OK, "%s",
+                 pb.detail);
+}
+
+double *fx_supported(const struct ph_vehicle *v, bool damping)
+{
+    size_t n = v->n, m = v->m;
+    const double *bar = damping ? v->Cbar : v->Kbar;
+    const double *in = damping ? v->Cint : v->Kint;
+    double *X = malloc(n * n * sizeof(double));
+
+    cr_assert_not_null(X);
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = 0; j < n; j++) {
+            double s = bar[i * n + j];
+
+            for (size_t p = 0; p < m; p++)
+                for (size_t q = 0; q < m; q++)
+                    s += v->Sv[p * n + i] * in[p * m + q] * v->Sv[q * n + j];
+            X[i * n + j] = s;
+        }
+    return X;
+}

@@ -8,6 +8,7 @@
 #define POTHOLED_TEST_FIXTURES_H
 
 #include <jansson.h>
+#include <stdbool.h>
 #include <stddef.h>
 
 #include "potholed/codec.h"
@@ -32,6 +33,22 @@ void fx_vehicle(enum fx_kind kind, struct ph_vehicle *v);
 /* A cosine or half-sine irregularity (owning nothing). */
 struct ph_irregularity fx_shaped(enum ph_shape shape, double depth,
                                  double width, double offset);
+
+/* Damped vehicles: the quarter car with c_s = 3e5, c_t = 2e4 N s/m; the
+ * half car with different front and rear dampers; fx_matrices8 with
+ * dampers beside its springs in no proportion to them. */
+void fx_damped_quarter_car(struct ph_vehicle *v);
+void fx_damped_half_car(struct ph_vehicle *v);
+void fx_damped_matrices8(struct ph_vehicle *v);
+/* By kind (FX_TRIDEM gives the matrices vehicle too). */
+void fx_damped_vehicle(enum fx_kind kind, struct ph_vehicle *v);
+
+/* engine_validate_decompose that must succeed (the damped part too). */
+void fx_decompose(const struct ph_vehicle *v, struct ph_modal *md);
+
+/* Kbar + Sv^T Kint Sv (damping false) or Cbar + Sv^T Cint Sv (true),
+ * written out here, independently of the engine; the caller frees. */
+double *fx_supported(const struct ph_vehicle *v, bool damping);
 
 /* modal_decompose that must succeed. */
 void fx_modal(const struct ph_vehicle *v, struct ph_modal *md);
