@@ -1,0 +1,361 @@
+/*
+ * test_simulate: time histories (src/simulate.c) checked against the
+ * engine's own closed forms and by their defining properties; the
+ * comparison with the time-domain oracle is in test_oracle_damped.c.
+ *
+ *   - after reference_time the simulated force is the sum of the harmonics
+ *     of coefficients_compute (decaying ones for a damped vehicle), to 1e-9
+ *     of the peak force, for undamped, exact and modal vehicles: the two
+ *     share the eigen-decomposition but nothing else (the spectra of the
+ *     road against its pieces stepped through exactly);
+ *   - the samples: their number and times, the value at t = 0 (the tyre
+ *     damper's force on the half sine's initial slope, taken just after),
+ *     the peaks;
+ *   - linearity: two irregularities on top of each other give the sum of
+ *     their histories; a depth twice as large, twice the forces;
+ *   - the limits: more than PH_MAX_SAMPLES numbers, or more work than
+ *     --max-work, is refused before any work; the decoder's refusals name
+ *     their member.
+ */
+#include <criterion/criterion.h>
+#include <criterion/parameterized.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fixtures.h"
+#include "potholed/codec.h"
+#include "potholed/damping.h"
+#include "potholed/engine.h"
+#include "potholed/simulate.h"
+
+static void shaped_road(struct ph_road *road, enum ph_shape shape,
+                        double depth, double width)
+{
+    struct ph_problem pb;
+
+    memset(road, 0, sizeof(*road));
+    road->count = 1;
+    road->items = calloc(1, sizeof(*road->items));
+    cr_assert_not_null(road->items);
+    road->items[0] = fx_shaped(shape, depth, width, 0.0);
+    error_problem_init(&pb);
+    cr_assert_eq(irregularity_validate(road, false, &pb), PH_OK);
+}
+
+static void run(const struct ph_modal *md, const struct ph_road *road,
+                double speed, double duration, double rate,
+                struct ph_sim_result *res)
+{
+    struct ph_sim_query q = {speed, duration, rate};
+    struct ph_problem pb;
+
+    error_problem_init(&pb);
+    cr_assert_eq(simulate_run(md, road, &q, res, &pb), PH_OK, "%s",
+                 pb.detail);
+}
+
+struct after_case {
+    enum fx_kind vehicle;
+    int damped; /* 0 undamped, 1 exact, 2 modal */
+    enum ph_shape shape;
+};
+
+ParameterizedTestParameters(simulate, equals_the_harmonics_after_t_free)
+{
+    static struct after_case cases[3 * 3 * 2];
+    static const enum fx_kind kinds[3] = {FX_QUARTER, FX_HALF, FX_MATRICES8};
+    size_t c = 0;
+
+    for (int v = 0; v < 3; v++)
+        for (int d = 0; d < 3; d++)
+            for (int s = 0; s < 2; s++)
+                cases[c++] = (struct after_case){
+                    kinds[v], d, s ? PH_SHAPE_HALF_SINE : PH_SHAPE_COSINE};
+    return cr_make_param_array(struct after_case, cases, c);
+}
+
+/*
+ * F_p(t) = sum_h C_hp e^{-decay_h (t - t_free)} cos(2 pi f_h (t - t_free)
+ * + phase_hp) for t >= t_free, with frequency_tolerance 0 (an undamped
+ * harmonic of one mode is then exact) against the history at 1 kHz over
+ * 3 s: within 1e-9 of the contact's peak force.
+ */
+ParameterizedTest(struct after_case *tc, simulate,
+                  equals_the_harmonics_after_t_free)
+{
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_road road;
+    struct ph_query q = {0};
+    struct ph_result r;
+    struct ph_sim_result s;
+    struct ph_problem pb;
+    size_t m, N, after = 0;
+
+    if (tc->damped) {
+        fx_damped_vehicle(tc->vehicle, &v);
+        v.method = tc->damped == 2 ? PH_DAMPING_MODAL : PH_DAMPING_EXACT;
+    } else {
+        fx_vehicle(tc->vehicle, &v);
+    }
+    fx_decompose(&v, &md);
+    shaped_road(&road, tc->shape, 0.02, 0.9);
+    q.speed = 12.0;
+    q.tolerance = 0.0;
+    error_problem_init(&pb);
+    cr_assert_eq(coefficients_compute(&md, &road, &q, &r, &pb), PH_OK);
+    run(&md, &road, 12.0, 3.0, 1000.0, &s);
+    cr_assert_eq(s.reference_time, r.reference_time);
+    m = md.m;
+    N = s.samples;
+    for (size_t p = 0; p < m; p++) {
+        double gap = 0.0, peak = s.peak_force[p];
+
+        for (size_t i = 0; i < N; i++) {
+            double tau = s.time[i] - r.reference_time, f = 0.0;
+
+            if (tau < 0)
+                continue;
+            after++;
+            for (size_t h = 0; h < r.nharm; h++) {
+                const struct ph_harmonic *hm = &r.harmonics[h];
+
+                f += hm->coefficients[p] * exp(-hm->decay_rate * tau) *
+                     cos(2.0 * M_PI * hm->frequency_hz * tau + hm->phase[p]);
+            }
+            gap = fmax(gap, fabs(f - s.force[p * N + i]));
+        }
+        cr_expect_leq(gap, 1e-9 * peak, "vehicle %d damped %d contact %zu: %g",
+                      tc->vehicle, tc->damped, p, gap / peak);
+    }
+    cr_assert_gt(after, 2000);
+    simulate_free(&s);
+    coefficients_free(&r);
+    irregularity_road_free(&road);
+    modal_free(&md);
+    vehicle_free(&v);
+}
+
+Test(simulate, samples_times_and_peaks)
+{
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_road road;
+    struct ph_sim_result s;
+
+    fx_damped_half_car(&v);
+    fx_decompose(&v, &md);
+    shaped_road(&road, PH_SHAPE_COSINE, 0.01, 1.0);
+    /* 0.29 s at 100 Hz is 28.999999999999996 samples after 0: 30 in all. */
+    cr_expect_eq(simulate_samples(0.29, 100.0), 30);
+    cr_expect_eq(simulate_samples(10.0, 1000.0), 10001);
+    cr_expect_eq(simulate_samples(0.0099, 100.0), 1);
+    cr_expect_eq(simulate_samples(INFINITY, 1.0), 0);
+    run(&md, &road, 10.0, 0.29, 100.0, &s);
+    cr_assert_eq(s.samples, 30);
+    cr_assert_eq(s.m, 2);
+    for (size_t i = 0; i < s.samples; i++)
+        cr_expect_eq(s.time[i], (double)i / 100.0);
+    for (size_t p = 0; p < 2; p++) {
+        double peak = 0.0, when = -1.0;
+
+        for (size_t i = 0; i < s.samples; i++)
+            if (fabs(s.force[p * s.samples + i]) > peak) {
+                peak = fabs(s.force[p * s.samples + i]);
+                when = s.time[i];
+            }
+        cr_expect_eq(s.peak_force[p], peak);
+        cr_expect_eq(s.peak_time[p], when);
+        cr_expect_gt(peak, 0.0);
+    }
+    /* At rest and on a cosine of zero slope at t = 0: no force. */
+    cr_expect_eq(s.force[0], 0.0);
+    cr_expect_eq(s.force[s.samples], 0.0);
+    simulate_free(&s);
+    irregularity_road_free(&road);
+    modal_free(&md);
+    vehicle_free(&v);
+}
+
+/* On a half sine the road's slope at t = 0 is -a pi v / b: the tyre damper
+ * pushes at once, F(0) = -c_t u'(0+) = c_t a pi v / b (the value just
+ * after the jump). */
+Test(simulate, tyre_damper_force_at_the_first_instant)
+{
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_road road;
+    struct ph_sim_result s;
+    const double a = 0.03, b = 0.6, speed = 15.0, ct = 2e4;
+
+    fx_damped_quarter_car(&v);
+    fx_decompose(&v, &md);
+    shaped_road(&road, PH_SHAPE_HALF_SINE, a, b);
+    run(&md, &road, speed, 0.1, 1000.0, &s);
+    cr_expect_leq(fx_rel(s.force[0], ct * a * M_PI * speed / b), 1e-14,
+                  "F(0) = %.17g", s.force[0]);
+    simulate_free(&s);
+    irregularity_road_free(&road);
+    modal_free(&md);
+    vehicle_free(&v);
+}
+
+/* Two irregularities on top of each other (offsets equal) give the sum of
+ * their histories; doubling a depth doubles the forces. */
+Test(simulate, linear_in_the_road)
+{
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_road both = {0}, one, two, deep;
+    struct ph_sim_result sb, s1, s2, sd;
+    struct ph_problem pb;
+    double peak = 0.0, gap = 0.0, gap2 = 0.0;
+
+    fx_damped_matrices8(&v);
+    fx_decompose(&v, &md);
+    shaped_road(&one, PH_SHAPE_COSINE, 0.02, 1.3);
+    shaped_road(&two, PH_SHAPE_HALF_SINE, -0.01, 0.7);
+    shaped_road(&deep, PH_SHAPE_COSINE, 0.04, 1.3);
+    both.count = 2;
+    both.items = calloc(2, sizeof(*both.items));
+    cr_assert_not_null(both.items);
+    both.items[0] = fx_shaped(PH_SHAPE_COSINE, 0.02, 1.3, 0.4);
+    both.items[1] = fx_shaped(PH_SHAPE_HALF_SINE, -0.01, 0.7, 0.4);
+    one.items[0].offset = two.items[0].offset = deep.items[0].offset = 0.4;
+    error_problem_init(&pb);
+    cr_assert_eq(irregularity_validate(&both, true, &pb), PH_OK);
+    run(&md, &both, 8.0, 3.0, 613.0, &sb);
+    run(&md, &one, 8.0, 3.0, 613.0, &s1);
+    run(&md, &two, 8.0, 3.0, 613.0, &s2);
+    run(&md, &deep, 8.0, 3.0, 613.0, &sd);
+    for (size_t i = 0; i < sb.samples * sb.m; i++) {
+        peak = fmax(peak, fabs(sb.force[i]));
+        gap = fmax(gap, fabs(sb.force[i] - s1.force[i] - s2.force[i]));
+        gap2 = fmax(gap2, fabs(sd.force[i] - 2.0 * s1.force[i]));
+    }
+    cr_expect_leq(gap, 1e-12 * peak, "superposition: %g of %g", gap, peak);
+    cr_expect_leq(gap2, 1e-12 * peak, "scaling: %g of %g", gap2, peak);
+    simulate_free(&sb);
+    simulate_free(&s1);
+    simulate_free(&s2);
+    simulate_free(&sd);
+    irregularity_road_free(&both);
+    irregularity_road_free(&one);
+    irregularity_road_free(&two);
+    irregularity_road_free(&deep);
+    modal_free(&md);
+    vehicle_free(&v);
+}
+
+/* ---- limits and refusals ------------------------------------------------- */
+
+static const char QC[] =
+    "{\"model\":\"quarter_car\",\"sprung_mass\":36000,\"unsprung_mass\":4000,"
+    "\"suspension_stiffness\":8e6,\"tire_stiffness\":2.4e7,"
+    "\"suspension_damping\":3e5}";
+
+static ph_status decode(const char *rest, struct ph_request *rq,
+                        struct ph_problem *pb)
+{
+    struct ph_limits lim;
+    char doc[1024];
+
+    engine_default_limits(&lim);
+    snprintf(doc, sizeof(doc),
+             "{\"vehicle\":%s,\"irregularity\":{\"shape\":\"cosine\","
+             "\"depth\":0.01,\"width\":1.2},\"speed\":20%s}",
+             QC, rest);
+    error_problem_init(pb);
+    return codec_decode_simulate(doc, strlen(doc), &lim, false, rq, pb);
+}
+
+Test(simulate, too_many_samples_are_refused_before_any_work)
+{
+    struct ph_request rq;
+    struct ph_problem pb;
+    struct ph_limits lim;
+
+    engine_default_limits(&lim);
+    /* 1000000 numbers for one contact: the limit itself is accepted. */
+    cr_assert_eq(decode(",\"duration\":999.999,\"sample_rate\":1000", &rq, &pb),
+                 PH_OK, "%s", pb.detail);
+    cr_expect_eq(simulate_samples(rq.sim.duration, rq.sim.sample_rate),
+                 1000000);
+    error_problem_init(&pb);
+    cr_expect_eq(engine_check_simulate(rq.vehicle.n, rq.vehicle.m, &rq, &lim,
+                                       &pb),
+                 PH_OK, "%s", pb.detail);
+    engine_request_free(&rq);
+    /* One more sample is one too many. */
+    cr_assert_eq(decode(",\"duration\":1000,\"sample_rate\":1000", &rq, &pb),
+                 PH_OK);
+    error_problem_init(&pb);
+    cr_expect_eq(engine_check_simulate(rq.vehicle.n, rq.vehicle.m, &rq, &lim,
+                                       &pb),
+                 PH_E_LIMIT);
+    cr_expect_str_eq(pb.items[0].pointer, "/sample_rate");
+    /* The work bound applies as well. */
+    lim.max_work = 1e4;
+    error_problem_init(&pb);
+    rq.sim.duration = 1.0;
+    cr_expect_eq(engine_check_simulate(rq.vehicle.n, rq.vehicle.m, &rq, &lim,
+                                       &pb),
+                 PH_E_LIMIT, "%s", pb.detail);
+    engine_request_free(&rq);
+}
+
+Test(simulate, the_decoder_names_the_member_at_fault)
+{
+    static const struct {
+        const char *rest, *pointer;
+    } bad[] = {
+        {",\"sample_rate\":100", "/duration"},
+        {",\"duration\":1", "/sample_rate"},
+        {",\"duration\":0,\"sample_rate\":100", "/duration"},
+        {",\"duration\":-1,\"sample_rate\":100", "/duration"},
+        {",\"duration\":2e6,\"sample_rate\":100", "/duration"},
+        {",\"duration\":1,\"sample_rate\":0", "/sample_rate"},
+        {",\"duration\":1,\"sample_rate\":2e9", "/sample_rate"},
+        {",\"duration\":\"1\",\"sample_rate\":100", "/duration"},
+        {",\"duration\":1,\"sample_rate\":100,\"curves\":{}", "/curves"},
+        {",\"duration\":1,\"sample_rate\":100,\"frequency_tolerance\":0",
+         "/frequency_tolerance"},
+    };
+
+    for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+        struct ph_request rq;
+        struct ph_problem pb;
+
+        cr_expect_eq(decode(bad[i].rest, &rq, &pb), PH_E_INVALID, "case %zu",
+                     i);
+        cr_expect_geq(pb.nerrors, 1);
+        cr_expect_str_eq(pb.items[0].pointer, bad[i].pointer, "case %zu: %s",
+                         i, pb.detail);
+    }
+}
+
+/* A vehicle_id is a request member of the daemon's document only. */
+Test(simulate, vehicle_id_only_where_allowed)
+{
+    struct ph_limits lim;
+    struct ph_problem pb;
+    struct ph_request rq;
+    const char *doc =
+        "{\"vehicle_id\":\"9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b"
+        "883bdf029f32987\",\"irregularity\":{\"shape\":\"cosine\",\"depth\":"
+        "0.01,\"width\":1.2},\"speed\":20,\"duration\":1,\"sample_rate\":10}";
+
+    engine_default_limits(&lim);
+    error_problem_init(&pb);
+    cr_expect_eq(codec_decode_simulate(doc, strlen(doc), &lim, false, &rq, &pb),
+                 PH_E_INVALID);
+    error_problem_init(&pb);
+    cr_assert_eq(codec_decode_simulate(doc, strlen(doc), &lim, true, &rq, &pb),
+                 PH_OK, "%s", pb.detail);
+    cr_expect(!rq.has_vehicle);
+    cr_expect_eq(rq.sim.speed, 20.0);
+    cr_expect_eq(rq.sim.duration, 1.0);
+    cr_expect_eq(rq.sim.sample_rate, 10.0);
+    engine_request_free(&rq);
+}
