@@ -12,7 +12,15 @@
  *     v), the engine's work for a dashboard's plots, without JSON;
  *   - the oracle (tests/oracle: RK4 with Richardson extrapolation and a
  *     least-squares fit) for the same coefficients, at the cheapest step and
- *     window of a small ladder that still reproduces them to 1e-6.
+ *     window of a small ladder that still reproduces them to 1e-6;
+ *   - the same half car with dampers (front c_s 1.5e5, c_t 1e4; rear c_s
+ *     0.8e5, c_t 3e3 N s/m): its exact damped decomposition, the damped
+ *     coefficients (damping_coefficients) per evaluation, and the oracle's
+ *     fit of the decaying modes to 1e-6, cheapest of a ladder;
+ *   - a 10 s, 1 kHz time history (simulate_run) of the damped and of the
+ *     undamped half car, beside the oracle's forces at the same samples to
+ *     1e-6 of the peak (oracle_forces, cheapest step of a ladder, the exact
+ *     history as the reference).
  *
  * Not a test: it prints a table and the targets of the issue, and exits 0
  * unless something fails to compute.  Timings are wall-clock on one thread.
@@ -26,7 +34,10 @@
 
 #include "../tests/oracle/oracle.h"
 #include "potholed/coefficients.h"
+#include "potholed/damping.h"
+#include "potholed/engine.h"
 #include "potholed/modal.h"
+#include "potholed/simulate.h"
 #include "potholed/vehicle.h"
 
 static double now(void)
@@ -62,6 +73,96 @@ static void die(const char *what)
 {
     fprintf(stderr, "bench: %s\n", what);
     exit(1);
+}
+
+/* K or C assembled (Kbar + Sv^T Kint Sv) for the oracle. */
+static double *assembled(const struct ph_vehicle *v, bool damping)
+{
+    double *X = malloc(v->n * v->n * sizeof(double));
+
+    if (X == NULL)
+        die("memory");
+    if (damping)
+        vehicle_damping(v, X);
+    else
+        vehicle_supported_stiffness(v, X);
+    return X;
+}
+
+struct history_bench {
+    double simulate_s; /* one simulate_run                         */
+    double oracle_s;   /* oracle_forces, cheapest step to 1e-6      */
+    double oracle_err; /* its error, relative to the peak           */
+    double oracle_steps; /* its steps per shortest scale            */
+};
+
+/*
+ * A 10 s, 1 kHz history of v (decomposed in md) over road/oi at speed,
+ * and the oracle at the cheapest of a ladder of steps that reproduces it
+ * to 1e-6 of the peak force.
+ */
+static void bench_history(const struct ph_vehicle *v, const struct ph_modal *md,
+                          const struct ph_road *road,
+                          const struct oracle_irregularity *oi, double speed,
+                          struct history_bench *out)
+{
+    static const double steps[] = {1000, 400, 200, 100, 50, 30, 20};
+    struct ph_sim_query q = {speed, 10.0, 1000.0};
+    struct ph_sim_result res;
+    struct ph_problem pb;
+    double *K = assembled(v, false), *C = vehicle_is_damped(v) ? assembled(v, true) : NULL;
+    double t0, scale, wmax = md->omega[md->n - 1];
+    double *of;
+    size_t N, m = md->m;
+    int reps = 0;
+
+    error_problem_init(&pb);
+    t0 = now();
+    do {
+        if (reps > 0)
+            simulate_free(&res);
+        if (simulate_run(md, road, &q, &res, &pb) != PH_OK)
+            die("simulate");
+        reps++;
+    } while (now() - t0 < 0.5);
+    out->simulate_s = (now() - t0) / reps;
+    N = res.samples;
+    of = malloc(N * m * sizeof(double));
+    if (of == NULL)
+        die("memory");
+    /* The shortest scale: the fastest period, or a damping time. */
+    scale = 2 * M_PI / wmax;
+    if (md->damped != NULL)
+        for (size_t k = 0; k < md->damped->count; k++)
+            scale = fmin(scale, 1.0 / fmax(-creal(md->damped->lambda[k]), 1e-300));
+    out->oracle_s = -1;
+    for (size_t s = 0; s < sizeof(steps) / sizeof(steps[0]); s++) {
+        struct oracle_vehicle ov = {v->n, v->m, v->M, K, v->Sv, v->Kint, v->l,
+                                    C, C ? v->Cint : NULL};
+        double err = 0, peak = 0, t;
+
+        t = now();
+        if (oracle_forces(&ov, oi, 1, speed, res.time, N, scale / steps[s],
+                          of) != 0)
+            continue;
+        t = now() - t;
+        for (size_t i = 0; i < N; i++)
+            for (size_t p = 0; p < m; p++) {
+                err = fmax(err, fabs(of[i * m + p] - res.force[p * N + i]));
+                peak = fmax(peak, fabs(res.force[p * N + i]));
+            }
+        if (err <= 1e-6 * peak && (out->oracle_s < 0 || t < out->oracle_s)) {
+            out->oracle_s = t;
+            out->oracle_err = err / peak;
+            out->oracle_steps = steps[s];
+        }
+    }
+    if (out->oracle_s < 0)
+        die("no oracle step reached 1e-6 on the history");
+    free(of);
+    free(K);
+    free(C);
+    simulate_free(&res);
 }
 
 int main(void)
@@ -174,6 +275,120 @@ int main(void)
     }
     if (oracle_time < 0)
         die("no oracle setting reached 1e-6");
+
+    /* ---- the damped half car ---------------------------------------- */
+    {
+        const struct ph_axle_damping dm[2] = {{1.5e5, 1e4}, {0.8e5, 3e3}};
+        struct ph_vehicle vd;
+        struct ph_modal mdd;
+        struct oracle_irregularity oi = {ORACLE_COSINE, 0.01, 1.0, 0.0,
+                                         0,             NULL, NULL};
+        double complex d[8], dco[8];
+        double dmax = 0, dec_time, drate, dorc = -1, dorc_err = -1;
+        double dorc_window = 0, dorc_steps = 0;
+        long devals = 0;
+        int reps = 0;
+        struct history_bench hd, hu;
+
+        if (vehicle_rigid_body_damped(36000, 144000, ax, dm, 2, &vl, &vd,
+                                      &pb) != PH_OK)
+            die("the damped half car");
+        t0 = now();
+        do {
+            if (reps > 0)
+                modal_free(&mdd);
+            if (engine_validate_decompose(&vd, &mdd, &pb) != PH_OK)
+                die("the damped half car does not decompose");
+            reps++;
+        } while (now() - t0 < 0.5);
+        dec_time = (now() - t0) / reps;
+        if (mdd.damped->count != 4)
+            die("the damped half car has not 4 decaying modes");
+
+        t0 = now();
+        do {
+            for (int i = 0; i < 10000; i++) {
+                double b = 0.1 + 0.001 * (i % 1000);
+                double speed = 5.0 + 0.003 * (double)(i % 10000);
+
+                damping_coefficients(&mdd, &road, speed, b, d, NULL);
+                for (int k = 0; k < 8; k++)
+                    C[k] = cabs(d[k]);
+                sink += C[0];
+            }
+            devals += 10000;
+            dt = now() - t0;
+        } while (dt < 1.0);
+        drate = (double)devals / dt;
+
+        damping_coefficients(&mdd, &road, 10.0, 0.0, d, &t_free);
+        for (int i = 0; i < 8; i++)
+            dmax = fmax(dmax, cabs(d[i]));
+        {
+            static const double windows[] = {10, 6, 4, 3, 2};
+            static const double steps[] = {1000, 400, 200, 100, 50, 30};
+            double *K = assembled(&vd, false), *Cd = assembled(&vd, true);
+
+            for (size_t w = 0; w < 5; w++)
+                for (size_t s = 0; s < 6; s++) {
+                    struct oracle_vehicle ov = {4,    2,     vd.M, K,      vd.Sv,
+                                                vd.Kint, vd.l, Cd, vd.Cint};
+                    struct oracle_options opt = {windows[w], 0.0};
+                    double err = 0, t;
+
+                    opt.max_step =
+                        2 * M_PI / mdd.omega[mdd.n - 1] / steps[s];
+                    t = now();
+                    if (oracle_fit_decaying(&ov, &oi, 1, 10.0,
+                                            mdd.damped->lambda, 4, t_free,
+                                            &opt, dco, NULL) != 0)
+                        continue;
+                    t = now() - t;
+                    for (int i = 0; i < 8; i++)
+                        err = fmax(err, cabs(dco[i] - d[i]) / dmax);
+                    if (err <= 1e-6 && (dorc < 0 || t < dorc)) {
+                        dorc = t;
+                        dorc_err = err;
+                        dorc_window = windows[w];
+                        dorc_steps = steps[s];
+                    }
+                }
+            free(K);
+            free(Cd);
+        }
+        if (dorc < 0)
+            die("no oracle setting reached 1e-6 on the damped half car");
+        bench_history(&vd, &mdd, &road, &oi, 10.0, &hd);
+        bench_history(&v, &md, &road, &oi, 10.0, &hu);
+
+        printf("damped half car (front c_s 1.5e5, c_t 1e4; rear 0.8e5, 3e3 N "
+               "s/m), the same pothole and speed\n\n");
+        printf("| measure | value |\n|---|---|\n");
+        printf("| exact damped decomposition (modes, dgeev of 8 x 8, V^-1) "
+               "| %.1f us |\n",
+               1e6 * dec_time);
+        printf("| damped (b, v) point evaluations per second | %.3g |\n",
+               drate);
+        printf("| oracle, the same decaying coefficients to 1e-6 (window %.0f "
+               "s, %.0f steps per period, error %.1e) | %.3f s |\n",
+               dorc_window, dorc_steps, dorc_err, dorc);
+        printf("| speed-up of one damped point evaluation over the oracle | "
+               "%.3g x |\n",
+               dorc * drate);
+        printf("| 10 s, 1 kHz history (10001 samples), damped: simulate | "
+               "%.2f ms |\n",
+               1e3 * hd.simulate_s);
+        printf("| the same from the oracle to 1e-6 of the peak (%.0f steps per "
+               "shortest scale, error %.1e) | %.3f s |\n",
+               hd.oracle_steps, hd.oracle_err, hd.oracle_s);
+        printf("| 10 s, 1 kHz history, undamped: simulate | %.2f ms |\n",
+               1e3 * hu.simulate_s);
+        printf("| the same from the oracle to 1e-6 of the peak (%.0f steps per "
+               "shortest period, error %.1e) | %.3f s |\n\n",
+               hu.oracle_steps, hu.oracle_err, hu.oracle_s);
+        modal_free(&mdd);
+        vehicle_free(&vd);
+    }
 
     machine(cpu, sizeof(cpu));
     printf("potholed bench: the paper's half car, cosine pothole a = 0.01 m, "

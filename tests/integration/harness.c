@@ -1297,5 +1297,6 @@ const struct hx_route HX_ROUTES[] = {
     {"/readyz", "GET, HEAD, OPTIONS"},
     {"/metrics", "GET, HEAD, OPTIONS"},
     {"/openapi.yaml", "GET, HEAD, OPTIONS"},
+    {"/simulate", "POST, OPTIONS"},
 };
 const size_t HX_NROUTES = sizeof(HX_ROUTES) / sizeof(HX_ROUTES[0]);

@@ -275,6 +275,8 @@ Test(http_smuggling, every_route_refuses_bad_framing, .fini = hx_cleanup,
         {"OPTIONS", "/metrics"},
         {"GET", "/openapi.yaml"},
         {"OPTIONS", "/openapi.yaml"},
+        {"POST", "/simulate"},
+        {"OPTIONS", "/simulate"},
     };
     struct hx_daemon d;
 

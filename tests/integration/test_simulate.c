@@ -1,0 +1,317 @@
+/*
+ * test_simulate: POST /simulate and damped vehicles through the real
+ * daemon (libcurl), so that the contract suite sees every status the
+ * route documents: 200 (a miss, a hit, by vehicle_id; damped and
+ * undamped), 400, 404 (unknown vehicle_id), 405, 413, 415 and 422 (too
+ * many samples, too much work, a bad member, an ill-conditioned vehicle);
+ * and damped vehicles on POST /vehicles, GET /vehicles/{id} and POST
+ * /coefficients.  Every answer is compared with the engine called in
+ * process on the same document.
+ */
+#include <criterion/criterion.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "harness.h"
+#include "potholed/codec.h"
+#include "potholed/engine.h"
+
+/* The paper's quarter car with dampers. */
+static json_t *damped_quarter_car(void)
+{
+    json_t *v = hx_quarter_car(36000, 4000, 8e6, 2.4e7);
+
+    json_object_set_new(v, "suspension_damping", json_real(3e5));
+    json_object_set_new(v, "tire_damping", json_real(2e4));
+    return v;
+}
+
+/* {"vehicle", "irregularity": a half sine, "speed", "duration",
+ * "sample_rate"}, vehicle stolen. */
+static json_t *sim_request(json_t *vehicle, double duration, double rate)
+{
+    json_t *doc = json_pack(
+        "{s:o, s:{s:s, s:f, s:f}, s:f, s:f, s:f}", "vehicle", vehicle,
+        "irregularity", "shape", "half_sine", "depth", -0.03, "width", 0.6,
+        "speed", 15.0, "duration", duration, "sample_rate", rate);
+
+    cr_assert_not_null(doc);
+    return doc;
+}
+
+/* The same document computed in process: its forces. */
+static void expect_simulate(const char *doc, struct ph_sim_result *res,
+                            char id[PH_VEHICLE_ID_LEN + 1])
+{
+    struct ph_limits lim;
+    struct ph_problem pb;
+    struct ph_request rq;
+    struct ph_modal md;
+
+    engine_default_limits(&lim);
+    error_problem_init(&pb);
+    cr_assert_eq(codec_decode_simulate(doc, strlen(doc), &lim, true, &rq, &pb),
+                 PH_OK, "%s", pb.detail);
+    cr_assert_eq(engine_decompose(&rq.vehicle, id, &md, &pb), PH_OK);
+    cr_assert_eq(engine_simulate(&md, &rq, &lim, res, &pb), PH_OK);
+    modal_free(&md);
+    engine_request_free(&rq);
+}
+
+/* The response's forces against the engine's, exactly (the same doubles
+ * printed in a form that reads back the same). */
+static void check_forces(const struct hx_resp *r,
+                         const struct ph_sim_result *want, const char *id)
+{
+    json_t *t = hx_member(r, "time"), *f = hx_member(r, "contact_forces");
+
+    cr_assert_str_eq(json_string_value(hx_member(r, "vehicle_id")), id);
+    cr_assert_eq(json_array_size(t), want->samples);
+    cr_assert_eq(json_array_size(f), want->m);
+    for (size_t p = 0; p < want->m; p++) {
+        json_t *fp = json_array_get(f, p);
+
+        cr_assert_eq(json_array_size(fp), want->samples);
+        for (size_t i = 0; i < want->samples; i++)
+            cr_assert_eq(json_number_value(json_array_get(fp, i)),
+                         want->force[p * want->samples + i],
+                         "contact %zu sample %zu", p, i);
+        cr_assert_eq(
+            json_number_value(json_array_get(hx_member(r, "peak_force"), p)),
+            want->peak_force[p]);
+        cr_assert_eq(
+            json_number_value(json_array_get(hx_member(r, "peak_time"), p)),
+            want->peak_time[p]);
+    }
+    for (size_t i = 0; i < want->samples; i++)
+        cr_assert_eq(json_number_value(json_array_get(t, i)), want->time[i]);
+}
+
+Test(http_simulate, damped_miss_then_hit_then_by_vehicle_id,
+     .fini = hx_cleanup, .timeout = 60)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    struct ph_sim_result want;
+    char id[PH_VEHICLE_ID_LEN + 1], *body, *by_id;
+    json_t *doc;
+
+    body = hx_dump_free(sim_request(damped_quarter_car(), 0.5, 997.0));
+    expect_simulate(body, &want, id);
+    hx_start(&d, NULL);
+    hx_post_json(&d, "/simulate", body, &r);
+    cr_assert_eq(r.status, 200, "%.300s", r.body);
+    cr_assert_str_eq(r.content_type, "application/json");
+    cr_assert_str_eq(json_string_value(hx_member(&r, "cache")), "miss");
+    check_forces(&r, &want, id);
+    hx_resp_free(&r);
+    hx_post_json(&d, "/simulate", body, &r);
+    cr_assert_eq(r.status, 200);
+    cr_assert_str_eq(json_string_value(hx_member(&r, "cache")), "hit");
+    check_forces(&r, &want, id);
+    hx_resp_free(&r);
+    doc = hx_parse(body);
+    json_object_del(doc, "vehicle");
+    json_object_set_new(doc, "vehicle_id", json_string(id));
+    by_id = hx_dump_free(doc);
+    hx_post_json(&d, "/simulate", by_id, &r);
+    cr_assert_eq(r.status, 200, "%.300s", r.body);
+    cr_assert_str_eq(json_string_value(hx_member(&r, "cache")), "hit");
+    check_forces(&r, &want, id);
+    hx_resp_free(&r);
+    cr_assert_eq(hx_scrape(&d, "potholed_requests_total{route=\"/simulate\","
+                               "status=\"200\"}"),
+                 3);
+    simulate_free(&want);
+    free(body);
+    free(by_id);
+    hx_stop(&d, 10.0);
+}
+
+Test(http_simulate, undamped_half_car, .fini = hx_cleanup, .timeout = 60)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    struct ph_sim_result want;
+    char id[PH_VEHICLE_ID_LEN + 1];
+    char *body = hx_dump_free(sim_request(hx_half_car(), 2.0, 500.0));
+
+    expect_simulate(body, &want, id);
+    hx_start(&d, NULL);
+    hx_post_json(&d, "/simulate", body, &r);
+    cr_assert_eq(r.status, 200, "%.300s", r.body);
+    check_forces(&r, &want, id);
+    cr_assert_eq(json_integer_value(hx_member(&r, "contacts")), 2);
+    hx_resp_free(&r);
+    simulate_free(&want);
+    free(body);
+    hx_stop(&d, 10.0);
+}
+
+Test(http_simulate, unknown_vehicle_id_is_404, .fini = hx_cleanup,
+     .timeout = 30)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    json_t *doc = sim_request(damped_quarter_car(), 1.0, 100.0);
+
+    json_object_del(doc, "vehicle");
+    json_object_set_new(doc, "vehicle_id",
+                        json_string("00000000000000000000000000000000000000"
+                                    "00000000000000000000000000"));
+    hx_start(&d, NULL);
+    {
+        char *body = hx_dump_free(doc);
+
+        hx_post_json(&d, "/simulate", body, &r);
+        hx_assert_problem(&r, 404, "unknown-vehicle");
+        hx_resp_free(&r);
+        free(body);
+    }
+    hx_stop(&d, 10.0);
+}
+
+Test(http_simulate, framing_and_media_errors, .fini = hx_cleanup,
+     .timeout = 30)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    char *body = hx_dump_free(sim_request(damped_quarter_car(), 1.0, 100.0));
+    struct hx_req text = {.method = "POST",
+                          .path = "/simulate",
+                          .headers = HX_FLAGS("Content-Type: text/plain"),
+                          .body = body,
+                          .len = strlen(body)};
+    struct hx_req get = {.method = "GET", .path = "/simulate"};
+    char big[3000];
+
+    hx_start(&d, HX_FLAGS("--max-body-bytes", "2048"));
+    hx_post_json(&d, "/simulate", "{\"vehicle\": ", &r);
+    hx_assert_problem(&r, 400, "malformed-json");
+    hx_resp_free(&r);
+    hx_do(&d, &text, &r);
+    hx_assert_problem(&r, 415, "unsupported-media-type");
+    hx_resp_free(&r);
+    hx_do(&d, &get, &r);
+    hx_assert_problem(&r, 405, "method-not-allowed");
+    cr_assert_str_eq(hx_header(&r, "Allow"), "POST, OPTIONS");
+    hx_resp_free(&r);
+    memset(big, ' ', sizeof(big) - 1);
+    big[sizeof(big) - 1] = '\0';
+    memcpy(big, body, strlen(body));
+    hx_post_json(&d, "/simulate", big, &r);
+    hx_assert_problem(&r, 413, "body-too-large");
+    hx_resp_free(&r);
+    free(body);
+    hx_stop(&d, 10.0);
+}
+
+/* The pointer of the first error of problem r. */
+static const char *first_pointer(const struct hx_resp *r)
+{
+    json_t *e = json_array_get(hx_member(r, "errors"), 0);
+
+    return json_string_value(json_object_get(e, "pointer"));
+}
+
+Test(http_simulate, refusals_are_422_before_any_work, .fini = hx_cleanup,
+     .timeout = 30)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    char *many = hx_dump_free(sim_request(hx_half_car(), 1000.0, 1000.0));
+    char *bad = hx_dump_free(sim_request(damped_quarter_car(), -1.0, 100.0));
+    char *work = hx_dump_free(sim_request(damped_quarter_car(), 10.0, 1e4));
+    /* One DOF, m = 1, k = 4, c = 4: critically damped. */
+    json_t *crit = json_pack(
+        "{s:s, s:[[f]], s:[[f]], s:[[f]], s:[[f]], s:[f], s:[[f]]}", "model",
+        "matrices", "mass", 1.0, "free_stiffness", 0.0, "sensor", 1.0,
+        "contact_stiffness", 4.0, "contact_positions", 0.0, "contact_damping",
+        4.0);
+    char *critical = hx_dump_free(sim_request(crit, 1.0, 100.0));
+
+    hx_start(&d, HX_FLAGS("--max-work", "1e6"));
+    /* 1000 s x 1000 Hz x 2 contacts: 2e6 numbers. */
+    hx_post_json(&d, "/simulate", many, &r);
+    hx_assert_problem(&r, 422, "limit-exceeded");
+    cr_assert_str_eq(first_pointer(&r), "/sample_rate");
+    hx_resp_free(&r);
+    hx_post_json(&d, "/simulate", bad, &r);
+    hx_assert_problem(&r, 422, "invalid-request");
+    cr_assert_str_eq(first_pointer(&r), "/duration");
+    hx_resp_free(&r);
+    /* 1e5 samples x (4 modes x 3 + 1): 1.3e6, over --max-work 1e6. */
+    hx_post_json(&d, "/simulate", work, &r);
+    hx_assert_problem(&r, 422, "limit-exceeded");
+    hx_resp_free(&r);
+    cr_assert_eq(hx_scrape(&d, "potholed_cache_entries"), 0,
+                 "refused before any decomposition");
+    hx_post_json(&d, "/simulate", critical, &r);
+    hx_assert_problem(&r, 422, "ill-conditioned");
+    cr_assert_str_eq(first_pointer(&r), "/vehicle");
+    hx_resp_free(&r);
+    free(many);
+    free(bad);
+    free(work);
+    free(critical);
+    hx_stop(&d, 10.0);
+}
+
+/* A damped vehicle through POST /vehicles, GET /vehicles/{id} and POST
+ * /coefficients by its id: its damped members and decaying harmonics, the
+ * same as the engine's in process. */
+Test(http_simulate, damped_vehicle_documents_and_coefficients,
+     .fini = hx_cleanup, .timeout = 30)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    struct hx_expect ex;
+    char *vdoc = hx_dump_free(hx_vehicle_doc(damped_quarter_car()));
+    json_t *req = hx_request(damped_quarter_car(), 0.01, 1.2, 20);
+    char *full, *by_id, path[128], why[256];
+    const char *id;
+
+    json_object_set_new(req, "curves",
+                        json_pack("{s:{s:f, s:f, s:i}, s:{s:f, s:f, s:i}}",
+                                  "b_over_v", "min", 0.02, "max", 0.2,
+                                  "points", 4, "speed", "min", 5.0, "max",
+                                  30.0, "points", 4));
+    full = hx_dump(req);
+    hx_expect_compute(full, &ex);
+    hx_start(&d, NULL);
+    hx_post_json(&d, "/vehicles", vdoc, &r);
+    cr_assert_eq(r.status, 201, "%.300s", r.body);
+    id = json_string_value(hx_member(&r, "vehicle_id"));
+    cr_assert_str_eq(id, ex.vehicle_id);
+    cr_assert_str_eq(json_string_value(hx_member(&r, "damping_method")),
+                     "exact");
+    cr_assert_eq(json_array_size(hx_member(&r, "damped_modes")), 2);
+    snprintf(path, sizeof(path), "/vehicles/%s", id);
+    hx_resp_free(&r);
+    hx_get(&d, path, &r);
+    cr_assert_eq(r.status, 200);
+    cr_assert_eq(json_array_size(hx_member(&r, "damped_modes")), 2);
+    hx_resp_free(&r);
+    json_object_del(req, "vehicle");
+    json_object_set_new(req, "vehicle_id", json_string(ex.vehicle_id));
+    by_id = hx_dump_free(req);
+    hx_post_json(&d, "/coefficients", by_id, &r);
+    cr_assert_eq(r.status, 200, "%.300s", r.body);
+    cr_assert(hx_expect_check(&ex, r.json, 0.0, why, sizeof(why)), "%s", why);
+    {
+        json_t *h = json_array_get(hx_member(&r, "harmonics"), 0);
+
+        cr_assert_gt(json_number_value(json_object_get(h, "decay_rate")), 0);
+        cr_assert(json_is_null(json_object_get(h, "phi")));
+        cr_assert(json_is_null(
+            json_object_get(hx_member(&r, "curves"), "alpha")));
+    }
+    hx_resp_free(&r);
+    hx_expect_free(&ex);
+    free(vdoc);
+    free(full);
+    free(by_id);
+    hx_stop(&d, 10.0);
+}
