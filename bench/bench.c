@@ -90,9 +90,9 @@ static double *assembled(const struct ph_vehicle *v, bool damping)
 }
 
 struct history_bench {
-    double simulate_s; /* one simulate_run                         */
-    double oracle_s;   /* oracle_forces, cheapest step to 1e-6      */
-    double oracle_err; /* its error, relative to the peak           */
+    double simulate_s;   /* one simulate_run                         */
+    double oracle_s;     /* oracle_forces, cheapest step to 1e-6      */
+    double oracle_err;   /* its error, relative to the peak           */
     double oracle_steps; /* its steps per shortest scale            */
 };
 
@@ -110,22 +110,28 @@ static void bench_history(const struct ph_vehicle *v, const struct ph_modal *md,
     struct ph_sim_query q = {speed, 10.0, 1000.0};
     struct ph_sim_result res;
     struct ph_problem pb;
-    double *K = assembled(v, false), *C = vehicle_is_damped(v) ? assembled(v, true) : NULL;
+    double *K = assembled(v, false),
+           *C = vehicle_is_damped(v) ? assembled(v, true) : NULL;
     double t0, scale, wmax = md->omega[md->n - 1];
     double *of;
     size_t N, m = md->m;
     int reps = 0;
 
     error_problem_init(&pb);
+    /* The fastest of the runs in 0.5 s: on a shared machine the mean
+     * measures the neighbours as much as the code. */
+    out->simulate_s = INFINITY;
     t0 = now();
     do {
+        double t = now();
+
         if (reps > 0)
             simulate_free(&res);
         if (simulate_run(md, road, &q, &res, &pb) != PH_OK)
             die("simulate");
+        out->simulate_s = fmin(out->simulate_s, now() - t);
         reps++;
     } while (now() - t0 < 0.5);
-    out->simulate_s = (now() - t0) / reps;
     N = res.samples;
     of = malloc(N * m * sizeof(double));
     if (of == NULL)
@@ -134,11 +140,12 @@ static void bench_history(const struct ph_vehicle *v, const struct ph_modal *md,
     scale = 2 * M_PI / wmax;
     if (md->damped != NULL)
         for (size_t k = 0; k < md->damped->count; k++)
-            scale = fmin(scale, 1.0 / fmax(-creal(md->damped->lambda[k]), 1e-300));
+            scale =
+                fmin(scale, 1.0 / fmax(-creal(md->damped->lambda[k]), 1e-300));
     out->oracle_s = -1;
     for (size_t s = 0; s < sizeof(steps) / sizeof(steps[0]); s++) {
-        struct oracle_vehicle ov = {v->n, v->m, v->M, K, v->Sv, v->Kint, v->l,
-                                    C, C ? v->Cint : NULL};
+        struct oracle_vehicle ov = {
+            v->n, v->m, v->M, K, v->Sv, v->Kint, v->l, C, C ? v->Cint : NULL};
         double err = 0, peak = 0, t;
 
         t = now();
@@ -248,7 +255,8 @@ int main(void)
             cmax = fmax(cmax, cabs(c[i]));
         for (size_t w = 0; w < 5; w++)
             for (size_t s = 0; s < 6; s++) {
-                struct oracle_vehicle ov = {4, 2, v.M, K, v.Sv, v.Kint, v.l, NULL, NULL};
+                struct oracle_vehicle ov = {4,      2,   v.M,  K,   v.Sv,
+                                            v.Kint, v.l, NULL, NULL};
                 struct oracle_irregularity oi = {
                     ORACLE_COSINE, 0.01, 1.0, 0.0, 0, NULL, NULL};
                 struct oracle_options opt = {windows[w], 0.0};
@@ -281,8 +289,8 @@ int main(void)
         const struct ph_axle_damping dm[2] = {{1.5e5, 1e4}, {0.8e5, 3e3}};
         struct ph_vehicle vd;
         struct ph_modal mdd;
-        struct oracle_irregularity oi = {ORACLE_COSINE, 0.01, 1.0, 0.0,
-                                         0,             NULL, NULL};
+        struct oracle_irregularity oi = {ORACLE_COSINE, 0.01, 1.0, 0.0, 0,
+                                         NULL,          NULL};
         double complex d[8], dco[8];
         double dmax = 0, dec_time, drate, dorc = -1, dorc_err = -1;
         double dorc_window = 0, dorc_steps = 0;
@@ -293,15 +301,18 @@ int main(void)
         if (vehicle_rigid_body_damped(36000, 144000, ax, dm, 2, &vl, &vd,
                                       &pb) != PH_OK)
             die("the damped half car");
+        dec_time = INFINITY;
         t0 = now();
         do {
+            double t = now();
+
             if (reps > 0)
                 modal_free(&mdd);
             if (engine_validate_decompose(&vd, &mdd, &pb) != PH_OK)
                 die("the damped half car does not decompose");
+            dec_time = fmin(dec_time, now() - t);
             reps++;
         } while (now() - t0 < 0.5);
-        dec_time = (now() - t0) / reps;
         if (mdd.damped->count != 4)
             die("the damped half car has not 4 decaying modes");
 
@@ -331,17 +342,16 @@ int main(void)
 
             for (size_t w = 0; w < 5; w++)
                 for (size_t s = 0; s < 6; s++) {
-                    struct oracle_vehicle ov = {4,    2,     vd.M, K,      vd.Sv,
-                                                vd.Kint, vd.l, Cd, vd.Cint};
+                    struct oracle_vehicle ov = {
+                        4, 2, vd.M, K, vd.Sv, vd.Kint, vd.l, Cd, vd.Cint};
                     struct oracle_options opt = {windows[w], 0.0};
                     double err = 0, t;
 
-                    opt.max_step =
-                        2 * M_PI / mdd.omega[mdd.n - 1] / steps[s];
+                    opt.max_step = 2 * M_PI / mdd.omega[mdd.n - 1] / steps[s];
                     t = now();
                     if (oracle_fit_decaying(&ov, &oi, 1, 10.0,
-                                            mdd.damped->lambda, 4, t_free,
-                                            &opt, dco, NULL) != 0)
+                                            mdd.damped->lambda, 4, t_free, &opt,
+                                            dco, NULL) != 0)
                         continue;
                     t = now() - t;
                     for (int i = 0; i < 8; i++)
@@ -364,8 +374,8 @@ int main(void)
         printf("damped half car (front c_s 1.5e5, c_t 1e4; rear 0.8e5, 3e3 N "
                "s/m), the same pothole and speed\n\n");
         printf("| measure | value |\n|---|---|\n");
-        printf("| exact damped decomposition (modes, dgeev of 8 x 8, V^-1) "
-               "| %.1f us |\n",
+        printf("| exact damped decomposition (validation, modes, dgeev of 8 "
+               "x 8, V^-1; fastest run) | %.1f us |\n",
                1e6 * dec_time);
         printf("| damped (b, v) point evaluations per second | %.3g |\n",
                drate);
@@ -375,13 +385,14 @@ int main(void)
         printf("| speed-up of one damped point evaluation over the oracle | "
                "%.3g x |\n",
                dorc * drate);
-        printf("| 10 s, 1 kHz history (10001 samples), damped: simulate | "
-               "%.2f ms |\n",
+        printf("| 10 s, 1 kHz history (10001 samples), damped: simulate "
+               "(fastest run) | %.2f ms |\n",
                1e3 * hd.simulate_s);
         printf("| the same from the oracle to 1e-6 of the peak (%.0f steps per "
                "shortest scale, error %.1e) | %.3f s |\n",
                hd.oracle_steps, hd.oracle_err, hd.oracle_s);
-        printf("| 10 s, 1 kHz history, undamped: simulate | %.2f ms |\n",
+        printf("| 10 s, 1 kHz history, undamped: simulate (fastest run) | "
+               "%.2f ms |\n",
                1e3 * hu.simulate_s);
         printf("| the same from the oracle to 1e-6 of the peak (%.0f steps per "
                "shortest period, error %.1e) | %.3f s |\n\n",

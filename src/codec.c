@@ -302,8 +302,8 @@ static const char *const QUARTER_CAR[] = {"model",
                                           "tire_damping",
                                           "damping_method",
                                           NULL};
-static const char *const RIGID_BODY[] = {"model", "mass", "pitch_inertia",
-                                         "axles", "damping_method", NULL};
+static const char *const RIGID_BODY[] = {
+    "model", "mass", "pitch_inertia", "axles", "damping_method", NULL};
 static const char *const AXLE[] = {"position",
                                    "unsprung_mass",
                                    "suspension_stiffness",
@@ -887,11 +887,11 @@ ph_status codec_decode_request(const char *buf, size_t len,
     return PH_OK;
 }
 
-static const char *const SIMULATE[] = {"vehicle", "irregularity", "speed",
-                                       "duration", "sample_rate", NULL};
+static const char *const SIMULATE[] = {"vehicle",  "irregularity", "speed",
+                                       "duration", "sample_rate",  NULL};
 static const char *const SIMULATE_ID[] = {
-    "vehicle",  "vehicle_id",  "irregularity", "speed",
-    "duration", "sample_rate", NULL};
+    "vehicle",     "vehicle_id", "irregularity", "speed", "duration",
+    "sample_rate", NULL};
 
 /* A number member that must lie in (0, hi]. */
 static void positive_member(struct dec *d, json_t *root, const char *key,
@@ -903,8 +903,8 @@ static void positive_member(struct dec *d, json_t *root, const char *key,
         return;
     if (!(*out > 0 && *out <= hi)) {
         ptr_key(ptr, "", key);
-        error_fail(d->pb, PH_E_INVALID, ptr, "must be a number > 0 and <= %g %s",
-                   hi, unit);
+        error_fail(d->pb, PH_E_INVALID, ptr,
+                   "must be a number > 0 and <= %g %s", hi, unit);
     }
 }
 

@@ -61,8 +61,9 @@ static struct ph_damped *damped_alloc(size_t count, size_t m)
         damping_free(dd);
         return NULL;
     }
-    dd->bytes = sizeof(*dd) + count * (sizeof(double complex) + sizeof(double) +
-                                       3 * m * sizeof(double complex)) +
+    dd->bytes = sizeof(*dd) +
+                count * (sizeof(double complex) + sizeof(double) +
+                         3 * m * sizeof(double complex)) +
                 m * m * sizeof(double);
     return dd;
 }
@@ -187,10 +188,11 @@ static double nonproportionality(const struct modal_inputs *in)
         return 0.0;
     for (size_t j = 0; j < n; j++)
         for (size_t k = j + 1; k < n; k++) {
-            double den = sqrt(fmax(in->D[j * n + j], 0.0) *
-                              fmax(in->D[k * n + k], 0.0));
+            double den =
+                sqrt(fmax(in->D[j * n + j], 0.0) * fmax(in->D[k * n + k], 0.0));
 
-            r = fmax(r, fabs(in->D[j * n + k]) / fmax(den, NONPROP_FLOOR * dmax));
+            r = fmax(r,
+                     fabs(in->D[j * n + k]) / fmax(den, NONPROP_FLOOR * dmax));
         }
     return r;
 }
@@ -335,7 +337,8 @@ static ph_status exact_method(const struct ph_modal *md,
     size_t n = md->n, m = md->m, N = 2 * n, count = 0;
     lapack_int ln = (lapack_int)N, info, *ipiv = NULL;
     double *Q = calloc(N * N, sizeof(double)), *wr = malloc(N * sizeof(double));
-    double *wi = malloc(N * sizeof(double)), *vr = malloc(N * N * sizeof(double));
+    double *wi = malloc(N * sizeof(double)),
+           *vr = malloc(N * N * sizeof(double));
     double complex *V = malloc(N * N * sizeof(*V));
     double complex *X = calloc(N * 2 * m, sizeof(*X));
     double complex *lambda = malloc(N * sizeof(*lambda));
@@ -348,8 +351,8 @@ static ph_status exact_method(const struct ph_modal *md,
     ph_status st = PH_OK;
 
     ipiv = malloc(N * sizeof(*ipiv));
-    if (!Q || !wr || !wi || !vr || !V || !X || !lambda || !mult || !gv ||
-        !wk || !wc || !ipiv || !col) {
+    if (!Q || !wr || !wi || !vr || !V || !X || !lambda || !mult || !gv || !wk ||
+        !wc || !ipiv || !col) {
         st = error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
         goto done;
     }
@@ -447,8 +450,8 @@ static ph_status exact_method(const struct ph_modal *md,
             X[(n + j) + s * N] = in->BK[j * m + s];
             X[(n + j) + (m + s) * N] = in->BC[j * m + s];
         }
-    info = LAPACKE_zgetrs(LAPACK_COL_MAJOR, 'N', ln, (lapack_int)(2 * m), V,
-                          ln, ipiv, X, ln);
+    info = LAPACKE_zgetrs(LAPACK_COL_MAJOR, 'N', ln, (lapack_int)(2 * m), V, ln,
+                          ipiv, X, ln);
     if (info != 0) {
         st = error_fail(pb, PH_E_INTERNAL, NULL, "zgetrs failed (info %d)",
                         (int)info);
@@ -583,9 +586,9 @@ static double road_extent(const struct ph_road *road, double width)
     return road->extent;
 }
 
-void damping_coefficients(const struct ph_modal *md,
-                          const struct ph_road *road, double v, double width,
-                          double complex *d, double *t_free)
+void damping_coefficients(const struct ph_modal *md, const struct ph_road *road,
+                          double v, double width, double complex *d,
+                          double *t_free)
 {
     const struct ph_damped *dd = md->damped;
     size_t m = md->m;

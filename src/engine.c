@@ -234,8 +234,7 @@ static ph_status check_simulate(size_t modes, size_t m, double decompose,
     work = simulate_cost(modes, m, &req->road, N) + decompose;
     if (work > lim->max_work)
         return too_much_work(work, lim,
-                             "ask for fewer samples or a shorter profile",
-                             pb);
+                             "ask for fewer samples or a shorter profile", pb);
     return PH_OK;
 }
 

@@ -250,8 +250,8 @@ static int cmd_simulate(int argc, char **argv)
     free(buf);
     if (status != PH_OK)
         return refuse(&pb);
-    if (engine_check_simulate(req.vehicle.n, req.vehicle.m, &req,
-                              &cfg.limits, &pb) != PH_OK ||
+    if (engine_check_simulate(req.vehicle.n, req.vehicle.m, &req, &cfg.limits,
+                              &pb) != PH_OK ||
         engine_decompose(&req.vehicle, id, &md, &pb) != PH_OK) {
         engine_request_free(&req);
         return refuse(&pb);

@@ -62,9 +62,8 @@ static ph_status modal_alloc(struct ph_modal *md, size_t n, size_t m,
         modal_free(md);
         return PH_E_NOMEM;
     }
-    md->bytes =
-        sizeof(*md) + sizeof(double) * (4 * n + n * n + 2 * n * m + m + m * m +
-                                        (with_static ? m : 0));
+    md->bytes = sizeof(*md) + sizeof(double) * (4 * n + n * n + 2 * n * m + m +
+                                                m * m + (with_static ? m : 0));
     return PH_OK;
 }
 

@@ -25,9 +25,9 @@ enum piece_kind { PIECE_LINEAR, PIECE_SINUSOID };
 struct piece {
     double t0, t1;
     enum piece_kind kind;
-    double u0, g;      /* linear                       */
-    double c0, W;      /* sinusoid                     */
-    double complex A;  /* sinusoid, at t0              */
+    double u0, g;     /* linear                       */
+    double c0, W;     /* sinusoid                     */
+    double complex A; /* sinusoid, at t0              */
 };
 
 struct contact_input {
@@ -144,8 +144,7 @@ static bool contact_pieces(const struct ph_road *road, double v, double lag,
 }
 
 /* u(t) and u'(t) of one piece, t in [t0, t1]. */
-static void piece_value(const struct piece *pc, double t, double *u,
-                        double *du)
+static void piece_value(const struct piece *pc, double t, double *u, double *du)
 {
     if (pc->kind == PIECE_LINEAR) {
         *u = pc->u0 + pc->g * (t - pc->t0);
@@ -215,9 +214,9 @@ static double complex sinusoid_integral(double complex l, double W, double h,
 struct term {
     size_t s;
     enum piece_kind kind;
-    double ua, g;            /* linear: u at t_a, slope          */
-    double c0, W;            /* sinusoid                         */
-    double complex A;        /* sinusoid: amplitude at t_a       */
+    double ua, g;     /* linear: u at t_a, slope          */
+    double c0, W;     /* sinusoid                         */
+    double complex A; /* sinusoid: amplitude at t_a       */
 };
 
 /*

@@ -114,17 +114,15 @@ ph_status vehicle_quarter_car(double sprung_mass, double unsprung_mass,
                               struct ph_problem *pb)
 {
     return vehicle_quarter_car_damped(sprung_mass, unsprung_mass,
-                                      suspension_stiffness, tire_stiffness,
-                                      0.0, 0.0, out, pb);
+                                      suspension_stiffness, tire_stiffness, 0.0,
+                                      0.0, out, pb);
 }
 
-ph_status vehicle_quarter_car_damped(double sprung_mass, double unsprung_mass,
-                                     double suspension_stiffness,
-                                     double tire_stiffness,
-                                     double suspension_damping,
-                                     double tire_damping,
-                                     struct ph_vehicle *out,
-                                     struct ph_problem *pb)
+ph_status
+vehicle_quarter_car_damped(double sprung_mass, double unsprung_mass,
+                           double suspension_stiffness, double tire_stiffness,
+                           double suspension_damping, double tire_damping,
+                           struct ph_vehicle *out, struct ph_problem *pb)
 {
     bool ok = true;
     struct ph_vehicle v;
@@ -218,8 +216,8 @@ ph_status vehicle_rigid_body_damped(double mass, double pitch_inertia,
         snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/tire_stiffness", i);
         ok &= positive(pb, ptr, axles[i].tire_stiffness);
         if (damping != NULL) {
-            snprintf(ptr, sizeof(ptr),
-                     "/vehicle/axles/%zu/suspension_damping", i);
+            snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/suspension_damping",
+                     i);
             ok &= non_negative(pb, ptr, damping[i].suspension);
             snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/tire_damping", i);
             ok &= non_negative(pb, ptr, damping[i].tire);
@@ -337,7 +335,8 @@ static bool all_finite(const double *a, size_t count)
 static ph_status semidefinite(const double *a, size_t n, const char *ptr,
                               const char *what, struct ph_problem *pb)
 {
-    double *w = malloc(n * n * sizeof(double)), *ev = malloc(n * sizeof(double));
+    double *w = malloc(n * n * sizeof(double)),
+           *ev = malloc(n * sizeof(double));
     lapack_int info;
     double lo, hi;
 

@@ -115,9 +115,9 @@ void damping_free(struct ph_damped *dd);
  * so that no exponential grows.  width as coefficients_modal.  No
  * allocation; writes *t_free when not NULL.
  */
-void damping_coefficients(const struct ph_modal *md,
-                          const struct ph_road *road, double v, double width,
-                          double complex *d, double *t_free);
+void damping_coefficients(const struct ph_modal *md, const struct ph_road *road,
+                          double v, double width, double complex *d,
+                          double *t_free);
 
 /* Cost of damping_decompose for n DOFs, in the units of --max-work (one
  * complex exponential): dgeev of 2n x 2n takes about (2n)^3 of them. */

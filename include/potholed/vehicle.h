@@ -109,13 +109,11 @@ ph_status vehicle_quarter_car(double sprung_mass, double unsprung_mass,
  * and a tyre damper c_t (Cint = [c_t]), both N s/m, finite and >= 0; zero
  * for both gives the undamped vehicle of vehicle_quarter_car.
  */
-ph_status vehicle_quarter_car_damped(double sprung_mass, double unsprung_mass,
-                                     double suspension_stiffness,
-                                     double tire_stiffness,
-                                     double suspension_damping,
-                                     double tire_damping,
-                                     struct ph_vehicle *out,
-                                     struct ph_problem *pb);
+ph_status
+vehicle_quarter_car_damped(double sprung_mass, double unsprung_mass,
+                           double suspension_stiffness, double tire_stiffness,
+                           double suspension_damping, double tire_damping,
+                           struct ph_vehicle *out, struct ph_problem *pb);
 ph_status vehicle_rigid_body(double mass, double pitch_inertia,
                              const struct ph_axle *axles, size_t naxles,
                              const struct ph_vehicle_limits *lim,

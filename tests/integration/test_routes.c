@@ -629,10 +629,9 @@ Test(http_routes, known_route_with_another_method_is_405_with_allow,
         const char *method;
         size_t route;
     } CASES[] = {
-        {"GET", 0},   {"PUT", 0},    {"DELETE", 1}, {"GET", 1},
-        {"PUT", 2},   {"POST", 2},   {"DELETE", 2}, {"POST", 3},
-        {"PATCH", 4}, {"DELETE", 5}, {"POST", 6},  {"GET", 7},
-        {"PUT", 7},
+        {"GET", 0},  {"PUT", 0},    {"DELETE", 1}, {"GET", 1},   {"PUT", 2},
+        {"POST", 2}, {"DELETE", 2}, {"POST", 3},   {"PATCH", 4}, {"DELETE", 5},
+        {"POST", 6}, {"GET", 7},    {"PUT", 7},
     };
     struct hx_daemon d;
     struct hx_resp r;

@@ -32,10 +32,10 @@ static json_t *damped_quarter_car(void)
  * "sample_rate"}, vehicle stolen. */
 static json_t *sim_request(json_t *vehicle, double duration, double rate)
 {
-    json_t *doc = json_pack(
-        "{s:o, s:{s:s, s:f, s:f}, s:f, s:f, s:f}", "vehicle", vehicle,
-        "irregularity", "shape", "half_sine", "depth", -0.03, "width", 0.6,
-        "speed", 15.0, "duration", duration, "sample_rate", rate);
+    json_t *doc = json_pack("{s:o, s:{s:s, s:f, s:f}, s:f, s:f, s:f}",
+                            "vehicle", vehicle, "irregularity", "shape",
+                            "half_sine", "depth", -0.03, "width", 0.6, "speed",
+                            15.0, "duration", duration, "sample_rate", rate);
 
     cr_assert_not_null(doc);
     return doc;
@@ -89,8 +89,8 @@ static void check_forces(const struct hx_resp *r,
         cr_assert_eq(json_number_value(json_array_get(t, i)), want->time[i]);
 }
 
-Test(http_simulate, damped_miss_then_hit_then_by_vehicle_id,
-     .fini = hx_cleanup, .timeout = 60)
+Test(http_simulate, damped_miss_then_hit_then_by_vehicle_id, .fini = hx_cleanup,
+     .timeout = 60)
 {
     struct hx_daemon d;
     struct hx_resp r;
@@ -173,8 +173,7 @@ Test(http_simulate, unknown_vehicle_id_is_404, .fini = hx_cleanup,
     hx_stop(&d, 10.0);
 }
 
-Test(http_simulate, framing_and_media_errors, .fini = hx_cleanup,
-     .timeout = 30)
+Test(http_simulate, framing_and_media_errors, .fini = hx_cleanup, .timeout = 30)
 {
     struct hx_daemon d;
     struct hx_resp r;
@@ -225,11 +224,11 @@ Test(http_simulate, refusals_are_422_before_any_work, .fini = hx_cleanup,
     char *bad = hx_dump_free(sim_request(damped_quarter_car(), -1.0, 100.0));
     char *work = hx_dump_free(sim_request(damped_quarter_car(), 10.0, 1e4));
     /* One DOF, m = 1, k = 4, c = 4: critically damped. */
-    json_t *crit = json_pack(
-        "{s:s, s:[[f]], s:[[f]], s:[[f]], s:[[f]], s:[f], s:[[f]]}", "model",
-        "matrices", "mass", 1.0, "free_stiffness", 0.0, "sensor", 1.0,
-        "contact_stiffness", 4.0, "contact_positions", 0.0, "contact_damping",
-        4.0);
+    json_t *crit =
+        json_pack("{s:s, s:[[f]], s:[[f]], s:[[f]], s:[[f]], s:[f], s:[[f]]}",
+                  "model", "matrices", "mass", 1.0, "free_stiffness", 0.0,
+                  "sensor", 1.0, "contact_stiffness", 4.0, "contact_positions",
+                  0.0, "contact_damping", 4.0);
     char *critical = hx_dump_free(sim_request(crit, 1.0, 100.0));
 
     hx_start(&d, HX_FLAGS("--max-work", "1e6"));
@@ -275,9 +274,9 @@ Test(http_simulate, damped_vehicle_documents_and_coefficients,
 
     json_object_set_new(req, "curves",
                         json_pack("{s:{s:f, s:f, s:i}, s:{s:f, s:f, s:i}}",
-                                  "b_over_v", "min", 0.02, "max", 0.2,
-                                  "points", 4, "speed", "min", 5.0, "max",
-                                  30.0, "points", 4));
+                                  "b_over_v", "min", 0.02, "max", 0.2, "points",
+                                  4, "speed", "min", 5.0, "max", 30.0, "points",
+                                  4));
     full = hx_dump(req);
     hx_expect_compute(full, &ex);
     hx_start(&d, NULL);
@@ -305,8 +304,8 @@ Test(http_simulate, damped_vehicle_documents_and_coefficients,
 
         cr_assert_gt(json_number_value(json_object_get(h, "decay_rate")), 0);
         cr_assert(json_is_null(json_object_get(h, "phi")));
-        cr_assert(json_is_null(
-            json_object_get(hx_member(&r, "curves"), "alpha")));
+        cr_assert(
+            json_is_null(json_object_get(hx_member(&r, "curves"), "alpha")));
     }
     hx_resp_free(&r);
     hx_expect_free(&ex);

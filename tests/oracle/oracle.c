@@ -236,11 +236,11 @@ static void input(const struct system *sys, double t, double tref, double *u,
 
     for (s = 0; s < m; s++) {
         u[s] = road(sys->irr, sys->nirr, sys->speed * t - sys->l[s]);
-        du[s] = sys->E == NULL ? 0.0
-                               : sys->speed *
-                                     road_slope(sys->irr, sys->nirr,
-                                                sys->speed * t - sys->l[s],
-                                                sys->speed * tref - sys->l[s]);
+        du[s] = sys->E == NULL
+                    ? 0.0
+                    : sys->speed * road_slope(sys->irr, sys->nirr,
+                                              sys->speed * t - sys->l[s],
+                                              sys->speed * tref - sys->l[s]);
     }
     for (i = 0; i < sys->n; i++) {
         double acc = 0.0;
@@ -270,9 +270,10 @@ static void forces_at(const struct system *sys, const double *x, double t,
             accv += sys->Sv[q * n + i] * x[n + i];
         }
         d[q] = acc - road(sys->irr, sys->nirr, xq);
-        dv[q] = sys->Cint == NULL
-                    ? 0.0
-                    : accv - sys->speed * road_slope(sys->irr, sys->nirr, xq, xq);
+        dv[q] =
+            sys->Cint == NULL
+                ? 0.0
+                : accv - sys->speed * road_slope(sys->irr, sys->nirr, xq, xq);
     }
     for (p = 0; p < m; p++) {
         double acc = 0.0;
@@ -857,10 +858,9 @@ static void decaying_basis(double complex lambda, double tau, double *c0,
 
 int oracle_fit_decaying(const struct oracle_vehicle *veh,
                         const struct oracle_irregularity *irr, size_t nirr,
-                        double speed, const double complex *lambda,
-                        size_t nlam, double t_free,
-                        const struct oracle_options *opt, double complex *c,
-                        double *residual)
+                        double speed, const double complex *lambda, size_t nlam,
+                        double t_free, const struct oracle_options *opt,
+                        double complex *c, double *residual)
 {
     struct system sys;
     double *brk = NULL, *ts = NULL, *fs = NULL, *a = NULL, *b = NULL;
@@ -973,10 +973,9 @@ int oracle_fit_decaying(const struct oracle_vehicle *veh,
     }
     for (j = 0; j < nlam; j++)
         for (p = 0; p < m; p++)
-            c[j * m + p] = b[p * ns + col[j]] +
-                           (cimag(lambda[j]) > 0.0
-                                ? I * b[p * ns + col[j] + 1]
-                                : 0.0);
+            c[j * m + p] =
+                b[p * ns + col[j]] +
+                (cimag(lambda[j]) > 0.0 ? I * b[p * ns + col[j] + 1] : 0.0);
     if (residual)
         *residual = fpeak > 0.0 ? rmax / fpeak : (rmax > 0.0 ? INFINITY : 0.0);
     ret = 0;

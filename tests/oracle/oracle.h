@@ -94,10 +94,9 @@ int oracle_fit(const struct oracle_vehicle *veh,
  */
 int oracle_fit_decaying(const struct oracle_vehicle *veh,
                         const struct oracle_irregularity *irr, size_t nirr,
-                        double speed, const double complex *lambda,
-                        size_t nlam, double t_free,
-                        const struct oracle_options *opt, double complex *c,
-                        double *residual);
+                        double speed, const double complex *lambda, size_t nlam,
+                        double t_free, const struct oracle_options *opt,
+                        double complex *c, double *residual);
 
 /*
  * The contact forces F_c(t) at the sample times t[0..nt-1] (ascending,

@@ -193,9 +193,9 @@ void fx_damped_quarter_car(struct ph_vehicle *v)
     struct ph_problem pb;
 
     error_problem_init(&pb);
-    cr_assert_eq(vehicle_quarter_car_damped(36000, 4000, 8e6, 2.4e7, 3e5, 2e4,
-                                            v, &pb),
-                 PH_OK, "%s", pb.detail);
+    cr_assert_eq(
+        vehicle_quarter_car_damped(36000, 4000, 8e6, 2.4e7, 3e5, 2e4, v, &pb),
+        PH_OK, "%s", pb.detail);
 }
 
 void fx_damped_half_car(struct ph_vehicle *v)
@@ -209,9 +209,9 @@ void fx_damped_half_car(struct ph_vehicle *v)
     struct ph_problem pb;
 
     error_problem_init(&pb);
-    cr_assert_eq(vehicle_rigid_body_damped(36000, 144000, ax, dm, 2, &lim, v,
-                                           &pb),
-                 PH_OK, "%s", pb.detail);
+    cr_assert_eq(
+        vehicle_rigid_body_damped(36000, 144000, ax, dm, 2, &lim, v, &pb),
+        PH_OK, "%s", pb.detail);
 }
 
 void fx_damped_matrices8(struct ph_vehicle *v)
@@ -267,8 +267,7 @@ void fx_decompose(const struct ph_vehicle *v, struct ph_modal *md)
     struct ph_problem pb;
 
     error_problem_init(&pb);
-    cr_assert_eq(engine_validate_decompose(v, md, &pb), PH_OK, "%s",
-                 pb.detail);
+    cr_assert_eq(engine_validate_decompose(v, md, &pb), PH_OK, "%s", pb.detail);
 }
 
 double *fx_supported(const struct ph_vehicle *v, bool damping)

@@ -1523,3 +1523,127 @@ Test(cli, out_of_memory_is_a_500)
     free(s);
     json_decref(req);
 }
+
+/* ---- damped vehicles and potholed simulate ----------------------------- */
+
+/* The engine's own time history of a simulate document. */
+static void simulate_in_process(const char *doc, size_t len,
+                                struct ph_sim_result *res)
+{
+    struct ph_limits lim;
+    struct ph_problem pb;
+    struct ph_request rq;
+    struct ph_modal md;
+    char id[PH_VEHICLE_ID_LEN + 1];
+
+    engine_default_limits(&lim);
+    error_problem_init(&pb);
+    cr_assert_eq(codec_decode_simulate(doc, len, &lim, false, &rq, &pb), PH_OK,
+                 "%s", pb.detail);
+    cr_assert_eq(engine_decompose(&rq.vehicle, id, &md, &pb), PH_OK);
+    cr_assert_eq(engine_simulate(&md, &rq, &lim, res, &pb), PH_OK);
+    modal_free(&md);
+    engine_request_free(&rq);
+}
+
+Test(cli, simulate_example_prints_the_history)
+{
+    static const char *const MEMBERS[] = {
+        "vehicle_id",  "contacts",       "speed", "duration",
+        "sample_rate", "reference_time", "time",  "contact_forces",
+        "peak_force",  "peak_time",      NULL};
+    char path[4096], *body;
+    size_t len;
+    struct cli_run r, s;
+    struct cli_opts o;
+    struct ph_sim_result want;
+    json_t *doc, *forces;
+
+    example_path(path, sizeof(path), "simulate-half-car.json");
+    body = fx_read("examples/simulate-half-car.json", &len);
+    simulate_in_process(body, len, &want);
+    cli_run(&r, &NO_INPUT, ARGS("simulate", path));
+    cr_assert_eq(r.exit_status, 0, "stderr: %s", r.err);
+    cr_assert_eq(r.errlen, 0);
+    doc = parse(r.out, r.outlen, "stdout");
+    only(doc, MEMBERS, "the simulate response");
+    cr_assert_eq(json_array_size(get(doc, "time")), 401);
+    forces = get(doc, "contact_forces");
+    cr_assert_eq(json_array_size(forces), 2);
+    for (size_t p = 0; p < 2; p++)
+        for (size_t i = 0; i < want.samples; i++)
+            cr_assert_eq(num_at(at(forces, p), i),
+                         want.force[p * want.samples + i]);
+    /* From stdin the same bytes. */
+    o = (struct cli_opts){body, len, 0, NULL};
+    cli_run(&s, &o, ARGS("simulate", "-"));
+    cr_assert_str_eq(s.out, r.out);
+    json_decref(doc);
+    simulate_free(&want);
+    cli_free(&r);
+    cli_free(&s);
+    free(body);
+}
+
+Test(cli, simulate_refusals_exit_2)
+{
+    struct cli_opts o;
+    struct cli_run r;
+    static const struct {
+        const char *doc, *type, *pointer;
+    } cases[] = {
+        {"{\"vehicle\":{\"model\":\"quarter_car\",\"sprung_mass\":36000,"
+         "\"unsprung_mass\":4000,\"suspension_stiffness\":8e6,"
+         "\"tire_stiffness\":2.4e7},\"irregularity\":{\"shape\":\"cosine\","
+         "\"depth\":0.01,\"width\":1.2},\"speed\":20,\"duration\":1000,"
+         "\"sample_rate\":1001}",
+         LIMIT, "/sample_rate"},
+        {"{\"vehicle\":{\"model\":\"quarter_car\",\"sprung_mass\":36000,"
+         "\"unsprung_mass\":4000,\"suspension_stiffness\":8e6,"
+         "\"tire_stiffness\":2.4e7},\"irregularity\":{\"shape\":\"cosine\","
+         "\"depth\":0.01,\"width\":1.2},\"speed\":20,\"duration\":1}",
+         INVALID, "/sample_rate"},
+        {"{\"vehicle_id\":\"9b1a103ab388ce75d749d308c74202f2d40769e4f808831"
+         "3b883bdf029f32987\",\"irregularity\":{\"shape\":\"cosine\","
+         "\"depth\":0.01,\"width\":1.2},\"speed\":20,\"duration\":1,"
+         "\"sample_rate\":10}",
+         INVALID, "/vehicle_id"},
+    };
+
+    for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
+        o = (struct cli_opts){cases[i].doc, strlen(cases[i].doc), 0, NULL};
+        cli_run(&r, &o, ARGS("simulate", "-"));
+        json_decref(problem(&r, 422, cases[i].type, cases[i].pointer));
+        cli_free(&r);
+    }
+    cli_run(&r, &NO_INPUT, ARGS("simulate", "a", "b"));
+    cr_assert_eq(r.exit_status, 2);
+    cli_free(&r);
+}
+
+Test(cli, damped_example_has_decaying_harmonics)
+{
+    char path[4096];
+    struct cli_run r;
+    json_t *doc, *h;
+    size_t i;
+
+    example_path(path, sizeof(path), "damped-half-car.json");
+    cli_run(&r, &NO_INPUT, ARGS("compute", path));
+    cr_assert_eq(r.exit_status, 0, "stderr: %s", r.err);
+    doc = parse(r.out, r.outlen, "stdout");
+    cr_assert_str_eq(json_string_value(get(doc, "damping_method")), "exact");
+    cr_assert_eq(json_array_size(get(doc, "damped_modes")), 4);
+    h = get(doc, "harmonics");
+    cr_assert_eq(json_array_size(h), 4);
+    for (i = 0; i < 4; i++) {
+        json_t *hm = at(h, i);
+
+        cr_assert_gt(num_get(hm, "decay_rate"), 0.0);
+        cr_assert(json_is_null(get(hm, "phi")));
+        cr_assert(json_is_null(get(hm, "alpha")));
+    }
+    cr_assert(json_is_null(get(get(doc, "curves"), "alpha")));
+    json_decref(doc);
+    cli_free(&r);
+}

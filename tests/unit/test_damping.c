@@ -85,8 +85,8 @@ static struct ph_damped *decompose_with(const struct ph_vehicle *v,
 /* d of md with the damped part dd (a shallow copy of md carries it). */
 static double complex *damped_coefficients(const struct ph_modal *md,
                                            struct ph_damped *dd,
-                                           const struct ph_road *road,
-                                           double v, double *t_free)
+                                           const struct ph_road *road, double v,
+                                           double *t_free)
 {
     struct ph_modal view = *md;
     double complex *d = malloc(dd->count * md->m * sizeof(*d));
@@ -147,9 +147,9 @@ ParameterizedTestParameters(damping, zero_damping_is_the_undamped_vehicle)
     for (int v = 0; v < FX_NKINDS; v++)
         for (int r = 0; r < NROADS; r++)
             for (int k = 0; k < 2; k++)
-                cases[c++] = (struct limit_case){(enum fx_kind)v,
-                                                 (enum road_kind)r,
-                                                 (enum ph_damping_method)k};
+                cases[c++] =
+                    (struct limit_case){(enum fx_kind)v, (enum road_kind)r,
+                                        (enum ph_damping_method)k};
     return cr_make_param_array(struct limit_case, cases, c);
 }
 
@@ -339,12 +339,14 @@ ParameterizedTest(enum fx_kind *kind, damping, proportional_modal_equals_exact)
     cr_expect_lt(ex->nonproportionality, 1e-9);
     cr_assert_eq(ex->count, mo->count);
     for (size_t k = 0; k < ex->count; k++)
-        cr_expect_leq(cabs(ex->lambda[k] - mo->lambda[k]),
-                      1e-9 * cabs(mo->lambda[k]), "lambda %zu: %g%+gi vs %g%+gi",
-                      k, creal(ex->lambda[k]), cimag(ex->lambda[k]),
-                      creal(mo->lambda[k]), cimag(mo->lambda[k]));
+        cr_expect_leq(
+            cabs(ex->lambda[k] - mo->lambda[k]), 1e-9 * cabs(mo->lambda[k]),
+            "lambda %zu: %g%+gi vs %g%+gi", k, creal(ex->lambda[k]),
+            cimag(ex->lambda[k]), creal(mo->lambda[k]), cimag(mo->lambda[k]));
     de = damped_coefficients(&md, ex, &road, 12.0, &tf);
     dm = damped_coefficients(&md, mo, &road, 12.0, &tf);
+    cr_log_info("vehicle %d: modal against exact, force gap %.2e of the peak",
+                (int)*kind, force_gap(ex, de, mo, dm, m, 2.0));
     cr_expect_leq(force_gap(ex, de, mo, dm, m, 2.0), 1e-9);
     for (size_t i = 0; i < ex->count * m; i++) {
         double big = 0.0;
@@ -436,7 +438,8 @@ Test(damping, modal_error_grows_with_nonproportionality)
     vehicle_free(&v);
 }
 
-/* ---- the eigenvalues ------------------------------------------------------ */
+/* ---- the eigenvalues ------------------------------------------------------
+ */
 
 /* |det(l^2 M + l C + K)| over the product of its row norms (Hadamard's
  * bound), by complex LU; near zero at an eigenvalue. */

@@ -34,11 +34,12 @@ static ph_status decode_vehicle(const char *vehicle, struct ph_request *rq,
     char doc[4096];
 
     engine_default_limits(&lim);
-    snprintf(doc, sizeof(doc),
-             "{\"vehicle\":{%s},\"irregularity\":" COSINE ",\"speed\":20,"
-             "\"curves\":{\"b_over_v\":{\"min\":0.01,\"max\":0.11,\"points\":3},"
-             "\"speed\":{\"min\":10,\"max\":30,\"points\":3}}}",
-             vehicle);
+    snprintf(
+        doc, sizeof(doc),
+        "{\"vehicle\":{%s},\"irregularity\":" COSINE ",\"speed\":20,"
+        "\"curves\":{\"b_over_v\":{\"min\":0.01,\"max\":0.11,\"points\":3},"
+        "\"speed\":{\"min\":10,\"max\":30,\"points\":3}}}",
+        vehicle);
     error_problem_init(pb);
     return codec_decode_request(doc, strlen(doc), &lim, false, rq, pb);
 }
@@ -249,8 +250,8 @@ Test(damping_codec, the_id_covers_the_damping_and_the_method)
 Test(damping_codec, quarter_car_and_matrices_damped_give_one_answer)
 {
     struct ph_problem pb;
-    char *a = answer(QC_BASE ",\"suspension_damping\":3e5,\"tire_damping\":2e4",
-                     &pb);
+    char *a =
+        answer(QC_BASE ",\"suspension_damping\":3e5,\"tire_damping\":2e4", &pb);
     char *b = answer(MQC ",\"free_damping\":[[3e5,-3e5],[-3e5,3e5]],"
                          "\"contact_damping\":[[2e4]]",
                      &pb);
@@ -303,9 +304,9 @@ Test(damping_codec, damped_answer_members)
                      -re / hypot(re, im));
         cr_expect(json_is_null(json_object_get(c, "phi")));
         cr_expect(json_is_null(json_object_get(c, "alpha")));
-        cr_expect_eq(json_integer_value(
-                         json_array_get(json_object_get(c, "modes"), 0)),
-                     (json_int_t)i);
+        cr_expect_eq(
+            json_integer_value(json_array_get(json_object_get(c, "modes"), 0)),
+            (json_int_t)i);
     }
     c = json_object_get(doc, "curves");
     cr_expect(json_is_null(json_object_get(c, "phi")));
@@ -341,9 +342,8 @@ Test(damping_codec, the_exact_decomposition_counts_against_max_work)
     struct ph_limits lim;
 
     engine_default_limits(&lim);
-    cr_assert_eq(decode_vehicle(QC_BASE ",\"suspension_damping\":3e5", &rq,
-                                &pb),
-                 PH_OK);
+    cr_assert_eq(
+        decode_vehicle(QC_BASE ",\"suspension_damping\":3e5", &rq, &pb), PH_OK);
     lim.max_work = 63; /* (2 x 2)^3 = 64 */
     error_problem_init(&pb);
     cr_expect_eq(engine_check_vehicle(&rq.vehicle, &lim, &pb), PH_E_LIMIT);

@@ -144,7 +144,8 @@ ParameterizedTest(struct oracle_case *tc, oracle, coefficients, .timeout = 120)
 
     K = supported(&v);
     {
-        struct oracle_vehicle ov = {n, m, v.M, K, v.Sv, v.Kint, v.l, NULL, NULL};
+        struct oracle_vehicle ov = {n,      m,   v.M,  K,   v.Sv,
+                                    v.Kint, v.l, NULL, NULL};
 
         cr_assert_eq(oracle_fit(&ov, orc, norc, speed, md.omega, n, t_free,
                                 &opt, co, &resid),

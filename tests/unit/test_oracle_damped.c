@@ -158,14 +158,13 @@ ParameterizedTest(struct damped_case *tc, oracle_damped, exact_harmonics,
     Ks = fx_supported(&v, false);
     Cs = fx_supported(&v, true);
     {
-        struct oracle_vehicle ov = {v.n, m, v.M, Ks, v.Sv, v.Kint, v.l, Cs,
-                                    v.Cint};
+        struct oracle_vehicle ov = {v.n,    m,   v.M, Ks,    v.Sv,
+                                    v.Kint, v.l, Cs,  v.Cint};
 
-        cr_assert_eq(oracle_fit_decaying(&ov, orc, norc, speed,
-                                         md.damped->lambda, K, t_free + shift,
-                                         &opt, co, &resid),
-                     0, "%s, %s: oracle failed", VNAME[tc->vehicle],
-                     RNAME[tc->road]);
+        cr_assert_eq(
+            oracle_fit_decaying(&ov, orc, norc, speed, md.damped->lambda, K,
+                                t_free + shift, &opt, co, &resid),
+            0, "%s, %s: oracle failed", VNAME[tc->vehicle], RNAME[tc->road]);
     }
     cr_assert_lt(resid, 1e-8, "%s, %s: fit residual %g", VNAME[tc->vehicle],
                  RNAME[tc->road], resid);
@@ -286,8 +285,8 @@ ParameterizedTest(struct history_case *tc, oracle_damped, time_history,
             }
             for (size_t i = 0; i < n; i++)
                 for (size_t k = 0; k < n; k++)
-                    Cm[i * n + k] += cj / (mj * mj) * MP[j * n + i] *
-                                     MP[j * n + k];
+                    Cm[i * n + k] +=
+                        cj / (mj * mj) * MP[j * n + i] * MP[j * n + k];
         }
         free(MP);
         free(Cs);
@@ -310,8 +309,8 @@ ParameterizedTest(struct history_case *tc, oracle_damped, time_history,
     of = malloc(N * m * sizeof(double));
     cr_assert_not_null(of);
     {
-        struct oracle_vehicle ov = {n, m, v.M, Ks, v.Sv, v.Kint, v.l,
-                                    tc->damped ? Cs : NULL, Cint};
+        struct oracle_vehicle ov = {
+            n, m, v.M, Ks, v.Sv, v.Kint, v.l, tc->damped ? Cs : NULL, Cint};
 
         cr_assert_eq(oracle_forces(&ov, orc, norc, speed, res.time, N, 0.0, of),
                      0);
@@ -329,8 +328,8 @@ ParameterizedTest(struct history_case *tc, oracle_damped, time_history,
         cr_assert_gt(peak, 0.0);
         cr_expect_leq(gap, 1e-6 * peak,
                       "%s %s, %s, contact %zu: gap %.3g of peak %.3g",
-                      DNAME[tc->damped], VNAME[tc->vehicle], RNAME[tc->road],
-                      p, gap, peak);
+                      DNAME[tc->damped], VNAME[tc->vehicle], RNAME[tc->road], p,
+                      gap, peak);
         cr_expect_eq(res.peak_force[p], epeak);
         cr_log_info("%s %s, %s, contact %zu: largest difference %.2e of the "
                     "peak %.6g N",

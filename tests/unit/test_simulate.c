@@ -29,8 +29,8 @@
 #include "potholed/engine.h"
 #include "potholed/simulate.h"
 
-static void shaped_road(struct ph_road *road, enum ph_shape shape,
-                        double depth, double width)
+static void shaped_road(struct ph_road *road, enum ph_shape shape, double depth,
+                        double width)
 {
     struct ph_problem pb;
 
@@ -51,8 +51,7 @@ static void run(const struct ph_modal *md, const struct ph_road *road,
     struct ph_problem pb;
 
     error_problem_init(&pb);
-    cr_assert_eq(simulate_run(md, road, &q, res, &pb), PH_OK, "%s",
-                 pb.detail);
+    cr_assert_eq(simulate_run(md, road, &q, res, &pb), PH_OK, "%s", pb.detail);
 }
 
 struct after_case {
@@ -283,25 +282,25 @@ Test(simulate, too_many_samples_are_refused_before_any_work)
     cr_expect_eq(simulate_samples(rq.sim.duration, rq.sim.sample_rate),
                  1000000);
     error_problem_init(&pb);
-    cr_expect_eq(engine_check_simulate(rq.vehicle.n, rq.vehicle.m, &rq, &lim,
-                                       &pb),
-                 PH_OK, "%s", pb.detail);
+    cr_expect_eq(
+        engine_check_simulate(rq.vehicle.n, rq.vehicle.m, &rq, &lim, &pb),
+        PH_OK, "%s", pb.detail);
     engine_request_free(&rq);
     /* One more sample is one too many. */
     cr_assert_eq(decode(",\"duration\":1000,\"sample_rate\":1000", &rq, &pb),
                  PH_OK);
     error_problem_init(&pb);
-    cr_expect_eq(engine_check_simulate(rq.vehicle.n, rq.vehicle.m, &rq, &lim,
-                                       &pb),
-                 PH_E_LIMIT);
+    cr_expect_eq(
+        engine_check_simulate(rq.vehicle.n, rq.vehicle.m, &rq, &lim, &pb),
+        PH_E_LIMIT);
     cr_expect_str_eq(pb.items[0].pointer, "/sample_rate");
     /* The work bound applies as well. */
     lim.max_work = 1e4;
     error_problem_init(&pb);
     rq.sim.duration = 1.0;
-    cr_expect_eq(engine_check_simulate(rq.vehicle.n, rq.vehicle.m, &rq, &lim,
-                                       &pb),
-                 PH_E_LIMIT, "%s", pb.detail);
+    cr_expect_eq(
+        engine_check_simulate(rq.vehicle.n, rq.vehicle.m, &rq, &lim, &pb),
+        PH_E_LIMIT, "%s", pb.detail);
     engine_request_free(&rq);
 }
 
@@ -330,8 +329,8 @@ Test(simulate, the_decoder_names_the_member_at_fault)
         cr_expect_eq(decode(bad[i].rest, &rq, &pb), PH_E_INVALID, "case %zu",
                      i);
         cr_expect_geq(pb.nerrors, 1);
-        cr_expect_str_eq(pb.items[0].pointer, bad[i].pointer, "case %zu: %s",
-                         i, pb.detail);
+        cr_expect_str_eq(pb.items[0].pointer, bad[i].pointer, "case %zu: %s", i,
+                         pb.detail);
     }
 }
 
