@@ -245,8 +245,11 @@ static double complex laplace_shifted(const struct ph_irregularity *irr,
                                       double tau)
 {
     double T = width / v;
-    double complex g = s * T / (2.0 * M_PI * I), f;
-    double gr = creal(g), gi = cimag(g);
+    /* gamma = s b / (2 pi i v), formed as the real path forms w b / (2 pi
+     * v), so that on the imaginary axis it is the same double. */
+    double gr = cimag(s) * width / (2.0 * M_PI * v);
+    double gi = -creal(s) * width / (2.0 * M_PI * v);
+    double complex g = gr + I * gi, f;
     double complex ph;
 
     if (irr->shape == PH_SHAPE_PROFILE)

@@ -18,6 +18,7 @@
  *     their member.
  */
 #include <criterion/criterion.h>
+#include <criterion/logging.h>
 #include <criterion/parameterized.h>
 #include <math.h>
 #include <stdlib.h>
@@ -127,6 +128,9 @@ ParameterizedTest(struct after_case *tc, simulate,
         }
         cr_expect_leq(gap, 1e-9 * peak, "vehicle %d damped %d contact %zu: %g",
                       tc->vehicle, tc->damped, p, gap / peak);
+        cr_log_info("vehicle %d damped %d shape %d contact %zu: %.2e of the "
+                    "peak",
+                    tc->vehicle, tc->damped, tc->shape, p, gap / peak);
     }
     cr_assert_gt(after, 2000);
     simulate_free(&s);
