@@ -262,11 +262,12 @@ ParameterizedTest(struct history_case *tc, oracle_damped, time_history,
     if (tc->damped)
         Cs = fx_supported(&v, true);
     if (tc->damped == 2) {
-        /* M Phi diag(c~_j / m~_j^2 ... ) Phi^T M with unit-norm Phi:
-         * C_modal = M (sum_j c~_j phi_j phi_j^T / m~_j^2) M, c~_j =
-         * phi_j^T C phi_j, which has the same modal damping diagonal and
-         * none off it; C_int as given (the road's input through it). */
-        double *Cm = calloc(n * n, sizeof(double)), *MP = malloc(n * n * 8);
+        /* The vehicle the modal method describes: with the unit-norm
+         * modes phi_j, C_modal = M (sum_j c~_j phi_j phi_j^T / m~_j^2) M,
+         * c~_j = phi_j^T C phi_j, whose modal damping is diag(c~) and
+         * nothing off the diagonal. */
+        double *Cm = calloc(n * n, sizeof(double));
+        double *MP = malloc(n * n * sizeof(double));
 
         cr_assert(Cm && MP);
         for (size_t j = 0; j < n; j++) {
