@@ -21,6 +21,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "potholed/damping.h"
 #include "potholed/dtoa.h"
 #include "potholed/jsonread.h"
 
@@ -292,13 +293,23 @@ static bool matrix_of(struct dec *d, json_t *a, const char *ptr, size_t rows,
     return true;
 }
 
-static const char *const QUARTER_CAR[] = {
-    "model",          "sprung_mass", "unsprung_mass", "suspension_stiffness",
-    "tire_stiffness", NULL};
-static const char *const RIGID_BODY[] = {"model", "mass", "pitch_inertia",
-                                         "axles", NULL};
-static const char *const AXLE[] = {"position", "unsprung_mass",
-                                   "suspension_stiffness", "tire_stiffness",
+static const char *const QUARTER_CAR[] = {"model",
+                                          "sprung_mass",
+                                          "unsprung_mass",
+                                          "suspension_stiffness",
+                                          "tire_stiffness",
+                                          "suspension_damping",
+                                          "tire_damping",
+                                          "damping_method",
+                                          NULL};
+static const char *const RIGID_BODY[] = {
+    "model", "mass", "pitch_inertia", "axles", "damping_method", NULL};
+static const char *const AXLE[] = {"position",
+                                   "unsprung_mass",
+                                   "suspension_stiffness",
+                                   "tire_stiffness",
+                                   "suspension_damping",
+                                   "tire_damping",
                                    NULL};
 static const char *const MATRICES[] = {"model",
                                        "mass",
@@ -307,22 +318,65 @@ static const char *const MATRICES[] = {"model",
                                        "contact_stiffness",
                                        "contact_positions",
                                        "gravity_dofs",
+                                       "free_damping",
+                                       "contact_damping",
+                                       "damping_method",
                                        NULL};
+
+/* An optional number member into *out (left as it is when absent). */
+static void optional_number(struct dec *d, json_t *obj, const char *base,
+                            const char *key, double *out)
+{
+    if (json_object_get(obj, key) != NULL)
+        number_member(d, obj, base, key, false, out);
+}
+
+/* "damping_method": "exact" (the default) or "modal". */
+static enum ph_damping_method damping_method(struct dec *d, json_t *o)
+{
+    json_t *j = json_object_get(o, "damping_method");
+    const char *s = json_is_string(j) ? json_string_value(j) : NULL;
+
+    if (j == NULL || (s != NULL && strcmp(s, "exact") == 0))
+        return PH_DAMPING_EXACT;
+    if (s != NULL && strcmp(s, "modal") == 0)
+        return PH_DAMPING_MODAL;
+    fail(d, PH_E_INVALID, "/vehicle/damping_method",
+         "must be \"exact\" or \"modal\"");
+    return PH_DAMPING_EXACT;
+}
+
+/* A built vehicle takes its method, and zero damping makes it undamped. */
+static ph_status finish_damping(ph_status st, enum ph_damping_method method,
+                                struct ph_vehicle *v)
+{
+    if (st == PH_OK) {
+        vehicle_drop_zero_damping(v);
+        v->method = method;
+    }
+    return st;
+}
 
 static ph_status decode_quarter_car(struct dec *d, json_t *o,
                                     struct ph_vehicle *out)
 {
     const char *b = "/vehicle";
-    double ms = 0, mu = 0, ks = 0, kt = 0;
+    double ms = 0, mu = 0, ks = 0, kt = 0, cs = 0, ct = 0;
+    enum ph_damping_method method;
 
     only_members(d, o, b, QUARTER_CAR);
     number_member(d, o, b, "sprung_mass", true, &ms);
     number_member(d, o, b, "unsprung_mass", true, &mu);
     number_member(d, o, b, "suspension_stiffness", true, &ks);
     number_member(d, o, b, "tire_stiffness", true, &kt);
+    optional_number(d, o, b, "suspension_damping", &cs);
+    optional_number(d, o, b, "tire_damping", &ct);
+    method = damping_method(d, o);
     if (failed(d))
         return d->pb->code;
-    return vehicle_quarter_car(ms, mu, ks, kt, out, d->pb);
+    return finish_damping(
+        vehicle_quarter_car_damped(ms, mu, ks, kt, cs, ct, out, d->pb), method,
+        out);
 }
 
 static ph_status decode_rigid_body(struct dec *d, json_t *o,
@@ -332,11 +386,14 @@ static ph_status decode_rigid_body(struct dec *d, json_t *o,
     double mass = 0, inertia = 0;
     json_t *axles;
     struct ph_axle *ax;
+    struct ph_axle_damping *dm;
     size_t k;
     struct ph_vehicle_limits vl = {d->lim->max_dofs, d->lim->max_contacts};
     ph_status st;
+    enum ph_damping_method method;
 
     only_members(d, o, b, RIGID_BODY);
+    method = damping_method(d, o);
     number_member(d, o, b, "mass", true, &mass);
     number_member(d, o, b, "pitch_inertia", true, &inertia);
     axles = member(d, o, b, "axles", true);
@@ -352,8 +409,12 @@ static ph_status decode_rigid_body(struct dec *d, json_t *o,
         return vehicle_rigid_body(mass, inertia, NULL, k, &vl, out, d->pb);
     }
     ax = calloc(k ? k : 1, sizeof(*ax));
-    if (ax == NULL)
+    dm = calloc(k ? k : 1, sizeof(*dm));
+    if (ax == NULL || dm == NULL) {
+        free(ax);
+        free(dm);
         return error_fail(d->pb, PH_E_NOMEM, NULL, "out of memory");
+    }
     for (size_t i = 0; i < k; i++) {
         json_t *a = json_array_get(axles, i);
         char ab[PTR_LEN];
@@ -369,14 +430,18 @@ static ph_status decode_rigid_body(struct dec *d, json_t *o,
         number_member(d, a, ab, "suspension_stiffness", true,
                       &ax[i].suspension_stiffness);
         number_member(d, a, ab, "tire_stiffness", true, &ax[i].tire_stiffness);
+        optional_number(d, a, ab, "suspension_damping", &dm[i].suspension);
+        optional_number(d, a, ab, "tire_damping", &dm[i].tire);
     }
     if (failed(d)) {
         free(ax);
+        free(dm);
         return d->pb->code;
     }
-    st = vehicle_rigid_body(mass, inertia, ax, k, &vl, out, d->pb);
+    st = vehicle_rigid_body_damped(mass, inertia, ax, dm, k, &vl, out, d->pb);
     free(ax);
-    return st;
+    free(dm);
+    return finish_damping(st, method, out);
 }
 
 static ph_status decode_matrices(struct dec *d, json_t *o,
@@ -384,13 +449,18 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
 {
     const char *b = "/vehicle";
     const struct ph_limits *lim = d->lim;
-    json_t *jm, *jk, *js, *jc, *jl, *jg;
+    json_t *jm, *jk, *js, *jc, *jl, *jg, *jcb, *jci;
     double *M = NULL, *Kbar = NULL, *Sv = NULL, *Kint = NULL, *l = NULL;
+    double *Cbar = NULL, *Cint = NULL;
     size_t n = 0, nc = 0, m = 0, c = 0, r = 0;
     struct ph_vehicle v;
+    enum ph_damping_method method;
 
     memset(out, 0, sizeof(*out));
     only_members(d, o, b, MATRICES);
+    method = damping_method(d, o);
+    jcb = json_object_get(o, "free_damping");
+    jci = json_object_get(o, "contact_damping");
     jm = member(d, o, b, "mass", true);
     jk = member(d, o, b, "free_stiffness", true);
     js = member(d, o, b, "sensor", true);
@@ -416,6 +486,11 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
                    &c) ||
         !vector_of(d, jl, "/vehicle/contact_positions", m, m, &l, NULL))
         goto fail;
+    if ((jcb != NULL && !matrix_of(d, jcb, "/vehicle/free_damping", n, n, n, n,
+                                   &Cbar, &r, &c)) ||
+        (jci != NULL && !matrix_of(d, jci, "/vehicle/contact_damping", m, m, m,
+                                   m, &Cint, &r, &c)))
+        goto fail;
     {
         /* The range of every entry, named to the entry. */
         const struct {
@@ -425,10 +500,13 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
         } mats[] = {{"mass", M, n, n},
                     {"free_stiffness", Kbar, n, n},
                     {"sensor", Sv, m, n},
-                    {"contact_stiffness", Kint, m, m}};
+                    {"contact_stiffness", Kint, m, m},
+                    {"free_damping", Cbar, n, n},
+                    {"contact_damping", Cint, m, m}};
 
-        for (size_t k = 0; k < 4; k++)
-            for (size_t i = 0; i < mats[k].rows * mats[k].cols; i++)
+        for (size_t k = 0; k < 6; k++)
+            for (size_t i = 0;
+                 mats[k].a != NULL && i < mats[k].rows * mats[k].cols; i++)
                 if (!(fabs(mats[k].a[i]) <= PH_MAX_PARAMETER)) {
                     char p[PTR_LEN];
 
@@ -448,6 +526,17 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
     memcpy(v.Sv, Sv, m * n * sizeof(double));
     memcpy(v.Kint, Kint, m * m * sizeof(double));
     memcpy(v.l, l, m * sizeof(double));
+    if (Cbar != NULL || Cint != NULL) {
+        if (vehicle_alloc_damping(&v) != PH_OK) {
+            vehicle_free(&v);
+            fail(d, PH_E_NOMEM, NULL, "out of memory");
+            goto fail;
+        }
+        if (Cbar != NULL)
+            memcpy(v.Cbar, Cbar, n * n * sizeof(double));
+        if (Cint != NULL)
+            memcpy(v.Cint, Cint, m * m * sizeof(double));
+    }
     if (jg != NULL) {
         if (!json_is_array(jg)) {
             fail(d, PH_E_INVALID, "/vehicle/gravity_dofs",
@@ -479,14 +568,18 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
     free(Sv);
     free(Kint);
     free(l);
+    free(Cbar);
+    free(Cint);
     *out = v;
-    return PH_OK;
+    return finish_damping(PH_OK, method, out);
 fail:
     free(M);
     free(Kbar);
     free(Sv);
     free(Kint);
     free(l);
+    free(Cbar);
+    free(Cint);
     return d->pb->code;
 }
 
@@ -712,6 +805,49 @@ static const char *const REQUEST_ID[] = {
     "vehicle", "vehicle_id", "irregularity", "speed", "frequency_tolerance",
     "curves",  NULL};
 
+/* "vehicle" or "vehicle_id" of a request document into req. */
+static void decode_vehicle_or_id(struct dec *d, json_t *root,
+                                 bool allow_vehicle_id, struct ph_request *req)
+{
+    json_t *jv = json_object_get(root, "vehicle");
+    json_t *jid = allow_vehicle_id ? json_object_get(root, "vehicle_id") : NULL;
+
+    if (jv != NULL && jid != NULL) {
+        fail(d, PH_E_INVALID, "/vehicle_id",
+             "give either \"vehicle\" or \"vehicle_id\", not both");
+    } else if (jid != NULL) {
+        if (!json_is_string(jid) || !hash_is_id(json_string_value(jid)))
+            fail(d, PH_E_INVALID, "/vehicle_id",
+                 "must be 64 lowercase hexadecimal digits");
+        else
+            memcpy(req->vehicle_id, json_string_value(jid),
+                   PH_VEHICLE_ID_LEN + 1);
+    } else if (jv == NULL) {
+        fail(d, PH_E_INVALID, "/vehicle",
+             allow_vehicle_id ? "is required (or \"vehicle_id\" of a "
+                                "cached vehicle)"
+                              : "is required");
+    } else if (decode_vehicle(d, jv, &req->vehicle) == PH_OK) {
+        req->has_vehicle = true;
+    }
+}
+
+/* "irregularity" and "speed", shared by both request documents. */
+static void decode_road_and_speed(struct dec *d, json_t *root,
+                                  struct ph_request *req)
+{
+    json_t *j = member(d, root, "", "irregularity", true);
+
+    if (j != NULL)
+        decode_road(d, j, req);
+    number_member(d, root, "", "speed", true, &req->query.speed);
+    if (json_object_get(root, "speed") != NULL && !failed(d) &&
+        !(req->query.speed >= PH_MIN_SPEED && req->query.speed <= PH_MAX_SPEED))
+        error_fail(d->pb, PH_E_INVALID, "/speed",
+                   "must be a speed from %g to %g m/s", PH_MIN_SPEED,
+                   PH_MAX_SPEED);
+}
+
 ph_status codec_decode_request(const char *buf, size_t len,
                                const struct ph_limits *lim,
                                bool allow_vehicle_id, struct ph_request *out,
@@ -719,7 +855,7 @@ ph_status codec_decode_request(const char *buf, size_t len,
 {
     struct dec d = {lim, pb};
     struct ph_request req;
-    json_t *root, *jv, *jid, *j;
+    json_t *root, *j;
 
     memset(out, 0, sizeof(*out));
     memset(&req, 0, sizeof(req));
@@ -727,37 +863,8 @@ ph_status codec_decode_request(const char *buf, size_t len,
     if (root == NULL)
         return pb->code;
     only_members(&d, root, "", allow_vehicle_id ? REQUEST_ID : REQUEST);
-
-    jv = json_object_get(root, "vehicle");
-    jid = allow_vehicle_id ? json_object_get(root, "vehicle_id") : NULL;
-    if (jv != NULL && jid != NULL) {
-        fail(&d, PH_E_INVALID, "/vehicle_id",
-             "give either \"vehicle\" or \"vehicle_id\", not both");
-    } else if (jid != NULL) {
-        if (!json_is_string(jid) || !hash_is_id(json_string_value(jid)))
-            fail(&d, PH_E_INVALID, "/vehicle_id",
-                 "must be 64 lowercase hexadecimal digits");
-        else
-            memcpy(req.vehicle_id, json_string_value(jid),
-                   PH_VEHICLE_ID_LEN + 1);
-    } else if (jv == NULL) {
-        fail(&d, PH_E_INVALID, "/vehicle",
-             allow_vehicle_id ? "is required (or \"vehicle_id\" of a "
-                                "cached vehicle)"
-                              : "is required");
-    } else if (decode_vehicle(&d, jv, &req.vehicle) == PH_OK) {
-        req.has_vehicle = true;
-    }
-
-    j = member(&d, root, "", "irregularity", true);
-    if (j != NULL)
-        decode_road(&d, j, &req);
-    number_member(&d, root, "", "speed", true, &req.query.speed);
-    if (json_object_get(root, "speed") != NULL && !failed(&d) &&
-        !(req.query.speed >= PH_MIN_SPEED && req.query.speed <= PH_MAX_SPEED))
-        error_fail(pb, PH_E_INVALID, "/speed",
-                   "must be a speed from %g to %g m/s", PH_MIN_SPEED,
-                   PH_MAX_SPEED);
+    decode_vehicle_or_id(&d, root, allow_vehicle_id, &req);
+    decode_road_and_speed(&d, root, &req);
     req.query.tolerance = PH_DEFAULT_TOLERANCE;
     if (json_object_get(root, "frequency_tolerance") != NULL &&
         number_member(&d, root, "", "frequency_tolerance", false,
@@ -771,6 +878,59 @@ ph_status codec_decode_request(const char *buf, size_t len,
              "curves against b/v are defined for a single irregularity; "
              "for several only the speed curves exist");
 
+    json_decref(root);
+    if (failed(&d)) {
+        engine_request_free(&req);
+        return pb->code;
+    }
+    *out = req;
+    return PH_OK;
+}
+
+static const char *const SIMULATE[] = {"vehicle",  "irregularity", "speed",
+                                       "duration", "sample_rate",  NULL};
+static const char *const SIMULATE_ID[] = {
+    "vehicle",     "vehicle_id", "irregularity", "speed", "duration",
+    "sample_rate", NULL};
+
+/* A number member that must lie in (0, hi]. */
+static void positive_member(struct dec *d, json_t *root, const char *key,
+                            double hi, const char *unit, double *out)
+{
+    char ptr[PTR_LEN];
+
+    if (!number_member(d, root, "", key, true, out))
+        return;
+    if (!(*out > 0 && *out <= hi)) {
+        ptr_key(ptr, "", key);
+        error_fail(d->pb, PH_E_INVALID, ptr,
+                   "must be a number > 0 and <= %g %s", hi, unit);
+    }
+}
+
+ph_status codec_decode_simulate(const char *buf, size_t len,
+                                const struct ph_limits *lim,
+                                bool allow_vehicle_id, struct ph_request *out,
+                                struct ph_problem *pb)
+{
+    struct dec d = {lim, pb};
+    struct ph_request req;
+    json_t *root;
+
+    memset(out, 0, sizeof(*out));
+    memset(&req, 0, sizeof(req));
+    root = parse(&d, buf, len);
+    if (root == NULL)
+        return pb->code;
+    only_members(&d, root, "", allow_vehicle_id ? SIMULATE_ID : SIMULATE);
+    decode_vehicle_or_id(&d, root, allow_vehicle_id, &req);
+    decode_road_and_speed(&d, root, &req);
+    positive_member(&d, root, "duration", PH_MAX_DURATION, "s",
+                    &req.sim.duration);
+    positive_member(&d, root, "sample_rate", PH_MAX_SAMPLE_RATE, "Hz",
+                    &req.sim.sample_rate);
+    req.sim.speed = req.query.speed;
+    req.query.tolerance = PH_DEFAULT_TOLERANCE;
     json_decref(root);
     if (failed(&d)) {
         engine_request_free(&req);
@@ -1091,6 +1251,36 @@ static void put_per_harmonic_contact(struct out *o, const double *x, size_t H,
     put_char(o, ']');
 }
 
+/* The damped decomposition's members (MATH.md section 6). */
+static void put_damped_modes(struct out *o, const struct ph_damped *dd)
+{
+    if (dd->method == PH_DAMPING_MODAL)
+        PUT(o, ",\"damping_method\":\"modal\"");
+    else
+        PUT(o, ",\"damping_method\":\"exact\"");
+    PUT(o, ",\"nonproportionality\":");
+    put_real(o, dd->nonproportionality);
+    PUT(o, ",\"damped_modes\":[");
+    for (size_t k = 0; k < dd->count && o->ok; k++) {
+        double complex l = dd->lambda[k];
+
+        if (k > 0)
+            put_char(o, ',');
+        PUT(o, "{\"eigenvalue\":[");
+        put_real(o, creal(l));
+        put_char(o, ',');
+        put_real(o, cimag(l));
+        PUT(o, "],\"frequency_hz\":");
+        put_real(o, cimag(l) / (2.0 * M_PI));
+        PUT(o, ",\"decay_rate\":");
+        put_real(o, -creal(l));
+        PUT(o, ",\"damping_ratio\":");
+        put_real(o, -creal(l) / cabs(l));
+        put_char(o, '}');
+    }
+    put_char(o, ']');
+}
+
 /* The members shared by the vehicle and the compute documents, after the
  * opening brace. */
 static void put_modal(struct out *o, const char *id, const struct ph_modal *md)
@@ -1129,12 +1319,20 @@ static void put_modal(struct out *o, const char *id, const struct ph_modal *md)
         PUT(o, ",\"static_contact_forces\":");
         put_reals(o, md->static_forces, md->m);
     }
+    if (md->damped != NULL)
+        put_damped_modes(o, md->damped);
 }
 
 static void put_harmonic(struct out *o, const struct ph_harmonic *h, size_t m)
 {
     PUT(o, "{\"frequency_hz\":");
     put_real(o, h->frequency_hz);
+    if (h->damped) {
+        PUT(o, ",\"decay_rate\":");
+        put_real(o, h->decay_rate);
+        PUT(o, ",\"damping_ratio\":");
+        put_real(o, h->damping_ratio);
+    }
     PUT(o, ",\"modes\":[");
     for (size_t j = 0; j < h->nmodes; j++) {
         if (j > 0)
@@ -1171,7 +1369,10 @@ static void put_curves(struct out *o, const struct ph_result *r)
         PUT(o, "\"b_over_v\":");
         put_reals(o, c->b_over_v, c->nbv);
         PUT(o, ",\"phi\":");
-        put_rows(o, c->phi, r->nharm, c->nbv);
+        if (c->phi != NULL)
+            put_rows(o, c->phi, r->nharm, c->nbv);
+        else
+            PUT(o, "null");
         PUT(o, ",\"coefficients_vs_b_over_v\":");
         put_per_harmonic_contact(o, c->coef_bv, r->nharm, r->m, c->nbv);
     }
@@ -1282,6 +1483,44 @@ char *codec_encode_response(const struct ph_request *req, const char *id,
         PUT(&o, ",\"curves\":");
         put_curves(&o, res);
     }
+    if (cache != NULL) {
+        PUT(&o, ",\"cache\":");
+        put_cstring(&o, cache);
+    }
+    put_char(&o, '}');
+    return out_finish(&o, len);
+}
+
+char *codec_encode_simulate(const char *id, const struct ph_sim_result *res,
+                            const struct ph_sim_query *q, const char *cache,
+                            size_t *len)
+{
+    struct out o = {NULL, 0, 0, true};
+    size_t N = res->samples, m = res->m;
+
+    /* A large answer (up to a million numbers): room for all at once. */
+    if (!reserve(&o, 1024 + N * (m + 1) * NUMBER_BYTES))
+        return NULL;
+    PUT(&o, "{\"vehicle_id\":");
+    put_cstring(&o, id);
+    PUT(&o, ",\"contacts\":");
+    put_index(&o, m);
+    PUT(&o, ",\"speed\":");
+    put_real(&o, res->speed);
+    PUT(&o, ",\"duration\":");
+    put_real(&o, q->duration);
+    PUT(&o, ",\"sample_rate\":");
+    put_real(&o, q->sample_rate);
+    PUT(&o, ",\"reference_time\":");
+    put_real(&o, res->reference_time);
+    PUT(&o, ",\"time\":");
+    put_reals(&o, res->time, N);
+    PUT(&o, ",\"contact_forces\":");
+    put_rows(&o, res->force, m, N);
+    PUT(&o, ",\"peak_force\":");
+    put_reals(&o, res->peak_force, m);
+    PUT(&o, ",\"peak_time\":");
+    put_reals(&o, res->peak_time, m);
     if (cache != NULL) {
         PUT(&o, ",\"cache\":");
         put_cstring(&o, cache);

@@ -53,6 +53,8 @@ const char *metrics_route_label(enum ph_route r)
         return "/";
     case PH_ROUTE_ASSET:
         return "/assets/{name}";
+    case PH_ROUTE_SIMULATE:
+        return "/simulate";
     case PH_ROUTE_NONE:
     case PH_ROUTE_COUNT:
         break;

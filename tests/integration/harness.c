@@ -1428,5 +1428,6 @@ const struct hx_route HX_ROUTES[] = {
     {"/openapi.yaml", "GET, HEAD, OPTIONS"},
     {"/", "GET, HEAD, OPTIONS"},
     {"/assets/app.000000000000.js", "GET, HEAD, OPTIONS"},
+    {"/simulate", "POST, OPTIONS"},
 };
 const size_t HX_NROUTES = sizeof(HX_ROUTES) / sizeof(HX_ROUTES[0]);

@@ -5,11 +5,9 @@
  * then asserts, case by case, what the script's JSON report says.  The
  * script writes build/browser/dashboard-half-car.png for a reviewer.
  *
- * Two tests cover issue 6 (damping, POST /simulate).  Until that API is
- * merged, each asks the daemon first and skips itself, saying so in the
- * log, only when the daemon answers that the feature does not exist; the
- * page's side of both is tested now against a stand-in in the browser
- * (the case mocked_issue6_views).
+ * Two tests cover damping and POST /simulate against the real API, and
+ * the case mocked_issue6_views the page's side of both against a stand-in
+ * in the browser.
  */
 #include <criterion/criterion.h>
 #include <jansson.h>
@@ -86,14 +84,6 @@ static void run_cases(const struct hx_daemon *d, const char *tag,
     json_decref(rep);
 }
 
-/* Skips the running test, saying why on stderr too: Criterion shows a
- * skip's reason only with --verbose, and make test runs it without. */
-#define skip(test, why)                                                        \
-    do {                                                                       \
-        fprintf(stderr, "[SKIP] browser::%s: %s\n", test, why);                \
-        cr_skip_test("%s", why);                                               \
-    } while (0)
-
 #define TOKEN "browser-test-token-0123456789abcdef"
 
 /* Every case of the page, one browser for all; the case "token" uses a
@@ -121,11 +111,7 @@ Test(browser, the_dashboard, .fini = hx_cleanup, .timeout = 300)
     hx_stop(&d, 10.0);
 }
 
-/*
- * GATED ON ISSUE 6 (POST /simulate): skipped while the daemon answers 404
- * for the route.  After the merge, delete the skip below so that a missing
- * route fails instead.
- */
+/* The time-history view against the real POST /simulate. */
 Test(browser, the_time_history_of_simulate, .fini = hx_cleanup, .timeout = 180)
 {
     struct hx_daemon d;
@@ -140,24 +126,13 @@ Test(browser, the_time_history_of_simulate, .fini = hx_cleanup, .timeout = 180)
     hx_start(&d, NULL);
     hx_post_json(&d, "/simulate", body, &r);
     free(body);
-    if (r.status == 404) {
-        hx_resp_free(&r);
-        hx_stop(&d, 10.0);
-        skip("the_time_history_of_simulate",
-             "POST /simulate answers 404 on this daemon: issue 6 (damping "
-             "and time histories) is not merged yet");
-    }
     cr_assert_eq(r.status, 200, "POST /simulate: %ld %s", r.status, r.body);
     hx_resp_free(&r);
     run_cases(&d, "simulate", "history_api", "");
     hx_stop(&d, 10.0);
 }
 
-/*
- * GATED ON ISSUE 6 (damping members): skipped while the daemon refuses
- * suspension_damping as an unknown member.  After the merge, delete the
- * skip below so that a refusal fails instead.
- */
+/* The damping fields against the real damping members. */
 Test(browser, damping_fields_reach_the_api, .fini = hx_cleanup, .timeout = 180)
 {
     struct hx_daemon d;
@@ -170,13 +145,6 @@ Test(browser, damping_fields_reach_the_api, .fini = hx_cleanup, .timeout = 180)
     hx_start(&d, NULL);
     hx_post_json(&d, "/coefficients", body, &r);
     free(body);
-    if (r.status == 422 && strstr(r.body, "/vehicle/suspension_damping")) {
-        hx_resp_free(&r);
-        hx_stop(&d, 10.0);
-        skip("damping_fields_reach_the_api",
-             "POST /coefficients refuses /vehicle/suspension_damping on "
-             "this daemon: issue 6 (damping) is not merged yet");
-    }
     cr_assert_eq(r.status, 200, "a damped quarter car: %ld %s", r.status,
                  r.body);
     hx_resp_free(&r);
