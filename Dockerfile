@@ -26,12 +26,11 @@ RUN sh scripts/install-deps.sh build && rm -rf /var/lib/apt/lists/*
 
 # Only what the build and the tests read, so that a change to README.md,
 # deploy/ or the image's own checks does not invalidate the build.
-# The pinned Node tools first (esbuild and uPlot bundle the dashboard,
-# web/, into the binary): npm ci reaches the npm registry, once per change
-# of the lockfile.
-COPY tools/package.json tools/package-lock.json tools/
-RUN cd tools && npm ci --no-audit --no-fund --loglevel=error \
-    && touch node_modules/.installed
+# The dashboard's bundle (web/ with uPlot, by esbuild) comes from the host:
+# scripts/image.sh runs `make build/web/app.js` there and puts app.js and
+# app.css in .image-web/, so this stage needs neither Node nor the npm
+# registry.
+COPY .image-web .image-web
 COPY Makefile openapi.yaml ./
 COPY scripts/embed.py scripts/embed-assets.py scripts/
 COPY include include
@@ -39,7 +38,7 @@ COPY src src
 COPY web web
 COPY tests tests
 COPY examples examples
-RUN make -j2 build/potholed build/potholed-tests
+RUN make -j2 PREBUILT_WEB=.image-web build/potholed build/potholed-tests
 # Criterion prints its summary last; a failing test fails the build.  The
 # browser suite needs Chromium, which this stage does not install: it runs
 # in `make test` on the host.

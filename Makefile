@@ -70,11 +70,20 @@ $(BUILD)/gen/openapi.c: openapi.yaml scripts/embed.py
 # the page and its icon, each file under a name that carries its hash.
 WEB_SRC := $(wildcard web/src/*.js web/src/*.css)
 WEB_OUT := $(BUILD)/web
+# PREBUILT_WEB=DIR takes app.js and app.css from DIR instead: the image's
+# build stage gets them from the host (scripts/image.sh), which has the
+# npm registry; the builder may not (its TLS chain, a proxy, no network).
+ifdef PREBUILT_WEB
+$(WEB_OUT)/app.js: $(PREBUILT_WEB)/app.js $(PREBUILT_WEB)/app.css
+	@mkdir -p $(dir $@)
+	cp $(PREBUILT_WEB)/app.js $(PREBUILT_WEB)/app.css $(WEB_OUT)/
+else
 $(WEB_OUT)/app.js: $(WEB_SRC) $(NODE_TOOLS)
 	@mkdir -p $(dir $@)
 	NODE_PATH=tools/node_modules tools/node_modules/.bin/esbuild \
 	    web/src/main.js --bundle --minify --format=iife --target=es2020 \
 	    --outdir=$(WEB_OUT) --entry-names=app --log-level=warning
+endif
 $(BUILD)/gen/assets.c: $(WEB_OUT)/app.js web/index.html web/icon.svg \
                       scripts/embed-assets.py
 	@mkdir -p $(dir $@)

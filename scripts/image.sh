@@ -138,6 +138,15 @@ ensure_base() {
 # replaces are removed (by id: nothing else in podman's storage is touched),
 # so repeated builds do not fill the disk.
 BUILD_IMAGE=${IMAGE%:*}-build:${IMAGE##*:}
+# The dashboard's bundle, made on this host (which has the npm registry)
+# and handed to the build stage in .image-web/ (Dockerfile).
+web_bundle() {
+    make --no-print-directory build/web/app.js ||
+        die "cannot bundle the dashboard (make build/web/app.js)"
+    rm -rf .image-web && mkdir -p .image-web &&
+        cp build/web/app.js build/web/app.css .image-web/ ||
+        die "cannot copy the dashboard's bundle into .image-web/"
+}
 build_podman() {
     local old="" new="" f i
     need podman
@@ -145,6 +154,7 @@ build_podman() {
     for i in "$IMAGE" "$BUILD_IMAGE"; do
         old="$old $(podman image inspect --format '{{.Id}}' "$i" 2>/dev/null || true)"
     done
+    web_bundle
     f=(--pull=never --isolation=chroot --format docker --layers -f Dockerfile)
     note "podman build ${f[*]} --target build -t $BUILD_IMAGE (compiles, runs the tests)"
     nice -n 10 podman build "${f[@]}" --target build -t "$BUILD_IMAGE" . ||
@@ -182,6 +192,7 @@ build() {
     if command -v podman >/dev/null 2>&1; then
         build_podman
     elif command -v docker >/dev/null 2>&1 && docker info >/dev/null 2>&1; then
+        web_bundle
         note "docker build -t $IMAGE"
         nice -n 10 docker build -t "$IMAGE" -f Dockerfile . ||
             die "docker build failed (its output is above)"

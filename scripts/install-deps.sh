@@ -6,12 +6,13 @@
 #   sh scripts/install-deps.sh [GROUP...]      (no GROUP: test)
 #
 # Groups:
-#   build   compile (Node.js bundles the dashboard, web/), and run the
-#           Criterion suite but its browser tests (the integration suites
-#           need promtool, from prometheus).  The Dockerfile's build stage
-#           installs this group.
-#   test    build, plus chromium (and a font for its screenshots) for the
-#           dashboard's browser tests (tests/browser/, driven by
+#   build   compile with the dashboard's bundle made elsewhere
+#           (PREBUILT_WEB), and run the Criterion suite but its browser
+#           tests (the integration suites need promtool, from prometheus).
+#           The Dockerfile's build stage installs this group.
+#   test    build, plus Node.js (esbuild bundles the dashboard, web/; the
+#           contract suite) and chromium (and a font for its screenshots)
+#           for the browser tests (tests/browser/, driven by
 #           playwright-core from tools/): what `make test` needs.
 #   image   podman and debootstrap, for `make image` and `make image-test`
 #           (only those targets install it).
@@ -53,10 +54,7 @@ packages=""
 node=no
 for group in "$@"; do
     case $group in
-    build)
-        packages="$packages $BUILD_PACKAGES"
-        node=yes
-        ;;
+    build) packages="$packages $BUILD_PACKAGES" ;;
     test)
         packages="$packages $BUILD_PACKAGES $TEST_PACKAGES"
         node=yes
