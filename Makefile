@@ -122,6 +122,57 @@ bench: deps
 	$(BENCH_BIN)
 	sh bench/http-bench.sh $(BUILD)
 
+# `make fuzz`: the libFuzzer targets of tests/fuzz/ (README "Fuzzing"),
+# built with clang-14 and ASan+UBSan in build/fuzz/ by a sub-make, then
+# each run for FUZZ_SECONDS on its seeds (read only) and its dictionary.
+# What libFuzzer finds new goes to build/fuzz/corpus/, a crash, leak or
+# timeout to build/fuzz/artifacts/, and the target exits non-zero.  CI
+# runs `make fuzz FUZZ_SECONDS=20`.
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS := fuzz_document fuzz_http
+FUZZ_BUILD   := build/fuzz
+FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all \
+                -fno-omit-frame-pointer
+# -timeout: one input costs milliseconds (small engine limits); 10 s is a
+# hang.  fuzz_http's access log goes to stderr: -close_fd_mask=2 hides it,
+# sanitizer reports still print.
+FUZZ_FLAGS   := -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
+                -dict=tests/fuzz/potholed.dict -print_final_stats=1
+FUZZ_FLAGS_fuzz_http := -close_fd_mask=2
+
+.PHONY: fuzz fuzz-build fuzz-ci
+
+fuzz: fuzz-build
+	@mkdir -p $(FUZZ_BUILD)/artifacts
+	@for t in $(FUZZ_TARGETS); do \
+	    mkdir -p $(FUZZ_BUILD)/corpus/$$t; \
+	    echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
+	    nice -n 10 $(FUZZ_BUILD)/$$t $(FUZZ_FLAGS) \
+	        $$( [ $$t = fuzz_http ] && echo "$(FUZZ_FLAGS_fuzz_http)" ) \
+	        -max_total_time=$(FUZZ_SECONDS) \
+	        -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$t- \
+	        $(FUZZ_BUILD)/corpus/$$t tests/fuzz/corpus/$$t || exit 1; \
+	done
+
+fuzz-ci:
+	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=20
+
+fuzz-build:
+	@sh scripts/install-deps.sh fuzz
+	@$(MAKE) --no-print-directory BUILD=$(FUZZ_BUILD) CC=clang-14 \
+	    SANFLAGS="$(FUZZ_SAN) -fsanitize=fuzzer-no-link" \
+	    CFLAGS="-Wno-unknown-warning-option -Wno-format-nonliteral $(CFLAGS)" \
+	    $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/%)
+
+# The fuzz binaries (only ever built with BUILD=$(FUZZ_BUILD), above).
+# clang, unlike gcc, flags the vsnprintf of a va_list logger as a
+# non-literal format: that warning is off for this build only.
+$(BUILD)/fuzz_%: $(BUILD)/tests/fuzz/fuzz_%.o $(LIB_OBJ)
+	$(CC) $(ALL_LDFLAGS) -fsanitize=fuzzer $^ $(LIBS) -o $@
+
+.SECONDARY: $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz/%.o)
+-include $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz/%.d)
+
 format:
 	clang-format -i src/*.c include/potholed/*.h tests/*/*.c tests/*/*.h \
 	    bench/*.c

@@ -4,6 +4,11 @@
 # machine.  This file is the one list of those packages.
 set -eu
 
+# `install-deps.sh fuzz` (make fuzz) also wants clang-14 and its libFuzzer
+# and sanitizer runtimes; the everyday build and tests do not need them.
+FUZZ=
+[ "${1:-}" = fuzz ] && FUZZ="clang-14 libclang-rt-14-dev"
+
 PACKAGES="
 build-essential
 pkg-config
@@ -23,7 +28,7 @@ missing=""
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
     missing="nodejs npm"
 fi
-for p in $PACKAGES; do
+for p in $PACKAGES $FUZZ; do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
         missing="$missing $p"
     fi

@@ -421,6 +421,21 @@ void http_quiesce(struct ph_http *h)
         shutdown(h->quiesced, SHUT_RDWR);
 }
 
+int http_add_connection(struct ph_http *h, int fd, const struct sockaddr *addr,
+                        socklen_t addrlen)
+{
+    /* libmicrohttpd closes fd itself when it refuses it. */
+    return MHD_add_connection(h->d, fd, addr, addrlen) == MHD_YES ? 0 : -1;
+}
+
+unsigned http_open_connections(struct ph_http *h)
+{
+    const union MHD_DaemonInfo *info =
+        MHD_get_daemon_info(h->d, MHD_DAEMON_INFO_CURRENT_CONNECTIONS);
+
+    return info != NULL ? info->num_connections : 0;
+}
+
 void http_stop(struct ph_http *h)
 {
     if (h == NULL)

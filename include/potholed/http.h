@@ -9,6 +9,8 @@
 #ifndef POTHOLED_HTTP_H
 #define POTHOLED_HTTP_H
 
+#include <sys/socket.h>
+
 #include "potholed/service.h"
 
 struct ph_http;
@@ -23,6 +25,19 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port);
 /* Stops accepting connections (the listening socket is closed); requests
  * already accepted go on. */
 void http_quiesce(struct ph_http *h);
+
+/*
+ * Hands the daemon a connection it did not accept itself: fd (an open
+ * stream socket, which the daemon owns from this call on, even when the
+ * call fails) as if it came from addr.  For the fuzzer (tests/fuzz), which
+ * feeds raw bytes through a socketpair without a TCP port.  Returns 0, or
+ * -1 when the daemon refused it (it has then closed fd).
+ */
+int http_add_connection(struct ph_http *h, int fd, const struct sockaddr *addr,
+                        socklen_t addrlen);
+
+/* The connections the daemon holds open now (the fuzzer waits for 0). */
+unsigned http_open_connections(struct ph_http *h);
 
 /* Stops the daemon, closing every connection, and frees it. */
 void http_stop(struct ph_http *h);
