@@ -794,25 +794,70 @@ struct enc {
     bool ok;
 };
 
+/* Bytes of the valid UTF-8 sequence at s (n left), or 0 (jansson's rules:
+ * no overlong forms, no surrogates, nothing above U+10FFFF). */
+static size_t utf8_seq(const unsigned char *s, size_t n)
+{
+    size_t len;
+    uint32_t cp;
+
+    if (s[0] < 0x80)
+        return 1;
+    if (s[0] < 0xC2 || s[0] > 0xF4)
+        return 0;
+    len = utf8_len(s[0]);
+    if (len > n)
+        return 0;
+    cp = s[0] & (len == 2 ? 0x1F : len == 3 ? 0x0F : 0x07);
+    for (size_t i = 1; i < len; i++) {
+        if ((s[i] & 0xC0) != 0x80)
+            return 0;
+        cp = cp << 6 | (s[i] & 0x3F);
+    }
+    if (cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF) ||
+        (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000))
+        return 0;
+    return len;
+}
+
 /*
- * A JSON string of s, dropping an incomplete UTF-8 sequence that truncation
- * into a fixed buffer may have left at its end (jansson refuses those).
+ * A JSON string of s.  jansson refuses a string that is not UTF-8, and
+ * details quote the client's bytes (jansson's own error text does, near
+ * the error), so every byte that is not part of a well-formed sequence
+ * becomes '?'; an incomplete sequence that truncation into a fixed buffer
+ * left at the end is dropped.
  */
 static json_t *text(const char *s)
 {
-    size_t n = strlen(s), i = n, need;
+    const unsigned char *u = (const unsigned char *)s;
+    size_t n = strlen(s), o = 0;
+    char *buf = malloc(n + 1); /* '?' replaces one byte or more */
+    json_t *j;
 
-    /* Find the lead byte of the last sequence and check it is complete. */
-    while (i > 0 && ((unsigned char)s[i - 1] & 0xC0) == 0x80 && n - i < 4)
-        i--;
-    if (i > 0) {
-        unsigned char lead = (unsigned char)s[i - 1];
+    if (buf == NULL)
+        return NULL;
+    for (size_t i = 0; i < n;) {
+        size_t k = utf8_seq(u + i, n - i);
 
-        need = utf8_len(lead);
-        if (lead >= 0x80 && n - (i - 1) < need)
-            n = i - 1;
+        if (k == 0) {
+            /* A valid lead cut off by the end of the text: drop it. */
+            bool cut = u[i] >= 0xC2 && u[i] <= 0xF4 && i + utf8_len(u[i]) > n;
+
+            for (size_t c = i + 1; cut && c < n; c++)
+                cut = (u[c] & 0xC0) == 0x80;
+            if (cut)
+                break;
+            buf[o++] = '?';
+            i++;
+            continue;
+        }
+        memcpy(buf + o, s + i, k);
+        o += k;
+        i += k;
     }
-    return json_stringn(s, n);
+    j = json_stringn(buf, o);
+    free(buf);
+    return j;
 }
 
 static void set(struct enc *e, json_t *obj, const char *key, json_t *v)
@@ -923,32 +968,6 @@ static void put_index(struct out *o, size_t i)
         i /= 10;
     } while (i != 0);
     put(o, d + n, sizeof(d) - n);
-}
-
-/* Bytes of the valid UTF-8 sequence at s (n left), or 0 (jansson's rules:
- * no overlong forms, no surrogates, nothing above U+10FFFF). */
-static size_t utf8_seq(const unsigned char *s, size_t n)
-{
-    size_t len;
-    uint32_t cp;
-
-    if (s[0] < 0x80)
-        return 1;
-    if (s[0] < 0xC2 || s[0] > 0xF4)
-        return 0;
-    len = utf8_len(s[0]);
-    if (len > n)
-        return 0;
-    cp = s[0] & (len == 2 ? 0x1F : len == 3 ? 0x0F : 0x07);
-    for (size_t i = 1; i < len; i++) {
-        if ((s[i] & 0xC0) != 0x80)
-            return 0;
-        cp = cp << 6 | (s[i] & 0x3F);
-    }
-    if (cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF) ||
-        (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000))
-        return 0;
-    return len;
 }
 
 /* A JSON string of the n bytes of s, escaped as json_dumps escapes. */

@@ -84,8 +84,7 @@ static void fail(const char *what, const struct ph_http_reply *rep)
 {
     fprintf(stderr, "fuzz_document: %s (status %d, %zu bytes: %.*s)\n", what,
             rep->status, rep->len, (int)(rep->len < 2000 ? rep->len : 2000),
-            rep->static_body ? rep->static_body
-                             : (rep->body ? rep->body : ""));
+            rep->static_body ? rep->static_body : (rep->body ? rep->body : ""));
     abort();
 }
 
@@ -125,6 +124,21 @@ static void check_reply(const struct ph_http_reply *rep)
     json_decref(j);
 }
 
+/* A refusal of the compute command: a 4xx or 5xx code, and a problem
+ * document that keeps the invariants of check_reply. */
+static void check_refusal(const struct ph_problem *pb)
+{
+    struct ph_http_reply rep = {0};
+
+    if (pb->code == PH_OK || error_http_status(pb->code) < 400) {
+        fprintf(stderr, "fuzz_document: compute: refused with no code\n");
+        abort();
+    }
+    service_problem(&rep, pb);
+    check_reply(&rep);
+    service_reply_free(&rep);
+}
+
 /* The compute command's sequence (src/main.c, cmd_compute). */
 static void compute_document(const char *body, size_t len)
 {
@@ -138,18 +152,22 @@ static void compute_document(const char *body, size_t len)
     char *out;
 
     error_problem_init(&pb);
-    if (codec_decode_request(body, len, lim, false, &req, &pb) != PH_OK)
-        goto refused;
+    if (codec_decode_request(body, len, lim, false, &req, &pb) != PH_OK) {
+        check_refusal(&pb);
+        return;
+    }
     if (engine_check_cost(req.vehicle.n, req.vehicle.m, &req, lim, &pb) !=
             PH_OK ||
         engine_decompose(&req.vehicle, id, &md, &pb) != PH_OK) {
         engine_request_free(&req);
-        goto refused;
+        check_refusal(&pb);
+        return;
     }
     if (engine_compute(&md, &req, lim, &res, &pb) != PH_OK) {
         modal_free(&md);
         engine_request_free(&req);
-        goto refused;
+        check_refusal(&pb);
+        return;
     }
     out = codec_encode_response(&req, id, &md, &res, NULL, &outlen);
     coefficients_free(&res);
@@ -163,19 +181,6 @@ static void compute_document(const char *body, size_t len)
         abort();
     }
     free(out);
-    return;
-refused:
-    {
-        struct ph_http_reply rep = {0};
-
-        if (pb.code == PH_OK || error_http_status(pb.code) < 400) {
-            fprintf(stderr, "fuzz_document: compute: refused with no code\n");
-            abort();
-        }
-        service_problem(&rep, &pb);
-        check_reply(&rep);
-        service_reply_free(&rep);
-    }
 }
 
 /* Door 3: "METHOD PATH\nCONTENT-TYPE\nBODY" (NUL-terminated copies). */

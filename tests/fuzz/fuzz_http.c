@@ -23,7 +23,8 @@
  * - the daemon closes the connection within HANG_S seconds of the client's
  *   end of input (its idle timeout is 1 s): a connection it forgets is a
  *   hang;
- * - whatever it sends starts with an HTTP/1.x status line;
+ * - whatever it sends starts with an HTTP/1.x status line, and no answer
+ *   is a 500 (see check_answers);
  * - afterwards it holds no connection and no request state (every request
  *   reached the completion callback), so nothing leaks from one input to
  *   the next.
@@ -37,6 +38,7 @@
 #include <arpa/inet.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <linux/sockios.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdbool.h>
@@ -48,7 +50,6 @@
 #include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
-#include <linux/sockios.h>
 
 #include "potholed/http.h"
 #include "potholed/service.h"
@@ -126,10 +127,31 @@ static void wait_released(void)
     }
 }
 
+/*
+ * What the daemon sent must be HTTP responses, and none a 500: a client's
+ * bytes are answered 4xx (libmicrohttpd's own 505 for an unknown HTTP
+ * version is a client's error too).  Status lines are found at the start
+ * and after a newline; no body the daemon writes holds a raw newline
+ * followed by "HTTP/" except /openapi.yaml, which this daemon serves as
+ * one line.
+ */
+static void check_answers(const char *s, size_t n)
+{
+    static const char S500[] = "HTTP/1.1 500 ";
+
+    if (n > 0 && memcmp(s, "HTTP/1.", n < 7 ? n : 7) != 0)
+        die("the daemon sent something that is not an HTTP response");
+    for (size_t i = 0; i + sizeof(S500) - 1 <= n; i++)
+        if ((i == 0 || s[i - 1] == '\n') &&
+            memcmp(s + i, S500, sizeof(S500) - 1) == 0)
+            die("the daemon answered a client's bytes with a 500");
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     struct sockaddr_in addr;
-    char head[8], buf[65536];
+    static char seen[1 << 18]; /* the first 256 kB of the answers */
+    char buf[65536];
     size_t sent = 0, got = 0;
     double start = now();
     bool wr_shut = false;
@@ -169,9 +191,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         {
             /* While the daemon is still reading, look again soon: it may
              * read without answering, which wakes no poll. */
-            struct timespec wait = {0, sent == size && !wr_shut
-                                           ? 20 * 1000
-                                           : 100 * 1000 * 1000};
+            struct timespec wait = {
+                0, sent == size && !wr_shut ? 20 * 1000 : 100 * 1000 * 1000};
 
             ready = ppoll(&p, 1, &wait, NULL);
         }
@@ -189,17 +210,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR))
                 break; /* closed, or reset */
             if (n > 0) {
-                if (got < sizeof(head))
-                    memcpy(head + got, buf,
-                           sizeof(head) - got < (size_t)n ? sizeof(head) - got
-                                                          : (size_t)n);
+                size_t room = got < sizeof(seen) ? sizeof(seen) - got : 0;
+                size_t keep = (size_t)n < room ? (size_t)n : room;
+
+                memcpy(seen + got, buf, keep);
                 got += (size_t)n;
             }
         }
     }
     close(sv[0]);
-    if (got > 0 && memcmp(head, "HTTP/1.", got < 7 ? got : 7) != 0)
-        die("the daemon sent something that is not an HTTP response");
+    check_answers(seen, got < sizeof(seen) ? got : sizeof(seen));
     wait_released();
     return 0;
 }
