@@ -223,6 +223,7 @@ def framings(examples):
         b"GET /livez HTTP/1.1\r\nHost: x\r\nNoColon\r\n\r\n",
         b"GET /livez HTTP/1.1\r\nHost: x\r\n: empty\r\n\r\n",
         b"GET /%00 HTTP/1.1\r\nHost: x\r\n\r\n",
+        b"GET /%FF HTTP/1.1\r\nHost: x\r\n\r\n",
         b"GET /livez HTTP/1.1\r\nHost: x\r\n",
         b"POST /vehicles HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
         b"Content-Length: 40\r\n\r\n{\"vehicle\":",

@@ -118,3 +118,32 @@ Test(fuzz_regressions, problem_with_invalid_utf8_anywhere_encodes)
         free(doc);
     }
 }
+
+/*
+ * The same defect reached from the URL (found while fixing the one above,
+ * not by a fuzzer): libmicrohttpd decodes %FF in a
+ * path to the byte 0xFF, and the 404 detail quotes the path, so an unknown
+ * path that is not UTF-8 was answered 500 instead of 404.
+ */
+Test(fuzz_regressions, unknown_path_that_is_not_utf8_is_404)
+{
+    static const char *const PATHS[] = {"/\xff", "/vehicles/\xc3",
+                                        "/a\xed\xa0\x80z"};
+    struct ph_config cfg;
+    struct ph_service svc;
+
+    config_defaults(&cfg);
+    cr_assert_eq(service_init(&svc, &cfg, "openapi: 3.1.0\n", 15), PH_OK);
+    for (size_t i = 0; i < sizeof(PATHS) / sizeof(PATHS[0]); i++) {
+        struct ph_http_request req = {"GET", PATHS[i], NULL, NULL, 0};
+        struct ph_http_reply rep = {0};
+
+        routes_dispatch(&svc, &req, &rep);
+        cr_expect_eq(rep.status, 404, "path %zu: %d", i, rep.status);
+        expect_problem_doc(
+            rep.static_body ? rep.static_body : rep.body, rep.len, 404,
+            i == 1 ? "/problems/unknown-vehicle" : "/problems/not-found");
+        service_reply_free(&rep);
+    }
+    service_free(&svc);
+}
