@@ -126,8 +126,8 @@ bench: deps
 # built with clang-14 and ASan+UBSan in build/fuzz/ by a sub-make, then
 # each run for FUZZ_SECONDS on its seeds (read only) and its dictionary.
 # What libFuzzer finds new goes to build/fuzz/corpus/, a crash, leak or
-# timeout to build/fuzz/artifacts/, and the target exits non-zero.  CI
-# runs `make fuzz FUZZ_SECONDS=20`.
+# timeout to build/fuzz/artifacts/, and the target exits non-zero.
+# `make fuzz-ci` is the short run meant for CI (20 s a target).
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS := fuzz_document fuzz_http
 FUZZ_BUILD   := build/fuzz
@@ -157,6 +157,8 @@ fuzz: fuzz-build
 fuzz-ci:
 	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=20
 
+# clang, unlike gcc, flags the vsnprintf of a va_list logger as a
+# non-literal format: that warning is off for this build only.
 fuzz-build:
 	@sh scripts/install-deps.sh fuzz
 	@$(MAKE) --no-print-directory BUILD=$(FUZZ_BUILD) CC=clang-14 \
@@ -165,8 +167,6 @@ fuzz-build:
 	    $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/%)
 
 # The fuzz binaries (only ever built with BUILD=$(FUZZ_BUILD), above).
-# clang, unlike gcc, flags the vsnprintf of a va_list logger as a
-# non-literal format: that warning is off for this build only.
 $(BUILD)/fuzz_%: $(BUILD)/tests/fuzz/fuzz_%.o $(LIB_OBJ)
 	$(CC) $(ALL_LDFLAGS) -fsanitize=fuzzer $^ $(LIBS) -o $@
 

@@ -63,6 +63,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 static struct ph_service svc;
 static struct ph_http *daemon_h;
+/* stderr as it was before libFuzzer's -close_fd_mask=2 closed it, so that
+ * die() is still heard. */
+static int report_fd = 2;
 
 static double now(void)
 {
@@ -74,7 +77,7 @@ static double now(void)
 
 static void die(const char *what)
 {
-    fprintf(stderr, "fuzz_http: %s\n", what);
+    dprintf(report_fd, "fuzz_http: %s\n", what);
     abort();
 }
 
@@ -85,6 +88,10 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
 
     (void)argc;
     (void)argv;
+    /* libFuzzer calls this before it applies -close_fd_mask. */
+    report_fd = dup(2);
+    if (report_fd < 0)
+        report_fd = 2;
     signal(SIGPIPE, SIG_IGN);
     config_defaults(&cfg);
     /* As fuzz_document.c: no input may cost more than milliseconds. */
@@ -143,8 +150,13 @@ static void check_answers(const char *s, size_t n)
         die("the daemon sent something that is not an HTTP response");
     for (size_t i = 0; i + sizeof(S500) - 1 <= n; i++)
         if ((i == 0 || s[i - 1] == '\n') &&
-            memcmp(s + i, S500, sizeof(S500) - 1) == 0)
+            memcmp(s + i, S500, sizeof(S500) - 1) == 0) {
+            size_t k = n - i < 1500 ? n - i : 1500;
+
+            dprintf(report_fd, "fuzz_http: the answer:\n%.*s\n", (int)k,
+                    s + i);
             die("the daemon answered a client's bytes with a 500");
+        }
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
