@@ -20,6 +20,8 @@ Sources:
 fuzz_document seeds start with the door byte ('0' POST /coefficients, '1'
 POST /vehicles, '2' the compute command, '3' any "METHOD PATH\\nTYPE\\n"
 request; see fuzz_document.c).  fuzz_http seeds are raw byte streams.
+Files named found-* are inputs the fuzzers found (each a regression test
+in tests/unit/test_fuzz_regressions.c); this script keeps them.
 """
 import glob
 import hashlib
@@ -250,7 +252,8 @@ def write(target, blobs):
     d = os.path.join(OUT, target)
     os.makedirs(d, exist_ok=True)
     for old in glob.glob(os.path.join(d, "*")):
-        os.remove(old)
+        if not os.path.basename(old).startswith("found-"):
+            os.remove(old)  # found-*: inputs the fuzzers found, kept
     seen = set()
     for b in blobs:
         if len(b) > MAX_LEN or b in seen:
