@@ -153,8 +153,7 @@ static void check_answers(const char *s, size_t n)
             memcmp(s + i, S500, sizeof(S500) - 1) == 0) {
             size_t k = n - i < 1500 ? n - i : 1500;
 
-            dprintf(report_fd, "fuzz_http: the answer:\n%.*s\n", (int)k,
-                    s + i);
+            dprintf(report_fd, "fuzz_http: the answer:\n%.*s\n", (int)k, s + i);
             die("the daemon answered a client's bytes with a 500");
         }
 }
