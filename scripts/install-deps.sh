@@ -17,6 +17,7 @@
 #   image   podman and debootstrap, for `make image` and `make image-test`
 #           (only those targets install it).
 #   deploy  yamllint and Node.js, for `make deploy-check`.
+#   fuzz    clang-14 and libclang-rt-14-dev, for `make fuzz` (only).
 set -eu
 
 BUILD_PACKAGES="
@@ -48,6 +49,11 @@ python3
 DEPLOY_PACKAGES="
 yamllint
 "
+# make fuzz: clang-14 and its libFuzzer and sanitizer runtimes.
+FUZZ_PACKAGES="
+clang-14
+libclang-rt-14-dev
+"
 
 [ $# -gt 0 ] || set -- test
 packages=""
@@ -64,9 +70,10 @@ for group in "$@"; do
         packages="$packages $DEPLOY_PACKAGES"
         node=yes
         ;;
+    fuzz) packages="$packages $FUZZ_PACKAGES" ;;
     *)
         echo "install-deps: unknown group '$group' (build, test, image," \
-            "deploy)" >&2
+            "deploy, fuzz)" >&2
         exit 2
         ;;
     esac
