@@ -7,10 +7,11 @@
 # A process that exited has an "ERROR SUMMARY: N errors" line, where N
 # counts memory errors and the definite and indirect leaks (the kinds of
 # --errors-for-leak-kinds), suppressions (tests/valgrind.supp) left out.
-# A process killed by a signal (the daemons a test leaves to hx_cleanup's
-# SIGKILL) has none: its memory errors, if any, are still in its log as
-# they happened, so every log is also searched for an error record ("==PID==
-# " followed by a known memcheck message).  Exits 1 when any process had
+# A process that was killed (a daemon that outlived hx_cleanup's SIGTERM)
+# or that exec'd a program valgrind does not follow (a test's fork for
+# promtool) has none: its memory errors, if any, are still in its log as
+# they happened, so every log is also searched for an error record (a
+# known memcheck message after "==PID== ").  Exits 1 when any process had
 # an error, printing its log.
 set -eu
 DIR=${1:?usage: sh scripts/valgrind-report.sh DIR}
@@ -34,7 +35,8 @@ for f in "$DIR"/*.log; do
     fi
 done
 echo "valgrind: $procs processes: $clean exited with 0 errors and 0" \
-    "definite or indirect leaks, $killed were killed (no leak check)," \
+    "definite or indirect leaks, $killed ended without a leak check" \
+    "(killed, or exec'd a program not traced such as promtool)," \
     "$bad had errors"
 [ "$procs" -gt 0 ] || { echo "valgrind: no log in $DIR" >&2; exit 1; }
 [ "$bad" -eq 0 ]
