@@ -118,6 +118,11 @@ static double lemma_gap(const double *R, const double *Kint, size_t m)
     return num / den;
 }
 
+/* The smallest reciprocal condition number of M accepted: 1e13 leaves
+ * the eigenvectors about three digits above rounding; the paper's vehicles
+ * are near 1e2. */
+#define MASS_RCOND_MIN 1e-13
+
 ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,
                           struct ph_problem *pb)
 {
@@ -156,6 +161,36 @@ ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,
         goto done;
     }
 
+    /* M's condition: masses out of proportion (a subnormal mass beside a
+     * tonne) leave dsygvd without convergence, which is the client's to
+     * fix, not a 500.  The Cholesky factor and dpocon's estimate first;
+     * a matrix that is not positive definite falls through to dsygvd's
+     * own verdict below. */
+    memcpy(Mb, v->M, n * n * sizeof(double));
+    if (LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', ln, Mb, ln) == 0) {
+        double anorm = 0.0, rcond = 0.0;
+
+        for (size_t c = 0; c < n; c++) {
+            double sum = 0.0;
+
+            for (size_t r = 0; r < n; r++)
+                sum += fabs(v->M[r * n + c]);
+            if (sum > anorm)
+                anorm = sum;
+        }
+        if (LAPACKE_dpocon(LAPACK_ROW_MAJOR, 'U', ln, Mb, ln, anorm, &rcond) !=
+                0 ||
+            !(rcond >= MASS_RCOND_MIN)) {
+            st = error_fail(pb, PH_E_LIMIT, "/vehicle/mass",
+                            "the masses are out of proportion: the mass "
+                            "matrix's condition number is about %.2g, above "
+                            "%.0e",
+                            rcond > 0 ? 1.0 / rcond : INFINITY,
+                            1.0 / MASS_RCOND_MIN);
+            goto done;
+        }
+    }
+
     /* dsygvd overwrites both matrices: Ka with the M-orthonormal
      * eigenvectors (column j of the column-major result is mode j, which is
      * row j of shape[]), Mb with the Cholesky factor of M. */
@@ -170,7 +205,7 @@ ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,
     }
     if (info != 0) {
         st = error_fail(pb, info > 0 ? PH_E_NO_CONVERGENCE : PH_E_INTERNAL,
-                        NULL, "dsygvd failed (info %d)", (int)info);
+                        NULL, "the eigensolver failed (code %d)", (int)info);
         goto done;
     }
     if (!isfinite(w2[n - 1])) {

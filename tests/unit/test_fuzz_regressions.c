@@ -150,3 +150,39 @@ Test(fuzz_regressions, unknown_path_that_is_not_utf8_is_404)
     }
     service_free(&svc);
 }
+
+/*
+ * Found by fuzz_document on the merged tree: a sprung mass of 1e-320 (a
+ * subnormal, positive and finite, so valid as a number) made M so badly
+ * conditioned that dsygvd failed to converge, and the client got a 500.
+ * Masses out of proportion are the client's to fix: 422, with the member.
+ */
+Test(fuzz_regressions, a_mass_matrix_out_of_proportion_is_a_422)
+{
+    static const char DOC[] =
+        "{\"vehicle\":{\"model\":\"rigid_body\",\"mass\":1e-320,"
+        "\"pitch_inertia\":144000,\"axles\":[{\"position\":1.5,"
+        "\"unsprung_mass\":2000,\"suspension_stiffness\":4e6,"
+        "\"tire_stiffness\":1.2e7},{\"position\":-1.5,\"unsprung_mass\":2000,"
+        "\"suspension_stiffness\":4e6,\"tire_stiffness\":1.2e7}]},"
+        "\"irregularity\":{\"shape\":\"cosine\",\"depth\":0.01,\"width\":1},"
+        "\"speed\":10}";
+    struct ph_config cfg;
+    struct ph_service svc;
+    struct ph_http_request req = {.method = "POST",
+                                  .path = "/coefficients",
+                                  .content_type = "application/json",
+                                  .body = DOC,
+                                  .body_len = sizeof(DOC) - 1};
+    struct ph_http_reply rep = {0};
+
+    config_defaults(&cfg);
+    cr_assert_eq(service_init(&svc, &cfg, "openapi: 3.1.0\n", 15), PH_OK);
+    routes_dispatch(&svc, &req, &rep);
+    cr_expect_eq(rep.status, 422, "status %d: %.*s", rep.status, (int)rep.len,
+                 rep.body ? rep.body : rep.static_body);
+    cr_expect_not_null(strstr(rep.body ? rep.body : "", "\"/vehicle/mass\""),
+                       "%.*s", (int)rep.len, rep.body ? rep.body : "");
+    service_reply_free(&rep);
+    service_free(&svc);
+}
