@@ -293,6 +293,8 @@ paths:
   /simulate:
     post:
       operationId: simulate
+      security:
+        - bearerAuth: []
       tags: [compute]
       summary: The contact forces in time, during and after the passage
       description: |
@@ -334,7 +336,10 @@ paths:
                   sample_rate: 100
       responses:
         '200':
-          description: The time history.
+          description: The time history, as JSON or, when `Accept` prefers it, as CSV (a header row `time [s],force c1 [N],..`, then one row a sample).
+          headers:
+            Vary:
+              $ref: '#/components/headers/VaryAccept'
           content:
             application/json:
               schema:
@@ -343,12 +348,24 @@ paths:
                 damped-quarter-car:
                   summary: The response to the example
                   value: {"vehicle_id":"4131783d10dc4b412bf210e826873ca5aa1a356b6ef1ff08e0a81ae191645bd1","contacts":1,"speed":20.0,"duration":0.05,"sample_rate":100.0,"reference_time":0.06,"time":[0.0,0.01,0.02,0.03,0.04,0.05],"contact_forces":[[0.0,64575.38569880579,149694.9427467596,126850.02308145302,-11394.485865521798,-138472.23721223354]],"peak_force":[149694.9427467596],"peak_time":[0.02],"cache":"miss"}
+            text/csv; charset=utf-8; header=present:
+              schema:
+                type: string
+                description: An RFC 4180 table, one row a sample, the numbers as in the JSON answer.
+              examples:
+                damped-quarter-car:
+                  summary: The example's time history as CSV
+                  value: "time [s],force c1 [N]\r\n0.0,0.0\r\n0.01,64575.38569880579\r\n"
         '400':
           $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
         '404':
           $ref: '#/components/responses/UnknownVehicle'
         '405':
           $ref: '#/components/responses/MethodNotAllowed'
+        '406':
+          $ref: '#/components/responses/NotAcceptable'
         '413':
           $ref: '#/components/responses/BodyTooLarge'
         '415':

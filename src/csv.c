@@ -289,3 +289,33 @@ done:
     free(cells);
     return out;
 }
+
+char *csv_encode_simulate(const struct ph_sim_result *res, size_t *len)
+{
+    size_t ncols = 1 + res->m;
+    struct ph_csv_column *cols = calloc(ncols, sizeof(*cols));
+    struct ph_csv_cells *cells = calloc(ncols, sizeof(*cells));
+    struct ph_csv *t = NULL;
+    char *out = NULL;
+
+    if (cols == NULL || cells == NULL)
+        goto done;
+    /* One row a sample: its time, then the dynamic force of each contact
+     * (the JSON's time and contact_forces[p]). */
+    cols[0] = (struct ph_csv_column){"time", 0, 0, "s"};
+    cells[0] = (struct ph_csv_cells){res->time, 1};
+    for (size_t p = 0; p < res->m; p++) {
+        cols[1 + p] = (struct ph_csv_column){"force", 0, p + 1, "N"};
+        cells[1 + p] =
+            (struct ph_csv_cells){res->force + p * res->samples, 1};
+    }
+    t = csv_new(NULL, cols, ncols, 256 + 20 * ncols * res->samples);
+    if (t == NULL)
+        goto done;
+    csv_block(t, NULL, cells, res->samples);
+    out = csv_finish(t, len);
+done:
+    free(cols);
+    free(cells);
+    return out;
+}

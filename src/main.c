@@ -270,11 +270,14 @@ static int cmd_simulate(int argc, char **argv)
         engine_request_free(&req);
         return refuse(&pb);
     }
-    out = codec_encode_simulate(id, &res, &req.sim, NULL, &outlen);
+    if (cfg.format == PH_FORMAT_CSV)
+        out = csv_encode_simulate(&res, &outlen);
+    else
+        out = codec_encode_simulate(id, &res, &req.sim, NULL, &outlen);
     simulate_free(&res);
     modal_free(&md);
     engine_request_free(&req);
-    return print_document(out, outlen, false, &pb);
+    return print_document(out, outlen, cfg.format == PH_FORMAT_CSV, &pb);
 }
 
 static void log_line(const struct ph_config *cfg, const char *level,

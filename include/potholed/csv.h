@@ -23,6 +23,7 @@
 #include <stddef.h>
 
 #include "potholed/engine.h"
+#include "potholed/simulate.h"
 
 /* The media type of every CSV answer (RFC 4180, with RFC 7111's header). */
 #define PH_CSV_MEDIA_TYPE "text/csv; charset=utf-8; header=present"
@@ -79,5 +80,13 @@ char *csv_finish(struct ph_csv *t, size_t *len);
  */
 char *csv_encode_coefficients(const struct ph_request *req,
                               const struct ph_result *res, size_t *len);
+
+/*
+ * The time history of POST /simulate (and simulate --format csv): a header
+ * row `time [s]`, `force c1 [N]` .. and one row a sample, the numbers as
+ * the JSON writes them.  A new string (*len its length), or NULL when out
+ * of memory.
+ */
+char *csv_encode_simulate(const struct ph_sim_result *res, size_t *len);
 
 #endif

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "potholed/codec.h"
+#include "potholed/csv.h"
 #include "potholed/engine.h"
 #include "potholed/handlers.h"
 
@@ -17,9 +18,12 @@ void handle_simulate(struct ph_service *svc, const struct ph_http_request *req,
     struct ph_request rq;
     struct ph_cache_entry *e = NULL;
     struct ph_sim_result res;
-    bool hit = false, kept;
+    bool hit = false, kept, csv;
 
-    if (!handlers_json_body(req, reply))
+    /* Two representations (JSON, CSV), so every answer varies by Accept. */
+    service_add_header(reply, "Vary", "Accept");
+    if (!handlers_json_body(req, reply) ||
+        !handlers_negotiate(req, reply, &csv))
         return;
     error_problem_init(&pb);
     if (codec_decode_simulate(req->body, req->body_len, lim, true, &rq, &pb) !=
@@ -49,8 +53,12 @@ void handle_simulate(struct ph_service *svc, const struct ph_http_request *req,
     memcpy(reply->vehicle_id, cache_entry_id(e), sizeof(reply->vehicle_id));
     reply->cache = hit ? "hit" : "miss";
     if (engine_simulate(cache_entry_modal(e), &rq, lim, &res, &pb) == PH_OK) {
-        reply->body = codec_encode_simulate(cache_entry_id(e), &res, &rq.sim,
-                                            reply->cache, &reply->len);
+        if (csv)
+            reply->body = csv_encode_simulate(&res, &reply->len);
+        else
+            reply->body = codec_encode_simulate(cache_entry_id(e), &res,
+                                                &rq.sim, reply->cache,
+                                                &reply->len);
         simulate_free(&res);
         if (reply->body == NULL)
             error_fail(&pb, PH_E_NOMEM, NULL,
@@ -58,7 +66,7 @@ void handle_simulate(struct ph_service *svc, const struct ph_http_request *req,
     }
     if (reply->body != NULL) {
         reply->status = 200;
-        reply->content_type = "application/json";
+        reply->content_type = csv ? PH_CSV_MEDIA_TYPE : "application/json";
     } else {
         service_problem(reply, &pb);
     }

@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "harness.h"
 #include "potholed/codec.h"
@@ -313,4 +314,99 @@ Test(http_simulate, damped_vehicle_documents_and_coefficients,
     free(full);
     free(by_id);
     hx_stop(&d, 10.0);
+}
+
+/* The CSV of a time history: `Accept: text/csv` gets a header row and one
+ * row a sample, the numbers the JSON answer has; an Accept that takes
+ * neither representation is 406; both vary by Accept. */
+Test(http_simulate, csv_when_accept_prefers_it, .fini = hx_cleanup,
+     .timeout = 60)
+{
+    struct hx_daemon d;
+    struct hx_resp j, c, n;
+    char *body = hx_dump_free(sim_request(hx_half_car(), 0.5, 100.0));
+    const char *csv_hdrs[] = {"Content-Type: application/json",
+                              "Accept: text/csv", NULL};
+    const char *bad_hdrs[] = {"Content-Type: application/json",
+                              "Accept: image/png", NULL};
+    struct hx_req rq = {.method = "POST",
+                        .path = "/simulate",
+                        .headers = csv_hdrs,
+                        .body = body,
+                        .len = strlen(body)};
+    json_t *time, *forces;
+    char *line, *next;
+    size_t rows = 0;
+
+    hx_start(&d, NULL);
+    hx_post_json(&d, "/simulate", body, &j);
+    cr_assert_eq(j.status, 200, "%.300s", j.body);
+    time = hx_member(&j, "time");
+    forces = hx_member(&j, "contact_forces");
+    cr_assert(json_array_size(time) > 10);
+    cr_assert_eq(json_array_size(forces), 2);
+
+    hx_do(&d, &rq, &c);
+    cr_assert_eq(c.status, 200, "%.300s", c.body);
+    cr_assert_not_null(c.content_type);
+    cr_expect_eq(strncmp(c.content_type, "text/csv", 8), 0, "%s",
+                 c.content_type);
+    cr_expect_str_eq(hx_header(&c, "Vary"), "Accept");
+    for (line = c.body; *line; line = next, rows++) {
+        next = strstr(line, "\r\n");
+        cr_assert_not_null(next, "a row without CRLF");
+        *next = '\0';
+        next += 2;
+        if (rows == 0) {
+            cr_expect_str_eq(line, "time [s],force c1 [N],force c2 [N]");
+            continue;
+        }
+        {
+            size_t i = rows - 1;
+            double t, f1, f2;
+
+            cr_assert_eq(sscanf(line, "%lf,%lf,%lf", &t, &f1, &f2), 3, "%s",
+                         line);
+            cr_assert_lt(i, json_array_size(time));
+            cr_expect_eq(t, json_number_value(json_array_get(time, i)));
+            cr_expect_eq(f1, json_number_value(json_array_get(
+                                 json_array_get(forces, 0), i)));
+            cr_expect_eq(f2, json_number_value(json_array_get(
+                                 json_array_get(forces, 1), i)));
+        }
+    }
+    cr_expect_eq(rows, json_array_size(time) + 1);
+
+    rq.headers = bad_hdrs;
+    hx_do(&d, &rq, &n);
+    hx_assert_problem(&n, 406, "not-acceptable");
+    cr_expect_str_eq(hx_header(&n, "Vary"), "Accept");
+    hx_resp_free(&j);
+    hx_resp_free(&c);
+    hx_resp_free(&n);
+    free(body);
+    hx_stop(&d, 10.0);
+}
+
+/* With --auth-token-file, /simulate is protected like /coefficients. */
+Test(http_simulate, a_token_is_needed_when_one_is_set, .fini = hx_cleanup,
+     .timeout = 30)
+{
+    char path[] = "/tmp/potholed-sim-token-XXXXXX";
+    int fd = mkstemp(path);
+    struct hx_daemon d;
+    struct hx_resp r;
+    char *body = hx_dump_free(sim_request(hx_half_car(), 0.5, 100.0));
+
+    cr_assert_geq(fd, 0);
+    cr_assert_eq(write(fd, "s3cret-token-0123456789\n", 24), 24);
+    close(fd);
+    hx_start(&d, HX_FLAGS("--auth-token-file", path));
+    hx_post_json(&d, "/simulate", body, &r);
+    hx_assert_problem(&r, 401, "unauthorized");
+    cr_expect_not_null(hx_header(&r, "WWW-Authenticate"));
+    hx_resp_free(&r);
+    free(body);
+    hx_stop(&d, 10.0);
+    unlink(path);
 }

@@ -121,3 +121,40 @@ Test(cli_csv, a_refused_request_is_still_a_problem_document)
                        "%s", out);
     free(out);
 }
+
+Test(cli_csv, a_time_history_as_a_table, .timeout = 60)
+{
+    int st, st2;
+    char *csv = run(POTHOLED_BIN
+                    " simulate --format csv examples/simulate-half-car.json",
+                    &st);
+    char *js = run(POTHOLED_BIN " simulate examples/simulate-half-car.json",
+                   &st2);
+    json_error_t err;
+    json_t *doc = json_loads(js, 0, &err);
+    json_t *time = json_object_get(doc, "time");
+    json_t *f2 = json_array_get(json_object_get(doc, "contact_forces"), 1);
+    const char *row;
+    double t, a, b;
+    size_t k;
+
+    cr_assert_eq(st, 0);
+    cr_assert_eq(st2, 0);
+    cr_assert_not_null(doc, "%s", err.text);
+    k = json_array_size(time);
+    /* A header and one row a sample; no extra newline. */
+    cr_assert_eq(lines(csv), k + 1);
+    cr_assert(strncmp(csv, "time [s],force c1 [N],force c2 [N]\r\n", 36) == 0,
+              "%.60s", csv);
+    cr_assert(csv[strlen(csv) - 1] == '\n' && csv[strlen(csv) - 2] == '\r');
+    /* The last row: the last sample, its forces as in the JSON. */
+    row = csv + strlen(csv) - 2;
+    while (row > csv && row[-1] != '\n')
+        row--;
+    cr_assert_eq(sscanf(row, "%lf,%lf,%lf", &t, &a, &b), 3, "%s", row);
+    cr_expect_eq(t, json_number_value(json_array_get(time, k - 1)));
+    cr_expect_eq(b, json_number_value(json_array_get(f2, k - 1)));
+    json_decref(doc);
+    free(csv);
+    free(js);
+}
