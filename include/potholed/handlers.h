@@ -50,4 +50,22 @@ struct ph_cache_entry *handlers_decomposition(struct ph_service *svc,
                                               bool *hit, bool *kept,
                                               struct ph_problem *pb);
 
+/* A cost check of the engine's (engine_check_cost, engine_check_simulate). */
+typedef ph_status (*ph_cost_check)(size_t n, size_t m,
+                                   const struct ph_request *req,
+                                   const struct ph_limits *lim,
+                                   struct ph_problem *pb);
+
+/*
+ * The referenced cache entry a decoded POST /coefficients or /simulate
+ * names: its vehicle, checked by check before any decomposition, or its
+ * vehicle_id (404 unknown-vehicle when not cached).  Sets *hit and the
+ * reply's vehicle_id and cache; NULL with pb filled on failure.
+ */
+struct ph_cache_entry *handlers_request_entry(struct ph_service *svc,
+                                              const struct ph_request *rq,
+                                              ph_cost_check check,
+                                              struct ph_http_reply *reply,
+                                              struct ph_problem *pb);
+
 #endif

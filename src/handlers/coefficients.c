@@ -19,7 +19,7 @@ void handle_coefficients(struct ph_service *svc,
     struct ph_request rq;
     struct ph_cache_entry *e = NULL;
     struct ph_result res;
-    bool hit = false, kept, csv;
+    bool csv;
 
     /* The answer depends on Accept, whatever it turns out to be. */
     service_add_header(reply, "Vary", "Accept");
@@ -32,27 +32,12 @@ void handle_coefficients(struct ph_service *svc,
         service_problem(reply, &pb);
         return;
     }
-    if (rq.has_vehicle) {
-        /* Refuse an excessive request before decomposing anything. */
-        if (engine_check_cost(rq.vehicle.n, rq.vehicle.m, &rq, lim, &pb) ==
-            PH_OK)
-            e = handlers_decomposition(svc, &rq.vehicle, &hit, &kept, &pb);
-    } else {
-        e = cache_get(svc->cache, rq.vehicle_id);
-        hit = e != NULL;
-        memcpy(reply->vehicle_id, rq.vehicle_id, sizeof(reply->vehicle_id));
-        if (e == NULL)
-            error_fail(&pb, PH_E_UNKNOWN_VEHICLE, "/vehicle_id",
-                       "this vehicle is not in the cache (never sent, or "
-                       "evicted): send the vehicle itself");
-    }
+    e = handlers_request_entry(svc, &rq, engine_check_cost, reply, &pb);
     if (e == NULL) {
         service_problem(reply, &pb);
         engine_request_free(&rq);
         return;
     }
-    memcpy(reply->vehicle_id, cache_entry_id(e), sizeof(reply->vehicle_id));
-    reply->cache = hit ? "hit" : "miss";
     if (engine_compute(cache_entry_modal(e), &rq, lim, &res, &pb) == PH_OK) {
         size_t tl;
         const char *text = cache_entry_text(e, &tl);

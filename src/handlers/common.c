@@ -82,3 +82,33 @@ struct ph_cache_entry *handlers_decomposition(struct ph_service *svc,
     *kept = inserted || cache_holds(svc->cache, id);
     return e;
 }
+
+struct ph_cache_entry *handlers_request_entry(struct ph_service *svc,
+                                              const struct ph_request *rq,
+                                              ph_cost_check check,
+                                              struct ph_http_reply *reply,
+                                              struct ph_problem *pb)
+{
+    struct ph_cache_entry *e = NULL;
+    bool hit = false, kept;
+
+    if (rq->has_vehicle) {
+        /* Refuse an excessive request before decomposing anything. */
+        if (check(rq->vehicle.n, rq->vehicle.m, rq, &svc->cfg.limits, pb) ==
+            PH_OK)
+            e = handlers_decomposition(svc, &rq->vehicle, &hit, &kept, pb);
+    } else {
+        e = cache_get(svc->cache, rq->vehicle_id);
+        hit = e != NULL;
+        memcpy(reply->vehicle_id, rq->vehicle_id, sizeof(reply->vehicle_id));
+        if (e == NULL)
+            error_fail(pb, PH_E_UNKNOWN_VEHICLE, "/vehicle_id",
+                       "this vehicle is not in the cache (never sent, or "
+                       "evicted): send the vehicle itself");
+    }
+    if (e != NULL) {
+        memcpy(reply->vehicle_id, cache_entry_id(e), sizeof(reply->vehicle_id));
+        reply->cache = hit ? "hit" : "miss";
+    }
+    return e;
+}
