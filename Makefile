@@ -127,6 +127,9 @@ deps:
 	@sh scripts/install-deps.sh
 
 check: $(BIN) $(TEST_BIN) $(CONTRACT_BIN) $(NODE_TOOLS)
+	@python3 scripts/gen-dtoa-tables.py | cmp -s - src/dtoa-tables.h || { \
+	    echo "src/dtoa-tables.h differs from what" \
+	         "scripts/gen-dtoa-tables.py prints"; exit 1; }
 	@if [ -f $(SHARED_CHECK) ]; then \
 	    python3 $(SHARED_CHECK) $(BIN) || exit 1; \
 	else \

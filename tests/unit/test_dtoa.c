@@ -10,6 +10,9 @@
  * values, each with both signs.  A hundredth of the random ones and all
  * the edge cases also go through json_loads.  The exact text of a few
  * values pins the form (".0" after integral values, "1e-7", no '+').
+ * A two-hundredth as many again are compared digit by digit with glibc's
+ * correctly rounded printf at the least precision that reads back: the
+ * text is the shortest, and the nearest of the shortest (Ryu's promise).
  */
 #include <criterion/criterion.h>
 #include <float.h>
@@ -229,6 +232,13 @@ Test(dtoa, form)
     expect_text(14.285633759783408, "14.285633759783408");
     expect_text(1.0 / 3.0, "0.3333333333333333");
     expect_text(-2.5, "-2.5");
+    /* Exactly halfway between two 16-digit decimals: ties go to even
+     * (Grisu2 gave ...5937). */
+    expect_text(813416969710.59375, "813416969710.5938");
+    /* The nearest of the 17-digit decimals (Grisu2 gave ...096e-8). */
+    expect_text(0x1.69cadaa6d8d47p-25, "4.2118178547927095e-8");
+    /* 16 digits suffice for this integer (Grisu2 printed all 17). */
+    expect_text(58746139125953056.0, "58746139125953060.0");
 }
 
 Test(dtoa, non_finite_is_refused)
@@ -257,6 +267,78 @@ Test(dtoa, random_bit_patterns_round_trip)
         done++;
     }
     cr_assert_eq(done, n);
+}
+
+/* The digits of x's text, without sign, point, exponent or the zeros that
+ * lead or trail them, and the decimal exponent of the first. */
+static void digits_of(const char *text, char *digits, int *e10)
+{
+    char all[DTOA_BUFSIZE];
+    size_t n = 0, point = SIZE_MAX, first = 0;
+    const char *p = text;
+    int e = 0;
+
+    if (*p == '-')
+        p++;
+    for (; *p != '\0' && *p != 'e'; p++) {
+        if (*p == '.')
+            point = n;
+        else
+            all[n++] = *p;
+    }
+    if (*p == 'e')
+        e = atoi(p + 1);
+    if (point == SIZE_MAX)
+        point = n;
+    while (first + 1 < n && all[first] == '0')
+        first++;
+    *e10 = (int)point - 1 - (int)first + e;
+    while (n > first + 1 && all[n - 1] == '0')
+        n--;
+    memcpy(digits, all + first, n - first);
+    digits[n - first] = '\0';
+}
+
+/*
+ * The text is the shortest that reads back, and of those the nearest to
+ * x, ties to even: the same digits as printf's correctly rounded "%.*e" at
+ * the least precision that reads back.  The one exception is allowed: a
+ * power of two, whose lower neighbour is nearer than its upper, can have a
+ * shortest text on its wide side that "%.*e" (nearest first) passes over.
+ */
+Test(dtoa, shortest_and_nearest)
+{
+    unsigned long n = roundtrips() / 100, checked = 0;
+    uint64_t s = UINT64_C(0xD1B54A32D192ED03);
+
+    for (unsigned long i = 0; i < n; i++) {
+        uint64_t r = xorshift(&s);
+        double x = i % 2 == 0 ? of_bits(r)
+                              : (double)(r >> 11) * 0x1p-53 *
+                                    pow(10.0, (double)(int)(r % 24) - 12);
+        char buf[DTOA_BUFSIZE], ref[40], want[24], got[24];
+        int want_e = 0, got_e;
+
+        if (!isfinite(x) || x == 0.0)
+            continue;
+        dtoa_format(x, buf);
+        for (int prec = 1; prec <= 17; prec++) {
+            snprintf(ref, sizeof(ref), "%.*e", prec - 1, x);
+            if (strtod(ref, NULL) == x)
+                break;
+        }
+        digits_of(ref, want, &want_e);
+        digits_of(buf, got, &got_e);
+        if ((bits_of(x) & ((UINT64_C(1) << 52) - 1)) == 0) {
+            cr_assert(strlen(got) <= strlen(want), "%a: \"%s\", printf \"%s\"",
+                      x, buf, ref);
+            continue;
+        }
+        cr_assert(strcmp(got, want) == 0 && got_e == want_e,
+                  "%a: \"%s\", printf's shortest is \"%s\"", x, buf, ref);
+        checked++;
+    }
+    cr_assert_gt(checked, n / 3);
 }
 
 /* Doubles of 1 to 17 decimal digits (m / 10^j, m * 10^j), the kind a
