@@ -97,17 +97,21 @@ Test(http_drain, sigterm_finishes_the_request_in_flight_and_exits_0,
     cr_assert(hx_log_wait(&d, "draining", 5.0 * hx_slow()),
               "no drain in the log");
 
-    /* Not ready any more, on a connection it already had. */
-    cr_assert(hx_http(ka_ready, d.port, &readyz, &r), "%s", r.error);
-    cr_assert_eq(r.connects, 0, "the keep-alive connection was not reused");
-    hx_assert_problem(&r, 503, "draining");
-    cr_assert_str_eq(hx_header(&r, "Connection"), "close");
-    hx_resp_free(&r);
+    /* In flight: the slow request and this one.  Asked first: the 503
+     * below closes its connection, and its completion (which is when the
+     * count drops) can come after the client has read it, so a request
+     * after it could still count it. */
     cr_assert(hx_http(ka_metrics, d.port, &metrics, &r), "%s", r.error);
     cr_assert_eq(r.connects, 0, "the keep-alive connection was not reused");
     cr_assert_eq(r.status, 200);
     cr_assert_eq(hx_metric(r.body, "potholed_draining"), 1);
     cr_assert_eq(hx_metric(r.body, "potholed_inflight_requests"), 2);
+    hx_resp_free(&r);
+    /* Not ready any more, on a connection it already had. */
+    cr_assert(hx_http(ka_ready, d.port, &readyz, &r), "%s", r.error);
+    cr_assert_eq(r.connects, 0, "the keep-alive connection was not reused");
+    hx_assert_problem(&r, 503, "draining");
+    cr_assert_str_eq(hx_header(&r, "Connection"), "close");
     hx_resp_free(&r);
     /* And no new connection is accepted. */
     fresh = hx_connect(d.port);
