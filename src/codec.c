@@ -1234,15 +1234,31 @@ static void put_text(struct out *o, const char *s)
 }
 
 /* [x[0], x[stride], ...], n of them. */
+/* [x_0, ..., x_n-1], with room made once for the longest texts: the
+ * curves are most of a large response. */
 static void put_reals(struct out *o, const double *x, size_t n)
 {
-    put_char(o, '[');
-    for (size_t i = 0; i < n && o->ok; i++) {
-        if (i > 0)
-            put_char(o, ',');
-        put_real(o, x[i]);
+    char *p;
+
+    if (n > (SIZE_MAX - 2) / (DTOA_BUFSIZE + 1)) {
+        o->ok = false;
+        return;
     }
-    put_char(o, ']');
+    if (!reserve(o, n * (DTOA_BUFSIZE + 1) + 2))
+        return;
+    p = o->buf + o->len;
+    *p++ = '[';
+    for (size_t i = 0; i < n; i++) {
+        if (!isfinite(x[i])) {
+            o->ok = false;
+            return;
+        }
+        if (i > 0)
+            *p++ = ',';
+        p += dtoa_format(x[i], p);
+    }
+    *p++ = ']';
+    o->len = (size_t)(p - o->buf);
 }
 
 /* An array of rows, rows x cols of x (row-major). */

@@ -26,9 +26,20 @@
 /* Below this |x| the series of sinc(x) is exact to rounding (x^6/5040). */
 #define SINC_SERIES 1e-3
 
+/*
+ * fmod(x, 2.0), bit for bit, at a tenth of its cost: x - 2 trunc(x / 2) is
+ * exact (x / 2 is exact but for subnormals, where trunc gives 0 anyway,
+ * and the difference, below 2 in magnitude, is exact by Sterbenz's lemma),
+ * and copysign gives a zero fmod's sign, that of x.
+ */
+static inline double fmod2(double x)
+{
+    return copysign(x - 2.0 * trunc(0.5 * x), x);
+}
+
 double irregularity_sinpi(double x)
 {
-    double r = fmod(x, 2.0); /* exact, in (-2, 2) */
+    double r = fmod2(x); /* exact, in (-2, 2) */
 
     if (r > 1.0)
         r -= 2.0; /* exact (Sterbenz) */
@@ -44,7 +55,7 @@ double irregularity_sinpi(double x)
 
 double irregularity_cospi(double x)
 {
-    double r = fmod(fabs(x), 2.0); /* exact, in [0, 2) */
+    double r = fmod2(fabs(x)); /* exact, in [0, 2) */
 
     if (r > 1.0)
         r = 2.0 - r; /* cos is even about 1: exact */
@@ -143,7 +154,7 @@ static double complex spectrum_shifted(const struct ph_irregularity *irr,
     default:
         return profile_spectrum(irr, w, v, width, shift);
     }
-    return amp * expi(w * shift - M_PI * fmod(g, 2.0));
+    return amp * expi(w * shift - M_PI * fmod2(g));
 }
 
 /* ---- complex frequencies (damped vehicles) ---------------------------- */
@@ -264,7 +275,7 @@ static double complex laplace_shifted(const struct ph_irregularity *irr,
     }
     /* e^{s tau - i pi gamma}: modulus e^{Re(s) (tau - T/2)}. */
     ph = cexp(creal(s) * (tau - 0.5 * T) +
-              I * (cimag(s) * tau - M_PI * fmod(gr, 2.0)));
+              I * (cimag(s) * tau - M_PI * fmod2(gr)));
     f = irr->shape == PH_SHAPE_COSINE ? ccosine_factor(g)
                                       : chalf_sine_factor(g);
     return -irr->depth * I * ph * f;
