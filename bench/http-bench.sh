@@ -15,10 +15,13 @@
 #   (b1)  (b) again over one connection: its latency without queueing
 #
 # It prints a markdown table (requests/s, latency p50/p90/p99, non-2xx and
-# socket errors, and the server's CPU time per request from /proc, which a
-# busy shared machine disturbs less than requests/s), the ratio (a)/bare and
-# the targets of the issue:
-# (a) >= 0.8 x bare requests/s, (b) p50 <= 10 ms.  A missed target is
+# socket errors, and the server's and wrk's CPU time per request from
+# /proc, which a busy shared machine disturbs less than requests/s), the
+# ratio (a)/bare and the targets of the issue:
+# (a) >= 0.8 x bare requests/s, (b) p50 <= 10 ms.  For (b) it also prints
+# the least p50 the load allows: with 16 requests always in flight on N
+# CPUs that also run wrk, a request waits for 16 x (server + wrk CPU per
+# request) / N whatever the code does between its CPU-bound steps.  A missed target is
 # reported, not an error.  The exit status is 1 when the benchmark itself is
 # broken: a server that does not start, a probe request not answered 200,
 # any non-2xx response or socket error under wrk, or a hit in (c).
@@ -211,8 +214,16 @@ run() {
     *) spid=$DPID ;;
     esac
     t0=$(ticks "$spid")
-    timeout 120 wrk -t"$WT" -c"$WC" -d"$dur" --timeout 10s --latency \
-        -s "$HERE/$script" "$url" -- "$@" >"$TMP/$name.wrk" 2>&1 ||
+    # wrk runs in a shell of its own, which reads its children's CPU time
+    # (cutime + cstime: wrk's, once waited for) into NAME.client.
+    timeout 120 sh -c '
+        out=$1
+        shift
+        wrk "$@" >"$out" 2>&1
+        st=$?
+        awk "{ print \$16 + \$17 }" /proc/$$/stat >"${out%.wrk}.client"
+        exit $st' sh "$TMP/$name.wrk" -t"$WT" -c"$WC" -d"$dur" \
+        --timeout 10s --latency -s "$HERE/$script" "$url" -- "$@" ||
         die "wrk $name failed: $(cat "$TMP/$name.wrk")"
     grep -q '^@@wrk ' "$TMP/$name.wrk" ||
         die "wrk $name printed no summary: $(cat "$TMP/$name.wrk")"
@@ -266,10 +277,18 @@ miss_c=$(($(count '"cache":"miss"') - miss0))
 # --- report ------------------------------------------------------------------
 ms() { awk -v u="$1" 'BEGIN { printf "%.2f ms", u / 1000 }'; }
 hz=$(getconf CLK_TCK)
-cpu_per_request() { # NAME: the server's CPU time per answered request
-    awk -v t="$(cat "$TMP/$1.ticks")" -v hz="$hz" -v n="$(get "$1" requests)" \
+cpu_per_request() { # NAME [EXT]: the server's (or wrk's, EXT=client) CPU
+    awk -v t="$(cat "$TMP/$1.${2:-ticks}")" -v hz="$hz" -v n="$(get "$1" requests)" \
         'BEGIN { x = t / hz / n; if (x >= 1e-3) printf "%.2f ms", x * 1e3
                  else printf "%.0f us", x * 1e6 }'
+}
+# floor_ms NAME: the least p50 that CONNECTIONS requests always in flight
+# allow on this machine, if every CPU did nothing but serve and load them:
+# WC x (server + wrk CPU per request) / CPUs (Little's law).
+floor_ms() {
+    awk -v t="$(cat "$TMP/$1.ticks")" -v c="$(cat "$TMP/$1.client")" \
+        -v hz="$hz" -v n="$(get "$1" requests)" -v wc="$WC" -v cpus="$(nproc)" \
+        'BEGIN { printf "%.1f ms", wc * (t + c) / hz / n / cpus * 1e3 }'
 }
 cpu=$(sed -n 's/^model name[[:space:]]*:[[:space:]]*//p' /proc/cpuinfo | head -n 1)
 mem=$(awk '/^MemTotal/ { printf "%.0f GiB", $2 / 1048576 }' /proc/meminfo)
@@ -284,8 +303,8 @@ echo "Machine: ${cpu:-unknown CPU}, $(nproc) CPUs online, $mem, ${os:-unknown OS
     "both servers --threads $THREADS, on 127.0.0.1; load average" \
     "before: $LOAD0, after: $load"
 echo
-echo "| scenario | requests/s | p50 | p90 | p99 | non-2xx | socket errors | server CPU/request |"
-echo "|---|---:|---:|---:|---:|---:|---:|---:|"
+echo "| scenario | requests/s | p50 | p90 | p99 | non-2xx | socket errors | server CPU/request | wrk CPU/request |"
+echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|"
 for s in bare a bare2 b b1 c; do
     case $s in
     bare) label="bare libmicrohttpd, fixed 1.2 kB JSON" ;;
@@ -298,9 +317,10 @@ for s in bare a bare2 b b1 c; do
     non2xx=$(get $s status)
     sock=$(($(get $s connect) + $(get $s read) + $(get $s write) + $(get $s timeout)))
     [ "$non2xx" -eq 0 ] && [ "$sock" -eq 0 ] || broken=1
-    printf '| %s | %.0f | %s | %s | %s | %s | %s | %s |\n' "$label" \
+    printf '| %s | %.0f | %s | %s | %s | %s | %s | %s | %s |\n' "$label" \
         "$(get $s rps)" "$(ms "$(get $s p50_us)")" "$(ms "$(get $s p90_us)")" \
-        "$(ms "$(get $s p99_us)")" "$non2xx" "$sock" "$(cpu_per_request $s)"
+        "$(ms "$(get $s p99_us)")" "$non2xx" "$sock" "$(cpu_per_request $s)" \
+        "$(cpu_per_request $s client)"
 done
 echo
 # (a) against the mean of the bare runs before and after it, so that a
@@ -314,7 +334,9 @@ pb=$(awk -v u="$(get b p50_us)" 'BEGIN { print (u <= 10000) ? "PASS" : "FAIL" }'
 echo "- (a)/bare requests/s: $ratio (target >= 0.8): $pa; the two bare runs" \
     "differ by $spread %$([ "$spread" -gt 20 ] && echo ": the machine's load changed, run it again")"
 echo "- (b) p50: $(ms "$(get b p50_us)") (target <= 10 ms): $pb;" \
-    "over one connection: $(ms "$(get b1 p50_us)")"
+    "over one connection: $(ms "$(get b1 p50_us)"); the least p50 that" \
+    "$WC connections on $(nproc) CPUs allow, given the CPU per request of" \
+    "the daemon and wrk together: $(floor_ms b)"
 echo "- (c) cache, from the daemon's access log: $miss_c misses, $hits_c hits" \
     "for $(get c requests) requests"
 if [ "$hits_c" -ne 0 ] || [ "$miss_c" -lt "$(get c requests)" ]; then
