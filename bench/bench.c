@@ -22,11 +22,18 @@
  *     1e-6 of the peak (oracle_forces, cheapest step of a ladder, the exact
  *     history as the reference).
  *
+ * A second table times the request path in process, without a network:
+ * dtoa_format on 17-digit doubles, and routes_dispatch (decode, cache,
+ * engine, encode) of the two requests bench/http-bench.sh sends as (a) and
+ * (b), so that its server CPU per request can be split into this part and
+ * what libmicrohttpd and the kernel add.
+ *
  * Not a test: it prints a table and the targets of the issue, and exits 0
  * unless something fails to compute.  Timings are wall-clock on one thread.
  */
 #include <complex.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -34,9 +41,12 @@
 
 #include "../tests/oracle/oracle.h"
 #include "potholed/coefficients.h"
+#include "potholed/config.h"
 #include "potholed/damping.h"
+#include "potholed/dtoa.h"
 #include "potholed/engine.h"
 #include "potholed/modal.h"
+#include "potholed/service.h"
 #include "potholed/simulate.h"
 #include "potholed/vehicle.h"
 
@@ -170,6 +180,103 @@ static void bench_history(const struct ph_vehicle *v, const struct ph_modal *md,
     free(K);
     free(C);
     simulate_free(&res);
+}
+
+/* The bodies of (a) and (b) in bench/http-bench.sh. */
+static const char BODY_A[] =
+    "{\"vehicle\":{\"model\":\"quarter_car\",\"sprung_mass\":36000,"
+    "\"unsprung_mass\":4000,\"suspension_stiffness\":8e6,"
+    "\"tire_stiffness\":2.4e7},\"irregularity\":{\"shape\":\"cosine\","
+    "\"depth\":0.01,\"width\":1.2},\"speed\":20}";
+static const char BODY_B[] =
+    "{\"vehicle\":{\"model\":\"rigid_body\",\"mass\":36000,"
+    "\"pitch_inertia\":144000,\"axles\":[{\"position\":1.5,"
+    "\"unsprung_mass\":2000,\"suspension_stiffness\":4e6,"
+    "\"tire_stiffness\":1.2e7},{\"position\":-1.5,\"unsprung_mass\":2000,"
+    "\"suspension_stiffness\":4e6,\"tire_stiffness\":1.2e7}]},"
+    "\"irregularity\":{\"shape\":\"cosine\",\"depth\":0.01,\"width\":1.0},"
+    "\"speed\":10,\"curves\":{\"b_over_v\":{\"min\":0.005,\"max\":1,"
+    "\"points\":1000},\"speed\":{\"min\":2,\"max\":40,\"points\":1000}}}";
+
+/* Seconds per routes_dispatch of body, the least of five batches of about
+ * `batch` seconds each (the first call, a cache miss, not counted);
+ * *bytes gets the answer's length. */
+static double dispatch_time(struct ph_service *svc, const char *body,
+                            double batch, size_t *bytes)
+{
+    struct ph_http_request rq = {.method = "POST",
+                                 .path = "/coefficients",
+                                 .content_type = "application/json",
+                                 .body = body,
+                                 .body_len = strlen(body)};
+    double best = 1e30;
+
+    for (int b = -1; b < 5; b++) {
+        double t0 = now(), t;
+        long n = 0;
+
+        do {
+            struct ph_http_reply r;
+
+            memset(&r, 0, sizeof(r));
+            routes_dispatch(svc, &rq, &r);
+            if (r.status != 200)
+                die("a benchmark request was not answered 200");
+            *bytes = r.len;
+            service_reply_free(&r);
+            n++;
+        } while (b >= 0 && (t = now() - t0) < batch);
+        if (b >= 0 && t / (double)n < best)
+            best = t / (double)n;
+    }
+    return best;
+}
+
+static void bench_requests(void)
+{
+    enum { N = 200000 };
+    static double x[N];
+    struct ph_config cfg;
+    struct ph_service svc;
+    uint64_t s = UINT64_C(88172645463325252);
+    char buf[DTOA_BUFSIZE];
+    double best = 1e30, ta, tb;
+    size_t sum = 0, bytes_a = 0, bytes_b = 0;
+
+    /* Uniform in [0, 1) times 10^-4 .. 10^7: 16 or 17 digits, as the
+     * engine's results mostly are. */
+    for (int i = 0; i < N; i++) {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        x[i] = (double)(s >> 11) * 0x1p-53 * pow(10.0, (double)(s % 12) - 4);
+    }
+    for (int r = 0; r < 7; r++) {
+        double t0 = now(), t;
+
+        for (int i = 0; i < N; i++)
+            sum += dtoa_format(x[i], buf);
+        t = (now() - t0) / N;
+        if (t < best)
+            best = t;
+    }
+    config_defaults(&cfg);
+    if (service_init(&svc, &cfg, "", 0) != PH_OK)
+        die("service_init");
+    ta = dispatch_time(&svc, BODY_A, 0.2, &bytes_a);
+    tb = dispatch_time(&svc, BODY_B, 0.4, &bytes_b);
+    service_free(&svc);
+    printf("\nThe request path in process (no network; least of 5 batches):\n\n");
+    printf("| measure | value |\n|---|---|\n");
+    printf("| dtoa_format, a double of 16 or 17 digits | %.1f ns |\n",
+           best * 1e9);
+    printf("| routes_dispatch of (a), quarter car, one point, cache hit "
+           "(%zu-byte answer) | %.2f us |\n",
+           bytes_a, ta * 1e6);
+    printf("| routes_dispatch of (b), half car, both curves at 1000 points, "
+           "cache hit (%zu-byte answer) | %.3f ms |\n",
+           bytes_b, tb * 1e3);
+    printf("\n(checksum %zu)\n", sum);
 }
 
 int main(void)
@@ -417,6 +524,7 @@ int main(void)
            ">= 1e4 |\n",
            oracle_time * point_rate);
     printf("\n(checksum %.6g)\n", sink);
+    bench_requests();
     coefficients_grouping_free(&g);
     modal_free(&md);
     vehicle_free(&v);
