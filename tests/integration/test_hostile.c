@@ -1562,7 +1562,10 @@ Test(http_hostile, a_request_that_arrived_in_time_is_answered_however_long,
     hx_send(fd, body, blen / 2);
     hx_sleep_ms(700);
     hx_send(fd, body + blen / 2, blen - blen / 2);
-    raw = hx_raw_read(fd, 30.0, 1, &len, &closed);
+    /* The worst case costs 0.44 s natively and tens of seconds under
+     * valgrind (POTHOLED_TEST_SLOW), within the test's 120 s. */
+    raw = hx_raw_read(fd, 30.0 * hx_slow() < 110.0 ? 30.0 * hx_slow() : 110.0,
+                      1, &len, &closed);
     cr_assert_gt(hx_parse_response(raw, len, closed, &r), 0,
                  "no answer (closed: %d):\n%.300s", closed, raw);
     cr_assert_eq(r.status, 200, "%ld %.300s", r.status, r.body);
