@@ -182,21 +182,24 @@ static void bench_history(const struct ph_vehicle *v, const struct ph_modal *md,
     simulate_free(&res);
 }
 
-/* The bodies of (a) and (b) in bench/http-bench.sh. */
-static const char BODY_A[] =
-    "{\"vehicle\":{\"model\":\"quarter_car\",\"sprung_mass\":36000,"
-    "\"unsprung_mass\":4000,\"suspension_stiffness\":8e6,"
-    "\"tire_stiffness\":2.4e7},\"irregularity\":{\"shape\":\"cosine\","
-    "\"depth\":0.01,\"width\":1.2},\"speed\":20}";
-static const char BODY_B[] =
-    "{\"vehicle\":{\"model\":\"rigid_body\",\"mass\":36000,"
-    "\"pitch_inertia\":144000,\"axles\":[{\"position\":1.5,"
-    "\"unsprung_mass\":2000,\"suspension_stiffness\":4e6,"
-    "\"tire_stiffness\":1.2e7},{\"position\":-1.5,\"unsprung_mass\":2000,"
-    "\"suspension_stiffness\":4e6,\"tire_stiffness\":1.2e7}]},"
-    "\"irregularity\":{\"shape\":\"cosine\",\"depth\":0.01,\"width\":1.0},"
-    "\"speed\":10,\"curves\":{\"b_over_v\":{\"min\":0.005,\"max\":1,"
-    "\"points\":1000},\"speed\":{\"min\":2,\"max\":40,\"points\":1000}}}";
+/* The text of path (bench/request-a.json and request-b.json, the bodies
+ * bench/http-bench.sh sends as (a) and (b)), NUL-terminated. */
+static char *slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    char *s = malloc(1 << 16);
+    size_t n;
+
+    if (f == NULL || s == NULL)
+        die("cannot read bench/request-a.json or request-b.json (run from the "
+            "top of the repository, as make bench does)");
+    n = fread(s, 1, (1 << 16) - 1, f);
+    fclose(f);
+    while (n > 0 && (s[n - 1] == '\n' || s[n - 1] == '\r'))
+        n--;
+    s[n] = '\0';
+    return s;
+}
 
 /* Seconds per routes_dispatch of body, the least of five batches of about
  * `batch` seconds each (the first call, a cache miss, not counted);
@@ -239,7 +242,7 @@ static void bench_requests(void)
     struct ph_config cfg;
     struct ph_service svc;
     uint64_t s = UINT64_C(88172645463325252);
-    char buf[DTOA_BUFSIZE];
+    char buf[DTOA_BUFSIZE], *body_a, *body_b;
     double best = 1e30, ta, tb;
     size_t sum = 0, bytes_a = 0, bytes_b = 0;
 
@@ -263,8 +266,12 @@ static void bench_requests(void)
     config_defaults(&cfg);
     if (service_init(&svc, &cfg, "", 0) != PH_OK)
         die("service_init");
-    ta = dispatch_time(&svc, BODY_A, 0.2, &bytes_a);
-    tb = dispatch_time(&svc, BODY_B, 0.4, &bytes_b);
+    body_a = slurp("bench/request-a.json");
+    body_b = slurp("bench/request-b.json");
+    ta = dispatch_time(&svc, body_a, 0.2, &bytes_a);
+    tb = dispatch_time(&svc, body_b, 0.4, &bytes_b);
+    free(body_a);
+    free(body_b);
     service_free(&svc);
     printf("\nThe request path in process (no network; least of 5 batches):\n\n");
     printf("| measure | value |\n|---|---|\n");

@@ -128,12 +128,10 @@ B=http://127.0.0.1:$BPORT
     die "$D/readyz is not 200"
 
 # --- request bodies ------------------------------------------------------------
-cat >"$TMP/a.json" <<'EOF'
-{"vehicle":{"model":"quarter_car","sprung_mass":36000,"unsprung_mass":4000,"suspension_stiffness":8e6,"tire_stiffness":2.4e7},"irregularity":{"shape":"cosine","depth":0.01,"width":1.2},"speed":20}
-EOF
-cat >"$TMP/b.json" <<'EOF'
-{"vehicle":{"model":"rigid_body","mass":36000,"pitch_inertia":144000,"axles":[{"position":1.5,"unsprung_mass":2000,"suspension_stiffness":4e6,"tire_stiffness":1.2e7},{"position":-1.5,"unsprung_mass":2000,"suspension_stiffness":4e6,"tire_stiffness":1.2e7}]},"irregularity":{"shape":"cosine","depth":0.01,"width":1.0},"speed":10,"curves":{"b_over_v":{"min":0.005,"max":1,"points":1000},"speed":{"min":2,"max":40,"points":1000}}}
-EOF
+# (a) and (b): bench/request-a.json and request-b.json, which
+# potholed-bench also times in process.
+cp "$HERE/request-a.json" "$TMP/a.json"
+cp "$HERE/request-b.json" "$TMP/b.json"
 # (c): 50 masses of 1000 kg in a chain, 2e6 N/m between neighbours, tyres
 # of 8e6 N/m under masses 0, 16, 33 and 49 at 0, 1.5, 6 and 7.3 m.  K is
 # SPD (a connected chain held by the tyres); bench/matrices.lua replaces
