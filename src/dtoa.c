@@ -253,13 +253,11 @@ static size_t decimal_length(uint64_t x)
         UINT64_C(1000000000000000),
         UINT64_C(10000000000000000),
     };
-    size_t n = 1;
-
     /* Most values this service prints have 15 to 17 digits. */
     for (int i = 15; i >= 0; i--)
         if (x >= P10[i])
             return (size_t)i + 2;
-    return n;
+    return 1;
 }
 
 /* The decimal digits of x (< 10^17) into buf, most significant first;
