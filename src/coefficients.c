@@ -67,6 +67,20 @@ ph_status coefficients_group(const struct ph_modal *md, double tolerance,
     return PH_OK;
 }
 
+/* |z| by one square root, which costs a third of hypot (cabs); hypot is
+ * kept where the squares could overflow or lose digits to underflow.  The
+ * result is within an ulp or so of hypot's, far inside MATH.md's
+ * tolerances, and every modulus of this file goes through it, so a curve
+ * and the single-point answer at the same point still agree to the bit. */
+static inline double modulus(double complex z)
+{
+    double x = fabs(creal(z)), y = fabs(cimag(z)), big = x > y ? x : y;
+
+    if (big > 0x1p-450 && big < 0x1p450)
+        return sqrt(x * x + y * y);
+    return hypot(x, y);
+}
+
 /* e^{i x}, one sincos. */
 static inline double complex expi(double x)
 {
@@ -160,7 +174,7 @@ void coefficients_amplitudes(const struct ph_grouping *g, size_t m,
 
             for (size_t j = g->first[h]; j < g->first[h] + g->nmodes[h]; j++)
                 s += c[j * m + p];
-            C[h * m + p] = cabs(s);
+            C[h * m + p] = modulus(s);
         }
 }
 
@@ -178,7 +192,7 @@ static void alphas(const struct ph_modal *md, const struct ph_grouping *g,
 
             for (size_t j = g->first[h]; j < g->first[h] + g->nmodes[h]; j++)
                 s += md->ak[j * m + p] * S[j];
-            out[(h * m + p) * stride] = a_ref * cabs(s);
+            out[(h * m + p) * stride] = a_ref * modulus(s);
         }
 }
 
@@ -337,9 +351,9 @@ static ph_status fill_harmonics(const struct ph_modal *md,
 
             for (size_t j = hm->first; j < hm->first + hm->nmodes; j++) {
                 s += c[j * m + p];
-                env += cabs(c[j * m + p]);
+                env += modulus(c[j * m + p]);
             }
-            hm->coefficients[p] = cabs(s);
+            hm->coefficients[p] = modulus(s);
             hm->phase[p] = carg(s);
             hm->envelope[p] = env;
             if (single)
@@ -390,7 +404,7 @@ static void damped_amplitudes(const struct ph_modal *md,
 
     damping_coefficients(md, road, v, width, d, NULL);
     for (size_t i = 0; i < cm; i++)
-        C[i] = cabs(d[i]);
+        C[i] = modulus(d[i]);
 }
 
 /*
@@ -440,7 +454,7 @@ static ph_status compute_damped(const struct ph_modal *md,
         if (!hm->coefficients || !hm->phase || !hm->envelope)
             goto done;
         for (size_t p = 0; p < m; p++) {
-            hm->coefficients[p] = cabs(d[k * m + p]);
+            hm->coefficients[p] = modulus(d[k * m + p]);
             hm->phase[p] = carg(d[k * m + p]);
             hm->envelope[p] = hm->coefficients[p];
         }
