@@ -12,7 +12,8 @@
  * values pins the form (".0" after integral values, "1e-7", no '+').
  * A two-hundredth as many again are compared digit by digit with glibc's
  * correctly rounded printf at the least precision that reads back: the
- * text is the shortest, and the nearest of the shortest (Ryu's promise).
+ * text is the shortest, and the nearest of the shortest (the promise of
+ * Schubfach, src/dtoa.c).
  */
 #include <criterion/criterion.h>
 #include <float.h>
@@ -226,6 +227,10 @@ Test(dtoa, form)
     expect_text(1e-7, "1e-7");
     expect_text(1.5e300, "1.5e300");
     expect_text(5e-324, "5e-324");
+    /* The two least subnormals, which Schubfach's scaling cannot reach,
+     * and the first that it does. */
+    expect_text(2 * DBL_TRUE_MIN, "1e-323");
+    expect_text(3 * DBL_TRUE_MIN, "1.5e-323");
     expect_text(DBL_MAX, "1.7976931348623157e308");
     expect_text(DBL_MIN, "2.2250738585072014e-308");
     expect_text(23906.91634642426, "23906.91634642426");
