@@ -115,8 +115,8 @@ $(BENCH_BIN): $(BUILD)/bench/bench.o $(BUILD)/tests/oracle/oracle.o $(LIB_OBJ)
 
 # The bare libmicrohttpd server the daemon is measured against.
 BARE_BIN := $(BUILD)/potholed-bare
-$(BARE_BIN): $(BUILD)/bench/bare.o
-	$(CC) $(ALL_LDFLAGS) $^ -lmicrohttpd -o $@
+$(BARE_BIN): $(BUILD)/bench/bare.o $(BUILD)/src/acceptor.o
+	$(CC) $(ALL_LDFLAGS) $^ -lmicrohttpd -lpthread -o $@
 
 # `make test`: install what is missing, build, run every test.  The paper
 # check of ../shared runs first so that Criterion's summary ends the output.

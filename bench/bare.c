@@ -1,9 +1,10 @@
 /*
  * bare: the floor the daemon is measured against in bench/http-bench.sh.
  * A libmicrohttpd server started exactly as src/http.c starts potholed
- * (MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC, a thread pool of the CPUs
- * online or --threads N, the same connection limits, timeout and backlog
- * as the daemon's defaults), which reads the whole request body and answers
+ * (MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC | MHD_USE_NO_LISTEN_SOCKET,
+ * a thread pool of the CPUs online or --threads N, the same connection
+ * limits, timeout and backlog as the daemon's defaults, and the same
+ * acceptor thread, src/acceptor.c), which reads the whole request body and answers
  * every request with one fixed JSON document of the size of the daemon's
  * quarter-car answer (about 1.2 kB).  No parsing, no engine, no logging.
  *
@@ -12,6 +13,8 @@
  * Prints "listening on 127.0.0.1:PORT" on stdout once it accepts, and exits
  * 0 on SIGTERM or SIGINT.
  */
+#include "potholed/acceptor.h"
+
 #include <arpa/inet.h>
 #include <microhttpd.h>
 #include <pthread.h>
@@ -143,9 +146,11 @@ int main(int argc, char **argv)
 {
     long cpus = sysconf(_SC_NPROCESSORS_ONLN);
     unsigned long threads = cpus > 0 ? (unsigned long)cpus : 1, port = 0;
-    const union MHD_DaemonInfo *info;
     struct sockaddr_in addr;
     struct MHD_Daemon *d;
+    struct acceptor *acc;
+    unsigned bound;
+    int lfd;
     sigset_t sigs;
     int i, sig = 0, have_port = 0;
 
@@ -173,27 +178,32 @@ int main(int argc, char **argv)
     addr.sin_family = AF_INET;
     addr.sin_port = htons((uint16_t)port);
     addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    d = MHD_start_daemon(
-        MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC | MHD_USE_ERROR_LOG,
-        (uint16_t)port, NULL, NULL, on_request, NULL, MHD_OPTION_SOCK_ADDR,
-        (struct sockaddr *)&addr, MHD_OPTION_THREAD_POOL_SIZE,
-        (unsigned int)threads, MHD_OPTION_CONNECTION_LIMIT,
-        (unsigned int)CONNECTION_LIMIT, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
-        (unsigned int)PER_IP_LIMIT, MHD_OPTION_CONNECTION_TIMEOUT,
-        (unsigned int)TIMEOUT_S, MHD_OPTION_LISTEN_BACKLOG_SIZE,
-        (unsigned int)LISTEN_BACKLOG, MHD_OPTION_STRICT_FOR_CLIENT, (int)1,
-        MHD_OPTION_NOTIFY_COMPLETED, on_completed, NULL, MHD_OPTION_END);
-    if (d == NULL) {
+    lfd = acceptor_listen(&addr, LISTEN_BACKLOG, &bound);
+    if (lfd < 0) {
         fprintf(stderr, "potholed-bare: cannot listen on 127.0.0.1:%lu\n",
                 port);
         return 1;
     }
-    info = MHD_get_daemon_info(d, MHD_DAEMON_INFO_BIND_PORT);
-    printf("listening on 127.0.0.1:%u\n",
-           info != NULL ? (unsigned)info->port : (unsigned)port);
+    d = MHD_start_daemon(
+        MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC | MHD_USE_ERROR_LOG |
+            MHD_USE_NO_LISTEN_SOCKET,
+        0, NULL, NULL, on_request, NULL, MHD_OPTION_THREAD_POOL_SIZE,
+        (unsigned int)threads, MHD_OPTION_CONNECTION_LIMIT,
+        (unsigned int)CONNECTION_LIMIT, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
+        (unsigned int)PER_IP_LIMIT, MHD_OPTION_CONNECTION_TIMEOUT,
+        (unsigned int)TIMEOUT_S, MHD_OPTION_STRICT_FOR_CLIENT, (int)1,
+        MHD_OPTION_NOTIFY_COMPLETED, on_completed, NULL, MHD_OPTION_END);
+    acc = d != NULL ? acceptor_start(lfd, d) : NULL;
+    if (acc == NULL) {
+        fprintf(stderr, "potholed-bare: cannot start libmicrohttpd\n");
+        return 1;
+    }
+    printf("listening on 127.0.0.1:%u\n", bound);
     fflush(stdout);
     while (sigwait(&sigs, &sig) != 0)
         ;
+    acceptor_stop(acc);
     MHD_stop_daemon(d);
+    close(lfd);
     return 0;
 }

@@ -5,6 +5,7 @@
  * and the metrics.
  */
 #include "potholed/http.h"
+#include "potholed/acceptor.h"
 #include "potholed/logsink.h"
 
 #include <arpa/inet.h>
@@ -50,7 +51,8 @@ struct conn {
 struct ph_http {
     struct MHD_Daemon *d;
     struct ph_service *svc;
-    MHD_socket quiesced;  /* the listening socket after http_quiesce */
+    int listen_fd;        /* ours: libmicrohttpd has none (src/acceptor.c) */
+    struct acceptor *acceptor; /* NULL once quiesced */
     pthread_mutex_t lock; /* guards conns, nconns, stopping */
     pthread_cond_t wake;
     pthread_t reaper;
@@ -768,10 +770,11 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port)
     const struct ph_config *cfg = &svc->cfg;
     struct ph_http *h = calloc(1, sizeof(*h));
     struct sockaddr_in addr;
-    const union MHD_DaemonInfo *info;
     pthread_condattr_t ca;
-    unsigned int flags =
-        MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC | MHD_USE_ERROR_LOG;
+    /* No listening socket of libmicrohttpd's: the acceptor thread spreads
+     * the connections over the pool (include/potholed/acceptor.h). */
+    unsigned int flags = MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC |
+                         MHD_USE_ERROR_LOG | MHD_USE_NO_LISTEN_SOCKET;
     /* Room above --connection-limit for the connections turned away in
      * on_connection: libmicrohttpd's own limit only stops accepting. */
     size_t mhd_limit = cfg->connection_limit + cfg->connection_limit / 8 + 8;
@@ -787,41 +790,49 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port)
         return NULL;
     }
     h->svc = svc;
-    h->quiesced = MHD_INVALID_SOCKET;
+    h->listen_fd = acceptor_listen(&addr, (int)cfg->listen_backlog, port);
+    if (h->listen_fd < 0) {
+        fprintf(stderr,
+                "potholed: cannot listen on %s:%zu (in use, or not an "
+                "address of this machine?): %s\n",
+                cfg->bind, cfg->port, strerror(errno));
+        free(h);
+        return NULL;
+    }
     pthread_mutex_init(&h->lock, NULL);
     pthread_condattr_init(&ca);
     pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
     pthread_cond_init(&h->wake, &ca);
     pthread_condattr_destroy(&ca);
     h->d = MHD_start_daemon(
-        flags, (uint16_t)cfg->port, NULL, NULL, on_request, svc,
-        MHD_OPTION_EXTERNAL_LOGGER, mhd_log, svc, MHD_OPTION_SOCK_ADDR,
-        (struct sockaddr *)&addr, MHD_OPTION_THREAD_POOL_SIZE,
-        (unsigned int)cfg->threads, MHD_OPTION_CONNECTION_LIMIT,
-        (unsigned int)mhd_limit, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
-        (unsigned int)cfg->per_ip_limit, MHD_OPTION_CONNECTION_TIMEOUT,
-        (unsigned int)cfg->timeout, MHD_OPTION_LISTEN_BACKLOG_SIZE,
-        (unsigned int)cfg->listen_backlog, MHD_OPTION_STRICT_FOR_CLIENT, (int)1,
-        MHD_OPTION_NOTIFY_COMPLETED, on_completed, svc,
-        MHD_OPTION_NOTIFY_CONNECTION, on_connection, h,
+        flags, 0, NULL, NULL, on_request, svc, MHD_OPTION_EXTERNAL_LOGGER,
+        mhd_log, svc, MHD_OPTION_THREAD_POOL_SIZE, (unsigned int)cfg->threads,
+        MHD_OPTION_CONNECTION_LIMIT, (unsigned int)mhd_limit,
+        MHD_OPTION_PER_IP_CONNECTION_LIMIT, (unsigned int)cfg->per_ip_limit,
+        MHD_OPTION_CONNECTION_TIMEOUT, (unsigned int)cfg->timeout,
+        MHD_OPTION_STRICT_FOR_CLIENT, (int)1, MHD_OPTION_NOTIFY_COMPLETED,
+        on_completed, svc, MHD_OPTION_NOTIFY_CONNECTION, on_connection, h,
         MHD_OPTION_UNESCAPE_CALLBACK, unescape, NULL, MHD_OPTION_END);
     if (h->d == NULL) {
-        fprintf(stderr,
-                "potholed: cannot listen on %s:%zu (in use, or not an "
-                "address of this machine?)\n",
-                cfg->bind, cfg->port);
+        fprintf(stderr, "potholed: cannot start libmicrohttpd\n");
+        close(h->listen_fd);
         registry_free(h);
         return NULL;
     }
     if (pthread_create(&h->reaper, NULL, reaper_main, h) != 0) {
         fprintf(stderr, "potholed: cannot start the reaper thread\n");
         MHD_stop_daemon(h->d);
+        close(h->listen_fd);
         registry_free(h);
         return NULL;
     }
     h->reaper_started = true;
-    info = MHD_get_daemon_info(h->d, MHD_DAEMON_INFO_BIND_PORT);
-    *port = info != NULL ? info->port : (unsigned)cfg->port;
+    h->acceptor = acceptor_start(h->listen_fd, h->d);
+    if (h->acceptor == NULL) {
+        fprintf(stderr, "potholed: cannot start the acceptor thread\n");
+        http_stop(h);
+        return NULL;
+    }
     return h;
 }
 
@@ -829,7 +840,7 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port)
 #define ADOPT_MAX 65536
 
 /*
- * Accepts the connections waiting in the quiesced socket's backlog and
+ * Accepts the connections waiting in the listening socket's backlog and
  * hands them to libmicrohttpd, which serves them like the others.  The
  * kernel completed them before the quiesce: their clients' connect()
  * succeeded and their requests may be sent, so shutting the socket down
@@ -837,14 +848,10 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port)
  */
 static void adopt_backlog(struct ph_http *h)
 {
-    int flags = fcntl(h->quiesced, F_GETFL);
-
-    if (flags < 0 || fcntl(h->quiesced, F_SETFL, flags | O_NONBLOCK) != 0)
-        return;
     for (size_t n = 0; n < ADOPT_MAX; n++) {
         struct sockaddr_storage sa;
         socklen_t len = sizeof(sa);
-        int fd = accept(h->quiesced, (struct sockaddr *)&sa, &len);
+        int fd = accept(h->listen_fd, (struct sockaddr *)&sa, &len);
 
         if (fd < 0) {
             if (errno == EINTR || errno == ECONNABORTED)
@@ -859,15 +866,16 @@ static void adopt_backlog(struct ph_http *h)
 
 void http_quiesce(struct ph_http *h)
 {
-    /* libmicrohttpd's threads may still hold the socket, so it is closed
-     * only after MHD_stop_daemon; shutting it down now takes it out of the
-     * listening state on Linux, so new connections are refused at once.
-     * What already waits in the backlog is taken over first. */
-    h->quiesced = MHD_quiesce_daemon(h->d);
-    if (h->quiesced != MHD_INVALID_SOCKET) {
-        adopt_backlog(h);
-        shutdown(h->quiesced, SHUT_RDWR);
-    }
+    /* Once the acceptor has stopped, shutting the socket down takes it out
+     * of the listening state on Linux, so new connections are refused at
+     * once; it is closed in http_stop.  What already waits in the backlog
+     * is taken over first. */
+    if (h->acceptor == NULL)
+        return;
+    acceptor_stop(h->acceptor);
+    h->acceptor = NULL;
+    adopt_backlog(h);
+    shutdown(h->listen_fd, SHUT_RDWR);
 }
 
 int http_add_connection(struct ph_http *h, int fd, const struct sockaddr *addr,
@@ -889,6 +897,8 @@ void http_stop(struct ph_http *h)
 {
     if (h == NULL)
         return;
+    acceptor_stop(h->acceptor);
+    h->acceptor = NULL;
     if (h->reaper_started) {
         pthread_mutex_lock(&h->lock);
         h->stopping = true;
@@ -898,7 +908,6 @@ void http_stop(struct ph_http *h)
     }
     /* Its close notices still take the lock: destroyed after it. */
     MHD_stop_daemon(h->d);
-    if (h->quiesced != MHD_INVALID_SOCKET)
-        close(h->quiesced);
+    close(h->listen_fd);
     registry_free(h);
 }

@@ -26,8 +26,9 @@ struct ph_http;
  */
 struct ph_http *http_start(struct ph_service *svc, unsigned *port);
 
-/* Stops accepting connections (the listening socket is closed); requests
- * already accepted go on. */
+/* Stops accepting connections: the acceptor thread stops, what waits in
+ * the backlog is taken over, and the listening socket is shut down (it is
+ * closed in http_stop).  Requests already accepted go on. */
 void http_quiesce(struct ph_http *h);
 
 /*
