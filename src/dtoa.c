@@ -149,13 +149,6 @@ static int schubfach(uint64_t bits, uint64_t *digits)
     }
 }
 
-static const char PAIRS[201] =
-    "0001020304050607080910111213141516171819"
-    "2021222324252627282930313233343536373839"
-    "4041424344454647484950515253545556575859"
-    "6061626364656667686970717273747576777879"
-    "8081828384858687888990919293949596979899";
-
 /* How many decimal digits x (< 10^17) has. */
 static size_t decimal_length(uint64_t x)
 {
@@ -184,44 +177,46 @@ static size_t decimal_length(uint64_t x)
     return 1;
 }
 
-/* The decimal digits of x (< 10^17) into buf, most significant first;
- * eight digits at a time in 32-bit arithmetic, whose
- * two halves do not wait for each other: one 64-bit division by 100 per
- * pair of digits made a chain of eight that cost a third of the time. */
-static void put_digits(uint64_t x, char *buf)
+/*
+ * The eight decimal digits of x (< 10^8, leading zeros kept) as eight
+ * ASCII bytes in memory order, without a loop (SWAR, after Paul Khuong):
+ * the two 4-digit halves go in 32-bit lanes, their pairs in 16-bit lanes,
+ * their digits in bytes, each split by a multiply-shift that is exact on
+ * its range (x * 10486 >> 20 = x / 100 below 10^4, x * 103 >> 10 = x / 10
+ * below 100) and whose lanes cannot carry into each other.
+ */
+static inline uint64_t eight_digits(uint32_t x)
 {
-    char *end = buf + decimal_length(x);
-    uint32_t y, c;
+    uint64_t merged = (uint64_t)(x / 10000) | (uint64_t)(x % 10000) << 32;
+    uint64_t top = (merged * 10486 >> 20) & (UINT64_C(0x7F) << 32 | 0x7F);
+    uint64_t pairs = (merged - 100 * top) << 16 | top;
+    uint64_t tens = (pairs * 103 >> 10) & UINT64_C(0x000F000F000F000F);
+    uint64_t v = (tens | (pairs - 10 * tens) << 8) + UINT64_C(0x3030303030303030);
 
-    if (x >> 32 != 0) {
-        uint64_t q = x / 100000000;
-        uint32_t r = (uint32_t)(x - q * 100000000), hi = r / 10000;
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+    v = __builtin_bswap64(v);
+#endif
+    return v;
+}
 
-        c = r - hi * 10000;
-        memcpy(end - 2, PAIRS + 2 * (c % 100), 2);
-        memcpy(end - 4, PAIRS + 2 * (c / 100), 2);
-        memcpy(end - 6, PAIRS + 2 * (hi % 100), 2);
-        memcpy(end - 8, PAIRS + 2 * (hi / 100), 2);
-        end -= 8;
-        x = q;
-    }
-    y = (uint32_t)x; /* < 10^9 */
-    while (y >= 10000) {
-        c = y % 10000;
-        y /= 10000;
-        memcpy(end - 2, PAIRS + 2 * (c % 100), 2);
-        memcpy(end - 4, PAIRS + 2 * (c / 100), 2);
-        end -= 4;
-    }
-    if (y >= 100) {
-        memcpy(end - 2, PAIRS + 2 * (y % 100), 2);
-        y /= 100;
-        end -= 2;
-    }
-    if (y >= 10)
-        memcpy(end - 2, PAIRS + 2 * y, 2);
-    else
-        end[-1] = (char)('0' + y);
+/*
+ * The 17 decimal digits of x (< 10^17, leading zeros kept) into buf[0..16];
+ * returns buf + 17 - len, where the len significant ones begin.  buf has
+ * room for the fixed-size copies the callers make from there (up to
+ * buf[32]), and is zeroed so that none of what they copy is undefined.
+ */
+static const char *digits17(uint64_t x, size_t len, char buf[40])
+{
+    uint64_t hi = x / 100000000;                  /* < 10^9 */
+    uint32_t lo = (uint32_t)(x - hi * 100000000); /* < 10^8 */
+    uint32_t first = (uint32_t)(hi / 100000000);  /* < 10   */
+    uint64_t mid = eight_digits((uint32_t)(hi - (uint64_t)first * 100000000)),
+             low = eight_digits(lo);
+
+    buf[0] = (char)('0' + first);
+    memcpy(buf + 1, &mid, 8);
+    memcpy(buf + 9, &low, 8);
+    return buf + 17 - len;
 }
 
 /* The decimal of a (0 .. 999) into p; returns the bytes written. */
@@ -244,8 +239,10 @@ static size_t exponent_digits(char *p, unsigned a)
 
 size_t dtoa_format(double x, char out[DTOA_BUFSIZE])
 {
+    static const char ZEROS[17] = "0000000000000000";
     uint64_t bits, d;
-    char *p = out;
+    char *p = out, buf[40] = {0};
+    const char *digits;
     size_t len;
     int k, e10;
 
@@ -262,32 +259,27 @@ size_t dtoa_format(double x, char out[DTOA_BUFSIZE])
         return (size_t)(p - out) + 3;
     }
     k = schubfach(bits, &d);
-    /* A round-up can leave zeros at the end (1299.6 -> 1300). */
+    /* The digits can end in zeros: an integer, or a shorter decimal found. */
     while (d % 10 == 0) {
         d /= 10;
         k++;
     }
     len = decimal_length(d);
     e10 = (int)len + k - 1; /* v = d.ddd * 10^e10 */
-    /* The digits go straight to where they are printed; where a point
-     * falls among them, the ones before it move left by one. */
+    digits = digits17(d, len, buf);
+    /* Every copy below has a fixed size, so it is inlined: what it brings
+     * past the text is overwritten, or lies beyond the NUL (the last byte
+     * written is out[34]). */
     if (e10 >= -4 && e10 < 17) {
-        if (k >= 0) { /* integral: digits, zeros, ".0" */
-            put_digits(d, p);
-            p += len;
-            memset(p, '0', (size_t)k);
-            p += k;
+        if (k >= 0) { /* integral: digits, k <= 16 zeros, ".0" */
+            memcpy(p, digits, 17);
+            memcpy(p + len, ZEROS, 16);
+            p += len + (size_t)k;
             memcpy(p, ".0", 2);
             p += 2;
         } else if (e10 >= 0) { /* ddd.ddd, 1 <= ip < len <= 17 */
             size_t ip = (size_t)e10 + 1;
-            char digits[24] = {0};
 
-            /* Two fixed 16-byte copies (inlined, unlike a memmove of ip
-             * bytes) and what they bring along past the end is
-             * overwritten or beyond the NUL: the last byte they can
-             * write is out[34]. */
-            put_digits(d, digits);
             memcpy(p, digits, 16);
             p[ip] = '.';
             memcpy(p + ip + 1, digits + ip, 16);
@@ -297,14 +289,14 @@ size_t dtoa_format(double x, char out[DTOA_BUFSIZE])
 
             memcpy(p, "0.0000", 6);
             p += 2 + z;
-            put_digits(d, p);
+            memcpy(p, digits, 17);
             p += len;
         }
     } else {
-        put_digits(d, p + 1);
-        p[0] = p[1];
+        p[0] = digits[0];
         if (len > 1) {
             p[1] = '.';
+            memcpy(p + 2, digits + 1, 16);
             p += len + 1;
         } else {
             p++;
