@@ -8,10 +8,10 @@
  * so that after the passage F_p(t) = sum_j Re[c_jp e^{i w_j (t - t_free)}]
  * (eq. 13, exact for every vehicle once r = 0 at all contacts).
  */
-#define _GNU_SOURCE /* sincos */
 #include "potholed/coefficients.h"
 
 #include "potholed/damping.h"
+#include "potholed/trig.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -81,12 +81,12 @@ static inline double modulus(double complex z)
     return hypot(x, y);
 }
 
-/* e^{i x}, one sincos. */
+/* e^{i x}, one sincos (include/potholed/trig.h). */
 static inline double complex expi(double x)
 {
     double sn, cs;
 
-    sincos(x, &sn, &cs);
+    trig_sincos(x, &sn, &cs);
     return cs + I * sn;
 }
 

@@ -15,8 +15,8 @@
  * dr_k the rise of segment k, h_k its duration, tm_k its mid time: exact,
  * and free of the cancellation of the textbook form at small w h_k.
  */
-#define _GNU_SOURCE /* sincos */
 #include "potholed/irregularity.h"
+#include "potholed/trig.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -50,7 +50,7 @@ double irregularity_sinpi(double x)
         r = 1.0 - r;
     else if (r < -0.5)
         r = -1.0 - r;
-    return sin(M_PI * r);
+    return trig_sinpi_half(r);
 }
 
 double irregularity_cospi(double x)
@@ -60,10 +60,10 @@ double irregularity_cospi(double x)
     if (r > 1.0)
         r = 2.0 - r; /* cos is even about 1: exact */
     if (r <= 0.25)
-        return cos(M_PI * r);
+        return trig_cospi_quarter(r);
     if (r <= 0.75)
-        return sin(M_PI * (0.5 - r));
-    return -cos(M_PI * (1.0 - r));
+        return trig_kernel_sin(M_PI * (0.5 - r)); /* 0.5 - r is exact */
+    return -trig_cospi_quarter(1.0 - r);
 }
 
 /* sin(x) / x. */
@@ -97,12 +97,12 @@ static double cosine_factor(double g)
     return spd(1.0 - g) / (1.0 + g);
 }
 
-/* e^{i x}, one sincos. */
+/* e^{i x}, one sincos (include/potholed/trig.h). */
 static inline double complex expi(double x)
 {
     double sn, cs;
 
-    sincos(x, &sn, &cs);
+    trig_sincos(x, &sn, &cs);
     return cs + I * sn;
 }
 
