@@ -168,14 +168,17 @@ void coefficients_modal(const struct ph_modal *md, const struct ph_road *road,
 void coefficients_amplitudes(const struct ph_grouping *g, size_t m,
                              const double complex *c, double *C)
 {
-    for (size_t h = 0; h < g->count; h++)
+    for (size_t h = 0; h < g->count; h++) {
+        size_t j0 = g->first[h], j1 = j0 + g->nmodes[h];
+
         for (size_t p = 0; p < m; p++) {
             double complex s = 0.0;
 
-            for (size_t j = g->first[h]; j < g->first[h] + g->nmodes[h]; j++)
+            for (size_t j = j0; j < j1; j++)
                 s += c[j * m + p];
             C[h * m + p] = modulus(s);
         }
+    }
 }
 
 /* alpha_hp(v) = a_ref abs(sum_{j in h} a_jp k~_j S_j)  (eq. 33), from the
@@ -186,14 +189,17 @@ static void alphas(const struct ph_modal *md, const struct ph_grouping *g,
 {
     size_t m = md->m;
 
-    for (size_t h = 0; h < g->count; h++)
+    for (size_t h = 0; h < g->count; h++) {
+        size_t j0 = g->first[h], j1 = j0 + g->nmodes[h];
+
         for (size_t p = 0; p < m; p++) {
             double complex s = 0.0;
 
-            for (size_t j = g->first[h]; j < g->first[h] + g->nmodes[h]; j++)
+            for (size_t j = j0; j < j1; j++)
                 s += md->ak[j * m + p] * S[j];
             out[(h * m + p) * stride] = a_ref * modulus(s);
         }
+    }
 }
 
 double coefficients_grid_point(const struct ph_grid *g, size_t k)

@@ -27,14 +27,20 @@
 #define SINC_SERIES 1e-3
 
 /*
- * fmod(x, 2.0), bit for bit, at a tenth of its cost: x - 2 trunc(x / 2) is
- * exact (x / 2 is exact but for subnormals, where trunc gives 0 anyway,
+ * fmod(x, 2.0), bit for bit, at a fraction of its cost: x - 2 trunc(x / 2)
+ * is exact (x / 2 is exact but for subnormals, where trunc gives 0 anyway,
  * and the difference, below 2 in magnitude, is exact by Sterbenz's lemma),
- * and copysign gives a zero fmod's sign, that of x.
+ * and copysign gives a zero fmod's sign, that of x.  trunc is the integer
+ * conversion, one instruction, below 2^52; from 2^53 on every double is an
+ * even integer, so the remainder is a zero; infinities and NaNs give NaN.
  */
 static inline double fmod2(double x)
 {
-    return copysign(x - 2.0 * trunc(0.5 * x), x);
+    double h = 0.5 * x;
+
+    if (fabs(h) < 0x1p52)
+        return copysign(x - 2.0 * (double)(long long)h, x);
+    return isfinite(x) ? copysign(0.0, x) : x - x;
 }
 
 double irregularity_sinpi(double x)
