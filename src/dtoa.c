@@ -123,14 +123,13 @@ static int schubfach(uint64_t bits, uint64_t *digits)
     {
         /* The multiples of 10^(k+1) around v: 10 floor(s / 10) and the
          * next; floor(s / 10) = s ceil(2^64 / 10) / 2^64 for these s. */
-        uint64_t sp10 =
-            10 * (uint64_t)(((u128)s * UINT64_C(1844674407370955168)) >> 64);
-        uint64_t tp10 = sp10 + 10;
+        uint64_t sp = (uint64_t)(((u128)s * UINT64_C(1844674407370955168)) >> 64);
+        uint64_t sp10 = 10 * sp, tp10 = sp10 + 10;
         bool upin = vbl + out <= sp10 << 2, wpin = (tp10 << 2) + out <= vbr;
 
-        if (upin != wpin) {
-            *digits = upin ? sp10 : tp10;
-            return k;
+        if (upin != wpin) { /* sp10 or tp10 10^k, without its last zero */
+            *digits = upin ? sp : sp + 1;
+            return k + 1;
         }
     }
     u = s + 1;
