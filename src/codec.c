@@ -1239,6 +1239,7 @@ static void put_text(struct out *o, const char *s)
 static void put_reals(struct out *o, const double *x, size_t n)
 {
     char *p;
+    size_t len;
 
     if (n > (SIZE_MAX - 2) / (DTOA_BUFSIZE + 1)) {
         o->ok = false;
@@ -1248,15 +1249,12 @@ static void put_reals(struct out *o, const double *x, size_t n)
         return;
     p = o->buf + o->len;
     *p++ = '[';
-    for (size_t i = 0; i < n; i++) {
-        if (!isfinite(x[i])) {
-            o->ok = false;
-            return;
-        }
-        if (i > 0)
-            *p++ = ',';
-        p += dtoa_format(x[i], p);
+    len = dtoa_format_list(x, n, p);
+    if (len == (size_t)-1) { /* a non-finite number */
+        o->ok = false;
+        return;
     }
+    p += len;
     *p++ = ']';
     o->len = (size_t)(p - o->buf);
 }

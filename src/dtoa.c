@@ -236,7 +236,8 @@ static size_t exponent_digits(char *p, unsigned a)
     return 1;
 }
 
-size_t dtoa_format(double x, char out[DTOA_BUFSIZE])
+/* dtoa_format's body, inlined into it and into dtoa_format_list. */
+static inline size_t format_one(double x, char *out)
 {
     static const char ZEROS[17] = "0000000000000000";
     uint64_t bits, d;
@@ -308,5 +309,27 @@ size_t dtoa_format(double x, char out[DTOA_BUFSIZE])
         p += exponent_digits(p, (unsigned)e10);
     }
     *p = '\0';
+    return (size_t)(p - out);
+}
+
+size_t dtoa_format(double x, char out[DTOA_BUFSIZE])
+{
+    return format_one(x, out);
+}
+
+size_t dtoa_format_list(const double *x, size_t n, char *out)
+{
+    char *p = out;
+
+    for (size_t i = 0; i < n; i++) {
+        size_t len;
+
+        if (i > 0)
+            *p++ = ',';
+        len = format_one(x[i], p);
+        if (len == 0)
+            return (size_t)-1; /* a NaN or an infinity */
+        p += len;
+    }
     return (size_t)(p - out);
 }

@@ -25,4 +25,13 @@
  */
 size_t dtoa_format(double x, char out[DTOA_BUFSIZE]);
 
+/*
+ * Writes x[0 .. n-1] as dtoa_format does, separated by commas, at out,
+ * which has room for n * (DTOA_BUFSIZE + 1) bytes, and returns the length
+ * (no NUL); or returns (size_t)-1 at the first NaN or infinity.  The
+ * formatting is inlined into the loop: a call a number was a tenth of the
+ * cost of the 23,000 numbers of a 1000-point curve document.
+ */
+size_t dtoa_format_list(const double *x, size_t n, char *out);
+
 #endif

@@ -13,7 +13,8 @@
  * A two-hundredth as many again are compared digit by digit with glibc's
  * correctly rounded printf at the least precision that reads back: the
  * text is the shortest, and the nearest of the shortest (the promise of
- * Schubfach, src/dtoa.c).
+ * Schubfach, src/dtoa.c).  dtoa_format_list is the same texts joined by
+ * commas, and refuses a non-finite value anywhere in the list.
  */
 #include <criterion/criterion.h>
 #include <float.h>
@@ -254,6 +255,39 @@ Test(dtoa, non_finite_is_refused)
     cr_assert_str_eq(buf, "");
     cr_assert_eq(dtoa_format(INFINITY, buf), 0);
     cr_assert_eq(dtoa_format(-INFINITY, buf), 0);
+}
+
+/* The list form is the single form joined by commas, and refuses the
+ * first non-finite value wherever it is. */
+Test(dtoa, list_is_the_numbers_joined_by_commas)
+{
+    double x[300];
+    char got[300 * (DTOA_BUFSIZE + 1)], want[300 * (DTOA_BUFSIZE + 1)];
+    size_t n = 0, len;
+    uint64_t s = 12345;
+
+    for (int i = 0; i < 300; i++) {
+        s = s * 6364136223846793005u + 1442695040888963407u;
+        x[i] = i % 3 == 0   ? (double)(s >> 11) * 0x1p-53 * pow(10, i % 40 - 20)
+               : i % 3 == 1 ? -(double)(i * 7)
+                            : 1.0 / (i + 1);
+    }
+    for (int i = 0; i < 300; i++) {
+        if (i > 0)
+            want[n++] = ',';
+        n += dtoa_format(x[i], want + n);
+    }
+    len = dtoa_format_list(x, 300, got);
+    cr_assert_eq(len, n);
+    cr_assert(memcmp(got, want, n) == 0, "%.*s", (int)n, got);
+    cr_assert_eq(dtoa_format_list(x, 0, got), 0);
+    x[150] = NAN;
+    cr_assert_eq(dtoa_format_list(x, 300, got), (size_t)-1);
+    x[150] = 1.0;
+    x[299] = -INFINITY;
+    cr_assert_eq(dtoa_format_list(x, 300, got), (size_t)-1);
+    x[0] = INFINITY;
+    cr_assert_eq(dtoa_format_list(x, 1, got), (size_t)-1);
 }
 
 Test(dtoa, random_bit_patterns_round_trip)
