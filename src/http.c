@@ -28,10 +28,12 @@
 /*
  * The connections, for two rules libmicrohttpd 0.9.75 cannot keep alone.
  * Its timeout is an idle timeout, which a client that trickles a byte a
- * second resets for ever; and at its connection limit it stops accepting,
- * so that new connections wait in the listen queue instead of being
- * turned away.  So every connection is registered from its start to its
- * close: one past --connection-limit is shut down as it starts, and the
+ * second resets for ever; and at its connection limit it refuses new
+ * connections (it stopped accepting when it had its own listening socket;
+ * MHD_add_connection, which src/acceptor.c calls, closes them) without a
+ * word of HTTP, its limit being shared among the pool's threads.  So
+ * every connection is registered from its start to its close: one past
+ * --connection-limit is shut down as it starts, and the
  * reaper thread shuts down one whose request has taken longer than
  * --timeout to arrive.  shutdown() from here is safe: libmicrohttpd gives
  * the close notice before it closes the descriptor, and the entry leaves
@@ -776,7 +778,8 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port)
     unsigned int flags = MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC |
                          MHD_USE_ERROR_LOG | MHD_USE_NO_LISTEN_SOCKET;
     /* Room above --connection-limit for the connections turned away in
-     * on_connection: libmicrohttpd's own limit only stops accepting. */
+     * on_connection, which count until they close: libmicrohttpd's own
+     * limit would refuse connections before the registry saw them. */
     size_t mhd_limit = cfg->connection_limit + cfg->connection_limit / 8 + 8;
 
     if (h == NULL)
