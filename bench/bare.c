@@ -4,9 +4,10 @@
  * (MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC | MHD_USE_NO_LISTEN_SOCKET,
  * a thread pool of the CPUs online or --threads N, the same connection
  * limits, timeout and backlog as the daemon's defaults, and the same
- * acceptor thread, src/acceptor.c), which reads the whole request body and answers
- * every request with one fixed JSON document of the size of the daemon's
- * quarter-car answer (about 1.2 kB).  No parsing, no engine, no logging.
+ * acceptor thread, src/acceptor.c), which reads the whole request body
+ * and answers every request with one fixed JSON document of the size of
+ * the daemon's quarter-car answer (about 1.2 kB).  No parsing, no engine,
+ * no logging.
  *
  *   potholed-bare [--threads N] PORT      PORT 0 picks a free one
  *
