@@ -15,8 +15,7 @@
 
 /* Connections accepted per wake-up before polling again. */
 #define ACCEPT_BATCH 64
-/* How long to wait when the process is out of descriptors or memory: the
- * connection stays in the backlog, and accepting again at once would spin. */
+/* How long to wait when the process is out of descriptors or memory. */
 #define RETRY_MS 50
 
 struct acceptor {
@@ -49,6 +48,26 @@ int acceptor_listen(const struct sockaddr_in *addr, int backlog,
     return fd;
 }
 
+int acceptor_take(int fd, struct MHD_Daemon *d, size_t max)
+{
+    for (size_t n = 0; n < max; n++) {
+        struct sockaddr_storage sa;
+        socklen_t len = sizeof(sa);
+        int c = accept4(fd, (struct sockaddr *)&sa, &len,
+                        SOCK_NONBLOCK | SOCK_CLOEXEC);
+
+        if (c < 0) {
+            if (errno == EINTR || errno == ECONNABORTED)
+                continue;
+            return errno; /* EAGAIN: the backlog is empty */
+        }
+        /* libmicrohttpd closes c itself when it refuses it (all workers
+         * at their connection limit, or the per-IP limit). */
+        MHD_add_connection(d, c, (struct sockaddr *)&sa, len);
+    }
+    return 0;
+}
+
 static void *accept_loop(void *arg)
 {
     struct acceptor *a = arg;
@@ -57,31 +76,19 @@ static void *accept_loop(void *arg)
     int timeout = -1;
 
     for (;;) {
-        int r = poll(p, 2, timeout);
+        int r = poll(p, 2, timeout), e;
 
         if (r < 0 && errno != EINTR)
             break;
         if (r > 0 && p[1].revents != 0)
             break;
-        timeout = -1;
-        for (int n = 0; n < ACCEPT_BATCH; n++) {
-            struct sockaddr_storage sa;
-            socklen_t len = sizeof(sa);
-            int fd = accept4(a->fd, (struct sockaddr *)&sa, &len,
-                             SOCK_NONBLOCK | SOCK_CLOEXEC);
-
-            if (fd < 0) {
-                if (errno == EINTR || errno == ECONNABORTED)
-                    continue;
-                if (errno == EMFILE || errno == ENFILE || errno == ENOBUFS ||
-                    errno == ENOMEM)
-                    timeout = RETRY_MS; /* wait only on the stop pipe */
-                break;                   /* EAGAIN: the backlog is empty */
-            }
-            /* libmicrohttpd closes fd itself when it refuses it (all
-             * workers at their connection limit, or the per-IP limit). */
-            MHD_add_connection(a->d, fd, (struct sockaddr *)&sa, len);
-        }
+        e = acceptor_take(a->fd, a->d, ACCEPT_BATCH);
+        /* Out of descriptors or memory: the connection stays in the
+         * backlog, and accepting again at once would spin, so wait on
+         * the stop pipe alone for a while. */
+        timeout = e == EMFILE || e == ENFILE || e == ENOBUFS || e == ENOMEM
+                      ? RETRY_MS
+                      : -1;
         p[0].events = timeout < 0 ? POLLIN : 0;
     }
     return NULL;

@@ -11,7 +11,6 @@
 #include <arpa/inet.h>
 #include <ctype.h>
 #include <errno.h>
-#include <fcntl.h>
 #include <microhttpd.h>
 #include <pthread.h>
 #include <stdatomic.h>
@@ -842,31 +841,6 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port)
 /* More than any listen backlog Linux grants (somaxconn is 4096). */
 #define ADOPT_MAX 65536
 
-/*
- * Accepts the connections waiting in the listening socket's backlog and
- * hands them to libmicrohttpd, which serves them like the others.  The
- * kernel completed them before the quiesce: their clients' connect()
- * succeeded and their requests may be sent, so shutting the socket down
- * with them inside would reset them unanswered.
- */
-static void adopt_backlog(struct ph_http *h)
-{
-    for (size_t n = 0; n < ADOPT_MAX; n++) {
-        struct sockaddr_storage sa;
-        socklen_t len = sizeof(sa);
-        int fd = accept(h->listen_fd, (struct sockaddr *)&sa, &len);
-
-        if (fd < 0) {
-            if (errno == EINTR || errno == ECONNABORTED)
-                continue;
-            return; /* EAGAIN: the backlog is empty */
-        }
-        fcntl(fd, F_SETFD, FD_CLOEXEC);
-        /* It closes fd itself when it cannot take the connection. */
-        MHD_add_connection(h->d, fd, (struct sockaddr *)&sa, len);
-    }
-}
-
 void http_quiesce(struct ph_http *h)
 {
     /* Once the acceptor has stopped, shutting the socket down takes it out
@@ -877,7 +851,11 @@ void http_quiesce(struct ph_http *h)
         return;
     acceptor_stop(h->acceptor);
     h->acceptor = NULL;
-    adopt_backlog(h);
+    /* The kernel completed these connections before the quiesce: their
+     * clients' connect() succeeded and their requests may be sent, so
+     * shutting the socket down with them inside would reset them
+     * unanswered.  They are served like the others. */
+    acceptor_take(h->listen_fd, h->d, ADOPT_MAX);
     shutdown(h->listen_fd, SHUT_RDWR);
 }
 

@@ -21,6 +21,7 @@
 
 #include <microhttpd.h>
 #include <netinet/in.h>
+#include <stddef.h>
 
 struct acceptor;
 
@@ -31,6 +32,15 @@ struct acceptor;
  */
 int acceptor_listen(const struct sockaddr_in *addr, int backlog,
                     unsigned *port);
+
+/*
+ * Accepts up to max connections waiting on the non-blocking socket fd and
+ * hands each to d.  Returns the errno that ended it (EAGAIN: nothing left
+ * waiting), or 0 when max were taken.  The acceptor thread calls it in
+ * batches; http_quiesce calls it once more, after acceptor_stop, to take
+ * over the backlog.
+ */
+int acceptor_take(int fd, struct MHD_Daemon *d, size_t max);
 
 /* Starts the thread that accepts on fd for d; NULL when it cannot. */
 struct acceptor *acceptor_start(int fd, struct MHD_Daemon *d);
