@@ -8,6 +8,7 @@
  */
 #include <arpa/inet.h>
 #include <criterion/criterion.h>
+#include <errno.h>
 #include <microhttpd.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -18,6 +19,7 @@
 #include <unistd.h>
 
 #include "potholed/acceptor.h"
+#include "../integration/harness.h"
 
 #define CONNECTIONS 16
 
@@ -88,17 +90,12 @@ static int listen_loopback(unsigned *port)
     return fd;
 }
 
+/* A connected socket to 127.0.0.1:port (the harness's raw TCP). */
 static int connect_to(unsigned port)
 {
-    struct sockaddr_in a;
-    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    int fd = hx_connect(port);
 
-    memset(&a, 0, sizeof(a));
-    a.sin_family = AF_INET;
-    a.sin_port = htons((uint16_t)port);
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    cr_assert_geq(fd, 0);
-    cr_assert_eq(connect(fd, (struct sockaddr *)&a, sizeof(a)), 0);
+    cr_assert_geq(fd, 0, "connect: %s", strerror(errno));
     return fd;
 }
 
@@ -159,8 +156,6 @@ Test(acceptor, stopped_it_leaves_the_backlog_waiting)
     struct MHD_Daemon *d = pool_of_two();
     struct acceptor *a = acceptor_start(lfd, d);
     struct pollfd p;
-    struct sockaddr_storage sa;
-    socklen_t len = sizeof(sa);
 
     cr_assert_not_null(a);
     fd = connect_to(port);
@@ -174,13 +169,7 @@ Test(acceptor, stopped_it_leaves_the_backlog_waiting)
     cr_assert_eq(poll(&p, 1, 300), 0, "answered with no acceptor");
     /* ...until it is taken from the backlog, as http_quiesce does. */
     cr_assert_eq(poll(&(struct pollfd){.fd = lfd, .events = POLLIN}, 1, 0), 1);
-    {
-        int taken = accept(lfd, (struct sockaddr *)&sa, &len);
-
-        cr_assert_geq(taken, 0);
-        cr_assert_eq(MHD_add_connection(d, taken, (struct sockaddr *)&sa, len),
-                     MHD_YES);
-    }
+    cr_assert_eq(acceptor_take(lfd, d, 1), 0, "nothing taken from the backlog");
     p = (struct pollfd){.fd = late, .events = POLLIN};
     cr_assert_eq(poll(&p, 1, 5000), 1, "not answered once added");
     close(late);
