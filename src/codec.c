@@ -793,7 +793,7 @@ static json_t *parse(struct dec *d, const char *buf, size_t len)
     }
     if (!json_is_object(root)) {
         fail(d, PH_E_INVALID, "", "the document must be a JSON object");
-        json_decref(root);
+        jsonread_release(root);
         return NULL;
     }
     return root;
@@ -878,7 +878,7 @@ ph_status codec_decode_request(const char *buf, size_t len,
              "curves against b/v are defined for a single irregularity; "
              "for several only the speed curves exist");
 
-    json_decref(root);
+    jsonread_release(root);
     if (failed(&d)) {
         engine_request_free(&req);
         return pb->code;
@@ -931,7 +931,7 @@ ph_status codec_decode_simulate(const char *buf, size_t len,
                     &req.sim.sample_rate);
     req.sim.speed = req.query.speed;
     req.query.tolerance = PH_DEFAULT_TOLERANCE;
-    json_decref(root);
+    jsonread_release(root);
     if (failed(&d)) {
         engine_request_free(&req);
         return pb->code;
@@ -960,7 +960,7 @@ ph_status codec_decode_vehicle_document(const char *buf, size_t len,
     jv = member(&d, root, "", "vehicle", true);
     if (jv != NULL)
         decode_vehicle(&d, jv, &v);
-    json_decref(root);
+    jsonread_release(root);
     if (failed(&d)) {
         vehicle_free(&v);
         return pb->code;

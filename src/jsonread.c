@@ -15,15 +15,136 @@
  * \u0000 (the codec's strings are C strings); unpaired surrogate escapes;
  * duplicate object keys; nesting deeper than JSONREAD_MAX_DEPTH; integers
  * outside 64 bits and reals outside the double range (err->overflow).
+ *
+ * The tree lives in an arena.  jansson allocates through tree_malloc and
+ * tree_free (set before main, so before any thread exists): while
+ * jsonread_load builds a tree they take memory from the calling thread's
+ * arena, a bump allocator whose first block is thread-local and whose
+ * further blocks come from malloc, and free nothing; at any other time
+ * they are malloc and free.  jsonread_release then drops the arena whole
+ * without visiting the tree.  A small request's tree took some 40 mallocs
+ * and as many frees, and the frees past the tcache's seven of a size sent
+ * glibc into malloc_consolidate on the next large allocation: a tenth of
+ * a cached request's instructions (README, Benchmark).
  */
 #include "potholed/jsonread.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
+#include <stdalign.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* --- the arena ------------------------------------------------------------ */
+
+#define ARENA_FIRST 16384          /* the thread-local block, bytes      */
+#define ARENA_BLOCK_MAX (4u << 20) /* the largest block grown to, bytes  */
+#define ARENA_ALIGN 16             /* every allocation's alignment       */
+
+struct block {
+    struct block *next; /* the block before it */
+    size_t cap, used;
+    alignas(ARENA_ALIGN) unsigned char data[];
+};
+
+struct arena {
+    bool building;     /* jsonread_load is filling it: jansson allocates here */
+    bool live;         /* it holds a tree not yet released */
+    const json_t *tree; /* that tree's root */
+    size_t used;       /* bytes of first in use */
+    struct block *more; /* the malloc'd blocks, newest first */
+    alignas(ARENA_ALIGN) unsigned char first[ARENA_FIRST];
+};
+
+static _Thread_local struct arena arena;
+
+static bool in_arena(const struct arena *a, const void *p)
+{
+    uintptr_t u = (uintptr_t)p;
+
+    if (u - (uintptr_t)a->first < ARENA_FIRST)
+        return true;
+    for (const struct block *b = a->more; b != NULL; b = b->next)
+        if (u - (uintptr_t)b->data < b->cap)
+            return true;
+    return false;
+}
+
+/* n bytes of a, aligned; NULL when malloc fails (the reader then reports
+ * "out of memory" like any allocation failure). */
+static void *arena_alloc(struct arena *a, size_t n)
+{
+    struct block *b = a->more;
+    size_t cap;
+
+    if (n > SIZE_MAX - ARENA_ALIGN)
+        return NULL;
+    n = (n + ARENA_ALIGN - 1) & ~(size_t)(ARENA_ALIGN - 1);
+    if (n == 0)
+        n = ARENA_ALIGN;
+    if (b == NULL && ARENA_FIRST - a->used >= n) {
+        void *p = a->first + a->used;
+
+        a->used += n;
+        return p;
+    }
+    if (b != NULL && b->cap - b->used >= n) {
+        void *p = b->data + b->used;
+
+        b->used += n;
+        return p;
+    }
+    /* A new block, twice the last (up to ARENA_BLOCK_MAX), or n. */
+    cap = b != NULL ? b->cap : ARENA_FIRST;
+    if (cap < ARENA_BLOCK_MAX)
+        cap *= 2;
+    if (cap < n)
+        cap = n;
+    if (cap > SIZE_MAX - sizeof(*b) || (b = malloc(sizeof(*b) + cap)) == NULL)
+        return NULL;
+    b->next = a->more;
+    b->cap = cap;
+    b->used = n;
+    a->more = b;
+    return b->data;
+}
+
+/* Empties a: the tree in it, if any, is gone. */
+static void arena_reset(struct arena *a)
+{
+    while (a->more != NULL) {
+        struct block *b = a->more;
+
+        a->more = b->next;
+        free(b);
+    }
+    a->used = 0;
+    a->live = a->building = false;
+    a->tree = NULL;
+}
+
+static void *tree_malloc(size_t n)
+{
+    struct arena *a = &arena;
+
+    return a->building ? arena_alloc(a, n) : malloc(n);
+}
+
+static void tree_free(void *p)
+{
+    struct arena *a = &arena;
+
+    if (p != NULL && !(a->live && in_arena(a, p)))
+        free(p);
+}
+
+__attribute__((constructor)) static void use_the_arena(void)
+{
+    json_set_alloc_funcs(tree_malloc, tree_free);
+}
 
 /* Where the reader is: the member or element of each open container, so
  * that an error inside a well-formed document can name its JSON Pointer. */
@@ -200,7 +321,7 @@ static char *string_raw(struct rd *r, size_t *len)
     while (q < r->end && *q != '"' && *q != '\\' && *q >= 0x20 && *q < 0x80)
         q++;
     if (q < r->end && *q == '"') {
-        out = malloc((size_t)(q - s) + 1);
+        out = tree_malloc((size_t)(q - s) + 1);
         if (out == NULL) {
             fail_at(r, s, false, "out of memory");
             return NULL;
@@ -219,7 +340,7 @@ static char *string_raw(struct rd *r, size_t *len)
         fail_at(r, s - 1, false, "unterminated string");
         return NULL;
     }
-    out = malloc((size_t)(q - s) + 1);
+    out = tree_malloc((size_t)(q - s) + 1);
     if (out == NULL) {
         fail_at(r, s, false, "out of memory");
         return NULL;
@@ -316,7 +437,7 @@ static char *string_raw(struct rd *r, size_t *len)
     r->p = q + 1;
     return out;
 bad:
-    free(out);
+    tree_free(out);
     return NULL;
 }
 
@@ -329,7 +450,7 @@ static json_t *string(struct rd *r)
     if (s == NULL)
         return NULL;
     j = json_stringn_nocheck(s, len);
-    free(s);
+    tree_free(s);
     if (j == NULL)
         return fail_at(r, r->p, false, "out of memory");
     return j;
@@ -353,6 +474,69 @@ static json_t *overflow(struct rd *r, const unsigned char *s,
 static bool is_digit(unsigned char c)
 {
     return c >= '0' && c <= '9';
+}
+
+/*
+ * Clinger's fast path for the real [s, q), whose grammar is checked: when
+ * its digits without the point make an integer w <= 2^53 and its decimal
+ * exponent e has |e| <= 22, both w and 10^|e| are exact doubles, so one
+ * correctly rounded multiplication or division gives the double nearest
+ * w x 10^e, which is what strtod returns.  Anything else is left to
+ * strtod (false).  strtod took 360 instructions a number.
+ */
+static bool fast_real(const unsigned char *s, const unsigned char *q,
+                      double *out)
+{
+    static const double P10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,
+                                 1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                 1e12, 1e13, 1e14, 1e15, 1e16, 1e17,
+                                 1e18, 1e19, 1e20, 1e21, 1e22};
+    const unsigned char *p = s;
+    bool neg = *p == '-';
+    uint64_t w = 0;
+    int sig = 0, e = 0;
+    double x;
+
+#if FLT_EVAL_METHOD != 0
+    return false; /* double rounding would break the argument */
+#endif
+    p += neg;
+    for (; p < q && is_digit(*p); p++) {
+        if (w != 0 || *p != '0')
+            sig++;
+        w = w * 10 + (unsigned)(*p - '0');
+        if (sig > 18)
+            return false;
+    }
+    if (p < q && *p == '.')
+        for (p++; p < q && is_digit(*p); p++) {
+            if (w != 0 || *p != '0')
+                sig++;
+            w = w * 10 + (unsigned)(*p - '0');
+            e--;
+            if (sig > 18)
+                return false;
+        }
+    if (p < q) { /* 'e' or 'E' */
+        bool eneg = false;
+        int x10 = 0, nd = 0;
+
+        p++;
+        if (*p == '+' || *p == '-')
+            eneg = *p++ == '-';
+        for (; p < q; p++, nd++) {
+            if (nd == 4)
+                return false;
+            x10 = x10 * 10 + (*p - '0');
+        }
+        e += eneg ? -x10 : x10;
+    }
+    if (w > (uint64_t)1 << 53 || e < -22 || e > 22)
+        return false;
+    x = (double)w;
+    x = e < 0 ? x / P10[-e] : x * P10[e];
+    *out = neg ? -x : x;
+    return true;
 }
 
 static json_t *number(struct rd *r)
@@ -409,10 +593,14 @@ static json_t *number(struct rd *r)
         j = json_integer(neg ? (json_int_t)(0 - u) : (json_int_t)u);
         return j != NULL ? j : fail_at(r, s, false, "out of memory");
     }
+    if (fast_real(s, q, &x)) {
+        j = json_real(x);
+        return j != NULL ? j : fail_at(r, s, false, "out of memory");
+    }
     /* strtod wants a NUL after the number; the grammar is checked, so it
      * reads exactly these bytes (the C locale: the daemon never sets one). */
     n = (size_t)(q - s);
-    copy = n < sizeof(small) ? small : malloc(n + 1);
+    copy = n < sizeof(small) ? small : tree_malloc(n + 1);
     if (copy == NULL)
         return fail_at(r, s, false, "out of memory");
     memcpy(copy, s, n);
@@ -420,7 +608,7 @@ static json_t *number(struct rd *r)
     errno = 0;
     x = strtod(copy, NULL);
     if (copy != small)
-        free(copy);
+        tree_free(copy);
     if (errno == ERANGE && isinf(x))
         return overflow(r, s, q, "beyond the range of a double");
     j = json_real(x);
@@ -466,13 +654,13 @@ static json_t *object_in(struct rd *r, int level)
         if (key == NULL)
             break;
         if (json_object_get(o, key) != NULL) {
-            free(key);
+            tree_free(key);
             fail_at(r, at, false, "duplicate object key");
             break;
         }
         skip_ws(r);
         if (r->p >= r->end || *r->p != ':') {
-            free(key);
+            tree_free(key);
             fail_at(r, r->p, false, "':' expected");
             break;
         }
@@ -481,11 +669,11 @@ static json_t *object_in(struct rd *r, int level)
         v = value(r);
         r->path[level].key = NULL;
         if (v == NULL || json_object_set_new_nocheck(o, key, v) != 0) {
-            free(key);
+            tree_free(key);
             fail_at(r, r->p, false, "out of memory");
             break;
         }
-        free(key);
+        tree_free(key);
         skip_ws(r);
         if (r->p < r->end && *r->p == ',') {
             r->p++;
@@ -583,7 +771,7 @@ static json_t *value(struct rd *r)
     }
 }
 
-json_t *jsonread_load(const char *buf, size_t len, struct jsonread_error *err)
+static json_t *load(const char *buf, size_t len, struct jsonread_error *err)
 {
     struct rd r;
     json_t *root;
@@ -609,4 +797,35 @@ json_t *jsonread_load(const char *buf, size_t len, struct jsonread_error *err)
         return fail_at(&r, r.p, false, "end of input expected");
     }
     return root;
+}
+
+json_t *jsonread_load(const char *buf, size_t len, struct jsonread_error *err)
+{
+    struct arena *a = &arena;
+    json_t *root;
+
+    /* A thread holding a tree it has not released reads the next one into
+     * malloc'd memory, as jansson would. */
+    if (a->live)
+        return load(buf, len, err);
+    a->live = a->building = true;
+    root = load(buf, len, err);
+    a->building = false;
+    if (root == NULL)
+        arena_reset(a);
+    else
+        a->tree = root;
+    return root;
+}
+
+void jsonread_release(json_t *root)
+{
+    struct arena *a = &arena;
+
+    if (root == NULL)
+        return;
+    if (a->live && root == a->tree)
+        arena_reset(a); /* the whole tree, unvisited */
+    else
+        json_decref(root);
 }

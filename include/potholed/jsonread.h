@@ -25,8 +25,19 @@ struct jsonread_error {
 
 /*
  * The value of the len bytes at buf (no NUL needed; a NUL byte is an error
- * like any other stray byte), a new reference; or NULL with *err filled.
+ * like any other stray byte), owned by the caller until jsonread_release;
+ * or NULL with *err filled.
+ *
+ * The tree is read-only, and belongs to the calling thread: it lives in
+ * that thread's arena (src/jsonread.c), which jsonread_release empties
+ * without visiting the tree, so nothing may be added to it, taken out of
+ * it (json_incref) or released on another thread.  A thread that loads a
+ * second tree before releasing the first gets it in malloc'd memory.
  */
 json_t *jsonread_load(const char *buf, size_t len, struct jsonread_error *err);
+
+/* Frees the tree root of jsonread_load (NULL: nothing).  On a tree of the
+ * arena that is a reset; on any other it is json_decref. */
+void jsonread_release(json_t *root);
 
 #endif

@@ -68,7 +68,7 @@ static bool agree(const char *buf, size_t len, char *why, size_t why_len)
         ok = false;
         snprintf(why, why_len, "only jansson refused: %s", je.text);
     }
-    json_decref(mine);
+    jsonread_release(mine);
     json_decref(theirs);
     return ok;
 }
@@ -244,7 +244,7 @@ Test(jsonread, random_mutations_agree_with_jansson, .timeout = 120)
             json_t *j = jsonread_load(buf, len, &e);
 
             accepted += j != NULL;
-            json_decref(j);
+            jsonread_release(j);
         } else if (failures++ < 10) {
             cr_log_error("mutation %lu: %s: %.*s", k, why, (int)len, buf);
         }
@@ -276,7 +276,7 @@ Test(jsonread, nesting_is_bounded)
     memset(s + JSONREAD_MAX_DEPTH, ']', JSONREAD_MAX_DEPTH);
     j = jsonread_load(s, 2 * JSONREAD_MAX_DEPTH, &e);
     cr_expect_not_null(j, "%s", e.text);
-    json_decref(j);
+    jsonread_release(j);
     /* One past it, and 100000 deep (no stack overflow): refused at the
      * opening bracket past the bound, as JSON syntax, not an overflow. */
     memset(s, '[', DEEP);
@@ -289,7 +289,7 @@ Test(jsonread, nesting_is_bounded)
 
             j = jsonread_load(s + DEEP - depth, 2 * depth, &e);
             cr_expect_null(j, "%zu deep was accepted", depth);
-            json_decref(j);
+            jsonread_release(j);
             cr_expect_str_eq(e.text, "nested too deep");
             cr_expect_eq(e.position, (size_t)JSONREAD_MAX_DEPTH);
             cr_expect(!e.overflow);
@@ -315,7 +315,7 @@ Test(jsonread, nesting_is_bounded)
                 memcpy(t + n, closes[k], lc);
             j = jsonread_load(t, n, &e);
             cr_expect_null(j);
-            json_decref(j);
+            jsonread_release(j);
             cr_expect_str_eq(e.text, "nested too deep");
             free(t);
         }
@@ -357,4 +357,117 @@ Test(jsonread, overflows_name_their_member)
     cr_expect_str_eq(e.pointer, "/0");
     cr_expect_not_null(strstr(e.text, "..."), "%s", e.text);
     cr_expect_lt(strlen(e.text), sizeof(e.text) - 1);
+}
+
+/* A document of n numbers in an object in an array, some kilobytes per
+ * thousand: past the arena's first block when n is large. */
+static char *numbers_document(size_t n, size_t *len)
+{
+    char *s = malloc(32 * n + 64);
+    size_t o = 0;
+
+    cr_assert_not_null(s);
+    o += (size_t)sprintf(s + o, "[{\"x\": [");
+    for (size_t i = 0; i < n; i++)
+        o += (size_t)sprintf(s + o, "%s%.17g", i ? "," : "", 1.0 / (double)(i + 3));
+    o += (size_t)sprintf(s + o, "], \"k\": \"v\"}, true]");
+    *len = o;
+    return s;
+}
+
+Test(jsonread, trees_live_in_the_arena_until_released)
+{
+    struct jsonread_error e;
+    json_error_t je;
+    size_t len;
+    char *big = numbers_document(20000, &len);
+    json_t *theirs = json_loadb(big, len, FLAGS, &je);
+    json_t *a, *b, *c, *small;
+    const void *at;
+
+    cr_assert_not_null(theirs, "%s", je.text);
+    /* Released, the arena is reused: the next tree starts where the first
+     * did, after a small tree, a large one (blocks past the first) and a
+     * refused document alike. */
+    small = load("{\"a\": [1, 2.5, \"s\"]}", &e);
+    cr_assert_not_null(small);
+    at = small;
+    jsonread_release(small);
+    a = jsonread_load(big, len, &e);
+    cr_assert_not_null(a, "%s", e.text);
+    cr_expect(json_equal(a, theirs));
+    jsonread_release(a);
+    cr_expect_null(load("{\"a\": [1, 2.5, }", &e));
+    small = load("{\"a\": [1, 2.5, \"s\"]}", &e);
+    cr_expect_eq((const void *)small, at, "the arena was not reset");
+    /* A second tree while one is held comes from malloc, and each is
+     * whole whichever is released first. */
+    b = jsonread_load(big, len, &e);
+    cr_assert_not_null(b, "%s", e.text);
+    c = load("[true, {\"k\": -0.5}]", &e);
+    cr_assert_not_null(c);
+    cr_expect(json_equal(b, theirs));
+    jsonread_release(small);
+    cr_expect(json_equal(b, theirs), "the malloc'd tree was touched");
+    cr_expect_eq(json_real_value(json_object_get(json_array_get(c, 1), "k")),
+                 -0.5);
+    jsonread_release(b);
+    jsonread_release(c);
+    /* A root that is a jansson constant releases the arena too. */
+    c = load("true", &e);
+    cr_expect(json_is_true(c));
+    jsonread_release(c);
+    small = load("{\"a\": [1, 2.5, \"s\"]}", &e);
+    cr_expect_eq((const void *)small, at, "the arena was not reset");
+    jsonread_release(small);
+    jsonread_release(NULL);
+    json_decref(theirs);
+    free(big);
+}
+
+/* Random reals in the forms a client writes (digits, a point, an
+ * exponent, leading and trailing zeros), read exactly as strtod reads
+ * them, bit for bit: the reader converts most of them without strtod. */
+Test(jsonread, reals_read_as_strtod_reads_them)
+{
+    uint64_t state = 0x9E3779B97F4A7C15u;
+    size_t mismatches = 0;
+
+    for (int k = 0; k < 200000; k++) {
+        char num[64] = {0};
+        size_t o = 0;
+        int ndig, point, ex;
+        struct jsonread_error e;
+        json_t *j;
+        double want, got;
+
+#define RND() (state ^= state << 13, state ^= state >> 7, state ^= state << 17, state)
+        if (RND() % 2)
+            num[o++] = '-';
+        ndig = 1 + (int)(RND() % 20);
+        point = (int)(RND() % (unsigned)(ndig + 1));
+        if (RND() % 4 == 0) /* leading zeros: 0.000ddd */
+            o += (size_t)sprintf(num + o, "0.%0*d", (int)(RND() % 8), 0);
+        for (int d = 0; d < ndig; d++) {
+            if (d == point && d > 0 && !strchr(num, '.'))
+                num[o++] = '.';
+            num[o++] = (char)('0' + (d == 0 && !strchr(num, '.') && ndig > 1
+                                         ? 1 + RND() % 9
+                                         : RND() % 10));
+        }
+        ex = (int)(RND() % 61) - 30;
+        if (!strchr(num, '.') || RND() % 2)
+            o += (size_t)sprintf(num + o, "%s%d", RND() % 2 ? "e" : "E", ex);
+        num[o] = '\0';
+        want = strtod(num, NULL);
+        j = jsonread_load(num, o, &e);
+        cr_assert_not_null(j, "%s: %s", num, e.text);
+        cr_assert(json_is_real(j), "%s", num);
+        got = json_real_value(j);
+        if (memcmp(&got, &want, sizeof(got)) != 0 && mismatches++ < 10)
+            cr_log_error("%s: %.17g, strtod %.17g", num, got, want);
+        jsonread_release(j);
+#undef RND
+    }
+    cr_expect_eq(mismatches, 0, "%zu reals read unlike strtod", mismatches);
 }
