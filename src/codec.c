@@ -1161,14 +1161,21 @@ static void put_string(struct out *o, const char *s, size_t n)
 
     put_char(o, '"');
     while (i < n && o->ok) {
-        size_t len = utf8_seq(u + i, n - i);
+        unsigned char c = u[i];
         char esc[6] = {'\\', 'u', '0', '0', 0, 0};
 
-        if (len == 0) {
-            o->ok = false;
-            return;
+        /* Plain ASCII, the common case, without a call a byte. */
+        if (c >= 0x20 && c < 0x80 && c != '"' && c != '\\') {
+            i++;
+            continue;
         }
-        if (len > 1 || (u[i] >= 0x20 && u[i] != '"' && u[i] != '\\')) {
+        if (c >= 0x80) {
+            size_t len = utf8_seq(u + i, n - i);
+
+            if (len == 0) {
+                o->ok = false;
+                return;
+            }
             i += len;
             continue;
         }
@@ -1726,11 +1733,15 @@ char *codec_encode_access_log(bool json, const char *method, const char *path,
     if (json) {
         /* Written directly: this runs once a request (jansson's tree cost
          * a fifth of a small request's time). */
-        struct out o = {NULL, 0, 0, true};
+        /* 512 bytes hold a line of the longest id and a short path, and
+         * glibc's tcache serves that size without a search. */
+        struct out o = {malloc(512), 0, 512, true};
         char m[32], p[LOG_TEXT_MAX + 1], nums[32];
         unsigned long long us;
         size_t n;
 
+        if (o.buf == NULL)
+            return NULL;
         ascii_cut(m, sizeof(m), method);
         ascii_cut(p, sizeof(p), path);
         PUT(&o, "{\"time\":");
