@@ -64,10 +64,15 @@ static int put_doubles(struct sink *ctx, const double *a, size_t count)
     for (size_t i = 0; i < count; i++) {
         double d = a[i] == 0.0 ? 0.0 : a[i]; /* -0 and +0 hash alike */
         uint64_t bits;
+        unsigned char *b;
 
         memcpy(&bits, &d, sizeof(bits));
-        if (!put_u64(ctx, bits))
+        if (sizeof(ctx->buf) - ctx->len < 8 && !sink_flush(ctx))
             return 0;
+        b = ctx->buf + ctx->len; /* put_u64, without its copy and loop */
+        for (int k = 0; k < 8; k++)
+            b[k] = (unsigned char)(bits >> (8 * k));
+        ctx->len += 8;
     }
     return 1;
 }
@@ -88,32 +93,61 @@ static int put_damping(struct sink *ctx, const struct ph_vehicle *v)
 
 /*
  * OpenSSL 3 looks the algorithm up in its provider on every
- * EVP_DigestInit_ex(EVP_sha256()); fetching it once saves that on every
- * request.
+ * EVP_DigestInit_ex(EVP_sha256()), and a new context takes a reference
+ * to the fetched algorithm, an atomic on memory that every request
+ * thread shares, and gives it back when it is freed.  So the algorithm is
+ * fetched once, and each thread keeps one context for its life (freed by
+ * the key's destructor when the thread ends).
  */
 static EVP_MD *sha256;
+static pthread_key_t ctx_key;
+static bool ctx_key_ok;
 static pthread_once_t sha256_once = PTHREAD_ONCE_INIT;
+
+static void free_ctx(void *ctx)
+{
+    EVP_MD_CTX_free(ctx);
+}
 
 static void fetch_sha256(void)
 {
     sha256 = EVP_MD_fetch(NULL, "SHA256", NULL);
+    ctx_key_ok = pthread_key_create(&ctx_key, free_ctx) == 0;
+}
+
+/* The calling thread's context, or NULL when none can be made. */
+static EVP_MD_CTX *thread_ctx(void)
+{
+    EVP_MD_CTX *ctx;
+
+    pthread_once(&sha256_once, fetch_sha256);
+    if (sha256 == NULL || !ctx_key_ok)
+        return NULL;
+    ctx = pthread_getspecific(ctx_key);
+    if (ctx == NULL) {
+        ctx = EVP_MD_CTX_new();
+        if (ctx != NULL && pthread_setspecific(ctx_key, ctx) != 0) {
+            EVP_MD_CTX_free(ctx);
+            ctx = NULL;
+        }
+    }
+    return ctx;
 }
 
 ph_status hash_vehicle(const struct ph_vehicle *v,
                        char id[PH_VEHICLE_ID_LEN + 1])
 {
     static const char hex[] = "0123456789abcdef";
-    struct sink sink = {EVP_MD_CTX_new(), 0, {0}}, *ctx = &sink;
+    struct sink sink, *ctx = &sink;
     unsigned char md[EVP_MAX_MD_SIZE], flag = v->gravity != NULL;
     unsigned int len = 0;
     size_t n = v->n, m = v->m;
     int ok;
 
-    pthread_once(&sha256_once, fetch_sha256);
-    if (sink.md == NULL || sha256 == NULL) {
-        EVP_MD_CTX_free(sink.md);
+    sink.md = thread_ctx();
+    sink.len = 0;
+    if (sink.md == NULL)
         return PH_E_INTERNAL;
-    }
     ok = EVP_DigestInit_ex(sink.md, sha256, NULL) &&
          put_bytes(ctx, TAG, sizeof(TAG)) && put_u64(ctx, n) &&
          put_u64(ctx, m) && put_doubles(ctx, v->M, n * n) &&
@@ -122,7 +156,6 @@ ph_status hash_vehicle(const struct ph_vehicle *v,
          put_bytes(ctx, &flag, 1) && (!flag || put_bytes(ctx, v->gravity, n)) &&
          (!vehicle_is_damped(v) || put_damping(ctx, v)) && sink_flush(ctx) &&
          EVP_DigestFinal_ex(sink.md, md, &len);
-    EVP_MD_CTX_free(sink.md);
     if (!ok || len != PH_VEHICLE_ID_LEN / 2)
         return PH_E_INTERNAL;
     for (unsigned int i = 0; i < len; i++) {
