@@ -14,6 +14,7 @@
 #include "potholed/trig.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -230,16 +231,7 @@ double coefficients_cost(size_t n, size_t m, const struct ph_road *road,
 
 void coefficients_free(struct ph_result *r)
 {
-    for (size_t h = 0; h < r->nharm && r->harmonics; h++) {
-        free(r->harmonics[h].alpha);
-        free(r->harmonics[h].coefficients);
-        free(r->harmonics[h].phase);
-        free(r->harmonics[h].envelope);
-    }
-    free(r->harmonics);
-    free(r->peak_bound);
-    free(r->rms);
-    free(r->warnings);
+    free(r->block);
     free(r->curves.b_over_v);
     free(r->curves.phi);
     free(r->curves.coef_bv);
@@ -314,6 +306,46 @@ static ph_status curves_speed(const struct ph_modal *md,
     return PH_OK;
 }
 
+/*
+ * The harmonics of *r (nharm of them, for m contacts), its peak_bound, rms
+ * and warnings, and each harmonic's coefficients, phase, envelope and,
+ * with_alpha, alpha: all zeroed, in one allocation, r->block.  They were
+ * some twenty small allocations for a few contacts, enough to overflow
+ * glibc's tcache of their size on every request.  PH_E_NOMEM leaves *r
+ * without them.
+ */
+static ph_status result_alloc(struct ph_result *r, bool with_alpha)
+{
+    size_t K = r->nharm, m = r->m, per = with_alpha ? 4 : 3, nd, at_d, at_w;
+    unsigned char *b;
+    double *d;
+
+    if (K > SIZE_MAX / sizeof(struct ph_harmonic) ||
+        m > (SIZE_MAX / sizeof(double) - 2) / (per * K + 2) ||
+        m > SIZE_MAX / 4 / PH_WARNING_LEN)
+        return PH_E_NOMEM;
+    nd = 2 * m + per * K * m;
+    at_d = K * sizeof(struct ph_harmonic); /* a multiple of 8 */
+    at_w = at_d + nd * sizeof(double);
+    if (at_w > SIZE_MAX / 2 ||
+        (b = calloc(1, at_w + m * PH_WARNING_LEN)) == NULL)
+        return PH_E_NOMEM;
+    r->block = b;
+    r->harmonics = (struct ph_harmonic *)(void *)b;
+    d = (double *)(void *)(b + at_d);
+    r->peak_bound = d;
+    r->rms = d + m;
+    d += 2 * m;
+    for (size_t h = 0; h < K; h++, d += per * m) {
+        r->harmonics[h].coefficients = d;
+        r->harmonics[h].phase = d + m;
+        r->harmonics[h].envelope = d + 2 * m;
+        r->harmonics[h].alpha = with_alpha ? d + 3 * m : NULL;
+    }
+    r->warnings = (char(*)[PH_WARNING_LEN])(void *)(b + at_w);
+    return PH_OK;
+}
+
 /* Fills the harmonics of *r at the query's speed from c and g. */
 static ph_status fill_harmonics(const struct ph_modal *md,
                                 const struct ph_road *road,
@@ -343,14 +375,6 @@ static ph_status fill_harmonics(const struct ph_modal *md,
             hm->gamma = hm->frequency_hz * road->items[0].width / q->speed;
             hm->phi = irregularity_phi(&road->items[0], hm->gamma);
         }
-        hm->coefficients = malloc(m * sizeof(double));
-        hm->phase = malloc(m * sizeof(double));
-        hm->envelope = malloc(m * sizeof(double));
-        if (single)
-            hm->alpha = malloc(m * sizeof(double));
-        if (!hm->coefficients || !hm->phase || !hm->envelope ||
-            (single && !hm->alpha))
-            return PH_E_NOMEM;
         for (size_t p = 0; p < m; p++) {
             double complex s = 0.0;
             double env = 0.0;
@@ -435,11 +459,7 @@ static ph_status compute_damped(const struct ph_modal *md,
     r.damped = true;
     r.speed = q->speed;
     r.nharm = K;
-    r.harmonics = calloc(K, sizeof(*r.harmonics));
-    r.peak_bound = calloc(m, sizeof(double));
-    r.rms = calloc(m, sizeof(double));
-    r.warnings = calloc(m, sizeof(*r.warnings));
-    if (!d || !C || !r.harmonics || !r.peak_bound || !r.rms || !r.warnings)
+    if (!d || !C || result_alloc(&r, false) != PH_OK)
         goto done;
     damping_coefficients(md, road, q->speed, 0.0, d, &r.reference_time);
     for (size_t k = 0; k < K; k++) {
@@ -454,11 +474,6 @@ static ph_status compute_damped(const struct ph_modal *md,
         hm->nmodes = 1;
         hm->gamma = hm->frequency_hz *
                     (single ? road->items[0].width : road->extent) / q->speed;
-        hm->coefficients = malloc(m * sizeof(double));
-        hm->phase = malloc(m * sizeof(double));
-        hm->envelope = malloc(m * sizeof(double));
-        if (!hm->coefficients || !hm->phase || !hm->envelope)
-            goto done;
         for (size_t p = 0; p < m; p++) {
             hm->coefficients[p] = modulus(d[k * m + p]);
             hm->phase[p] = carg(d[k * m + p]);
@@ -543,15 +558,10 @@ ph_status coefficients_compute(const struct ph_modal *md,
     r.m = m;
     r.speed = q->speed;
     r.nharm = g.count;
-    r.harmonics = calloc(g.count, sizeof(*r.harmonics));
-    r.peak_bound = calloc(m, sizeof(double));
-    r.rms = calloc(m, sizeof(double));
-    r.warnings = calloc(m, sizeof(*r.warnings));
     c = malloc(n * m * sizeof(*c));
     S = malloc(n * sizeof(*S));
     C = malloc(g.count * m * sizeof(double));
-    if (!r.harmonics || !r.peak_bound || !r.rms || !r.warnings || !c || !S ||
-        !C) {
+    if (result_alloc(&r, road->count == 1) != PH_OK || !c || !S || !C) {
         st = PH_E_NOMEM;
         goto done;
     }

@@ -93,6 +93,8 @@ struct ph_result {
     char (*warnings)[PH_WARNING_LEN];
     bool has_b_over_v, has_speed;
     struct ph_curves curves;
+    void *block; /* the one allocation behind harmonics, peak_bound, rms,
+                    warnings and the harmonics' arrays */
 };
 
 /*
