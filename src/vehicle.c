@@ -7,6 +7,7 @@
 
 #include <lapacke.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,32 +17,36 @@
 ph_status vehicle_alloc(struct ph_vehicle *v, size_t n, size_t m,
                         bool with_gravity)
 {
+    size_t nd, bytes;
+    double *d;
+
     memset(v, 0, sizeof(*v));
+    /* One allocation (M, Kbar, Sv, Kint, l, then gravity's bytes): a cached
+     * request builds its vehicle only to hash it, and six small callocs
+     * were a tenth of that. */
+    if (n > (1u << 20) || m > (1u << 20)) /* then nd cannot overflow */
+        return PH_E_NOMEM;
+    nd = 2 * n * n + m * n + m * m + m;
+    if (nd > (SIZE_MAX - n) / sizeof(double))
+        return PH_E_NOMEM;
+    bytes = nd * sizeof(double) + (with_gravity ? n : 0);
+    if ((d = calloc(1, bytes > 0 ? bytes : 1)) == NULL)
+        return PH_E_NOMEM;
     v->n = n;
     v->m = m;
-    v->M = calloc(n * n, sizeof(double));
-    v->Kbar = calloc(n * n, sizeof(double));
-    v->Sv = calloc(m * n, sizeof(double));
-    v->Kint = calloc(m * m, sizeof(double));
-    v->l = calloc(m, sizeof(double));
+    v->M = d;
+    v->Kbar = v->M + n * n;
+    v->Sv = v->Kbar + n * n;
+    v->Kint = v->Sv + m * n;
+    v->l = v->Kint + m * m;
     if (with_gravity)
-        v->gravity = calloc(n, 1);
-    if (!v->M || !v->Kbar || !v->Sv || !v->Kint || !v->l ||
-        (with_gravity && !v->gravity)) {
-        vehicle_free(v);
-        return PH_E_NOMEM;
-    }
+        v->gravity = (unsigned char *)(v->l + m);
     return PH_OK;
 }
 
 void vehicle_free(struct ph_vehicle *v)
 {
-    free(v->M);
-    free(v->Kbar);
-    free(v->Sv);
-    free(v->Kint);
-    free(v->l);
-    free(v->gravity);
+    free(v->M); /* the block of vehicle_alloc */
     free(v->Cbar);
     free(v->Cint);
     memset(v, 0, sizeof(*v));

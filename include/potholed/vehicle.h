@@ -71,7 +71,9 @@ struct ph_vehicle_limits {
 
 /*
  * Allocates zeroed arrays for an n-DOF, m-contact vehicle (gravity flags too
- * when with_gravity).  Returns PH_OK, or PH_E_NOMEM leaving *v zeroed.
+ * when with_gravity), all in one block that v->M points to: they are
+ * filled in place, never replaced.  Returns PH_OK, or PH_E_NOMEM (also for
+ * n or m above 2^20) leaving *v zeroed.
  */
 ph_status vehicle_alloc(struct ph_vehicle *v, size_t n, size_t m,
                         bool with_gravity);
