@@ -182,7 +182,15 @@ void routes_dispatch(struct ph_service *svc, const struct ph_http_request *req,
         return;
     }
     reply->route = found->id;
-    snprintf(reply->allow, sizeof(reply->allow), "%s", routes_allow(req->path));
+    {
+        const char *allow = routes_allow(req->path); /* a short constant */
+        size_t n = strlen(allow);
+
+        if (n >= sizeof(reply->allow))
+            n = sizeof(reply->allow) - 1;
+        memcpy(reply->allow, allow, n);
+        reply->allow[n] = '\0';
+    }
     if (strcmp(req->method, "OPTIONS") == 0) {
         reply->status = 204;
         reply->content_type = NULL;
