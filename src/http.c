@@ -295,6 +295,9 @@ static enum MHD_Result count_framing(void *cls, enum MHD_ValueKind kind,
                                      const char *value, size_t value_size)
 {
     struct framing *f = cls;
+    const char *k = key;
+    size_t n;
+    bool cl, te;
 
     (void)kind;
     (void)value_size;
@@ -302,25 +305,28 @@ static enum MHD_Result count_framing(void *cls, enum MHD_ValueKind kind,
      * name "Transfer-Encoding " and a folded line under a merged name: a
      * proxy may read either as framing, so any name that is not a token,
      * or that merely starts with a framing header's name, is refused. */
-    for (const char *k = key; *k; k++)
+    for (; *k; k++)
         if (!token_char((unsigned char)*k))
             f->bad_name = true;
-    if (*key == '\0' || strlen(key) != key_size ||
-        (strncasecmp(key, "Content-Length", 14) == 0 && key[14] != '\0') ||
-        (strncasecmp(key, "Transfer-Encoding", 17) == 0 && key[17] != '\0'))
+    n = (size_t)(k - key);
+    /* Each name compared only where its length allows (this runs for
+     * every header of every request). */
+    cl = n >= 14 && strncasecmp(key, "Content-Length", 14) == 0;
+    te = n >= 17 && strncasecmp(key, "Transfer-Encoding", 17) == 0;
+    if (n == 0 || n != key_size || (cl && n != 14) || (te && n != 17))
         f->bad_name = true;
     /* A bare CR reads as a line end to some proxies, which would then see
      * a field that libmicrohttpd does not. */
     if (value != NULL && !value_ok(value))
         f->bad_value = true;
-    if (strcasecmp(key, "Content-Length") == 0)
+    if (cl && n == 14)
         f->content_length++;
-    if (strcasecmp(key, "Transfer-Encoding") == 0) {
+    if (te && n == 17) {
         f->transfer_encoding++;
         if (value == NULL || strcasecmp(value, "chunked") != 0)
             f->te_chunked_only = false;
     }
-    if (strcasecmp(key, "Host") == 0) {
+    if (n == 4 && strncasecmp(key, "Host", 4) == 0) {
         f->host++;
         if (value != NULL && !host_ok(value))
             f->bad_host = true;
