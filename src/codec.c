@@ -114,9 +114,8 @@ static void only_members(struct dec *d, json_t *obj, const char *base,
     {
         bool known = false;
 
-        for (const char *const *a = allowed; *a; a++)
-            if (strcmp(key, *a) == 0)
-                known = true;
+        for (const char *const *a = allowed; *a && !known; a++)
+            known = key[0] == (*a)[0] && strcmp(key, *a) == 0;
         if (!known) {
             ptr_key(ptr, base, key);
             fail(d, PH_E_INVALID, ptr,
