@@ -73,9 +73,10 @@ static inline uint64_t rop(uint64_t g1, uint64_t g0, uint64_t cp)
 
 /*
  * The shortest, nearest digits of the positive finite double of bits, as
- * an integer: v = *digits * 10^return.  *digits may end in zeros.
+ * an integer that does not end in 0: v = *digits * 10^return.
  */
-static int schubfach(uint64_t bits, uint64_t *digits)
+static inline __attribute__((always_inline)) int schubfach(uint64_t bits,
+                                                          uint64_t *digits)
 {
     uint64_t t = bits & (C_MIN - 1), c, cb, cbl, cbr, vb, vbl, vbr, s, u;
     int bq = (int)(bits >> 52), q, k, h;
@@ -86,8 +87,16 @@ static int schubfach(uint64_t bits, uint64_t *digits)
 
         c = C_MIN | t;
         if (mq > 0 && mq < 53 && (c >> mq) << mq == c) {
-            *digits = c >> mq; /* an integer below 2^53: itself */
-            return 0;
+            /* An integer below 2^53: itself, less its trailing zeros. */
+            uint64_t d = c >> mq;
+            int z = 0;
+
+            while (d % 10 == 0) {
+                d /= 10;
+                z++;
+            }
+            *digits = d;
+            return z;
         }
         q = -mq;
     } else {
@@ -128,10 +137,19 @@ static int schubfach(uint64_t bits, uint64_t *digits)
         bool upin = vbl + out <= sp10 << 2, wpin = (tp10 << 2) + out <= vbr;
 
         if (upin != wpin) { /* sp10 or tp10 10^k, without its last zero */
-            *digits = upin ? sp : sp + 1;
-            return k + 1;
+            uint64_t d = upin ? sp : sp + 1;
+
+            k++;
+            while (d % 10 == 0) { /* a shorter decimal still */
+                d /= 10;
+                k++;
+            }
+            *digits = d;
+            return k;
         }
     }
+    /* Neither multiple of 10^(k+1) is in R_v, so neither s nor u, which
+     * is one of them when it ends in 0, is chosen ending in 0. */
     u = s + 1;
     {
         bool uin = vbl + out <= s << 2, win = (u << 2) + out <= vbr;
@@ -236,8 +254,10 @@ static size_t exponent_digits(char *p, unsigned a)
     return 1;
 }
 
-/* dtoa_format's body, inlined into it and into dtoa_format_list. */
-static inline size_t format_one(double x, char *out)
+/* dtoa_format's body, inlined into it and into dtoa_format_list (GCC
+ * called it otherwise: 15 instructions a number of prologue and call). */
+static inline __attribute__((always_inline)) size_t format_one(double x,
+                                                               char *out)
 {
     static const char ZEROS[17] = "0000000000000000";
     uint64_t bits, d;
@@ -259,11 +279,6 @@ static inline size_t format_one(double x, char *out)
         return (size_t)(p - out) + 3;
     }
     k = schubfach(bits, &d);
-    /* The digits can end in zeros: an integer, or a shorter decimal found. */
-    while (d % 10 == 0) {
-        d /= 10;
-        k++;
-    }
     len = decimal_length(d);
     e10 = (int)len + k - 1; /* v = d.ddd * 10^e10 */
     digits = digits17(d, len, buf);
