@@ -103,15 +103,13 @@ static void fail(struct dec *d, ph_status code, const char *ptr,
 }
 
 /* Every member of obj must be one of allowed (NULL-terminated). */
-static void only_members(struct dec *d, json_t *obj, const char *base,
+static void only_members(struct dec *d, const struct jv *obj, const char *base,
                          const char *const *allowed)
 {
-    const char *key;
-    json_t *val;
     char ptr[PTR_LEN];
 
-    json_object_foreach(obj, key, val)
-    {
+    for (size_t i = 0; i < jv_size(obj); i++) {
+        const char *key = obj->u.members[i].key;
         bool known = false;
 
         for (const char *const *a = allowed; *a && !known; a++)
@@ -124,10 +122,10 @@ static void only_members(struct dec *d, json_t *obj, const char *base,
     }
 }
 
-static json_t *member(struct dec *d, json_t *obj, const char *base,
+static const struct jv *member(struct dec *d, const struct jv *obj, const char *base,
                       const char *key, bool required)
 {
-    json_t *v = json_object_get(obj, key);
+    const struct jv *v = jv_get(obj, key);
     char ptr[PTR_LEN];
 
     if (v == NULL && required) {
@@ -138,15 +136,15 @@ static json_t *member(struct dec *d, json_t *obj, const char *base,
 }
 
 /* A finite number (integer or real) into *out. */
-static bool number_of(struct dec *d, json_t *v, const char *ptr, double *out)
+static bool number_of(struct dec *d, const struct jv *v, const char *ptr, double *out)
 {
     double x;
 
-    if (!json_is_number(v)) {
+    if (!jv_is_number(v)) {
         fail(d, PH_E_INVALID, ptr, "must be a number");
         return false;
     }
-    x = json_number_value(v);
+    x = jv_number(v);
     if (!isfinite(x)) {
         fail(d, PH_E_INVALID, ptr, "must be finite");
         return false;
@@ -155,16 +153,16 @@ static bool number_of(struct dec *d, json_t *v, const char *ptr, double *out)
     return true;
 }
 
-static bool number_member(struct dec *d, json_t *obj, const char *base,
+static bool number_member(struct dec *d, const struct jv *obj, const char *base,
                           const char *key, bool required, double *out)
 {
-    json_t *v = member(d, obj, base, key, required);
+    const struct jv *v = member(d, obj, base, key, required);
     char ptr[PTR_LEN];
 
     if (v == NULL)
         return false;
-    if (json_is_number(v) && isfinite(json_number_value(v))) {
-        *out = json_number_value(v); /* no pointer needed: nothing to say */
+    if (jv_is_number(v) && isfinite(jv_number(v))) {
+        *out = jv_number(v); /* no pointer needed: nothing to say */
         return true;
     }
     ptr_key(ptr, base, key);
@@ -172,7 +170,7 @@ static bool number_member(struct dec *d, json_t *obj, const char *base,
 }
 
 /* A JSON array of numbers of length want (0: any, >= 1) into new *out. */
-static bool vector_of(struct dec *d, json_t *a, const char *ptr, size_t want,
+static bool vector_of(struct dec *d, const struct jv *a, const char *ptr, size_t want,
                       size_t max, double **out, size_t *len)
 {
     char p[PTR_LEN];
@@ -180,11 +178,11 @@ static bool vector_of(struct dec *d, json_t *a, const char *ptr, size_t want,
     double *x;
     bool ok = true;
 
-    if (!json_is_array(a)) {
+    if (!jv_is_array(a)) {
         fail(d, PH_E_INVALID, ptr, "must be an array of numbers");
         return false;
     }
-    n = json_array_size(a);
+    n = jv_size(a);
     if (want != 0 && n != want) {
         error_fail(d->pb, PH_E_DIMENSION, ptr, "must have %zu entries, has %zu",
                    want, n);
@@ -205,12 +203,12 @@ static bool vector_of(struct dec *d, json_t *a, const char *ptr, size_t want,
         return false;
     }
     for (size_t i = 0; i < n; i++) {
-        json_t *v = json_array_get(a, i);
+        const struct jv *v = jv_at(a, i);
 
         /* The pointer is built only for an entry at fault: a 50-DOF
          * matrix has thousands of good ones. */
-        if (json_is_number(v) && isfinite(json_number_value(v))) {
-            x[i] = json_number_value(v);
+        if (jv_is_number(v) && isfinite(jv_number(v))) {
+            x[i] = jv_number(v);
             continue;
         }
         ptr_index(p, ptr, i);
@@ -231,7 +229,7 @@ static bool vector_of(struct dec *d, json_t *a, const char *ptr, size_t want,
  * to take it from the document (then it must be at most max_rows/max_cols).
  * Writes a new row-major *out and the sizes.
  */
-static bool matrix_of(struct dec *d, json_t *a, const char *ptr, size_t rows,
+static bool matrix_of(struct dec *d, const struct jv *a, const char *ptr, size_t rows,
                       size_t cols, size_t max_rows, size_t max_cols,
                       double **out, size_t *rows_out, size_t *cols_out)
 {
@@ -239,11 +237,11 @@ static bool matrix_of(struct dec *d, json_t *a, const char *ptr, size_t rows,
     size_t r, c = cols;
     double *x;
 
-    if (!json_is_array(a)) {
+    if (!jv_is_array(a)) {
         fail(d, PH_E_INVALID, ptr, "must be an array of rows");
         return false;
     }
-    r = json_array_size(a);
+    r = jv_size(a);
     if (rows != 0 && r != rows) {
         error_fail(d->pb, PH_E_DIMENSION, ptr, "must have %zu rows, has %zu",
                    rows, r);
@@ -259,9 +257,9 @@ static bool matrix_of(struct dec *d, json_t *a, const char *ptr, size_t rows,
         return false;
     }
     if (c == 0) {
-        json_t *row0 = json_array_get(a, 0);
+        const struct jv *row0 = jv_at(a, 0);
 
-        c = json_is_array(row0) ? json_array_size(row0) : 0;
+        c = jv_is_array(row0) ? jv_size(row0) : 0;
         if (c > max_cols) {
             error_fail(d->pb, PH_E_LIMIT, ptr,
                        "has %zu columns; the limit is %zu", c, max_cols);
@@ -279,7 +277,7 @@ static bool matrix_of(struct dec *d, json_t *a, const char *ptr, size_t rows,
         double *row = NULL;
 
         ptr_index(p, ptr, i);
-        if (!vector_of(d, json_array_get(a, i), p, c, c, &row, NULL)) {
+        if (!vector_of(d, jv_at(a, i), p, c, c, &row, NULL)) {
             free(x);
             return false;
         }
@@ -323,18 +321,18 @@ static const char *const MATRICES[] = {"model",
                                        NULL};
 
 /* An optional number member into *out (left as it is when absent). */
-static void optional_number(struct dec *d, json_t *obj, const char *base,
+static void optional_number(struct dec *d, const struct jv *obj, const char *base,
                             const char *key, double *out)
 {
-    if (json_object_get(obj, key) != NULL)
+    if (jv_get(obj, key) != NULL)
         number_member(d, obj, base, key, false, out);
 }
 
 /* "damping_method": "exact" (the default) or "modal". */
-static enum ph_damping_method damping_method(struct dec *d, json_t *o)
+static enum ph_damping_method damping_method(struct dec *d, const struct jv *o)
 {
-    json_t *j = json_object_get(o, "damping_method");
-    const char *s = json_is_string(j) ? json_string_value(j) : NULL;
+    const struct jv *j = jv_get(o, "damping_method");
+    const char *s = jv_is_string(j) ? jv_string(j) : NULL;
 
     if (j == NULL || (s != NULL && strcmp(s, "exact") == 0))
         return PH_DAMPING_EXACT;
@@ -356,7 +354,7 @@ static ph_status finish_damping(ph_status st, enum ph_damping_method method,
     return st;
 }
 
-static ph_status decode_quarter_car(struct dec *d, json_t *o,
+static ph_status decode_quarter_car(struct dec *d, const struct jv *o,
                                     struct ph_vehicle *out)
 {
     const char *b = "/vehicle";
@@ -378,12 +376,12 @@ static ph_status decode_quarter_car(struct dec *d, json_t *o,
         out);
 }
 
-static ph_status decode_rigid_body(struct dec *d, json_t *o,
+static ph_status decode_rigid_body(struct dec *d, const struct jv *o,
                                    struct ph_vehicle *out)
 {
     const char *b = "/vehicle";
     double mass = 0, inertia = 0;
-    json_t *axles;
+    const struct jv *axles;
     struct ph_axle *ax;
     struct ph_axle_damping *dm;
     size_t k;
@@ -398,11 +396,11 @@ static ph_status decode_rigid_body(struct dec *d, json_t *o,
     axles = member(d, o, b, "axles", true);
     if (axles == NULL)
         return d->pb->code;
-    if (!json_is_array(axles)) {
+    if (!jv_is_array(axles)) {
         fail(d, PH_E_INVALID, "/vehicle/axles", "must be an array of axles");
         return d->pb->code;
     }
-    k = json_array_size(axles);
+    k = jv_size(axles);
     if (k > d->lim->max_contacts || k + 2 > d->lim->max_dofs) {
         /* vehicle_rigid_body says why; decode nothing first. */
         return vehicle_rigid_body(mass, inertia, NULL, k, &vl, out, d->pb);
@@ -415,11 +413,11 @@ static ph_status decode_rigid_body(struct dec *d, json_t *o,
         return error_fail(d->pb, PH_E_NOMEM, NULL, "out of memory");
     }
     for (size_t i = 0; i < k; i++) {
-        json_t *a = json_array_get(axles, i);
+        const struct jv *a = jv_at(axles, i);
         char ab[PTR_LEN];
 
         ptr_index(ab, "/vehicle/axles", i);
-        if (!json_is_object(a)) {
+        if (!jv_is_object(a)) {
             fail(d, PH_E_INVALID, ab, "must be an object");
             continue;
         }
@@ -443,12 +441,12 @@ static ph_status decode_rigid_body(struct dec *d, json_t *o,
     return finish_damping(st, method, out);
 }
 
-static ph_status decode_matrices(struct dec *d, json_t *o,
+static ph_status decode_matrices(struct dec *d, const struct jv *o,
                                  struct ph_vehicle *out)
 {
     const char *b = "/vehicle";
     const struct ph_limits *lim = d->lim;
-    json_t *jm, *jk, *js, *jc, *jl, *jg, *jcb, *jci;
+    const struct jv *jm, *jk, *js, *jc, *jl, *jg, *jcb, *jci;
     double *M = NULL, *Kbar = NULL, *Sv = NULL, *Kint = NULL, *l = NULL;
     double *Cbar = NULL, *Cint = NULL;
     size_t n = 0, nc = 0, m = 0, c = 0, r = 0;
@@ -458,8 +456,8 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
     memset(out, 0, sizeof(*out));
     only_members(d, o, b, MATRICES);
     method = damping_method(d, o);
-    jcb = json_object_get(o, "free_damping");
-    jci = json_object_get(o, "contact_damping");
+    jcb = jv_get(o, "free_damping");
+    jci = jv_get(o, "contact_damping");
     jm = member(d, o, b, "mass", true);
     jk = member(d, o, b, "free_stiffness", true);
     js = member(d, o, b, "sensor", true);
@@ -537,24 +535,24 @@ static ph_status decode_matrices(struct dec *d, json_t *o,
             memcpy(v.Cint, Cint, m * m * sizeof(double));
     }
     if (jg != NULL) {
-        if (!json_is_array(jg)) {
+        if (!jv_is_array(jg)) {
             fail(d, PH_E_INVALID, "/vehicle/gravity_dofs",
                  "must be an array of flags, 0 or 1");
-        } else if (json_array_size(jg) != n) {
+        } else if (jv_size(jg) != n) {
             error_fail(d->pb, PH_E_DIMENSION, "/vehicle/gravity_dofs",
                        "must have %zu flags, 0 or 1, has %zu", n,
-                       json_array_size(jg));
+                       jv_size(jg));
         } else {
             for (size_t i = 0; i < n; i++) {
-                json_t *f = json_array_get(jg, i);
+                const struct jv *f = jv_at(jg, i);
                 char p[PTR_LEN];
 
                 ptr_index(p, "/vehicle/gravity_dofs", i);
-                if (!json_is_integer(f) ||
-                    (json_integer_value(f) != 0 && json_integer_value(f) != 1))
+                if (!jv_is_integer(f) ||
+                    (jv_integer(f) != 0 && jv_integer(f) != 1))
                     fail(d, PH_E_INVALID, p, "must be 0 or 1");
                 else
-                    v.gravity[i] = (unsigned char)json_integer_value(f);
+                    v.gravity[i] = (unsigned char)jv_integer(f);
             }
         }
         if (failed(d)) {
@@ -582,26 +580,26 @@ fail:
     return d->pb->code;
 }
 
-static ph_status decode_vehicle(struct dec *d, json_t *o,
+static ph_status decode_vehicle(struct dec *d, const struct jv *o,
                                 struct ph_vehicle *out)
 {
-    json_t *model;
+    const struct jv *model;
     const char *name;
 
     memset(out, 0, sizeof(*out));
-    if (!json_is_object(o)) {
+    if (!jv_is_object(o)) {
         fail(d, PH_E_INVALID, "/vehicle", "must be an object");
         return d->pb->code;
     }
     model = member(d, o, "/vehicle", "model", true);
     if (model == NULL)
         return d->pb->code;
-    if (!json_is_string(model)) {
+    if (!jv_is_string(model)) {
         fail(d, PH_E_INVALID, "/vehicle/model",
              "must be \"quarter_car\", \"rigid_body\" or \"matrices\"");
         return d->pb->code;
     }
-    name = json_string_value(model);
+    name = jv_string(model);
     if (strcmp(name, "quarter_car") == 0)
         return decode_quarter_car(d, o, out);
     if (strcmp(name, "rigid_body") == 0)
@@ -617,15 +615,15 @@ static const char *const SHAPED[] = {"shape", "depth", "width", "offset", NULL};
 static const char *const PROFILE[] = {"shape", "x", "elevation", "offset",
                                       NULL};
 
-static void decode_irregularity(struct dec *d, json_t *o, const char *base,
+static void decode_irregularity(struct dec *d, const struct jv *o, const char *base,
                                 struct ph_irregularity *irr)
 {
-    json_t *shape;
+    const struct jv *shape;
     const char *s;
     char ptr[PTR_LEN];
 
     memset(irr, 0, sizeof(*irr));
-    if (!json_is_object(o)) {
+    if (!jv_is_object(o)) {
         fail(d, PH_E_INVALID, base, "must be an object");
         return;
     }
@@ -633,14 +631,14 @@ static void decode_irregularity(struct dec *d, json_t *o, const char *base,
     if (shape == NULL)
         return;
     ptr_key(ptr, base, "shape");
-    s = json_is_string(shape) ? json_string_value(shape) : "";
+    s = jv_is_string(shape) ? jv_string(shape) : "";
     if (strcmp(s, "cosine") == 0 || strcmp(s, "half_sine") == 0) {
         irr->shape = s[0] == 'c' ? PH_SHAPE_COSINE : PH_SHAPE_HALF_SINE;
         only_members(d, o, base, SHAPED);
         number_member(d, o, base, "depth", true, &irr->depth);
         number_member(d, o, base, "width", true, &irr->width);
     } else if (strcmp(s, "profile") == 0) {
-        json_t *jx, *jr;
+        const struct jv *jx, *jr;
         size_t nx = 0;
 
         irr->shape = PH_SHAPE_PROFILE;
@@ -661,18 +659,18 @@ static void decode_irregularity(struct dec *d, json_t *o, const char *base,
              "must be \"cosine\", \"half_sine\" or \"profile\"");
         return;
     }
-    if (json_object_get(o, "offset") != NULL)
+    if (jv_get(o, "offset") != NULL)
         number_member(d, o, base, "offset", false, &irr->offset);
 }
 
-static void decode_road(struct dec *d, json_t *j, struct ph_request *req)
+static void decode_road(struct dec *d, const struct jv *j, struct ph_request *req)
 {
     struct ph_road *road = &req->road;
     size_t count = 1;
 
-    req->road_is_array = json_is_array(j);
+    req->road_is_array = jv_is_array(j);
     if (req->road_is_array) {
-        count = json_array_size(j);
+        count = jv_size(j);
         if (count == 0) {
             fail(d, PH_E_INVALID, "/irregularity",
                  "must name at least one irregularity");
@@ -698,7 +696,7 @@ static void decode_road(struct dec *d, json_t *j, struct ph_request *req)
             ptr_index(base, "/irregularity", k);
         else
             snprintf(base, sizeof(base), "/irregularity");
-        decode_irregularity(d, req->road_is_array ? json_array_get(j, k) : j,
+        decode_irregularity(d, req->road_is_array ? jv_at(j, k) : j,
                             base, &road->items[k]);
     }
     if (!failed(d))
@@ -709,14 +707,14 @@ static const char *const GRID[] = {"min", "max", "points", NULL};
 static const char *const CURVES[] = {"b_over_v", "speed", NULL};
 
 /* A grid of values in [lo, hi]; lo > 0. */
-static bool decode_grid(struct dec *d, json_t *o, const char *base, double lo,
+static bool decode_grid(struct dec *d, const struct jv *o, const char *base, double lo,
                         double hi, struct ph_grid *g)
 {
-    json_t *jp;
+    const struct jv *jp;
     char ptr[PTR_LEN];
     bool ok = true;
 
-    if (!json_is_object(o)) {
+    if (!jv_is_object(o)) {
         fail(d, PH_E_INVALID, base, "must be an object {min, max, points}");
         return false;
     }
@@ -725,11 +723,11 @@ static bool decode_grid(struct dec *d, json_t *o, const char *base, double lo,
     ok &= number_member(d, o, base, "max", true, &g->max);
     jp = member(d, o, base, "points", true);
     ptr_key(ptr, base, "points");
-    if (jp != NULL && !json_is_integer(jp)) {
+    if (jp != NULL && !jv_is_integer(jp)) {
         fail(d, PH_E_INVALID, ptr, "must be an integer");
         ok = false;
     } else if (jp != NULL) {
-        json_int_t p = json_integer_value(jp);
+        long long p = jv_integer(jp);
 
         if (p < 2 || (unsigned long long)p > d->lim->max_points) {
             error_fail(d->pb, p < 2 ? PH_E_INVALID : PH_E_LIMIT, ptr,
@@ -754,29 +752,29 @@ static bool decode_grid(struct dec *d, json_t *o, const char *base, double lo,
     return ok;
 }
 
-static void decode_curves(struct dec *d, json_t *o, struct ph_query *q)
+static void decode_curves(struct dec *d, const struct jv *o, struct ph_query *q)
 {
-    json_t *j;
+    const struct jv *j;
 
-    if (!json_is_object(o)) {
+    if (!jv_is_object(o)) {
         fail(d, PH_E_INVALID, "/curves",
              "must be an object {\"b_over_v\": Grid, \"speed\": Grid}");
         return;
     }
     only_members(d, o, "/curves", CURVES);
-    if ((j = json_object_get(o, "b_over_v")) != NULL)
+    if ((j = jv_get(o, "b_over_v")) != NULL)
         q->want_b_over_v = decode_grid(d, j, "/curves/b_over_v", 0.0,
                                        PH_MAX_B_OVER_V, &q->b_over_v);
-    if ((j = json_object_get(o, "speed")) != NULL)
+    if ((j = jv_get(o, "speed")) != NULL)
         q->want_speed = decode_grid(d, j, "/curves/speed", PH_MIN_SPEED,
                                     PH_MAX_SPEED, &q->speeds);
 }
 
 /* Parses buf into a root object, or records why not. */
-static json_t *parse(struct dec *d, const char *buf, size_t len)
+static const struct jv *parse(struct dec *d, const char *buf, size_t len)
 {
     struct jsonread_error err;
-    json_t *root = jsonread_load(buf, len, &err);
+    const struct jv *root = jsonread_load(buf, len, &err);
 
     if (root == NULL) {
         /* A number out of range is well-formed JSON that the contract
@@ -790,7 +788,7 @@ static json_t *parse(struct dec *d, const char *buf, size_t len)
                        err.line, err.column, err.text);
         return NULL;
     }
-    if (!json_is_object(root)) {
+    if (!jv_is_object(root)) {
         fail(d, PH_E_INVALID, "", "the document must be a JSON object");
         jsonread_release(root);
         return NULL;
@@ -805,21 +803,21 @@ static const char *const REQUEST_ID[] = {
     "curves",  NULL};
 
 /* "vehicle" or "vehicle_id" of a request document into req. */
-static void decode_vehicle_or_id(struct dec *d, json_t *root,
+static void decode_vehicle_or_id(struct dec *d, const struct jv *root,
                                  bool allow_vehicle_id, struct ph_request *req)
 {
-    json_t *jv = json_object_get(root, "vehicle");
-    json_t *jid = allow_vehicle_id ? json_object_get(root, "vehicle_id") : NULL;
+    const struct jv *jv = jv_get(root, "vehicle");
+    const struct jv *jid = allow_vehicle_id ? jv_get(root, "vehicle_id") : NULL;
 
     if (jv != NULL && jid != NULL) {
         fail(d, PH_E_INVALID, "/vehicle_id",
              "give either \"vehicle\" or \"vehicle_id\", not both");
     } else if (jid != NULL) {
-        if (!json_is_string(jid) || !hash_is_id(json_string_value(jid)))
+        if (!jv_is_string(jid) || !hash_is_id(jv_string(jid)))
             fail(d, PH_E_INVALID, "/vehicle_id",
                  "must be 64 lowercase hexadecimal digits");
         else
-            memcpy(req->vehicle_id, json_string_value(jid),
+            memcpy(req->vehicle_id, jv_string(jid),
                    PH_VEHICLE_ID_LEN + 1);
     } else if (jv == NULL) {
         fail(d, PH_E_INVALID, "/vehicle",
@@ -832,15 +830,15 @@ static void decode_vehicle_or_id(struct dec *d, json_t *root,
 }
 
 /* "irregularity" and "speed", shared by both request documents. */
-static void decode_road_and_speed(struct dec *d, json_t *root,
+static void decode_road_and_speed(struct dec *d, const struct jv *root,
                                   struct ph_request *req)
 {
-    json_t *j = member(d, root, "", "irregularity", true);
+    const struct jv *j = member(d, root, "", "irregularity", true);
 
     if (j != NULL)
         decode_road(d, j, req);
     number_member(d, root, "", "speed", true, &req->query.speed);
-    if (json_object_get(root, "speed") != NULL && !failed(d) &&
+    if (jv_get(root, "speed") != NULL && !failed(d) &&
         !(req->query.speed >= PH_MIN_SPEED && req->query.speed <= PH_MAX_SPEED))
         error_fail(d->pb, PH_E_INVALID, "/speed",
                    "must be a speed from %g to %g m/s", PH_MIN_SPEED,
@@ -854,7 +852,7 @@ ph_status codec_decode_request(const char *buf, size_t len,
 {
     struct dec d = {lim, pb};
     struct ph_request req;
-    json_t *root, *j;
+    const struct jv *root, *j;
 
     memset(out, 0, sizeof(*out));
     memset(&req, 0, sizeof(req));
@@ -865,12 +863,12 @@ ph_status codec_decode_request(const char *buf, size_t len,
     decode_vehicle_or_id(&d, root, allow_vehicle_id, &req);
     decode_road_and_speed(&d, root, &req);
     req.query.tolerance = PH_DEFAULT_TOLERANCE;
-    if (json_object_get(root, "frequency_tolerance") != NULL &&
+    if (jv_get(root, "frequency_tolerance") != NULL &&
         number_member(&d, root, "", "frequency_tolerance", false,
                       &req.query.tolerance) &&
         !(req.query.tolerance >= 0))
         fail(&d, PH_E_INVALID, "/frequency_tolerance", "must be >= 0");
-    if ((j = json_object_get(root, "curves")) != NULL)
+    if ((j = jv_get(root, "curves")) != NULL)
         decode_curves(&d, j, &req.query);
     if (!failed(&d) && req.query.want_b_over_v && req.road.count > 1)
         fail(&d, PH_E_INVALID, "/curves/b_over_v",
@@ -893,7 +891,7 @@ static const char *const SIMULATE_ID[] = {
     "sample_rate", NULL};
 
 /* A number member that must lie in (0, hi]. */
-static void positive_member(struct dec *d, json_t *root, const char *key,
+static void positive_member(struct dec *d, const struct jv *root, const char *key,
                             double hi, const char *unit, double *out)
 {
     char ptr[PTR_LEN];
@@ -914,7 +912,7 @@ ph_status codec_decode_simulate(const char *buf, size_t len,
 {
     struct dec d = {lim, pb};
     struct ph_request req;
-    json_t *root;
+    const struct jv *root;
 
     memset(out, 0, sizeof(*out));
     memset(&req, 0, sizeof(req));
@@ -947,7 +945,7 @@ ph_status codec_decode_vehicle_document(const char *buf, size_t len,
                                         struct ph_problem *pb)
 {
     struct dec d = {lim, pb};
-    json_t *root, *jv;
+    const struct jv *root, *jv;
     struct ph_vehicle v;
 
     memset(out, 0, sizeof(*out));

@@ -1,13 +1,15 @@
 /*
  * jsonread: the codec's JSON reader (include/potholed/jsonread.h).
  *
- * A strict RFC 8259 reader that builds the same jansson tree json_loadb
- * builds with JSON_REJECT_DUPLICATES | JSON_DECODE_ANY, for the codec to
- * walk.  It exists because jansson's reader went through a character
- * stream a byte at a time: 170 instructions a byte, two fifths of a small
- * request's whole cost (README, Benchmark).  This one scans the buffer in
- * place: plain strings are copied once, numbers are checked against the
- * grammar and then converted by strtod (reals) or by hand (integers).
+ * A strict RFC 8259 reader that accepts what json_loadb accepts with
+ * JSON_REJECT_DUPLICATES | JSON_DECODE_ANY, into a read-only tree of its
+ * own for the codec to walk.  It scans the buffer in place: strings are
+ * copied once, numbers are checked against the grammar and then converted
+ * by hand (integers, and reals an exact multiply or divide gives) or by
+ * strtod.  It exists because jansson's reader went a byte at a time
+ * through a character stream (170 instructions a byte), and jansson's
+ * tree cost a malloc and a free for every value, a hashed insertion for
+ * every member, and a walk to free it (README, Benchmark).
  *
  * What it refuses, each with the line and column of the offending byte:
  * anything outside the grammar; bytes that are not UTF-8 (overlong forms,
@@ -16,94 +18,85 @@
  * duplicate object keys; nesting deeper than JSONREAD_MAX_DEPTH; integers
  * outside 64 bits and reals outside the double range (err->overflow).
  *
- * The tree lives in an arena.  jansson allocates through tree_malloc and
- * tree_free (set before main, so before any thread exists): while
- * jsonread_load builds a tree they take memory from the calling thread's
- * arena, a bump allocator whose first block is thread-local and whose
- * further blocks come from malloc, and free nothing; at any other time
- * they are malloc and free.  jsonread_release then drops the arena whole
- * without visiting the tree.  A small request's tree took some 40 mallocs
- * and as many frees, and the frees past the tcache's seven of a size sent
- * glibc into malloc_consolidate on the next large allocation: a tenth of
- * a cached request's instructions (README, Benchmark).
+ * The tree lives in an arena: a bump allocator whose first block is the
+ * calling thread's (thread-local, reused by every load on the thread) and
+ * whose further blocks come from malloc.  A thread that loads a tree while
+ * it holds another gets an arena of malloc'd blocks only.  Releasing a
+ * tree frees the arena's blocks without visiting the tree.
  */
 #include "potholed/jsonread.h"
 
 #include <errno.h>
 #include <float.h>
 #include <math.h>
-#include <stdalign.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/random.h>
+#include <time.h>
 
 /* --- the arena ------------------------------------------------------------ */
 
-#define ARENA_FIRST 16384          /* the thread-local block, bytes      */
-#define ARENA_BLOCK_MAX (4u << 20) /* the largest block grown to, bytes  */
-#define ARENA_ALIGN 16             /* every allocation's alignment       */
+#define ARENA_FIRST 16384          /* the thread-local block, bytes     */
+#define ARENA_BLOCK_MAX (4u << 20) /* the largest block grown to, bytes */
+#define ARENA_ALIGN 8              /* every allocation's alignment      */
 
 struct block {
     struct block *next; /* the block before it */
     size_t cap, used;
-    alignas(ARENA_ALIGN) unsigned char data[];
+    double data[]; /* aligned for any value of the tree */
 };
 
 struct arena {
-    bool building;     /* jsonread_load is filling it: jansson allocates here */
-    bool live;         /* it holds a tree not yet released */
-    const json_t *tree; /* that tree's root */
-    size_t used;       /* bytes of first in use */
+    unsigned char *first; /* NULL for an arena of malloc'd blocks only */
+    size_t first_cap, used;
     struct block *more; /* the malloc'd blocks, newest first */
-    alignas(ARENA_ALIGN) unsigned char first[ARENA_FIRST];
+    bool live;          /* holds a tree not yet released */
 };
 
-static _Thread_local struct arena arena;
+/* What jsonread_load returns points into one of these, so that release
+ * finds the tree's arena. */
+struct tree {
+    struct arena *arena;
+    struct jv root;
+};
 
-static bool in_arena(const struct arena *a, const void *p)
-{
-    uintptr_t u = (uintptr_t)p;
-
-    if (u - (uintptr_t)a->first < ARENA_FIRST)
-        return true;
-    for (const struct block *b = a->more; b != NULL; b = b->next)
-        if (u - (uintptr_t)b->data < b->cap)
-            return true;
-    return false;
-}
+static _Thread_local struct {
+    struct arena a;
+    double first[ARENA_FIRST / sizeof(double)];
+} thread_arena;
 
 /* n bytes of a, aligned; NULL when malloc fails (the reader then reports
- * "out of memory" like any allocation failure). */
+ * "out of memory"). */
 static void *arena_alloc(struct arena *a, size_t n)
 {
     struct block *b = a->more;
     size_t cap;
 
-    if (n > SIZE_MAX - ARENA_ALIGN)
+    if (n > SIZE_MAX / 2)
         return NULL;
     n = (n + ARENA_ALIGN - 1) & ~(size_t)(ARENA_ALIGN - 1);
-    if (n == 0)
-        n = ARENA_ALIGN;
-    if (b == NULL && ARENA_FIRST - a->used >= n) {
+    if (b == NULL && a->first_cap - a->used >= n) {
         void *p = a->first + a->used;
 
         a->used += n;
         return p;
     }
     if (b != NULL && b->cap - b->used >= n) {
-        void *p = b->data + b->used;
+        void *p = (unsigned char *)b->data + b->used;
 
         b->used += n;
         return p;
     }
     /* A new block, twice the last (up to ARENA_BLOCK_MAX), or n. */
-    cap = b != NULL ? b->cap : ARENA_FIRST;
+    cap = b != NULL ? b->cap : a->first_cap > 0 ? a->first_cap : 4096;
     if (cap < ARENA_BLOCK_MAX)
         cap *= 2;
     if (cap < n)
         cap = n;
-    if (cap > SIZE_MAX - sizeof(*b) || (b = malloc(sizeof(*b) + cap)) == NULL)
+    if ((b = malloc(sizeof(*b) + cap)) == NULL)
         return NULL;
     b->next = a->more;
     b->cap = cap;
@@ -112,7 +105,7 @@ static void *arena_alloc(struct arena *a, size_t n)
     return b->data;
 }
 
-/* Empties a: the tree in it, if any, is gone. */
+/* Frees a's blocks: whatever was in it is gone. */
 static void arena_reset(struct arena *a)
 {
     while (a->more != NULL) {
@@ -122,29 +115,86 @@ static void arena_reset(struct arena *a)
         free(b);
     }
     a->used = 0;
-    a->live = a->building = false;
-    a->tree = NULL;
+    a->live = false;
 }
 
-static void *tree_malloc(size_t n)
+/* --- hashing keys, for the duplicate check of large objects ---------------
+ * SipHash-1-3 (Aumasson and Bernstein) with a key drawn at start, so that
+ * a client cannot choose keys that collide: one bucket for all of them
+ * would make the check quadratic. */
+
+static uint64_t sip_key[2];
+static pthread_once_t sip_once = PTHREAD_ONCE_INIT;
+
+static void sip_init(void)
 {
-    struct arena *a = &arena;
+    if (getrandom(sip_key, sizeof(sip_key), 0) != (ssize_t)sizeof(sip_key)) {
+        struct timespec t;
 
-    return a->building ? arena_alloc(a, n) : malloc(n);
+        clock_gettime(CLOCK_REALTIME, &t);
+        sip_key[0] = (uint64_t)t.tv_nsec * UINT64_C(0x9E3779B97F4A7C15) ^
+                     (uint64_t)(uintptr_t)&t;
+        sip_key[1] = (uint64_t)t.tv_sec ^ (uint64_t)(uintptr_t)sip_key;
+    }
 }
 
-static void tree_free(void *p)
+#define ROTL(x, b) (uint64_t)(((x) << (b)) | ((x) >> (64 - (b))))
+#define SIPROUND                                                               \
+    do {                                                                       \
+        v0 += v1;                                                              \
+        v1 = ROTL(v1, 13);                                                     \
+        v1 ^= v0;                                                              \
+        v0 = ROTL(v0, 32);                                                     \
+        v2 += v3;                                                              \
+        v3 = ROTL(v3, 16);                                                     \
+        v3 ^= v2;                                                              \
+        v0 += v3;                                                              \
+        v3 = ROTL(v3, 21);                                                     \
+        v3 ^= v0;                                                              \
+        v2 += v1;                                                              \
+        v1 = ROTL(v1, 17);                                                     \
+        v1 ^= v2;                                                              \
+        v2 = ROTL(v2, 32);                                                     \
+    } while (0)
+
+static uint64_t key_hash(const char *key, size_t n)
 {
-    struct arena *a = &arena;
+    const unsigned char *p = (const unsigned char *)key;
+    uint64_t v0 = sip_key[0] ^ UINT64_C(0x736f6d6570736575),
+             v1 = sip_key[1] ^ UINT64_C(0x646f72616e646f6d),
+             v2 = sip_key[0] ^ UINT64_C(0x6c7967656e657261),
+             v3 = sip_key[1] ^ UINT64_C(0x7465646279746573), m;
+    size_t i = 0;
 
-    if (p != NULL && !(a->live && in_arena(a, p)))
-        free(p);
+    for (; i + 8 <= n; i += 8) {
+        m = 0;
+        for (int k = 0; k < 8; k++)
+            m |= (uint64_t)p[i + k] << (8 * k);
+        v3 ^= m;
+        SIPROUND;
+        v0 ^= m;
+    }
+    m = (uint64_t)n << 56;
+    for (int k = 0; i + (size_t)k < n; k++)
+        m |= (uint64_t)p[i + (size_t)k] << (8 * k);
+    v3 ^= m;
+    SIPROUND;
+    v0 ^= m;
+    v2 ^= 0xFF;
+    SIPROUND;
+    SIPROUND;
+    SIPROUND;
+    return v0 ^ v1 ^ v2 ^ v3;
 }
 
-__attribute__((constructor)) static void use_the_arena(void)
-{
-    json_set_alloc_funcs(tree_malloc, tree_free);
-}
+/* --- the reader ------------------------------------------------------------ */
+
+/* The members of an object longer than this are checked for duplicates
+ * through a hash table instead of one by one. */
+#define LINEAR_KEYS 16
+/* The children of the open containers start on the reader's stack. */
+#define STACK_VALUES 128
+#define STACK_MEMBERS 64
 
 /* Where the reader is: the member or element of each open container, so
  * that an error inside a well-formed document can name its JSON Pointer. */
@@ -158,6 +208,15 @@ struct rd {
     int depth;
     struct frame path[JSONREAD_MAX_DEPTH + 1];
     struct jsonread_error *err;
+    struct arena *a; /* where the tree goes */
+    /* The children read so far of the open containers, innermost last:
+     * each container takes its own off the top when it closes. */
+    const struct jv **vals;
+    size_t nvals, capvals;
+    struct jv_member *mems;
+    size_t nmems, capmems;
+    const struct jv *vals0[STACK_VALUES];
+    struct jv_member mems0[STACK_MEMBERS];
 };
 
 /* The RFC 6901 pointer of the value being read into out (cut to fit). */
@@ -197,7 +256,7 @@ static void pointer(const struct rd *r, char *out, size_t len)
 }
 
 /* Records the first error at byte at; always returns NULL. */
-static json_t *fail_at(struct rd *r, const unsigned char *at, bool overflow,
+static const struct jv *fail_at(struct rd *r, const unsigned char *at, bool overflow,
                        const char *text)
 {
     struct jsonread_error *e = r->err;
@@ -226,7 +285,7 @@ static void skip_ws(struct rd *r)
         r->p++;
 }
 
-static json_t *value(struct rd *r);
+static const struct jv *value(struct rd *r);
 
 /* The bytes of one UTF-8 sequence at p (its lead byte is >= 0x80) when it
  * is well formed and within end, else 0. */
@@ -306,9 +365,9 @@ static size_t put_utf8(char *o, uint32_t cp)
 }
 
 /*
- * The string at r->p (its opening quote) into a malloc'd NUL-terminated
- * buffer (*len bytes before the NUL), r->p past the closing quote; NULL on
- * error.  The decoded form is never longer than the raw one (an escape of
+ * The string at r->p (its opening quote) into a NUL-terminated buffer of
+ * the arena (*len bytes before the NUL), r->p past the closing quote; NULL
+ * on error.  The decoded form is never longer than the raw one (an escape of
  * 6 or 12 bytes yields at most 4), so one allocation of the raw length
  * suffices.
  */
@@ -321,7 +380,7 @@ static char *string_raw(struct rd *r, size_t *len)
     while (q < r->end && *q != '"' && *q != '\\' && *q >= 0x20 && *q < 0x80)
         q++;
     if (q < r->end && *q == '"') {
-        out = tree_malloc((size_t)(q - s) + 1);
+        out = arena_alloc(r->a, (size_t)(q - s) + 1);
         if (out == NULL) {
             fail_at(r, s, false, "out of memory");
             return NULL;
@@ -340,7 +399,7 @@ static char *string_raw(struct rd *r, size_t *len)
         fail_at(r, s - 1, false, "unterminated string");
         return NULL;
     }
-    out = tree_malloc((size_t)(q - s) + 1);
+    out = arena_alloc(r->a, (size_t)(q - s) + 1);
     if (out == NULL) {
         fail_at(r, s, false, "out of memory");
         return NULL;
@@ -437,27 +496,38 @@ static char *string_raw(struct rd *r, size_t *len)
     r->p = q + 1;
     return out;
 bad:
-    tree_free(out);
-    return NULL;
+    return NULL; /* out stays in the arena, which the failed load drops */
 }
 
-static json_t *string(struct rd *r)
+/* A new value of type t, or NULL (out of memory reported). */
+static struct jv *node(struct rd *r, enum jv_type t)
+{
+    struct jv *j = arena_alloc(r->a, sizeof(*j));
+
+    if (j == NULL) {
+        fail_at(r, r->p, false, "out of memory");
+        return NULL;
+    }
+    j->type = t;
+    j->n = 0;
+    return j;
+}
+
+static const struct jv *string(struct rd *r)
 {
     size_t len;
     char *s = string_raw(r, &len);
-    json_t *j;
+    struct jv *j;
 
-    if (s == NULL)
+    if (s == NULL || (j = node(r, JV_STRING)) == NULL)
         return NULL;
-    j = json_stringn_nocheck(s, len);
-    tree_free(s);
-    if (j == NULL)
-        return fail_at(r, r->p, false, "out of memory");
+    j->n = len;
+    j->u.s = s;
     return j;
 }
 
 /* A well-formed number [s, q) its type cannot hold. */
-static json_t *overflow(struct rd *r, const unsigned char *s,
+static const struct jv *overflow(struct rd *r, const unsigned char *s,
                         const unsigned char *q, const char *why)
 {
     char text[sizeof(r->err->text)];
@@ -539,14 +609,14 @@ static bool fast_real(const unsigned char *s, const unsigned char *q,
     return true;
 }
 
-static json_t *number(struct rd *r)
+static const struct jv *number(struct rd *r)
 {
     const unsigned char *s = r->p, *q = s;
     bool integral = true, neg = false;
     char small[64], *copy;
     size_t n;
     double x;
-    json_t *j;
+    struct jv *j;
 
     if (*q == '-') {
         neg = true;
@@ -580,7 +650,7 @@ static json_t *number(struct rd *r)
     }
     r->p = q;
     if (integral) {
-        /* By hand, within json_int_t: -2^63 .. 2^63 - 1. */
+        /* By hand, within 64 bits: -2^63 .. 2^63 - 1. */
         uint64_t u = 0, limit = neg ? (uint64_t)INT64_MAX + 1 : INT64_MAX;
 
         for (const unsigned char *d = s + neg; d < q; d++) {
@@ -590,59 +660,167 @@ static json_t *number(struct rd *r)
                 return overflow(r, s, q, "an integer beyond 64 bits");
             u = u * 10 + digit;
         }
-        j = json_integer(neg ? (json_int_t)(0 - u) : (json_int_t)u);
-        return j != NULL ? j : fail_at(r, s, false, "out of memory");
+        if ((j = node(r, JV_INTEGER)) != NULL)
+            j->u.i = neg ? (long long)(0 - u) : (long long)u;
+        return j;
     }
     if (fast_real(s, q, &x)) {
-        j = json_real(x);
-        return j != NULL ? j : fail_at(r, s, false, "out of memory");
+        if ((j = node(r, JV_REAL)) != NULL)
+            j->u.r = x;
+        return j;
     }
     /* strtod wants a NUL after the number; the grammar is checked, so it
      * reads exactly these bytes (the C locale: the daemon never sets one). */
     n = (size_t)(q - s);
-    copy = n < sizeof(small) ? small : tree_malloc(n + 1);
+    copy = n < sizeof(small) ? small : arena_alloc(r->a, n + 1);
     if (copy == NULL)
         return fail_at(r, s, false, "out of memory");
     memcpy(copy, s, n);
     copy[n] = '\0';
     errno = 0;
     x = strtod(copy, NULL);
-    if (copy != small)
-        tree_free(copy);
     if (errno == ERANGE && isinf(x))
         return overflow(r, s, q, "beyond the range of a double");
-    j = json_real(x);
-    return j != NULL ? j : fail_at(r, s, false, "out of memory");
+    if ((j = node(r, JV_REAL)) != NULL)
+        j->u.r = x;
+    return j;
 }
 
-static json_t *literal(struct rd *r, const char *word, json_t *(*make)(void))
+static const struct jv TRUE_V = {JV_TRUE, 0, {0}},
+                       FALSE_V = {JV_FALSE, 0, {0}}, NULL_V = {JV_NULL, 0, {0}};
+
+static const struct jv *literal(struct rd *r, const char *word,
+                                const struct jv *v)
 {
     size_t n = strlen(word);
 
     if ((size_t)(r->end - r->p) < n || memcmp(r->p, word, n) != 0)
         return fail_at(r, r->p, false, "invalid token");
     r->p += n;
-    return make();
+    return v;
 }
 
-static json_t *object_in(struct rd *r, int level)
+/* Room for one more child value (false: out of memory, reported). */
+static bool more_vals(struct rd *r)
 {
-    const unsigned char *open = r->p++;
-    json_t *o;
+    const struct jv **v;
+    size_t cap;
 
-    o = json_object();
-    if (o == NULL)
-        return fail_at(r, open, false, "out of memory");
+    if (r->nvals < r->capvals)
+        return true;
+    cap = 2 * r->capvals;
+    v = r->vals == r->vals0 ? malloc(cap * sizeof(*v))
+                            : realloc(r->vals, cap * sizeof(*v));
+    if (v == NULL) {
+        fail_at(r, r->p, false, "out of memory");
+        return false;
+    }
+    if (r->vals == r->vals0)
+        memcpy(v, r->vals0, sizeof(r->vals0));
+    r->vals = v;
+    r->capvals = cap;
+    return true;
+}
+
+/* Room for one more member (false: out of memory, reported). */
+static bool more_mems(struct rd *r)
+{
+    struct jv_member *m;
+    size_t cap;
+
+    if (r->nmems < r->capmems)
+        return true;
+    cap = 2 * r->capmems;
+    m = r->mems == r->mems0 ? malloc(cap * sizeof(*m))
+                            : realloc(r->mems, cap * sizeof(*m));
+    if (m == NULL) {
+        fail_at(r, r->p, false, "out of memory");
+        return false;
+    }
+    if (r->mems == r->mems0)
+        memcpy(m, r->mems0, sizeof(r->mems0));
+    r->mems = m;
+    r->capmems = cap;
+    return true;
+}
+
+/* The duplicate check of one object's keys: one by one while there are
+ * few, then through an open-addressing table of their indices (+1, 0 is
+ * empty) that grows to keep at most half of it full. */
+struct keyset {
+    size_t *slot;
+    size_t cap; /* a power of two, or 0: no table yet */
+};
+
+/* Enters key i of m; false, with *dup its first, when it is there. */
+static bool keyset_put(struct keyset *ks, const struct jv_member *m, size_t i,
+                       size_t *dup)
+{
+    const char *k = m[i].key;
+    size_t h = (size_t)key_hash(k, strlen(k));
+
+    for (size_t at = h & (ks->cap - 1);; at = (at + 1) & (ks->cap - 1)) {
+        if (ks->slot[at] == 0) {
+            ks->slot[at] = i + 1;
+            return true;
+        }
+        if (strcmp(m[ks->slot[at] - 1].key, k) == 0) {
+            *dup = ks->slot[at] - 1;
+            return false;
+        }
+    }
+}
+
+/* Whether key i of m[0 .. i] repeats an earlier one; false also when the
+ * table cannot grow, and then *oom. */
+static bool repeats(struct keyset *ks, const struct jv_member *m, size_t i,
+                    bool *oom)
+{
+    size_t dup;
+
+    if (i < LINEAR_KEYS) {
+        for (size_t j = 0; j < i; j++)
+            if (m[j].key[0] == m[i].key[0] && strcmp(m[j].key, m[i].key) == 0)
+                return true;
+        return false;
+    }
+    if (2 * (i + 1) > ks->cap) { /* a new table, of all the keys so far */
+        size_t cap = ks->cap ? 2 * ks->cap : 4 * LINEAR_KEYS;
+        size_t *slot = calloc(cap, sizeof(*slot));
+
+        if (slot == NULL) {
+            *oom = true;
+            return false;
+        }
+        pthread_once(&sip_once, sip_init);
+        free(ks->slot);
+        ks->slot = slot;
+        ks->cap = cap;
+        for (size_t j = 0; j < i; j++)
+            keyset_put(ks, m, j, &dup); /* distinct: checked as they came */
+    }
+    return !keyset_put(ks, m, i, &dup);
+}
+
+static const struct jv *object_in(struct rd *r, int level)
+{
+    size_t base = r->nmems, count;
+    struct keyset ks = {NULL, 0};
+    struct jv_member *members;
+    struct jv *o;
+
+    r->p++;
     skip_ws(r);
     if (r->p < r->end && *r->p == '}') {
         r->p++;
-        return o;
+        return node(r, JV_OBJECT);
     }
     for (;;) {
         const unsigned char *at;
+        const struct jv *v;
         char *key;
         size_t klen;
-        json_t *v;
+        bool oom = false;
 
         skip_ws(r);
         at = r->p;
@@ -651,16 +829,21 @@ static json_t *object_in(struct rd *r, int level)
             break;
         }
         key = string_raw(r, &klen);
-        if (key == NULL)
+        if (key == NULL || !more_mems(r))
             break;
-        if (json_object_get(o, key) != NULL) {
-            tree_free(key);
+        r->mems[r->nmems].key = key;
+        r->mems[r->nmems].value = NULL;
+        if (repeats(&ks, r->mems + base, r->nmems - base, &oom)) {
             fail_at(r, at, false, "duplicate object key");
             break;
         }
+        if (oom) {
+            fail_at(r, at, false, "out of memory");
+            break;
+        }
+        r->nmems++;
         skip_ws(r);
         if (r->p >= r->end || *r->p != ':') {
-            tree_free(key);
             fail_at(r, r->p, false, "':' expected");
             break;
         }
@@ -668,12 +851,9 @@ static json_t *object_in(struct rd *r, int level)
         r->path[level].key = key;
         v = value(r);
         r->path[level].key = NULL;
-        if (v == NULL || json_object_set_new_nocheck(o, key, v) != 0) {
-            tree_free(key);
-            fail_at(r, r->p, false, "out of memory");
+        if (v == NULL)
             break;
-        }
-        tree_free(key);
+        r->mems[r->nmems - 1].value = v; /* value() may have moved mems */
         skip_ws(r);
         if (r->p < r->end && *r->p == ',') {
             r->p++;
@@ -681,38 +861,49 @@ static json_t *object_in(struct rd *r, int level)
         }
         if (r->p < r->end && *r->p == '}') {
             r->p++;
+            free(ks.slot);
+            count = r->nmems - base;
+            members = arena_alloc(r->a, count * sizeof(*members));
+            if (members == NULL || (o = node(r, JV_OBJECT)) == NULL) {
+                fail_at(r, r->p, false, "out of memory");
+                r->nmems = base;
+                return NULL;
+            }
+            memcpy(members, r->mems + base, count * sizeof(*members));
+            r->nmems = base;
+            o->n = count;
+            o->u.members = members;
             return o;
         }
         fail_at(r, r->p, false, "',' or '}' expected");
         break;
     }
-    json_decref(o);
+    free(ks.slot);
+    r->nmems = base;
     return NULL;
 }
 
-static json_t *array_in(struct rd *r, int level)
+static const struct jv *array_in(struct rd *r, int level)
 {
-    const unsigned char *open = r->p++;
-    json_t *a;
+    size_t base = r->nvals, count;
+    const struct jv **items;
+    struct jv *a;
 
-    a = json_array();
-    if (a == NULL)
-        return fail_at(r, open, false, "out of memory");
+    r->p++;
     skip_ws(r);
     if (r->p < r->end && *r->p == ']') {
         r->p++;
-        return a;
+        return node(r, JV_ARRAY);
     }
     for (size_t i = 0;; i++) {
-        json_t *v;
+        const struct jv *v;
 
         r->path[level].key = NULL;
         r->path[level].index = i;
         v = value(r);
-        if (v == NULL || json_array_append_new(a, v) != 0) {
-            fail_at(r, r->p, false, "out of memory");
+        if (v == NULL || !more_vals(r))
             break;
-        }
+        r->vals[r->nvals++] = v;
         skip_ws(r);
         if (r->p < r->end && *r->p == ',') {
             r->p++;
@@ -720,21 +911,33 @@ static json_t *array_in(struct rd *r, int level)
         }
         if (r->p < r->end && *r->p == ']') {
             r->p++;
+            count = r->nvals - base;
+            items = arena_alloc(r->a, count * sizeof(*items));
+            if (items == NULL || (a = node(r, JV_ARRAY)) == NULL) {
+                fail_at(r, r->p, false, "out of memory");
+                r->nvals = base;
+                return NULL;
+            }
+            memcpy(items, r->vals + base, count * sizeof(*items));
+            r->nvals = base;
+            a->n = count;
+            a->u.items = (const struct jv *const *)items;
             return a;
         }
         fail_at(r, r->p, false, "',' or ']' expected");
         break;
     }
-    json_decref(a);
+    r->nvals = base;
     return NULL;
 }
 
 /* An object or an array one level deeper, the depth restored after it
  * whatever happens (path[level] is the frame of its members). */
-static json_t *nested(struct rd *r, json_t *(*in)(struct rd *, int))
+static const struct jv *nested(struct rd *r,
+                               const struct jv *(*in)(struct rd *, int))
 {
     int level = r->depth + 1;
-    json_t *j;
+    const struct jv *j;
 
     if (level > JSONREAD_MAX_DEPTH)
         return fail_at(r, r->p, false, "nested too deep");
@@ -746,7 +949,7 @@ static json_t *nested(struct rd *r, json_t *(*in)(struct rd *, int))
     return j;
 }
 
-static json_t *value(struct rd *r)
+static const struct jv *value(struct rd *r)
 {
     skip_ws(r);
     if (r->p >= r->end)
@@ -759,11 +962,11 @@ static json_t *value(struct rd *r)
     case '"':
         return string(r);
     case 't':
-        return literal(r, "true", json_true);
+        return literal(r, "true", &TRUE_V);
     case 'f':
-        return literal(r, "false", json_false);
+        return literal(r, "false", &FALSE_V);
     case 'n':
-        return literal(r, "null", json_null);
+        return literal(r, "null", &NULL_V);
     default:
         if (*r->p == '-' || is_digit(*r->p))
             return number(r);
@@ -771,61 +974,84 @@ static json_t *value(struct rd *r)
     }
 }
 
-static json_t *load(const char *buf, size_t len, struct jsonread_error *err)
+/* The tree of buf in r->a, its root in a struct tree; NULL on error. */
+static const struct jv *load(struct rd *r, const char *buf, size_t len)
 {
-    struct rd r;
-    json_t *root;
+    const struct jv *root;
+    struct tree *t;
 
-    memset(err, 0, sizeof(*err));
-    r.start = r.p = (const unsigned char *)buf;
-    r.end = r.start + len;
-    r.depth = 0;
-    r.err = err;
     if (len >= 3 && memcmp(buf, "\xef\xbb\xbf", 3) == 0)
-        return fail_at(&r, r.p, false,
+        return fail_at(r, r->p, false,
                        "a byte order mark, which JSON over a network must "
                        "not have (RFC 8259 section 8.1)");
-    root = value(&r);
+    root = value(r);
     if (root == NULL) {
-        if (err->text[0] == '\0')
-            fail_at(&r, r.p, false, "invalid document");
+        if (r->err->text[0] == '\0')
+            fail_at(r, r->p, false, "invalid document");
         return NULL;
     }
-    skip_ws(&r);
-    if (r.p != r.end) {
-        json_decref(root);
-        return fail_at(&r, r.p, false, "end of input expected");
+    skip_ws(r);
+    if (r->p != r->end)
+        return fail_at(r, r->p, false, "end of input expected");
+    if ((t = arena_alloc(r->a, sizeof(*t))) == NULL)
+        return fail_at(r, r->p, false, "out of memory");
+    t->arena = r->a;
+    t->root = *root;
+    return &t->root;
+}
+
+const struct jv *jsonread_load(const char *buf, size_t len,
+                               struct jsonread_error *err)
+{
+    struct arena *a = &thread_arena.a;
+    const struct jv *root;
+    struct rd rd, *r = &rd; /* 3 kB of stack with its stacks */
+
+    memset(err, 0, sizeof(*err));
+    if (!a->live) {
+        a->first = (unsigned char *)thread_arena.first;
+        a->first_cap = sizeof(thread_arena.first);
+    } else if ((a = calloc(1, sizeof(*a))) == NULL) {
+        err->line = err->column = 1;
+        snprintf(err->text, sizeof(err->text), "out of memory");
+        return NULL;
+    }
+    a->live = true;
+    r->start = r->p = (const unsigned char *)buf;
+    r->end = r->start + len;
+    r->depth = 0;
+    r->err = err;
+    r->a = a;
+    r->vals = r->vals0;
+    r->nvals = 0;
+    r->capvals = STACK_VALUES;
+    r->mems = r->mems0;
+    r->nmems = 0;
+    r->capmems = STACK_MEMBERS;
+    root = load(r, buf, len);
+    if (r->vals != r->vals0)
+        free(r->vals);
+    if (r->mems != r->mems0)
+        free(r->mems);
+    if (root == NULL) {
+        arena_reset(a);
+        if (a != &thread_arena.a)
+            free(a);
     }
     return root;
 }
 
-json_t *jsonread_load(const char *buf, size_t len, struct jsonread_error *err)
+void jsonread_release(const struct jv *root)
 {
-    struct arena *a = &arena;
-    json_t *root;
-
-    /* A thread holding a tree it has not released reads the next one into
-     * malloc'd memory, as jansson would. */
-    if (a->live)
-        return load(buf, len, err);
-    a->live = a->building = true;
-    root = load(buf, len, err);
-    a->building = false;
-    if (root == NULL)
-        arena_reset(a);
-    else
-        a->tree = root;
-    return root;
-}
-
-void jsonread_release(json_t *root)
-{
-    struct arena *a = &arena;
+    const struct tree *t;
+    struct arena *a;
 
     if (root == NULL)
         return;
-    if (a->live && root == a->tree)
-        arena_reset(a); /* the whole tree, unvisited */
-    else
-        json_decref(root);
+    t = (const struct tree *)(const void *)((const char *)root -
+                                            offsetof(struct tree, root));
+    a = t->arena;
+    arena_reset(a);
+    if (a != &thread_arena.a)
+        free(a);
 }

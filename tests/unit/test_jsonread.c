@@ -21,6 +21,48 @@
 
 #include "potholed/jsonread.h"
 
+/* The reader's tree as a jansson tree, to compare with json_loadb's; NULL
+ * when jansson cannot build it. */
+static json_t *to_jansson(const struct jv *v)
+{
+    json_t *j = NULL;
+
+    if (v == NULL)
+        return NULL;
+    switch (v->type) {
+    case JV_NULL:
+        return json_null();
+    case JV_FALSE:
+        return json_false();
+    case JV_TRUE:
+        return json_true();
+    case JV_INTEGER:
+        return json_integer(v->u.i);
+    case JV_REAL:
+        return json_real(v->u.r);
+    case JV_STRING:
+        return json_stringn(v->u.s, v->n);
+    case JV_ARRAY:
+        j = json_array();
+        for (size_t i = 0; j != NULL && i < v->n; i++)
+            if (json_array_append_new(j, to_jansson(v->u.items[i])) != 0) {
+                json_decref(j);
+                j = NULL;
+            }
+        return j;
+    case JV_OBJECT:
+        j = json_object();
+        for (size_t i = 0; j != NULL && i < v->n; i++)
+            if (json_object_set_new(j, v->u.members[i].key,
+                                    to_jansson(v->u.members[i].value)) != 0) {
+                json_decref(j);
+                j = NULL;
+            }
+        return j;
+    }
+    return NULL;
+}
+
 #define FLAGS (JSON_REJECT_DUPLICATES | JSON_DECODE_ANY)
 
 static char *slurp(const char *path, size_t *len)
@@ -47,7 +89,8 @@ static bool agree(const char *buf, size_t len, char *why, size_t why_len)
 {
     struct jsonread_error e;
     json_error_t je;
-    json_t *mine = jsonread_load(buf, len, &e);
+    const struct jv *tree = jsonread_load(buf, len, &e);
+    json_t *mine = to_jansson(tree);
     json_t *theirs = json_loadb(buf, len, FLAGS, &je);
     bool ok;
 
@@ -68,7 +111,12 @@ static bool agree(const char *buf, size_t len, char *why, size_t why_len)
         ok = false;
         snprintf(why, why_len, "only jansson refused: %s", je.text);
     }
-    jsonread_release(mine);
+    if ((tree == NULL) != (mine == NULL)) {
+        ok = false;
+        snprintf(why, why_len, "the tree does not convert");
+    }
+    jsonread_release(tree);
+    json_decref(mine);
     json_decref(theirs);
     return ok;
 }
@@ -241,7 +289,7 @@ Test(jsonread, random_mutations_agree_with_jansson, .timeout = 120)
         }
         if (agree(buf, len, why, sizeof(why))) {
             struct jsonread_error e;
-            json_t *j = jsonread_load(buf, len, &e);
+            const struct jv *j = jsonread_load(buf, len, &e);
 
             accepted += j != NULL;
             jsonread_release(j);
@@ -258,7 +306,7 @@ Test(jsonread, random_mutations_agree_with_jansson, .timeout = 120)
     cr_expect_lt(accepted, n - n / 50, "%zu of %lu accepted", accepted, n);
 }
 
-static json_t *load(const char *s, struct jsonread_error *e)
+static const struct jv *load(const char *s, struct jsonread_error *e)
 {
     return jsonread_load(s, strlen(s), e);
 }
@@ -268,7 +316,7 @@ Test(jsonread, nesting_is_bounded)
     enum { DEEP = 100000 };
     char *s = malloc(2 * DEEP + 1);
     struct jsonread_error e;
-    json_t *j;
+    const struct jv *j;
 
     cr_assert_not_null(s);
     /* At the bound: accepted. */
@@ -382,7 +430,8 @@ Test(jsonread, trees_live_in_the_arena_until_released)
     size_t len;
     char *big = numbers_document(20000, &len);
     json_t *theirs = json_loadb(big, len, FLAGS, &je);
-    json_t *a, *b, *c, *small;
+    const struct jv *a, *b, *c, *small;
+    json_t *ja;
     const void *at;
 
     cr_assert_not_null(theirs, "%s", je.text);
@@ -395,7 +444,9 @@ Test(jsonread, trees_live_in_the_arena_until_released)
     jsonread_release(small);
     a = jsonread_load(big, len, &e);
     cr_assert_not_null(a, "%s", e.text);
-    cr_expect(json_equal(a, theirs));
+    ja = to_jansson(a);
+    cr_expect(json_equal(ja, theirs));
+    json_decref(ja);
     jsonread_release(a);
     cr_expect_null(load("{\"a\": [1, 2.5, }", &e));
     small = load("{\"a\": [1, 2.5, \"s\"]}", &e);
@@ -406,16 +457,20 @@ Test(jsonread, trees_live_in_the_arena_until_released)
     cr_assert_not_null(b, "%s", e.text);
     c = load("[true, {\"k\": -0.5}]", &e);
     cr_assert_not_null(c);
-    cr_expect(json_equal(b, theirs));
+    ja = to_jansson(b);
+    cr_expect(json_equal(ja, theirs));
+    json_decref(ja);
     jsonread_release(small);
-    cr_expect(json_equal(b, theirs), "the malloc'd tree was touched");
-    cr_expect_eq(json_real_value(json_object_get(json_array_get(c, 1), "k")),
+    ja = to_jansson(b);
+    cr_expect(json_equal(ja, theirs), "the malloc'd tree was touched");
+    json_decref(ja);
+    cr_expect_eq(jv_number(jv_get(jv_at(c, 1), "k")),
                  -0.5);
     jsonread_release(b);
     jsonread_release(c);
     /* A root that is a jansson constant releases the arena too. */
     c = load("true", &e);
-    cr_expect(json_is_true(c));
+    cr_expect(c != NULL && c->type == JV_TRUE);
     jsonread_release(c);
     small = load("{\"a\": [1, 2.5, \"s\"]}", &e);
     cr_expect_eq((const void *)small, at, "the arena was not reset");
@@ -438,7 +493,7 @@ Test(jsonread, reals_read_as_strtod_reads_them)
         size_t o = 0;
         int ndig, point, ex;
         struct jsonread_error e;
-        json_t *j;
+        const struct jv *j;
         double want, got;
 
 #define RND() (state ^= state << 13, state ^= state >> 7, state ^= state << 17, state)
@@ -462,12 +517,52 @@ Test(jsonread, reals_read_as_strtod_reads_them)
         want = strtod(num, NULL);
         j = jsonread_load(num, o, &e);
         cr_assert_not_null(j, "%s: %s", num, e.text);
-        cr_assert(json_is_real(j), "%s", num);
-        got = json_real_value(j);
+        cr_assert(j->type == JV_REAL, "%s", num);
+        got = j->u.r;
         if (memcmp(&got, &want, sizeof(got)) != 0 && mismatches++ < 10)
             cr_log_error("%s: %.17g, strtod %.17g", num, got, want);
         jsonread_release(j);
 #undef RND
     }
     cr_expect_eq(mismatches, 0, "%zu reals read unlike strtod", mismatches);
+}
+
+/* Objects past the linear duplicate check go through the keyed table:
+ * 20,000 distinct keys are accepted as jansson accepts them, a key that
+ * repeats one 19,000 members back is refused at its own position, and so
+ * is one that repeats within the first few. */
+Test(jsonread, large_objects_find_their_duplicates)
+{
+    enum { N = 20000 };
+    char *s = malloc(32 * N + 64), why[160];
+    size_t o = 0, at = 0;
+    struct jsonread_error e;
+
+    cr_assert_not_null(s);
+    s[o++] = '{';
+    for (int i = 0; i < N; i++)
+        o += (size_t)sprintf(s + o, "%s\"k%d\":%d", i ? "," : "", i, i);
+    s[o++] = '}';
+    cr_expect(agree(s, o, why, sizeof(why)), "%s", why);
+
+    /* Member 19,500 named like member 500. */
+    o = 0;
+    s[o++] = '{';
+    for (int i = 0; i < N; i++) {
+        if (i)
+            s[o++] = ',';
+        if (i == 19500)
+            at = o;
+        o += (size_t)sprintf(s + o, "\"k%d\":%d", i == 19500 ? 500 : i, i);
+    }
+    s[o++] = '}';
+    cr_expect(agree(s, o, why, sizeof(why)), "%s", why);
+    cr_expect_null(jsonread_load(s, o, &e));
+    cr_expect_str_eq(e.text, "duplicate object key");
+    cr_expect_eq(e.position, at);
+
+    cr_expect_null(load("{\"a\":1,\"b\":2,\"c\":3,\"b\":4}", &e));
+    cr_expect_str_eq(e.text, "duplicate object key");
+    cr_expect_eq(e.position, 19);
+    free(s);
 }
