@@ -119,7 +119,7 @@ static void arena_reset(struct arena *a)
 }
 
 /* --- hashing keys, for the duplicate check of large objects ---------------
- * SipHash-1-3 (Aumasson and Bernstein) with a key drawn at start, so that
+ * SipHash-1-3 (Aumasson and Bernstein) with a key drawn once a process, so
  * a client cannot choose keys that collide: one bucket for all of them
  * would make the check quadratic. */
 
