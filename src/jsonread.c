@@ -700,47 +700,51 @@ static const struct jv *literal(struct rd *r, const char *word,
     return v;
 }
 
+/* A reader's stack of cap elements of elem bytes, twice as long (its first
+ * storage, first, is inside struct rd and is not freed); NULL when out of
+ * memory, reported. */
+static void *grown(struct rd *r, void *stack, const void *first, size_t cap,
+                   size_t elem)
+{
+    void *p = stack == first ? malloc(2 * cap * elem)
+                             : realloc(stack, 2 * cap * elem);
+
+    if (p == NULL) {
+        fail_at(r, r->p, false, "out of memory");
+        return NULL;
+    }
+    if (stack == first)
+        memcpy(p, first, cap * elem);
+    return p;
+}
+
 /* Room for one more child value (false: out of memory, reported). */
 static bool more_vals(struct rd *r)
 {
-    const struct jv **v;
-    size_t cap;
+    void *v;
 
     if (r->nvals < r->capvals)
         return true;
-    cap = 2 * r->capvals;
-    v = r->vals == r->vals0 ? malloc(cap * sizeof(*v))
-                            : realloc(r->vals, cap * sizeof(*v));
-    if (v == NULL) {
-        fail_at(r, r->p, false, "out of memory");
+    if ((v = grown(r, r->vals, r->vals0, r->capvals, sizeof(*r->vals))) ==
+        NULL)
         return false;
-    }
-    if (r->vals == r->vals0)
-        memcpy(v, r->vals0, sizeof(r->vals0));
     r->vals = v;
-    r->capvals = cap;
+    r->capvals *= 2;
     return true;
 }
 
 /* Room for one more member (false: out of memory, reported). */
 static bool more_mems(struct rd *r)
 {
-    struct jv_member *m;
-    size_t cap;
+    void *m;
 
     if (r->nmems < r->capmems)
         return true;
-    cap = 2 * r->capmems;
-    m = r->mems == r->mems0 ? malloc(cap * sizeof(*m))
-                            : realloc(r->mems, cap * sizeof(*m));
-    if (m == NULL) {
-        fail_at(r, r->p, false, "out of memory");
+    if ((m = grown(r, r->mems, r->mems0, r->capmems, sizeof(*r->mems))) ==
+        NULL)
         return false;
-    }
-    if (r->mems == r->mems0)
-        memcpy(m, r->mems0, sizeof(r->mems0));
     r->mems = m;
-    r->capmems = cap;
+    r->capmems *= 2;
     return true;
 }
 
