@@ -1,11 +1,12 @@
 /*
  * codec: the request and response documents of potholed (README, openapi.yaml)
- * mapped to and from the engine's structs with jansson.
+ * mapped to and from the engine's structs.
  *
- * Decoding walks the document once, refusing anything the contract does not
- * name; each problem goes into the struct ph_problem with the JSON Pointer
- * (RFC 6901) of the member at fault, and decoding goes on where it can so a
- * client sees several mistakes at once.  Encoding checks every jansson call:
+ * Decoding walks the tree of src/jsonread.c once (jansson does not read),
+ * refusing anything the contract does not name; each problem goes into the
+ * struct ph_problem with the JSON Pointer (RFC 6901) of the member at
+ * fault, and decoding goes on where it can so a client sees several
+ * mistakes at once.  Encoding checks every jansson call:
  * a value jansson refuses (a non-finite number) fails the whole document
  * rather than silently vanishing from it.  The compute and vehicle
  * documents, the large ones, are written directly (no jansson tree) with

@@ -69,7 +69,7 @@ static int put_doubles(struct sink *ctx, const double *a, size_t count)
         memcpy(&bits, &d, sizeof(bits));
         if (sizeof(ctx->buf) - ctx->len < 8 && !sink_flush(ctx))
             return 0;
-        b = ctx->buf + ctx->len; /* put_u64, without its copy and loop */
+        b = ctx->buf + ctx->len; /* put_u64, straight into the sink */
         for (int k = 0; k < 8; k++)
             b[k] = (unsigned char)(bits >> (8 * k));
         ctx->len += 8;
