@@ -346,13 +346,14 @@ static ph_status result_alloc(struct ph_result *r, bool with_alpha)
     return PH_OK;
 }
 
-/* Fills the harmonics of *r at the query's speed from c and g. */
-static ph_status fill_harmonics(const struct ph_modal *md,
-                                const struct ph_road *road,
-                                const struct ph_grouping *g,
-                                const struct ph_query *q,
-                                const double complex *c, double complex *S,
-                                double *alpha_all, struct ph_result *r)
+/* Fills the harmonics of *r (result_alloc made their arrays) at the
+ * query's speed from c and g. */
+static void fill_harmonics(const struct ph_modal *md,
+                           const struct ph_road *road,
+                           const struct ph_grouping *g,
+                           const struct ph_query *q, const double complex *c,
+                           double complex *S, double *alpha_all,
+                           struct ph_result *r)
 {
     size_t m = md->m;
     bool single = road->count == 1;
@@ -390,7 +391,6 @@ static ph_status fill_harmonics(const struct ph_modal *md,
                 hm->alpha[p] = alpha_all[h * m + p];
         }
     }
-    return PH_OK;
 }
 
 static void add_warnings(const struct ph_modal *md, struct ph_result *r)
@@ -567,9 +567,7 @@ ph_status coefficients_compute(const struct ph_modal *md,
     }
 
     coefficients_modal(md, road, q->speed, 0.0, c, &r.reference_time);
-    st = fill_harmonics(md, road, &g, q, c, S, C, &r);
-    if (st != PH_OK)
-        goto done;
+    fill_harmonics(md, road, &g, q, c, S, C, &r);
     for (size_t p = 0; p < m; p++) {
         double sum = 0.0, sq = 0.0;
 
