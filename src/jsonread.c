@@ -193,8 +193,7 @@ static uint64_t key_hash(const char *key, size_t n)
  * through a hash table instead of one by one. */
 #define LINEAR_KEYS 16
 /* The children of the open containers start on the reader's stack. */
-#define STACK_VALUES 128
-#define STACK_MEMBERS 64
+#define STACK_CHILDREN 128
 
 /* Where the reader is: the member or element of each open container, so
  * that an error inside a well-formed document can name its JSON Pointer. */
@@ -209,14 +208,12 @@ struct rd {
     struct frame path[JSONREAD_MAX_DEPTH + 1];
     struct jsonread_error *err;
     struct arena *a; /* where the tree goes */
-    /* The children read so far of the open containers, innermost last:
-     * each container takes its own off the top when it closes. */
-    const struct jv **vals;
-    size_t nvals, capvals;
-    struct jv_member *mems;
-    size_t nmems, capmems;
-    const struct jv *vals0[STACK_VALUES];
-    struct jv_member mems0[STACK_MEMBERS];
+    /* The children read so far of the open containers, innermost last
+     * (an array's without keys): each container takes its own off the top
+     * when it closes. */
+    struct jv_member *kids;
+    size_t nkids, capkids;
+    struct jv_member kids0[STACK_CHILDREN];
 };
 
 /* The RFC 6901 pointer of the value being read into out (cut to fit). */
@@ -700,51 +697,24 @@ static const struct jv *literal(struct rd *r, const char *word,
     return v;
 }
 
-/* A reader's stack of cap elements of elem bytes, twice as long (its first
- * storage, first, is inside struct rd and is not freed); NULL when out of
- * memory, reported. */
-static void *grown(struct rd *r, void *stack, const void *first, size_t cap,
-                   size_t elem)
+/* Room for one more child (false: out of memory, reported).  The stack
+ * doubles; its first storage, kids0, is inside struct rd. */
+static bool more_kids(struct rd *r)
 {
-    void *p = stack == first ? malloc(2 * cap * elem)
-                             : realloc(stack, 2 * cap * elem);
+    size_t bytes = 2 * r->capkids * sizeof(*r->kids);
+    struct jv_member *k;
 
-    if (p == NULL) {
+    if (r->nkids < r->capkids)
+        return true;
+    k = r->kids == r->kids0 ? malloc(bytes) : realloc(r->kids, bytes);
+    if (k == NULL) {
         fail_at(r, r->p, false, "out of memory");
-        return NULL;
+        return false;
     }
-    if (stack == first)
-        memcpy(p, first, cap * elem);
-    return p;
-}
-
-/* Room for one more child value (false: out of memory, reported). */
-static bool more_vals(struct rd *r)
-{
-    void *v;
-
-    if (r->nvals < r->capvals)
-        return true;
-    if ((v = grown(r, r->vals, r->vals0, r->capvals, sizeof(*r->vals))) ==
-        NULL)
-        return false;
-    r->vals = v;
-    r->capvals *= 2;
-    return true;
-}
-
-/* Room for one more member (false: out of memory, reported). */
-static bool more_mems(struct rd *r)
-{
-    void *m;
-
-    if (r->nmems < r->capmems)
-        return true;
-    if ((m = grown(r, r->mems, r->mems0, r->capmems, sizeof(*r->mems))) ==
-        NULL)
-        return false;
-    r->mems = m;
-    r->capmems *= 2;
+    if (r->kids == r->kids0)
+        memcpy(k, r->kids0, sizeof(r->kids0));
+    r->kids = k;
+    r->capkids *= 2;
     return true;
 }
 
@@ -756,9 +726,8 @@ struct keyset {
     size_t cap; /* a power of two, or 0: no table yet */
 };
 
-/* Enters key i of m; false, with *dup its first, when it is there. */
-static bool keyset_put(struct keyset *ks, const struct jv_member *m, size_t i,
-                       size_t *dup)
+/* Enters key i of m; false when it is there already. */
+static bool keyset_put(struct keyset *ks, const struct jv_member *m, size_t i)
 {
     const char *k = m[i].key;
     size_t h = (size_t)key_hash(k, strlen(k));
@@ -768,10 +737,8 @@ static bool keyset_put(struct keyset *ks, const struct jv_member *m, size_t i,
             ks->slot[at] = i + 1;
             return true;
         }
-        if (strcmp(m[ks->slot[at] - 1].key, k) == 0) {
-            *dup = ks->slot[at] - 1;
+        if (strcmp(m[ks->slot[at] - 1].key, k) == 0)
             return false;
-        }
     }
 }
 
@@ -780,8 +747,6 @@ static bool keyset_put(struct keyset *ks, const struct jv_member *m, size_t i,
 static bool repeats(struct keyset *ks, const struct jv_member *m, size_t i,
                     bool *oom)
 {
-    size_t dup;
-
     if (i < LINEAR_KEYS) {
         for (size_t j = 0; j < i; j++)
             if (m[j].key[0] == m[i].key[0] && strcmp(m[j].key, m[i].key) == 0)
@@ -801,14 +766,14 @@ static bool repeats(struct keyset *ks, const struct jv_member *m, size_t i,
         ks->slot = slot;
         ks->cap = cap;
         for (size_t j = 0; j < i; j++)
-            keyset_put(ks, m, j, &dup); /* distinct: checked as they came */
+            keyset_put(ks, m, j); /* distinct: checked as they came */
     }
-    return !keyset_put(ks, m, i, &dup);
+    return !keyset_put(ks, m, i);
 }
 
 static const struct jv *object_in(struct rd *r, int level)
 {
-    size_t base = r->nmems, count;
+    size_t base = r->nkids, count;
     struct keyset ks = {NULL, 0};
     struct jv_member *members;
     struct jv *o;
@@ -833,11 +798,11 @@ static const struct jv *object_in(struct rd *r, int level)
             break;
         }
         key = string_raw(r, &klen);
-        if (key == NULL || !more_mems(r))
+        if (key == NULL || !more_kids(r))
             break;
-        r->mems[r->nmems].key = key;
-        r->mems[r->nmems].value = NULL;
-        if (repeats(&ks, r->mems + base, r->nmems - base, &oom)) {
+        r->kids[r->nkids].key = key;
+        r->kids[r->nkids].value = NULL;
+        if (repeats(&ks, r->kids + base, r->nkids - base, &oom)) {
             fail_at(r, at, false, "duplicate object key");
             break;
         }
@@ -845,7 +810,7 @@ static const struct jv *object_in(struct rd *r, int level)
             fail_at(r, at, false, "out of memory");
             break;
         }
-        r->nmems++;
+        r->nkids++;
         skip_ws(r);
         if (r->p >= r->end || *r->p != ':') {
             fail_at(r, r->p, false, "':' expected");
@@ -857,7 +822,7 @@ static const struct jv *object_in(struct rd *r, int level)
         r->path[level].key = NULL;
         if (v == NULL)
             break;
-        r->mems[r->nmems - 1].value = v; /* value() may have moved mems */
+        r->kids[r->nkids - 1].value = v; /* value() may have moved kids */
         skip_ws(r);
         if (r->p < r->end && *r->p == ',') {
             r->p++;
@@ -866,15 +831,15 @@ static const struct jv *object_in(struct rd *r, int level)
         if (r->p < r->end && *r->p == '}') {
             r->p++;
             free(ks.slot);
-            count = r->nmems - base;
+            count = r->nkids - base;
             members = arena_alloc(r->a, count * sizeof(*members));
             if (members == NULL || (o = node(r, JV_OBJECT)) == NULL) {
                 fail_at(r, r->p, false, "out of memory");
-                r->nmems = base;
+                r->nkids = base;
                 return NULL;
             }
-            memcpy(members, r->mems + base, count * sizeof(*members));
-            r->nmems = base;
+            memcpy(members, r->kids + base, count * sizeof(*members));
+            r->nkids = base;
             o->n = count;
             o->u.members = members;
             return o;
@@ -883,13 +848,13 @@ static const struct jv *object_in(struct rd *r, int level)
         break;
     }
     free(ks.slot);
-    r->nmems = base;
+    r->nkids = base;
     return NULL;
 }
 
 static const struct jv *array_in(struct rd *r, int level)
 {
-    size_t base = r->nvals, count;
+    size_t base = r->nkids, count;
     const struct jv **items;
     struct jv *a;
 
@@ -905,9 +870,9 @@ static const struct jv *array_in(struct rd *r, int level)
         r->path[level].key = NULL;
         r->path[level].index = i;
         v = value(r);
-        if (v == NULL || !more_vals(r))
+        if (v == NULL || !more_kids(r))
             break;
-        r->vals[r->nvals++] = v;
+        r->kids[r->nkids++].value = v;
         skip_ws(r);
         if (r->p < r->end && *r->p == ',') {
             r->p++;
@@ -915,15 +880,16 @@ static const struct jv *array_in(struct rd *r, int level)
         }
         if (r->p < r->end && *r->p == ']') {
             r->p++;
-            count = r->nvals - base;
+            count = r->nkids - base;
             items = arena_alloc(r->a, count * sizeof(*items));
             if (items == NULL || (a = node(r, JV_ARRAY)) == NULL) {
                 fail_at(r, r->p, false, "out of memory");
-                r->nvals = base;
+                r->nkids = base;
                 return NULL;
             }
-            memcpy(items, r->vals + base, count * sizeof(*items));
-            r->nvals = base;
+            for (size_t e = 0; e < count; e++)
+                items[e] = r->kids[base + e].value;
+            r->nkids = base;
             a->n = count;
             a->u.items = (const struct jv *const *)items;
             return a;
@@ -931,7 +897,7 @@ static const struct jv *array_in(struct rd *r, int level)
         fail_at(r, r->p, false, "',' or ']' expected");
         break;
     }
-    r->nvals = base;
+    r->nkids = base;
     return NULL;
 }
 
@@ -1009,7 +975,7 @@ const struct jv *jsonread_load(const char *buf, size_t len,
 {
     struct arena *a = &thread_arena.a;
     const struct jv *root;
-    struct rd rd, *r = &rd; /* 3 kB of stack with its stacks */
+    struct rd rd, *r = &rd; /* 3 kB of stack with its stack */
 
     memset(err, 0, sizeof(*err));
     if (!a->live) {
@@ -1026,17 +992,12 @@ const struct jv *jsonread_load(const char *buf, size_t len,
     r->depth = 0;
     r->err = err;
     r->a = a;
-    r->vals = r->vals0;
-    r->nvals = 0;
-    r->capvals = STACK_VALUES;
-    r->mems = r->mems0;
-    r->nmems = 0;
-    r->capmems = STACK_MEMBERS;
+    r->kids = r->kids0;
+    r->nkids = 0;
+    r->capkids = STACK_CHILDREN;
     root = load(r, buf, len);
-    if (r->vals != r->vals0)
-        free(r->vals);
-    if (r->mems != r->mems0)
-        free(r->mems);
+    if (r->kids != r->kids0)
+        free(r->kids);
     if (root == NULL) {
         arena_reset(a);
         if (a != &thread_arena.a)
