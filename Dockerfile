@@ -2,8 +2,9 @@
 # builds it and checks it (README, "Container and Kubernetes").
 #
 # Two stages.  The build stage compiles potholed and runs the whole
-# Criterion suite, build/potholed-tests: the unit suites and also the
-# integration suites (http_*), which start the daemon on 127.0.0.1, port 0.
+# Criterion suites, one binary per kind (build/potholed-unit, -e2e, -oracle
+# and -integration): the integration suites start the daemon on 127.0.0.1,
+# port 0.
 # They can run here: a `podman build --isolation=chroot` RUN shares the
 # host's network namespace, and a Docker build RUN has a loopback interface
 # of its own, so 127.0.0.1 works under both (with chroot isolation the
@@ -38,11 +39,13 @@ COPY src src
 COPY web web
 COPY tests tests
 COPY examples examples
-RUN make -j2 PREBUILT_WEB=.image-web build/potholed build/potholed-tests
+RUN make -j2 PREBUILT_WEB=.image-web build/potholed build/potholed-unit \
+        build/potholed-e2e build/potholed-oracle build/potholed-integration
 # Criterion prints its summary last; a failing test fails the build.  The
 # browser suite needs Chromium, which this stage does not install: it runs
 # in `make test` on the host.
-RUN build/potholed-tests --jobs=2 --filter '!(browser/*)'
+RUN for t in unit e2e oracle; do build/potholed-$t --jobs=2 || exit 1; done \
+    && build/potholed-integration --jobs=2 --filter '!(browser/*)'
 
 FROM docker.io/library/debian:bookworm-slim
 

@@ -27,22 +27,35 @@ BUILD   := build
 SANFLAGS :=
 endif
 
-ALL_CFLAGS  = $(CSTD) $(WARN) $(OPT) $(SANFLAGS) -Iinclude -MMD -MP $(CFLAGS)
+ALL_CFLAGS  = $(CSTD) $(WARN) $(OPT) $(SANFLAGS) -Iinclude -Isrc -MMD -MP \
+              $(CFLAGS)
 ALL_LDFLAGS = $(SANFLAGS) $(LDFLAGS)
 
-# The engine and codec, shared by the binary, the tests and the benchmark.
-LIB_SRC := $(filter-out src/main.c,$(wildcard src/*.c)) \
-           $(wildcard src/handlers/*.c)
+# The layers (docs/architecture.md): everything but the command line's
+# main is a library shared by the binary, the tests, the fuzzers and the
+# benchmark.  A layer's files are found by wildcard, so a new file needs no
+# line here.
+LAYERS  := engine json pipeline server server/handlers cli
+LIB_SRC := $(filter-out src/cli/main.c,$(foreach d,$(LAYERS),$(wildcard src/$(d)/*.c)))
 LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/%.o)
 
 BIN      := $(BUILD)/potholed
-TEST_SRC := $(wildcard tests/unit/*.c) $(wildcard tests/integration/*.c) \
-            tests/oracle/oracle.c
+# Tests by kind, one Criterion binary each (docs/testing.md): unit (no
+# process, no socket), e2e (spawns the command line), oracle (the
+# time-domain integrator against the engine), integration (a live daemon),
+# and contract (run last, on what the others recorded).
+TEST_KINDS := unit e2e oracle integration
+TEST_COMMON := $(wildcard tests/common/*.c)
+TEST_SRC_unit := $(wildcard tests/unit/*.c)
+TEST_SRC_e2e := $(wildcard tests/e2e/*.c)
+TEST_SRC_oracle := $(wildcard tests/oracle/*.c)
+TEST_SRC_integration := $(wildcard tests/integration/*.c)
+TEST_SRC := $(TEST_COMMON) $(foreach k,$(TEST_KINDS),$(TEST_SRC_$(k)))
 TEST_OBJ := $(TEST_SRC:%.c=$(BUILD)/%.o)
-TEST_BIN := $(BUILD)/potholed-tests
+TEST_BINS := $(TEST_KINDS:%=$(BUILD)/potholed-%)
 BENCH_BIN := $(BUILD)/potholed-bench
-# The contract suite runs last, on what the main suite recorded.
-CONTRACT_BIN := $(BUILD)/potholed-contract-tests
+# The contract suite runs last, on what the other suites recorded.
+CONTRACT_BIN := $(BUILD)/potholed-contract
 CONTRACT_LOG := $(abspath $(BUILD))/contract.jsonl
 NODE_TOOLS := tools/node_modules/.installed
 
@@ -90,7 +103,7 @@ $(BUILD)/gen/assets.c: $(WEB_OUT)/app.js web/index.html web/icon.svg \
 	python3 scripts/embed-assets.py web/index.html app.js=$(WEB_OUT)/app.js \
 	    app.css=$(WEB_OUT)/app.css icon.svg=web/icon.svg > $@
 
-$(BIN): $(BUILD)/src/main.o $(BUILD)/gen/openapi.o $(BUILD)/gen/assets.o \
+$(BIN): $(BUILD)/src/cli/main.o $(BUILD)/gen/openapi.o $(BUILD)/gen/assets.o \
         $(LIB_OBJ)
 	$(CC) $(ALL_LDFLAGS) $^ $(LIBS) -o $@
 
@@ -107,15 +120,21 @@ $(NODE_TOOLS): tools/package.json tools/package-lock.json
 	cd tools && npm ci --no-audit --no-fund --loglevel=error
 	@touch $@
 
-$(TEST_BIN): $(TEST_OBJ) $(LIB_OBJ)
-	$(CC) $(ALL_LDFLAGS) $^ -lcriterion -lcurl $(LIBS) -o $@
+$(BUILD)/tests/%.o: ALL_CFLAGS += -Itests/common
+
+define test_binary
+$(BUILD)/potholed-$(1): $(patsubst %.c,$(BUILD)/%.o,$(TEST_SRC_$(1)) \
+                        $(TEST_COMMON)) $(LIB_OBJ)
+	$$(CC) $$(ALL_LDFLAGS) $$^ -lcriterion -lcurl $$(LIBS) -o $$@
+endef
+$(foreach k,$(TEST_KINDS),$(eval $(call test_binary,$(k))))
 
 $(BENCH_BIN): $(BUILD)/bench/bench.o $(BUILD)/tests/oracle/oracle.o $(LIB_OBJ)
 	$(CC) $(ALL_LDFLAGS) $^ $(LIBS) -o $@
 
 # The bare libmicrohttpd server the daemon is measured against.
 BARE_BIN := $(BUILD)/potholed-bare
-$(BARE_BIN): $(BUILD)/bench/bare.o $(BUILD)/src/acceptor.o
+$(BARE_BIN): $(BUILD)/bench/bare.o $(BUILD)/src/server/acceptor.o
 	$(CC) $(ALL_LDFLAGS) $^ -lmicrohttpd -lpthread -o $@
 
 # `make test`: install what is missing, build, run every test.  The paper
@@ -126,9 +145,9 @@ test: deps
 deps:
 	@sh scripts/install-deps.sh
 
-check: $(BIN) $(TEST_BIN) $(CONTRACT_BIN) $(NODE_TOOLS)
-	@python3 scripts/gen-dtoa-tables.py | cmp -s - src/dtoa-tables.h || { \
-	    echo "src/dtoa-tables.h differs from what" \
+check: $(BIN) $(TEST_BINS) $(CONTRACT_BIN) $(NODE_TOOLS)
+	@python3 scripts/gen-dtoa-tables.py | cmp -s - src/json/dtoa-tables.h || { \
+	    echo "src/json/dtoa-tables.h differs from what" \
 	         "scripts/gen-dtoa-tables.py prints"; exit 1; }
 	@if [ -f $(SHARED_CHECK) ]; then \
 	    python3 $(SHARED_CHECK) $(BIN) || exit 1; \
@@ -137,8 +156,12 @@ check: $(BIN) $(TEST_BIN) $(CONTRACT_BIN) $(NODE_TOOLS)
 	         "checked by the Criterion suite (tests/data/paper.json)"; \
 	fi
 	@rm -f $(CONTRACT_LOG)
-	POTHOLED_CONTRACT_LOG=$(CONTRACT_LOG) $(TEST_BIN) --jobs=2
-	$(CONTRACT_BIN)
+	@for t in $(TEST_BINS); do \
+	    echo "== $$t"; \
+	    POTHOLED_CONTRACT_LOG=$(CONTRACT_LOG) $$t --jobs=2 || exit 1; \
+	done
+	@echo "== $(CONTRACT_BIN)"
+	@$(CONTRACT_BIN)
 
 # `make run`: the daemon on its defaults (127.0.0.1:8080); Ctrl-C drains.
 run: deps
@@ -172,14 +195,16 @@ VALGRIND := valgrind --tool=memcheck --trace-children=yes \
             --log-file=$(VALGRIND_LOG)/%p.log
 
 test-valgrind: deps
-	@$(MAKE) --no-print-directory $(BIN) $(TEST_BIN)
+	@$(MAKE) --no-print-directory $(BIN) $(TEST_BINS)
 	@rm -rf $(VALGRIND_LOG) && mkdir -p $(VALGRIND_LOG)
 	@rm -f $(CONTRACT_LOG)
 	@status=0; \
-	POTHOLED_TEST_SLOW=$(VALGRIND_SLOW) DTOA_ROUNDTRIPS=200000 \
-	POTHOLED_CONTRACT_LOG=$(CONTRACT_LOG) \
-	    $(VALGRIND) $(TEST_BIN) --jobs=2 \
-	    --filter '!(cli/out_of_memory_is_a_500)' || status=1; \
+	for t in $(TEST_BINS); do \
+	    POTHOLED_TEST_SLOW=$(VALGRIND_SLOW) DTOA_ROUNDTRIPS=200000 \
+	    POTHOLED_CONTRACT_LOG=$(CONTRACT_LOG) \
+	        $(VALGRIND) $$t --jobs=2 \
+	        --filter '!(cli/out_of_memory_is_a_500)' || status=1; \
+	done; \
 	sh scripts/valgrind-report.sh $(VALGRIND_LOG) || status=1; \
 	exit $$status
 
@@ -268,13 +293,22 @@ $(BUILD)/fuzz_%: $(BUILD)/tests/fuzz/fuzz_%.o $(LIB_OBJ)
 .SECONDARY: $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz/%.o)
 -include $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz/%.d)
 
+# One formatter (.clang-format) over every C file of ours; format-check
+# fails on the first file that differs, and CI runs it.
+FORMAT_FILES = $(shell git ls-files '*.c' '*.h' 2>/dev/null | \
+                 grep -v '^src/json/dtoa-tables.h$$')
+
+.PHONY: format-check
 format:
-	clang-format -i src/*.c include/potholed/*.h tests/*/*.c tests/*/*.h \
-	    bench/*.c
+	clang-format -i $(FORMAT_FILES)
+
+format-check:
+	@command -v clang-format >/dev/null 2>&1 || sh scripts/install-deps.sh format
+	clang-format --dry-run -Werror $(FORMAT_FILES)
 
 clean:
 	rm -rf build
 
--include $(LIB_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BUILD)/src/main.d \
+-include $(LIB_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BUILD)/src/cli/main.d \
          $(BUILD)/tests/contract/test_contract.d \
          $(BUILD)/bench/bench.d $(BUILD)/bench/bare.d

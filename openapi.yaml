@@ -76,7 +76,7 @@ info:
 
     **Errors.** Every refusal is an RFC 9457 problem document
     (`application/problem+json`, schema `Problem`). Its `type` is one of
-    the relative URIs of `include/potholed/error.h`:
+    the relative URIs of `src/engine/error.h`:
 
     | status | type | title |
     |---|---|---|
@@ -1065,7 +1065,7 @@ components:
   schemas:
     # ---- shared ------------------------------------------------------------
     VehicleId:
-      description: SHA-256 of the built model in its canonical binary form (`include/potholed/hash.h`), 64 lowercase hexadecimal digits. The same vehicle written as any model has the same id.
+      description: SHA-256 of the built model in its canonical binary form (`src/pipeline/hash.h`), 64 lowercase hexadecimal digits. The same vehicle written as any model has the same id.
       type: string
       pattern: ^[0-9a-f]{64}$
     Parameter:

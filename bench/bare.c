@@ -1,10 +1,10 @@
 /*
  * bare: the floor the daemon is measured against in bench/http-bench.sh.
- * A libmicrohttpd server started exactly as src/http.c starts potholed
+ * A libmicrohttpd server started exactly as src/server/http.c starts potholed
  * (MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC | MHD_USE_NO_LISTEN_SOCKET,
  * a thread pool of the CPUs online or --threads N, the same connection
  * limits, timeout and backlog as the daemon's defaults, and the same
- * acceptor thread, src/acceptor.c), which reads the whole request body
+ * acceptor thread, src/server/acceptor.c), which reads the whole request body
  * and answers every request with one fixed JSON document of the size of
  * the daemon's quarter-car answer (about 1.2 kB).  No parsing, no engine,
  * no logging.
@@ -14,7 +14,7 @@
  * Prints "listening on 127.0.0.1:PORT" on stdout once it accepts, and exits
  * 0 on SIGTERM or SIGINT.
  */
-#include "potholed/acceptor.h"
+#include "server/acceptor.h"
 
 #include <arpa/inet.h>
 #include <microhttpd.h>
@@ -26,7 +26,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-/* The daemon's defaults (src/config.c). */
+/* The daemon's defaults (src/server/config.c). */
 #define CONNECTION_LIMIT 1024
 #define PER_IP_LIMIT     64
 #define TIMEOUT_S        30

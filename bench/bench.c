@@ -40,15 +40,15 @@
 #include <time.h>
 
 #include "../tests/oracle/oracle.h"
-#include "potholed/coefficients.h"
-#include "potholed/config.h"
-#include "potholed/damping.h"
-#include "potholed/dtoa.h"
-#include "potholed/engine.h"
-#include "potholed/modal.h"
-#include "potholed/service.h"
-#include "potholed/simulate.h"
-#include "potholed/vehicle.h"
+#include "engine/coefficients.h"
+#include "engine/damping.h"
+#include "engine/limits.h"
+#include "engine/modal.h"
+#include "engine/simulate.h"
+#include "engine/vehicle.h"
+#include "server/config.h"
+#include "server/service.h"
+#include "json/dtoa.h"
 
 static double now(void)
 {
@@ -273,7 +273,8 @@ static void bench_requests(void)
     free(body_a);
     free(body_b);
     service_free(&svc);
-    printf("\nThe request path in process (no network; least of 5 batches):\n\n");
+    printf(
+        "\nThe request path in process (no network; least of 5 batches):\n\n");
     printf("| measure | value |\n|---|---|\n");
     printf("| dtoa_format, a double of 16 or 17 digits | %.1f ns |\n",
            best * 1e9);

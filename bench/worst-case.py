@@ -55,7 +55,7 @@ SOFT = (1000.0, 1e6)
 
 
 def cost(n, m, items, bv=0, speed=0):
-    """coefficients_cost of src/coefficients.c."""
+    """coefficients_cost of src/engine/coefficients.c."""
     per_mode = m + 1 + sum(2 * p for p in items)
     evals = 1 + 2 * bv + 2 * speed
     return n * per_mode * evals

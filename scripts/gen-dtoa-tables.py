@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Prints src/dtoa-tables.h: the powers of ten that src/dtoa.c (Schubfach,
+"""Prints src/json/dtoa-tables.h: the powers of ten that src/json/dtoa.c (Schubfach,
 Giulietti 2020) multiplies by, computed here with Python's exact integers.
 
 For every k in [K_MIN, K_MAX] = [-324, 292], 10^-k = beta 2^r with

@@ -2,7 +2,7 @@
  * fuzz_document: libFuzzer target for the request document path, without
  * a network: decode, validate, decompose, compute and encode, through the
  * real route table, handlers and cache (routes_dispatch) and through the
- * `potholed compute` sequence of src/main.c.
+ * `potholed compute` sequence of src/cli/main.c.
  *
  * The first input byte chooses the door, modulo 4 (so the seeds can start
  * with an ASCII digit), and the rest is the body:
@@ -35,9 +35,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "potholed/codec.h"
-#include "potholed/engine.h"
-#include "potholed/service.h"
+#include "engine/limits.h"
+#include "server/service.h"
+#include "json/codec.h"
 
 int LLVMFuzzerInitialize(int *argc, char ***argv);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
@@ -139,7 +139,7 @@ static void check_refusal(const struct ph_problem *pb)
     service_reply_free(&rep);
 }
 
-/* The compute command's sequence (src/main.c, cmd_compute). */
+/* The compute command's sequence (src/cli/main.c, cmd_compute). */
 static void compute_document(const char *body, size_t len)
 {
     const struct ph_limits *lim = &svc.cfg.limits;

@@ -1,6 +1,6 @@
 /*
  * fuzz_http: libFuzzer target for the HTTP layer: the input is the raw
- * byte stream of one client connection to the real daemon (src/http.c on
+ * byte stream of one client connection to the real daemon (src/server/http.c on
  * libmicrohttpd), so request lines, headers, framing (Content-Length,
  * chunked, pipelining) and bodies are fuzzed together, down to the
  * handlers, the cache and the encoders.
@@ -51,8 +51,8 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "potholed/http.h"
-#include "potholed/service.h"
+#include "server/http.h"
+#include "server/service.h"
 
 int LLVMFuzzerInitialize(int *argc, char ***argv);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

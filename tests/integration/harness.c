@@ -29,9 +29,9 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "potholed/codec.h"
-#include "potholed/config.h"
-#include "potholed/engine.h"
+#include "engine/limits.h"
+#include "server/config.h"
+#include "json/codec.h"
 
 /* ---- POTHOLED_TEST_SLOW -------------------------------------------------- */
 

@@ -9,9 +9,9 @@
  * unknown-vehicle.
  */
 #include <criterion/criterion.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <math.h>
 #include <string.h>
 
 #include "harness.h"

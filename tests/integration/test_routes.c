@@ -596,10 +596,8 @@ Test(http_routes, unknown_route_is_404, .fini = hx_cleanup, .timeout = 30)
         const char *method, *path;
     } CASES[] = {
         {"GET", "/assets/"}, /* "/" is the dashboard */
-        {"GET", "/nowhere"},
-        {"POST", "/coefficients/extra"},
-        {"GET", "/vehicles/"},
-        {"GET", "/vehicles/a/b"},
+        {"GET", "/nowhere"},   {"POST", "/coefficients/extra"},
+        {"GET", "/vehicles/"}, {"GET", "/vehicles/a/b"},
         {"GET", "/LIVEZ"},
     };
     struct hx_daemon d;

@@ -15,9 +15,9 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "engine/limits.h"
 #include "harness.h"
-#include "potholed/codec.h"
-#include "potholed/engine.h"
+#include "json/codec.h"
 
 /* The paper's quarter car with dampers. */
 static json_t *damped_quarter_car(void)
@@ -369,10 +369,10 @@ Test(http_simulate, csv_when_accept_prefers_it, .fini = hx_cleanup,
                          line);
             cr_assert_lt(i, json_array_size(time));
             cr_expect_eq(t, json_number_value(json_array_get(time, i)));
-            cr_expect_eq(f1, json_number_value(json_array_get(
-                                 json_array_get(forces, 0), i)));
-            cr_expect_eq(f2, json_number_value(json_array_get(
-                                 json_array_get(forces, 1), i)));
+            cr_expect_eq(f1, json_number_value(
+                                 json_array_get(json_array_get(forces, 0), i)));
+            cr_expect_eq(f2, json_number_value(
+                                 json_array_get(json_array_get(forces, 1), i)));
         }
     }
     cr_expect_eq(rows, json_array_size(time) + 1);

@@ -12,7 +12,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "potholed/auth.h"
+#include "server/auth.h"
 
 #define TOKEN "k3Y-9f_2.a~b+c/dEF0=="
 

@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "fixtures.h"
-#include "potholed/cache.h"
+#include "pipeline/cache.h"
 
 /* A real decomposition under a made-up id "<c> x 64". */
 static void put(struct ph_cache *c, char ch, struct ph_cache_entry **out)

@@ -1,6 +1,6 @@
 /*
- * test_codec: the request and response documents (src/codec.c), through the
- * codec_* functions directly, no processes.
+ * test_codec: the request and response documents (src/json/codec.c), through
+ * the codec_* functions directly, no processes.
  *
  * Decoding: valid documents of every vehicle model (the built M, Kbar, S_v,
  * K_int, l and gravity flags checked against MATH.md section 1 by values
@@ -12,8 +12,8 @@
  * Encoding: the problem document (RFC 9457) against its struct, detail cut
  * inside a multi-byte UTF-8 character, and the compute and vehicle documents
  * parsed back with every number equal to the struct's value exactly (reals
- * are printed in the shortest form that reads back, which round-trips a double); a
- * non-finite number makes the encoder return NULL.
+ * are printed in the shortest form that reads back, which round-trips a
+ * double); a non-finite number makes the encoder return NULL.
  *
  * Documents are written with ' for " to stay readable; dq() converts them.
  */
@@ -25,9 +25,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/limits.h"
 #include "fixtures.h"
-#include "potholed/codec.h"
-#include "potholed/engine.h"
+#include "json/codec.h"
 
 /* ---- documents --------------------------------------------------------- */
 
@@ -1890,8 +1890,8 @@ static void computed_free(struct computed *c)
 static void roundtrip(const struct computed *c, const char *cache)
 {
     size_t len = 0;
-    char *s =
-        codec_encode_response(&c->req, c->id, &c->md, NULL, 0, &c->res, cache, &len);
+    char *s = codec_encode_response(&c->req, c->id, &c->md, NULL, 0, &c->res,
+                                    cache, &len);
     json_t *j = parse_output(s, len);
 
     expect_modal(j, c->id, &c->md);
@@ -2003,7 +2003,8 @@ static void expect_refused(const struct computed *c, const struct ph_modal *md,
                            const struct ph_result *r, const char *what)
 {
     size_t len = 12345;
-    char *s = codec_encode_response(&c->req, c->id, md, NULL, 0, r, "miss", &len);
+    char *s =
+        codec_encode_response(&c->req, c->id, md, NULL, 0, r, "miss", &len);
 
     cr_assert_null(s, "%s: encoded anyway: %s", what, s);
 }
@@ -2164,7 +2165,7 @@ Test(codec, matrix_entries_beyond_the_range_name_the_entry)
 /* ---- encoding: the direct writer against the jansson encoder ------------ */
 
 /*
- * The compute and vehicle encoders of src/codec.c before they wrote the
+ * The compute and vehicle encoders of src/json/codec.c before they wrote the
  * document directly: a jansson tree of the same structs, kept here as the
  * reference the direct writer must match (members, order, types, values).
  */
@@ -2368,8 +2369,8 @@ static void expect_response_as_reference(const struct computed *c,
                                          const char *cache)
 {
     size_t len = 0, tl = 0, len2 = 0;
-    char *s = codec_encode_response(&c->req, c->id, &c->md, NULL, 0, r, cache,
-                                    &len);
+    char *s =
+        codec_encode_response(&c->req, c->id, &c->md, NULL, 0, r, cache, &len);
     char *text = codec_encode_modal(c->id, &c->md, &tl);
     char *s2;
 

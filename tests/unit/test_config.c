@@ -9,8 +9,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "potholed/auth.h"
-#include "potholed/config.h"
+#include "server/auth.h"
+#include "server/config.h"
 
 /* Parses args (NULL-terminated) with stderr captured into buf. */
 static int parse(struct ph_config *cfg, const char **args, char *buf,

@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "fixtures.h"
-#include "potholed/csv.h"
+#include "json/csv.h"
 
 /* A parsed table: rows of fields (all owned by the table). */
 struct table {

@@ -1,6 +1,6 @@
 /*
  * test_damping: the damped decomposition and its coefficients (MATH.md
- * section 6, src/damping.c), checked by properties that need no oracle:
+ * section 6, src/engine/damping.c), checked by properties that need no oracle:
  *
  *   - the undamped limit: C = 0 through the damped code path, both methods,
  *     gives the undamped eigenvalues i w_j and the undamped c_jp of MATH.md
@@ -23,10 +23,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/coefficients.h"
+#include "engine/damping.h"
+#include "engine/limits.h"
 #include "fixtures.h"
-#include "potholed/coefficients.h"
-#include "potholed/damping.h"
-#include "potholed/engine.h"
 
 static const double PX[] = {0.0, 0.2, 0.5, 0.8, 1.1, 1.4};
 static const double PR[] = {0.0, -0.01, -0.025, -0.02, -0.008, 0.0};

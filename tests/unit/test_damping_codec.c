@@ -1,10 +1,10 @@
 /*
- * test_damping_codec: the damped vehicle in the documents (src/codec.c,
- * src/vehicle.c, src/hash.c): the damping members of every model build the
- * right Cbar and Cint; bad ones are refused at their member; zero damping
- * is the undamped vehicle (its id, its answer byte for byte); the id covers
- * the damping and, for a damped vehicle only, the method; the same damped
- * vehicle as quarter_car and as matrices has one id and one answer; the
+ * test_damping_codec: the damped vehicle in the documents (src/json/codec.c,
+ * src/engine/vehicle.c, src/pipeline/hash.c): the damping members of every
+ * model build the right Cbar and Cint; bad ones are refused at their member;
+ * zero damping is the undamped vehicle (its id, its answer byte for byte); the
+ * id covers the damping and, for a damped vehicle only, the method; the same
+ * damped vehicle as quarter_car and as matrices has one id and one answer; the
  * damped answer carries the decaying harmonics, damped_modes,
  * nonproportionality, and null phi and alpha.
  */
@@ -15,9 +15,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/limits.h"
 #include "fixtures.h"
-#include "potholed/codec.h"
-#include "potholed/engine.h"
+#include "json/codec.h"
 
 #define QC_BASE                                                                \
     "\"model\":\"quarter_car\",\"sprung_mass\":36000,\"unsprung_mass\":4000,"  \

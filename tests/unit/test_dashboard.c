@@ -9,9 +9,9 @@
 #include <criterion/criterion.h>
 #include <string.h>
 
-#include "potholed/auth.h"
-#include "potholed/csv.h"
-#include "potholed/service.h"
+#include "server/auth.h"
+#include "server/service.h"
+#include "json/csv.h"
 
 static const char PAGE[] = "<!doctype html><title>t</title>";
 static const char SCRIPT[] = "console.log(1)";

@@ -1,5 +1,5 @@
 /*
- * test_dtoa: dtoa_format (src/dtoa.c) prints every finite double so that
+ * test_dtoa: dtoa_format (src/json/dtoa.c) prints every finite double so that
  * strtod reads back the same bits, in at most 24 characters, as a JSON
  * number that jansson reads as the same real.
  *
@@ -13,7 +13,7 @@
  * A two-hundredth as many again are compared digit by digit with glibc's
  * correctly rounded printf at the least precision that reads back: the
  * text is the shortest, and the nearest of the shortest (the promise of
- * Schubfach, src/dtoa.c).  dtoa_format_list is the same texts joined by
+ * Schubfach, src/json/dtoa.c).  dtoa_format_list is the same texts joined by
  * commas, and refuses a non-finite value anywhere in the list.
  */
 #include <criterion/criterion.h>
@@ -25,7 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "potholed/dtoa.h"
+#include "json/dtoa.h"
 
 #define DEFAULT_ROUNDTRIPS 20000000UL
 #define MAX_LEN            24

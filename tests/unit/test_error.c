@@ -1,5 +1,5 @@
 /*
- * test_error: the error module (src/error.c).
+ * test_error: the error module (src/engine/error.c).
  *
  * The mapping of every code of PH_ERROR_MAP to its HTTP status, problem slug
  * and title is checked against a table written out here by hand, so that a
@@ -13,7 +13,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "potholed/error.h"
+#include "engine/error.h"
 
 struct mapping {
     ph_status code;

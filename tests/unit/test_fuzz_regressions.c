@@ -8,8 +8,8 @@
 #include <jansson.h>
 #include <string.h>
 
-#include "potholed/codec.h"
-#include "potholed/service.h"
+#include "server/service.h"
+#include "json/codec.h"
 
 /* Parses a problem document (NUL-terminated s of len bytes) and checks
  * its status and type. */
@@ -68,12 +68,12 @@ Test(fuzz_regressions, malformed_json_with_invalid_utf8_through_the_routes)
     config_defaults(&cfg);
     cr_assert_eq(service_init(&svc, &cfg, "openapi: 3.1.0\n", 15), PH_OK);
     for (size_t i = 0; i < 2; i++) {
-        struct ph_http_request req = {
-            .method = "POST",
-            .path = paths[i],
-            .content_type = "application/json",
-            .body = BAD_UTF8_NEAR_ERROR,
-            .body_len = sizeof(BAD_UTF8_NEAR_ERROR) - 1};
+        struct ph_http_request req = {.method = "POST",
+                                      .path = paths[i],
+                                      .content_type = "application/json",
+                                      .body = BAD_UTF8_NEAR_ERROR,
+                                      .body_len =
+                                          sizeof(BAD_UTF8_NEAR_ERROR) - 1};
         struct ph_http_reply rep = {0};
 
         routes_dispatch(&svc, &req, &rep);

@@ -1,6 +1,6 @@
 /*
  * test_hash: the vehicle_id is the SHA-256 of the canonical binary form of
- * include/potholed/hash.h, so equal vehicles in different models share it
+ * src/pipeline/hash.h, so equal vehicles in different models share it
  * and any change of the model changes it.
  */
 #include <criterion/criterion.h>
@@ -12,7 +12,7 @@
 #include <string.h>
 
 #include "fixtures.h"
-#include "potholed/hash.h"
+#include "pipeline/hash.h"
 
 /* The canonical form written out by hand, little-endian. */
 static size_t put64(unsigned char *b, uint64_t x)

@@ -1,6 +1,6 @@
 /*
  * test_irregularity: the irregularities of MATH.md section 3 and their time
- * spectra w R(w) (src/irregularity.c).
+ * spectra w R(w) (src/engine/irregularity.c).
  *
  * Every spectrum is checked, as a complex value, against an independent
  * reference: w * integral_0^T r(v t) e^{-i w t} dt by composite 16-point
@@ -23,7 +23,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "potholed/irregularity.h"
+#include "engine/irregularity.h"
 
 #define PI_L 3.141592653589793238462643383279502884L
 #define GL_N 16

@@ -1,5 +1,5 @@
 /*
- * test_jsonread: the codec's reader (src/jsonread.c) against jansson's own
+ * test_jsonread: the codec's reader (src/json/read.c) against jansson's own
  * json_loadb with the flags the codec used before (JSON_REJECT_DUPLICATES |
  * JSON_DECODE_ANY), the oracle: on every input both accept and build equal
  * trees (json_equal, which tells an integer from a real), or both refuse.
@@ -19,7 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "potholed/jsonread.h"
+#include "json/read.h"
 
 /* The reader's tree as a jansson tree, to compare with json_loadb's; NULL
  * when jansson cannot build it. */
@@ -105,8 +105,8 @@ static bool agree(const char *buf, size_t len, char *why, size_t why_len)
             snprintf(why, why_len, "different trees");
     } else if (mine == NULL) {
         ok = false;
-        snprintf(why, why_len, "only the reader refused: %s at %d:%d",
-                 e.text, e.line, e.column);
+        snprintf(why, why_len, "only the reader refused: %s at %d:%d", e.text,
+                 e.line, e.column);
     } else {
         ok = false;
         snprintf(why, why_len, "only jansson refused: %s", je.text);
@@ -169,9 +169,9 @@ Test(jsonread, accepted_forms)
     AGREE("[\"\\\" \\\\ \\/ \\b \\f \\n \\r \\t\"]");
     AGREE("\"\\u00e9\\u20AC\\ud83d\\ude00\"");
     AGREE("\"caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80\"");
-    AGREE("\"\xed\x9f\xbf\"");      /* U+D7FF, just below the surrogates */
-    AGREE("\"\xee\x80\x80\"");      /* U+E000, just above */
-    AGREE("\"\xf4\x8f\xbf\xbf\"");  /* U+10FFFF, the last code point */
+    AGREE("\"\xed\x9f\xbf\"");     /* U+D7FF, just below the surrogates */
+    AGREE("\"\xee\x80\x80\"");     /* U+E000, just above */
+    AGREE("\"\xf4\x8f\xbf\xbf\""); /* U+10FFFF, the last code point */
     AGREE("{\"k\\u00e9y\": \"v\"}");
     AGREE("[[[[[[[[[[[[[[[[[[[[1]]]]]]]]]]]]]]]]]]]]");
 }
@@ -212,22 +212,22 @@ Test(jsonread, refused_forms)
     AGREE("[nul]");
     AGREE("[True]");
     AGREE("\"unterminated");
-    AGREE("\"a\tb\"");          /* a raw control character */
+    AGREE("\"a\tb\""); /* a raw control character */
     AGREE("\"\\x41\"");
     AGREE("\"\\u12\"");
     AGREE("\"\\u12G4\"");
-    AGREE("\"\\u0000\"");       /* NUL: refused (C strings) */
-    AGREE("\"\\ud83d\"");       /* a lone high surrogate */
-    AGREE("\"\\ude00\"");       /* a lone low surrogate */
+    AGREE("\"\\u0000\""); /* NUL: refused (C strings) */
+    AGREE("\"\\ud83d\""); /* a lone high surrogate */
+    AGREE("\"\\ude00\""); /* a lone low surrogate */
     AGREE("\"\\ud83d\\u0041\"");
-    AGREE("\"\xc3\"");          /* truncated sequence */
-    AGREE("\"\xc0\xaf\"");      /* overlong '/' */
-    AGREE("\"\xe0\x80\xaf\"");  /* overlong, three bytes */
-    AGREE("\"\xed\xa0\x80\"");  /* an encoded surrogate */
+    AGREE("\"\xc3\"");             /* truncated sequence */
+    AGREE("\"\xc0\xaf\"");         /* overlong '/' */
+    AGREE("\"\xe0\x80\xaf\"");     /* overlong, three bytes */
+    AGREE("\"\xed\xa0\x80\"");     /* an encoded surrogate */
     AGREE("\"\xf4\x90\x80\x80\""); /* past U+10FFFF */
     AGREE("\"\xff\"");
     AGREE("\"\x80\"");
-    AGREE("\xef\xbb\xbf{}");    /* a byte-order mark */
+    AGREE("\xef\xbb\xbf{}"); /* a byte-order mark */
     AGREE("[1]\x00");
     AGREE("{\"a\x00\": 1}");
 }
@@ -389,7 +389,8 @@ Test(jsonread, overflows_name_their_member)
 {
     struct jsonread_error e;
 
-    cr_assert_null(load("{\"vehicle\": {\"mass\": [[1, 2], [3, -1e999]]}}", &e));
+    cr_assert_null(
+        load("{\"vehicle\": {\"mass\": [[1, 2], [3, -1e999]]}}", &e));
     cr_expect(e.overflow);
     cr_expect_str_eq(e.pointer, "/vehicle/mass/1/1");
     cr_expect_not_null(strstr(e.text, "-1e999"), "%s", e.text);
@@ -417,7 +418,8 @@ static char *numbers_document(size_t n, size_t *len)
     cr_assert_not_null(s);
     o += (size_t)sprintf(s + o, "[{\"x\": [");
     for (size_t i = 0; i < n; i++)
-        o += (size_t)sprintf(s + o, "%s%.17g", i ? "," : "", 1.0 / (double)(i + 3));
+        o += (size_t)sprintf(s + o, "%s%.17g", i ? "," : "",
+                             1.0 / (double)(i + 3));
     o += (size_t)sprintf(s + o, "], \"k\": \"v\"}, true]");
     *len = o;
     return s;
@@ -464,8 +466,7 @@ Test(jsonread, trees_live_in_the_arena_until_released)
     ja = to_jansson(b);
     cr_expect(json_equal(ja, theirs), "the malloc'd tree was touched");
     json_decref(ja);
-    cr_expect_eq(jv_number(jv_get(jv_at(c, 1), "k")),
-                 -0.5);
+    cr_expect_eq(jv_number(jv_get(jv_at(c, 1), "k")), -0.5);
     jsonread_release(b);
     jsonread_release(c);
     /* A root that is a jansson constant releases the arena too. */
@@ -496,7 +497,8 @@ Test(jsonread, reals_read_as_strtod_reads_them)
         const struct jv *j;
         double want, got;
 
-#define RND() (state ^= state << 13, state ^= state >> 7, state ^= state << 17, state)
+#define RND()                                                                  \
+    (state ^= state << 13, state ^= state >> 7, state ^= state << 17, state)
         if (RND() % 2)
             num[o++] = '-';
         ndig = 1 + (int)(RND() % 20);

@@ -1,6 +1,6 @@
 /*
- * test_logsink: the daemon's batched stderr (src/logsink.c), written to a
- * temporary file: every line arrives whole and once, each thread's lines in
+ * test_logsink: the daemon's batched stderr (src/server/logsink.c), written to
+ * a temporary file: every line arrives whole and once, each thread's lines in
  * its order, a line longer than the buffer too, lines reach the file by the
  * flusher alone (no flush call) within a bounded wait, and logsink_stop
  * leaves nothing behind.
@@ -15,7 +15,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "potholed/logsink.h"
+#include "server/logsink.h"
 
 static int temp_fd(char *path)
 {

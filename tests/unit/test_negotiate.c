@@ -7,7 +7,7 @@
 #include <criterion/criterion.h>
 #include <stdio.h>
 
-#include "potholed/negotiate.h"
+#include "server/negotiate.h"
 
 static const char *const OFFERED[] = {"application/json", "text/csv"};
 

@@ -27,7 +27,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "potholed/service.h"
+#include "server/service.h"
 
 static struct ph_service svc;
 
@@ -103,13 +103,13 @@ static const struct bad BAD[] = {
      ", \"speed\": 20}",
      0},
     {"POST", "/coefficients", JSON,
-     "{\"vehicle\": {\"model\": \"../../src/codec.c\"}, \"irregularity\": "
+     "{\"vehicle\": {\"model\": \"../../src/json/codec.c\"}, \"irregularity\": "
      "{\"shape\": \"/etc/passwd\"}, \"speed\": 20}",
      0},
     /* Member names that look like directives, paths or pointers. */
     {"POST", "/coefficients", JSON, REQ(", \"%p%p%p%p\": 1, \"%s%s%n\": 2"), 0},
     {"POST", "/coefficients", JSON,
-     REQ(", \"../../src/engine.c:42\": 1, \"/proc/self/maps\": 2, "
+     REQ(", \"../../src/engine/limits.c:42\": 1, \"/proc/self/maps\": 2, "
          "\"~0~1a/b\": 3"),
      0},
     {"POST", "/coefficients", JSON,

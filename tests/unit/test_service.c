@@ -9,8 +9,8 @@
 #include <string.h>
 
 #include "fixtures.h"
-#include "potholed/auth.h"
-#include "potholed/service.h"
+#include "server/auth.h"
+#include "server/service.h"
 
 static struct ph_service svc;
 

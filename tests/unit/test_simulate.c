@@ -1,5 +1,5 @@
 /*
- * test_simulate: time histories (src/simulate.c) checked against the
+ * test_simulate: time histories (src/engine/simulate.c) checked against the
  * engine's own closed forms and by their defining properties; the
  * comparison with the time-domain oracle is in test_oracle_damped.c.
  *
@@ -24,11 +24,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/damping.h"
+#include "engine/limits.h"
+#include "engine/simulate.h"
 #include "fixtures.h"
-#include "potholed/codec.h"
-#include "potholed/damping.h"
-#include "potholed/engine.h"
-#include "potholed/simulate.h"
+#include "json/codec.h"
 
 static void shaped_road(struct ph_road *road, enum ph_shape shape, double depth,
                         double width)

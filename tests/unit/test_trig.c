@@ -1,5 +1,5 @@
 /*
- * test_trig: the engine's inline sine and cosine (include/potholed/trig.h)
+ * test_trig: the engine's inline sine and cosine (src/engine/trig.h)
  * against glibc's, which are correctly rounded in all but rare cases.
  *
  * trig_sincos: 4 million arguments from a fixed-seed xorshift, log-uniform
@@ -18,7 +18,7 @@
 #include <math.h>
 #include <stdint.h>
 
-#include "potholed/trig.h"
+#include "engine/trig.h"
 
 static uint64_t rng = 0x9e3779b97f4a7c15u;
 
@@ -77,8 +77,13 @@ Test(trig, sincos_is_glibcs_to_an_ulp_or_two)
 
 Test(trig, beyond_the_range_it_is_libm)
 {
-    const double xs[] = {nextafter(TRIG_REDUCED_MAX, INFINITY), 1e6, -3e9,
-                         1e300, INFINITY, -INFINITY, NAN};
+    const double xs[] = {nextafter(TRIG_REDUCED_MAX, INFINITY),
+                         1e6,
+                         -3e9,
+                         1e300,
+                         INFINITY,
+                         -INFINITY,
+                         NAN};
 
     for (size_t i = 0; i < sizeof(xs) / sizeof(xs[0]); i++) {
         double s, c;
@@ -104,12 +109,10 @@ Test(trig, sinpi_and_cospi_are_glibcs_to_two_ulp)
         double q = 0.25 * unit();
 
         cr_assert_leq(ulps(trig_sinpi_half(r), sin(M_PI * r)), 2.0, "%a", r);
-        cr_assert_leq(ulps(trig_sinpi_half(-r), sin(-M_PI * r)), 2.0, "%a",
-                      -r);
+        cr_assert_leq(ulps(trig_sinpi_half(-r), sin(-M_PI * r)), 2.0, "%a", -r);
         /* Small r, where sin(pi r) has to keep its relative accuracy. */
-        cr_assert_leq(ulps(trig_sinpi_half(tiny), sin(M_PI * tiny)), 2.0,
-                      "%a", tiny);
-        cr_assert_leq(ulps(trig_cospi_quarter(q), cos(M_PI * q)), 2.0, "%a",
-                      q);
+        cr_assert_leq(ulps(trig_sinpi_half(tiny), sin(M_PI * tiny)), 2.0, "%a",
+                      tiny);
+        cr_assert_leq(ulps(trig_cospi_quarter(q), cos(M_PI * q)), 2.0, "%a", q);
     }
 }

@@ -1,6 +1,6 @@
 /*
  * test_vehicle: the linear vehicle models of MATH.md section 1
- * (src/vehicle.c).
+ * (src/engine/vehicle.c).
  *
  * The built-in models (quarter_car, rigid_body) must produce exactly the
  * matrices M, Kbar, S_v, K_int, l and the gravity flags of the contract; the
@@ -17,8 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/vehicle.h"
 #include "fixtures.h"
-#include "potholed/vehicle.h"
 
 static const struct ph_vehicle_limits LIM = {200, 64};
 

@@ -1,0 +1,606 @@
+/*
+ * coefficients: Theorem 1 and 2 of the paper in the conventions of MATH.md
+ * section 4.  Oscillator j passes every contact's copy of the road (eq. 15):
+ *
+ *   S_j = sum_s a_js e^{-i w_j l_s / v},   E_j = S_j w_j R(w_j),
+ *   c_jp = -i a_jp k~_j E_j e^{i w_j t_free},   t_free = (b + l_max) / v,
+ *
+ * so that after the passage F_p(t) = sum_j Re[c_jp e^{i w_j (t - t_free)}]
+ * (eq. 13, exact for every vehicle once r = 0 at all contacts).
+ */
+#include "engine/coefficients.h"
+
+#include "engine/damping.h"
+#include "engine/trig.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+void coefficients_grouping_free(struct ph_grouping *g)
+{
+    free(g->first);
+    free(g->nmodes);
+    free(g->frequency_hz);
+    memset(g, 0, sizeof(*g));
+}
+
+ph_status coefficients_group(const struct ph_modal *md, double tolerance,
+                             struct ph_grouping *out)
+{
+    size_t n = md->n;
+    struct ph_grouping g = {0};
+
+    memset(out, 0, sizeof(*out));
+    g.first = malloc(n * sizeof(size_t));
+    g.nmodes = malloc(n * sizeof(size_t));
+    g.frequency_hz = malloc(n * sizeof(double));
+    if (!g.first || !g.nmodes || !g.frequency_hz) {
+        coefficients_grouping_free(&g);
+        return PH_E_NOMEM;
+    }
+    for (size_t j = 0; j < n; j++) {
+        double f = md->frequency_hz[j];
+
+        if (g.count > 0) {
+            size_t h = g.count - 1;
+            double f0 = md->frequency_hz[g.first[h]];
+
+            if (f - f0 <= tolerance * f0) {
+                g.nmodes[h]++;
+                continue;
+            }
+        }
+        g.first[g.count] = j;
+        g.nmodes[g.count] = 1;
+        g.count++;
+    }
+    for (size_t h = 0; h < g.count; h++) {
+        double s = 0.0;
+
+        for (size_t j = 0; j < g.nmodes[h]; j++)
+            s += md->frequency_hz[g.first[h] + j];
+        g.frequency_hz[h] = s / (double)g.nmodes[h];
+    }
+    *out = g;
+    return PH_OK;
+}
+
+/* |z| by one square root, which costs a third of hypot (cabs); hypot is
+ * kept where the squares could overflow or lose digits to underflow.  The
+ * result is within an ulp or so of hypot's, far inside MATH.md's
+ * tolerances, and every modulus of this file goes through it, so a curve
+ * and the single-point answer at the same point still agree to the bit. */
+static inline double modulus(double complex z)
+{
+    double x = fabs(creal(z)), y = fabs(cimag(z)), big = x > y ? x : y;
+
+    if (big > 0x1p-450 && big < 0x1p450)
+        return sqrt(x * x + y * y);
+    return hypot(x, y);
+}
+
+/* e^{i x}, one sincos (src/engine/trig.h). */
+static inline double complex expi(double x)
+{
+    double sn, cs;
+
+    trig_sincos(x, &sn, &cs);
+    return cs + I * sn;
+}
+
+/* S_j = sum_s a_js e^{-i w_j l_s / v}  (Theorem 1). */
+static double complex passage_sum(const struct ph_modal *md, size_t j, double v)
+{
+    size_t m = md->m;
+    double complex s = 0.0;
+
+    for (size_t p = 0; p < m; p++) {
+        double a = md->scaling[j * m + p];
+
+        s += md->l[p] == 0.0 ? a : a * expi(-md->omega[j] * md->l[p] / v);
+    }
+    return s;
+}
+
+/* The road's extent, with the single irregularity's width replaced. */
+static double road_extent(const struct ph_road *road, double width)
+{
+    if (width > 0 && road->count == 1)
+        return road->items[0].offset + width;
+    return road->extent;
+}
+
+/* S[j] = passage_sum(md, j, v) for every mode. */
+static void passage_sums(const struct ph_modal *md, double v, double complex *S)
+{
+    for (size_t j = 0; j < md->n; j++)
+        S[j] = passage_sum(md, j, v);
+}
+
+/* coefficients_modal with the passage sums S at v given: along a curve
+ * against b/v the speed, hence S, is the same at every point, and along a
+ * speed curve alpha needs the same S (eq. 33) as the coefficients. */
+static void modal_from_sums(const struct ph_modal *md,
+                            const struct ph_road *road, double v, double width,
+                            const double complex *S, double complex *c,
+                            double *t_free)
+{
+    size_t n = md->n, m = md->m;
+    double tf = (road_extent(road, width) + md->l_max) / v;
+
+    for (size_t j = 0; j < n; j++) {
+        double w = md->omega[j];
+        /* -i S_j w R(w) e^{i w t_free}, the last two in one factor. */
+        double complex base =
+            -I * S[j] * irregularity_road_spectrum_at(road, w, v, width, tf);
+
+        for (size_t p = 0; p < m; p++)
+            c[j * m + p] = md->ak[j * m + p] * base;
+    }
+    if (t_free != NULL)
+        *t_free = tf;
+}
+
+void coefficients_modal(const struct ph_modal *md, const struct ph_road *road,
+                        double v, double width, double complex *c,
+                        double *t_free)
+{
+    size_t n = md->n, m = md->m;
+    double tf = (road_extent(road, width) + md->l_max) / v;
+
+    for (size_t j = 0; j < n; j++) {
+        double w = md->omega[j];
+        /* -i S_j w R(w) e^{i w t_free}, the last two in one factor. */
+        double complex base =
+            -I * passage_sum(md, j, v) *
+            irregularity_road_spectrum_at(road, w, v, width, tf);
+
+        for (size_t p = 0; p < m; p++)
+            c[j * m + p] = md->ak[j * m + p] * base;
+    }
+    if (t_free != NULL)
+        *t_free = tf;
+}
+
+void coefficients_amplitudes(const struct ph_grouping *g, size_t m,
+                             const double complex *c, double *C)
+{
+    for (size_t h = 0; h < g->count; h++) {
+        size_t j0 = g->first[h], j1 = j0 + g->nmodes[h];
+
+        for (size_t p = 0; p < m; p++) {
+            double complex s = 0.0;
+
+            for (size_t j = j0; j < j1; j++)
+                s += c[j * m + p];
+            C[h * m + p] = modulus(s);
+        }
+    }
+}
+
+/* alpha_hp(v) = a_ref abs(sum_{j in h} a_jp k~_j S_j)  (eq. 33), from the
+ * passage sums S at v. */
+static void alphas(const struct ph_modal *md, const struct ph_grouping *g,
+                   double a_ref, const double complex *S, double *out,
+                   size_t stride)
+{
+    size_t m = md->m;
+
+    for (size_t h = 0; h < g->count; h++) {
+        size_t j0 = g->first[h], j1 = j0 + g->nmodes[h];
+
+        for (size_t p = 0; p < m; p++) {
+            double complex s = 0.0;
+
+            for (size_t j = j0; j < j1; j++)
+                s += md->ak[j * m + p] * S[j];
+            out[(h * m + p) * stride] = a_ref * modulus(s);
+        }
+    }
+}
+
+double coefficients_grid_point(const struct ph_grid *g, size_t k)
+{
+    if (k + 1 >= g->points)
+        return g->max;
+    return g->min + (g->max - g->min) * ((double)k / (double)(g->points - 1));
+}
+
+double coefficients_cost(size_t n, size_t m, const struct ph_road *road,
+                         const struct ph_query *q)
+{
+    /* A damped vehicle's kernel costs the same per decaying mode (the
+     * complex spectrum's terms are one or two exponentials each too); the
+     * caller passes the count of decaying modes as n. */
+    double per_mode = (double)m + 1.0, evals = 1.0;
+
+    for (size_t k = 0; k < road->count; k++)
+        per_mode += road->items[k].shape == PH_SHAPE_PROFILE
+                        ? 2.0 * (double)road->items[k].npoints
+                        : 2.0;
+    if (q->want_b_over_v)
+        evals += 2.0 * (double)q->b_over_v.points;
+    if (q->want_speed)
+        evals += 2.0 * (double)q->speeds.points;
+    return (double)n * per_mode * evals;
+}
+
+void coefficients_free(struct ph_result *r)
+{
+    free(r->block);
+    free(r->curves.b_over_v);
+    free(r->curves.phi);
+    free(r->curves.coef_bv);
+    free(r->curves.speed);
+    free(r->curves.alpha);
+    free(r->curves.coef_speed);
+    memset(r, 0, sizeof(*r));
+}
+
+static ph_status curves_b_over_v(const struct ph_modal *md,
+                                 const struct ph_road *road,
+                                 const struct ph_grouping *g,
+                                 const struct ph_query *q, double complex *c,
+                                 double complex *S, double *C,
+                                 struct ph_curves *cv)
+{
+    size_t H = g->count, m = md->m, k = q->b_over_v.points;
+    const struct ph_irregularity *irr = &road->items[0];
+
+    cv->nbv = k;
+    cv->b_over_v = malloc(k * sizeof(double));
+    cv->phi = malloc(H * k * sizeof(double));
+    cv->coef_bv = malloc(H * m * k * sizeof(double));
+    if (!cv->b_over_v || !cv->phi || !cv->coef_bv)
+        return PH_E_NOMEM;
+    passage_sums(md, q->speed, S); /* the speed is the curve's throughout */
+    for (size_t i = 0; i < k; i++) {
+        double bv = coefficients_grid_point(&q->b_over_v, i);
+
+        cv->b_over_v[i] = bv;
+        for (size_t h = 0; h < H; h++)
+            cv->phi[h * k + i] = irregularity_phi(irr, g->frequency_hz[h] * bv);
+        /* The width varies, the depth and shape stay (Figs. 6, 7). */
+        modal_from_sums(md, road, q->speed, bv * q->speed, S, c, NULL);
+        coefficients_amplitudes(g, m, c, C);
+        for (size_t hp = 0; hp < H * m; hp++)
+            cv->coef_bv[hp * k + i] = C[hp];
+    }
+    return PH_OK;
+}
+
+static ph_status curves_speed(const struct ph_modal *md,
+                              const struct ph_road *road,
+                              const struct ph_grouping *g,
+                              const struct ph_query *q, double complex *c,
+                              double complex *S, double *C,
+                              struct ph_curves *cv)
+{
+    size_t H = g->count, m = md->m, k = q->speeds.points;
+    bool single = road->count == 1;
+
+    cv->nspeed = k;
+    cv->speed = malloc(k * sizeof(double));
+    cv->coef_speed = malloc(H * m * k * sizeof(double));
+    if (single)
+        cv->alpha = malloc(H * m * k * sizeof(double));
+    if (!cv->speed || !cv->coef_speed || (single && !cv->alpha))
+        return PH_E_NOMEM;
+    for (size_t i = 0; i < k; i++) {
+        double v = coefficients_grid_point(&q->speeds, i);
+
+        cv->speed[i] = v;
+        /* alpha (Fig. 11) and the coefficients share S_j at v. */
+        passage_sums(md, v, S);
+        if (single)
+            alphas(md, g, road->items[0].amplitude, S, cv->alpha + i, k);
+        modal_from_sums(md, road, v, 0.0, S, c, NULL);
+        coefficients_amplitudes(g, m, c, C);
+        for (size_t hp = 0; hp < H * m; hp++)
+            cv->coef_speed[hp * k + i] = C[hp];
+    }
+    return PH_OK;
+}
+
+/*
+ * The harmonics of *r (nharm of them, for m contacts), its peak_bound, rms
+ * and warnings, and each harmonic's coefficients, phase, envelope and,
+ * with_alpha, alpha: all zeroed, in one allocation, r->block.  They were
+ * some twenty small allocations for a few contacts, enough to overflow
+ * glibc's tcache of their size on every request.  PH_E_NOMEM leaves *r
+ * without them.
+ */
+static ph_status result_alloc(struct ph_result *r, bool with_alpha)
+{
+    size_t K = r->nharm, m = r->m, per = with_alpha ? 4 : 3, nd, at_d, at_w;
+    unsigned char *b;
+    double *d;
+
+    if (K > SIZE_MAX / sizeof(struct ph_harmonic) ||
+        m > (SIZE_MAX / sizeof(double) - 2) / (per * K + 2) ||
+        m > SIZE_MAX / 4 / PH_WARNING_LEN)
+        return PH_E_NOMEM;
+    nd = 2 * m + per * K * m;
+    at_d = K * sizeof(struct ph_harmonic); /* a multiple of 8 */
+    at_w = at_d + nd * sizeof(double);
+    if (at_w > SIZE_MAX / 2 ||
+        (b = calloc(1, at_w + m * PH_WARNING_LEN)) == NULL)
+        return PH_E_NOMEM;
+    r->block = b;
+    r->harmonics = (struct ph_harmonic *)(void *)b;
+    d = (double *)(void *)(b + at_d);
+    r->peak_bound = d;
+    r->rms = d + m;
+    d += 2 * m;
+    for (size_t h = 0; h < K; h++, d += per * m) {
+        r->harmonics[h].coefficients = d;
+        r->harmonics[h].phase = d + m;
+        r->harmonics[h].envelope = d + 2 * m;
+        r->harmonics[h].alpha = with_alpha ? d + 3 * m : NULL;
+    }
+    r->warnings = (char(*)[PH_WARNING_LEN])(void *)(b + at_w);
+    return PH_OK;
+}
+
+/* Fills the harmonics of *r (result_alloc made their arrays) at the
+ * query's speed from c and g. */
+static void fill_harmonics(const struct ph_modal *md,
+                           const struct ph_road *road,
+                           const struct ph_grouping *g,
+                           const struct ph_query *q, const double complex *c,
+                           double complex *S, double *alpha_all,
+                           struct ph_result *r)
+{
+    size_t m = md->m;
+    bool single = road->count == 1;
+
+    if (single) {
+        passage_sums(md, q->speed, S);
+        alphas(md, g, road->items[0].amplitude, S, alpha_all, 1);
+    }
+    for (size_t h = 0; h < g->count; h++) {
+        struct ph_harmonic *hm = &r->harmonics[h];
+
+        hm->frequency_hz = g->frequency_hz[h];
+        hm->first = g->first[h];
+        hm->nmodes = g->nmodes[h];
+        hm->gamma = hm->frequency_hz * road->extent / q->speed;
+        hm->has_phi = single;
+        if (single) {
+            /* gamma of a single irregularity is f b / v with its own
+             * width b; the offset only shifts time. */
+            hm->gamma = hm->frequency_hz * road->items[0].width / q->speed;
+            hm->phi = irregularity_phi(&road->items[0], hm->gamma);
+        }
+        for (size_t p = 0; p < m; p++) {
+            double complex s = 0.0;
+            double env = 0.0;
+
+            for (size_t j = hm->first; j < hm->first + hm->nmodes; j++) {
+                s += c[j * m + p];
+                env += modulus(c[j * m + p]);
+            }
+            hm->coefficients[p] = modulus(s);
+            hm->phase[p] = carg(s);
+            hm->envelope[p] = env;
+            if (single)
+                hm->alpha[p] = alpha_all[h * m + p];
+        }
+    }
+}
+
+static void add_warnings(const struct ph_modal *md, struct ph_result *r)
+{
+    if (md->static_forces == NULL)
+        return;
+    for (size_t p = 0; p < md->m; p++)
+        if (r->peak_bound[p] > md->static_forces[p])
+            snprintf(r->warnings[r->nwarnings++], PH_WARNING_LEN,
+                     "contact %zu: the peak bound of the dynamic force "
+                     "(%.6g N) exceeds the static load (%.6g N): the tyre "
+                     "can leave the road, where the linear model stops "
+                     "holding",
+                     p, r->peak_bound[p], md->static_forces[p]);
+}
+
+/* The peak bound, rms and warnings of r from its harmonics. */
+static void bounds(const struct ph_modal *md, struct ph_result *r)
+{
+    for (size_t p = 0; p < r->m; p++) {
+        double sum = 0.0, sq = 0.0;
+
+        for (size_t h = 0; h < r->nharm; h++) {
+            double ch = r->harmonics[h].coefficients[p];
+
+            sum += ch;
+            sq += ch * ch;
+        }
+        r->peak_bound[p] = sum;
+        r->rms[p] = sqrt(sq / 2.0);
+    }
+    add_warnings(md, r);
+}
+
+/* Amplitudes |d_kp| of a damped vehicle, at speed v and width. */
+static void damped_amplitudes(const struct ph_modal *md,
+                              const struct ph_road *road, double v,
+                              double width, double complex *d, double *C)
+{
+    size_t cm = md->damped->count * md->m;
+
+    damping_coefficients(md, road, v, width, d, NULL);
+    for (size_t i = 0; i < cm; i++)
+        C[i] = modulus(d[i]);
+}
+
+/*
+ * coefficients_compute for a damped vehicle: one decaying harmonic per
+ * decaying mode (MATH.md section 6), no phi or alpha, and the curves of
+ * its amplitudes against b/v and speed.
+ */
+static ph_status compute_damped(const struct ph_modal *md,
+                                const struct ph_road *road,
+                                const struct ph_query *q, struct ph_result *out)
+{
+    const struct ph_damped *dd = md->damped;
+    size_t K = dd->count, m = md->m;
+    struct ph_result r = {0};
+    struct ph_curves *cv = &r.curves;
+    double complex *d = malloc(K * m * sizeof(*d));
+    double *C = malloc(K * m * sizeof(double));
+    bool single = road->count == 1;
+    ph_status st = PH_E_NOMEM;
+
+    r.m = m;
+    r.damped = true;
+    r.speed = q->speed;
+    r.nharm = K;
+    if (!d || !C || result_alloc(&r, false) != PH_OK)
+        goto done;
+    damping_coefficients(md, road, q->speed, 0.0, d, &r.reference_time);
+    for (size_t k = 0; k < K; k++) {
+        struct ph_harmonic *hm = &r.harmonics[k];
+        double complex l = dd->lambda[k];
+
+        hm->damped = true;
+        hm->frequency_hz = cimag(l) / (2.0 * M_PI);
+        hm->decay_rate = -creal(l);
+        hm->damping_ratio = -creal(l) / cabs(l);
+        hm->first = k;
+        hm->nmodes = 1;
+        hm->gamma = hm->frequency_hz *
+                    (single ? road->items[0].width : road->extent) / q->speed;
+        for (size_t p = 0; p < m; p++) {
+            hm->coefficients[p] = modulus(d[k * m + p]);
+            hm->phase[p] = carg(d[k * m + p]);
+            hm->envelope[p] = hm->coefficients[p];
+        }
+    }
+    bounds(md, &r);
+    if (q->want_b_over_v) {
+        size_t np = q->b_over_v.points;
+
+        r.has_b_over_v = true;
+        cv->nbv = np;
+        cv->b_over_v = malloc(np * sizeof(double));
+        cv->coef_bv = malloc(K * m * np * sizeof(double));
+        if (!cv->b_over_v || !cv->coef_bv)
+            goto done;
+        for (size_t i = 0; i < np; i++) {
+            double bv = coefficients_grid_point(&q->b_over_v, i);
+
+            cv->b_over_v[i] = bv;
+            damped_amplitudes(md, road, q->speed, bv * q->speed, d, C);
+            for (size_t hp = 0; hp < K * m; hp++)
+                cv->coef_bv[hp * np + i] = C[hp];
+        }
+    }
+    if (q->want_speed) {
+        size_t np = q->speeds.points;
+
+        r.has_speed = true;
+        cv->nspeed = np;
+        cv->speed = malloc(np * sizeof(double));
+        cv->coef_speed = malloc(K * m * np * sizeof(double));
+        if (!cv->speed || !cv->coef_speed)
+            goto done;
+        for (size_t i = 0; i < np; i++) {
+            double v = coefficients_grid_point(&q->speeds, i);
+
+            cv->speed[i] = v;
+            damped_amplitudes(md, road, v, 0.0, d, C);
+            for (size_t hp = 0; hp < K * m; hp++)
+                cv->coef_speed[hp * np + i] = C[hp];
+        }
+    }
+    st = PH_OK;
+done:
+    free(d);
+    free(C);
+    if (st != PH_OK) {
+        coefficients_free(&r);
+        return st;
+    }
+    *out = r;
+    return PH_OK;
+}
+
+ph_status coefficients_compute(const struct ph_modal *md,
+                               const struct ph_road *road,
+                               const struct ph_query *q, struct ph_result *out,
+                               struct ph_problem *pb)
+{
+    size_t n = md->n, m = md->m;
+    struct ph_grouping g = {0};
+    struct ph_result r = {0};
+    double complex *c = NULL, *S = NULL;
+    double *C = NULL;
+    ph_status st = PH_OK;
+
+    memset(out, 0, sizeof(*out));
+    if (q->want_b_over_v && road->count != 1)
+        return error_fail(pb, PH_E_INVALID, "/curves/b_over_v",
+                          "curves against b/v are defined for a single "
+                          "irregularity; for several only the speed curves "
+                          "exist");
+    if (md->damped != NULL) {
+        if (compute_damped(md, road, q, out) != PH_OK)
+            return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+        return PH_OK;
+    }
+    if (coefficients_group(md, q->tolerance, &g) != PH_OK)
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+
+    r.m = m;
+    r.speed = q->speed;
+    r.nharm = g.count;
+    c = malloc(n * m * sizeof(*c));
+    S = malloc(n * sizeof(*S));
+    C = malloc(g.count * m * sizeof(double));
+    if (result_alloc(&r, road->count == 1) != PH_OK || !c || !S || !C) {
+        st = PH_E_NOMEM;
+        goto done;
+    }
+
+    coefficients_modal(md, road, q->speed, 0.0, c, &r.reference_time);
+    fill_harmonics(md, road, &g, q, c, S, C, &r);
+    for (size_t p = 0; p < m; p++) {
+        double sum = 0.0, sq = 0.0;
+
+        for (size_t h = 0; h < g.count; h++) {
+            double ch = r.harmonics[h].coefficients[p];
+
+            sum += ch;
+            sq += ch * ch;
+        }
+        r.peak_bound[p] = sum;
+        r.rms[p] = sqrt(sq / 2.0);
+    }
+    add_warnings(md, &r);
+
+    if (q->want_b_over_v) {
+        r.has_b_over_v = true;
+        st = curves_b_over_v(md, road, &g, q, c, S, C, &r.curves);
+        if (st != PH_OK)
+            goto done;
+    }
+    if (q->want_speed) {
+        r.has_speed = true;
+        st = curves_speed(md, road, &g, q, c, S, C, &r.curves);
+    }
+
+done:
+    free(c);
+    free(S);
+    free(C);
+    coefficients_grouping_free(&g);
+    if (st != PH_OK) {
+        coefficients_free(&r);
+        return error_fail(pb, st, NULL, "out of memory");
+    }
+    *out = r;
+    return PH_OK;
+}

@@ -1,0 +1,102 @@
+/*
+ * engine: the one path from a decoded request to a result, shared by the
+ * command line and the daemon: validation of the vehicle, its modal
+ * decomposition, the cost bound, and the coefficients.
+ */
+#ifndef POTHOLED_ENGINE_H
+#define POTHOLED_ENGINE_H
+
+#include <stdbool.h>
+
+#include "engine/coefficients.h"
+#include "engine/error.h"
+#include "engine/irregularity.h"
+#include "engine/modal.h"
+#include "engine/simulate.h"
+#include "engine/vehicle.h"
+#include "pipeline/hash.h"
+
+/* Limits on what one request may ask (README "Limits"). */
+struct ph_limits {
+    size_t max_dofs;           /* n, default 200                       */
+    size_t max_contacts;       /* m, default 64                        */
+    size_t max_points;         /* points of one curve grid, 100000     */
+    size_t max_profile_points; /* samples of one profile, 100000       */
+    size_t max_irregularities; /* items of one road, 1000              */
+    double max_curve_values;   /* numbers in all curves, 2e6           */
+    double max_work;           /* coefficients_cost, 5e6 (README)      */
+};
+
+void engine_default_limits(struct ph_limits *lim);
+
+/* A decoded compute request.  It owns its vehicle and road. */
+struct ph_request {
+    bool has_vehicle; /* else vehicle_id names a cached one */
+    struct ph_vehicle vehicle;
+    char vehicle_id[PH_VEHICLE_ID_LEN + 1];
+    struct ph_road road;
+    bool road_is_array; /* the request gave a JSON array      */
+    struct ph_query query;
+    struct ph_sim_query sim; /* a simulate request's (speed too) */
+};
+
+void engine_request_free(struct ph_request *req);
+
+/*
+ * Validates the vehicle, hashes it and decomposes it (a damped vehicle by
+ * its damping method too: md->damped).  Returns PH_OK with *md filled
+ * (caller owns it) and id written, or the failure (nothing allocated, *md
+ * zeroed).
+ */
+ph_status engine_decompose(const struct ph_vehicle *v,
+                           char id[PH_VEHICLE_ID_LEN + 1], struct ph_modal *md,
+                           struct ph_problem *pb);
+
+/* engine_decompose for a caller that has hashed the vehicle already (the
+ * daemon, which looks the id up in its cache first). */
+ph_status engine_validate_decompose(const struct ph_vehicle *v,
+                                    struct ph_modal *md, struct ph_problem *pb);
+
+/*
+ * Refuses (PH_E_LIMIT) a request whose curves or work would exceed the
+ * limits, for a vehicle of n DOFs and m contacts; checked before any work.
+ * When the request carries its vehicle and that vehicle is damped, the
+ * work counts 2n decaying modes and the exact decomposition
+ * (damping_decompose_cost).
+ */
+ph_status engine_check_cost(size_t n, size_t m, const struct ph_request *req,
+                            const struct ph_limits *lim, struct ph_problem *pb);
+
+/*
+ * Refuses (PH_E_LIMIT) a vehicle whose decomposition alone would exceed
+ * --max-work (a damped vehicle by the exact method: (2n)^3); for POST
+ * /vehicles, which has no other cost.
+ */
+ph_status engine_check_vehicle(const struct ph_vehicle *v,
+                               const struct ph_limits *lim,
+                               struct ph_problem *pb);
+
+/* engine_check_cost, then coefficients_compute on md. */
+ph_status engine_compute(const struct ph_modal *md,
+                         const struct ph_request *req,
+                         const struct ph_limits *lim, struct ph_result *out,
+                         struct ph_problem *pb);
+
+/*
+ * Refuses (PH_E_LIMIT) a time history of more than PH_MAX_SAMPLES numbers
+ * (samples x contacts) or more work than --max-work (simulate_cost, and
+ * the decomposition of a damped vehicle the request carries), for a vehicle
+ * of n DOFs and m contacts; before any work.
+ */
+ph_status engine_check_simulate(size_t n, size_t m,
+                                const struct ph_request *req,
+                                const struct ph_limits *lim,
+                                struct ph_problem *pb);
+
+/* engine_check_simulate for md's decaying modes, then simulate_run. */
+ph_status engine_simulate(const struct ph_modal *md,
+                          const struct ph_request *req,
+                          const struct ph_limits *lim,
+                          struct ph_sim_result *out, struct ph_problem *pb);
+
+#endif

@@ -1,0 +1,524 @@
+/*
+ * vehicle: builds M, Kbar, S_v, K_int and l from the built-in models
+ * (MATH.md section 1) and checks any vehicle for physical sense.  Inputs that
+ * are not physical are refused, never repaired.
+ */
+#include "engine/vehicle.h"
+
+#include <lapacke.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define SYMMETRY_TOL 1e-9
+
+ph_status vehicle_alloc(struct ph_vehicle *v, size_t n, size_t m,
+                        bool with_gravity)
+{
+    size_t nd, bytes;
+    double *d;
+
+    memset(v, 0, sizeof(*v));
+    /* One allocation (M, Kbar, Sv, Kint, l, then gravity's bytes): a cached
+     * request builds its vehicle only to hash it, and six small callocs
+     * were a tenth of that. */
+    if (n > (1u << 20) || m > (1u << 20)) /* then nd cannot overflow */
+        return PH_E_NOMEM;
+    nd = 2 * n * n + m * n + m * m + m;
+    if (nd > (SIZE_MAX - n) / sizeof(double))
+        return PH_E_NOMEM;
+    bytes = nd * sizeof(double) + (with_gravity ? n : 0);
+    if ((d = calloc(1, bytes > 0 ? bytes : 1)) == NULL)
+        return PH_E_NOMEM;
+    v->n = n;
+    v->m = m;
+    v->M = d;
+    v->Kbar = v->M + n * n;
+    v->Sv = v->Kbar + n * n;
+    v->Kint = v->Sv + m * n;
+    v->l = v->Kint + m * m;
+    if (with_gravity)
+        v->gravity = (unsigned char *)(v->l + m);
+    return PH_OK;
+}
+
+void vehicle_free(struct ph_vehicle *v)
+{
+    free(v->M); /* the block of vehicle_alloc */
+    free(v->Cbar);
+    free(v->Cint);
+    memset(v, 0, sizeof(*v));
+}
+
+ph_status vehicle_alloc_damping(struct ph_vehicle *v)
+{
+    double *cb = calloc(v->n * v->n, sizeof(double));
+    double *ci = calloc(v->m * v->m, sizeof(double));
+
+    if (cb == NULL || ci == NULL) {
+        free(cb);
+        free(ci);
+        return PH_E_NOMEM;
+    }
+    free(v->Cbar);
+    free(v->Cint);
+    v->Cbar = cb;
+    v->Cint = ci;
+    return PH_OK;
+}
+
+bool vehicle_is_damped(const struct ph_vehicle *v)
+{
+    return v->Cbar != NULL && v->Cint != NULL;
+}
+
+static bool all_zero(const double *a, size_t count)
+{
+    for (size_t i = 0; i < count; i++)
+        if (a[i] != 0.0)
+            return false;
+    return true;
+}
+
+void vehicle_drop_zero_damping(struct ph_vehicle *v)
+{
+    if ((v->Cbar == NULL || all_zero(v->Cbar, v->n * v->n)) &&
+        (v->Cint == NULL || all_zero(v->Cint, v->m * v->m))) {
+        free(v->Cbar);
+        free(v->Cint);
+        v->Cbar = NULL;
+        v->Cint = NULL;
+    }
+}
+
+/* Records a problem unless 0 < x <= PH_MAX_PARAMETER; true when it is. */
+static bool positive(struct ph_problem *pb, const char *ptr, double x)
+{
+    if (x > 0 && x <= PH_MAX_PARAMETER)
+        return true;
+    error_fail(pb, PH_E_INVALID, ptr, "must be a number > 0 and <= %g",
+               PH_MAX_PARAMETER);
+    return false;
+}
+
+/* Records a problem unless 0 <= x <= PH_MAX_PARAMETER; true when it is. */
+static bool non_negative(struct ph_problem *pb, const char *ptr, double x)
+{
+    if (x >= 0 && x <= PH_MAX_PARAMETER)
+        return true;
+    error_fail(pb, PH_E_INVALID, ptr, "must be a number >= 0 and <= %g",
+               PH_MAX_PARAMETER);
+    return false;
+}
+
+ph_status vehicle_quarter_car(double sprung_mass, double unsprung_mass,
+                              double suspension_stiffness,
+                              double tire_stiffness, struct ph_vehicle *out,
+                              struct ph_problem *pb)
+{
+    return vehicle_quarter_car_damped(sprung_mass, unsprung_mass,
+                                      suspension_stiffness, tire_stiffness, 0.0,
+                                      0.0, out, pb);
+}
+
+ph_status
+vehicle_quarter_car_damped(double sprung_mass, double unsprung_mass,
+                           double suspension_stiffness, double tire_stiffness,
+                           double suspension_damping, double tire_damping,
+                           struct ph_vehicle *out, struct ph_problem *pb)
+{
+    bool ok = true;
+    struct ph_vehicle v;
+
+    memset(out, 0, sizeof(*out));
+    ok &= positive(pb, "/vehicle/sprung_mass", sprung_mass);
+    ok &= positive(pb, "/vehicle/unsprung_mass", unsprung_mass);
+    ok &= positive(pb, "/vehicle/suspension_stiffness", suspension_stiffness);
+    ok &= positive(pb, "/vehicle/tire_stiffness", tire_stiffness);
+    ok &= non_negative(pb, "/vehicle/suspension_damping", suspension_damping);
+    ok &= non_negative(pb, "/vehicle/tire_damping", tire_damping);
+    if (!ok)
+        return pb->code;
+    if (vehicle_alloc(&v, 2, 1, true) != PH_OK)
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    if ((suspension_damping != 0.0 || tire_damping != 0.0) &&
+        vehicle_alloc_damping(&v) != PH_OK) {
+        vehicle_free(&v);
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    }
+    if (v.Cbar != NULL) {
+        v.Cbar[0] = suspension_damping;
+        v.Cbar[1] = -suspension_damping;
+        v.Cbar[2] = -suspension_damping;
+        v.Cbar[3] = suspension_damping;
+        v.Cint[0] = tire_damping;
+    }
+    /* DOFs [sprung, unsprung]. */
+    v.M[0] = sprung_mass;
+    v.M[3] = unsprung_mass;
+    v.Kbar[0] = suspension_stiffness;
+    v.Kbar[1] = -suspension_stiffness;
+    v.Kbar[2] = -suspension_stiffness;
+    v.Kbar[3] = suspension_stiffness;
+    v.Sv[1] = 1.0;
+    v.Kint[0] = tire_stiffness;
+    v.l[0] = 0.0;
+    v.gravity[0] = 1;
+    v.gravity[1] = 1;
+    *out = v;
+    return PH_OK;
+}
+
+ph_status vehicle_rigid_body(double mass, double pitch_inertia,
+                             const struct ph_axle *axles, size_t naxles,
+                             const struct ph_vehicle_limits *lim,
+                             struct ph_vehicle *out, struct ph_problem *pb)
+{
+    return vehicle_rigid_body_damped(mass, pitch_inertia, axles, NULL, naxles,
+                                     lim, out, pb);
+}
+
+ph_status vehicle_rigid_body_damped(double mass, double pitch_inertia,
+                                    const struct ph_axle *axles,
+                                    const struct ph_axle_damping *damping,
+                                    size_t naxles,
+                                    const struct ph_vehicle_limits *lim,
+                                    struct ph_vehicle *out,
+                                    struct ph_problem *pb)
+{
+    bool ok = true;
+    char ptr[PH_PROBLEM_POINTER_LEN];
+    struct ph_vehicle v;
+    size_t n, k = naxles;
+    double xmax = -INFINITY;
+    bool damped = false;
+
+    memset(out, 0, sizeof(*out));
+    ok &= positive(pb, "/vehicle/mass", mass);
+    ok &= positive(pb, "/vehicle/pitch_inertia", pitch_inertia);
+    if (k == 0)
+        return error_fail(pb, PH_E_INVALID, "/vehicle/axles",
+                          "must have at least one axle");
+    if (k > lim->max_contacts || k + 2 > lim->max_dofs)
+        return error_fail(pb, PH_E_LIMIT, "/vehicle/axles",
+                          "%zu axles exceed the limit of %zu contacts and "
+                          "%zu degrees of freedom",
+                          k, lim->max_contacts, lim->max_dofs);
+    for (size_t i = 0; i < k; i++) {
+        snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/position", i);
+        if (!(fabs(axles[i].position) <= PH_MAX_LENGTH)) {
+            error_fail(pb, PH_E_INVALID, ptr,
+                       "must be a number of magnitude <= %g m", PH_MAX_LENGTH);
+            ok = false;
+        }
+        snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/unsprung_mass", i);
+        ok &= positive(pb, ptr, axles[i].unsprung_mass);
+        snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/suspension_stiffness",
+                 i);
+        ok &= positive(pb, ptr, axles[i].suspension_stiffness);
+        snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/tire_stiffness", i);
+        ok &= positive(pb, ptr, axles[i].tire_stiffness);
+        if (damping != NULL) {
+            snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/suspension_damping",
+                     i);
+            ok &= non_negative(pb, ptr, damping[i].suspension);
+            snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/tire_damping", i);
+            ok &= non_negative(pb, ptr, damping[i].tire);
+            damped |= damping[i].suspension != 0.0 || damping[i].tire != 0.0;
+        }
+        if (fabs(axles[i].position) <= PH_MAX_LENGTH &&
+            axles[i].position > xmax)
+            xmax = axles[i].position;
+    }
+    if (!ok)
+        return pb->code;
+
+    n = k + 2;
+    if (vehicle_alloc(&v, n, k, true) != PH_OK)
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    if (damped && vehicle_alloc_damping(&v) != PH_OK) {
+        vehicle_free(&v);
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    }
+    /* DOFs [heave, pitch, axle_1 .. axle_k]. */
+    v.M[0] = mass;
+    v.M[n + 1] = pitch_inertia;
+    v.gravity[0] = 1;
+    for (size_t i = 0; i < k; i++) {
+        size_t a = i + 2;
+        double u[3] = {1.0, axles[i].position, -1.0};
+        size_t idx[3] = {0, 1, a};
+        double ks = axles[i].suspension_stiffness;
+        double cs = damped ? damping[i].suspension : 0.0;
+
+        v.M[a * n + a] = axles[i].unsprung_mass;
+        v.gravity[a] = 1;
+        /* Kbar += k_s u u^T, u = e_heave + x_i e_pitch - e_axle_i; the
+         * damper acts along the same u, so Cbar += c_s u u^T. */
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++) {
+                v.Kbar[idx[r] * n + idx[c]] += ks * u[r] * u[c];
+                if (damped)
+                    v.Cbar[idx[r] * n + idx[c]] += cs * u[r] * u[c];
+            }
+        v.Sv[i * n + a] = 1.0;
+        v.Kint[i * k + i] = axles[i].tire_stiffness;
+        if (damped)
+            v.Cint[i * k + i] = damping[i].tire;
+        v.l[i] = xmax - axles[i].position;
+    }
+    *out = v;
+    return PH_OK;
+}
+
+static double max_abs(const double *a, size_t count)
+{
+    double mx = 0.0;
+
+    for (size_t i = 0; i < count; i++)
+        if (fabs(a[i]) > mx)
+            mx = fabs(a[i]);
+    return mx;
+}
+
+/* Symmetric to SYMMETRY_TOL of the largest entry? Records the first pair. */
+static bool symmetric(struct ph_problem *pb, const char *ptr, const double *a,
+                      size_t n)
+{
+    double tol = SYMMETRY_TOL * max_abs(a, n * n);
+
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = i + 1; j < n; j++)
+            if (fabs(a[i * n + j] - a[j * n + i]) > tol) {
+                error_fail(pb, PH_E_NOT_SYMMETRIC, ptr,
+                           "entries (%zu,%zu) = %.17g and (%zu,%zu) = %.17g "
+                           "differ by more than 1e-9 of the largest entry",
+                           i, j, a[i * n + j], j, i, a[j * n + i]);
+                return false;
+            }
+    return true;
+}
+
+/* Cholesky of a copy: true when a (n x n, symmetric) is positive definite. */
+static bool cholesky_ok(const double *a, size_t n, bool *nomem)
+{
+    double *w = malloc(n * n * sizeof(double));
+    lapack_int info;
+
+    if (w == NULL) {
+        *nomem = true;
+        return false;
+    }
+    memcpy(w, a, n * n * sizeof(double));
+    info =
+        LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', (lapack_int)n, w, (lapack_int)n);
+    free(w);
+    return info == 0;
+}
+
+/*
+ * Every entry finite.  The range of a matrices model's entries is the
+ * codec's to check (it can name the entry); a built-in model's products,
+ * such as k_s x^2 of a far axle, may exceed PH_MAX_PARAMETER legitimately.
+ */
+static bool all_finite(const double *a, size_t count)
+{
+    for (size_t i = 0; i < count; i++)
+        if (!isfinite(a[i]))
+            return false;
+    return true;
+}
+
+/*
+ * Positive semidefinite to rounding: the smallest eigenvalue (LAPACK dsyev
+ * of a copy) at least -PSD_TOL of the largest magnitude.  PH_OK, PH_E_INVALID
+ * (recorded at ptr), PH_E_NOMEM or PH_E_NO_CONVERGENCE.
+ */
+#define PSD_TOL 1e-9
+static ph_status semidefinite(const double *a, size_t n, const char *ptr,
+                              const char *what, struct ph_problem *pb)
+{
+    double *w = malloc(n * n * sizeof(double)),
+           *ev = malloc(n * sizeof(double));
+    lapack_int info;
+    double lo, hi;
+
+    if (w == NULL || ev == NULL) {
+        free(w);
+        free(ev);
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    }
+    memcpy(w, a, n * n * sizeof(double));
+    info = LAPACKE_dsyev(LAPACK_ROW_MAJOR, 'N', 'U', (lapack_int)n, w,
+                         (lapack_int)n, ev);
+    lo = ev[0];
+    hi = fmax(fabs(ev[0]), fabs(ev[n - 1]));
+    free(w);
+    free(ev);
+    if (info != 0)
+        return error_fail(pb, info > 0 ? PH_E_NO_CONVERGENCE : PH_E_INTERNAL,
+                          NULL, "dsyev failed (info %d)", (int)info);
+    if (lo < -PSD_TOL * hi)
+        return error_fail(pb, PH_E_INVALID, ptr,
+                          "%s must be positive semidefinite (dampers "
+                          "dissipate): it has the eigenvalue %.6g",
+                          what, lo);
+    return PH_OK;
+}
+
+static ph_status validate_damping(const struct ph_vehicle *v,
+                                  struct ph_problem *pb)
+{
+    size_t n = v->n, m = v->m;
+    double *C;
+    ph_status st;
+
+    if (!all_finite(v->Cbar, n * n))
+        return error_fail(pb, PH_E_INVALID, "/vehicle/free_damping",
+                          "every entry must be finite");
+    if (!all_finite(v->Cint, m * m))
+        return error_fail(pb, PH_E_INVALID, "/vehicle/contact_damping",
+                          "every entry must be finite");
+    if (!symmetric(pb, "/vehicle/free_damping", v->Cbar, n) ||
+        !symmetric(pb, "/vehicle/contact_damping", v->Cint, m))
+        return pb->code;
+    st = semidefinite(v->Cint, m, "/vehicle/contact_damping",
+                      "the contact damping", pb);
+    if (st != PH_OK)
+        return st;
+    C = malloc(n * n * sizeof(double));
+    if (C == NULL)
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    vehicle_damping(v, C);
+    if (!all_finite(C, n * n))
+        st = error_fail(pb, PH_E_LIMIT, "/vehicle",
+                        "the damping matrix C = Cbar + Sv^T Cint Sv overflows "
+                        "double precision");
+    else
+        st = semidefinite(C, n, "/vehicle/free_damping",
+                          "the damping C = Cbar + Sv^T Cint Sv", pb);
+    free(C);
+    return st;
+}
+
+ph_status vehicle_validate(const struct ph_vehicle *v, struct ph_problem *pb)
+{
+    size_t n = v->n, m = v->m;
+    bool nomem = false;
+
+    if (!all_finite(v->M, n * n))
+        return error_fail(pb, PH_E_INVALID, "/vehicle/mass",
+                          "every entry must be finite");
+    if (!all_finite(v->Kbar, n * n))
+        return error_fail(pb, PH_E_INVALID, "/vehicle/free_stiffness",
+                          "every entry must be finite");
+    if (!all_finite(v->Sv, m * n))
+        return error_fail(pb, PH_E_INVALID, "/vehicle/sensor",
+                          "every entry must be finite");
+    if (!all_finite(v->Kint, m * m))
+        return error_fail(pb, PH_E_INVALID, "/vehicle/contact_stiffness",
+                          "every entry must be finite");
+    for (size_t s = 0; s < m; s++) {
+        char ptr[PH_PROBLEM_POINTER_LEN];
+
+        snprintf(ptr, sizeof(ptr), "/vehicle/contact_positions/%zu", s);
+        if (!(v->l[s] >= 0 && v->l[s] <= PH_MAX_LENGTH))
+            return error_fail(pb, PH_E_INVALID, ptr,
+                              "must be a distance >= 0 behind the leading "
+                              "contact, at most %g m",
+                              PH_MAX_LENGTH);
+    }
+    {
+        double lmin = v->l[0];
+
+        for (size_t s = 1; s < m; s++)
+            if (v->l[s] < lmin)
+                lmin = v->l[s];
+        if (lmin != 0.0)
+            return error_fail(pb, PH_E_INVALID, "/vehicle/contact_positions",
+                              "positions are measured behind the leading "
+                              "contact: the smallest must be 0");
+    }
+    if (!symmetric(pb, "/vehicle/mass", v->M, n) ||
+        !symmetric(pb, "/vehicle/free_stiffness", v->Kbar, n) ||
+        !symmetric(pb, "/vehicle/contact_stiffness", v->Kint, m))
+        return pb->code;
+    if (!cholesky_ok(v->M, n, &nomem))
+        return nomem ? error_fail(pb, PH_E_NOMEM, NULL, "out of memory")
+                     : error_fail(pb, PH_E_MASS_NOT_SPD, "/vehicle/mass",
+                                  "the mass matrix must be positive definite");
+    if (!cholesky_ok(v->Kint, m, &nomem))
+        return nomem
+                   ? error_fail(pb, PH_E_NOMEM, NULL, "out of memory")
+                   : error_fail(pb, PH_E_INVALID, "/vehicle/contact_stiffness",
+                                "the contact stiffness must be positive "
+                                "definite: every contact needs a tyre");
+    if (vehicle_is_damped(v))
+        return validate_damping(v, pb);
+    return PH_OK;
+}
+
+void vehicle_supported_stiffness(const struct ph_vehicle *v, double *K)
+{
+    size_t n = v->n, m = v->m;
+
+    memcpy(K, v->Kbar, n * n * sizeof(double));
+    /* K += Sv^T Kint Sv, skipping the zeros of a sparse sensor. */
+    for (size_t p = 0; p < m; p++)
+        for (size_t q = 0; q < m; q++) {
+            double kpq = v->Kint[p * m + q];
+
+            if (kpq == 0.0)
+                continue;
+            for (size_t i = 0; i < n; i++) {
+                double spi = v->Sv[p * n + i] * kpq;
+
+                if (spi == 0.0)
+                    continue;
+                for (size_t j = 0; j < n; j++)
+                    K[i * n + j] += spi * v->Sv[q * n + j];
+            }
+        }
+}
+
+/* Kbar + Sv^T Kint Sv or Cbar + Sv^T Cint Sv into out. */
+static void assemble(const struct ph_vehicle *v, const double *bar,
+                     const double *cint, double *out)
+{
+    size_t n = v->n, m = v->m;
+
+    memcpy(out, bar, n * n * sizeof(double));
+    /* out += Sv^T X Sv, skipping the zeros of a sparse sensor. */
+    for (size_t p = 0; p < m; p++)
+        for (size_t q = 0; q < m; q++) {
+            double xpq = cint[p * m + q];
+
+            if (xpq == 0.0)
+                continue;
+            for (size_t i = 0; i < n; i++) {
+                double spi = v->Sv[p * n + i] * xpq;
+
+                if (spi == 0.0)
+                    continue;
+                for (size_t j = 0; j < n; j++)
+                    out[i * n + j] += spi * v->Sv[q * n + j];
+            }
+        }
+}
+
+void vehicle_damping(const struct ph_vehicle *v, double *C)
+{
+    assemble(v, v->Cbar, v->Cint, C);
+}
+
+double vehicle_max_position(const struct ph_vehicle *v)
+{
+    double mx = 0.0;
+
+    for (size_t s = 0; s < v->m; s++)
+        if (v->l[s] > mx)
+            mx = v->l[s];
+    return mx;
+}

@@ -1,0 +1,1821 @@
+/*
+ * codec: the request and response documents of potholed (README, openapi.yaml)
+ * mapped to and from the engine's structs.
+ *
+ * Decoding walks the tree of src/json/read.c once (jansson does not read),
+ * refusing anything the contract does not name; each problem goes into the
+ * struct ph_problem with the JSON Pointer (RFC 6901) of the member at
+ * fault, and decoding goes on where it can so a client sees several
+ * mistakes at once.  Encoding checks every jansson call:
+ * a value jansson refuses (a non-finite number) fails the whole document
+ * rather than silently vanishing from it.  The compute and vehicle
+ * documents, the large ones, are written directly (no jansson tree) with
+ * dtoa_format for the numbers, under the same rules.
+ */
+#include "json/codec.h"
+
+#include <jansson.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "engine/damping.h"
+#include "json/dtoa.h"
+#include "json/read.h"
+
+#define PTR_LEN PH_PROBLEM_POINTER_LEN
+
+struct dec {
+    const struct ph_limits *lim;
+    struct ph_problem *pb;
+};
+
+static bool failed(const struct dec *d)
+{
+    return d->pb->code != PH_OK;
+}
+
+/* Bytes in the UTF-8 sequence that starts with lead (1 for ASCII). */
+static size_t utf8_len(unsigned char lead)
+{
+    return lead < 0x80 ? 1 : lead >= 0xF0 ? 4 : lead >= 0xE0 ? 3 : 2;
+}
+
+/*
+ * base + "/" + key, with key escaped per RFC 6901 and cut to fit, never
+ * inside a UTF-8 sequence (the key came validated from jansson).
+ */
+/* base + "/" into out, cut to fit; returns the length (no snprintf: the
+ * decoder builds a pointer for many members it checks, mostly in vain). */
+static size_t ptr_base(char *out, const char *base)
+{
+    size_t o = strnlen(base, PTR_LEN - 2);
+
+    memmove(out, base, o);
+    out[o++] = '/';
+    out[o] = '\0';
+    return o;
+}
+
+static void ptr_key(char *out, const char *base, const char *key)
+{
+    size_t o = ptr_base(out, base);
+
+    for (const char *k = key; *k;) {
+        size_t len = utf8_len((unsigned char)*k);
+
+        if (*k == '~' || *k == '/') {
+            if (o + 2 >= PTR_LEN)
+                break;
+            out[o++] = '~';
+            out[o++] = *k == '~' ? '0' : '1';
+            k++;
+            continue;
+        }
+        if (o + len >= PTR_LEN)
+            break;
+        for (size_t i = 0; i < len && *k; i++)
+            out[o++] = *k++;
+    }
+    out[o] = '\0';
+}
+
+static void ptr_index(char *out, const char *base, size_t i)
+{
+    char d[24];
+    size_t o = ptr_base(out, base), n = 0;
+
+    do {
+        d[n++] = (char)('0' + i % 10);
+        i /= 10;
+    } while (i != 0);
+    while (n > 0 && o + 1 < PTR_LEN)
+        out[o++] = d[--n];
+    out[o] = '\0';
+}
+
+static void fail(struct dec *d, ph_status code, const char *ptr,
+                 const char *msg)
+{
+    error_fail(d->pb, code, ptr, "%s", msg);
+}
+
+/* Every member of obj must be one of allowed (NULL-terminated). */
+static void only_members(struct dec *d, const struct jv *obj, const char *base,
+                         const char *const *allowed)
+{
+    char ptr[PTR_LEN];
+
+    for (size_t i = 0; i < jv_size(obj); i++) {
+        const char *key = obj->u.members[i].key;
+        bool known = false;
+
+        for (const char *const *a = allowed; *a && !known; a++)
+            known = key[0] == (*a)[0] && strcmp(key, *a) == 0;
+        if (!known) {
+            ptr_key(ptr, base, key);
+            fail(d, PH_E_INVALID, ptr,
+                 "unknown member (misspelt? see the request reference)");
+        }
+    }
+}
+
+static const struct jv *member(struct dec *d, const struct jv *obj,
+                               const char *base, const char *key, bool required)
+{
+    const struct jv *v = jv_get(obj, key);
+    char ptr[PTR_LEN];
+
+    if (v == NULL && required) {
+        ptr_key(ptr, base, key);
+        fail(d, PH_E_INVALID, ptr, "is required");
+    }
+    return v;
+}
+
+/* A finite number (integer or real) into *out. */
+static bool number_of(struct dec *d, const struct jv *v, const char *ptr,
+                      double *out)
+{
+    double x;
+
+    if (!jv_is_number(v)) {
+        fail(d, PH_E_INVALID, ptr, "must be a number");
+        return false;
+    }
+    x = jv_number(v);
+    if (!isfinite(x)) {
+        fail(d, PH_E_INVALID, ptr, "must be finite");
+        return false;
+    }
+    *out = x;
+    return true;
+}
+
+static bool number_member(struct dec *d, const struct jv *obj, const char *base,
+                          const char *key, bool required, double *out)
+{
+    const struct jv *v = member(d, obj, base, key, required);
+    char ptr[PTR_LEN];
+
+    if (v == NULL)
+        return false;
+    if (jv_is_number(v) && isfinite(jv_number(v))) {
+        *out = jv_number(v); /* no pointer needed: nothing to say */
+        return true;
+    }
+    ptr_key(ptr, base, key);
+    return number_of(d, v, ptr, out);
+}
+
+/* A JSON array of numbers of length want (0: any, >= 1) into new *out. */
+static bool vector_of(struct dec *d, const struct jv *a, const char *ptr,
+                      size_t want, size_t max, double **out, size_t *len)
+{
+    char p[PTR_LEN];
+    size_t n;
+    double *x;
+    bool ok = true;
+
+    if (!jv_is_array(a)) {
+        fail(d, PH_E_INVALID, ptr, "must be an array of numbers");
+        return false;
+    }
+    n = jv_size(a);
+    if (want != 0 && n != want) {
+        error_fail(d->pb, PH_E_DIMENSION, ptr, "must have %zu entries, has %zu",
+                   want, n);
+        return false;
+    }
+    if (n == 0) {
+        fail(d, PH_E_INVALID, ptr, "must not be empty");
+        return false;
+    }
+    if (n > max) {
+        error_fail(d->pb, PH_E_LIMIT, ptr, "has %zu entries; the limit is %zu",
+                   n, max);
+        return false;
+    }
+    x = malloc(n * sizeof(double));
+    if (x == NULL) {
+        fail(d, PH_E_NOMEM, NULL, "out of memory");
+        return false;
+    }
+    for (size_t i = 0; i < n; i++) {
+        const struct jv *v = jv_at(a, i);
+
+        /* The pointer is built only for an entry at fault: a 50-DOF
+         * matrix has thousands of good ones. */
+        if (jv_is_number(v) && isfinite(jv_number(v))) {
+            x[i] = jv_number(v);
+            continue;
+        }
+        ptr_index(p, ptr, i);
+        ok &= number_of(d, v, p, &x[i]);
+    }
+    if (!ok) {
+        free(x);
+        return false;
+    }
+    *out = x;
+    if (len != NULL)
+        *len = n;
+    return true;
+}
+
+/*
+ * A matrix given as an array of rows.  rows and cols: the required size, or 0
+ * to take it from the document (then it must be at most max_rows/max_cols).
+ * Writes a new row-major *out and the sizes.
+ */
+static bool matrix_of(struct dec *d, const struct jv *a, const char *ptr,
+                      size_t rows, size_t cols, size_t max_rows,
+                      size_t max_cols, double **out, size_t *rows_out,
+                      size_t *cols_out)
+{
+    char p[PTR_LEN];
+    size_t r, c = cols;
+    double *x;
+
+    if (!jv_is_array(a)) {
+        fail(d, PH_E_INVALID, ptr, "must be an array of rows");
+        return false;
+    }
+    r = jv_size(a);
+    if (rows != 0 && r != rows) {
+        error_fail(d->pb, PH_E_DIMENSION, ptr, "must have %zu rows, has %zu",
+                   rows, r);
+        return false;
+    }
+    if (r == 0) {
+        fail(d, PH_E_INVALID, ptr, "must not be empty");
+        return false;
+    }
+    if (r > max_rows) {
+        error_fail(d->pb, PH_E_LIMIT, ptr, "has %zu rows; the limit is %zu", r,
+                   max_rows);
+        return false;
+    }
+    if (c == 0) {
+        const struct jv *row0 = jv_at(a, 0);
+
+        c = jv_is_array(row0) ? jv_size(row0) : 0;
+        if (c > max_cols) {
+            error_fail(d->pb, PH_E_LIMIT, ptr,
+                       "has %zu columns; the limit is %zu", c, max_cols);
+            return false;
+        }
+        if (c == 0)
+            c = 1; /* let the row check below report the first row */
+    }
+    x = malloc(r * c * sizeof(double));
+    if (x == NULL) {
+        fail(d, PH_E_NOMEM, NULL, "out of memory");
+        return false;
+    }
+    for (size_t i = 0; i < r; i++) {
+        double *row = NULL;
+
+        ptr_index(p, ptr, i);
+        if (!vector_of(d, jv_at(a, i), p, c, c, &row, NULL)) {
+            free(x);
+            return false;
+        }
+        memcpy(x + i * c, row, c * sizeof(double));
+        free(row);
+    }
+    *out = x;
+    *rows_out = r;
+    *cols_out = c;
+    return true;
+}
+
+static const char *const QUARTER_CAR[] = {"model",
+                                          "sprung_mass",
+                                          "unsprung_mass",
+                                          "suspension_stiffness",
+                                          "tire_stiffness",
+                                          "suspension_damping",
+                                          "tire_damping",
+                                          "damping_method",
+                                          NULL};
+static const char *const RIGID_BODY[] = {
+    "model", "mass", "pitch_inertia", "axles", "damping_method", NULL};
+static const char *const AXLE[] = {"position",
+                                   "unsprung_mass",
+                                   "suspension_stiffness",
+                                   "tire_stiffness",
+                                   "suspension_damping",
+                                   "tire_damping",
+                                   NULL};
+static const char *const MATRICES[] = {"model",
+                                       "mass",
+                                       "free_stiffness",
+                                       "sensor",
+                                       "contact_stiffness",
+                                       "contact_positions",
+                                       "gravity_dofs",
+                                       "free_damping",
+                                       "contact_damping",
+                                       "damping_method",
+                                       NULL};
+
+/* An optional number member into *out (left as it is when absent). */
+static void optional_number(struct dec *d, const struct jv *obj,
+                            const char *base, const char *key, double *out)
+{
+    if (jv_get(obj, key) != NULL)
+        number_member(d, obj, base, key, false, out);
+}
+
+/* "damping_method": "exact" (the default) or "modal". */
+static enum ph_damping_method damping_method(struct dec *d, const struct jv *o)
+{
+    const struct jv *j = jv_get(o, "damping_method");
+    const char *s = jv_is_string(j) ? jv_string(j) : NULL;
+
+    if (j == NULL || (s != NULL && strcmp(s, "exact") == 0))
+        return PH_DAMPING_EXACT;
+    if (s != NULL && strcmp(s, "modal") == 0)
+        return PH_DAMPING_MODAL;
+    fail(d, PH_E_INVALID, "/vehicle/damping_method",
+         "must be \"exact\" or \"modal\"");
+    return PH_DAMPING_EXACT;
+}
+
+/* A built vehicle takes its method, and zero damping makes it undamped. */
+static ph_status finish_damping(ph_status st, enum ph_damping_method method,
+                                struct ph_vehicle *v)
+{
+    if (st == PH_OK) {
+        vehicle_drop_zero_damping(v);
+        v->method = method;
+    }
+    return st;
+}
+
+static ph_status decode_quarter_car(struct dec *d, const struct jv *o,
+                                    struct ph_vehicle *out)
+{
+    const char *b = "/vehicle";
+    double ms = 0, mu = 0, ks = 0, kt = 0, cs = 0, ct = 0;
+    enum ph_damping_method method;
+
+    only_members(d, o, b, QUARTER_CAR);
+    number_member(d, o, b, "sprung_mass", true, &ms);
+    number_member(d, o, b, "unsprung_mass", true, &mu);
+    number_member(d, o, b, "suspension_stiffness", true, &ks);
+    number_member(d, o, b, "tire_stiffness", true, &kt);
+    optional_number(d, o, b, "suspension_damping", &cs);
+    optional_number(d, o, b, "tire_damping", &ct);
+    method = damping_method(d, o);
+    if (failed(d))
+        return d->pb->code;
+    return finish_damping(
+        vehicle_quarter_car_damped(ms, mu, ks, kt, cs, ct, out, d->pb), method,
+        out);
+}
+
+static ph_status decode_rigid_body(struct dec *d, const struct jv *o,
+                                   struct ph_vehicle *out)
+{
+    const char *b = "/vehicle";
+    double mass = 0, inertia = 0;
+    const struct jv *axles;
+    struct ph_axle *ax;
+    struct ph_axle_damping *dm;
+    size_t k;
+    struct ph_vehicle_limits vl = {d->lim->max_dofs, d->lim->max_contacts};
+    ph_status st;
+    enum ph_damping_method method;
+
+    only_members(d, o, b, RIGID_BODY);
+    method = damping_method(d, o);
+    number_member(d, o, b, "mass", true, &mass);
+    number_member(d, o, b, "pitch_inertia", true, &inertia);
+    axles = member(d, o, b, "axles", true);
+    if (axles == NULL)
+        return d->pb->code;
+    if (!jv_is_array(axles)) {
+        fail(d, PH_E_INVALID, "/vehicle/axles", "must be an array of axles");
+        return d->pb->code;
+    }
+    k = jv_size(axles);
+    if (k > d->lim->max_contacts || k + 2 > d->lim->max_dofs) {
+        /* vehicle_rigid_body says why; decode nothing first. */
+        return vehicle_rigid_body(mass, inertia, NULL, k, &vl, out, d->pb);
+    }
+    ax = calloc(k ? k : 1, sizeof(*ax));
+    dm = calloc(k ? k : 1, sizeof(*dm));
+    if (ax == NULL || dm == NULL) {
+        free(ax);
+        free(dm);
+        return error_fail(d->pb, PH_E_NOMEM, NULL, "out of memory");
+    }
+    for (size_t i = 0; i < k; i++) {
+        const struct jv *a = jv_at(axles, i);
+        char ab[PTR_LEN];
+
+        ptr_index(ab, "/vehicle/axles", i);
+        if (!jv_is_object(a)) {
+            fail(d, PH_E_INVALID, ab, "must be an object");
+            continue;
+        }
+        only_members(d, a, ab, AXLE);
+        number_member(d, a, ab, "position", true, &ax[i].position);
+        number_member(d, a, ab, "unsprung_mass", true, &ax[i].unsprung_mass);
+        number_member(d, a, ab, "suspension_stiffness", true,
+                      &ax[i].suspension_stiffness);
+        number_member(d, a, ab, "tire_stiffness", true, &ax[i].tire_stiffness);
+        optional_number(d, a, ab, "suspension_damping", &dm[i].suspension);
+        optional_number(d, a, ab, "tire_damping", &dm[i].tire);
+    }
+    if (failed(d)) {
+        free(ax);
+        free(dm);
+        return d->pb->code;
+    }
+    st = vehicle_rigid_body_damped(mass, inertia, ax, dm, k, &vl, out, d->pb);
+    free(ax);
+    free(dm);
+    return finish_damping(st, method, out);
+}
+
+static ph_status decode_matrices(struct dec *d, const struct jv *o,
+                                 struct ph_vehicle *out)
+{
+    const char *b = "/vehicle";
+    const struct ph_limits *lim = d->lim;
+    const struct jv *jm, *jk, *js, *jc, *jl, *jg, *jcb, *jci;
+    double *M = NULL, *Kbar = NULL, *Sv = NULL, *Kint = NULL, *l = NULL;
+    double *Cbar = NULL, *Cint = NULL;
+    size_t n = 0, nc = 0, m = 0, c = 0, r = 0;
+    struct ph_vehicle v;
+    enum ph_damping_method method;
+
+    memset(out, 0, sizeof(*out));
+    only_members(d, o, b, MATRICES);
+    method = damping_method(d, o);
+    jcb = jv_get(o, "free_damping");
+    jci = jv_get(o, "contact_damping");
+    jm = member(d, o, b, "mass", true);
+    jk = member(d, o, b, "free_stiffness", true);
+    js = member(d, o, b, "sensor", true);
+    jc = member(d, o, b, "contact_stiffness", true);
+    jl = member(d, o, b, "contact_positions", true);
+    jg = member(d, o, b, "gravity_dofs", false);
+    if (failed(d))
+        return d->pb->code;
+
+    if (!matrix_of(d, jm, "/vehicle/mass", 0, 0, lim->max_dofs, lim->max_dofs,
+                   &M, &n, &nc))
+        goto fail;
+    if (nc != n) {
+        error_fail(d->pb, PH_E_DIMENSION, "/vehicle/mass",
+                   "must be square: %zu rows of %zu", n, nc);
+        goto fail;
+    }
+    if (!matrix_of(d, jk, "/vehicle/free_stiffness", n, n, n, n, &Kbar, &r,
+                   &c) ||
+        !matrix_of(d, js, "/vehicle/sensor", 0, n, lim->max_contacts, n, &Sv,
+                   &m, &c) ||
+        !matrix_of(d, jc, "/vehicle/contact_stiffness", m, m, m, m, &Kint, &r,
+                   &c) ||
+        !vector_of(d, jl, "/vehicle/contact_positions", m, m, &l, NULL))
+        goto fail;
+    if ((jcb != NULL && !matrix_of(d, jcb, "/vehicle/free_damping", n, n, n, n,
+                                   &Cbar, &r, &c)) ||
+        (jci != NULL && !matrix_of(d, jci, "/vehicle/contact_damping", m, m, m,
+                                   m, &Cint, &r, &c)))
+        goto fail;
+    {
+        /* The range of every entry, named to the entry. */
+        const struct {
+            const char *name;
+            const double *a;
+            size_t rows, cols;
+        } mats[] = {{"mass", M, n, n},
+                    {"free_stiffness", Kbar, n, n},
+                    {"sensor", Sv, m, n},
+                    {"contact_stiffness", Kint, m, m},
+                    {"free_damping", Cbar, n, n},
+                    {"contact_damping", Cint, m, m}};
+
+        for (size_t k = 0; k < 6; k++)
+            for (size_t i = 0;
+                 mats[k].a != NULL && i < mats[k].rows * mats[k].cols; i++)
+                if (!(fabs(mats[k].a[i]) <= PH_MAX_PARAMETER)) {
+                    char p[PTR_LEN];
+
+                    snprintf(p, sizeof(p), "/vehicle/%s/%zu/%zu", mats[k].name,
+                             i / mats[k].cols, i % mats[k].cols);
+                    error_fail(d->pb, PH_E_INVALID, p,
+                               "must be of magnitude <= %g", PH_MAX_PARAMETER);
+                    goto fail;
+                }
+    }
+    if (vehicle_alloc(&v, n, m, jg != NULL) != PH_OK) {
+        fail(d, PH_E_NOMEM, NULL, "out of memory");
+        goto fail;
+    }
+    memcpy(v.M, M, n * n * sizeof(double));
+    memcpy(v.Kbar, Kbar, n * n * sizeof(double));
+    memcpy(v.Sv, Sv, m * n * sizeof(double));
+    memcpy(v.Kint, Kint, m * m * sizeof(double));
+    memcpy(v.l, l, m * sizeof(double));
+    if (Cbar != NULL || Cint != NULL) {
+        if (vehicle_alloc_damping(&v) != PH_OK) {
+            vehicle_free(&v);
+            fail(d, PH_E_NOMEM, NULL, "out of memory");
+            goto fail;
+        }
+        if (Cbar != NULL)
+            memcpy(v.Cbar, Cbar, n * n * sizeof(double));
+        if (Cint != NULL)
+            memcpy(v.Cint, Cint, m * m * sizeof(double));
+    }
+    if (jg != NULL) {
+        if (!jv_is_array(jg)) {
+            fail(d, PH_E_INVALID, "/vehicle/gravity_dofs",
+                 "must be an array of flags, 0 or 1");
+        } else if (jv_size(jg) != n) {
+            error_fail(d->pb, PH_E_DIMENSION, "/vehicle/gravity_dofs",
+                       "must have %zu flags, 0 or 1, has %zu", n, jv_size(jg));
+        } else {
+            for (size_t i = 0; i < n; i++) {
+                const struct jv *f = jv_at(jg, i);
+                char p[PTR_LEN];
+
+                ptr_index(p, "/vehicle/gravity_dofs", i);
+                if (!jv_is_integer(f) ||
+                    (jv_integer(f) != 0 && jv_integer(f) != 1))
+                    fail(d, PH_E_INVALID, p, "must be 0 or 1");
+                else
+                    v.gravity[i] = (unsigned char)jv_integer(f);
+            }
+        }
+        if (failed(d)) {
+            vehicle_free(&v);
+            goto fail;
+        }
+    }
+    free(M);
+    free(Kbar);
+    free(Sv);
+    free(Kint);
+    free(l);
+    free(Cbar);
+    free(Cint);
+    *out = v;
+    return finish_damping(PH_OK, method, out);
+fail:
+    free(M);
+    free(Kbar);
+    free(Sv);
+    free(Kint);
+    free(l);
+    free(Cbar);
+    free(Cint);
+    return d->pb->code;
+}
+
+static ph_status decode_vehicle(struct dec *d, const struct jv *o,
+                                struct ph_vehicle *out)
+{
+    const struct jv *model;
+    const char *name;
+
+    memset(out, 0, sizeof(*out));
+    if (!jv_is_object(o)) {
+        fail(d, PH_E_INVALID, "/vehicle", "must be an object");
+        return d->pb->code;
+    }
+    model = member(d, o, "/vehicle", "model", true);
+    if (model == NULL)
+        return d->pb->code;
+    if (!jv_is_string(model)) {
+        fail(d, PH_E_INVALID, "/vehicle/model",
+             "must be \"quarter_car\", \"rigid_body\" or \"matrices\"");
+        return d->pb->code;
+    }
+    name = jv_string(model);
+    if (strcmp(name, "quarter_car") == 0)
+        return decode_quarter_car(d, o, out);
+    if (strcmp(name, "rigid_body") == 0)
+        return decode_rigid_body(d, o, out);
+    if (strcmp(name, "matrices") == 0)
+        return decode_matrices(d, o, out);
+    fail(d, PH_E_INVALID, "/vehicle/model",
+         "must be \"quarter_car\", \"rigid_body\" or \"matrices\"");
+    return d->pb->code;
+}
+
+static const char *const SHAPED[] = {"shape", "depth", "width", "offset", NULL};
+static const char *const PROFILE[] = {"shape", "x", "elevation", "offset",
+                                      NULL};
+
+static void decode_irregularity(struct dec *d, const struct jv *o,
+                                const char *base, struct ph_irregularity *irr)
+{
+    const struct jv *shape;
+    const char *s;
+    char ptr[PTR_LEN];
+
+    memset(irr, 0, sizeof(*irr));
+    if (!jv_is_object(o)) {
+        fail(d, PH_E_INVALID, base, "must be an object");
+        return;
+    }
+    shape = member(d, o, base, "shape", true);
+    if (shape == NULL)
+        return;
+    ptr_key(ptr, base, "shape");
+    s = jv_is_string(shape) ? jv_string(shape) : "";
+    if (strcmp(s, "cosine") == 0 || strcmp(s, "half_sine") == 0) {
+        irr->shape = s[0] == 'c' ? PH_SHAPE_COSINE : PH_SHAPE_HALF_SINE;
+        only_members(d, o, base, SHAPED);
+        number_member(d, o, base, "depth", true, &irr->depth);
+        number_member(d, o, base, "width", true, &irr->width);
+    } else if (strcmp(s, "profile") == 0) {
+        const struct jv *jx, *jr;
+        size_t nx = 0;
+
+        irr->shape = PH_SHAPE_PROFILE;
+        only_members(d, o, base, PROFILE);
+        jx = member(d, o, base, "x", true);
+        jr = member(d, o, base, "elevation", true);
+        if (jx == NULL || jr == NULL)
+            return;
+        ptr_key(ptr, base, "x");
+        if (!vector_of(d, jx, ptr, 0, d->lim->max_profile_points, &irr->x, &nx))
+            return;
+        ptr_key(ptr, base, "elevation");
+        if (!vector_of(d, jr, ptr, nx, nx, &irr->r, NULL))
+            return;
+        irr->npoints = nx;
+    } else {
+        fail(d, PH_E_INVALID, ptr,
+             "must be \"cosine\", \"half_sine\" or \"profile\"");
+        return;
+    }
+    if (jv_get(o, "offset") != NULL)
+        number_member(d, o, base, "offset", false, &irr->offset);
+}
+
+static void decode_road(struct dec *d, const struct jv *j,
+                        struct ph_request *req)
+{
+    struct ph_road *road = &req->road;
+    size_t count = 1;
+
+    req->road_is_array = jv_is_array(j);
+    if (req->road_is_array) {
+        count = jv_size(j);
+        if (count == 0) {
+            fail(d, PH_E_INVALID, "/irregularity",
+                 "must name at least one irregularity");
+            return;
+        }
+        if (count > d->lim->max_irregularities) {
+            error_fail(d->pb, PH_E_LIMIT, "/irregularity",
+                       "has %zu irregularities; the limit is %zu", count,
+                       d->lim->max_irregularities);
+            return;
+        }
+    }
+    road->items = calloc(count, sizeof(*road->items));
+    if (road->items == NULL) {
+        fail(d, PH_E_NOMEM, NULL, "out of memory");
+        return;
+    }
+    road->count = count;
+    for (size_t k = 0; k < count; k++) {
+        char base[PTR_LEN];
+
+        if (req->road_is_array)
+            ptr_index(base, "/irregularity", k);
+        else
+            snprintf(base, sizeof(base), "/irregularity");
+        decode_irregularity(d, req->road_is_array ? jv_at(j, k) : j, base,
+                            &road->items[k]);
+    }
+    if (!failed(d))
+        irregularity_validate(road, req->road_is_array, d->pb);
+}
+
+static const char *const GRID[] = {"min", "max", "points", NULL};
+static const char *const CURVES[] = {"b_over_v", "speed", NULL};
+
+/* A grid of values in [lo, hi]; lo > 0. */
+static bool decode_grid(struct dec *d, const struct jv *o, const char *base,
+                        double lo, double hi, struct ph_grid *g)
+{
+    const struct jv *jp;
+    char ptr[PTR_LEN];
+    bool ok = true;
+
+    if (!jv_is_object(o)) {
+        fail(d, PH_E_INVALID, base, "must be an object {min, max, points}");
+        return false;
+    }
+    only_members(d, o, base, GRID);
+    ok &= number_member(d, o, base, "min", true, &g->min);
+    ok &= number_member(d, o, base, "max", true, &g->max);
+    jp = member(d, o, base, "points", true);
+    ptr_key(ptr, base, "points");
+    if (jp != NULL && !jv_is_integer(jp)) {
+        fail(d, PH_E_INVALID, ptr, "must be an integer");
+        ok = false;
+    } else if (jp != NULL) {
+        long long p = jv_integer(jp);
+
+        if (p < 2 || (unsigned long long)p > d->lim->max_points) {
+            error_fail(d->pb, p < 2 ? PH_E_INVALID : PH_E_LIMIT, ptr,
+                       "must be from 2 to %zu", d->lim->max_points);
+            ok = false;
+        } else {
+            g->points = (size_t)p;
+        }
+    } else {
+        ok = false;
+    }
+    if (ok && !(g->min > 0 && g->min >= lo)) {
+        ptr_key(ptr, base, "min");
+        error_fail(d->pb, PH_E_INVALID, ptr, "must be > 0 and >= %g", lo);
+        ok = false;
+    }
+    if (ok && !(g->max > g->min && g->max <= hi)) {
+        ptr_key(ptr, base, "max");
+        error_fail(d->pb, PH_E_INVALID, ptr, "must be > min and <= %g", hi);
+        ok = false;
+    }
+    return ok;
+}
+
+static void decode_curves(struct dec *d, const struct jv *o, struct ph_query *q)
+{
+    const struct jv *j;
+
+    if (!jv_is_object(o)) {
+        fail(d, PH_E_INVALID, "/curves",
+             "must be an object {\"b_over_v\": Grid, \"speed\": Grid}");
+        return;
+    }
+    only_members(d, o, "/curves", CURVES);
+    if ((j = jv_get(o, "b_over_v")) != NULL)
+        q->want_b_over_v = decode_grid(d, j, "/curves/b_over_v", 0.0,
+                                       PH_MAX_B_OVER_V, &q->b_over_v);
+    if ((j = jv_get(o, "speed")) != NULL)
+        q->want_speed = decode_grid(d, j, "/curves/speed", PH_MIN_SPEED,
+                                    PH_MAX_SPEED, &q->speeds);
+}
+
+/* Parses buf into a root object, or records why not. */
+static const struct jv *parse(struct dec *d, const char *buf, size_t len)
+{
+    struct jsonread_error err;
+    const struct jv *root = jsonread_load(buf, len, &err);
+
+    if (root == NULL) {
+        /* A number out of range is well-formed JSON that the contract
+         * cannot hold (422); anything else is not JSON (400). */
+        if (err.overflow)
+            error_fail(d->pb, PH_E_INVALID, err.pointer,
+                       "%s (line %d, column %d)", err.text, err.line,
+                       err.column);
+        else
+            error_fail(d->pb, PH_E_JSON_SYNTAX, NULL, "line %d, column %d: %s",
+                       err.line, err.column, err.text);
+        return NULL;
+    }
+    if (!jv_is_object(root)) {
+        fail(d, PH_E_INVALID, "", "the document must be a JSON object");
+        jsonread_release(root);
+        return NULL;
+    }
+    return root;
+}
+
+static const char *const REQUEST[] = {
+    "vehicle", "irregularity", "speed", "frequency_tolerance", "curves", NULL};
+static const char *const REQUEST_ID[] = {
+    "vehicle", "vehicle_id", "irregularity", "speed", "frequency_tolerance",
+    "curves",  NULL};
+
+/* "vehicle" or "vehicle_id" of a request document into req. */
+static void decode_vehicle_or_id(struct dec *d, const struct jv *root,
+                                 bool allow_vehicle_id, struct ph_request *req)
+{
+    const struct jv *jv = jv_get(root, "vehicle");
+    const struct jv *jid = allow_vehicle_id ? jv_get(root, "vehicle_id") : NULL;
+
+    if (jv != NULL && jid != NULL) {
+        fail(d, PH_E_INVALID, "/vehicle_id",
+             "give either \"vehicle\" or \"vehicle_id\", not both");
+    } else if (jid != NULL) {
+        if (!jv_is_string(jid) || !hash_is_id(jv_string(jid)))
+            fail(d, PH_E_INVALID, "/vehicle_id",
+                 "must be 64 lowercase hexadecimal digits");
+        else
+            memcpy(req->vehicle_id, jv_string(jid), PH_VEHICLE_ID_LEN + 1);
+    } else if (jv == NULL) {
+        fail(d, PH_E_INVALID, "/vehicle",
+             allow_vehicle_id ? "is required (or \"vehicle_id\" of a "
+                                "cached vehicle)"
+                              : "is required");
+    } else if (decode_vehicle(d, jv, &req->vehicle) == PH_OK) {
+        req->has_vehicle = true;
+    }
+}
+
+/* "irregularity" and "speed", shared by both request documents. */
+static void decode_road_and_speed(struct dec *d, const struct jv *root,
+                                  struct ph_request *req)
+{
+    const struct jv *j = member(d, root, "", "irregularity", true);
+
+    if (j != NULL)
+        decode_road(d, j, req);
+    number_member(d, root, "", "speed", true, &req->query.speed);
+    if (jv_get(root, "speed") != NULL && !failed(d) &&
+        !(req->query.speed >= PH_MIN_SPEED && req->query.speed <= PH_MAX_SPEED))
+        error_fail(d->pb, PH_E_INVALID, "/speed",
+                   "must be a speed from %g to %g m/s", PH_MIN_SPEED,
+                   PH_MAX_SPEED);
+}
+
+ph_status codec_decode_request(const char *buf, size_t len,
+                               const struct ph_limits *lim,
+                               bool allow_vehicle_id, struct ph_request *out,
+                               struct ph_problem *pb)
+{
+    struct dec d = {lim, pb};
+    struct ph_request req;
+    const struct jv *root, *j;
+
+    memset(out, 0, sizeof(*out));
+    memset(&req, 0, sizeof(req));
+    root = parse(&d, buf, len);
+    if (root == NULL)
+        return pb->code;
+    only_members(&d, root, "", allow_vehicle_id ? REQUEST_ID : REQUEST);
+    decode_vehicle_or_id(&d, root, allow_vehicle_id, &req);
+    decode_road_and_speed(&d, root, &req);
+    req.query.tolerance = PH_DEFAULT_TOLERANCE;
+    if (jv_get(root, "frequency_tolerance") != NULL &&
+        number_member(&d, root, "", "frequency_tolerance", false,
+                      &req.query.tolerance) &&
+        !(req.query.tolerance >= 0))
+        fail(&d, PH_E_INVALID, "/frequency_tolerance", "must be >= 0");
+    if ((j = jv_get(root, "curves")) != NULL)
+        decode_curves(&d, j, &req.query);
+    if (!failed(&d) && req.query.want_b_over_v && req.road.count > 1)
+        fail(&d, PH_E_INVALID, "/curves/b_over_v",
+             "curves against b/v are defined for a single irregularity; "
+             "for several only the speed curves exist");
+
+    jsonread_release(root);
+    if (failed(&d)) {
+        engine_request_free(&req);
+        return pb->code;
+    }
+    *out = req;
+    return PH_OK;
+}
+
+static const char *const SIMULATE[] = {"vehicle",  "irregularity", "speed",
+                                       "duration", "sample_rate",  NULL};
+static const char *const SIMULATE_ID[] = {
+    "vehicle",     "vehicle_id", "irregularity", "speed", "duration",
+    "sample_rate", NULL};
+
+/* A number member that must lie in (0, hi]. */
+static void positive_member(struct dec *d, const struct jv *root,
+                            const char *key, double hi, const char *unit,
+                            double *out)
+{
+    char ptr[PTR_LEN];
+
+    if (!number_member(d, root, "", key, true, out))
+        return;
+    if (!(*out > 0 && *out <= hi)) {
+        ptr_key(ptr, "", key);
+        error_fail(d->pb, PH_E_INVALID, ptr,
+                   "must be a number > 0 and <= %g %s", hi, unit);
+    }
+}
+
+ph_status codec_decode_simulate(const char *buf, size_t len,
+                                const struct ph_limits *lim,
+                                bool allow_vehicle_id, struct ph_request *out,
+                                struct ph_problem *pb)
+{
+    struct dec d = {lim, pb};
+    struct ph_request req;
+    const struct jv *root;
+
+    memset(out, 0, sizeof(*out));
+    memset(&req, 0, sizeof(req));
+    root = parse(&d, buf, len);
+    if (root == NULL)
+        return pb->code;
+    only_members(&d, root, "", allow_vehicle_id ? SIMULATE_ID : SIMULATE);
+    decode_vehicle_or_id(&d, root, allow_vehicle_id, &req);
+    decode_road_and_speed(&d, root, &req);
+    positive_member(&d, root, "duration", PH_MAX_DURATION, "s",
+                    &req.sim.duration);
+    positive_member(&d, root, "sample_rate", PH_MAX_SAMPLE_RATE, "Hz",
+                    &req.sim.sample_rate);
+    req.sim.speed = req.query.speed;
+    req.query.tolerance = PH_DEFAULT_TOLERANCE;
+    jsonread_release(root);
+    if (failed(&d)) {
+        engine_request_free(&req);
+        return pb->code;
+    }
+    *out = req;
+    return PH_OK;
+}
+
+static const char *const VEHICLE_DOC[] = {"vehicle", NULL};
+
+ph_status codec_decode_vehicle_document(const char *buf, size_t len,
+                                        const struct ph_limits *lim,
+                                        struct ph_vehicle *out,
+                                        struct ph_problem *pb)
+{
+    struct dec d = {lim, pb};
+    const struct jv *root, *jv;
+    struct ph_vehicle v;
+
+    memset(out, 0, sizeof(*out));
+    memset(&v, 0, sizeof(v));
+    root = parse(&d, buf, len);
+    if (root == NULL)
+        return pb->code;
+    only_members(&d, root, "", VEHICLE_DOC);
+    jv = member(&d, root, "", "vehicle", true);
+    if (jv != NULL)
+        decode_vehicle(&d, jv, &v);
+    jsonread_release(root);
+    if (failed(&d)) {
+        vehicle_free(&v);
+        return pb->code;
+    }
+    *out = v;
+    return PH_OK;
+}
+
+/* ---- encoding ---------------------------------------------------------- */
+
+/* The encoder's state: ok turns false at the first refused value. */
+struct enc {
+    bool ok;
+};
+
+/* Bytes of the valid UTF-8 sequence at s (n left), or 0 (jansson's rules:
+ * no overlong forms, no surrogates, nothing above U+10FFFF). */
+static size_t utf8_seq(const unsigned char *s, size_t n)
+{
+    size_t len;
+    uint32_t cp;
+
+    if (s[0] < 0x80)
+        return 1;
+    if (s[0] < 0xC2 || s[0] > 0xF4)
+        return 0;
+    len = utf8_len(s[0]);
+    if (len > n)
+        return 0;
+    cp = s[0] & (len == 2 ? 0x1F : len == 3 ? 0x0F : 0x07);
+    for (size_t i = 1; i < len; i++) {
+        if ((s[i] & 0xC0) != 0x80)
+            return 0;
+        cp = cp << 6 | (s[i] & 0x3F);
+    }
+    if (cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF) ||
+        (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000))
+        return 0;
+    return len;
+}
+
+/*
+ * A JSON string of s.  jansson refuses a string that is not UTF-8, and
+ * details quote the client's bytes (jansson's own error text does, near
+ * the error), so every byte that is not part of a well-formed sequence
+ * becomes '?'; an incomplete sequence that truncation into a fixed buffer
+ * left at the end is dropped.
+ */
+static json_t *text(const char *s)
+{
+    const unsigned char *u = (const unsigned char *)s;
+    size_t n = strlen(s), o = 0;
+    char *buf = malloc(n + 1); /* '?' replaces one byte or more */
+    json_t *j;
+
+    if (buf == NULL)
+        return NULL;
+    for (size_t i = 0; i < n;) {
+        size_t k = utf8_seq(u + i, n - i);
+
+        if (k == 0) {
+            /* A valid lead cut off by the end of the text: drop it. */
+            bool cut = u[i] >= 0xC2 && u[i] <= 0xF4 && i + utf8_len(u[i]) > n;
+
+            for (size_t c = i + 1; cut && c < n; c++)
+                cut = (u[c] & 0xC0) == 0x80;
+            if (cut)
+                break;
+            buf[o++] = '?';
+            i++;
+            continue;
+        }
+        memcpy(buf + o, s + i, k);
+        o += k;
+        i += k;
+    }
+    j = json_stringn(buf, o);
+    free(buf);
+    return j;
+}
+
+static void set(struct enc *e, json_t *obj, const char *key, json_t *v)
+{
+    if (v == NULL || json_object_set_new(obj, key, v) != 0)
+        e->ok = false;
+}
+
+static void push(struct enc *e, json_t *arr, json_t *v)
+{
+    if (v == NULL || json_array_append_new(arr, v) != 0)
+        e->ok = false;
+}
+
+static char *finish(struct enc *e, json_t *root, size_t *len)
+{
+    char *s = NULL;
+
+    if (e->ok && root != NULL)
+        s = json_dumps(root, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    json_decref(root);
+    if (s != NULL && len != NULL)
+        *len = strlen(s);
+    return s;
+}
+
+/*
+ * The compute and vehicle documents are the large ones (a half car with
+ * 1000-point curves has over 20,000 numbers), so they are written straight
+ * into a growing buffer with dtoa_format rather than built as a jansson
+ * tree: the same members in the same order, compact, reals that read back
+ * exactly and always as reals, strings escaped as jansson escapes them.
+ * ok turns false at the first value jansson would have refused (a
+ * non-finite number, a string that is not UTF-8) or a failed allocation.
+ */
+struct out {
+    char *buf;
+    size_t len, cap;
+    bool ok;
+};
+
+#define OUT_INITIAL 4096
+
+/* Room for n more bytes and the NUL. */
+static bool reserve(struct out *o, size_t n)
+{
+    size_t cap;
+    char *b;
+
+    if (!o->ok)
+        return false;
+    if (o->len + n < o->cap)
+        return true;
+    cap = o->cap ? o->cap : OUT_INITIAL;
+    while (o->len + n >= cap) {
+        if (cap > SIZE_MAX / 2) {
+            o->ok = false;
+            return false;
+        }
+        cap *= 2;
+    }
+    b = realloc(o->buf, cap);
+    if (b == NULL) {
+        o->ok = false;
+        return false;
+    }
+    o->buf = b;
+    o->cap = cap;
+    return true;
+}
+
+static void put(struct out *o, const char *s, size_t n)
+{
+    if (!reserve(o, n))
+        return;
+    memcpy(o->buf + o->len, s, n);
+    o->len += n;
+}
+
+/* A literal: punctuation, "key": and the like. */
+#define PUT(o, lit) put((o), (lit), sizeof(lit) - 1)
+
+static void put_char(struct out *o, char c)
+{
+    if (!reserve(o, 1))
+        return;
+    o->buf[o->len++] = c;
+}
+
+static void put_real(struct out *o, double x)
+{
+    if (!isfinite(x)) {
+        o->ok = false;
+        return;
+    }
+    if (!reserve(o, DTOA_BUFSIZE))
+        return;
+    o->len += dtoa_format(x, o->buf + o->len);
+}
+
+static void put_index(struct out *o, size_t i)
+{
+    char d[24];
+    size_t n = sizeof(d);
+
+    do {
+        d[--n] = (char)('0' + i % 10);
+        i /= 10;
+    } while (i != 0);
+    put(o, d + n, sizeof(d) - n);
+}
+
+/* A JSON string of the n bytes of s, escaped as json_dumps escapes. */
+static void put_string(struct out *o, const char *s, size_t n)
+{
+    static const char HEX[] = "0123456789ABCDEF";
+    const unsigned char *u = (const unsigned char *)s;
+    size_t i = 0, run = 0;
+
+    put_char(o, '"');
+    while (i < n && o->ok) {
+        unsigned char c = u[i];
+        char esc[6] = {'\\', 'u', '0', '0', 0, 0};
+
+        /* Plain ASCII, the common case, without a call a byte. */
+        if (c >= 0x20 && c < 0x80 && c != '"' && c != '\\') {
+            i++;
+            continue;
+        }
+        if (c >= 0x80) {
+            size_t len = utf8_seq(u + i, n - i);
+
+            if (len == 0) {
+                o->ok = false;
+                return;
+            }
+            i += len;
+            continue;
+        }
+        put(o, s + run, i - run);
+        switch (u[i]) {
+        case '"':
+            PUT(o, "\\\"");
+            break;
+        case '\\':
+            PUT(o, "\\\\");
+            break;
+        case '\b':
+            PUT(o, "\\b");
+            break;
+        case '\f':
+            PUT(o, "\\f");
+            break;
+        case '\n':
+            PUT(o, "\\n");
+            break;
+        case '\r':
+            PUT(o, "\\r");
+            break;
+        case '\t':
+            PUT(o, "\\t");
+            break;
+        default:
+            esc[4] = HEX[u[i] >> 4];
+            esc[5] = HEX[u[i] & 0xF];
+            put(o, esc, sizeof(esc));
+        }
+        run = ++i;
+    }
+    put(o, s + run, n - run);
+    put_char(o, '"');
+}
+
+/* A C string (NULL fails, as json_string(NULL) does). */
+static void put_cstring(struct out *o, const char *s)
+{
+    if (s == NULL) {
+        o->ok = false;
+        return;
+    }
+    put_string(o, s, strlen(s));
+}
+
+/* s less an incomplete UTF-8 sequence at its end (text(), above). */
+static void put_text(struct out *o, const char *s)
+{
+    size_t n = strlen(s), i = n, need;
+
+    while (i > 0 && ((unsigned char)s[i - 1] & 0xC0) == 0x80 && n - i < 4)
+        i--;
+    if (i > 0) {
+        unsigned char lead = (unsigned char)s[i - 1];
+
+        need = utf8_len(lead);
+        if (lead >= 0x80 && n - (i - 1) < need)
+            n = i - 1;
+    }
+    put_string(o, s, n);
+}
+
+/* [x[0], x[stride], ...], n of them. */
+/* [x_0, ..., x_n-1], with room made once for the longest texts: the
+ * curves are most of a large response. */
+static void put_reals(struct out *o, const double *x, size_t n)
+{
+    char *p;
+    size_t len;
+
+    if (n > (SIZE_MAX - 2) / (DTOA_BUFSIZE + 1)) {
+        o->ok = false;
+        return;
+    }
+    if (!reserve(o, n * (DTOA_BUFSIZE + 1) + 2))
+        return;
+    p = o->buf + o->len;
+    *p++ = '[';
+    len = dtoa_format_list(x, n, p);
+    if (len == (size_t)-1) { /* a non-finite number */
+        o->ok = false;
+        return;
+    }
+    p += len;
+    *p++ = ']';
+    o->len = (size_t)(p - o->buf);
+}
+
+/* An array of rows, rows x cols of x (row-major). */
+static void put_rows(struct out *o, const double *x, size_t rows, size_t cols)
+{
+    put_char(o, '[');
+    for (size_t i = 0; i < rows && o->ok; i++) {
+        if (i > 0)
+            put_char(o, ',');
+        put_reals(o, x + i * cols, cols);
+    }
+    put_char(o, ']');
+}
+
+/* [per harmonic [per contact [k]]] from x[(h * m + p) * k + i]. */
+static void put_per_harmonic_contact(struct out *o, const double *x, size_t H,
+                                     size_t m, size_t k)
+{
+    put_char(o, '[');
+    for (size_t h = 0; h < H && o->ok; h++) {
+        if (h > 0)
+            put_char(o, ',');
+        put_rows(o, x + h * m * k, m, k);
+    }
+    put_char(o, ']');
+}
+
+/* The damped decomposition's members (MATH.md section 6). */
+static void put_damped_modes(struct out *o, const struct ph_damped *dd)
+{
+    if (dd->method == PH_DAMPING_MODAL)
+        PUT(o, ",\"damping_method\":\"modal\"");
+    else
+        PUT(o, ",\"damping_method\":\"exact\"");
+    PUT(o, ",\"nonproportionality\":");
+    put_real(o, dd->nonproportionality);
+    PUT(o, ",\"damped_modes\":[");
+    for (size_t k = 0; k < dd->count && o->ok; k++) {
+        double complex l = dd->lambda[k];
+
+        if (k > 0)
+            put_char(o, ',');
+        PUT(o, "{\"eigenvalue\":[");
+        put_real(o, creal(l));
+        put_char(o, ',');
+        put_real(o, cimag(l));
+        PUT(o, "],\"frequency_hz\":");
+        put_real(o, cimag(l) / (2.0 * M_PI));
+        PUT(o, ",\"decay_rate\":");
+        put_real(o, -creal(l));
+        PUT(o, ",\"damping_ratio\":");
+        put_real(o, -creal(l) / cabs(l));
+        put_char(o, '}');
+    }
+    put_char(o, ']');
+}
+
+/* The members shared by the vehicle and the compute documents, after the
+ * opening brace. */
+static void put_modal(struct out *o, const char *id, const struct ph_modal *md)
+{
+    PUT(o, "\"vehicle_id\":");
+    put_cstring(o, id);
+    PUT(o, ",\"dofs\":");
+    put_index(o, md->n);
+    PUT(o, ",\"contacts\":");
+    put_index(o, md->m);
+    PUT(o, ",\"contact_positions\":");
+    put_reals(o, md->l, md->m);
+    PUT(o, ",\"modes\":[");
+    for (size_t j = 0; j < md->n && o->ok; j++) {
+        if (j > 0)
+            put_char(o, ',');
+        PUT(o, "{\"frequency_hz\":");
+        put_real(o, md->frequency_hz[j]);
+        PUT(o, ",\"modal_mass\":");
+        put_real(o, md->modal_mass[j]);
+        PUT(o, ",\"modal_stiffness\":");
+        put_real(o, md->modal_stiffness[j]);
+        PUT(o, ",\"scaling\":");
+        put_reals(o, md->scaling + j * md->m, md->m);
+        PUT(o, ",\"shape\":");
+        put_reals(o, md->shape + j * md->n, md->n);
+        put_char(o, '}');
+    }
+    PUT(o, "],\"lemma_residual\":");
+    put_real(o, md->lemma_residual);
+    if (md->statically_determinate)
+        PUT(o, ",\"statically_determinate\":true");
+    else
+        PUT(o, ",\"statically_determinate\":false");
+    if (md->static_forces != NULL) {
+        PUT(o, ",\"static_contact_forces\":");
+        put_reals(o, md->static_forces, md->m);
+    }
+    if (md->damped != NULL)
+        put_damped_modes(o, md->damped);
+}
+
+static void put_harmonic(struct out *o, const struct ph_harmonic *h, size_t m)
+{
+    PUT(o, "{\"frequency_hz\":");
+    put_real(o, h->frequency_hz);
+    if (h->damped) {
+        PUT(o, ",\"decay_rate\":");
+        put_real(o, h->decay_rate);
+        PUT(o, ",\"damping_ratio\":");
+        put_real(o, h->damping_ratio);
+    }
+    PUT(o, ",\"modes\":[");
+    for (size_t j = 0; j < h->nmodes; j++) {
+        if (j > 0)
+            put_char(o, ',');
+        put_index(o, h->first + j);
+    }
+    PUT(o, "],\"gamma\":");
+    put_real(o, h->gamma);
+    PUT(o, ",\"phi\":");
+    if (h->has_phi)
+        put_real(o, h->phi);
+    else
+        PUT(o, "null");
+    PUT(o, ",\"alpha\":");
+    if (h->alpha != NULL)
+        put_reals(o, h->alpha, m);
+    else
+        PUT(o, "null");
+    PUT(o, ",\"coefficients\":");
+    put_reals(o, h->coefficients, m);
+    PUT(o, ",\"phase\":");
+    put_reals(o, h->phase, m);
+    PUT(o, ",\"envelope\":");
+    put_reals(o, h->envelope, m);
+    put_char(o, '}');
+}
+
+static void put_curves(struct out *o, const struct ph_result *r)
+{
+    const struct ph_curves *c = &r->curves;
+
+    put_char(o, '{');
+    if (r->has_b_over_v) {
+        PUT(o, "\"b_over_v\":");
+        put_reals(o, c->b_over_v, c->nbv);
+        PUT(o, ",\"phi\":");
+        if (c->phi != NULL)
+            put_rows(o, c->phi, r->nharm, c->nbv);
+        else
+            PUT(o, "null");
+        PUT(o, ",\"coefficients_vs_b_over_v\":");
+        put_per_harmonic_contact(o, c->coef_bv, r->nharm, r->m, c->nbv);
+    }
+    if (r->has_speed) {
+        if (r->has_b_over_v)
+            put_char(o, ',');
+        PUT(o, "\"speed\":");
+        put_reals(o, c->speed, c->nspeed);
+        PUT(o, ",\"alpha\":");
+        if (c->alpha != NULL)
+            put_per_harmonic_contact(o, c->alpha, r->nharm, r->m, c->nspeed);
+        else
+            PUT(o, "null");
+        PUT(o, ",\"coefficients_vs_speed\":");
+        put_per_harmonic_contact(o, c->coef_speed, r->nharm, r->m, c->nspeed);
+    }
+    put_char(o, '}');
+}
+
+/* The NUL-terminated document, or NULL (and the buffer freed). */
+static char *out_finish(struct out *o, size_t *len)
+{
+    if (reserve(o, 0)) {
+        o->buf[o->len] = '\0';
+        if (len != NULL)
+            *len = o->len;
+        return o->buf;
+    }
+    free(o->buf);
+    return NULL;
+}
+
+/* Bytes enough for most answers of res: 4 kB and the harmonics, and 25 for
+ * each number of the curves (a sign, 17 digits, a point, "e-308" and a
+ * comma).  A guess, not a bound: the buffer still grows when it is short,
+ * and pages malloc maps but nobody writes cost nothing. */
+#define NUMBER_BYTES 25
+static size_t response_size_hint(const struct ph_result *res)
+{
+    const struct ph_curves *c = &res->curves;
+    size_t n = 0, hm = res->nharm * res->m;
+
+    if (res->has_b_over_v)
+        n += c->nbv * (1 + res->nharm + hm);
+    if (res->has_speed)
+        n += c->nspeed * (1 + 2 * hm);
+    return 4096 + res->nharm * (res->m + 1) * 8 * NUMBER_BYTES +
+           n * NUMBER_BYTES + DTOA_BUFSIZE;
+}
+
+/* The modal members: the cached text when there is one, else formatted. */
+static void put_modal_or_text(struct out *o, const char *id,
+                              const struct ph_modal *md, const char *text,
+                              size_t text_len)
+{
+    if (text != NULL)
+        put(o, text, text_len);
+    else
+        put_modal(o, id, md);
+}
+
+char *codec_encode_modal(const char *id, const struct ph_modal *md, size_t *len)
+{
+    struct out o = {NULL, 0, 0, true};
+
+    put_modal(&o, id, md);
+    return out_finish(&o, len);
+}
+
+char *codec_encode_response(const struct ph_request *req, const char *id,
+                            const struct ph_modal *md, const char *modal_text,
+                            size_t modal_len, const struct ph_result *res,
+                            const char *cache, size_t *len)
+{
+    struct out o = {NULL, 0, 0, true};
+
+    (void)req;
+    /* The curves dominate a large answer: room for all of them at once
+     * (DTOA_BUFSIZE a number) spares the doubling reallocations, which
+     * copied and page-faulted a 400 kB answer several times over. */
+    if (!reserve(&o, response_size_hint(res)))
+        return NULL;
+    put_char(&o, '{');
+    put_modal_or_text(&o, id, md, modal_text, modal_len);
+    PUT(&o, ",\"speed\":");
+    put_real(&o, res->speed);
+    PUT(&o, ",\"reference_time\":");
+    put_real(&o, res->reference_time);
+    PUT(&o, ",\"harmonics\":[");
+    for (size_t h = 0; h < res->nharm && o.ok; h++) {
+        if (h > 0)
+            put_char(&o, ',');
+        put_harmonic(&o, &res->harmonics[h], res->m);
+    }
+    PUT(&o, "],\"peak_bound\":");
+    put_reals(&o, res->peak_bound, res->m);
+    PUT(&o, ",\"rms\":");
+    put_reals(&o, res->rms, res->m);
+    PUT(&o, ",\"warnings\":[");
+    for (size_t w = 0; w < res->nwarnings && o.ok; w++) {
+        if (w > 0)
+            put_char(&o, ',');
+        put_text(&o, res->warnings[w]);
+    }
+    put_char(&o, ']');
+    if (res->has_b_over_v || res->has_speed) {
+        PUT(&o, ",\"curves\":");
+        put_curves(&o, res);
+    }
+    if (cache != NULL) {
+        PUT(&o, ",\"cache\":");
+        put_cstring(&o, cache);
+    }
+    put_char(&o, '}');
+    return out_finish(&o, len);
+}
+
+char *codec_encode_simulate(const char *id, const struct ph_sim_result *res,
+                            const struct ph_sim_query *q, const char *cache,
+                            size_t *len)
+{
+    struct out o = {NULL, 0, 0, true};
+    size_t N = res->samples, m = res->m;
+
+    /* A large answer (up to a million numbers): room for all at once. */
+    if (!reserve(&o, 1024 + N * (m + 1) * NUMBER_BYTES))
+        return NULL;
+    PUT(&o, "{\"vehicle_id\":");
+    put_cstring(&o, id);
+    PUT(&o, ",\"contacts\":");
+    put_index(&o, m);
+    PUT(&o, ",\"speed\":");
+    put_real(&o, res->speed);
+    PUT(&o, ",\"duration\":");
+    put_real(&o, q->duration);
+    PUT(&o, ",\"sample_rate\":");
+    put_real(&o, q->sample_rate);
+    PUT(&o, ",\"reference_time\":");
+    put_real(&o, res->reference_time);
+    PUT(&o, ",\"time\":");
+    put_reals(&o, res->time, N);
+    PUT(&o, ",\"contact_forces\":");
+    put_rows(&o, res->force, m, N);
+    PUT(&o, ",\"peak_force\":");
+    put_reals(&o, res->peak_force, m);
+    PUT(&o, ",\"peak_time\":");
+    put_reals(&o, res->peak_time, m);
+    if (cache != NULL) {
+        PUT(&o, ",\"cache\":");
+        put_cstring(&o, cache);
+    }
+    put_char(&o, '}');
+    return out_finish(&o, len);
+}
+
+char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
+                           const char *modal_text, size_t modal_len,
+                           size_t *len)
+{
+    struct out o = {NULL, 0, 0, true};
+
+    put_char(&o, '{');
+    put_modal_or_text(&o, id, md, modal_text, modal_len);
+    put_char(&o, '}');
+    return out_finish(&o, len);
+}
+
+char *codec_encode_problem(const struct ph_problem *pb, size_t *len)
+{
+    struct enc e = {true};
+    json_t *o = json_object(), *errs = json_array();
+    char type[64];
+    ph_status code = pb->code == PH_OK ? PH_E_INTERNAL : pb->code;
+
+    if (o == NULL || errs == NULL) {
+        json_decref(o);
+        json_decref(errs);
+        return NULL;
+    }
+    snprintf(type, sizeof(type), "/problems/%s", error_slug(code));
+    set(&e, o, "type", json_string(type));
+    set(&e, o, "title", json_string(error_title(code)));
+    set(&e, o, "status", json_integer(error_http_status(code)));
+    set(&e, o, "detail", text(pb->detail[0] ? pb->detail : error_title(code)));
+    for (size_t i = 0; i < pb->nerrors && e.ok; i++) {
+        json_t *it = json_object();
+
+        if (it == NULL) {
+            e.ok = false;
+            break;
+        }
+        set(&e, it, "pointer", text(pb->items[i].pointer));
+        set(&e, it, "message", text(pb->items[i].message));
+        push(&e, errs, it);
+    }
+    set(&e, o, "errors", errs);
+    return finish(&e, o, len);
+}
+
+/* ---- log lines ---------------------------------------------------------- */
+
+/* The decimal digits of u into p (at most 20); returns their count. */
+static size_t utoa(char *p, unsigned long long u)
+{
+    char d[20];
+    size_t n = 0, i;
+
+    do {
+        d[n++] = (char)('0' + u % 10);
+        u /= 10;
+    } while (u != 0);
+    for (i = 0; i < n; i++)
+        p[i] = d[n - 1 - i];
+    return n;
+}
+
+/* UTC with milliseconds, ISO 8601.  The seconds are formatted once a second
+ * a thread (gmtime_r takes glibc's time-zone lock, snprintf is slow; this
+ * runs for every request). */
+static void timestamp(char *buf, size_t len)
+{
+    static _Thread_local time_t last = (time_t)-1;
+    static _Thread_local char secs[32];
+    struct timespec ts;
+    size_t n;
+    long ms;
+
+    clock_gettime(CLOCK_REALTIME, &ts);
+    if (ts.tv_sec != last) {
+        struct tm tm;
+
+        gmtime_r(&ts.tv_sec, &tm);
+        snprintf(secs, sizeof(secs), "%04d-%02d-%02dT%02d:%02d:%02d",
+                 tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour,
+                 tm.tm_min, tm.tm_sec);
+        last = ts.tv_sec;
+    }
+    ms = ts.tv_nsec / 1000000;
+    n = strlen(secs);
+    if (len < n + 6) {
+        buf[0] = '\0';
+        return;
+    }
+    memcpy(buf, secs, n);
+    buf[n] = '.';
+    buf[n + 1] = (char)('0' + ms / 100);
+    buf[n + 2] = (char)('0' + ms / 10 % 10);
+    buf[n + 3] = (char)('0' + ms % 10);
+    buf[n + 4] = 'Z';
+    buf[n + 5] = '\0';
+}
+
+/* A JSON line of o (stolen), newline-terminated. */
+static char *json_line(json_t *o)
+{
+    char *s = NULL, *line = NULL;
+    size_t n;
+
+    if (o != NULL)
+        s = json_dumps(o, JSON_COMPACT | JSON_REAL_PRECISION(6) |
+                              JSON_ENSURE_ASCII);
+    json_decref(o);
+    if (s == NULL)
+        return NULL;
+    n = strlen(s);
+    line = malloc(n + 2);
+    if (line != NULL) {
+        memcpy(line, s, n);
+        line[n] = '\n';
+        line[n + 1] = '\0';
+    }
+    free(s);
+    return line;
+}
+
+/* Client text made printable for the text log: no spaces, no controls. */
+static void printable(char *out, size_t len, const char *in)
+{
+    size_t o = 0;
+
+    for (const char *p = in; *p && o + 1 < len; p++)
+        out[o++] =
+            ((unsigned char)*p <= 0x20 || (unsigned char)*p >= 0x7f) ? '?' : *p;
+    out[o] = '\0';
+}
+
+/* Bytes of a client-supplied string kept in a log line. */
+#define LOG_TEXT_MAX 256
+
+/* s cut to fit len as printable ASCII (a raw path may be anything: other
+ * bytes become '?'), so it is valid UTF-8 whatever a client sent. */
+static void ascii_cut(char *out, size_t len, const char *s)
+{
+    size_t o = 0;
+
+    for (const unsigned char *p = (const unsigned char *)s; *p && o + 1 < len;
+         p++)
+        out[o++] = (*p < 0x20 || *p >= 0x7f) ? '?' : (char)*p;
+    out[o] = '\0';
+}
+
+static json_t *log_text(const char *s)
+{
+    char buf[LOG_TEXT_MAX + 1];
+
+    ascii_cut(buf, sizeof(buf), s);
+    return json_string(buf);
+}
+
+char *codec_encode_access_log(bool json, const char *method, const char *path,
+                              int status, size_t bytes, double seconds,
+                              const char *vehicle_id, const char *cache)
+{
+    char t[40];
+
+    timestamp(t, sizeof(t));
+    if (json) {
+        /* Written directly: this runs once a request (jansson's tree cost
+         * a fifth of a small request's time). */
+        /* 512 bytes hold a line of the longest id and a short path, and
+         * glibc's tcache serves that size without a search. */
+        struct out o = {malloc(512), 0, 512, true};
+        char m[32], p[LOG_TEXT_MAX + 1], nums[32];
+        unsigned long long us;
+        size_t n;
+
+        if (o.buf == NULL)
+            return NULL;
+        ascii_cut(m, sizeof(m), method);
+        ascii_cut(p, sizeof(p), path);
+        PUT(&o, "{\"time\":");
+        put_cstring(&o, t);
+        PUT(&o, ",\"method\":");
+        put_cstring(&o, m);
+        PUT(&o, ",\"path\":");
+        put_cstring(&o, p);
+        /* The numbers by hand: snprintf's %f was a tenth of the line's
+         * cost.  duration_ms with three decimals, from microseconds. */
+        us = isfinite(seconds) && seconds > 0 && seconds < 1e9
+                 ? (unsigned long long)(seconds * 1e6 + 0.5)
+                 : 0;
+        PUT(&o, ",\"status\":");
+        put(&o, nums, utoa(nums, (unsigned)(status > 0 ? status : 0)));
+        PUT(&o, ",\"bytes\":");
+        put(&o, nums, utoa(nums, bytes));
+        PUT(&o, ",\"duration_ms\":");
+        n = utoa(nums, us / 1000);
+        nums[n++] = '.';
+        nums[n++] = (char)('0' + us / 100 % 10);
+        nums[n++] = (char)('0' + us / 10 % 10);
+        nums[n++] = (char)('0' + us % 10);
+        put(&o, nums, n);
+        PUT(&o, ",\"vehicle_id\":");
+        if (vehicle_id != NULL)
+            put_cstring(&o, vehicle_id);
+        else
+            PUT(&o, "null");
+        PUT(&o, ",\"cache\":");
+        if (cache != NULL)
+            put_cstring(&o, cache);
+        else
+            PUT(&o, "null");
+        PUT(&o, "}\n");
+        return out_finish(&o, NULL);
+    }
+    {
+        char m[32], p[LOG_TEXT_MAX + 1], *line = malloc(512 + LOG_TEXT_MAX);
+
+        if (line == NULL)
+            return NULL;
+        printable(m, sizeof(m), method);
+        printable(p, sizeof(p), path);
+        snprintf(line, 512 + LOG_TEXT_MAX, "%s %s %s %d %zu %.3f %s %s\n", t, m,
+                 p, status, bytes, seconds * 1e3, vehicle_id ? vehicle_id : "-",
+                 cache ? cache : "-");
+        return line;
+    }
+}
+
+char *codec_encode_log(bool json, const char *level, const char *msg)
+{
+    char t[40];
+
+    timestamp(t, sizeof(t));
+    if (json) {
+        json_t *o = json_object();
+
+        if (o == NULL)
+            return NULL;
+        if (json_object_set_new(o, "time", json_string(t)) ||
+            json_object_set_new(o, "level", json_string(level)) ||
+            json_object_set_new(o, "msg", log_text(msg))) {
+            json_decref(o);
+            return NULL;
+        }
+        return json_line(o);
+    }
+    {
+        size_t len = strlen(t) + strlen(level) + strlen(msg) + 4;
+        char *line = malloc(len);
+
+        if (line != NULL)
+            snprintf(line, len, "%s %s %s\n", t, level, msg);
+        return line;
+    }
+}

@@ -1,0 +1,109 @@
+/*
+ * codec: jansson <-> structs, strictly; the only module that knows JSON.
+ *
+ * Decoding refuses what the contract does not name: unknown members, wrong
+ * types, duplicate keys, non-finite numbers, sizes over the limits.  It
+ * records every problem with the JSON Pointer of the member at fault and
+ * returns its code (PH_E_JSON_SYNTAX for malformed JSON, with line and
+ * column; PH_E_INVALID, PH_E_DIMENSION or PH_E_LIMIT otherwise).
+ *
+ * Encoding returns a new NUL-terminated string that the caller frees, or
+ * NULL when a value cannot be written (a non-finite number would be one;
+ * the engine never produces them) or memory runs out.  Numbers are written
+ * in the shortest form that reads back as the same double (dtoa.h).
+ */
+#ifndef POTHOLED_CODEC_H
+#define POTHOLED_CODEC_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "engine/coefficients.h"
+#include "engine/error.h"
+#include "engine/limits.h"
+#include "engine/modal.h"
+
+/*
+ * A compute request document (README).  With allow_vehicle_id the document
+ * may name a cached vehicle by "vehicle_id" instead of giving "vehicle"
+ * (the daemon); without, "vehicle" is required (the command line).  On
+ * success *out is filled and owned by the caller (engine_request_free);
+ * on failure it is zeroed.  The vehicle is built but not yet validated:
+ * engine_decompose does that.
+ */
+ph_status codec_decode_request(const char *buf, size_t len,
+                               const struct ph_limits *lim,
+                               bool allow_vehicle_id, struct ph_request *out,
+                               struct ph_problem *pb);
+
+/*
+ * A simulate request document (README "Time histories"): "vehicle" (or,
+ * with allow_vehicle_id, "vehicle_id"), "irregularity", "speed", "duration"
+ * and "sample_rate", into out->sim (and out->query.speed).  As
+ * codec_decode_request otherwise; the number of samples is the engine's to
+ * check (engine_check_simulate), since it depends on the contacts.
+ */
+ph_status codec_decode_simulate(const char *buf, size_t len,
+                                const struct ph_limits *lim,
+                                bool allow_vehicle_id, struct ph_request *out,
+                                struct ph_problem *pb);
+
+/* A {"vehicle": Vehicle} document (POST /vehicles). */
+ph_status codec_decode_vehicle_document(const char *buf, size_t len,
+                                        const struct ph_limits *lim,
+                                        struct ph_vehicle *out,
+                                        struct ph_problem *pb);
+
+/*
+ * The members every answer about the vehicle id with decomposition md
+ * starts with ("vehicle_id" .. "static_contact_forces", no braces), a new
+ * string; *len gets its length.  The daemon keeps it in the cache entry.
+ */
+char *codec_encode_modal(const char *id, const struct ph_modal *md,
+                         size_t *len);
+
+/*
+ * The compute response.  Its modal members are modal_text (modal_len
+ * bytes, what codec_encode_modal gave for id and md) when it is not NULL,
+ * else formatted from id and md.  cache, when not NULL, is added as
+ * "cache" (the daemon's "hit" or "miss").  *len gets the length without
+ * the NUL.
+ */
+char *codec_encode_response(const struct ph_request *req, const char *id,
+                            const struct ph_modal *md, const char *modal_text,
+                            size_t modal_len, const struct ph_result *res,
+                            const char *cache, size_t *len);
+
+/*
+ * The simulate response of vehicle id for query q: "vehicle_id",
+ * "contacts", "speed", "duration", "sample_rate", "reference_time", "time",
+ * "contact_forces" (per contact), "peak_force", "peak_time", and "cache"
+ * when not NULL.  A new string, *len its length.
+ */
+char *codec_encode_simulate(const char *id, const struct ph_sim_result *res,
+                            const struct ph_sim_query *q, const char *cache,
+                            size_t *len);
+
+/* The vehicle document of POST and GET /vehicles (modal_text as above). */
+char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
+                           const char *modal_text, size_t modal_len,
+                           size_t *len);
+
+/* The RFC 9457 problem document of pb. */
+char *codec_encode_problem(const struct ph_problem *pb, size_t *len);
+
+/*
+ * One access-log line, newline-terminated: a JSON object {time, method,
+ * path, status, bytes, duration_ms, vehicle_id, cache} when json, else
+ * "time method path status bytes duration_ms vehicle_id cache" with "-" for
+ * absent values.  vehicle_id and cache may be NULL.  Client-supplied text
+ * (method, path) is escaped, never trusted.
+ */
+char *codec_encode_access_log(bool json, const char *method, const char *path,
+                              int status, size_t bytes, double seconds,
+                              const char *vehicle_id, const char *cache);
+
+/* One log line {time, level, msg} (or "time level msg"), newline-ended. */
+char *codec_encode_log(bool json, const char *level, const char *msg);
+
+#endif

@@ -1,0 +1,177 @@
+/*
+ * hash: canonical binary form of a vehicle and its SHA-256.  The bytes are
+ * streamed into the digest in little-endian order whatever the host's, so an
+ * id is the same on every machine.
+ */
+#include "pipeline/hash.h"
+
+#include <openssl/evp.h>
+#include <pthread.h>
+#include <stdint.h>
+#include <string.h>
+
+static const char TAG[] = "potholed-vehicle-v1"; /* hashed with its NUL */
+
+/* The canonical bytes gather here and reach the digest a kilobyte at a
+ * time: one EVP_DigestUpdate per number cost more than the hashing. */
+struct sink {
+    EVP_MD_CTX *md;
+    size_t len;
+    unsigned char buf[1024];
+};
+
+static int sink_flush(struct sink *ctx)
+{
+    int ok = ctx->len == 0 || EVP_DigestUpdate(ctx->md, ctx->buf, ctx->len);
+
+    ctx->len = 0;
+    return ok;
+}
+
+static int put_bytes(struct sink *ctx, const void *p, size_t n)
+{
+    const unsigned char *b = p;
+
+    while (n > 0) {
+        size_t k = sizeof(ctx->buf) - ctx->len;
+
+        if (k == 0) {
+            if (!sink_flush(ctx))
+                return 0;
+            continue;
+        }
+        if (k > n)
+            k = n;
+        memcpy(ctx->buf + ctx->len, b, k);
+        ctx->len += k;
+        b += k;
+        n -= k;
+    }
+    return 1;
+}
+
+static int put_u64(struct sink *ctx, uint64_t x)
+{
+    unsigned char b[8];
+
+    for (int i = 0; i < 8; i++)
+        b[i] = (unsigned char)(x >> (8 * i));
+    return put_bytes(ctx, b, sizeof(b));
+}
+
+static int put_doubles(struct sink *ctx, const double *a, size_t count)
+{
+    for (size_t i = 0; i < count; i++) {
+        double d = a[i] == 0.0 ? 0.0 : a[i]; /* -0 and +0 hash alike */
+        uint64_t bits;
+        unsigned char *b;
+
+        memcpy(&bits, &d, sizeof(bits));
+        if (sizeof(ctx->buf) - ctx->len < 8 && !sink_flush(ctx))
+            return 0;
+        b = ctx->buf + ctx->len; /* put_u64, straight into the sink */
+        for (int k = 0; k < 8; k++)
+            b[k] = (unsigned char)(bits >> (8 * k));
+        ctx->len += 8;
+    }
+    return 1;
+}
+
+/*
+ * The damping of a damped vehicle, after everything an undamped one hashes
+ * (so an undamped vehicle keeps the id it always had): the byte 'D', the
+ * method (0 exact, 1 modal: the cached decomposition differs), Cbar, Cint.
+ */
+static int put_damping(struct sink *ctx, const struct ph_vehicle *v)
+{
+    unsigned char tag[2] = {'D', v->method == PH_DAMPING_MODAL ? 1 : 0};
+
+    return put_bytes(ctx, tag, sizeof(tag)) &&
+           put_doubles(ctx, v->Cbar, v->n * v->n) &&
+           put_doubles(ctx, v->Cint, v->m * v->m);
+}
+
+/*
+ * OpenSSL 3 looks the algorithm up in its provider on every
+ * EVP_DigestInit_ex(EVP_sha256()), and a new context takes a reference
+ * to the fetched algorithm, an atomic on memory that every request
+ * thread shares, and gives it back when it is freed.  So the algorithm is
+ * fetched once, and each thread keeps one context for its life (freed by
+ * the key's destructor when the thread ends).
+ */
+static EVP_MD *sha256;
+static pthread_key_t ctx_key;
+static bool ctx_key_ok;
+static pthread_once_t sha256_once = PTHREAD_ONCE_INIT;
+
+static void free_ctx(void *ctx)
+{
+    EVP_MD_CTX_free(ctx);
+}
+
+static void fetch_sha256(void)
+{
+    sha256 = EVP_MD_fetch(NULL, "SHA256", NULL);
+    ctx_key_ok = pthread_key_create(&ctx_key, free_ctx) == 0;
+}
+
+/* The calling thread's context, or NULL when none can be made. */
+static EVP_MD_CTX *thread_ctx(void)
+{
+    EVP_MD_CTX *ctx;
+
+    pthread_once(&sha256_once, fetch_sha256);
+    if (sha256 == NULL || !ctx_key_ok)
+        return NULL;
+    ctx = pthread_getspecific(ctx_key);
+    if (ctx == NULL) {
+        ctx = EVP_MD_CTX_new();
+        if (ctx != NULL && pthread_setspecific(ctx_key, ctx) != 0) {
+            EVP_MD_CTX_free(ctx);
+            ctx = NULL;
+        }
+    }
+    return ctx;
+}
+
+ph_status hash_vehicle(const struct ph_vehicle *v,
+                       char id[PH_VEHICLE_ID_LEN + 1])
+{
+    static const char hex[] = "0123456789abcdef";
+    struct sink sink, *ctx = &sink;
+    unsigned char md[EVP_MAX_MD_SIZE], flag = v->gravity != NULL;
+    unsigned int len = 0;
+    size_t n = v->n, m = v->m;
+    int ok;
+
+    sink.md = thread_ctx();
+    sink.len = 0;
+    if (sink.md == NULL)
+        return PH_E_INTERNAL;
+    ok = EVP_DigestInit_ex(sink.md, sha256, NULL) &&
+         put_bytes(ctx, TAG, sizeof(TAG)) && put_u64(ctx, n) &&
+         put_u64(ctx, m) && put_doubles(ctx, v->M, n * n) &&
+         put_doubles(ctx, v->Kbar, n * n) && put_doubles(ctx, v->Sv, m * n) &&
+         put_doubles(ctx, v->Kint, m * m) && put_doubles(ctx, v->l, m) &&
+         put_bytes(ctx, &flag, 1) && (!flag || put_bytes(ctx, v->gravity, n)) &&
+         (!vehicle_is_damped(v) || put_damping(ctx, v)) && sink_flush(ctx) &&
+         EVP_DigestFinal_ex(sink.md, md, &len);
+    if (!ok || len != PH_VEHICLE_ID_LEN / 2)
+        return PH_E_INTERNAL;
+    for (unsigned int i = 0; i < len; i++) {
+        id[2 * i] = hex[md[i] >> 4];
+        id[2 * i + 1] = hex[md[i] & 15];
+    }
+    id[PH_VEHICLE_ID_LEN] = '\0';
+    return PH_OK;
+}
+
+bool hash_is_id(const char *s)
+{
+    size_t i;
+
+    for (i = 0; i < PH_VEHICLE_ID_LEN; i++)
+        if (!((s[i] >= '0' && s[i] <= '9') || (s[i] >= 'a' && s[i] <= 'f')))
+            return false;
+    return s[i] == '\0';
+}

@@ -1,0 +1,53 @@
+/*
+ * metrics: lock-free counters and latency histograms of the daemon, and
+ * their Prometheus text exposition (format 0.0.4).
+ */
+#ifndef POTHOLED_METRICS_H
+#define POTHOLED_METRICS_H
+
+#include <stddef.h>
+
+#include "pipeline/cache.h"
+
+/* The routes, for labels; PH_ROUTE_NONE is an unknown path. */
+enum ph_route {
+    PH_ROUTE_COEFFICIENTS,
+    PH_ROUTE_VEHICLES,
+    PH_ROUTE_VEHICLE,
+    PH_ROUTE_LIVEZ,
+    PH_ROUTE_READYZ,
+    PH_ROUTE_METRICS,
+    PH_ROUTE_OPENAPI,
+    PH_ROUTE_DASHBOARD,
+    PH_ROUTE_ASSET,
+    PH_ROUTE_SIMULATE,
+    PH_ROUTE_NONE,
+    PH_ROUTE_COUNT
+};
+
+/* The route's label ("/vehicles/{id}" for PH_ROUTE_VEHICLE). */
+const char *metrics_route_label(enum ph_route r);
+
+struct ph_metrics;
+
+struct ph_metrics *metrics_new(void);
+void metrics_free(struct ph_metrics *m);
+
+/* One answered request; seconds is its duration. */
+void metrics_observe(struct ph_metrics *m, enum ph_route r, int status,
+                     double seconds);
+/* Requests in flight: +1 when one starts, -1 when it completes. */
+void metrics_inflight(struct ph_metrics *m, int delta);
+long metrics_inflight_now(struct ph_metrics *m);
+/* Requests begun since start (each +1 of metrics_inflight): the drain
+ * tells from it whether anything arrived between two looks. */
+unsigned long long metrics_begun_now(struct ph_metrics *m);
+
+/*
+ * The exposition text: new, NUL-terminated, caller frees; NULL when out of
+ * memory.  cache may be NULL.  draining is 0 or 1.
+ */
+char *metrics_render(struct ph_metrics *m, struct ph_cache *cache, int draining,
+                     size_t *len);
+
+#endif
