@@ -76,7 +76,7 @@ info:
 
     **Errors.** Every refusal is an RFC 9457 problem document
     (`application/problem+json`, schema `Problem`). Its `type` is one of
-    the relative URIs of `src/engine/error.h`:
+    the relative URIs of `include/potholed/error.h`:
 
     | status | type | title |
     |---|---|---|

@@ -40,12 +40,12 @@
 #include <time.h>
 
 #include "../tests/oracle/oracle.h"
-#include "engine/coefficients.h"
-#include "engine/damping.h"
-#include "engine/limits.h"
-#include "engine/modal.h"
-#include "engine/simulate.h"
-#include "engine/vehicle.h"
+#include "potholed/coefficients.h"
+#include "potholed/damping.h"
+#include "potholed/engine.h"
+#include "potholed/modal.h"
+#include "potholed/simulate.h"
+#include "potholed/vehicle.h"
 #include "server/config.h"
 #include "server/service.h"
 #include "json/dtoa.h"

@@ -16,7 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "engine/limits.h"
+#include "potholed/engine.h"
 #include "server/config.h"
 #include "server/http.h"
 #include "server/logsink.h"

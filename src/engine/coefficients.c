@@ -8,10 +8,10 @@
  * so that after the passage F_p(t) = sum_j Re[c_jp e^{i w_j (t - t_free)}]
  * (eq. 13, exact for every vehicle once r = 0 at all contacts).
  */
-#include "engine/coefficients.h"
+#include "potholed/coefficients.h"
 
-#include "engine/damping.h"
 #include "engine/trig.h"
+#include "potholed/damping.h"
 
 #include <math.h>
 #include <stdint.h>

@@ -5,7 +5,7 @@
  * 2 x 2 block (modal), and the coefficients of the contact forces after the
  * passage.
  */
-#include "engine/damping.h"
+#include "potholed/damping.h"
 
 #include <lapacke.h>
 #include <math.h>

@@ -3,7 +3,7 @@
  * switches have no default, so -Wswitch names a code added to the map and
  * forgotten here (there is nothing to forget: all three are generated).
  */
-#include "engine/error.h"
+#include "potholed/error.h"
 
 #include <stdarg.h>
 #include <stdio.h>

@@ -15,7 +15,7 @@
  * dr_k the rise of segment k, h_k its duration, tm_k its mid time: exact,
  * and free of the cancellation of the textbook form at small w h_k.
  */
-#include "engine/irregularity.h"
+#include "potholed/irregularity.h"
 #include "engine/trig.h"
 
 #include <math.h>

@@ -5,9 +5,9 @@
  * then rescaled to unit Euclidean norm with the sign convention of MATH.md,
  * which reproduces the paper's modal masses and its matrix A.
  */
-#include "engine/modal.h"
+#include "potholed/modal.h"
 
-#include "engine/damping.h"
+#include "potholed/damping.h"
 
 #include <lapacke.h>
 #include <math.h>

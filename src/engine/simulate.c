@@ -2,14 +2,14 @@
  * simulate: the exact state transition of the decaying modes for the road
  * input, piece by piece (see simulate.h for the method).
  */
-#include "engine/simulate.h"
+#include "potholed/simulate.h"
 
 #include <math.h>
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/damping.h"
+#include "potholed/damping.h"
 
 /* Below this |z| the phi functions are summed as series (16 terms leave
  * 0.5^16 / 16! = 7e-19 out). */

@@ -3,7 +3,7 @@
  * (MATH.md section 1) and checks any vehicle for physical sense.  Inputs that
  * are not physical are refused, never repaired.
  */
-#include "engine/vehicle.h"
+#include "potholed/vehicle.h"
 
 #include <lapacke.h>
 #include <math.h>

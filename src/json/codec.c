@@ -22,7 +22,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "engine/damping.h"
+#include "potholed/damping.h"
 #include "json/dtoa.h"
 #include "json/read.h"
 

@@ -18,10 +18,10 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "engine/coefficients.h"
-#include "engine/error.h"
-#include "engine/limits.h"
-#include "engine/modal.h"
+#include "potholed/coefficients.h"
+#include "potholed/engine.h"
+#include "potholed/error.h"
+#include "potholed/modal.h"
 
 /*
  * A compute request document (README).  With allow_vehicle_id the document

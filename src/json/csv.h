@@ -22,8 +22,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "engine/limits.h"
-#include "engine/simulate.h"
+#include "potholed/engine.h"
+#include "potholed/simulate.h"
 
 /* The media type of every CSV answer (RFC 4180, with RFC 7111's header). */
 #define PH_CSV_MEDIA_TYPE "text/csv; charset=utf-8; header=present"

@@ -16,8 +16,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "engine/modal.h"
 #include "pipeline/hash.h"
+#include "potholed/modal.h"
 
 struct ph_cache;
 struct ph_cache_entry;

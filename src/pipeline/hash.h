@@ -16,8 +16,8 @@
 #ifndef POTHOLED_HASH_H
 #define POTHOLED_HASH_H
 
-#include "engine/error.h"
-#include "engine/vehicle.h"
+#include "potholed/error.h"
+#include "potholed/vehicle.h"
 
 #define PH_VEHICLE_ID_LEN 64 /* hex digits, without the NUL */
 

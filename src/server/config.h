@@ -13,7 +13,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
-#include "engine/limits.h"
+#include "potholed/engine.h"
 #include "server/auth.h"
 
 enum ph_log_format { PH_LOG_JSON, PH_LOG_TEXT };

@@ -11,8 +11,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "engine/error.h"
 #include "pipeline/cache.h"
+#include "potholed/error.h"
 #include "server/assets.h"
 #include "server/config.h"
 #include "server/metrics.h"

@@ -9,8 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/modal.h"
-#include "engine/vehicle.h"
+#include "potholed/modal.h"
+#include "potholed/vehicle.h"
 
 void fx_quarter_car(struct ph_vehicle *v, double ks)
 {

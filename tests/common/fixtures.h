@@ -11,7 +11,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "engine/limits.h"
+#include "potholed/engine.h"
 #include "json/codec.h"
 
 /* The paper's quarter car (section 3.3) with suspension stiffness ks:

@@ -35,7 +35,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/limits.h"
+#include "potholed/engine.h"
 #include "server/service.h"
 #include "json/codec.h"
 

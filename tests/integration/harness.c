@@ -29,7 +29,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "engine/limits.h"
+#include "potholed/engine.h"
 #include "server/config.h"
 #include "json/codec.h"
 

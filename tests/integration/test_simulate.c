@@ -15,8 +15,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "engine/limits.h"
 #include "harness.h"
+#include "potholed/engine.h"
 #include "json/codec.h"
 
 /* The paper's quarter car with dampers. */

@@ -15,9 +15,9 @@
 #include <string.h>
 
 #include "../oracle/oracle.h"
-#include "engine/coefficients.h"
-#include "engine/irregularity.h"
 #include "fixtures.h"
+#include "potholed/coefficients.h"
+#include "potholed/irregularity.h"
 
 enum road_kind { POTHOLE, BUMP, PROFILE, SEQUENCE, NROADS };
 

@@ -32,10 +32,10 @@
 #include <string.h>
 
 #include "../oracle/oracle.h"
-#include "engine/damping.h"
-#include "engine/limits.h"
-#include "engine/simulate.h"
 #include "fixtures.h"
+#include "potholed/damping.h"
+#include "potholed/engine.h"
+#include "potholed/simulate.h"
 
 enum road_kind { POTHOLE, BUMP, PROFILE, SEQUENCE, NROADS };
 

@@ -25,8 +25,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/limits.h"
 #include "fixtures.h"
+#include "potholed/engine.h"
 #include "json/codec.h"
 
 /* ---- documents --------------------------------------------------------- */

@@ -9,8 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/coefficients.h"
 #include "fixtures.h"
+#include "potholed/coefficients.h"
 
 static void road_of(struct ph_road *road, struct ph_irregularity *items,
                     size_t count)

@@ -23,10 +23,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/coefficients.h"
-#include "engine/damping.h"
-#include "engine/limits.h"
 #include "fixtures.h"
+#include "potholed/coefficients.h"
+#include "potholed/damping.h"
+#include "potholed/engine.h"
 
 static const double PX[] = {0.0, 0.2, 0.5, 0.8, 1.1, 1.4};
 static const double PR[] = {0.0, -0.01, -0.025, -0.02, -0.008, 0.0};

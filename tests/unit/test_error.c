@@ -13,7 +13,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "engine/error.h"
+#include "potholed/error.h"
 
 struct mapping {
     ph_status code;

@@ -23,7 +23,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/irregularity.h"
+#include "potholed/irregularity.h"
 
 #define PI_L 3.141592653589793238462643383279502884L
 #define GL_N 16

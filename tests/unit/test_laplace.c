@@ -11,8 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/irregularity.h"
 #include "fixtures.h"
+#include "potholed/irregularity.h"
 
 static const double PX[] = {0.0, 0.2, 0.5, 0.8, 1.1, 1.4};
 static const double PR[] = {0.0, -0.01, -0.025, -0.02, -0.008, 0.0};

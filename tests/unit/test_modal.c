@@ -10,9 +10,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/coefficients.h"
-#include "engine/modal.h"
 #include "fixtures.h"
+#include "potholed/coefficients.h"
+#include "potholed/modal.h"
 
 static double *supported(const struct ph_vehicle *v)
 {

@@ -109,7 +109,7 @@ static const struct bad BAD[] = {
     /* Member names that look like directives, paths or pointers. */
     {"POST", "/coefficients", JSON, REQ(", \"%p%p%p%p\": 1, \"%s%s%n\": 2"), 0},
     {"POST", "/coefficients", JSON,
-     REQ(", \"../../src/engine/limits.c:42\": 1, \"/proc/self/maps\": 2, "
+     REQ(", \"../../src/engine/engine.c:42\": 1, \"/proc/self/maps\": 2, "
          "\"~0~1a/b\": 3"),
      0},
     {"POST", "/coefficients", JSON,

@@ -24,10 +24,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/damping.h"
-#include "engine/limits.h"
-#include "engine/simulate.h"
 #include "fixtures.h"
+#include "potholed/damping.h"
+#include "potholed/engine.h"
+#include "potholed/simulate.h"
 #include "json/codec.h"
 
 static void shaped_road(struct ph_road *road, enum ph_shape shape, double depth,

@@ -17,8 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/vehicle.h"
 #include "fixtures.h"
+#include "potholed/vehicle.h"
 
 static const struct ph_vehicle_limits LIM = {200, 64};
 

@@ -5,7 +5,7 @@
 #include <string.h>
 #include <strings.h>
 
-#include "engine/limits.h"
+#include "potholed/engine.h"
 #include "server/handlers.h"
 #include "server/negotiate.h"
 #include "json/codec.h"

@@ -5,7 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "engine/limits.h"
+#include "potholed/engine.h"
 #include "server/handlers.h"
 #include "json/codec.h"
 

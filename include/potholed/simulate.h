@@ -34,9 +34,9 @@
 
 #include <stddef.h>
 
-#include "engine/error.h"
-#include "engine/irregularity.h"
-#include "engine/modal.h"
+#include "potholed/error.h"
+#include "potholed/irregularity.h"
+#include "potholed/modal.h"
 
 /* Numbers in all the forces of one time history (samples x contacts). */
 #define PH_MAX_SAMPLES 1000000

@@ -40,10 +40,10 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "engine/error.h"
-#include "engine/irregularity.h"
-#include "engine/modal.h"
-#include "engine/vehicle.h"
+#include "potholed/error.h"
+#include "potholed/irregularity.h"
+#include "potholed/modal.h"
+#include "potholed/vehicle.h"
 
 /*
  * The largest condition number of the eigenvectors accepted.  Near

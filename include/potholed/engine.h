@@ -8,13 +8,13 @@
 
 #include <stdbool.h>
 
-#include "engine/coefficients.h"
-#include "engine/error.h"
-#include "engine/irregularity.h"
-#include "engine/modal.h"
-#include "engine/simulate.h"
-#include "engine/vehicle.h"
 #include "pipeline/hash.h"
+#include "potholed/coefficients.h"
+#include "potholed/error.h"
+#include "potholed/irregularity.h"
+#include "potholed/modal.h"
+#include "potholed/simulate.h"
+#include "potholed/vehicle.h"
 
 /* Limits on what one request may ask (README "Limits"). */
 struct ph_limits {

@@ -13,8 +13,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "engine/error.h"
-#include "engine/vehicle.h"
+#include "potholed/error.h"
+#include "potholed/vehicle.h"
 
 #define PH_GRAVITY 9.80665 /* m/s^2 */
 /* Below this Lemma 1 residual a vehicle is statically determinate. */

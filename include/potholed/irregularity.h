@@ -14,8 +14,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "engine/error.h"
-#include "engine/vehicle.h"
+#include "potholed/error.h"
+#include "potholed/vehicle.h"
 
 /* The deepest pothole or highest bump accepted, m (any elevation). */
 #define PH_MAX_DEPTH 100.0

@@ -3,9 +3,9 @@
  * holds no state; the daemon puts its cache between engine_decompose and
  * engine_compute.
  */
-#include "engine/limits.h"
+#include "potholed/engine.h"
 
-#include "engine/damping.h"
+#include "potholed/damping.h"
 
 #include <math.h>
 #include <string.h>

@@ -14,9 +14,9 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "engine/error.h"
-#include "engine/irregularity.h"
-#include "engine/modal.h"
+#include "potholed/error.h"
+#include "potholed/irregularity.h"
+#include "potholed/modal.h"
 
 #define PH_DEFAULT_TOLERANCE 0.01
 /* Speeds accepted, m/s, and the longest b/v of a curve, s. */

@@ -13,7 +13,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "engine/error.h"
+#include "potholed/error.h"
 
 /*
  * Physical inputs beyond these magnitudes are refused: they are far past any
