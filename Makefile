@@ -300,11 +300,13 @@ FORMAT_FILES = $(shell git ls-files '*.c' '*.h' 2>/dev/null | \
 
 .PHONY: format-check
 format:
+	@sh scripts/install-deps.sh format
 	clang-format -i $(FORMAT_FILES)
 
 format-check:
-	@command -v clang-format >/dev/null 2>&1 || sh scripts/install-deps.sh format
-	clang-format --dry-run -Werror $(FORMAT_FILES)
+	@sh scripts/install-deps.sh format
+	@clang-format --dry-run -Werror $(FORMAT_FILES) && \
+	    echo "format-check: $(words $(FORMAT_FILES)) files as .clang-format says"
 
 clean:
 	rm -rf build

@@ -18,6 +18,8 @@
 #           (only those targets install it).
 #   deploy  yamllint and Node.js, for `make deploy-check`.
 #   fuzz    clang-14 and libclang-rt-14-dev, for `make fuzz` (only).
+#   format  clang-format (Debian 12's, 14), for `make format` and
+#           `make format-check`: the output depends on the version.
 set -eu
 
 BUILD_PACKAGES="
@@ -55,6 +57,10 @@ clang-14
 libclang-rt-14-dev
 "
 
+FORMAT_PACKAGES="
+clang-format
+"
+
 [ $# -gt 0 ] || set -- test
 packages=""
 node=no
@@ -71,9 +77,10 @@ for group in "$@"; do
         node=yes
         ;;
     fuzz) packages="$packages $FUZZ_PACKAGES" ;;
+    format) packages="$packages $FORMAT_PACKAGES" ;;
     *)
         echo "install-deps: unknown group '$group' (build, test, image," \
-            "deploy, fuzz)" >&2
+            "deploy, fuzz, format)" >&2
         exit 2
         ;;
     esac
