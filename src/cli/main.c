@@ -16,13 +16,13 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "pipeline/pipeline.h"
 #include "potholed/engine.h"
 #include "server/config.h"
 #include "server/http.h"
 #include "server/logsink.h"
 #include "server/service.h"
 #include "json/codec.h"
-#include "json/csv.h"
 
 /* openapi.yaml, embedded at build time (build/gen/openapi.c). */
 extern const char potholed_openapi[];
@@ -175,108 +175,40 @@ static char *read_document(const char *cmd, int argc, char **argv,
     return buf;
 }
 
-/* Prints a response document and a newline; the exit status. */
-/* out (stolen) on stdout, with a newline after a JSON document (a CSV
- * table ends with its last row's CRLF already). */
-static int print_document(char *out, size_t outlen, bool csv,
-                          struct ph_problem *pb)
+/*
+ * compute and simulate: one request document through the pipeline (no
+ * cache), the answer on stdout (a JSON document with a newline after it; a
+ * CSV table ends with its last row's CRLF already), a problem on stderr.
+ */
+static int cmd_document(const char *cmd, enum ph_job job, int argc, char **argv)
 {
+    struct ph_config cfg;
+    struct ph_problem pb;
+    struct ph_pipeline_out out;
+    struct ph_pipeline_in in = {.job = job};
+    char *buf;
+    size_t len = 0;
     int status;
 
-    if (out == NULL) {
-        /* The engine hands over finite numbers only, so a failed encoding
-         * is a failed allocation. */
-        error_fail(pb, PH_E_NOMEM, NULL,
-                   "out of memory while encoding the response");
-        return refuse(pb);
-    }
-    status = fwrite(out, 1, outlen, stdout) == outlen &&
-                     (csv || fputc('\n', stdout) != EOF) && fflush(stdout) == 0
+    error_problem_init(&pb);
+    buf = read_document(cmd, argc, argv, &cfg, &len, &status);
+    if (buf == NULL)
+        return status;
+    in.body = buf;
+    in.len = len;
+    in.csv = cfg.format == PH_FORMAT_CSV;
+    in.limits = &cfg.limits;
+    status = pipeline_run(&in, &out, &pb);
+    free(buf);
+    if (status != PH_OK)
+        return refuse(&pb);
+    status = fwrite(out.body, 1, out.len, stdout) == out.len &&
+                     (in.csv || fputc('\n', stdout) != EOF) &&
+                     fflush(stdout) == 0
                  ? 0
                  : 1;
-    free(out);
+    free(out.body);
     return status;
-}
-
-static int cmd_compute(int argc, char **argv)
-{
-    struct ph_config cfg;
-    struct ph_problem pb;
-    struct ph_request req;
-    struct ph_modal md;
-    struct ph_result res;
-    char id[PH_VEHICLE_ID_LEN + 1], *buf, *out;
-    size_t len = 0, outlen = 0;
-    int status;
-
-    error_problem_init(&pb);
-    buf = read_document("compute", argc, argv, &cfg, &len, &status);
-    if (buf == NULL)
-        return status;
-    status = codec_decode_request(buf, len, &cfg.limits, false, &req, &pb);
-    free(buf);
-    if (status != PH_OK)
-        return refuse(&pb);
-    if (engine_check_cost(req.vehicle.n, req.vehicle.m, &req, &cfg.limits,
-                          &pb) != PH_OK ||
-        engine_decompose(&req.vehicle, id, &md, &pb) != PH_OK) {
-        engine_request_free(&req);
-        return refuse(&pb);
-    }
-    if (engine_compute(&md, &req, &cfg.limits, &res, &pb) != PH_OK) {
-        modal_free(&md);
-        engine_request_free(&req);
-        return refuse(&pb);
-    }
-    if (cfg.format == PH_FORMAT_CSV)
-        out = csv_encode_coefficients(&req, &res, &outlen);
-    else
-        out =
-            codec_encode_response(&req, id, &md, NULL, 0, &res, NULL, &outlen);
-    coefficients_free(&res);
-    modal_free(&md);
-    engine_request_free(&req);
-    return print_document(out, outlen, cfg.format == PH_FORMAT_CSV, &pb);
-}
-
-static int cmd_simulate(int argc, char **argv)
-{
-    struct ph_config cfg;
-    struct ph_problem pb;
-    struct ph_request req;
-    struct ph_modal md;
-    struct ph_sim_result res;
-    char id[PH_VEHICLE_ID_LEN + 1], *buf, *out;
-    size_t len = 0, outlen = 0;
-    int status;
-
-    error_problem_init(&pb);
-    buf = read_document("simulate", argc, argv, &cfg, &len, &status);
-    if (buf == NULL)
-        return status;
-    status = codec_decode_simulate(buf, len, &cfg.limits, false, &req, &pb);
-    free(buf);
-    if (status != PH_OK)
-        return refuse(&pb);
-    if (engine_check_simulate(req.vehicle.n, req.vehicle.m, &req, &cfg.limits,
-                              &pb) != PH_OK ||
-        engine_decompose(&req.vehicle, id, &md, &pb) != PH_OK) {
-        engine_request_free(&req);
-        return refuse(&pb);
-    }
-    if (engine_simulate(&md, &req, &cfg.limits, &res, &pb) != PH_OK) {
-        modal_free(&md);
-        engine_request_free(&req);
-        return refuse(&pb);
-    }
-    if (cfg.format == PH_FORMAT_CSV)
-        out = csv_encode_simulate(&res, &outlen);
-    else
-        out = codec_encode_simulate(id, &res, &req.sim, NULL, &outlen);
-    simulate_free(&res);
-    modal_free(&md);
-    engine_request_free(&req);
-    return print_document(out, outlen, cfg.format == PH_FORMAT_CSV, &pb);
 }
 
 static void log_line(const struct ph_config *cfg, const char *level,
@@ -436,9 +368,9 @@ int main(int argc, char **argv)
         return 0;
     }
     if (strcmp(argv[1], "compute") == 0)
-        return cmd_compute(argc - 2, argv + 2);
+        return cmd_document("compute", PH_JOB_COEFFICIENTS, argc - 2, argv + 2);
     if (strcmp(argv[1], "simulate") == 0)
-        return cmd_simulate(argc - 2, argv + 2);
+        return cmd_document("simulate", PH_JOB_SIMULATE, argc - 2, argv + 2);
     if (strcmp(argv[1], "serve") == 0)
         return cmd_serve(argc - 2, argv + 2);
     fprintf(stderr, "potholed: unknown command '%s' (see --help)\n", argv[1]);

@@ -180,6 +180,8 @@ struct ph_cache_entry *cache_put_text(struct ph_cache *c, const char *id,
     e->text_len = text != NULL ? text_len : 0;
     e->bytes = sizeof(*e) + e->md.bytes + e->text_len;
     atomic_init(&e->refs, 1); /* the caller's */
+    if (c == NULL)
+        return e; /* no cache (the command line): the caller's alone */
 
     pthread_mutex_lock(&c->lock);
     old = find(c, id);

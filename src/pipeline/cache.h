@@ -58,7 +58,8 @@ struct ph_cache_entry *cache_put(struct ph_cache *c, const char *id,
  * with the entry, or at once when NULL is returned; may be NULL).  Every
  * answer about a vehicle starts with the same members, so a hit copies
  * them instead of formatting some thirty numbers again; the entry's bytes
- * count them.
+ * count them.  With c NULL (the command line, which has no cache) it
+ * returns an entry held by the caller alone (*inserted false).
  */
 struct ph_cache_entry *cache_put_text(struct ph_cache *c, const char *id,
                                       struct ph_modal *md, char *text,

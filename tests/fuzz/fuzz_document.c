@@ -9,9 +9,8 @@
  *
  *   0  POST /coefficients, Content-Type: application/json
  *   1  POST /vehicles, Content-Type: application/json
- *   2  the compute command's document (no vehicle_id), as cmd_compute runs
- *      it: codec_decode_request, engine_check_cost, engine_decompose,
- *      engine_compute, codec_encode_response
+ *   2  the compute command's document (no vehicle_id), through the
+ *      pipeline as the command line runs it (pipeline_run, no cache)
  *   3  any request: "METHOD PATH\n" then a Content-Type line (empty: none)
  *      then the body, so routing, 404, 405, OPTIONS and GET /vehicles/{id}
  *      are reached too
@@ -35,6 +34,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "pipeline/pipeline.h"
 #include "potholed/engine.h"
 #include "server/service.h"
 #include "json/codec.h"
@@ -139,48 +139,29 @@ static void check_refusal(const struct ph_problem *pb)
     service_reply_free(&rep);
 }
 
-/* The compute command's sequence (src/cli/main.c, cmd_compute). */
+/* The compute command's pipeline (src/cli/main.c): no cache, JSON. */
 static void compute_document(const char *body, size_t len)
 {
-    const struct ph_limits *lim = &svc.cfg.limits;
-    char id[PH_VEHICLE_ID_LEN + 1];
+    struct ph_pipeline_in in = {.job = PH_JOB_COEFFICIENTS,
+                                .body = body,
+                                .len = len,
+                                .limits = &svc.cfg.limits};
+    struct ph_pipeline_out out;
     struct ph_problem pb;
-    struct ph_request req;
-    struct ph_modal md;
-    struct ph_result res;
-    size_t outlen = 0;
-    char *out;
 
     error_problem_init(&pb);
-    if (codec_decode_request(body, len, lim, false, &req, &pb) != PH_OK) {
+    if (pipeline_run(&in, &out, &pb) != PH_OK) {
         check_refusal(&pb);
         return;
     }
-    if (engine_check_cost(req.vehicle.n, req.vehicle.m, &req, lim, &pb) !=
-            PH_OK ||
-        engine_decompose(&req.vehicle, id, &md, &pb) != PH_OK) {
-        engine_request_free(&req);
-        check_refusal(&pb);
-        return;
-    }
-    if (engine_compute(&md, &req, lim, &res, &pb) != PH_OK) {
-        modal_free(&md);
-        engine_request_free(&req);
-        check_refusal(&pb);
-        return;
-    }
-    out = codec_encode_response(&req, id, &md, NULL, 0, &res, NULL, &outlen);
-    coefficients_free(&res);
-    modal_free(&md);
-    engine_request_free(&req);
     /* The engine hands over finite numbers only: encoding cannot fail
      * except for memory, which ASan would report first. */
-    if (out == NULL || outlen != strlen(out)) {
+    if (out.body == NULL || out.len != strlen(out.body)) {
         fprintf(stderr, "fuzz_document: compute: the response of an accepted "
                         "request did not encode\n");
         abort();
     }
-    free(out);
+    free(out.body);
 }
 
 /* Door 3: "METHOD PATH\nCONTENT-TYPE\nBODY" (NUL-terminated copies). */

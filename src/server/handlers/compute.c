@@ -1,64 +1,53 @@
 /*
- * POST /coefficients: the compute request of the command line, where the
- * vehicle may instead be named by the vehicle_id of a cached one.
+ * POST /coefficients and POST /simulate: a request document through the
+ * pipeline, answered as JSON or CSV; the vehicle may instead be named by
+ * the vehicle_id of a cached one.
  */
-#include <stdio.h>
 #include <string.h>
 
-#include "potholed/engine.h"
+#include "pipeline/pipeline.h"
 #include "server/handlers.h"
-#include "json/codec.h"
 #include "json/csv.h"
+
+/* Both routes: the media type, Accept, then the pipeline. */
+static void run(struct ph_service *svc, const struct ph_http_request *req,
+                struct ph_http_reply *reply, enum ph_job job)
+{
+    struct ph_pipeline_in in = {.job = job,
+                                .body = req->body,
+                                .len = req->body_len,
+                                .limits = &svc->cfg.limits,
+                                .cache = svc->cache};
+    struct ph_pipeline_out out;
+    struct ph_problem pb;
+
+    /* Two representations (JSON, CSV), so every answer varies by Accept. */
+    service_add_header(reply, "Vary", "Accept");
+    if (!handlers_json_body(req, reply) ||
+        !handlers_negotiate(req, reply, &in.csv))
+        return;
+    error_problem_init(&pb);
+    if (pipeline_run(&in, &out, &pb) == PH_OK) {
+        reply->status = 200;
+        reply->body = out.body;
+        reply->len = out.len;
+        reply->content_type = in.csv ? PH_CSV_MEDIA_TYPE : "application/json";
+    } else {
+        service_problem(reply, &pb);
+    }
+    memcpy(reply->vehicle_id, out.vehicle_id, sizeof(reply->vehicle_id));
+    reply->cache = out.cache;
+}
 
 void handle_coefficients(struct ph_service *svc,
                          const struct ph_http_request *req,
                          struct ph_http_reply *reply)
 {
-    const struct ph_limits *lim = &svc->cfg.limits;
-    struct ph_problem pb;
-    struct ph_request rq;
-    struct ph_cache_entry *e = NULL;
-    struct ph_result res;
-    bool csv;
+    run(svc, req, reply, PH_JOB_COEFFICIENTS);
+}
 
-    /* The answer depends on Accept, whatever it turns out to be. */
-    service_add_header(reply, "Vary", "Accept");
-    if (!handlers_json_body(req, reply) ||
-        !handlers_negotiate(req, reply, &csv))
-        return;
-    error_problem_init(&pb);
-    if (codec_decode_request(req->body, req->body_len, lim, true, &rq, &pb) !=
-        PH_OK) {
-        service_problem(reply, &pb);
-        return;
-    }
-    e = handlers_request_entry(svc, &rq, engine_check_cost, reply, &pb);
-    if (e == NULL) {
-        service_problem(reply, &pb);
-        engine_request_free(&rq);
-        return;
-    }
-    if (engine_compute(cache_entry_modal(e), &rq, lim, &res, &pb) == PH_OK) {
-        size_t tl;
-        const char *text = cache_entry_text(e, &tl);
-
-        if (csv)
-            reply->body = csv_encode_coefficients(&rq, &res, &reply->len);
-        else
-            reply->body = codec_encode_response(
-                &rq, cache_entry_id(e), cache_entry_modal(e), text, tl, &res,
-                reply->cache, &reply->len);
-        coefficients_free(&res);
-        if (reply->body == NULL)
-            error_fail(&pb, PH_E_NOMEM, NULL,
-                       "out of memory while encoding the response");
-    }
-    if (reply->body != NULL) {
-        reply->status = 200;
-        reply->content_type = csv ? PH_CSV_MEDIA_TYPE : "application/json";
-    } else {
-        service_problem(reply, &pb);
-    }
-    cache_unref(e);
-    engine_request_free(&rq);
+void handle_simulate(struct ph_service *svc, const struct ph_http_request *req,
+                     struct ph_http_reply *reply)
+{
+    run(svc, req, reply, PH_JOB_SIMULATE);
 }

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "pipeline/pipeline.h"
 #include "potholed/engine.h"
 #include "server/handlers.h"
 #include "json/codec.h"
@@ -50,7 +51,7 @@ void handle_vehicles_post(struct ph_service *svc,
     }
     /* A damped vehicle's exact decomposition has a cost of its own. */
     if (engine_check_vehicle(&v, &svc->cfg.limits, &pb) == PH_OK)
-        e = handlers_decomposition(svc, &v, &hit, &kept, &pb);
+        e = pipeline_decomposition(svc->cache, &v, &hit, &kept, &pb);
     else
         e = NULL;
     vehicle_free(&v);

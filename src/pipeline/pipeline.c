@@ -1,0 +1,167 @@
+/*
+ * pipeline: decode, check, decompose or take from the cache, compute and
+ * encode (pipeline.h).  The job decides the decoder, the cost check, the
+ * computation and the encoders; everything between is the same for both.
+ */
+#include "pipeline/pipeline.h"
+
+#include <string.h>
+
+#include "json/codec.h"
+#include "json/csv.h"
+
+ph_status pipeline_decompose(const struct ph_vehicle *v,
+                             char id[PH_VEHICLE_ID_LEN + 1],
+                             struct ph_modal *md, struct ph_problem *pb)
+{
+    char tmp[PH_VEHICLE_ID_LEN + 1];
+    ph_status st;
+
+    memset(md, 0, sizeof(*md));
+    if (hash_vehicle(v, tmp) != PH_OK)
+        return error_fail(pb, PH_E_INTERNAL, NULL, "hashing failed");
+    st = engine_validate_decompose(v, md, pb);
+    if (st == PH_OK)
+        memcpy(id, tmp, sizeof(tmp));
+    return st;
+}
+
+struct ph_cache_entry *pipeline_decomposition(struct ph_cache *cache,
+                                              const struct ph_vehicle *v,
+                                              bool *hit, bool *kept,
+                                              struct ph_problem *pb)
+{
+    char id[PH_VEHICLE_ID_LEN + 1];
+    struct ph_cache_entry *e;
+    struct ph_modal md;
+    char *text;
+    size_t text_len = 0;
+    bool inserted;
+
+    /* The same bytes hash to the same id: a cached id was a valid vehicle
+     * when it was decomposed, so a hit needs no validation and no LAPACK. */
+    if (hash_vehicle(v, id) != PH_OK) {
+        error_fail(pb, PH_E_INTERNAL, NULL, "hashing failed");
+        return NULL;
+    }
+    e = cache != NULL ? cache_get(cache, id) : NULL;
+    if (e != NULL) {
+        *hit = *kept = true;
+        return e;
+    }
+    *hit = false;
+    if (engine_validate_decompose(v, &md, pb) != PH_OK)
+        return NULL;
+    /* The modal members of every answer about this vehicle, once (without
+     * them, when out of memory, the answers are formatted each time). */
+    text = codec_encode_modal(id, &md, &text_len);
+    e = cache_put_text(cache, id, &md, text, text_len, &inserted);
+    if (e == NULL) {
+        error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+        return NULL;
+    }
+    /* Not inserted but found: another request inserted it meanwhile. */
+    *kept = cache != NULL && (inserted || cache_holds(cache, id));
+    return e;
+}
+
+/* The decoder, the cost check, the computation and the encoder of a job. */
+static ph_status decode(const struct ph_pipeline_in *in, struct ph_request *rq,
+                        struct ph_problem *pb)
+{
+    bool by_id = in->cache != NULL;
+
+    if (in->job == PH_JOB_SIMULATE)
+        return codec_decode_simulate(in->body, in->len, in->limits, by_id, rq,
+                                     pb);
+    return codec_decode_request(in->body, in->len, in->limits, by_id, rq, pb);
+}
+
+static ph_status check(const struct ph_pipeline_in *in,
+                       const struct ph_request *rq, struct ph_problem *pb)
+{
+    size_t n = rq->vehicle.n, m = rq->vehicle.m;
+
+    if (in->job == PH_JOB_SIMULATE)
+        return engine_check_simulate(n, m, rq, in->limits, pb);
+    return engine_check_cost(n, m, rq, in->limits, pb);
+}
+
+static ph_status compute_encode(const struct ph_pipeline_in *in,
+                                const struct ph_request *rq,
+                                const struct ph_cache_entry *e,
+                                struct ph_pipeline_out *out,
+                                struct ph_problem *pb)
+{
+    const struct ph_modal *md = cache_entry_modal(e);
+    const char *id = cache_entry_id(e);
+    ph_status st;
+
+    if (in->job == PH_JOB_SIMULATE) {
+        struct ph_sim_result res;
+
+        st = engine_simulate(md, rq, in->limits, &res, pb);
+        if (st != PH_OK)
+            return st;
+        out->body = in->csv ? csv_encode_simulate(&res, &out->len)
+                            : codec_encode_simulate(id, &res, &rq->sim,
+                                                    out->cache, &out->len);
+        simulate_free(&res);
+    } else {
+        struct ph_result res;
+        size_t tl;
+        const char *text = cache_entry_text(e, &tl);
+
+        st = engine_compute(md, rq, in->limits, &res, pb);
+        if (st != PH_OK)
+            return st;
+        out->body = in->csv ? csv_encode_coefficients(rq, &res, &out->len)
+                            : codec_encode_response(rq, id, md, text, tl, &res,
+                                                    out->cache, &out->len);
+        coefficients_free(&res);
+    }
+    /* The engine hands over finite numbers only, so a failed encoding is a
+     * failed allocation. */
+    if (out->body == NULL)
+        return error_fail(pb, PH_E_NOMEM, NULL,
+                          "out of memory while encoding the response");
+    return PH_OK;
+}
+
+ph_status pipeline_run(const struct ph_pipeline_in *in,
+                       struct ph_pipeline_out *out, struct ph_problem *pb)
+{
+    struct ph_request rq;
+    struct ph_cache_entry *e = NULL;
+    bool hit = false, kept;
+    ph_status st;
+
+    memset(out, 0, sizeof(*out));
+    st = decode(in, &rq, pb);
+    if (st != PH_OK)
+        return st;
+    if (rq.has_vehicle) {
+        /* Refuse an excessive request before decomposing anything. */
+        if (check(in, &rq, pb) == PH_OK)
+            e = pipeline_decomposition(in->cache, &rq.vehicle, &hit, &kept, pb);
+    } else {
+        e = cache_get(in->cache, rq.vehicle_id);
+        hit = e != NULL;
+        memcpy(out->vehicle_id, rq.vehicle_id, sizeof(out->vehicle_id));
+        if (e == NULL)
+            error_fail(pb, PH_E_UNKNOWN_VEHICLE, "/vehicle_id",
+                       "this vehicle is not in the cache (never sent, or "
+                       "evicted): send the vehicle itself");
+    }
+    if (e == NULL) {
+        engine_request_free(&rq);
+        return pb->code;
+    }
+    memcpy(out->vehicle_id, cache_entry_id(e), sizeof(out->vehicle_id));
+    if (in->cache != NULL)
+        out->cache = hit ? "hit" : "miss";
+    st = compute_encode(in, &rq, e, out, pb);
+    cache_unref(e);
+    engine_request_free(&rq);
+    return st;
+}
