@@ -1,5 +1,5 @@
 # potholed's container image: `make image` builds it, `make image-test`
-# builds it and checks it (README, "Container and Kubernetes").
+# builds it and checks it (docs/operations.md).
 #
 # Two stages.  The build stage compiles potholed and runs the whole
 # Criterion suites, one binary per kind (build/potholed-unit, -e2e, -oracle
@@ -67,7 +67,7 @@ RUN groupadd --system --gid 10001 potholed \
 COPY --from=build /src/build/potholed /usr/local/bin/potholed
 
 # Every interface of the container, on 8080.  Other settings come from the
-# POTHOLED_* variables (README, "Options") given to the container.
+# POTHOLED_* variables (docs/cli.md) given to the container.
 ENV POTHOLED_BIND=0.0.0.0 \
     POTHOLED_PORT=8080
 EXPOSE 8080
@@ -82,7 +82,7 @@ USER 10001:10001
 HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
     CMD ["bash", "-c", "h=${POTHOLED_BIND:-127.0.0.1}; [[ $h == 0.0.0.0 ]] && h=127.0.0.1; exec 3<>/dev/tcp/$h/${POTHOLED_PORT:-8080} && printf 'GET /livez HTTP/1.1\\r\\nHost: localhost\\r\\nConnection: close\\r\\n\\r\\n' >&3 && IFS= read -r -t 2 line <&3 && [[ $line == 'HTTP/1.1 200 '* ]]"]
 
-# SIGTERM drains (README, "SIGTERM or SIGINT"): /readyz turns 503, new
+# SIGTERM drains (docs/operations.md, "Stopping"): /readyz turns 503, new
 # connections are refused, requests in flight get --drain-seconds (default
 # 10 s), then the exit status is 0.  Give the container longer than that to
 # stop: `podman stop -t 15`, `docker stop -t 15`; deploy/ sets

@@ -173,7 +173,7 @@ bench: deps
 	$(BENCH_BIN)
 	sh bench/http-bench.sh $(BUILD)
 
-# --- reliability: valgrind and soak (README "Reliability") ----------------
+# --- reliability: valgrind and soak (docs/testing.md) ----------------
 # `make test-valgrind`: the Criterion binary under memcheck, and with it
 # every daemon and `potholed compute` it starts (--trace-children: those
 # are ours; promtool, sh and node are not and run natively).  Every
@@ -215,8 +215,7 @@ soak: deps
 	@$(MAKE) --no-print-directory $(BIN)
 	SOAK_SECONDS=$(SOAK_SECONDS) nice -n 10 sh bench/soak.sh $(BUILD)
 
-# The container image and the Kubernetes manifests (README, "Container and
-# Kubernetes").  Their packages are a group of their own in install-deps.sh,
+# The container image and the Kubernetes manifests (docs/operations.md).  Their packages are a group of their own in install-deps.sh,
 # installed by these targets only, so `make test` does not need them.
 # `make image`: the image with podman or docker, whichever is installed
 # (podman, from the image group, when there is neither).
@@ -242,7 +241,7 @@ deploy-check: deps
 	node tools/deploy-check.mjs --selftest --potholed $(BIN) \
 	    deploy/base deploy/overlays/example
 
-# `make fuzz`: the libFuzzer targets of tests/fuzz/ (README "Fuzzing"),
+# `make fuzz`: the libFuzzer targets of tests/fuzz/ (docs/testing.md, "Fuzzing"),
 # built with clang-14 and ASan+UBSan in build/fuzz/ by a sub-make, then
 # each run for FUZZ_SECONDS on its seeds (read only) and its dictionary.
 # What libFuzzer finds new goes to build/fuzz/corpus/, a crash, leak or

@@ -9,12 +9,12 @@ info:
     road profile, without a time-domain simulation. It implements A.V.
     Pesterev, L.A. Bergman and C.A. Tan, "A novel approach to the
     calculation of pothole-induced contact forces in MDOF vehicle models",
-    Journal of Sound and Vibration (2003); `MATH.md` fixes every convention
+    Journal of Sound and Vibration (2003); `docs/model.md` fixes every convention
     the paper leaves open. The command line `potholed compute` prints the
     same documents as `POST /coefficients`, without `cache`.
 
     **Damped vehicles.** Every vehicle model takes optional dampers (N s/m;
-    `damping_method` `exact` or `modal`, MATH.md section 6). Without
+    `damping_method` `exact` or `modal`, docs/model.md section 6). Without
     damping, or with zero damping everywhere, everything is as for the
     undamped vehicle, byte for byte. With damping the harmonics are
     decaying harmonics (`DampedHarmonic`), one per conjugate pair of
@@ -1098,7 +1098,7 @@ components:
       default: 0
     DampingMethod:
       description: |
-        How a damped vehicle is decomposed (MATH.md section 6): `exact`, the
+        How a damped vehicle is decomposed (docs/model.md section 6): `exact`, the
         state-space eigenproblem of Q = [[0, I], [-M^-1 K, -M^-1 C]]; or
         `modal`, the undamped modes with the modal damping phi_j^T C phi_j
         and the off-diagonal modal damping dropped (exact for proportional
@@ -1389,7 +1389,7 @@ components:
               maximum: 10000
     ComputeRequest:
       description: |
-        The body of `POST /coefficients` (README "Request document"). It
+        The body of `POST /coefficients` (docs/api.md, "Request document"). It
         carries exactly one of `vehicle` (the vehicle in full) and
         `vehicle_id` (a vehicle cached by `POST /vehicles` or by an earlier
         compute; 404 `unknown-vehicle` when it is not in the cache).
@@ -1427,7 +1427,7 @@ components:
 
     SimulateRequest:
       description: |
-        The body of `POST /simulate` (README "Time histories"): exactly one
+        The body of `POST /simulate` (docs/api.md, "Time histories"): exactly one
         of `vehicle` and `vehicle_id` (a cached vehicle; 404
         `unknown-vehicle` when it is not cached; `potholed simulate` takes
         `vehicle` only).
@@ -1554,7 +1554,7 @@ components:
     DampedHarmonic:
       description: |
         One decaying harmonic of a damped vehicle after `reference_time`
-        (MATH.md section 6): one conjugate pair of state-space eigenvalues
+        (docs/model.md section 6): one conjugate pair of state-space eigenvalues
         lambda (Im > 0), or one real eigenvalue (frequency 0). At contact p
         it contributes coefficients[p] e^{-decay_rate (t - t_free)}
         cos(2 pi frequency_hz (t - t_free) + phase[p]). Harmonics are not
@@ -1685,7 +1685,7 @@ components:
       description: |
         The curves asked for in the request's `curves`: the three `b_over_v`
         members when a b/v grid was asked, the three `speed` members when a
-        speed grid was asked (MATH.md section 4, Figs. 6-11). Absent from the
+        speed grid was asked (docs/model.md section 4, Figs. 6-11). Absent from the
         response when no grid was asked.
       type: object
       additionalProperties: false
@@ -1739,7 +1739,7 @@ components:
       allOf:
         - $ref: '#/components/schemas/DampedMembers'
       description: |
-        The response of `POST /coefficients` (README "Response document");
+        The response of `POST /coefficients` (docs/api.md, "Response document");
         `potholed compute` prints the same document without `cache`. After
         `reference_time` the dynamic contact force at contact p is
         F_p(t) = sum_h coefficients[p] cos(2 pi f_h (t - t_free) + phase[p]),
@@ -1909,7 +1909,7 @@ components:
         type: number
         minimum: 0
     LemmaResidual:
-      description: max|A^T K~ A - K_int| / max|K_int|, dimensionless. Near machine precision for a statically determinate vehicle; otherwise a property of the vehicle (MATH.md section 2), not an error.
+      description: max|A^T K~ A - K_int| / max|K_int|, dimensionless. Near machine precision for a statically determinate vehicle; otherwise a property of the vehicle (docs/model.md section 2), not an error.
       type: number
       minimum: 0
     StaticallyDeterminate:

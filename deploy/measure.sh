@@ -1,6 +1,6 @@
 #!/bin/sh
 # measure.sh [BUILD_DIR]: the figures deploy/base's resources and the
-# README's capacity example come from.
+# capacity example of docs/operations.md come from.
 #
 # Starts BUILD_DIR/potholed serve (default build/) on a free port of
 # 127.0.0.1 with the settings of the pods, deploy/base/potholed.env (only

@@ -1,6 +1,6 @@
 # The pods are stateless: each holds its own cache of decompositions, and
-# any pod can answer any request that carries its vehicle (README,
-# "Container and Kubernetes": scaling out).
+# any pod can answer any request that carries its vehicle (docs/operations.md,
+# "Scaling out").
 ---
 apiVersion: apps/v1
 kind: Deployment
@@ -47,8 +47,8 @@ spec:
           envFrom:
             - configMapRef:
                 name: potholed-config
-          # Measured with deploy/measure.sh (README, "Container and
-          # Kubernetes"): the daemon with these settings peaked at 80 MiB
+          # Measured with deploy/measure.sh (docs/operations.md,
+          # "Kubernetes"): the daemon with these settings peaked at 80 MiB
           # resident with its cache full (64 MiB, POTHOLED_CACHE_BYTES) and
           # 11 MiB idle; 256 open connections added 8 MiB.  The limit leaves
           # room for the connection limit (1024) and bodies being uploaded.

@@ -1,4 +1,4 @@
-# Scales on CPU: a request's cost is CPU time (README: the CPU per request
+# Scales on CPU: a request's cost is CPU time (docs/operations.md: the CPU per request
 # of each kind of request), and a pod's memory is bounded by its cache.
 ---
 apiVersion: autoscaling/v2

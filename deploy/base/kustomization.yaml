@@ -1,6 +1,6 @@
 # potholed on Kubernetes: the base.  Render it with `kubectl kustomize
 # deploy/base` (or an overlay, deploy/overlays/example); `make deploy-check`
-# validates both offline (README, "Container and Kubernetes").
+# validates both offline (docs/operations.md).
 ---
 apiVersion: kustomize.config.k8s.io/v1beta1
 kind: Kustomization
@@ -18,7 +18,7 @@ resources:
   - pdb.yaml
   - networkpolicy.yaml
 
-# The daemon's flags, as the POTHOLED_* variables it reads (README,
+# The daemon's flags, as the POTHOLED_* variables it reads (docs/cli.md,
 # "Options").  The generated name carries a hash of the contents, so a
 # change of a setting rolls the pods.
 configMapGenerator:

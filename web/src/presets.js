@@ -1,4 +1,4 @@
-// presets: the paper's vehicles (tests/data/paper.json, ../shared/reference)
+// presets: the paper's vehicles (tests/data/paper.json: the paper's published values)
 // and a 3-axle truck, each with the passage it is shown with.
 
 const HALF_CAR_AXLE = { unsprung_mass: 2000, suspension_stiffness: 4e6, tire_stiffness: 1.2e7 };

@@ -1,7 +1,7 @@
 # ingress-nginx in front of the pods.  upstream-hash-by sends every request
 # with the same X-Vehicle-Id header to the same pod (consistent hashing),
 # so that pod's cache holds the vehicle; the daemon itself ignores the
-# header (README, "Container and Kubernetes": scaling out).
+# header (docs/operations.md, "Scaling out").
 ---
 apiVersion: networking.k8s.io/v1
 kind: Ingress
