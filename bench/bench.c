@@ -47,6 +47,7 @@
 #include "potholed/simulate.h"
 #include "potholed/vehicle.h"
 #include "server/config.h"
+#include "server/message.h"
 #include "server/service.h"
 #include "json/dtoa.h"
 

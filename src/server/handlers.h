@@ -5,22 +5,12 @@
 #ifndef POTHOLED_HANDLERS_H
 #define POTHOLED_HANDLERS_H
 
+#include "server/message.h"
+#include "server/routes.h"
 #include "server/service.h"
 
-typedef void ph_handler(struct ph_service *svc,
-                        const struct ph_http_request *req,
-                        struct ph_http_reply *reply);
-
-ph_handler handle_coefficients;  /* POST /coefficients   */
-ph_handler handle_simulate;      /* POST /simulate       */
-ph_handler handle_vehicles_post; /* POST /vehicles      */
-ph_handler handle_vehicle_get;   /* GET /vehicles/{id}   */
-ph_handler handle_livez;         /* GET /livez           */
-ph_handler handle_readyz;        /* GET /readyz          */
-ph_handler handle_metrics;       /* GET /metrics         */
-ph_handler handle_openapi;       /* GET /openapi.yaml    */
-ph_handler handle_dashboard;     /* GET /                */
-ph_handler handle_asset;         /* GET /assets/{name}   */
+/* The handlers themselves, ph_handler handle_coefficients and the others,
+ * are declared from the route table (server/routes.h). */
 
 /*
  * Shared by the POST handlers: refuses (415) a body that is not JSON.

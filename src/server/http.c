@@ -7,6 +7,8 @@
 #include "server/http.h"
 #include "server/acceptor.h"
 #include "server/logsink.h"
+#include "server/message.h"
+#include "server/routes.h"
 
 #include <arpa/inet.h>
 #include <ctype.h>

@@ -32,36 +32,6 @@ struct ph_metrics {
     atomic_ullong begun;
 };
 
-const char *metrics_route_label(enum ph_route r)
-{
-    switch (r) {
-    case PH_ROUTE_COEFFICIENTS:
-        return "/coefficients";
-    case PH_ROUTE_VEHICLES:
-        return "/vehicles";
-    case PH_ROUTE_VEHICLE:
-        return "/vehicles/{id}";
-    case PH_ROUTE_LIVEZ:
-        return "/livez";
-    case PH_ROUTE_READYZ:
-        return "/readyz";
-    case PH_ROUTE_METRICS:
-        return "/metrics";
-    case PH_ROUTE_OPENAPI:
-        return "/openapi.yaml";
-    case PH_ROUTE_DASHBOARD:
-        return "/";
-    case PH_ROUTE_ASSET:
-        return "/assets/{name}";
-    case PH_ROUTE_SIMULATE:
-        return "/simulate";
-    case PH_ROUTE_NONE:
-    case PH_ROUTE_COUNT:
-        break;
-    }
-    return "unknown";
-}
-
 struct ph_metrics *metrics_new(void)
 {
     struct ph_metrics *m = malloc(sizeof(*m));
@@ -191,20 +161,19 @@ char *metrics_render(struct ph_metrics *m, struct ph_cache *cache, int draining,
                 put(&t,
                     "potholed_requests_total{route=\"%s\",status=\"other\"} "
                     "%llu\n",
-                    metrics_route_label((enum ph_route)r),
-                    (unsigned long long)v);
+                    routes_label((enum ph_route)r), (unsigned long long)v);
             else
                 put(&t,
                     "potholed_requests_total{route=\"%s\",status=\"%d\"} "
                     "%llu\n",
-                    metrics_route_label((enum ph_route)r), STATUSES[s],
+                    routes_label((enum ph_route)r), STATUSES[s],
                     (unsigned long long)v);
         }
     put(&t, "# HELP potholed_request_duration_seconds Time from the request's "
             "headers to its answer, by route.\n# TYPE "
             "potholed_request_duration_seconds histogram\n");
     for (size_t r = 0; r < PH_ROUTE_COUNT; r++) {
-        const char *label = metrics_route_label((enum ph_route)r);
+        const char *label = routes_label((enum ph_route)r);
         uint64_t cum = 0;
 
         for (size_t b = 0; b <= NBUCKET; b++) {

@@ -8,25 +8,7 @@
 #include <stddef.h>
 
 #include "pipeline/cache.h"
-
-/* The routes, for labels; PH_ROUTE_NONE is an unknown path. */
-enum ph_route {
-    PH_ROUTE_COEFFICIENTS,
-    PH_ROUTE_VEHICLES,
-    PH_ROUTE_VEHICLE,
-    PH_ROUTE_LIVEZ,
-    PH_ROUTE_READYZ,
-    PH_ROUTE_METRICS,
-    PH_ROUTE_OPENAPI,
-    PH_ROUTE_DASHBOARD,
-    PH_ROUTE_ASSET,
-    PH_ROUTE_SIMULATE,
-    PH_ROUTE_NONE,
-    PH_ROUTE_COUNT
-};
-
-/* The route's label ("/vehicles/{id}" for PH_ROUTE_VEHICLE). */
-const char *metrics_route_label(enum ph_route r);
+#include "server/routes.h"
 
 struct ph_metrics;
 

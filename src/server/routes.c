@@ -5,72 +5,64 @@
  * Allow (the HTTP layer adds the CORS headers of a preflight).  When the
  * daemon has a bearer token, a protected route asked without it is 401.
  */
-#include <stdio.h>
+#include "server/routes.h"
+
 #include <string.h>
 
-#include "pipeline/hash.h"
 #include "server/auth.h"
-#include "server/handlers.h"
+#include "server/message.h"
 #include "server/service.h"
 
 struct route {
     const char *method;
     const char *path; /* exact, or a prefix when prefix is set */
-    bool prefix;      /* "/vehicles/" followed by one segment   */
+    size_t path_len;
+    bool prefix; /* "/vehicles/" followed by one segment   */
+    bool open;   /* answered without a bearer token        */
+    const char *allow;
     enum ph_route id;
     ph_handler *handler;
 };
 
+/* The Allow text of a route, from its METHOD column. */
+#define ROUTE_ALLOW_GET      "GET, HEAD, OPTIONS"
+#define ROUTE_ALLOW_POST     "POST, OPTIONS"
+#define ROUTE_OPEN_OPEN      true
+#define ROUTE_OPEN_PROTECTED false
+
 static const struct route ROUTES[] = {
-    {.method = "POST",
-     .path = "/coefficients",
-     .id = PH_ROUTE_COEFFICIENTS,
-     .handler = handle_coefficients},
-    {.method = "POST",
-     .path = "/simulate",
-     .id = PH_ROUTE_SIMULATE,
-     .handler = handle_simulate},
-    {.method = "POST",
-     .path = "/vehicles",
-     .id = PH_ROUTE_VEHICLES,
-     .handler = handle_vehicles_post},
-    {.method = "GET",
-     .path = "/vehicles/",
-     .prefix = true,
-     .id = PH_ROUTE_VEHICLE,
-     .handler = handle_vehicle_get},
-    {.method = "GET",
-     .path = "/livez",
-     .id = PH_ROUTE_LIVEZ,
-     .handler = handle_livez},
-    {.method = "GET",
-     .path = "/readyz",
-     .id = PH_ROUTE_READYZ,
-     .handler = handle_readyz},
-    {.method = "GET",
-     .path = "/metrics",
-     .id = PH_ROUTE_METRICS,
-     .handler = handle_metrics},
-    {.method = "GET",
-     .path = "/openapi.yaml",
-     .id = PH_ROUTE_OPENAPI,
-     .handler = handle_openapi},
-    {.method = "GET",
-     .path = "/",
-     .id = PH_ROUTE_DASHBOARD,
-     .handler = handle_dashboard},
-    {.method = "GET",
-     .path = "/assets/",
-     .prefix = true,
-     .id = PH_ROUTE_ASSET,
-     .handler = handle_asset},
+#define ROUTE_ROW(rid, rmethod, rpath, rsegment, rhandler, rauth)              \
+    {.method = #rmethod,                                                       \
+     .path = rpath,                                                            \
+     .path_len = sizeof(rpath) - 1,                                            \
+     .prefix = sizeof(rsegment) > 1,                                           \
+     .open = ROUTE_OPEN_##rauth,                                               \
+     .allow = ROUTE_ALLOW_##rmethod,                                           \
+     .id = PH_ROUTE_##rid,                                                     \
+     .handler = rhandler},
+    PH_ROUTES(ROUTE_ROW)
+#undef ROUTE_ROW
 };
 
 #define NROUTES (sizeof(ROUTES) / sizeof(ROUTES[0]))
 
+static const char *const LABELS[PH_ROUTE_COUNT] = {
+#define ROUTE_LABEL(rid, rmethod, rpath, rsegment, rhandler, rauth)            \
+    [PH_ROUTE_##rid] = rpath rsegment,
+    PH_ROUTES(ROUTE_LABEL)
+#undef ROUTE_LABEL
+};
+
+const char *routes_label(enum ph_route r)
+{
+    if ((unsigned)r >= PH_ROUTE_COUNT || LABELS[r] == NULL)
+        return "unknown";
+    return LABELS[r];
+}
+
 static bool path_matches(const struct route *r, const char *path)
 {
-    size_t len = strlen(r->path);
+    size_t len = r->path_len;
 
     if (!r->prefix)
         return strcmp(path, r->path) == 0;
@@ -94,21 +86,6 @@ static const struct route *lookup(const char *path)
     return NULL;
 }
 
-/*
- * Open without a token: liveness and readiness probes (a kubelet, a load
- * balancer) and Prometheus scrapers seldom carry credentials, and these
- * routes tell nothing but health and counters.  The dashboard's page and
- * files are open too: a browser cannot send a bearer token when it
- * navigates, they are the same for everyone (the source tree's web/), and
- * the page asks for the token before it calls a protected route.
- */
-static bool open_route(enum ph_route id)
-{
-    return id == PH_ROUTE_LIVEZ || id == PH_ROUTE_READYZ ||
-           id == PH_ROUTE_METRICS || id == PH_ROUTE_DASHBOARD ||
-           id == PH_ROUTE_ASSET;
-}
-
 bool routes_authorize(const struct ph_service *svc,
                       const struct ph_http_request *req,
                       struct ph_http_reply *reply)
@@ -124,7 +101,7 @@ bool routes_authorize(const struct ph_service *svc,
      * every cross-origin call fail before it is made, so OPTIONS stays
      * open (it answers only Allow and the CORS headers). */
     if (r == NULL || strcmp(req->method, "OPTIONS") == 0 ||
-        !method_matches(r, req->method) || open_route(r->id))
+        !method_matches(r, req->method) || r->open)
         return true;
     v = auth_check(svc->cfg.auth_digest, req->authorization,
                    req->authorizations);
@@ -160,8 +137,7 @@ const char *routes_allow(const char *path)
 {
     for (size_t i = 0; i < NROUTES; i++)
         if (path_matches(&ROUTES[i], path))
-            return strcmp(ROUTES[i].method, "GET") == 0 ? "GET, HEAD, OPTIONS"
-                                                        : "POST, OPTIONS";
+            return ROUTES[i].allow;
     return "";
 }
 
@@ -183,7 +159,7 @@ void routes_dispatch(struct ph_service *svc, const struct ph_http_request *req,
     }
     reply->route = found->id;
     {
-        const char *allow = routes_allow(req->path); /* a short constant */
+        const char *allow = found->allow; /* a short constant */
         size_t n = strlen(allow);
 
         if (n >= sizeof(reply->allow))
@@ -201,7 +177,7 @@ void routes_dispatch(struct ph_service *svc, const struct ph_http_request *req,
 
         error_problem_init(&pb);
         error_fail(&pb, PH_E_METHOD, NULL, "%s answers %s only",
-                   metrics_route_label(found->id), reply->allow);
+                   routes_label(found->id), reply->allow);
         service_problem(reply, &pb);
         return;
     }

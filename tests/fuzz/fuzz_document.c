@@ -36,6 +36,7 @@
 #include <string.h>
 
 #include "potholed/engine.h"
+#include "server/message.h"
 #include "server/service.h"
 #include "json/codec.h"
 

@@ -52,6 +52,7 @@
 #include <unistd.h>
 
 #include "server/http.h"
+#include "server/message.h"
 #include "server/service.h"
 
 int LLVMFuzzerInitialize(int *argc, char ***argv);

@@ -271,7 +271,7 @@ Test(http_routes, metrics_count_every_answer_and_pass_promtool,
 
     /* Every request answered before the first scrape is counted once,
      * whatever answered it (3 + 1 + 1 + 1 + 1 + 1), an unknown path under
-     * the route label "unknown" (metrics_route_label). */
+     * the route label "unknown" (routes_label). */
     cr_assert_eq(requests_total(first), 8,
                  "potholed_requests_total sums to %g after 8 answers",
                  requests_total(first));

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "server/auth.h"
+#include "server/message.h"
 #include "server/service.h"
 #include "json/csv.h"
 

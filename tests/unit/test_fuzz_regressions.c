@@ -8,6 +8,7 @@
 #include <jansson.h>
 #include <string.h>
 
+#include "server/message.h"
 #include "server/service.h"
 #include "json/codec.h"
 

@@ -27,6 +27,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "server/message.h"
 #include "server/service.h"
 
 static struct ph_service svc;

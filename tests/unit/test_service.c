@@ -10,6 +10,7 @@
 
 #include "fixtures.h"
 #include "server/auth.h"
+#include "server/message.h"
 #include "server/service.h"
 
 static struct ph_service svc;
