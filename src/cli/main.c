@@ -6,21 +6,15 @@
  * line was refused (the problem document is on stderr), 1 internal failure.
  */
 #include <dlfcn.h>
-#include <pthread.h>
-#include <signal.h>
-#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "potholed/engine.h"
 #include "server/config.h"
-#include "server/http.h"
-#include "server/logsink.h"
-#include "server/service.h"
+#include "server/daemon.h"
 #include "json/codec.h"
 #include "json/csv.h"
 
@@ -279,100 +273,12 @@ static int cmd_simulate(int argc, char **argv)
     return print_document(out, outlen, cfg.format == PH_FORMAT_CSV, &pb);
 }
 
-static void log_line(const struct ph_config *cfg, const char *level,
-                     const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-
-static void log_line(const struct ph_config *cfg, const char *level,
-                     const char *fmt, ...)
-{
-    char msg[512], *line;
-    va_list ap;
-
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof(msg), fmt, ap);
-    va_end(ap);
-    line = codec_encode_log(cfg->log_format == PH_LOG_JSON, level, msg);
-    if (line != NULL) {
-        /* After the access lines before it, and at once: these are rare,
-         * and a supervisor waits for "listening on". */
-        logsink_write(line, strlen(line));
-        logsink_flush();
-        free(line);
-    }
-}
-
-static double monotonic_s(void)
-{
-    struct timespec t;
-
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-/* How long the open connections must have sent nothing before the drain
- * ends: a client answered just before the signal may already be sending
- * its next request on the same keep-alive connection. */
-#define DRAIN_QUIET_S 0.2
-
-/*
- * SIGTERM or SIGINT: /readyz turns 503, the listening socket is quiesced,
- * and the requests on the connections already open are answered (with
- * Connection: close) until none is in flight and none has begun for
- * DRAIN_QUIET_S, for up to --drain-seconds in all.  Then svc->stopping
- * refuses what still arrives, the requests that began before it finish
- * (within the same time), and the caller stops the daemon.
- *
- * Requests are only counted once libmicrohttpd has read their headers,
- * so "none in flight" alone would stop the daemon with requests unread in
- * the sockets of the connections it has accepted, and close them without
- * an answer.
- */
-static void drain(struct ph_service *svc, struct ph_http *h, int sig)
-{
-    struct timespec tick = {0, 10 * 1000 * 1000};
-    double t0 = monotonic_s(), quiet_since = t0;
-    double end = t0 + (double)svc->cfg.drain_seconds;
-    unsigned long long begun;
-    long left;
-
-    atomic_store(&svc->draining, true);
-    http_quiesce(h);
-    log_line(&svc->cfg, "info", "signal %d: draining (up to %zu s)", sig,
-             svc->cfg.drain_seconds);
-    begun = metrics_begun_now(svc->metrics);
-    for (;;) {
-        unsigned long long b;
-        double t;
-
-        nanosleep(&tick, NULL);
-        t = monotonic_s();
-        b = metrics_begun_now(svc->metrics);
-        if (metrics_inflight_now(svc->metrics) > 0 || b != begun)
-            quiet_since = t;
-        begun = b;
-        if (t - quiet_since >= DRAIN_QUIET_S || t >= end)
-            break;
-    }
-    atomic_store(&svc->stopping, true);
-    while ((left = metrics_inflight_now(svc->metrics)) > 0 &&
-           monotonic_s() < end)
-        nanosleep(&tick, NULL);
-    if (left > 0)
-        log_line(&svc->cfg, "warning",
-                 "drain time is up with %ld requests in flight", left);
-    else
-        log_line(&svc->cfg, "info", "drained: no request in flight");
-}
-
 static int cmd_serve(int argc, char **argv)
 {
     struct ph_config cfg;
-    struct ph_service svc;
-    struct ph_http *h;
-    sigset_t sigs;
-    unsigned port = 0;
-    int first, sig = 0;
+    struct ph_content content = {potholed_openapi, potholed_openapi_len,
+                                 potholed_assets, potholed_nassets};
+    int first;
 
     config_defaults(&cfg);
     first = config_parse(&cfg, argc, argv, stderr);
@@ -385,39 +291,7 @@ static int cmd_serve(int argc, char **argv)
                 argv[first]);
         return 2;
     }
-    if (service_init(&svc, &cfg, potholed_openapi, potholed_openapi_len) !=
-        PH_OK) {
-        fprintf(stderr, "potholed: out of memory\n");
-        return 1;
-    }
-    svc.assets = potholed_assets;
-    svc.nassets = potholed_nassets;
-    /* Every thread libmicrohttpd starts inherits this mask, so the signals
-     * reach sigwait below and nothing else. */
-    sigemptyset(&sigs);
-    sigaddset(&sigs, SIGTERM);
-    sigaddset(&sigs, SIGINT);
-    pthread_sigmask(SIG_BLOCK, &sigs, NULL);
-    signal(SIGPIPE, SIG_IGN);
-    /* After the mask: the flusher thread must not take the signals. */
-    if (!logsink_start(STDERR_FILENO))
-        fprintf(stderr,
-                "potholed: no log flusher thread; logging unbuffered\n");
-    h = http_start(&svc, &port);
-    if (h == NULL) {
-        logsink_stop();
-        service_free(&svc);
-        return 1;
-    }
-    log_line(&cfg, "info", "listening on %s:%u", cfg.bind, port);
-    while (sigwait(&sigs, &sig) != 0)
-        ;
-    drain(&svc, h, sig);
-    http_stop(h);
-    service_free(&svc);
-    log_line(&cfg, "info", "stopped");
-    logsink_stop();
-    return 0;
+    return server_run(&cfg, &content);
 }
 
 int main(int argc, char **argv)

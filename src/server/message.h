@@ -9,8 +9,8 @@
 
 #include <stddef.h>
 
-#include "potholed/error.h"
 #include "pipeline/hash.h"
+#include "potholed/error.h"
 #include "server/routes.h"
 
 /* One request as the handlers see it; every pointer is borrowed. */

@@ -2,7 +2,6 @@
  * POST /coefficients: the compute request of the command line, where the
  * vehicle may instead be named by the vehicle_id of a cached one.
  */
-#include <stdio.h>
 #include <string.h>
 
 #include "potholed/engine.h"

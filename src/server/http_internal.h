@@ -1,0 +1,143 @@
+/*
+ * http_internal: what the files of the HTTP layer share and nothing else
+ * sees: the daemon's struct, the connection registry's entry, the
+ * per-request state, the clock, and the functions each file gives the
+ * others (connections.c, framing.c, cors.c, http.c, daemon.c).
+ */
+#ifndef POTHOLED_HTTP_INTERNAL_H
+#define POTHOLED_HTTP_INTERNAL_H
+
+#include <microhttpd.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <time.h>
+
+#include "potholed/error.h"
+#include "server/http.h"
+#include "server/message.h"
+#include "server/service.h"
+
+/*
+ * The connections, for two rules libmicrohttpd 0.9.75 cannot keep alone.
+ * Its timeout is an idle timeout, which a client that trickles a byte a
+ * second resets for ever; and at its connection limit it refuses new
+ * connections (it stopped accepting when it had its own listening socket;
+ * MHD_add_connection, which src/server/acceptor.c calls, closes them) without a
+ * word of HTTP, its limit being shared among the pool's threads.  So
+ * every connection is registered from its start to its close: one past
+ * --connection-limit is shut down as it starts, and the
+ * reaper thread shuts down one whose request has taken longer than
+ * --timeout to arrive.  shutdown() from here is safe: libmicrohttpd gives
+ * the close notice before it closes the descriptor, and the entry leaves
+ * the registry under the lock at that notice, so a registered descriptor
+ * is always its connection's own.
+ */
+struct conn {
+    struct conn *prev, *next;
+    MHD_socket fd;
+    /* Monotonic ms at which the request now arriving began (the
+     * connection's start, or the end of the request before), or 0 while
+     * one is being answered. */
+    _Atomic long long since_ms;
+    bool cut; /* shut down by the reaper (under the lock) */
+};
+
+struct ph_http {
+    struct MHD_Daemon *d;
+    struct ph_service *svc;
+    int listen_fd; /* ours: libmicrohttpd has none (src/server/acceptor.c) */
+    struct acceptor *acceptor; /* NULL once quiesced */
+    pthread_mutex_t lock;      /* guards conns, nconns, stopping */
+    pthread_cond_t wake;
+    pthread_t reaper;
+    bool reaper_started, stopping;
+    struct conn *conns;
+    size_t nconns;
+};
+
+/* How often the reaper looks, in ms. */
+#define REAPER_PERIOD_MS 100
+
+/* Per-request state, from the first call to the completion callback. */
+struct request_state {
+    double start;
+    char *body;
+    size_t len, cap, max; /* cap <= max: bounded at creation */
+    bool too_large;
+    size_t discarded; /* bytes dropped after the limit was crossed */
+    char *accept;     /* several Accept headers joined, or NULL     */
+};
+
+/* How much past --max-body-bytes is read and dropped before a body that
+ * will be refused anyway is cut off by closing the connection. */
+#define DISCARD_FACTOR 16
+
+static inline double now(void)
+{
+    struct timespec ts;
+
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Never 0, which marks a connection being answered. */
+static inline long long now_ms(void)
+{
+    return (long long)(now() * 1e3) + 1;
+}
+
+/* The registry entry of c, or NULL (not registered: out of memory). */
+static inline struct conn *conn_of(struct MHD_Connection *c)
+{
+    const union MHD_ConnectionInfo *info =
+        MHD_get_connection_info(c, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
+
+    return info != NULL ? info->socket_context : NULL;
+}
+
+/* The request on c has arrived (answering it), or a next one may start. */
+static inline void conn_mark(struct MHD_Connection *c, bool answering)
+{
+    struct conn *k = conn_of(c);
+
+    if (k != NULL)
+        atomic_store(&k->since_ms, answering ? 0 : now_ms());
+}
+
+/* connections.c: the registry's lock and condition, and their end. */
+void registry_init(struct ph_http *h);
+void registry_free(struct ph_http *h);
+/* connections.c: the MHD_OPTION_NOTIFY_CONNECTION callback (cls is h). */
+void on_connection(void *cls, struct MHD_Connection *c, void **socket_context,
+                   enum MHD_ConnectionNotificationCode toe);
+/* connections.c: the reaper thread, started and stopped. */
+ph_status reaper_start(struct ph_http *h);
+void reaper_stop(struct ph_http *h);
+
+/* framing.c: the MHD_OPTION_UNESCAPE_CALLBACK, which keeps %00. */
+size_t unescape(void *cls, struct MHD_Connection *c, char *s);
+/* framing.c: PH_OK, or the refusal of a request line or header that
+ * smuggling, or a proxy reading it otherwise, relies on (*why says it). */
+ph_status check_framing(struct MHD_Connection *c, const char *method,
+                        const char *version, const char **why);
+/* framing.c: the origin form of a target (RFC 9112 section 3.2.2). */
+const char *origin_form(const char *url);
+/* framing.c: the declared body size, or -1 when absent or unreadable. */
+long long declared_length(struct MHD_Connection *c);
+
+/* cors.c: the CORS headers of an answer to an allowed Origin. */
+void cors_add(const struct ph_service *svc, struct MHD_Connection *c,
+              struct MHD_Response *r, const struct ph_http_reply *rep,
+              bool preflight);
+
+/* http.c: the MHD access handler and completion callback (cls is svc). */
+enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
+                           const char *method, const char *version,
+                           const char *upload_data, size_t *upload_data_size,
+                           void **con_cls);
+void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
+                  enum MHD_RequestTerminationCode toe);
+
+#endif

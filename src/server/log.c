@@ -1,0 +1,69 @@
+/*
+ * log: formats the daemon's lines (JSON or text, by --log-format) and
+ * hands them to the batched stderr of logsink.c.
+ */
+#include "server/log.h"
+
+#include <stdarg.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "server/logsink.h"
+#include "json/codec.h"
+
+static atomic_bool json_lines = true;
+
+void log_configure(enum ph_log_format format)
+{
+    atomic_store_explicit(&json_lines, format == PH_LOG_JSON,
+                          memory_order_relaxed);
+}
+
+static bool json(void)
+{
+    return atomic_load_explicit(&json_lines, memory_order_relaxed);
+}
+
+bool log_start(int fd)
+{
+    return logsink_start(fd);
+}
+
+void log_flush(void)
+{
+    logsink_flush();
+}
+
+void log_stop(void)
+{
+    logsink_stop();
+}
+
+/* Writes line (malloc'd, or NULL when out of memory) and frees it. */
+static void emit(char *line)
+{
+    if (line != NULL) {
+        logsink_write(line, strlen(line));
+        free(line);
+    }
+}
+
+void log_message(const char *level, const char *fmt, ...)
+{
+    char msg[512];
+    va_list ap;
+
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof(msg), fmt, ap);
+    va_end(ap);
+    emit(codec_encode_log(json(), level, msg));
+}
+
+void log_access(const char *method, const char *path, int status, size_t len,
+                double seconds, const char *vehicle_id, const char *cache)
+{
+    emit(codec_encode_access_log(json(), method, path, status, len, seconds,
+                                 vehicle_id, cache));
+}
