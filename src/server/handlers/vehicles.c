@@ -72,8 +72,8 @@ void handle_vehicles_post(struct ph_service *svc,
     reply->cache = hit ? "hit" : "miss";
     vehicle_reply(reply, e, hit ? 200 : 201);
     if (reply->status < 300)
-        snprintf(reply->location, sizeof(reply->location), "/vehicles/%s",
-                 cache_entry_id(e));
+        snprintf(reply->location, sizeof(reply->location), "%s%s",
+                 routes_path(PH_ROUTE_VEHICLE), cache_entry_id(e));
     cache_unref(e);
 }
 
@@ -81,7 +81,7 @@ void handle_vehicle_get(struct ph_service *svc,
                         const struct ph_http_request *req,
                         struct ph_http_reply *reply)
 {
-    const char *id = req->path + strlen("/vehicles/");
+    const char *id = req->path + strlen(routes_path(PH_ROUTE_VEHICLE));
     struct ph_cache_entry *e = NULL;
 
     if (hash_is_id(id))
