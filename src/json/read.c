@@ -37,6 +37,8 @@
 #include <sys/random.h>
 #include <time.h>
 
+#include "json/utf8.h"
+
 /* --- the arena ------------------------------------------------------------ */
 
 #define ARENA_FIRST     16384      /* the thread-local block, bytes     */
@@ -284,39 +286,6 @@ static void skip_ws(struct rd *r)
 }
 
 static const struct jv *value(struct rd *r);
-
-/* The bytes of one UTF-8 sequence at p (its lead byte is >= 0x80) when it
- * is well formed and within end, else 0. */
-static size_t utf8_seq(const unsigned char *p, const unsigned char *end)
-{
-    unsigned c = p[0];
-    size_t n, i;
-    uint32_t cp;
-
-    if (c >= 0xC2 && c <= 0xDF) {
-        n = 2;
-        cp = c & 0x1F;
-    } else if (c >= 0xE0 && c <= 0xEF) {
-        n = 3;
-        cp = c & 0x0F;
-    } else if (c >= 0xF0 && c <= 0xF4) {
-        n = 4;
-        cp = c & 0x07;
-    } else {
-        return 0; /* a continuation byte, 0xC0, 0xC1 or past 0xF4 */
-    }
-    if ((size_t)(end - p) < n)
-        return 0;
-    for (i = 1; i < n; i++) {
-        if ((p[i] & 0xC0) != 0x80)
-            return 0;
-        cp = cp << 6 | (p[i] & 0x3F);
-    }
-    if ((n == 3 && cp < 0x800) || (n == 4 && cp < 0x10000) ||
-        (cp >= 0xD800 && cp <= 0xDFFF) || cp > 0x10FFFF)
-        return 0; /* overlong, a surrogate, or past Unicode */
-    return n;
-}
 
 static int hex4(const unsigned char *p)
 {
