@@ -23,6 +23,7 @@
 #include "server/service.h"
 #include "json/codec.h"
 #include "json/csv.h"
+#include "json/logline.h"
 
 /* openapi.yaml, embedded at build time (build/gen/openapi.c). */
 extern const char potholed_openapi[];
@@ -231,8 +232,7 @@ static int cmd_compute(int argc, char **argv)
     if (cfg.format == PH_FORMAT_CSV)
         out = csv_encode_coefficients(&req, &res, &outlen);
     else
-        out =
-            codec_encode_response(&req, id, &md, NULL, 0, &res, NULL, &outlen);
+        out = codec_encode_response(id, &md, NULL, 0, &res, NULL, &outlen);
     coefficients_free(&res);
     modal_free(&md);
     engine_request_free(&req);
@@ -292,7 +292,7 @@ static void log_line(const struct ph_config *cfg, const char *level,
     va_start(ap, fmt);
     vsnprintf(msg, sizeof(msg), fmt, ap);
     va_end(ap);
-    line = codec_encode_log(cfg->log_format == PH_LOG_JSON, level, msg);
+    line = logline_message(cfg->log_format == PH_LOG_JSON, level, msg);
     if (line != NULL) {
         /* After the access lines before it, and at once: these are rare,
          * and a supervisor waits for "listening on". */

@@ -1,5 +1,9 @@
 /*
- * codec: jansson <-> structs, strictly; the only module that knows JSON.
+ * codec: the documents of potholed's contract (README, openapi.yaml) and
+ * the engine's structs, both ways.  Three files, one header, because every
+ * handler uses all three: decode.c reads the request documents (over the
+ * reader of read.h), encode.c writes the answers and problem.c the RFC
+ * 9457 problem document (both with the writer of write.h).
  *
  * Decoding refuses what the contract does not name: unknown members, wrong
  * types, duplicate keys, non-finite numbers, sizes over the limits.  It
@@ -69,10 +73,10 @@ char *codec_encode_modal(const char *id, const struct ph_modal *md,
  * "cache" (the daemon's "hit" or "miss").  *len gets the length without
  * the NUL.
  */
-char *codec_encode_response(const struct ph_request *req, const char *id,
-                            const struct ph_modal *md, const char *modal_text,
-                            size_t modal_len, const struct ph_result *res,
-                            const char *cache, size_t *len);
+char *codec_encode_response(const char *id, const struct ph_modal *md,
+                            const char *modal_text, size_t modal_len,
+                            const struct ph_result *res, const char *cache,
+                            size_t *len);
 
 /*
  * The simulate response of vehicle id for query q: "vehicle_id",
@@ -91,19 +95,5 @@ char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
 
 /* The RFC 9457 problem document of pb. */
 char *codec_encode_problem(const struct ph_problem *pb, size_t *len);
-
-/*
- * One access-log line, newline-terminated: a JSON object {time, method,
- * path, status, bytes, duration_ms, vehicle_id, cache} when json, else
- * "time method path status bytes duration_ms vehicle_id cache" with "-" for
- * absent values.  vehicle_id and cache may be NULL.  Client-supplied text
- * (method, path) is escaped, never trusted.
- */
-char *codec_encode_access_log(bool json, const char *method, const char *path,
-                              int status, size_t bytes, double seconds,
-                              const char *vehicle_id, const char *cache);
-
-/* One log line {time, level, msg} (or "time level msg"), newline-ended. */
-char *codec_encode_log(bool json, const char *level, const char *msg);
 
 #endif

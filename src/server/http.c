@@ -22,7 +22,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "json/codec.h"
+#include "json/logline.h"
 
 /*
  * The connections, for two rules libmicrohttpd 0.9.75 cannot keep alone.
@@ -96,7 +96,7 @@ static long long now_ms(void)
 static void log_warning(const struct ph_service *svc, const char *msg)
 {
     char *line =
-        codec_encode_log(svc->cfg.log_format == PH_LOG_JSON, "warning", msg);
+        logline_message(svc->cfg.log_format == PH_LOG_JSON, "warning", msg);
 
     if (line != NULL) {
         logsink_write(line, strlen(line));
@@ -536,7 +536,7 @@ static void access_log(const struct ph_service *svc, const char *method,
                        const char *url, const struct ph_http_reply *rep,
                        double seconds)
 {
-    char *line = codec_encode_access_log(
+    char *line = logline_access(
         svc->cfg.log_format == PH_LOG_JSON, method, url, rep->status, rep->len,
         seconds, rep->vehicle_id[0] ? rep->vehicle_id : NULL, rep->cache);
 

@@ -169,7 +169,7 @@ static void compute_document(const char *body, size_t len)
         check_refusal(&pb);
         return;
     }
-    out = codec_encode_response(&req, id, &md, NULL, 0, &res, NULL, &outlen);
+    out = codec_encode_response(id, &md, NULL, 0, &res, NULL, &outlen);
     coefficients_free(&res);
     modal_free(&md);
     engine_request_free(&req);

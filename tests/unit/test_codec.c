@@ -1890,8 +1890,8 @@ static void computed_free(struct computed *c)
 static void roundtrip(const struct computed *c, const char *cache)
 {
     size_t len = 0;
-    char *s = codec_encode_response(&c->req, c->id, &c->md, NULL, 0, &c->res,
-                                    cache, &len);
+    char *s =
+        codec_encode_response(c->id, &c->md, NULL, 0, &c->res, cache, &len);
     json_t *j = parse_output(s, len);
 
     expect_modal(j, c->id, &c->md);
@@ -2003,8 +2003,7 @@ static void expect_refused(const struct computed *c, const struct ph_modal *md,
                            const struct ph_result *r, const char *what)
 {
     size_t len = 12345;
-    char *s =
-        codec_encode_response(&c->req, c->id, md, NULL, 0, r, "miss", &len);
+    char *s = codec_encode_response(c->id, md, NULL, 0, r, "miss", &len);
 
     cr_assert_null(s, "%s: encoded anyway: %s", what, s);
 }
@@ -2369,16 +2368,14 @@ static void expect_response_as_reference(const struct computed *c,
                                          const char *cache)
 {
     size_t len = 0, tl = 0, len2 = 0;
-    char *s =
-        codec_encode_response(&c->req, c->id, &c->md, NULL, 0, r, cache, &len);
+    char *s = codec_encode_response(c->id, &c->md, NULL, 0, r, cache, &len);
     char *text = codec_encode_modal(c->id, &c->md, &tl);
     char *s2;
 
     /* From the cached text of the modal members: the very same bytes. */
     cr_assert_not_null(text);
     cr_assert_eq(strlen(text), tl);
-    s2 = codec_encode_response(&c->req, c->id, &c->md, text, tl, r, cache,
-                               &len2);
+    s2 = codec_encode_response(c->id, &c->md, text, tl, r, cache, &len2);
     cr_assert_not_null(s2);
     cr_expect_eq(len2, len);
     cr_expect_str_eq(s2, s);
@@ -2484,10 +2481,10 @@ Test(codec, encode_warnings_escaped_as_the_jansson_encoder)
 
     /* Bytes that are not UTF-8 refuse the document, as jansson did. */
     snprintf(warnings[0], PH_WARNING_LEN, "bad \xff byte");
-    s = codec_encode_response(&c.req, c.id, &c.md, NULL, 0, &r, "miss", &len);
+    s = codec_encode_response(c.id, &c.md, NULL, 0, &r, "miss", &len);
     cr_assert_null(s);
     snprintf(warnings[0], PH_WARNING_LEN, "overlong \xc0\xaf");
-    s = codec_encode_response(&c.req, c.id, &c.md, NULL, 0, &r, "miss", &len);
+    s = codec_encode_response(c.id, &c.md, NULL, 0, &r, "miss", &len);
     cr_assert_null(s);
     computed_free(&c);
 }

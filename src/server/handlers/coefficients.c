@@ -46,7 +46,7 @@ void handle_coefficients(struct ph_service *svc,
             reply->body = csv_encode_coefficients(&rq, &res, &reply->len);
         else
             reply->body = codec_encode_response(
-                &rq, cache_entry_id(e), cache_entry_modal(e), text, tl, &res,
+                cache_entry_id(e), cache_entry_modal(e), text, tl, &res,
                 reply->cache, &reply->len);
         coefficients_free(&res);
         if (reply->body == NULL)

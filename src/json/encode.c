@@ -1,0 +1,346 @@
+/*
+ * encode: the answers of potholed (README, openapi.yaml) from the engine's
+ * structs: the modal members every answer about a vehicle starts with, the
+ * compute response, the simulate response and the vehicle document
+ * (codec.h).
+ *
+ * The documents are large (a half car with 1000-point curves has over
+ * 20,000 numbers), so they are written straight into one buffer
+ * (write.h), with a size hint that makes room for the curves at once:
+ * compact, the members in the contract's order, reals that read back
+ * exactly and always as reals.  A value that cannot be written (a
+ * non-finite number, a string that is not UTF-8) fails the whole document
+ * rather than silently vanishing from it.
+ */
+#include "json/codec.h"
+
+#include <complex.h>
+#include <math.h>
+#include <string.h>
+
+#include "potholed/damping.h"
+#include "json/utf8.h"
+#include "json/write.h"
+
+/* s less an incomplete UTF-8 sequence at its end (a warning cut to fit a
+ * fixed buffer), as the problem document drops one (problem.c). */
+static void put_text(struct write *w, const char *s)
+{
+    size_t n = strlen(s), i = n, need;
+
+    while (i > 0 && ((unsigned char)s[i - 1] & 0xC0) == 0x80 && n - i < 4)
+        i--;
+    if (i > 0) {
+        unsigned char lead = (unsigned char)s[i - 1];
+
+        need = utf8_len(lead);
+        if (lead >= 0x80 && n - (i - 1) < need)
+            n = i - 1;
+    }
+    write_string(w, s, n);
+}
+
+/* An array of rows, rows x cols of x (row-major). */
+static void put_rows(struct write *w, const double *x, size_t rows, size_t cols)
+{
+    write_char(w, '[');
+    for (size_t i = 0; i < rows && w->status == WRITE_OK; i++) {
+        if (i > 0)
+            write_char(w, ',');
+        write_reals(w, x + i * cols, cols);
+    }
+    write_char(w, ']');
+}
+
+/* [per harmonic [per contact [k]]] from x[(h * m + p) * k + i]. */
+static void put_per_harmonic_contact(struct write *w, const double *x, size_t H,
+                                     size_t m, size_t k)
+{
+    write_char(w, '[');
+    for (size_t h = 0; h < H && w->status == WRITE_OK; h++) {
+        if (h > 0)
+            write_char(w, ',');
+        put_rows(w, x + h * m * k, m, k);
+    }
+    write_char(w, ']');
+}
+
+/* The damped decomposition's members (MATH.md section 6). */
+static void put_damped_modes(struct write *w, const struct ph_damped *dd)
+{
+    if (dd->method == PH_DAMPING_MODAL)
+        WRITE_LIT(w, ",\"damping_method\":\"modal\"");
+    else
+        WRITE_LIT(w, ",\"damping_method\":\"exact\"");
+    WRITE_LIT(w, ",\"nonproportionality\":");
+    write_real(w, dd->nonproportionality);
+    WRITE_LIT(w, ",\"damped_modes\":[");
+    for (size_t k = 0; k < dd->count && w->status == WRITE_OK; k++) {
+        double complex l = dd->lambda[k];
+
+        if (k > 0)
+            write_char(w, ',');
+        WRITE_LIT(w, "{\"eigenvalue\":[");
+        write_real(w, creal(l));
+        write_char(w, ',');
+        write_real(w, cimag(l));
+        WRITE_LIT(w, "],\"frequency_hz\":");
+        write_real(w, cimag(l) / (2.0 * M_PI));
+        WRITE_LIT(w, ",\"decay_rate\":");
+        write_real(w, -creal(l));
+        WRITE_LIT(w, ",\"damping_ratio\":");
+        write_real(w, -creal(l) / cabs(l));
+        write_char(w, '}');
+    }
+    write_char(w, ']');
+}
+
+/* The members shared by the vehicle and the compute documents, after the
+ * opening brace. */
+static void put_modal(struct write *w, const char *id,
+                      const struct ph_modal *md)
+{
+    WRITE_LIT(w, "\"vehicle_id\":");
+    write_cstring(w, id);
+    WRITE_LIT(w, ",\"dofs\":");
+    write_uint(w, md->n);
+    WRITE_LIT(w, ",\"contacts\":");
+    write_uint(w, md->m);
+    WRITE_LIT(w, ",\"contact_positions\":");
+    write_reals(w, md->l, md->m);
+    WRITE_LIT(w, ",\"modes\":[");
+    for (size_t j = 0; j < md->n && w->status == WRITE_OK; j++) {
+        if (j > 0)
+            write_char(w, ',');
+        WRITE_LIT(w, "{\"frequency_hz\":");
+        write_real(w, md->frequency_hz[j]);
+        WRITE_LIT(w, ",\"modal_mass\":");
+        write_real(w, md->modal_mass[j]);
+        WRITE_LIT(w, ",\"modal_stiffness\":");
+        write_real(w, md->modal_stiffness[j]);
+        WRITE_LIT(w, ",\"scaling\":");
+        write_reals(w, md->scaling + j * md->m, md->m);
+        WRITE_LIT(w, ",\"shape\":");
+        write_reals(w, md->shape + j * md->n, md->n);
+        write_char(w, '}');
+    }
+    WRITE_LIT(w, "],\"lemma_residual\":");
+    write_real(w, md->lemma_residual);
+    if (md->statically_determinate)
+        WRITE_LIT(w, ",\"statically_determinate\":true");
+    else
+        WRITE_LIT(w, ",\"statically_determinate\":false");
+    if (md->static_forces != NULL) {
+        WRITE_LIT(w, ",\"static_contact_forces\":");
+        write_reals(w, md->static_forces, md->m);
+    }
+    if (md->damped != NULL)
+        put_damped_modes(w, md->damped);
+}
+
+static void put_harmonic(struct write *w, const struct ph_harmonic *h, size_t m)
+{
+    WRITE_LIT(w, "{\"frequency_hz\":");
+    write_real(w, h->frequency_hz);
+    if (h->damped) {
+        WRITE_LIT(w, ",\"decay_rate\":");
+        write_real(w, h->decay_rate);
+        WRITE_LIT(w, ",\"damping_ratio\":");
+        write_real(w, h->damping_ratio);
+    }
+    WRITE_LIT(w, ",\"modes\":[");
+    for (size_t j = 0; j < h->nmodes; j++) {
+        if (j > 0)
+            write_char(w, ',');
+        write_uint(w, h->first + j);
+    }
+    WRITE_LIT(w, "],\"gamma\":");
+    write_real(w, h->gamma);
+    WRITE_LIT(w, ",\"phi\":");
+    if (h->has_phi)
+        write_real(w, h->phi);
+    else
+        WRITE_LIT(w, "null");
+    WRITE_LIT(w, ",\"alpha\":");
+    if (h->alpha != NULL)
+        write_reals(w, h->alpha, m);
+    else
+        WRITE_LIT(w, "null");
+    WRITE_LIT(w, ",\"coefficients\":");
+    write_reals(w, h->coefficients, m);
+    WRITE_LIT(w, ",\"phase\":");
+    write_reals(w, h->phase, m);
+    WRITE_LIT(w, ",\"envelope\":");
+    write_reals(w, h->envelope, m);
+    write_char(w, '}');
+}
+
+static void put_curves(struct write *w, const struct ph_result *r)
+{
+    const struct ph_curves *c = &r->curves;
+
+    write_char(w, '{');
+    if (r->has_b_over_v) {
+        WRITE_LIT(w, "\"b_over_v\":");
+        write_reals(w, c->b_over_v, c->nbv);
+        WRITE_LIT(w, ",\"phi\":");
+        if (c->phi != NULL)
+            put_rows(w, c->phi, r->nharm, c->nbv);
+        else
+            WRITE_LIT(w, "null");
+        WRITE_LIT(w, ",\"coefficients_vs_b_over_v\":");
+        put_per_harmonic_contact(w, c->coef_bv, r->nharm, r->m, c->nbv);
+    }
+    if (r->has_speed) {
+        if (r->has_b_over_v)
+            write_char(w, ',');
+        WRITE_LIT(w, "\"speed\":");
+        write_reals(w, c->speed, c->nspeed);
+        WRITE_LIT(w, ",\"alpha\":");
+        if (c->alpha != NULL)
+            put_per_harmonic_contact(w, c->alpha, r->nharm, r->m, c->nspeed);
+        else
+            WRITE_LIT(w, "null");
+        WRITE_LIT(w, ",\"coefficients_vs_speed\":");
+        put_per_harmonic_contact(w, c->coef_speed, r->nharm, r->m, c->nspeed);
+    }
+    write_char(w, '}');
+}
+
+/* Bytes enough for most answers of res: 4 kB and the harmonics, and 25 for
+ * each number of the curves (a sign, 17 digits, a point, "e-308" and a
+ * comma).  A guess, not a bound: the buffer still grows when it is short,
+ * and pages malloc maps but nobody writes cost nothing. */
+#define NUMBER_BYTES 25
+static size_t response_size_hint(const struct ph_result *res)
+{
+    const struct ph_curves *c = &res->curves;
+    size_t n = 0, hm = res->nharm * res->m;
+
+    if (res->has_b_over_v)
+        n += c->nbv * (1 + res->nharm + hm);
+    if (res->has_speed)
+        n += c->nspeed * (1 + 2 * hm);
+    return 4096 + res->nharm * (res->m + 1) * 8 * NUMBER_BYTES +
+           n * NUMBER_BYTES + DTOA_BUFSIZE;
+}
+
+/* The modal members: the cached text when there is one, else formatted. */
+static void put_modal_or_text(struct write *w, const char *id,
+                              const struct ph_modal *md, const char *text,
+                              size_t text_len)
+{
+    if (text != NULL)
+        write_bytes(w, text, text_len);
+    else
+        put_modal(w, id, md);
+}
+
+char *codec_encode_modal(const char *id, const struct ph_modal *md, size_t *len)
+{
+    struct write w;
+
+    if (!write_init(&w, 0, WRITE_UNBOUNDED))
+        return NULL;
+    put_modal(&w, id, md);
+    return write_finish(&w, len);
+}
+
+char *codec_encode_response(const char *id, const struct ph_modal *md,
+                            const char *modal_text, size_t modal_len,
+                            const struct ph_result *res, const char *cache,
+                            size_t *len)
+{
+    struct write w;
+
+    /* The curves dominate a large answer: room for all of them at once
+     * (DTOA_BUFSIZE a number) spares the doubling reallocations, which
+     * copied and page-faulted a 400 kB answer several times over. */
+    if (!write_init(&w, response_size_hint(res), WRITE_UNBOUNDED))
+        return NULL;
+    write_char(&w, '{');
+    put_modal_or_text(&w, id, md, modal_text, modal_len);
+    WRITE_LIT(&w, ",\"speed\":");
+    write_real(&w, res->speed);
+    WRITE_LIT(&w, ",\"reference_time\":");
+    write_real(&w, res->reference_time);
+    WRITE_LIT(&w, ",\"harmonics\":[");
+    for (size_t h = 0; h < res->nharm && w.status == WRITE_OK; h++) {
+        if (h > 0)
+            write_char(&w, ',');
+        put_harmonic(&w, &res->harmonics[h], res->m);
+    }
+    WRITE_LIT(&w, "],\"peak_bound\":");
+    write_reals(&w, res->peak_bound, res->m);
+    WRITE_LIT(&w, ",\"rms\":");
+    write_reals(&w, res->rms, res->m);
+    WRITE_LIT(&w, ",\"warnings\":[");
+    for (size_t k = 0; k < res->nwarnings && w.status == WRITE_OK; k++) {
+        if (k > 0)
+            write_char(&w, ',');
+        put_text(&w, res->warnings[k]);
+    }
+    write_char(&w, ']');
+    if (res->has_b_over_v || res->has_speed) {
+        WRITE_LIT(&w, ",\"curves\":");
+        put_curves(&w, res);
+    }
+    if (cache != NULL) {
+        WRITE_LIT(&w, ",\"cache\":");
+        write_cstring(&w, cache);
+    }
+    write_char(&w, '}');
+    return write_finish(&w, len);
+}
+
+char *codec_encode_simulate(const char *id, const struct ph_sim_result *res,
+                            const struct ph_sim_query *q, const char *cache,
+                            size_t *len)
+{
+    struct write w;
+    size_t N = res->samples, m = res->m;
+
+    /* A large answer (up to a million numbers): room for all at once. */
+    if (!write_init(&w, 1024 + N * (m + 1) * NUMBER_BYTES, WRITE_UNBOUNDED))
+        return NULL;
+    WRITE_LIT(&w, "{\"vehicle_id\":");
+    write_cstring(&w, id);
+    WRITE_LIT(&w, ",\"contacts\":");
+    write_uint(&w, m);
+    WRITE_LIT(&w, ",\"speed\":");
+    write_real(&w, res->speed);
+    WRITE_LIT(&w, ",\"duration\":");
+    write_real(&w, q->duration);
+    WRITE_LIT(&w, ",\"sample_rate\":");
+    write_real(&w, q->sample_rate);
+    WRITE_LIT(&w, ",\"reference_time\":");
+    write_real(&w, res->reference_time);
+    WRITE_LIT(&w, ",\"time\":");
+    write_reals(&w, res->time, N);
+    WRITE_LIT(&w, ",\"contact_forces\":");
+    put_rows(&w, res->force, m, N);
+    WRITE_LIT(&w, ",\"peak_force\":");
+    write_reals(&w, res->peak_force, m);
+    WRITE_LIT(&w, ",\"peak_time\":");
+    write_reals(&w, res->peak_time, m);
+    if (cache != NULL) {
+        WRITE_LIT(&w, ",\"cache\":");
+        write_cstring(&w, cache);
+    }
+    write_char(&w, '}');
+    return write_finish(&w, len);
+}
+
+char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
+                           const char *modal_text, size_t modal_len,
+                           size_t *len)
+{
+    struct write w;
+
+    if (!write_init(&w, 0, WRITE_UNBOUNDED))
+        return NULL;
+    write_char(&w, '{');
+    put_modal_or_text(&w, id, md, modal_text, modal_len);
+    write_char(&w, '}');
+    return write_finish(&w, len);
+}
