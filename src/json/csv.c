@@ -1,96 +1,41 @@
 /*
- * csv: a bounded growing buffer, RFC 4180 rows, and the compute table
- * (csv.h).  Knows nothing of JSON; reads the engine's structs only.
+ * csv: RFC 4180 rows in the JSON layer's buffer (write.h), and the compute
+ * and simulate tables (csv.h).  Writes no JSON; reads the engine's structs
+ * only.
  */
 #include "json/csv.h"
 
-#include <math.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "json/dtoa.h"
+#include "json/write.h"
 
 struct ph_csv {
-    char *buf;
-    size_t len, cap;
-    bool ok;
+    struct write w;
     bool labelled;
     size_t ncols;
 };
 
-/* Room for n more bytes and the NUL. */
-static bool reserve(struct ph_csv *t, size_t n)
-{
-    size_t cap;
-    char *b;
-
-    if (!t->ok)
-        return false;
-    if (t->len + n < t->cap)
-        return true;
-    cap = t->cap ? t->cap : 4096;
-    while (t->len + n >= cap) {
-        if (cap > SIZE_MAX / 2) {
-            t->ok = false;
-            return false;
-        }
-        cap *= 2;
-    }
-    b = realloc(t->buf, cap);
-    if (b == NULL) {
-        t->ok = false;
-        return false;
-    }
-    t->buf = b;
-    t->cap = cap;
-    return true;
-}
-
-static void put(struct ph_csv *t, const char *s, size_t n)
-{
-    if (!reserve(t, n))
-        return;
-    memcpy(t->buf + t->len, s, n);
-    t->len += n;
-}
-
-static void put_str(struct ph_csv *t, const char *s)
-{
-    put(t, s, strlen(s));
-}
-
 /* A text field, quoted when RFC 4180 needs it (a comma, a quote, CR, LF),
  * with every quote doubled. */
-static void put_field(struct ph_csv *t, const char *s)
+static void put_field(struct write *w, const char *s)
 {
     if (strpbrk(s, ",\"\r\n") == NULL) {
-        put_str(t, s);
+        write_bytes(w, s, strlen(s));
         return;
     }
-    put(t, "\"", 1);
+    write_char(w, '"');
     for (const char *p = s; *p; p++) {
         if (*p == '"')
-            put(t, "\"", 1);
-        put(t, p, 1);
+            write_char(w, '"');
+        write_char(w, *p);
     }
-    put(t, "\"", 1);
-}
-
-static void put_number(struct ph_csv *t, double x)
-{
-    if (!isfinite(x)) {
-        t->ok = false;
-        return;
-    }
-    if (!reserve(t, DTOA_BUFSIZE))
-        return;
-    t->len += dtoa_format(x, t->buf + t->len);
+    write_char(w, '"');
 }
 
 /* "quantity[ hH][ cP] [unit]" */
-static void put_name(struct ph_csv *t, const struct ph_csv_column *c)
+static void put_name(struct write *w, const struct ph_csv_column *c)
 {
     char name[160];
 
@@ -105,7 +50,7 @@ static void put_name(struct ph_csv *t, const struct ph_csv_column *c)
                  c->unit);
     else
         snprintf(name, sizeof(name), "%s [%s]", c->quantity, c->unit);
-    put_field(t, name);
+    put_field(w, name);
 }
 
 struct ph_csv *csv_new(const char *label_column,
@@ -116,52 +61,48 @@ struct ph_csv *csv_new(const char *label_column,
 
     if (t == NULL)
         return NULL;
-    t->ok = true;
     t->ncols = ncols;
     t->labelled = label_column != NULL;
-    if (size_hint > 0)
-        reserve(t, size_hint);
+    if (!write_init(&t->w, size_hint, WRITE_UNBOUNDED)) {
+        free(t);
+        return NULL;
+    }
     if (t->labelled)
-        put_field(t, label_column);
+        put_field(&t->w, label_column);
     for (size_t c = 0; c < ncols; c++) {
         if (c > 0 || t->labelled)
-            put(t, ",", 1);
-        put_name(t, &cols[c]);
+            write_char(&t->w, ',');
+        put_name(&t->w, &cols[c]);
     }
-    put(t, "\r\n", 2);
+    WRITE_LIT(&t->w, "\r\n");
     return t;
 }
 
 void csv_block(struct ph_csv *t, const char *label,
                const struct ph_csv_cells *cells, size_t rows)
 {
-    for (size_t i = 0; i < rows && t->ok; i++) {
+    struct write *w = &t->w;
+
+    for (size_t i = 0; i < rows && w->status == WRITE_OK; i++) {
         if (t->labelled)
-            put_field(t, label != NULL ? label : "");
+            put_field(w, label != NULL ? label : "");
         for (size_t c = 0; c < t->ncols; c++) {
             if (c > 0 || t->labelled)
-                put(t, ",", 1);
+                write_char(w, ',');
             if (cells[c].x != NULL)
-                put_number(t, cells[c].x[i * cells[c].stride]);
+                write_real(w, cells[c].x[i * cells[c].stride]);
         }
-        put(t, "\r\n", 2);
+        WRITE_LIT(w, "\r\n");
     }
 }
 
 char *csv_finish(struct ph_csv *t, size_t *len)
 {
-    char *out = NULL;
+    char *out;
 
     if (t == NULL)
         return NULL;
-    if (reserve(t, 0)) {
-        t->buf[t->len] = '\0';
-        if (len != NULL)
-            *len = t->len;
-        out = t->buf;
-    } else {
-        free(t->buf);
-    }
+    out = write_finish(&t->w, len);
     free(t);
     return out;
 }
