@@ -1,6 +1,6 @@
 /*
- * test_codec: the request and response documents (src/json/codec.c), through
- * the codec_* functions directly, no processes.
+ * test_codec: the request and response documents (src/json/decode.c, encode.c,
+ * problem.c), through the codec_* functions directly, no processes.
  *
  * Decoding: valid documents of every vehicle model (the built M, Kbar, S_v,
  * K_int, l and gravity flags checked against MATH.md section 1 by values
@@ -2164,7 +2164,7 @@ Test(codec, matrix_entries_beyond_the_range_name_the_entry)
 /* ---- encoding: the direct writer against the jansson encoder ------------ */
 
 /*
- * The compute and vehicle encoders of src/json/codec.c before they wrote the
+ * The compute and vehicle encoders (src/json/encode.c) before they wrote the
  * document directly: a jansson tree of the same structs, kept here as the
  * reference the direct writer must match (members, order, types, values).
  */

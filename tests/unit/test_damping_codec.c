@@ -1,5 +1,5 @@
 /*
- * test_damping_codec: the damped vehicle in the documents (src/json/codec.c,
+ * test_damping_codec: the damped vehicle in the documents (src/json/decode.c,
  * src/engine/vehicle.c, src/pipeline/hash.c): the damping members of every
  * model build the right Cbar and Cint; bad ones are refused at their member;
  * zero damping is the undamped vehicle (its id, its answer byte for byte); the
