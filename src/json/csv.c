@@ -63,10 +63,9 @@ struct ph_csv *csv_new(const char *label_column,
         return NULL;
     t->ncols = ncols;
     t->labelled = label_column != NULL;
-    if (!write_init(&t->w, size_hint, WRITE_UNBOUNDED)) {
-        free(t);
-        return NULL;
-    }
+    write_init(&t->w, 0, WRITE_UNBOUNDED);
+    if (size_hint > 0)
+        write_room(&t->w, size_hint); /* a failure fails csv_finish */
     if (t->labelled)
         put_field(&t->w, label_column);
     for (size_t c = 0; c < ncols; c++) {

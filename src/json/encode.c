@@ -256,7 +256,8 @@ char *codec_encode_response(const char *id, const struct ph_modal *md,
     /* The curves dominate a large answer: room for all of them at once
      * (DTOA_BUFSIZE a number) spares the doubling reallocations, which
      * copied and page-faulted a 400 kB answer several times over. */
-    if (!write_init(&w, response_size_hint(res), WRITE_UNBOUNDED))
+    write_init(&w, 0, WRITE_UNBOUNDED);
+    if (!write_room(&w, response_size_hint(res)))
         return NULL;
     write_char(&w, '{');
     put_modal_or_text(&w, id, md, modal_text, modal_len);
@@ -301,7 +302,8 @@ char *codec_encode_simulate(const char *id, const struct ph_sim_result *res,
     size_t N = res->samples, m = res->m;
 
     /* A large answer (up to a million numbers): room for all at once. */
-    if (!write_init(&w, 1024 + N * (m + 1) * NUMBER_BYTES, WRITE_UNBOUNDED))
+    write_init(&w, 0, WRITE_UNBOUNDED);
+    if (!write_room(&w, 1024 + N * (m + 1) * NUMBER_BYTES))
         return NULL;
     WRITE_LIT(&w, "{\"vehicle_id\":");
     write_cstring(&w, id);

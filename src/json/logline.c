@@ -11,7 +11,6 @@
 #include <string.h>
 #include <time.h>
 
-#include "json/utf8.h"
 #include "json/write.h"
 
 /* UTC with milliseconds, ISO 8601.  The seconds are formatted once a second

@@ -45,10 +45,11 @@ struct write {
 };
 
 /*
- * An empty buffer of at most max bytes, with initial bytes allocated now
- * (0: at the first write).  initial is a size hint: a guess of the text's
- * length, so that a large document is not copied by repeated growth.
- * False (status WRITE_NOMEM) when that allocation fails.
+ * An empty buffer of at most max bytes, with exactly initial bytes
+ * allocated now (0: at the first write); false (status WRITE_NOMEM) when
+ * that allocation fails.  A size hint is write_room(w, hint) after it: the
+ * buffer grows as for any write (4 kB, doubled until the hint fits), so a
+ * large document is not copied by repeated growth.
  */
 bool write_init(struct write *w, size_t initial, size_t max);
 
