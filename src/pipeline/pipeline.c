@@ -116,7 +116,7 @@ static ph_status compute_encode(const struct ph_pipeline_in *in,
         if (st != PH_OK)
             return st;
         out->body = in->csv ? csv_encode_coefficients(rq, &res, &out->len)
-                            : codec_encode_response(rq, id, md, text, tl, &res,
+                            : codec_encode_response(id, md, text, tl, &res,
                                                     out->cache, &out->len);
         coefficients_free(&res);
     }

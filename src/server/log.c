@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "server/logsink.h"
-#include "json/codec.h"
+#include "json/logline.h"
 
 static atomic_bool json_lines = true;
 
@@ -58,12 +58,12 @@ void log_message(const char *level, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(msg, sizeof(msg), fmt, ap);
     va_end(ap);
-    emit(codec_encode_log(json(), level, msg));
+    emit(logline_message(json(), level, msg));
 }
 
 void log_access(const char *method, const char *path, int status, size_t len,
                 double seconds, const char *vehicle_id, const char *cache)
 {
-    emit(codec_encode_access_log(json(), method, path, status, len, seconds,
-                                 vehicle_id, cache));
+    emit(logline_access(json(), method, path, status, len, seconds, vehicle_id,
+                        cache));
 }

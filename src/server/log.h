@@ -32,7 +32,7 @@ void log_stop(void);
 void log_message(const char *level, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
-/* One access-log line (codec_encode_access_log), buffered.  vehicle_id
+/* One access-log line (logline_access), buffered.  vehicle_id
  * and cache may be NULL. */
 void log_access(const char *method, const char *path, int status, size_t len,
                 double seconds, const char *vehicle_id, const char *cache);

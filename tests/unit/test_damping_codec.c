@@ -1,5 +1,5 @@
 /*
- * test_damping_codec: the damped vehicle in the documents (src/json/codec.c,
+ * test_damping_codec: the damped vehicle in the documents (src/json/decode.c,
  * src/engine/vehicle.c, src/pipeline/hash.c): the damping members of every
  * model build the right Cbar and Cint; bad ones are refused at their member;
  * zero damping is the undamped vehicle (its id, its answer byte for byte); the
@@ -63,7 +63,7 @@ static char *answer(const char *vehicle, struct ph_problem *pb)
     }
     cr_assert_eq(engine_compute(&md, &rq, &lim, &res, pb), PH_OK, "%s",
                  pb->detail);
-    out = codec_encode_response(&rq, id, &md, NULL, 0, &res, NULL, &len);
+    out = codec_encode_response(id, &md, NULL, 0, &res, NULL, &len);
     cr_assert_not_null(out);
     coefficients_free(&res);
     modal_free(&md);
