@@ -35,7 +35,6 @@ struct ph_request {
     struct ph_vehicle vehicle;
     char vehicle_id[PH_VEHICLE_ID_LEN + 1];
     struct ph_road road;
-    bool road_is_array; /* the request gave a JSON array      */
     struct ph_query query;
     struct ph_sim_query sim; /* a simulate request's (speed too) */
 };

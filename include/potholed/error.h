@@ -5,8 +5,11 @@
  * Every failure a caller can see is a code from PH_ERROR_MAP.  The map gives
  * each its HTTP status, its problem type (a relative URI, /problems/<slug>)
  * and its title; the command line exits 2 for a 4xx code and 1 for a 5xx.
- * A struct ph_problem adds the detail and the JSON Pointers of the members at
- * fault.  It lives on the caller's stack: no function here allocates.
+ * A struct ph_problem adds the detail and the items at fault.  The engine
+ * names a request member as data (enum ph_field and up to two indices, with
+ * error_fault); only the JSON layer turns that into a JSON Pointer
+ * (src/json/pointer.c) and fills the item's pointer.  It lives on the
+ * caller's stack: no function here allocates.
  */
 #ifndef POTHOLED_ERROR_H
 #define POTHOLED_ERROR_H
@@ -55,13 +58,66 @@ int error_http_status(ph_status code);
 const char *error_slug(ph_status code);
 const char *error_title(ph_status code);
 
+/*
+ * The request members the engine can name: X(field, number of indices).  An
+ * index is the position in the member's array (axle, contact, irregularity,
+ * profile sample); the JSON layer renders the pointer.  PH_FIELD_NONE (0)
+ * names nothing: an item with it carries a pointer written by the JSON layer,
+ * or none.  PH_FIELD_ROOT is the request document itself.
+ */
+#define PH_FIELD_MAP(X)                                                        \
+    X(PH_FIELD_NONE, 0)                                                        \
+    X(PH_FIELD_ROOT, 0)                                                        \
+    X(PH_FIELD_VEHICLE, 0)                                                     \
+    X(PH_FIELD_VEHICLE_MASS, 0)                                                \
+    X(PH_FIELD_VEHICLE_PITCH_INERTIA, 0)                                       \
+    X(PH_FIELD_VEHICLE_SPRUNG_MASS, 0)                                         \
+    X(PH_FIELD_VEHICLE_UNSPRUNG_MASS, 0)                                       \
+    X(PH_FIELD_VEHICLE_SUSPENSION_STIFFNESS, 0)                                \
+    X(PH_FIELD_VEHICLE_TIRE_STIFFNESS, 0)                                      \
+    X(PH_FIELD_VEHICLE_SUSPENSION_DAMPING, 0)                                  \
+    X(PH_FIELD_VEHICLE_TIRE_DAMPING, 0)                                        \
+    X(PH_FIELD_VEHICLE_AXLES, 0)                                               \
+    X(PH_FIELD_AXLE_POSITION, 1)                                               \
+    X(PH_FIELD_AXLE_UNSPRUNG_MASS, 1)                                          \
+    X(PH_FIELD_AXLE_SUSPENSION_STIFFNESS, 1)                                   \
+    X(PH_FIELD_AXLE_TIRE_STIFFNESS, 1)                                         \
+    X(PH_FIELD_AXLE_SUSPENSION_DAMPING, 1)                                     \
+    X(PH_FIELD_AXLE_TIRE_DAMPING, 1)                                           \
+    X(PH_FIELD_VEHICLE_FREE_STIFFNESS, 0)                                      \
+    X(PH_FIELD_VEHICLE_FREE_DAMPING, 0)                                        \
+    X(PH_FIELD_VEHICLE_SENSOR, 0)                                              \
+    X(PH_FIELD_VEHICLE_CONTACT_STIFFNESS, 0)                                   \
+    X(PH_FIELD_VEHICLE_CONTACT_DAMPING, 0)                                     \
+    X(PH_FIELD_VEHICLE_CONTACT_POSITIONS, 0)                                   \
+    X(PH_FIELD_VEHICLE_CONTACT_POSITION, 1)                                    \
+    X(PH_FIELD_IRREGULARITY_OFFSET, 1)                                         \
+    X(PH_FIELD_IRREGULARITY_DEPTH, 1)                                          \
+    X(PH_FIELD_IRREGULARITY_WIDTH, 1)                                          \
+    X(PH_FIELD_IRREGULARITY_X, 1)                                              \
+    X(PH_FIELD_IRREGULARITY_X_AT, 2)                                           \
+    X(PH_FIELD_IRREGULARITY_ELEVATION, 1)                                      \
+    X(PH_FIELD_IRREGULARITY_ELEVATION_AT, 2)                                   \
+    X(PH_FIELD_CURVES, 0)                                                      \
+    X(PH_FIELD_CURVES_B_OVER_V, 0)                                             \
+    X(PH_FIELD_SAMPLE_RATE, 0)
+
+enum ph_field {
+#define PH_FIELD_ENUM(field, nindex) field,
+    PH_FIELD_MAP(PH_FIELD_ENUM)
+#undef PH_FIELD_ENUM
+};
+
 #define PH_PROBLEM_MAX_ERRORS  16
 #define PH_PROBLEM_POINTER_LEN 128
 #define PH_PROBLEM_MESSAGE_LEN 200
 #define PH_PROBLEM_DETAIL_LEN  256
 
 struct ph_problem_item {
-    char pointer[PH_PROBLEM_POINTER_LEN]; /* JSON Pointer, "" is the root */
+    enum ph_field field; /* the member at fault, PH_FIELD_NONE once resolved */
+    size_t index[2];     /* its indices, as many as the field has            */
+    char pointer[PH_PROBLEM_POINTER_LEN]; /* JSON Pointer ("" is the root):
+                                             only the JSON layer fills it   */
     char message[PH_PROBLEM_MESSAGE_LEN];
 };
 
@@ -70,21 +126,36 @@ struct ph_problem {
     char detail[PH_PROBLEM_DETAIL_LEN]; /* one sentence for a person   */
     size_t nerrors;                     /* items[0..nerrors-1] are set */
     size_t dropped;                     /* items past the maximum      */
+    size_t detail_item; /* 1 + the item whose pointer the detail still
+                           lacks (set by error_fault), 0 when none     */
     struct ph_problem_item items[PH_PROBLEM_MAX_ERRORS];
 };
 
+/* Empties *pb (borrowed): code PH_OK, no detail, no items. */
 void error_problem_init(struct ph_problem *pb);
 
 /*
- * Records a failure: the first code recorded wins (later ones only add items),
- * the detail is set when empty, and an item (pointer, message) is added when
- * pointer is not NULL.  Returns the problem's code, so that a function can
- * `return error_fail(pb, PH_E_INVALID, "/speed", "must be > 0");`.
+ * Records a failure at a JSON Pointer (the JSON layer's own, free-form; the
+ * engine uses error_fault): the first code recorded wins (later ones only add
+ * items), the detail is set when empty, and an item (pointer, message) is added
+ * when pointer is not NULL.  Returns the problem's code, so that a function can
+ * `return error_fail(pb, PH_E_INVALID, ptr, "must be > 0");`.
  * Messages longer than the buffers are truncated, never overflowed.
  */
 ph_status error_fail(struct ph_problem *pb, ph_status code, const char *pointer,
                      const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
+
+/*
+ * Records a failure at a request member named as data: like error_fail (the
+ * first code wins, the detail is set when empty, returns the problem's code),
+ * but the item carries field and its indices i, j (0 when unused) and an
+ * empty pointer, which the JSON layer writes later; the detail gets its
+ * "pointer: " prefix then.  PH_FIELD_NONE adds no item (error_fail's NULL).
+ */
+ph_status error_fault(struct ph_problem *pb, ph_status code,
+                      enum ph_field field, size_t i, size_t j, const char *fmt,
+                      ...) __attribute__((format(printf, 6, 7)));
 
 /* Sets the detail sentence (overwriting it). */
 void error_detail(struct ph_problem *pb, const char *fmt, ...)

@@ -50,12 +50,13 @@ void irregularity_road_free(struct ph_road *road);
  * Checks a road as decoded (positive widths, non-zero depths, finite values,
  * offsets >= 0, profiles strictly increasing, starting and ending at 0 and
  * not flat) and completes it: a profile's x is shifted to start at 0 and its
- * width set, every amplitude and the extent are filled.  Records problems
- * under "/irregularity" ("/irregularity/k" when the request gave an array:
- * pass as_array).  On failure the road is left as it was.
+ * width set, every amplitude and the extent are filled.  Returns PH_OK, or
+ * PH_E_INVALID with the fault recorded in *pb as a PH_FIELD_IRREGULARITY_*
+ * field, index[0] the item k (index[1] the sample of a profile); the JSON
+ * layer knows whether the request gave an array.  *road is borrowed; on
+ * failure it is left as it was.
  */
-ph_status irregularity_validate(struct ph_road *road, bool as_array,
-                                struct ph_problem *pb);
+ph_status irregularity_validate(struct ph_road *road, struct ph_problem *pb);
 
 /*
  * w R(w) of one irregularity at offset 0, for circular frequency w >= 0 and

@@ -4,8 +4,10 @@
  *
  * All matrices are dense and row-major: M[i * n + j].  A struct ph_vehicle
  * owns its arrays; vehicle_free releases them.  No function here knows JSON:
- * pointers passed to error_fail name request members because the models'
- * member names are part of the request contract (README).
+ * a fault names the request member at fault as data (error_fault with a
+ * PH_FIELD_VEHICLE_* or PH_FIELD_AXLE_* field and the axle or contact
+ * index), because the models' member names are part of the request contract
+ * (README); the JSON layer writes the pointer.
  */
 #ifndef POTHOLED_VEHICLE_H
 #define POTHOLED_VEHICLE_H
@@ -100,7 +102,8 @@ void vehicle_drop_zero_damping(struct ph_vehicle *v);
  * The built-in models of MATH.md section 1.  Each validates its parameters
  * (every mass and stiffness finite and > 0, positions finite), builds *out
  * (which it owns on success) and returns PH_OK; on failure it records the
- * problem with pointers under "/vehicle" and leaves *out zeroed.
+ * problem (fields PH_FIELD_VEHICLE_*, PH_FIELD_AXLE_* with the axle index)
+ * and leaves *out zeroed.
  */
 ph_status vehicle_quarter_car(double sprung_mass, double unsprung_mass,
                               double suspension_stiffness,

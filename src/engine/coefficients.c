@@ -542,10 +542,10 @@ ph_status coefficients_compute(const struct ph_modal *md,
 
     memset(out, 0, sizeof(*out));
     if (q->want_b_over_v && road->count != 1)
-        return error_fail(pb, PH_E_INVALID, "/curves/b_over_v",
-                          "curves against b/v are defined for a single "
-                          "irregularity; for several only the speed curves "
-                          "exist");
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_CURVES_B_OVER_V, 0, 0,
+                           "curves against b/v are defined for a single "
+                           "irregularity; for several only the speed curves "
+                           "exist");
     if (md->damped != NULL) {
         if (compute_damped(md, road, q, out) != PH_OK)
             return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");

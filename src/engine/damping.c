@@ -293,12 +293,12 @@ static ph_status modal_method(const struct ph_modal *md,
         }
         cond = fmax(cond, cj);
         if (!(cj <= PH_DAMPING_MAX_CONDITION)) {
-            st = error_fail(pb, PH_E_ILL_CONDITIONED, "/vehicle",
-                            "mode %zu (%.6g Hz) is damped at %.9g of "
-                            "critical: its two eigenvalues nearly coincide "
-                            "and the decaying harmonics cannot represent "
-                            "its response accurately",
-                            j, w / (2.0 * M_PI), half / w);
+            st = error_fault(pb, PH_E_ILL_CONDITIONED, PH_FIELD_VEHICLE, 0, 0,
+                             "mode %zu (%.6g Hz) is damped at %.9g of "
+                             "critical: its two eigenvalues nearly coincide "
+                             "and the decaying harmonics cannot represent "
+                             "its response accurately",
+                             j, w / (2.0 * M_PI), half / w);
             goto done;
         }
         for (size_t a = 0; a < nl; a++, count++) {
@@ -366,8 +366,8 @@ static ph_status exact_method(const struct ph_modal *md,
     for (size_t i = 0; i < N * N; i++)
         qnorm = fmax(qnorm, fabs(Q[i]));
     if (!isfinite(qnorm)) {
-        st = error_fail(pb, PH_E_LIMIT, "/vehicle",
-                        "the modal damping overflows double precision");
+        st = error_fault(pb, PH_E_LIMIT, PH_FIELD_VEHICLE, 0, 0,
+                         "the modal damping overflows double precision");
         goto done;
     }
     info = LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'V', ln, Q, ln, wr, wi, NULL,
@@ -406,11 +406,12 @@ static ph_status exact_method(const struct ph_modal *md,
             continue;
         if (creal(l) > 0.0) {
             if (creal(l) > REAL_PART_ROUNDING * qnorm) {
-                st = error_fail(pb, PH_E_ILL_CONDITIONED, "/vehicle",
-                                "the state-space eigenvalue %.6g%+.6gi has a "
-                                "positive real part: the eigenproblem is too "
-                                "ill-conditioned to be trusted",
-                                creal(l), cimag(l));
+                st = error_fault(pb, PH_E_ILL_CONDITIONED, PH_FIELD_VEHICLE, 0,
+                                 0,
+                                 "the state-space eigenvalue %.6g%+.6gi has a "
+                                 "positive real part: the eigenproblem is too "
+                                 "ill-conditioned to be trusted",
+                                 creal(l), cimag(l));
                 goto done;
             }
             l = I * cimag(l);
@@ -436,13 +437,13 @@ static ph_status exact_method(const struct ph_modal *md,
     if (info == 0)
         info = LAPACKE_zgecon(LAPACK_COL_MAJOR, '1', ln, V, ln, anorm, &rcond);
     if (info != 0 || !(rcond * PH_DAMPING_MAX_CONDITION >= 1.0)) {
-        st = error_fail(pb, PH_E_ILL_CONDITIONED, "/vehicle",
-                        "the eigenvectors of the damped vehicle have the "
-                        "condition number %.3g (at most %g is accepted): a "
-                        "mode is damped too near critically for decaying "
-                        "harmonics to represent it accurately",
-                        rcond > 0 ? 1.0 / rcond : INFINITY,
-                        PH_DAMPING_MAX_CONDITION);
+        st = error_fault(pb, PH_E_ILL_CONDITIONED, PH_FIELD_VEHICLE, 0, 0,
+                         "the eigenvectors of the damped vehicle have the "
+                         "condition number %.3g (at most %g is accepted): a "
+                         "mode is damped too near critically for decaying "
+                         "harmonics to represent it accurately",
+                         rcond > 0 ? 1.0 / rcond : INFINITY,
+                         PH_DAMPING_MAX_CONDITION);
         goto done;
     }
     for (size_t s = 0; s < m; s++)
@@ -525,10 +526,10 @@ ph_status damping_decompose_with(const struct ph_vehicle *v,
         if (!damped_finite(dd)) {
             damping_free(dd);
             dd = NULL;
-            st = error_fail(pb, PH_E_LIMIT, "/vehicle",
-                            "the damped modes overflow double precision: the "
-                            "masses, stiffnesses and dampings are out of "
-                            "proportion");
+            st = error_fault(pb, PH_E_LIMIT, PH_FIELD_VEHICLE, 0, 0,
+                             "the damped modes overflow double precision: the "
+                             "masses, stiffnesses and dampings are out of "
+                             "proportion");
         }
     }
     inputs_free(&in);

@@ -94,9 +94,9 @@ static bool result_finite(const struct ph_result *r)
 
 static ph_status overflow(struct ph_problem *pb)
 {
-    return error_fail(pb, PH_E_LIMIT, "",
-                      "the result overflows double precision: the "
-                      "magnitudes of the request are out of range");
+    return error_fault(pb, PH_E_LIMIT, PH_FIELD_ROOT, 0, 0,
+                       "the result overflows double precision: the "
+                       "magnitudes of the request are out of range");
 }
 
 ph_status engine_validate_decompose(const struct ph_vehicle *v,
@@ -157,10 +157,10 @@ static size_t request_modes(size_t n, const struct ph_request *req,
 static ph_status too_much_work(double work, const struct ph_limits *lim,
                                const char *hint, struct ph_problem *pb)
 {
-    return error_fail(pb, PH_E_LIMIT, "",
-                      "the request would cost about %.3g complex "
-                      "exponentials; the limit is %.3g: %s",
-                      work, lim->max_work, hint);
+    return error_fault(pb, PH_E_LIMIT, PH_FIELD_ROOT, 0, 0,
+                       "the request would cost about %.3g complex "
+                       "exponentials; the limit is %.3g: %s",
+                       work, lim->max_work, hint);
 }
 
 ph_status engine_check_vehicle(const struct ph_vehicle *v,
@@ -194,11 +194,11 @@ static ph_status check_cost(size_t modes, size_t m, double decompose,
     if (q->want_speed)
         values += (double)q->speeds.points * (1.0 + 2.0 * H * (double)m);
     if (values > lim->max_curve_values)
-        return error_fail(pb, PH_E_LIMIT, "/curves",
-                          "the curves would hold up to %.0f numbers for %zu "
-                          "modes and %zu contacts; the limit is %.0f: ask "
-                          "for fewer points",
-                          values, modes, m, lim->max_curve_values);
+        return error_fault(pb, PH_E_LIMIT, PH_FIELD_CURVES, 0, 0,
+                           "the curves would hold up to %.0f numbers for %zu "
+                           "modes and %zu contacts; the limit is %.0f: ask "
+                           "for fewer points",
+                           values, modes, m, lim->max_curve_values);
     work = coefficients_cost(modes, m, &req->road, q) + decompose;
     if (work > lim->max_work)
         return too_much_work(work, lim,
@@ -233,12 +233,12 @@ static ph_status check_simulate(size_t modes, size_t m, double decompose,
     double values = (double)N * (double)m, work;
 
     if (N == 0 || values > PH_MAX_SAMPLES)
-        return error_fail(pb, PH_E_LIMIT, "/sample_rate",
-                          "%.6g s at %.6g Hz for %zu contacts is %.4g "
-                          "samples in all; the limit is %d: ask for a "
-                          "shorter duration or a lower sample rate",
-                          q->duration, q->sample_rate, m,
-                          N == 0 ? INFINITY : values, PH_MAX_SAMPLES);
+        return error_fault(pb, PH_E_LIMIT, PH_FIELD_SAMPLE_RATE, 0, 0,
+                           "%.6g s at %.6g Hz for %zu contacts is %.4g "
+                           "samples in all; the limit is %d: ask for a "
+                           "shorter duration or a lower sample rate",
+                           q->duration, q->sample_rate, m,
+                           N == 0 ? INFINITY : values, PH_MAX_SAMPLES);
     work = simulate_cost(modes, m, &req->road, N) + decompose;
     if (work > lim->max_work)
         return too_much_work(work, lim,

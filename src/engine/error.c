@@ -6,6 +6,7 @@
 #include "potholed/error.h"
 
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -51,6 +52,24 @@ void error_problem_init(struct ph_problem *pb)
     pb->code = PH_OK;
 }
 
+/* Adds an item (pointer, message), or counts it dropped; NULL when dropped. */
+static struct ph_problem_item *add_item(struct ph_problem *pb,
+                                        const char *pointer, const char *msg)
+{
+    struct ph_problem_item *it;
+
+    if (pb->nerrors >= PH_PROBLEM_MAX_ERRORS) {
+        pb->dropped++;
+        return NULL;
+    }
+    it = &pb->items[pb->nerrors++];
+    it->field = PH_FIELD_NONE;
+    it->index[0] = it->index[1] = 0;
+    snprintf(it->pointer, sizeof(it->pointer), "%s", pointer);
+    snprintf(it->message, sizeof(it->message), "%s", msg);
+    return it;
+}
+
 ph_status error_fail(struct ph_problem *pb, ph_status code, const char *pointer,
                      const char *fmt, ...)
 {
@@ -69,14 +88,34 @@ ph_status error_fail(struct ph_problem *pb, ph_status code, const char *pointer,
         else
             snprintf(pb->detail, sizeof(pb->detail), "%s", msg);
     }
-    if (pointer != NULL) {
-        if (pb->nerrors < PH_PROBLEM_MAX_ERRORS) {
-            struct ph_problem_item *it = &pb->items[pb->nerrors++];
-            snprintf(it->pointer, sizeof(it->pointer), "%s", pointer);
-            snprintf(it->message, sizeof(it->message), "%s", msg);
-        } else {
-            pb->dropped++;
-        }
+    if (pointer != NULL)
+        add_item(pb, pointer, msg);
+    return pb->code;
+}
+
+ph_status error_fault(struct ph_problem *pb, ph_status code,
+                      enum ph_field field, size_t i, size_t j, const char *fmt,
+                      ...)
+{
+    char msg[PH_PROBLEM_MESSAGE_LEN];
+    bool set_detail = pb->detail[0] == '\0';
+    struct ph_problem_item *it = NULL;
+    va_list ap;
+
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof(msg), fmt, ap);
+    va_end(ap);
+
+    if (pb->code == PH_OK)
+        pb->code = code;
+    if (set_detail)
+        snprintf(pb->detail, sizeof(pb->detail), "%s", msg);
+    if (field != PH_FIELD_NONE && (it = add_item(pb, "", msg)) != NULL) {
+        it->field = field;
+        it->index[0] = i;
+        it->index[1] = j;
+        if (set_detail)
+            pb->detail_item = pb->nerrors;
     }
     return pb->code;
 }
@@ -85,6 +124,7 @@ void error_detail(struct ph_problem *pb, const char *fmt, ...)
 {
     va_list ap;
 
+    pb->detail_item = 0;
     va_start(ap, fmt);
     vsnprintf(pb->detail, sizeof(pb->detail), fmt, ap);
     va_end(ap);

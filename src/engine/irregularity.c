@@ -355,58 +355,51 @@ void irregularity_road_free(struct ph_road *road)
     memset(road, 0, sizeof(*road));
 }
 
-static ph_status check_profile(struct ph_irregularity *irr, const char *base,
+static ph_status check_profile(struct ph_irregularity *irr, size_t item,
                                struct ph_problem *pb)
 {
-    char ptr[PH_PROBLEM_POINTER_LEN];
     size_t n = irr->npoints;
     double amp = 0.0;
 
     if (n < 2) {
-        snprintf(ptr, sizeof(ptr), "%s/x", base);
-        return error_fail(pb, PH_E_INVALID, ptr,
-                          "a profile needs at least 2 samples");
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_IRREGULARITY_X, item, 0,
+                           "a profile needs at least 2 samples");
     }
     for (size_t k = 0; k < n; k++) {
         if (!(fabs(irr->x[k]) <= PH_MAX_LENGTH)) {
-            snprintf(ptr, sizeof(ptr), "%s/x/%zu", base, k);
-            return error_fail(pb, PH_E_INVALID, ptr,
-                              "must be a number of magnitude <= %g m",
-                              PH_MAX_LENGTH);
+            return error_fault(pb, PH_E_INVALID, PH_FIELD_IRREGULARITY_X_AT,
+                               item, k, "must be a number of magnitude <= %g m",
+                               PH_MAX_LENGTH);
         }
         if (!(fabs(irr->r[k]) <= PH_MAX_DEPTH)) {
-            snprintf(ptr, sizeof(ptr), "%s/elevation/%zu", base, k);
-            return error_fail(pb, PH_E_INVALID, ptr,
-                              "must be a number of magnitude <= %g m",
-                              PH_MAX_DEPTH);
+            return error_fault(
+                pb, PH_E_INVALID, PH_FIELD_IRREGULARITY_ELEVATION_AT, item, k,
+                "must be a number of magnitude <= %g m", PH_MAX_DEPTH);
         }
         if (k > 0 && !(irr->x[k] > irr->x[k - 1])) {
-            snprintf(ptr, sizeof(ptr), "%s/x/%zu", base, k);
-            return error_fail(pb, PH_E_INVALID, ptr,
-                              "x must be strictly increasing");
+            return error_fault(pb, PH_E_INVALID, PH_FIELD_IRREGULARITY_X_AT,
+                               item, k, "x must be strictly increasing");
         }
         if (fabs(irr->r[k]) > amp)
             amp = fabs(irr->r[k]);
     }
     if (irr->r[0] != 0.0 || irr->r[n - 1] != 0.0) {
-        snprintf(ptr, sizeof(ptr), "%s/elevation/%zu", base,
-                 irr->r[0] != 0.0 ? (size_t)0 : n - 1);
-        return error_fail(pb, PH_E_INVALID, ptr,
-                          "the profile must leave and rejoin the road level: "
-                          "its first and last elevations must be 0");
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_IRREGULARITY_ELEVATION_AT,
+                           item, irr->r[0] != 0.0 ? (size_t)0 : n - 1,
+                           "the profile must leave and rejoin the road level: "
+                           "its first and last elevations must be 0");
     }
     if (amp == 0.0) {
-        snprintf(ptr, sizeof(ptr), "%s/elevation", base);
-        return error_fail(pb, PH_E_INVALID, ptr,
-                          "the profile is flat: some elevation must be "
-                          "non-zero");
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_IRREGULARITY_ELEVATION,
+                           item, 0,
+                           "the profile is flat: some elevation must be "
+                           "non-zero");
     }
     if (!isfinite(irr->x[n - 1] - irr->x[0]) ||
         !(irr->x[n - 1] - irr->x[0] > 0)) {
-        snprintf(ptr, sizeof(ptr), "%s/x", base);
-        return error_fail(pb, PH_E_INVALID, ptr,
-                          "the extent x_last - x_first must be finite and "
-                          "> 0");
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_IRREGULARITY_X, item, 0,
+                           "the extent x_last - x_first must be finite and "
+                           "> 0");
     }
     return PH_OK;
 }
@@ -421,41 +414,33 @@ static double max_abs_elevation(const struct ph_irregularity *irr)
     return amp;
 }
 
-ph_status irregularity_validate(struct ph_road *road, bool as_array,
-                                struct ph_problem *pb)
+ph_status irregularity_validate(struct ph_road *road, struct ph_problem *pb)
 {
-    char base[PH_PROBLEM_POINTER_LEN], ptr[PH_PROBLEM_POINTER_LEN];
     double extent = 0.0;
 
     for (size_t k = 0; k < road->count; k++) {
         struct ph_irregularity *irr = &road->items[k];
 
-        if (as_array)
-            snprintf(base, sizeof(base), "/irregularity/%zu", k);
-        else
-            snprintf(base, sizeof(base), "/irregularity");
         if (!(irr->offset >= 0 && irr->offset <= PH_MAX_LENGTH)) {
-            snprintf(ptr, sizeof(ptr), "%s/offset", base);
-            return error_fail(pb, PH_E_INVALID, ptr,
-                              "must be a number >= 0 and <= %g m",
-                              PH_MAX_LENGTH);
+            return error_fault(pb, PH_E_INVALID, PH_FIELD_IRREGULARITY_OFFSET,
+                               k, 0, "must be a number >= 0 and <= %g m",
+                               PH_MAX_LENGTH);
         }
         if (irr->shape == PH_SHAPE_PROFILE) {
-            if (check_profile(irr, base, pb) != PH_OK)
+            if (check_profile(irr, k, pb) != PH_OK)
                 return pb->code;
         } else {
             if (!(fabs(irr->depth) <= PH_MAX_DEPTH) || irr->depth == 0.0) {
-                snprintf(ptr, sizeof(ptr), "%s/depth", base);
-                return error_fail(pb, PH_E_INVALID, ptr,
-                                  "must be non-zero (> 0 a pothole, < 0 a "
-                                  "bump) and of magnitude <= %g m",
-                                  PH_MAX_DEPTH);
+                return error_fault(pb, PH_E_INVALID,
+                                   PH_FIELD_IRREGULARITY_DEPTH, k, 0,
+                                   "must be non-zero (> 0 a pothole, < 0 a "
+                                   "bump) and of magnitude <= %g m",
+                                   PH_MAX_DEPTH);
             }
             if (!(irr->width > 0 && irr->width <= PH_MAX_LENGTH)) {
-                snprintf(ptr, sizeof(ptr), "%s/width", base);
-                return error_fail(pb, PH_E_INVALID, ptr,
-                                  "must be a number > 0 and <= %g m",
-                                  PH_MAX_LENGTH);
+                return error_fault(
+                    pb, PH_E_INVALID, PH_FIELD_IRREGULARITY_WIDTH, k, 0,
+                    "must be a number > 0 and <= %g m", PH_MAX_LENGTH);
             }
         }
     }

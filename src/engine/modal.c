@@ -154,10 +154,10 @@ ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,
     memcpy(Kchol, K, n * n * sizeof(double));
     info = LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', ln, Kchol, ln);
     if (info != 0) {
-        st = error_fail(pb, PH_E_STIFFNESS_NOT_SPD, "/vehicle",
-                        "the supported stiffness K = Kbar + Sv^T Kint Sv is "
-                        "not positive definite: the vehicle is a mechanism "
-                        "or does not rest on the ground");
+        st = error_fault(pb, PH_E_STIFFNESS_NOT_SPD, PH_FIELD_VEHICLE, 0, 0,
+                         "the supported stiffness K = Kbar + Sv^T Kint Sv is "
+                         "not positive definite: the vehicle is a mechanism "
+                         "or does not rest on the ground");
         goto done;
     }
 
@@ -181,12 +181,12 @@ ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,
         if (LAPACKE_dpocon(LAPACK_ROW_MAJOR, 'U', ln, Mb, ln, anorm, &rcond) !=
                 0 ||
             !(rcond >= MASS_RCOND_MIN)) {
-            st = error_fail(pb, PH_E_LIMIT, "/vehicle/mass",
-                            "the masses are out of proportion: the mass "
-                            "matrix's condition number is about %.2g, above "
-                            "%.0e",
-                            rcond > 0 ? 1.0 / rcond : INFINITY,
-                            1.0 / MASS_RCOND_MIN);
+            st = error_fault(pb, PH_E_LIMIT, PH_FIELD_VEHICLE_MASS, 0, 0,
+                             "the masses are out of proportion: the mass "
+                             "matrix's condition number is about %.2g, above "
+                             "%.0e",
+                             rcond > 0 ? 1.0 / rcond : INFINITY,
+                             1.0 / MASS_RCOND_MIN);
             goto done;
         }
     }
@@ -199,8 +199,8 @@ ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,
     info =
         LAPACKE_dsygvd(LAPACK_COL_MAJOR, 1, 'V', 'U', ln, Ka, ln, Mb, ln, w2);
     if (info > ln) {
-        st = error_fail(pb, PH_E_MASS_NOT_SPD, "/vehicle/mass",
-                        "the mass matrix must be positive definite");
+        st = error_fault(pb, PH_E_MASS_NOT_SPD, PH_FIELD_VEHICLE_MASS, 0, 0,
+                         "the mass matrix must be positive definite");
         goto done;
     }
     if (info != 0) {
@@ -209,16 +209,16 @@ ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,
         goto done;
     }
     if (!isfinite(w2[n - 1])) {
-        st = error_fail(pb, PH_E_LIMIT, "/vehicle",
-                        "a natural frequency overflows double precision: "
-                        "the masses and stiffnesses are out of proportion");
+        st = error_fault(pb, PH_E_LIMIT, PH_FIELD_VEHICLE, 0, 0,
+                         "a natural frequency overflows double precision: "
+                         "the masses and stiffnesses are out of proportion");
         goto done;
     }
     if (!(w2[0] > MECHANISM_TOL * w2[n - 1])) {
-        st = error_fail(pb, PH_E_STIFFNESS_NOT_SPD, "/vehicle",
-                        "the lowest natural frequency is zero to rounding: "
-                        "the vehicle is a mechanism or does not rest on the "
-                        "ground");
+        st = error_fault(pb, PH_E_STIFFNESS_NOT_SPD, PH_FIELD_VEHICLE, 0, 0,
+                         "the lowest natural frequency is zero to rounding: "
+                         "the vehicle is a mechanism or does not rest on the "
+                         "ground");
         goto done;
     }
 

@@ -94,22 +94,24 @@ void vehicle_drop_zero_damping(struct ph_vehicle *v)
 }
 
 /* Records a problem unless 0 < x <= PH_MAX_PARAMETER; true when it is. */
-static bool positive(struct ph_problem *pb, const char *ptr, double x)
+static bool positive(struct ph_problem *pb, enum ph_field field, size_t i,
+                     double x)
 {
     if (x > 0 && x <= PH_MAX_PARAMETER)
         return true;
-    error_fail(pb, PH_E_INVALID, ptr, "must be a number > 0 and <= %g",
-               PH_MAX_PARAMETER);
+    error_fault(pb, PH_E_INVALID, field, i, 0, "must be a number > 0 and <= %g",
+                PH_MAX_PARAMETER);
     return false;
 }
 
 /* Records a problem unless 0 <= x <= PH_MAX_PARAMETER; true when it is. */
-static bool non_negative(struct ph_problem *pb, const char *ptr, double x)
+static bool non_negative(struct ph_problem *pb, enum ph_field field, size_t i,
+                         double x)
 {
     if (x >= 0 && x <= PH_MAX_PARAMETER)
         return true;
-    error_fail(pb, PH_E_INVALID, ptr, "must be a number >= 0 and <= %g",
-               PH_MAX_PARAMETER);
+    error_fault(pb, PH_E_INVALID, field, i, 0,
+                "must be a number >= 0 and <= %g", PH_MAX_PARAMETER);
     return false;
 }
 
@@ -133,12 +135,14 @@ vehicle_quarter_car_damped(double sprung_mass, double unsprung_mass,
     struct ph_vehicle v;
 
     memset(out, 0, sizeof(*out));
-    ok &= positive(pb, "/vehicle/sprung_mass", sprung_mass);
-    ok &= positive(pb, "/vehicle/unsprung_mass", unsprung_mass);
-    ok &= positive(pb, "/vehicle/suspension_stiffness", suspension_stiffness);
-    ok &= positive(pb, "/vehicle/tire_stiffness", tire_stiffness);
-    ok &= non_negative(pb, "/vehicle/suspension_damping", suspension_damping);
-    ok &= non_negative(pb, "/vehicle/tire_damping", tire_damping);
+    ok &= positive(pb, PH_FIELD_VEHICLE_SPRUNG_MASS, 0, sprung_mass);
+    ok &= positive(pb, PH_FIELD_VEHICLE_UNSPRUNG_MASS, 0, unsprung_mass);
+    ok &= positive(pb, PH_FIELD_VEHICLE_SUSPENSION_STIFFNESS, 0,
+                   suspension_stiffness);
+    ok &= positive(pb, PH_FIELD_VEHICLE_TIRE_STIFFNESS, 0, tire_stiffness);
+    ok &= non_negative(pb, PH_FIELD_VEHICLE_SUSPENSION_DAMPING, 0,
+                       suspension_damping);
+    ok &= non_negative(pb, PH_FIELD_VEHICLE_TIRE_DAMPING, 0, tire_damping);
     if (!ok)
         return pb->code;
     if (vehicle_alloc(&v, 2, 1, true) != PH_OK)
@@ -189,43 +193,39 @@ ph_status vehicle_rigid_body_damped(double mass, double pitch_inertia,
                                     struct ph_problem *pb)
 {
     bool ok = true;
-    char ptr[PH_PROBLEM_POINTER_LEN];
     struct ph_vehicle v;
     size_t n, k = naxles;
     double xmax = -INFINITY;
     bool damped = false;
 
     memset(out, 0, sizeof(*out));
-    ok &= positive(pb, "/vehicle/mass", mass);
-    ok &= positive(pb, "/vehicle/pitch_inertia", pitch_inertia);
+    ok &= positive(pb, PH_FIELD_VEHICLE_MASS, 0, mass);
+    ok &= positive(pb, PH_FIELD_VEHICLE_PITCH_INERTIA, 0, pitch_inertia);
     if (k == 0)
-        return error_fail(pb, PH_E_INVALID, "/vehicle/axles",
-                          "must have at least one axle");
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_AXLES, 0, 0,
+                           "must have at least one axle");
     if (k > lim->max_contacts || k + 2 > lim->max_dofs)
-        return error_fail(pb, PH_E_LIMIT, "/vehicle/axles",
-                          "%zu axles exceed the limit of %zu contacts and "
-                          "%zu degrees of freedom",
-                          k, lim->max_contacts, lim->max_dofs);
+        return error_fault(pb, PH_E_LIMIT, PH_FIELD_VEHICLE_AXLES, 0, 0,
+                           "%zu axles exceed the limit of %zu contacts and "
+                           "%zu degrees of freedom",
+                           k, lim->max_contacts, lim->max_dofs);
     for (size_t i = 0; i < k; i++) {
-        snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/position", i);
         if (!(fabs(axles[i].position) <= PH_MAX_LENGTH)) {
-            error_fail(pb, PH_E_INVALID, ptr,
-                       "must be a number of magnitude <= %g m", PH_MAX_LENGTH);
+            error_fault(pb, PH_E_INVALID, PH_FIELD_AXLE_POSITION, i, 0,
+                        "must be a number of magnitude <= %g m", PH_MAX_LENGTH);
             ok = false;
         }
-        snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/unsprung_mass", i);
-        ok &= positive(pb, ptr, axles[i].unsprung_mass);
-        snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/suspension_stiffness",
-                 i);
-        ok &= positive(pb, ptr, axles[i].suspension_stiffness);
-        snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/tire_stiffness", i);
-        ok &= positive(pb, ptr, axles[i].tire_stiffness);
+        ok &= positive(pb, PH_FIELD_AXLE_UNSPRUNG_MASS, i,
+                       axles[i].unsprung_mass);
+        ok &= positive(pb, PH_FIELD_AXLE_SUSPENSION_STIFFNESS, i,
+                       axles[i].suspension_stiffness);
+        ok &= positive(pb, PH_FIELD_AXLE_TIRE_STIFFNESS, i,
+                       axles[i].tire_stiffness);
         if (damping != NULL) {
-            snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/suspension_damping",
-                     i);
-            ok &= non_negative(pb, ptr, damping[i].suspension);
-            snprintf(ptr, sizeof(ptr), "/vehicle/axles/%zu/tire_damping", i);
-            ok &= non_negative(pb, ptr, damping[i].tire);
+            ok &= non_negative(pb, PH_FIELD_AXLE_SUSPENSION_DAMPING, i,
+                               damping[i].suspension);
+            ok &= non_negative(pb, PH_FIELD_AXLE_TIRE_DAMPING, i,
+                               damping[i].tire);
             damped |= damping[i].suspension != 0.0 || damping[i].tire != 0.0;
         }
         if (fabs(axles[i].position) <= PH_MAX_LENGTH &&
@@ -284,18 +284,18 @@ static double max_abs(const double *a, size_t count)
 }
 
 /* Symmetric to SYMMETRY_TOL of the largest entry? Records the first pair. */
-static bool symmetric(struct ph_problem *pb, const char *ptr, const double *a,
-                      size_t n)
+static bool symmetric(struct ph_problem *pb, enum ph_field field,
+                      const double *a, size_t n)
 {
     double tol = SYMMETRY_TOL * max_abs(a, n * n);
 
     for (size_t i = 0; i < n; i++)
         for (size_t j = i + 1; j < n; j++)
             if (fabs(a[i * n + j] - a[j * n + i]) > tol) {
-                error_fail(pb, PH_E_NOT_SYMMETRIC, ptr,
-                           "entries (%zu,%zu) = %.17g and (%zu,%zu) = %.17g "
-                           "differ by more than 1e-9 of the largest entry",
-                           i, j, a[i * n + j], j, i, a[j * n + i]);
+                error_fault(pb, PH_E_NOT_SYMMETRIC, field, 0, 0,
+                            "entries (%zu,%zu) = %.17g and (%zu,%zu) = %.17g "
+                            "differ by more than 1e-9 of the largest entry",
+                            i, j, a[i * n + j], j, i, a[j * n + i]);
                 return false;
             }
     return true;
@@ -334,10 +334,10 @@ static bool all_finite(const double *a, size_t count)
 /*
  * Positive semidefinite to rounding: the smallest eigenvalue (LAPACK dsyev
  * of a copy) at least -PSD_TOL of the largest magnitude.  PH_OK, PH_E_INVALID
- * (recorded at ptr), PH_E_NOMEM or PH_E_NO_CONVERGENCE.
+ * (recorded at field), PH_E_NOMEM or PH_E_NO_CONVERGENCE.
  */
 #define PSD_TOL 1e-9
-static ph_status semidefinite(const double *a, size_t n, const char *ptr,
+static ph_status semidefinite(const double *a, size_t n, enum ph_field field,
                               const char *what, struct ph_problem *pb)
 {
     double *w = malloc(n * n * sizeof(double)),
@@ -361,10 +361,10 @@ static ph_status semidefinite(const double *a, size_t n, const char *ptr,
         return error_fail(pb, info > 0 ? PH_E_NO_CONVERGENCE : PH_E_INTERNAL,
                           NULL, "dsyev failed (info %d)", (int)info);
     if (lo < -PSD_TOL * hi)
-        return error_fail(pb, PH_E_INVALID, ptr,
-                          "%s must be positive semidefinite (dampers "
-                          "dissipate): it has the eigenvalue %.6g",
-                          what, lo);
+        return error_fault(pb, PH_E_INVALID, field, 0, 0,
+                           "%s must be positive semidefinite (dampers "
+                           "dissipate): it has the eigenvalue %.6g",
+                           what, lo);
     return PH_OK;
 }
 
@@ -376,15 +376,15 @@ static ph_status validate_damping(const struct ph_vehicle *v,
     ph_status st;
 
     if (!all_finite(v->Cbar, n * n))
-        return error_fail(pb, PH_E_INVALID, "/vehicle/free_damping",
-                          "every entry must be finite");
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_FREE_DAMPING, 0,
+                           0, "every entry must be finite");
     if (!all_finite(v->Cint, m * m))
-        return error_fail(pb, PH_E_INVALID, "/vehicle/contact_damping",
-                          "every entry must be finite");
-    if (!symmetric(pb, "/vehicle/free_damping", v->Cbar, n) ||
-        !symmetric(pb, "/vehicle/contact_damping", v->Cint, m))
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_CONTACT_DAMPING,
+                           0, 0, "every entry must be finite");
+    if (!symmetric(pb, PH_FIELD_VEHICLE_FREE_DAMPING, v->Cbar, n) ||
+        !symmetric(pb, PH_FIELD_VEHICLE_CONTACT_DAMPING, v->Cint, m))
         return pb->code;
-    st = semidefinite(v->Cint, m, "/vehicle/contact_damping",
+    st = semidefinite(v->Cint, m, PH_FIELD_VEHICLE_CONTACT_DAMPING,
                       "the contact damping", pb);
     if (st != PH_OK)
         return st;
@@ -393,11 +393,11 @@ static ph_status validate_damping(const struct ph_vehicle *v,
         return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
     vehicle_damping(v, C);
     if (!all_finite(C, n * n))
-        st = error_fail(pb, PH_E_LIMIT, "/vehicle",
-                        "the damping matrix C = Cbar + Sv^T Cint Sv overflows "
-                        "double precision");
+        st = error_fault(pb, PH_E_LIMIT, PH_FIELD_VEHICLE, 0, 0,
+                         "the damping matrix C = Cbar + Sv^T Cint Sv overflows "
+                         "double precision");
     else
-        st = semidefinite(C, n, "/vehicle/free_damping",
+        st = semidefinite(C, n, PH_FIELD_VEHICLE_FREE_DAMPING,
                           "the damping C = Cbar + Sv^T Cint Sv", pb);
     free(C);
     return st;
@@ -409,26 +409,24 @@ ph_status vehicle_validate(const struct ph_vehicle *v, struct ph_problem *pb)
     bool nomem = false;
 
     if (!all_finite(v->M, n * n))
-        return error_fail(pb, PH_E_INVALID, "/vehicle/mass",
-                          "every entry must be finite");
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_MASS, 0, 0,
+                           "every entry must be finite");
     if (!all_finite(v->Kbar, n * n))
-        return error_fail(pb, PH_E_INVALID, "/vehicle/free_stiffness",
-                          "every entry must be finite");
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_FREE_STIFFNESS, 0,
+                           0, "every entry must be finite");
     if (!all_finite(v->Sv, m * n))
-        return error_fail(pb, PH_E_INVALID, "/vehicle/sensor",
-                          "every entry must be finite");
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_SENSOR, 0, 0,
+                           "every entry must be finite");
     if (!all_finite(v->Kint, m * m))
-        return error_fail(pb, PH_E_INVALID, "/vehicle/contact_stiffness",
-                          "every entry must be finite");
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_CONTACT_STIFFNESS,
+                           0, 0, "every entry must be finite");
     for (size_t s = 0; s < m; s++) {
-        char ptr[PH_PROBLEM_POINTER_LEN];
-
-        snprintf(ptr, sizeof(ptr), "/vehicle/contact_positions/%zu", s);
         if (!(v->l[s] >= 0 && v->l[s] <= PH_MAX_LENGTH))
-            return error_fail(pb, PH_E_INVALID, ptr,
-                              "must be a distance >= 0 behind the leading "
-                              "contact, at most %g m",
-                              PH_MAX_LENGTH);
+            return error_fault(pb, PH_E_INVALID,
+                               PH_FIELD_VEHICLE_CONTACT_POSITION, s, 0,
+                               "must be a distance >= 0 behind the leading "
+                               "contact, at most %g m",
+                               PH_MAX_LENGTH);
     }
     {
         double lmin = v->l[0];
@@ -437,24 +435,26 @@ ph_status vehicle_validate(const struct ph_vehicle *v, struct ph_problem *pb)
             if (v->l[s] < lmin)
                 lmin = v->l[s];
         if (lmin != 0.0)
-            return error_fail(pb, PH_E_INVALID, "/vehicle/contact_positions",
-                              "positions are measured behind the leading "
-                              "contact: the smallest must be 0");
+            return error_fault(pb, PH_E_INVALID,
+                               PH_FIELD_VEHICLE_CONTACT_POSITIONS, 0, 0,
+                               "positions are measured behind the leading "
+                               "contact: the smallest must be 0");
     }
-    if (!symmetric(pb, "/vehicle/mass", v->M, n) ||
-        !symmetric(pb, "/vehicle/free_stiffness", v->Kbar, n) ||
-        !symmetric(pb, "/vehicle/contact_stiffness", v->Kint, m))
+    if (!symmetric(pb, PH_FIELD_VEHICLE_MASS, v->M, n) ||
+        !symmetric(pb, PH_FIELD_VEHICLE_FREE_STIFFNESS, v->Kbar, n) ||
+        !symmetric(pb, PH_FIELD_VEHICLE_CONTACT_STIFFNESS, v->Kint, m))
         return pb->code;
     if (!cholesky_ok(v->M, n, &nomem))
         return nomem ? error_fail(pb, PH_E_NOMEM, NULL, "out of memory")
-                     : error_fail(pb, PH_E_MASS_NOT_SPD, "/vehicle/mass",
-                                  "the mass matrix must be positive definite");
+                     : error_fault(pb, PH_E_MASS_NOT_SPD, PH_FIELD_VEHICLE_MASS,
+                                   0, 0,
+                                   "the mass matrix must be positive definite");
     if (!cholesky_ok(v->Kint, m, &nomem))
-        return nomem
-                   ? error_fail(pb, PH_E_NOMEM, NULL, "out of memory")
-                   : error_fail(pb, PH_E_INVALID, "/vehicle/contact_stiffness",
-                                "the contact stiffness must be positive "
-                                "definite: every contact needs a tyre");
+        return nomem ? error_fail(pb, PH_E_NOMEM, NULL, "out of memory")
+                     : error_fault(pb, PH_E_INVALID,
+                                   PH_FIELD_VEHICLE_CONTACT_STIFFNESS, 0, 0,
+                                   "the contact stiffness must be positive "
+                                   "definite: every contact needs a tyre");
     if (vehicle_is_damped(v))
         return validate_damping(v, pb);
     return PH_OK;

@@ -24,6 +24,7 @@
 
 #include "potholed/damping.h"
 #include "json/dtoa.h"
+#include "json/pointer.h"
 #include "json/read.h"
 
 #define PTR_LEN PH_PROBLEM_POINTER_LEN
@@ -670,9 +671,9 @@ static void decode_road(struct dec *d, const struct jv *j,
 {
     struct ph_road *road = &req->road;
     size_t count = 1;
+    bool as_array = jv_is_array(j);
 
-    req->road_is_array = jv_is_array(j);
-    if (req->road_is_array) {
+    if (as_array) {
         count = jv_size(j);
         if (count == 0) {
             fail(d, PH_E_INVALID, "/irregularity",
@@ -695,15 +696,16 @@ static void decode_road(struct dec *d, const struct jv *j,
     for (size_t k = 0; k < count; k++) {
         char base[PTR_LEN];
 
-        if (req->road_is_array)
+        if (as_array)
             ptr_index(base, "/irregularity", k);
         else
             snprintf(base, sizeof(base), "/irregularity");
-        decode_irregularity(d, req->road_is_array ? jv_at(j, k) : j, base,
+        decode_irregularity(d, as_array ? jv_at(j, k) : j, base,
                             &road->items[k]);
     }
     if (!failed(d))
-        irregularity_validate(road, req->road_is_array, d->pb);
+        irregularity_validate(road, d->pb);
+    pointer_resolve(d->pb, as_array);
 }
 
 static const char *const GRID[] = {"min", "max", "points", NULL};
@@ -1582,11 +1584,14 @@ char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
 
 char *codec_encode_problem(const struct ph_problem *pb, size_t *len)
 {
+    struct ph_problem resolved = *pb; /* pointers from the engine's fields */
     struct enc e = {true};
     json_t *o = json_object(), *errs = json_array();
     char type[64];
     ph_status code = pb->code == PH_OK ? PH_E_INTERNAL : pb->code;
 
+    pointer_resolve(&resolved, false);
+    pb = &resolved;
     if (o == NULL || errs == NULL) {
         json_decref(o);
         json_decref(errs);

@@ -75,7 +75,7 @@ static void build_road(enum road_kind k, struct ph_road *road,
         break;
     }
     error_problem_init(&pb);
-    cr_assert_eq(irregularity_validate(road, road->count > 1, &pb), PH_OK);
+    cr_assert_eq(irregularity_validate(road, &pb), PH_OK);
     *norc = road->count;
     for (size_t i = 0; i < road->count; i++) {
         const struct ph_irregularity *it = &road->items[i];

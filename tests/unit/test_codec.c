@@ -316,7 +316,8 @@ Test(codec, decode_quarter_car)
     cr_assert_eq(v->gravity[1], 1);
     cr_assert_str_eq(req.vehicle_id, "");
 
-    cr_assert_not(req.road_is_array);
+    refuse(REQ(QC, COSX(", 'offset': -1"), ""), NULL, false, PH_E_INVALID,
+           "/irregularity/offset");
     cr_assert_eq(req.road.count, 1);
     cr_assert_eq(req.road.items[0].shape, PH_SHAPE_COSINE);
     cr_assert(req.road.items[0].depth == 0.05);
@@ -505,11 +506,13 @@ Test(codec, decode_single_irregularity_vs_array)
     struct ph_request a, b;
 
     accept_doc(REQ(QC, COS, ""), NULL, false, &a);
-    cr_assert_not(a.road_is_array);
+    refuse(REQ(QC, COSX(", 'offset': -1"), ""), NULL, false, PH_E_INVALID,
+           "/irregularity/offset");
     cr_assert_eq(a.road.count, 1);
 
     accept_doc(REQ(QC, "[" COS "]", ""), NULL, false, &b);
-    cr_assert(b.road_is_array);
+    refuse(REQ(QC, "[" COSX(", 'offset': -1") "]", ""), NULL, false,
+           PH_E_INVALID, "/irregularity/0/offset");
     cr_assert_eq(b.road.count, 1);
     cr_assert_eq(b.road.items[0].shape, PH_SHAPE_COSINE);
     cr_assert(b.road.items[0].depth == 0.05);
@@ -529,7 +532,8 @@ Test(codec, decode_sequence_with_offsets)
     "{'shape': 'cosine', 'depth': 0.01, 'width': 0.25, 'offset': 1.5}]"
 
     accept_doc(REQ(QC, ROAD3, ""), NULL, false, &req);
-    cr_assert(req.road_is_array);
+    refuse(REQ(QC, "[" COS ", " COSX(", 'offset': -1") "]", ""), NULL, false,
+           PH_E_INVALID, "/irregularity/1/offset");
     cr_assert_eq(r->count, 3);
     cr_assert_eq(r->items[0].shape, PH_SHAPE_COSINE);
     cr_assert(r->items[0].offset == 0.0);

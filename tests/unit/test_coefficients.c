@@ -11,6 +11,7 @@
 
 #include "fixtures.h"
 #include "potholed/coefficients.h"
+#include "json/pointer.h"
 
 static void road_of(struct ph_road *road, struct ph_irregularity *items,
                     size_t count)
@@ -20,8 +21,7 @@ static void road_of(struct ph_road *road, struct ph_irregularity *items,
     road->count = count;
     road->items = items;
     error_problem_init(&pb);
-    cr_assert_eq(irregularity_validate(road, count > 1, &pb), PH_OK, "%s",
-                 pb.detail);
+    cr_assert_eq(irregularity_validate(road, &pb), PH_OK, "%s", pb.detail);
 }
 
 static struct ph_irregularity cosine(double a, double b, double o)
@@ -335,6 +335,7 @@ Test(coefficients, several_irregularities_have_no_phi_nor_b_over_v)
     q.b_over_v = (struct ph_grid){0.01, 1, 4};
     error_problem_init(&pb);
     cr_expect_eq(coefficients_compute(&md, &road, &q, &r, &pb), PH_E_INVALID);
+    pointer_resolve(&pb, false);
     cr_expect_str_eq(pb.items[0].pointer, "/curves/b_over_v");
     cr_expect_null(r.harmonics);
     modal_free(&md);

@@ -64,7 +64,7 @@ static void build_road(enum road_kind k, struct ph_road *road)
         break;
     }
     error_problem_init(&pb);
-    cr_assert_eq(irregularity_validate(road, road->count > 1, &pb), PH_OK);
+    cr_assert_eq(irregularity_validate(road, &pb), PH_OK);
 }
 
 /* The damped decomposition of v with the damping C, cint given. */

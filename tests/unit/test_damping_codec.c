@@ -18,6 +18,7 @@
 #include "fixtures.h"
 #include "potholed/engine.h"
 #include "json/codec.h"
+#include "json/pointer.h"
 
 #define QC_BASE                                                                \
     "\"model\":\"quarter_car\",\"sprung_mass\":36000,\"unsprung_mass\":4000,"  \
@@ -82,6 +83,7 @@ static void expect_refused(const char *vehicle, ph_status code,
     cr_expect_eq(pb.code, code, "%s: code %d (%s)", vehicle, pb.code,
                  pb.detail);
     cr_expect_geq(pb.nerrors, 1, "%s: no pointer", vehicle);
+    pointer_resolve(&pb, false);
     if (pb.nerrors > 0)
         cr_expect_str_eq(pb.items[0].pointer, pointer, "%s: %s", vehicle,
                          pb.detail);

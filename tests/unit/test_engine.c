@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "fixtures.h"
+#include "json/pointer.h"
 
 static struct ph_request request(const char *doc, const struct ph_limits *lim)
 {
@@ -62,6 +63,7 @@ Test(engine, curve_values_are_bounded_before_any_work)
                      "1, \"points\": 1001}}}",
                   &lim);
     cr_expect_eq(engine_check_cost(2, 1, &req, &lim, &pb), PH_E_LIMIT);
+    pointer_resolve(&pb, false);
     cr_expect_str_eq(pb.items[0].pointer, "/curves");
     cr_expect_eq(error_http_status(pb.code), 422);
     engine_request_free(&req);

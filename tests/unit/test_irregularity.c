@@ -24,6 +24,7 @@
 #include <string.h>
 
 #include "potholed/irregularity.h"
+#include "json/pointer.h"
 
 #define PI_L 3.141592653589793238462643383279502884L
 #define GL_N 16
@@ -223,8 +224,7 @@ static void validate_ok(struct ph_road *road)
     struct ph_problem pb;
 
     error_problem_init(&pb);
-    cr_assert_eq(irregularity_validate(road, road->count > 1, &pb), PH_OK, "%s",
-                 pb.detail);
+    cr_assert_eq(irregularity_validate(road, &pb), PH_OK, "%s", pb.detail);
 }
 
 /* A validated one-item road holding a cosine or half sine. */
@@ -914,10 +914,11 @@ static void expect_refusal(struct ph_road *road, bool as_array,
     ph_status st;
 
     error_problem_init(&pb);
-    st = irregularity_validate(road, as_array, &pb);
+    st = irregularity_validate(road, &pb);
     cr_expect_eq(st, PH_E_INVALID, "expected a refusal at %s", pointer);
     cr_expect_eq(pb.code, PH_E_INVALID);
     cr_expect_eq(pb.nerrors, 1);
+    pointer_resolve(&pb, as_array);
     cr_expect_str_eq(pb.items[0].pointer, pointer);
     if (st != PH_OK)
         expect_same_road(road, &before);

@@ -38,7 +38,7 @@ static void one(struct ph_road *road, struct ph_irregularity *irr, int kind)
     road->count = 1;
     road->items = irr;
     error_problem_init(&pb);
-    cr_assert_eq(irregularity_validate(road, false, &pb), PH_OK);
+    cr_assert_eq(irregularity_validate(road, &pb), PH_OK);
 }
 
 /* r(x) from the definitions (as the oracle does). */

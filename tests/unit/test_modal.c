@@ -13,6 +13,7 @@
 #include "fixtures.h"
 #include "potholed/coefficients.h"
 #include "potholed/modal.h"
+#include "json/pointer.h"
 
 static double *supported(const struct ph_vehicle *v)
 {
@@ -280,7 +281,7 @@ Test(modal, repeated_frequencies_give_unique_harmonics)
     road.count = 1;
     road.items = &irr;
     error_problem_init(&pb);
-    cr_assert_eq(irregularity_validate(&road, false, &pb), PH_OK);
+    cr_assert_eq(irregularity_validate(&road, &pb), PH_OK);
     query.speed = 20;
     query.tolerance = 0.0; /* only identical frequencies group */
     cr_assert_eq(coefficients_compute(&mq, &road, &query, &rq, &pb), PH_OK);
@@ -329,6 +330,7 @@ Test(modal, a_single_axle_rigid_body_is_a_mechanism)
     cr_assert_eq(vehicle_rigid_body(36000, 144000, &ax, 1, &lim, &v, &pb),
                  PH_OK);
     cr_expect_eq(decompose(&v, &pb), PH_E_STIFFNESS_NOT_SPD);
+    pointer_resolve(&pb, false);
     cr_expect_str_eq(pb.items[0].pointer, "/vehicle");
     vehicle_free(&v);
 }
@@ -355,6 +357,7 @@ Test(modal, mass_not_positive_definite_is_refused)
     v.M[0] = v.M[3] = 1000;
     v.M[1] = v.M[2] = 2000; /* symmetric, indefinite */
     cr_expect_eq(decompose(&v, &pb), PH_E_MASS_NOT_SPD);
+    pointer_resolve(&pb, false);
     cr_expect_str_eq(pb.items[0].pointer, "/vehicle/mass");
     vehicle_free(&v);
 }

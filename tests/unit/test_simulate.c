@@ -29,6 +29,7 @@
 #include "potholed/engine.h"
 #include "potholed/simulate.h"
 #include "json/codec.h"
+#include "json/pointer.h"
 
 static void shaped_road(struct ph_road *road, enum ph_shape shape, double depth,
                         double width)
@@ -41,7 +42,7 @@ static void shaped_road(struct ph_road *road, enum ph_shape shape, double depth,
     cr_assert_not_null(road->items);
     road->items[0] = fx_shaped(shape, depth, width, 0.0);
     error_problem_init(&pb);
-    cr_assert_eq(irregularity_validate(road, false, &pb), PH_OK);
+    cr_assert_eq(irregularity_validate(road, &pb), PH_OK);
 }
 
 static void run(const struct ph_modal *md, const struct ph_road *road,
@@ -227,7 +228,7 @@ Test(simulate, linear_in_the_road)
     both.items[1] = fx_shaped(PH_SHAPE_HALF_SINE, -0.01, 0.7, 0.4);
     one.items[0].offset = two.items[0].offset = deep.items[0].offset = 0.4;
     error_problem_init(&pb);
-    cr_assert_eq(irregularity_validate(&both, true, &pb), PH_OK);
+    cr_assert_eq(irregularity_validate(&both, &pb), PH_OK);
     run(&md, &both, 8.0, 3.0, 613.0, &sb);
     run(&md, &one, 8.0, 3.0, 613.0, &s1);
     run(&md, &two, 8.0, 3.0, 613.0, &s2);
@@ -300,6 +301,7 @@ Test(simulate, too_many_samples_are_refused_before_any_work)
     cr_expect_eq(
         engine_check_simulate(rq.vehicle.n, rq.vehicle.m, &rq, &lim, &pb),
         PH_E_LIMIT);
+    pointer_resolve(&pb, false);
     cr_expect_str_eq(pb.items[0].pointer, "/sample_rate");
     /* The work bound applies as well. */
     lim.max_work = 1e4;

@@ -19,6 +19,7 @@
 
 #include "fixtures.h"
 #include "potholed/vehicle.h"
+#include "json/pointer.h"
 
 static const struct ph_vehicle_limits LIM = {200, 64};
 
@@ -78,6 +79,7 @@ static void refuse_quarter(double ms, double mu, double ks, double kt,
     }
     cr_assert_eq(pb.code, PH_E_INVALID);
     cr_assert_eq(pb.nerrors, 1);
+    pointer_resolve(&pb, false);
     cr_assert_str_eq(pb.items[0].pointer, pointer);
     assert_zeroed(&v);
 }
@@ -121,6 +123,7 @@ Test(vehicle, quarter_car_reports_every_bad_parameter)
     cr_assert_eq(vehicle_quarter_car(36000, NAN, 8e6, -3, &v, &pb),
                  PH_E_INVALID);
     cr_assert_eq(pb.nerrors, 2);
+    pointer_resolve(&pb, false);
     cr_assert_str_eq(pb.items[0].pointer, "/vehicle/unsprung_mass");
     cr_assert_str_eq(pb.items[1].pointer, "/vehicle/tire_stiffness");
     assert_zeroed(&v);
@@ -286,6 +289,7 @@ static void refuse_rigid(double mass, double inertia, const struct ph_axle *ax,
     }
     cr_assert_eq(pb.code, code, "expected code %d at %s", (int)code, pointer);
     cr_assert_geq(pb.nerrors, 1);
+    pointer_resolve(&pb, false);
     cr_assert_str_eq(pb.items[0].pointer, pointer);
     assert_zeroed(&v);
 }
@@ -415,6 +419,7 @@ static void expect_invalid(struct ph_vehicle *v, ph_status code,
                  (int)code, pointer, pb.detail);
     cr_expect_eq(pb.code, code);
     cr_expect_eq(pb.nerrors, 1);
+    pointer_resolve(&pb, false);
     cr_expect_str_eq(pb.items[0].pointer, pointer);
     vehicle_free(v);
 }
