@@ -10,7 +10,7 @@
  */
 #include "potholed/coefficients.h"
 
-#include "engine/trig.h"
+#include "engine/internal.h"
 #include "potholed/damping.h"
 
 #include <math.h>
@@ -82,15 +82,6 @@ static inline double modulus(double complex z)
     return hypot(x, y);
 }
 
-/* e^{i x}, one sincos (src/engine/trig.h). */
-static inline double complex expi(double x)
-{
-    double sn, cs;
-
-    trig_sincos(x, &sn, &cs);
-    return cs + I * sn;
-}
-
 /* S_j = sum_s a_js e^{-i w_j l_s / v}  (Theorem 1). */
 static double complex passage_sum(const struct ph_modal *md, size_t j, double v)
 {
@@ -103,14 +94,6 @@ static double complex passage_sum(const struct ph_modal *md, size_t j, double v)
         s += md->l[p] == 0.0 ? a : a * expi(-md->omega[j] * md->l[p] / v);
     }
     return s;
-}
-
-/* The road's extent, with the single irregularity's width replaced. */
-static double road_extent(const struct ph_road *road, double width)
-{
-    if (width > 0 && road->count == 1)
-        return road->items[0].offset + width;
-    return road->extent;
 }
 
 /* S[j] = passage_sum(md, j, v) for every mode. */

@@ -6,6 +6,7 @@
  * passage.
  */
 #include "potholed/damping.h"
+#include "engine/internal.h"
 
 #include <lapacke.h>
 #include <math.h>
@@ -577,14 +578,6 @@ struct ph_damped *damping_undamped(const struct ph_modal *md)
         }
     }
     return dd;
-}
-
-/* The road's extent, with the single irregularity's width replaced. */
-static double road_extent(const struct ph_road *road, double width)
-{
-    if (width > 0 && road->count == 1)
-        return road->items[0].offset + width;
-    return road->extent;
 }
 
 void damping_coefficients(const struct ph_modal *md, const struct ph_road *road,

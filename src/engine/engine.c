@@ -5,6 +5,7 @@
  */
 #include "potholed/engine.h"
 
+#include "engine/internal.h"
 #include "potholed/damping.h"
 
 #include <math.h>
@@ -34,14 +35,6 @@ void engine_request_free(struct ph_request *req)
     vehicle_free(&req->vehicle);
     irregularity_road_free(&req->road);
     memset(req, 0, sizeof(*req));
-}
-
-static bool all_finite(const double *a, size_t count)
-{
-    for (size_t i = 0; i < count; i++)
-        if (!isfinite(a[i]))
-            return false;
-    return true;
 }
 
 /*

@@ -16,7 +16,7 @@
  * and free of the cancellation of the textbook form at small w h_k.
  */
 #include "potholed/irregularity.h"
-#include "engine/trig.h"
+#include "engine/internal.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -101,15 +101,6 @@ static double cosine_factor(double g)
     if (g < 0.5)
         return irregularity_sinpi(g) / ((1.0 - g) * (1.0 + g));
     return spd(1.0 - g) / (1.0 + g);
-}
-
-/* e^{i x}, one sincos (src/engine/trig.h). */
-static inline double complex expi(double x)
-{
-    double sn, cs;
-
-    trig_sincos(x, &sn, &cs);
-    return cs + I * sn;
 }
 
 /*
@@ -404,16 +395,6 @@ static ph_status check_profile(struct ph_irregularity *irr, size_t item,
     return PH_OK;
 }
 
-static double max_abs_elevation(const struct ph_irregularity *irr)
-{
-    double amp = 0.0;
-
-    for (size_t k = 0; k < irr->npoints; k++)
-        if (fabs(irr->r[k]) > amp)
-            amp = fabs(irr->r[k]);
-    return amp;
-}
-
 ph_status irregularity_validate(struct ph_road *road, struct ph_problem *pb)
 {
     double extent = 0.0;
@@ -454,7 +435,7 @@ ph_status irregularity_validate(struct ph_road *road, struct ph_problem *pb)
             for (size_t i = 0; i < irr->npoints; i++)
                 irr->x[i] -= x0;
             irr->width = irr->x[irr->npoints - 1];
-            irr->amplitude = max_abs_elevation(irr);
+            irr->amplitude = max_abs(irr->r, irr->npoints);
         } else {
             irr->amplitude = fabs(irr->depth);
         }

@@ -4,6 +4,7 @@
  * are not physical are refused, never repaired.
  */
 #include "potholed/vehicle.h"
+#include "engine/internal.h"
 
 #include <lapacke.h>
 #include <math.h>
@@ -273,16 +274,6 @@ ph_status vehicle_rigid_body_damped(double mass, double pitch_inertia,
     return PH_OK;
 }
 
-static double max_abs(const double *a, size_t count)
-{
-    double mx = 0.0;
-
-    for (size_t i = 0; i < count; i++)
-        if (fabs(a[i]) > mx)
-            mx = fabs(a[i]);
-    return mx;
-}
-
 /* Symmetric to SYMMETRY_TOL of the largest entry? Records the first pair. */
 static bool symmetric(struct ph_problem *pb, enum ph_field field,
                       const double *a, size_t n)
@@ -316,19 +307,6 @@ static bool cholesky_ok(const double *a, size_t n, bool *nomem)
         LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', (lapack_int)n, w, (lapack_int)n);
     free(w);
     return info == 0;
-}
-
-/*
- * Every entry finite.  The range of a matrices model's entries is the
- * codec's to check (it can name the entry); a built-in model's products,
- * such as k_s x^2 of a far axle, may exceed PH_MAX_PARAMETER legitimately.
- */
-static bool all_finite(const double *a, size_t count)
-{
-    for (size_t i = 0; i < count; i++)
-        if (!isfinite(a[i]))
-            return false;
-    return true;
 }
 
 /*
@@ -408,6 +386,10 @@ ph_status vehicle_validate(const struct ph_vehicle *v, struct ph_problem *pb)
     size_t n = v->n, m = v->m;
     bool nomem = false;
 
+    /* Every entry finite.  The range of a matrices model's entries is the
+     * codec's to check (it can name the entry); a built-in model's products,
+     * such as k_s x^2 of a far axle, may exceed PH_MAX_PARAMETER
+     * legitimately. */
     if (!all_finite(v->M, n * n))
         return error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_MASS, 0, 0,
                            "every entry must be finite");

@@ -17,8 +17,8 @@ static void irregularity(char *out, size_t len, bool road_is_array, size_t k,
 }
 
 /* The same with a second index: the sample j of irregularity k. */
-static void irregularity_at(char *out, size_t len, bool road_is_array,
-                            size_t k, const char *member, size_t j)
+static void irregularity_at(char *out, size_t len, bool road_is_array, size_t k,
+                            const char *member, size_t j)
 {
     if (road_is_array)
         snprintf(out, len, "/irregularity/%zu/%s/%zu", k, member, j);
