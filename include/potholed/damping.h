@@ -31,7 +31,9 @@
  * and the force is F_p(t) = Re sum_k gv_kp q_k(t) - (K_int u + C_int u')_p
  * with q_k' = lambda_k q_k + sum_s (wk_ks u_s + wc_ks u_s').
  *
- * A struct ph_damped is immutable once built (the cache shares it).
+ * struct ph_damped is declared in decomposition.h: immutable once built,
+ * owned by the struct ph_modal it is attached to (md->damped, released by
+ * modal_free), so the cache shares it with its undamped part.
  */
 #ifndef POTHOLED_DAMPING_H
 #define POTHOLED_DAMPING_H
@@ -40,9 +42,9 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "potholed/decomposition.h"
 #include "potholed/error.h"
 #include "potholed/irregularity.h"
-#include "potholed/modal.h"
 #include "potholed/vehicle.h"
 
 /*
@@ -54,21 +56,6 @@
  * less than 1e-6.
  */
 #define PH_DAMPING_MAX_CONDITION 1e5
-
-struct ph_damped {
-    enum ph_damping_method method;
-    size_t n, m;
-    size_t count;              /* decaying modes, <= 2n                     */
-    double complex *lambda;    /* count: Im >= 0; by frequency, then decay  */
-    double *mult;              /* count: 2 for a conjugate pair, 1 if real  */
-    double complex *gv;        /* count x m: mult_k (G' V_k)_p              */
-    double complex *wk;        /* count x m: (V^-1 [0; B_K])_ks             */
-    double complex *wc;        /* count x m: (V^-1 [0; B_C])_ks             */
-    double *cint;              /* m x m contact damping C_int (copy)        */
-    double nonproportionality; /* max_{j != k} |D_jk| / sqrt(D_jj D_kk)     */
-    double condition;          /* cond_1(V) (estimate), columns unit-norm   */
-    size_t bytes;              /* heap bytes held                           */
-};
 
 /*
  * Decomposes the damped vehicle v (validated, vehicle_is_damped) whose
@@ -99,8 +86,6 @@ ph_status damping_decompose_with(const struct ph_vehicle *v,
  * NULL when out of memory.
  */
 struct ph_damped *damping_undamped(const struct ph_modal *md);
-
-void damping_free(struct ph_damped *dd);
 
 /*
  * The hot kernel of a damped vehicle: the complex amplitude d[k * m + p] of

@@ -30,19 +30,6 @@ struct damped_mode {
     size_t index; /* where its columns are in the unsorted arrays */
 };
 
-void damping_free(struct ph_damped *dd)
-{
-    if (dd == NULL)
-        return;
-    free(dd->lambda);
-    free(dd->mult);
-    free(dd->gv);
-    free(dd->wk);
-    free(dd->wc);
-    free(dd->cint);
-    free(dd);
-}
-
 static struct ph_damped *damped_alloc(size_t count, size_t m)
 {
     struct ph_damped *dd = calloc(1, sizeof(*dd));

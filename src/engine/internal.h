@@ -11,8 +11,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "potholed/irregularity.h"
 #include "engine/trig.h"
+#include "potholed/irregularity.h"
 
 /* e^{i x}, one sincos (src/engine/trig.h). */
 static inline double complex expi(double x)

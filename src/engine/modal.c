@@ -7,8 +7,6 @@
  */
 #include "potholed/modal.h"
 
-#include "potholed/damping.h"
-
 #include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
@@ -23,6 +21,20 @@
  */
 #define MECHANISM_TOL 1e-12
 
+void damping_free(struct ph_damped *dd)
+{
+    if (dd == NULL)
+        return;
+    free(dd->lambda);
+    free(dd->mult);
+    free(dd->gv);
+    free(dd->wk);
+    free(dd->wc);
+    free(dd->cint);
+    free(dd);
+}
+
+/* The owner of md->damped: the only place it is released. */
 void modal_free(struct ph_modal *md)
 {
     free(md->omega);
