@@ -104,35 +104,39 @@ struct ph_result {
  */
 ph_status coefficients_group(const struct ph_modal *md, double tolerance,
                              struct ph_grouping *out);
+/* Frees the arrays of *g and zeroes it; safe on a zeroed struct. */
 void coefficients_grouping_free(struct ph_grouping *g);
 
 /*
  * The hot kernel: the complex coefficients c[j * m + p] of every mode j and
  * contact p at t_free, for speed v and, when width > 0 and the road has one
- * irregularity, that irregularity's width replaced by width.  No allocation.
+ * irregularity, that irregularity's width replaced by width, into c (the
+ * caller's, n x m).  No allocation, cannot fail; md and road are borrowed.
  * Writes *t_free when it is not NULL.
  */
 void coefficients_modal(const struct ph_modal *md, const struct ph_road *road,
                         double v, double width, double complex *c,
                         double *t_free);
 
-/* C[h * m + p] = abs(sum over the modes of harmonic h of c[j * m + p]). */
+/* C[h * m + p] = abs(sum over the modes of harmonic h of c[j * m + p]), into
+ * the caller's C (count x m).  No allocation, cannot fail. */
 void coefficients_amplitudes(const struct ph_grouping *g, size_t m,
                              const double complex *c, double *C);
 
 /*
  * An estimate of the work a query costs, in complex exponentials, for a
  * vehicle of n modes and m contacts, so that a caller can refuse a request
- * before doing it.
+ * before doing it.  Pure: no allocation, no failure.
  */
 double coefficients_cost(size_t n, size_t m, const struct ph_road *road,
                          const struct ph_query *q);
 
 /*
  * Computes everything for one query.  Returns PH_OK and fills *out (owned by
- * the caller), PH_E_INVALID when b/v curves are asked for several
- * irregularities, or PH_E_NOMEM; on failure *out is zeroed.  For a damped
- * vehicle (md->damped) the harmonics are its decaying modes, one each
+ * the caller: coefficients_free), PH_E_INVALID (at PH_FIELD_CURVES_B_OVER_V)
+ * when b/v curves are asked for several irregularities, or PH_E_NOMEM; on
+ * failure *out is zeroed.  md, road and q are borrowed and not changed.  For a
+ * damped vehicle (md->damped) the harmonics are its decaying modes, one each
  * (frequency_tolerance does not group them), from damping_coefficients.
  */
 ph_status coefficients_compute(const struct ph_modal *md,
@@ -140,9 +144,11 @@ ph_status coefficients_compute(const struct ph_modal *md,
                                const struct ph_query *q, struct ph_result *out,
                                struct ph_problem *pb);
 
+/* Frees everything *r owns and zeroes it; safe on a zeroed struct. */
 void coefficients_free(struct ph_result *r);
 
-/* The k-th of the grid's points. */
+/* The k-th of the grid's points (max for the last, and for a grid of one
+ * point).  Pure. */
 double coefficients_grid_point(const struct ph_grid *g, size_t k);
 
 #endif

@@ -72,7 +72,8 @@ ph_status damping_decompose(const struct ph_vehicle *v,
 /*
  * The same with the damping matrices given: C (n x n, the assembled Cbar +
  * S_v^T C_int S_v) and cint (m x m); for the undamped limit tests, which
- * need the damped path with C = 0.  md must be of the vehicle v.
+ * need the damped path with C = 0.  md must be of the vehicle v.  Returns,
+ * owns and fails as damping_decompose; C and cint are borrowed.
  */
 ph_status damping_decompose_with(const struct ph_vehicle *v,
                                  const struct ph_modal *md, const double *C,
@@ -83,7 +84,7 @@ ph_status damping_decompose_with(const struct ph_vehicle *v,
 /*
  * The decaying modes of the undamped vehicle md (lambda = i w_j, wc = 0,
  * cint = 0), so that one time-history code serves both; a new struct, or
- * NULL when out of memory.
+ * NULL when out of memory (owned by the caller: damping_free).
  */
 struct ph_damped *damping_undamped(const struct ph_modal *md);
 
@@ -98,14 +99,16 @@ struct ph_damped *damping_undamped(const struct ph_modal *md);
  * evaluated as Y(lambda) / lambda (irregularity_road_laplace_at, referred
  * to the end of the road) times sum_s e^{lambda (l_max - l_s) / v} (...),
  * so that no exponential grows.  width as coefficients_modal.  No
- * allocation; writes *t_free when not NULL.
+ * allocation, cannot fail (md and road borrowed, d the caller's, count x m);
+ * writes *t_free when not NULL.
  */
 void damping_coefficients(const struct ph_modal *md, const struct ph_road *road,
                           double v, double width, double complex *d,
                           double *t_free);
 
 /* Cost of damping_decompose for n DOFs, in the units of --max-work (one
- * complex exponential): dgeev of 2n x 2n takes about (2n)^3 of them. */
+ * complex exponential): dgeev of 2n x 2n takes about (2n)^3 of them.
+ * Pure. */
 double damping_decompose_cost(size_t n, enum ph_damping_method method);
 
 #endif

@@ -52,7 +52,8 @@ typedef enum {
 #undef PH_ERROR_ENUM
 } ph_status;
 
-/* HTTP status of a code (200 for PH_OK). */
+/* HTTP status of a code (200 for PH_OK).  The map is data the JSON and
+ * HTTP layers read; the engine itself never looks at it. */
 int error_http_status(ph_status code);
 /* Problem type slug and title of a code: static strings, never NULL. */
 const char *error_slug(ph_status code);
@@ -157,7 +158,8 @@ ph_status error_fault(struct ph_problem *pb, ph_status code,
                       enum ph_field field, size_t i, size_t j, const char *fmt,
                       ...) __attribute__((format(printf, 6, 7)));
 
-/* Sets the detail sentence (overwriting it). */
+/* Sets the detail sentence (overwriting it; a pending error_fault prefix
+ * is dropped). */
 void error_detail(struct ph_problem *pb, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 

@@ -61,7 +61,8 @@ ph_status irregularity_validate(struct ph_road *road, struct ph_problem *pb);
 /*
  * w R(w) of one irregularity at offset 0, for circular frequency w >= 0 and
  * speed v > 0, with the irregularity's width taken as `width` (a profile is
- * stretched along x to it).  Finite for every finite input.
+ * stretched along x to it).  Finite for every finite input; pure (irr
+ * borrowed, no allocation, no failure), as are all the functions below.
  */
 double complex irregularity_spectrum(const struct ph_irregularity *irr,
                                      double w, double v, double width);

@@ -67,19 +67,22 @@ size_t simulate_samples(double duration, double sample_rate);
 /*
  * An estimate of the work, in the units of --max-work (one complex
  * exponential), of a time history of `samples` samples over road for a
- * vehicle of `modes` decaying modes and m contacts.
+ * vehicle of `modes` decaying modes and m contacts.  Pure: no allocation,
+ * no failure.
  */
 double simulate_cost(size_t modes, size_t m, const struct ph_road *road,
                      size_t samples);
 
 /*
  * Computes the time history.  Returns PH_OK and fills *out (owned by the
- * caller: simulate_free), or PH_E_NOMEM (then *out is zeroed).
+ * caller: simulate_free), or PH_E_NOMEM (then *out is zeroed).  md, road
+ * and q are borrowed and not changed.
  */
 ph_status simulate_run(const struct ph_modal *md, const struct ph_road *road,
                        const struct ph_sim_query *q, struct ph_sim_result *out,
                        struct ph_problem *pb);
 
+/* Frees the arrays of *r and zeroes it; safe on a zeroed struct. */
 void simulate_free(struct ph_sim_result *r);
 
 #endif

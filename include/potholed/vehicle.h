@@ -89,12 +89,13 @@ void vehicle_free(struct ph_vehicle *v);
  */
 ph_status vehicle_alloc_damping(struct ph_vehicle *v);
 
-/* True when the vehicle has damping (Cbar and Cint set). */
+/* True when the vehicle has damping (Cbar and Cint set).  Pure. */
 bool vehicle_is_damped(const struct ph_vehicle *v);
 
 /*
- * Frees Cbar and Cint when every entry of both is zero, so that a vehicle
- * given zero damping is the undamped vehicle.
+ * Frees Cbar and Cint (setting them NULL) when every entry of both is zero,
+ * so that a vehicle given zero damping is the undamped vehicle.  Cannot
+ * fail.
  */
 void vehicle_drop_zero_damping(struct ph_vehicle *v);
 
@@ -103,7 +104,8 @@ void vehicle_drop_zero_damping(struct ph_vehicle *v);
  * (every mass and stiffness finite and > 0, positions finite), builds *out
  * (which it owns on success) and returns PH_OK; on failure it records the
  * problem (fields PH_FIELD_VEHICLE_*, PH_FIELD_AXLE_* with the axle index)
- * and leaves *out zeroed.
+ * and leaves *out zeroed.  vehicle_rigid_body refuses more axles than lim
+ * allows (PH_E_LIMIT); axles (naxles of them) and lim are borrowed.
  */
 ph_status vehicle_quarter_car(double sprung_mass, double unsprung_mass,
                               double suspension_stiffness,
@@ -145,18 +147,22 @@ ph_status vehicle_rigid_body_damped(double mass, double pitch_inertia,
  * which factors it anyway.  A damped vehicle's Cbar and Cint must be finite
  * and symmetric, and C = Cbar + Sv^T Cint Sv positive semidefinite (dampers
  * dissipate: an eigenvalue of C below -1e-9 of its largest magnitude is
- * refused).  Returns PH_OK or the first failure's code.
+ * refused).  Returns PH_OK or the first failure's code, the fault in *pb at
+ * a PH_FIELD_VEHICLE_* field (PH_FIELD_VEHICLE_CONTACT_POSITION with the
+ * contact index).  v is borrowed and not changed; nothing is allocated
+ * past the call.
  */
 ph_status vehicle_validate(const struct ph_vehicle *v, struct ph_problem *pb);
 
-/* K = Kbar + Sv^T Kint Sv (eq. 2) into K (n x n, caller's buffer). */
+/* K = Kbar + Sv^T Kint Sv (eq. 2) into K (n x n, caller's buffer).  Cannot
+ * fail. */
 void vehicle_supported_stiffness(const struct ph_vehicle *v, double *K);
 
-/* C = Cbar + Sv^T Cint Sv (MATH.md section 6) into C (n x n) for a damped
- * vehicle. */
+/* C = Cbar + Sv^T Cint Sv (MATH.md section 6) into C (n x n, caller's
+ * buffer) for a damped vehicle.  Cannot fail. */
 void vehicle_damping(const struct ph_vehicle *v, double *C);
 
-/* Largest l_s. */
+/* Largest l_s.  Pure. */
 double vehicle_max_position(const struct ph_vehicle *v);
 
 #endif
