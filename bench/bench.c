@@ -316,7 +316,7 @@ int main(void)
     irr.width = 1.0;
     road.count = 1;
     road.items = &irr;
-    if (irregularity_validate(&road, false, &pb) != PH_OK ||
+    if (irregularity_validate(&road, &pb) != PH_OK ||
         coefficients_group(&md, 0.01, &g) != PH_OK)
         die("setup");
 

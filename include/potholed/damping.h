@@ -31,7 +31,9 @@
  * and the force is F_p(t) = Re sum_k gv_kp q_k(t) - (K_int u + C_int u')_p
  * with q_k' = lambda_k q_k + sum_s (wk_ks u_s + wc_ks u_s').
  *
- * A struct ph_damped is immutable once built (the cache shares it).
+ * struct ph_damped is declared in decomposition.h: immutable once built,
+ * owned by the struct ph_modal it is attached to (md->damped, released by
+ * modal_free), so the cache shares it with its undamped part.
  */
 #ifndef POTHOLED_DAMPING_H
 #define POTHOLED_DAMPING_H
@@ -40,9 +42,9 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "potholed/decomposition.h"
 #include "potholed/error.h"
 #include "potholed/irregularity.h"
-#include "potholed/modal.h"
 #include "potholed/vehicle.h"
 
 /*
@@ -54,21 +56,6 @@
  * less than 1e-6.
  */
 #define PH_DAMPING_MAX_CONDITION 1e5
-
-struct ph_damped {
-    enum ph_damping_method method;
-    size_t n, m;
-    size_t count;              /* decaying modes, <= 2n                     */
-    double complex *lambda;    /* count: Im >= 0; by frequency, then decay  */
-    double *mult;              /* count: 2 for a conjugate pair, 1 if real  */
-    double complex *gv;        /* count x m: mult_k (G' V_k)_p              */
-    double complex *wk;        /* count x m: (V^-1 [0; B_K])_ks             */
-    double complex *wc;        /* count x m: (V^-1 [0; B_C])_ks             */
-    double *cint;              /* m x m contact damping C_int (copy)        */
-    double nonproportionality; /* max_{j != k} |D_jk| / sqrt(D_jj D_kk)     */
-    double condition;          /* cond_1(V) (estimate), columns unit-norm   */
-    size_t bytes;              /* heap bytes held                           */
-};
 
 /*
  * Decomposes the damped vehicle v (validated, vehicle_is_damped) whose
@@ -85,7 +72,8 @@ ph_status damping_decompose(const struct ph_vehicle *v,
 /*
  * The same with the damping matrices given: C (n x n, the assembled Cbar +
  * S_v^T C_int S_v) and cint (m x m); for the undamped limit tests, which
- * need the damped path with C = 0.  md must be of the vehicle v.
+ * need the damped path with C = 0.  md must be of the vehicle v.  Returns,
+ * owns and fails as damping_decompose; C and cint are borrowed.
  */
 ph_status damping_decompose_with(const struct ph_vehicle *v,
                                  const struct ph_modal *md, const double *C,
@@ -96,11 +84,9 @@ ph_status damping_decompose_with(const struct ph_vehicle *v,
 /*
  * The decaying modes of the undamped vehicle md (lambda = i w_j, wc = 0,
  * cint = 0), so that one time-history code serves both; a new struct, or
- * NULL when out of memory.
+ * NULL when out of memory (owned by the caller: damping_free).
  */
 struct ph_damped *damping_undamped(const struct ph_modal *md);
-
-void damping_free(struct ph_damped *dd);
 
 /*
  * The hot kernel of a damped vehicle: the complex amplitude d[k * m + p] of
@@ -113,14 +99,16 @@ void damping_free(struct ph_damped *dd);
  * evaluated as Y(lambda) / lambda (irregularity_road_laplace_at, referred
  * to the end of the road) times sum_s e^{lambda (l_max - l_s) / v} (...),
  * so that no exponential grows.  width as coefficients_modal.  No
- * allocation; writes *t_free when not NULL.
+ * allocation, cannot fail (md and road borrowed, d the caller's, count x m);
+ * writes *t_free when not NULL.
  */
 void damping_coefficients(const struct ph_modal *md, const struct ph_road *road,
                           double v, double width, double complex *d,
                           double *t_free);
 
 /* Cost of damping_decompose for n DOFs, in the units of --max-work (one
- * complex exponential): dgeev of 2n x 2n takes about (2n)^3 of them. */
+ * complex exponential): dgeev of 2n x 2n takes about (2n)^3 of them.
+ * Pure. */
 double damping_decompose_cost(size_t n, enum ph_damping_method method);
 
 #endif

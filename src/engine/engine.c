@@ -1,10 +1,11 @@
 /*
- * engine: glue between the decoded request and the numerical modules.  It
- * holds no state; the daemon puts its cache between engine_decompose and
- * engine_compute.
+ * engine: the entry points between a decoded request and the numerical
+ * modules: validation and decomposition, the cost checks, computation.  It
+ * holds no state; the pipeline puts its cache between them.
  */
 #include "potholed/engine.h"
 
+#include "engine/internal.h"
 #include "potholed/damping.h"
 
 #include <math.h>
@@ -34,14 +35,6 @@ void engine_request_free(struct ph_request *req)
     vehicle_free(&req->vehicle);
     irregularity_road_free(&req->road);
     memset(req, 0, sizeof(*req));
-}
-
-static bool all_finite(const double *a, size_t count)
-{
-    for (size_t i = 0; i < count; i++)
-        if (!isfinite(a[i]))
-            return false;
-    return true;
 }
 
 /*
@@ -94,9 +87,9 @@ static bool result_finite(const struct ph_result *r)
 
 static ph_status overflow(struct ph_problem *pb)
 {
-    return error_fail(pb, PH_E_LIMIT, "",
-                      "the result overflows double precision: the "
-                      "magnitudes of the request are out of range");
+    return error_fault(pb, PH_E_LIMIT, PH_FIELD_ROOT, 0, 0,
+                       "the result overflows double precision: the "
+                       "magnitudes of the request are out of range");
 }
 
 ph_status engine_validate_decompose(const struct ph_vehicle *v,
@@ -126,22 +119,6 @@ ph_status engine_validate_decompose(const struct ph_vehicle *v,
     return PH_OK;
 }
 
-ph_status engine_decompose(const struct ph_vehicle *v,
-                           char id[PH_VEHICLE_ID_LEN + 1], struct ph_modal *md,
-                           struct ph_problem *pb)
-{
-    char tmp[PH_VEHICLE_ID_LEN + 1];
-    ph_status st;
-
-    memset(md, 0, sizeof(*md));
-    if (hash_vehicle(v, tmp) != PH_OK)
-        return error_fail(pb, PH_E_INTERNAL, NULL, "hashing failed");
-    st = engine_validate_decompose(v, md, pb);
-    if (st == PH_OK)
-        memcpy(id, tmp, sizeof(tmp));
-    return st;
-}
-
 /* The decaying modes a damped vehicle the request carries may have (2n),
  * or n; and the cost of its decomposition. */
 static size_t request_modes(size_t n, const struct ph_request *req,
@@ -157,10 +134,10 @@ static size_t request_modes(size_t n, const struct ph_request *req,
 static ph_status too_much_work(double work, const struct ph_limits *lim,
                                const char *hint, struct ph_problem *pb)
 {
-    return error_fail(pb, PH_E_LIMIT, "",
-                      "the request would cost about %.3g complex "
-                      "exponentials; the limit is %.3g: %s",
-                      work, lim->max_work, hint);
+    return error_fault(pb, PH_E_LIMIT, PH_FIELD_ROOT, 0, 0,
+                       "the request would cost about %.3g complex "
+                       "exponentials; the limit is %.3g: %s",
+                       work, lim->max_work, hint);
 }
 
 ph_status engine_check_vehicle(const struct ph_vehicle *v,
@@ -194,11 +171,11 @@ static ph_status check_cost(size_t modes, size_t m, double decompose,
     if (q->want_speed)
         values += (double)q->speeds.points * (1.0 + 2.0 * H * (double)m);
     if (values > lim->max_curve_values)
-        return error_fail(pb, PH_E_LIMIT, "/curves",
-                          "the curves would hold up to %.0f numbers for %zu "
-                          "modes and %zu contacts; the limit is %.0f: ask "
-                          "for fewer points",
-                          values, modes, m, lim->max_curve_values);
+        return error_fault(pb, PH_E_LIMIT, PH_FIELD_CURVES, 0, 0,
+                           "the curves would hold up to %.0f numbers for %zu "
+                           "modes and %zu contacts; the limit is %.0f: ask "
+                           "for fewer points",
+                           values, modes, m, lim->max_curve_values);
     work = coefficients_cost(modes, m, &req->road, q) + decompose;
     if (work > lim->max_work)
         return too_much_work(work, lim,
@@ -233,12 +210,12 @@ static ph_status check_simulate(size_t modes, size_t m, double decompose,
     double values = (double)N * (double)m, work;
 
     if (N == 0 || values > PH_MAX_SAMPLES)
-        return error_fail(pb, PH_E_LIMIT, "/sample_rate",
-                          "%.6g s at %.6g Hz for %zu contacts is %.4g "
-                          "samples in all; the limit is %d: ask for a "
-                          "shorter duration or a lower sample rate",
-                          q->duration, q->sample_rate, m,
-                          N == 0 ? INFINITY : values, PH_MAX_SAMPLES);
+        return error_fault(pb, PH_E_LIMIT, PH_FIELD_SAMPLE_RATE, 0, 0,
+                           "%.6g s at %.6g Hz for %zu contacts is %.4g "
+                           "samples in all; the limit is %d: ask for a "
+                           "shorter duration or a lower sample rate",
+                           q->duration, q->sample_rate, m,
+                           N == 0 ? INFINITY : values, PH_MAX_SAMPLES);
     work = simulate_cost(modes, m, &req->road, N) + decompose;
     if (work > lim->max_work)
         return too_much_work(work, lim,

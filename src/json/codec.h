@@ -33,7 +33,7 @@
  * (the daemon); without, "vehicle" is required (the command line).  On
  * success *out is filled and owned by the caller (engine_request_free);
  * on failure it is zeroed.  The vehicle is built but not yet validated:
- * engine_decompose does that.
+ * the pipeline does that (pipeline_decompose, pipeline_decomposition).
  */
 ph_status codec_decode_request(const char *buf, size_t len,
                                const struct ph_limits *lim,
@@ -95,5 +95,9 @@ char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
 
 /* The RFC 9457 problem document of pb. */
 char *codec_encode_problem(const struct ph_problem *pb, size_t *len);
+
+/* True when s is a vehicle_id: PH_VEHICLE_ID_LEN lowercase hex digits
+ * followed by a NUL. */
+bool codec_is_vehicle_id(const char *s);
 
 #endif

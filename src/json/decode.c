@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "potholed/damping.h"
+#include "json/pointer.h"
 #include "json/read.h"
 #include "json/utf8.h"
 #include "json/write.h"
@@ -653,9 +654,9 @@ static void decode_road(struct dec *d, const struct jv *j,
 {
     struct ph_road *road = &req->road;
     size_t count = 1;
+    bool as_array = jv_is_array(j);
 
-    req->road_is_array = jv_is_array(j);
-    if (req->road_is_array) {
+    if (as_array) {
         count = jv_size(j);
         if (count == 0) {
             fail(d, PH_E_INVALID, "/irregularity",
@@ -678,15 +679,16 @@ static void decode_road(struct dec *d, const struct jv *j,
     for (size_t k = 0; k < count; k++) {
         char base[PTR_LEN];
 
-        if (req->road_is_array)
+        if (as_array)
             ptr_index(base, "/irregularity", k);
         else
             snprintf(base, sizeof(base), "/irregularity");
-        decode_irregularity(d, req->road_is_array ? jv_at(j, k) : j, base,
+        decode_irregularity(d, as_array ? jv_at(j, k) : j, base,
                             &road->items[k]);
     }
     if (!failed(d))
-        irregularity_validate(road, req->road_is_array, d->pb);
+        irregularity_validate(road, d->pb);
+    pointer_resolve(d->pb, as_array);
 }
 
 static const char *const GRID[] = {"min", "max", "points", NULL};
@@ -799,7 +801,7 @@ static void decode_vehicle_or_id(struct dec *d, const struct jv *root,
         fail(d, PH_E_INVALID, "/vehicle_id",
              "give either \"vehicle\" or \"vehicle_id\", not both");
     } else if (jid != NULL) {
-        if (!jv_is_string(jid) || !hash_is_id(jv_string(jid)))
+        if (!jv_is_string(jid) || !codec_is_vehicle_id(jv_string(jid)))
             fail(d, PH_E_INVALID, "/vehicle_id",
                  "must be 64 lowercase hexadecimal digits");
         else
@@ -950,4 +952,14 @@ ph_status codec_decode_vehicle_document(const char *buf, size_t len,
     }
     *out = v;
     return PH_OK;
+}
+
+bool codec_is_vehicle_id(const char *s)
+{
+    size_t i;
+
+    for (i = 0; i < PH_VEHICLE_ID_LEN; i++)
+        if (!((s[i] >= '0' && s[i] <= '9') || (s[i] >= 'a' && s[i] <= 'f')))
+            return false;
+    return s[i] == '\0';
 }

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "json/pointer.h"
 #include "json/utf8.h"
 #include "json/write.h"
 
@@ -58,10 +59,13 @@ static void text(struct write *w, const char *s)
 
 char *codec_encode_problem(const struct ph_problem *pb, size_t *len)
 {
+    struct ph_problem resolved = *pb; /* pointers from the engine's fields */
     struct write w;
     char type[64];
     ph_status code = pb->code == PH_OK ? PH_E_INTERNAL : pb->code;
 
+    pointer_resolve(&resolved, false);
+    pb = &resolved;
     if (!write_init(&w, 1024, PROBLEM_MAX))
         return NULL;
     snprintf(type, sizeof(type), "/problems/%s", error_slug(code));

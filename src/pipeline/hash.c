@@ -165,13 +165,3 @@ ph_status hash_vehicle(const struct ph_vehicle *v,
     id[PH_VEHICLE_ID_LEN] = '\0';
     return PH_OK;
 }
-
-bool hash_is_id(const char *s)
-{
-    size_t i;
-
-    for (i = 0; i < PH_VEHICLE_ID_LEN; i++)
-        if (!((s[i] >= '0' && s[i] <= '9') || (s[i] >= 'a' && s[i] <= 'f')))
-            return false;
-    return s[i] == '\0';
-}

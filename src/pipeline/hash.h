@@ -16,17 +16,11 @@
 #ifndef POTHOLED_HASH_H
 #define POTHOLED_HASH_H
 
-#include "potholed/error.h"
-#include "potholed/vehicle.h"
-
-#define PH_VEHICLE_ID_LEN 64 /* hex digits, without the NUL */
+#include "potholed/engine.h"
 
 /* Writes the id (64 lowercase hex digits and a NUL) into id.  Returns PH_OK,
  * or PH_E_INTERNAL if libcrypto fails (id is then untouched). */
 ph_status hash_vehicle(const struct ph_vehicle *v,
                        char id[PH_VEHICLE_ID_LEN + 1]);
-
-/* True when s is 64 lowercase hex digits followed by a NUL. */
-bool hash_is_id(const char *s);
 
 #endif

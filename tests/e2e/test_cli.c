@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include "fixtures.h"
+#include "pipeline/pipeline.h"
 
 #ifndef POTHOLED_BIN
 #error "POTHOLED_BIN must name the potholed binary under test"
@@ -1583,7 +1584,7 @@ static void simulate_in_process(const char *doc, size_t len,
     error_problem_init(&pb);
     cr_assert_eq(codec_decode_simulate(doc, len, &lim, false, &rq, &pb), PH_OK,
                  "%s", pb.detail);
-    cr_assert_eq(engine_decompose(&rq.vehicle, id, &md, &pb), PH_OK);
+    cr_assert_eq(pipeline_decompose(&rq.vehicle, id, &md, &pb), PH_OK);
     cr_assert_eq(engine_simulate(&md, &rq, &lim, res, &pb), PH_OK);
     modal_free(&md);
     engine_request_free(&rq);

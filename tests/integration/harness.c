@@ -29,6 +29,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "pipeline/pipeline.h"
 #include "potholed/engine.h"
 #include "server/config.h"
 #include "json/codec.h"
@@ -1313,8 +1314,8 @@ void hx_expect_compute(const char *doc, struct hx_expect *ex)
         codec_decode_request(doc, strlen(doc), &cfg.limits, true, &rq, &pb),
         PH_OK, "the engine refuses the request: %s", pb.detail);
     cr_assert(rq.has_vehicle, "hx_expect_compute needs the vehicle itself");
-    cr_assert_eq(engine_decompose(&rq.vehicle, ex->vehicle_id, &md, &pb), PH_OK,
-                 "the engine refuses the vehicle: %s", pb.detail);
+    cr_assert_eq(pipeline_decompose(&rq.vehicle, ex->vehicle_id, &md, &pb),
+                 PH_OK, "the engine refuses the vehicle: %s", pb.detail);
     cr_assert_eq(engine_compute(&md, &rq, &cfg.limits, &res, &pb), PH_OK,
                  "the engine fails: %s", pb.detail);
     H = res.nharm;

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "harness.h"
+#include "pipeline/pipeline.h"
 #include "potholed/engine.h"
 #include "json/codec.h"
 
@@ -55,7 +56,7 @@ static void expect_simulate(const char *doc, struct ph_sim_result *res,
     error_problem_init(&pb);
     cr_assert_eq(codec_decode_simulate(doc, strlen(doc), &lim, true, &rq, &pb),
                  PH_OK, "%s", pb.detail);
-    cr_assert_eq(engine_decompose(&rq.vehicle, id, &md, &pb), PH_OK);
+    cr_assert_eq(pipeline_decompose(&rq.vehicle, id, &md, &pb), PH_OK);
     cr_assert_eq(engine_simulate(&md, &rq, &lim, res, &pb), PH_OK);
     modal_free(&md);
     engine_request_free(&rq);

@@ -26,6 +26,7 @@
 #include <string.h>
 
 #include "fixtures.h"
+#include "pipeline/pipeline.h"
 #include "potholed/engine.h"
 #include "json/codec.h"
 
@@ -316,7 +317,8 @@ Test(codec, decode_quarter_car)
     cr_assert_eq(v->gravity[1], 1);
     cr_assert_str_eq(req.vehicle_id, "");
 
-    cr_assert_not(req.road_is_array);
+    refuse(REQ(QC, COSX(", 'offset': -1"), ""), NULL, false, PH_E_INVALID,
+           "/irregularity/offset");
     cr_assert_eq(req.road.count, 1);
     cr_assert_eq(req.road.items[0].shape, PH_SHAPE_COSINE);
     cr_assert(req.road.items[0].depth == 0.05);
@@ -505,11 +507,13 @@ Test(codec, decode_single_irregularity_vs_array)
     struct ph_request a, b;
 
     accept_doc(REQ(QC, COS, ""), NULL, false, &a);
-    cr_assert_not(a.road_is_array);
+    refuse(REQ(QC, COSX(", 'offset': -1"), ""), NULL, false, PH_E_INVALID,
+           "/irregularity/offset");
     cr_assert_eq(a.road.count, 1);
 
     accept_doc(REQ(QC, "[" COS "]", ""), NULL, false, &b);
-    cr_assert(b.road_is_array);
+    refuse(REQ(QC, "[" COSX(", 'offset': -1") "]", ""), NULL, false,
+           PH_E_INVALID, "/irregularity/0/offset");
     cr_assert_eq(b.road.count, 1);
     cr_assert_eq(b.road.items[0].shape, PH_SHAPE_COSINE);
     cr_assert(b.road.items[0].depth == 0.05);
@@ -529,7 +533,8 @@ Test(codec, decode_sequence_with_offsets)
     "{'shape': 'cosine', 'depth': 0.01, 'width': 0.25, 'offset': 1.5}]"
 
     accept_doc(REQ(QC, ROAD3, ""), NULL, false, &req);
-    cr_assert(req.road_is_array);
+    refuse(REQ(QC, "[" COS ", " COSX(", 'offset': -1") "]", ""), NULL, false,
+           PH_E_INVALID, "/irregularity/1/offset");
     cr_assert_eq(r->count, 3);
     cr_assert_eq(r->items[0].shape, PH_SHAPE_COSINE);
     cr_assert(r->items[0].offset == 0.0);
@@ -1873,7 +1878,7 @@ static void compute(const char *doc, struct computed *c)
 
     accept_doc(doc, &lim, false, &c->req);
     error_problem_init(&pb);
-    cr_assert_eq(engine_decompose(&c->req.vehicle, c->id, &c->md, &pb), PH_OK,
+    cr_assert_eq(pipeline_decompose(&c->req.vehicle, c->id, &c->md, &pb), PH_OK,
                  "%s", pb.detail);
     cr_assert_eq(engine_compute(&c->md, &c->req, &lim, &c->res, &pb), PH_OK,
                  "%s", pb.detail);
@@ -2412,7 +2417,7 @@ Test(codec, encode_half_car_example_as_the_jansson_encoder)
     cr_assert_eq(decode_raw(doc, n, &lim, false, &c.req, &pb), PH_OK, "%s",
                  pb.detail);
     free(doc);
-    cr_assert_eq(engine_decompose(&c.req.vehicle, c.id, &c.md, &pb), PH_OK,
+    cr_assert_eq(pipeline_decompose(&c.req.vehicle, c.id, &c.md, &pb), PH_OK,
                  "%s", pb.detail);
     cr_assert_eq(engine_compute(&c.md, &c.req, &lim, &c.res, &pb), PH_OK, "%s",
                  pb.detail);

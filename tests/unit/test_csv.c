@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "fixtures.h"
+#include "pipeline/pipeline.h"
 #include "json/csv.h"
 
 /* A parsed table: rows of fields (all owned by the table). */
@@ -154,7 +155,7 @@ static struct both compute_both(const char *example)
     doc = fx_read(example, &len);
     cr_assert_eq(codec_decode_request(doc, len, &lim, false, &rq, &pb), PH_OK,
                  "%s", pb.detail);
-    cr_assert_eq(engine_decompose(&rq.vehicle, id, &md, &pb), PH_OK);
+    cr_assert_eq(pipeline_decompose(&rq.vehicle, id, &md, &pb), PH_OK);
     cr_assert_eq(engine_compute(&md, &rq, &lim, &res, &pb), PH_OK);
     js = codec_encode_response(id, &md, NULL, 0, &res, NULL, &jl);
     b.csv_text = csv_encode_coefficients(&rq, &res, &cl);

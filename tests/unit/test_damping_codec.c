@@ -16,8 +16,10 @@
 #include <string.h>
 
 #include "fixtures.h"
+#include "pipeline/pipeline.h"
 #include "potholed/engine.h"
 #include "json/codec.h"
+#include "json/pointer.h"
 
 #define QC_BASE                                                                \
     "\"model\":\"quarter_car\",\"sprung_mass\":36000,\"unsprung_mass\":4000,"  \
@@ -57,7 +59,7 @@ static char *answer(const char *vehicle, struct ph_problem *pb)
     engine_default_limits(&lim);
     if (decode_vehicle(vehicle, &rq, pb) != PH_OK)
         return NULL;
-    if (engine_decompose(&rq.vehicle, id, &md, pb) != PH_OK) {
+    if (pipeline_decompose(&rq.vehicle, id, &md, pb) != PH_OK) {
         engine_request_free(&rq);
         return NULL;
     }
@@ -82,6 +84,7 @@ static void expect_refused(const char *vehicle, ph_status code,
     cr_expect_eq(pb.code, code, "%s: code %d (%s)", vehicle, pb.code,
                  pb.detail);
     cr_expect_geq(pb.nerrors, 1, "%s: no pointer", vehicle);
+    pointer_resolve(&pb, false);
     if (pb.nerrors > 0)
         cr_expect_str_eq(pb.items[0].pointer, pointer, "%s: %s", vehicle,
                          pb.detail);

@@ -9,6 +9,8 @@
 #include <string.h>
 
 #include "fixtures.h"
+#include "pipeline/pipeline.h"
+#include "json/pointer.h"
 
 static struct ph_request request(const char *doc, const struct ph_limits *lim)
 {
@@ -62,6 +64,7 @@ Test(engine, curve_values_are_bounded_before_any_work)
                      "1, \"points\": 1001}}}",
                   &lim);
     cr_expect_eq(engine_check_cost(2, 1, &req, &lim, &pb), PH_E_LIMIT);
+    pointer_resolve(&pb, false);
     cr_expect_str_eq(pb.items[0].pointer, "/curves");
     cr_expect_eq(error_http_status(pb.code), 422);
     engine_request_free(&req);
@@ -94,7 +97,7 @@ Test(engine, work_is_bounded_before_any_work)
     /* engine_compute applies the same bound. */
     fx_quarter_car(&v, 8e6);
     error_problem_init(&pb);
-    cr_assert_eq(engine_decompose(&v, id, &md, &pb), PH_OK);
+    cr_assert_eq(pipeline_decompose(&v, id, &md, &pb), PH_OK);
     cr_expect_eq(engine_compute(&md, &req, &lim, &res, &pb), PH_E_LIMIT);
     cr_expect_null(res.harmonics);
     modal_free(&md);
@@ -138,7 +141,7 @@ Test(engine, an_overflowing_frequency_is_the_clients_error)
                   "\"depth\": 0.01, \"width\": 1}, \"speed\": 10}",
                   &lim);
     error_problem_init(&pb);
-    cr_expect_eq(engine_decompose(&req.vehicle, id, &md, &pb), PH_E_LIMIT);
+    cr_expect_eq(pipeline_decompose(&req.vehicle, id, &md, &pb), PH_E_LIMIT);
     cr_expect_eq(error_http_status(pb.code), 422);
     cr_expect_null(md.omega);
     engine_request_free(&req);
@@ -187,13 +190,13 @@ Test(engine, decompose_validates_and_hashes)
 
     fx_tridem(&v);
     error_problem_init(&pb);
-    cr_assert_eq(engine_decompose(&v, id, &md, &pb), PH_OK);
+    cr_assert_eq(pipeline_decompose(&v, id, &md, &pb), PH_OK);
     cr_assert_eq(hash_vehicle(&v, direct), PH_OK);
     cr_expect_str_eq(id, direct);
     modal_free(&md);
     v.M[1] = 5.0; /* not symmetric */
     memcpy(id, "untouched", 10);
-    cr_expect_eq(engine_decompose(&v, id, &md, &pb), PH_E_NOT_SYMMETRIC);
+    cr_expect_eq(pipeline_decompose(&v, id, &md, &pb), PH_E_NOT_SYMMETRIC);
     cr_expect_str_eq(id, "untouched");
     vehicle_free(&v);
 }

@@ -13,6 +13,8 @@
 
 #include "fixtures.h"
 #include "pipeline/hash.h"
+#include "pipeline/pipeline.h"
+#include "json/codec.h"
 
 /* The canonical form written out by hand, little-endian. */
 static size_t put64(unsigned char *b, uint64_t x)
@@ -59,7 +61,7 @@ Test(hash, matches_the_documented_canonical_form)
     fx_quarter_car(&v, 8e6);
     cr_assert_eq(hash_vehicle(&v, got), PH_OK);
     cr_expect_str_eq(got, want);
-    cr_expect(hash_is_id(got));
+    cr_expect(codec_is_vehicle_id(got));
     vehicle_free(&v);
 }
 
@@ -78,7 +80,7 @@ static char *response_of(const char *doc, char id[65])
     engine_default_limits(&lim);
     cr_assert_eq(codec_decode_request(doc, strlen(doc), &lim, false, &req, &pb),
                  PH_OK, "%s", pb.detail);
-    cr_assert_eq(engine_decompose(&req.vehicle, id, &md, &pb), PH_OK, "%s",
+    cr_assert_eq(pipeline_decompose(&req.vehicle, id, &md, &pb), PH_OK, "%s",
                  pb.detail);
     cr_assert_eq(engine_compute(&md, &req, &lim, &res, &pb), PH_OK);
     out = codec_encode_response(id, &md, NULL, 0, &res, NULL, &len);
@@ -189,15 +191,15 @@ Test(hash, negative_zero_is_zero)
 
 Test(hash, id_syntax)
 {
-    cr_expect(hash_is_id(
+    cr_expect(codec_is_vehicle_id(
         "9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987"));
-    cr_expect(!hash_is_id(
+    cr_expect(!codec_is_vehicle_id(
         "9B1A103AB388CE75D749D308C74202F2D40769E4F8088313B883BDF029F32987"));
-    cr_expect(!hash_is_id(
+    cr_expect(!codec_is_vehicle_id(
         "9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f3298"));
-    cr_expect(!hash_is_id(
+    cr_expect(!codec_is_vehicle_id(
         "9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f329870"));
-    cr_expect(!hash_is_id(""));
-    cr_expect(!hash_is_id(
+    cr_expect(!codec_is_vehicle_id(""));
+    cr_expect(!codec_is_vehicle_id(
         "9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f3298g"));
 }

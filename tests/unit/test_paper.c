@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "fixtures.h"
+#include "pipeline/pipeline.h"
 
 /* Half a unit of the last non-zero digit printed: 2.05 -> 0.005,
  * 34040 -> 5, 35300 -> 50. */
@@ -77,7 +78,7 @@ static void run_point(json_t *vehicle, json_t *irregularity, double speed,
     cr_assert_eq(codec_decode_request(s, strlen(s), &lim, false, &r->req, &pb),
                  PH_OK, "%s", pb.detail);
     free(s);
-    cr_assert_eq(engine_decompose(&r->req.vehicle, r->id, &r->md, &pb), PH_OK,
+    cr_assert_eq(pipeline_decompose(&r->req.vehicle, r->id, &r->md, &pb), PH_OK,
                  "%s", pb.detail);
     cr_assert_eq(engine_compute(&r->md, &r->req, &lim, &r->res, &pb), PH_OK,
                  "%s", pb.detail);

@@ -84,7 +84,7 @@ void handle_vehicle_get(struct ph_service *svc,
     const char *id = req->path + strlen(routes_path(PH_ROUTE_VEHICLE));
     struct ph_cache_entry *e = NULL;
 
-    if (hash_is_id(id))
+    if (codec_is_vehicle_id(id))
         e = cache_get(svc->cache, id);
     if (e == NULL) {
         service_refuse(reply, PH_E_UNKNOWN_VEHICLE,
