@@ -420,6 +420,38 @@ static void damped_amplitudes(const struct ph_modal *md,
 }
 
 /*
+ * One curve of the decaying amplitudes over grid g into *x (the grid's
+ * points) and *coef (Km x points): against b/v at speed v, or with
+ * by_speed against speed at the road's own widths.  d and C are the
+ * caller's scratch.  False when out of memory (what was allocated is in
+ * *x and *coef, for the caller to free).
+ */
+static bool damped_curve(const struct ph_modal *md, const struct ph_road *road,
+                         const struct ph_grid *g, double v, bool by_speed,
+                         size_t Km, double complex *d, double *C, double **x,
+                         double **coef)
+{
+    size_t np = g->points;
+
+    *x = malloc(np * sizeof(double));
+    *coef = malloc(Km * np * sizeof(double));
+    if (!*x || !*coef)
+        return false;
+    for (size_t i = 0; i < np; i++) {
+        double t = coefficients_grid_point(g, i);
+
+        (*x)[i] = t;
+        if (by_speed)
+            damped_amplitudes(md, road, t, 0.0, d, C);
+        else
+            damped_amplitudes(md, road, v, t * v, d, C);
+        for (size_t hp = 0; hp < Km; hp++)
+            (*coef)[hp * np + i] = C[hp];
+    }
+    return true;
+}
+
+/*
  * coefficients_compute for a damped vehicle: one decaying harmonic per
  * decaying mode (MATH.md section 6), no phi or alpha, and the curves of
  * its amplitudes against b/v and speed.
@@ -464,40 +496,18 @@ static ph_status compute_damped(const struct ph_modal *md,
     }
     bounds(md, &r);
     if (q->want_b_over_v) {
-        size_t np = q->b_over_v.points;
-
         r.has_b_over_v = true;
-        cv->nbv = np;
-        cv->b_over_v = malloc(np * sizeof(double));
-        cv->coef_bv = malloc(K * m * np * sizeof(double));
-        if (!cv->b_over_v || !cv->coef_bv)
+        cv->nbv = q->b_over_v.points;
+        if (!damped_curve(md, road, &q->b_over_v, q->speed, false, K * m, d, C,
+                          &cv->b_over_v, &cv->coef_bv))
             goto done;
-        for (size_t i = 0; i < np; i++) {
-            double bv = coefficients_grid_point(&q->b_over_v, i);
-
-            cv->b_over_v[i] = bv;
-            damped_amplitudes(md, road, q->speed, bv * q->speed, d, C);
-            for (size_t hp = 0; hp < K * m; hp++)
-                cv->coef_bv[hp * np + i] = C[hp];
-        }
     }
     if (q->want_speed) {
-        size_t np = q->speeds.points;
-
         r.has_speed = true;
-        cv->nspeed = np;
-        cv->speed = malloc(np * sizeof(double));
-        cv->coef_speed = malloc(K * m * np * sizeof(double));
-        if (!cv->speed || !cv->coef_speed)
+        cv->nspeed = q->speeds.points;
+        if (!damped_curve(md, road, &q->speeds, q->speed, true, K * m, d, C,
+                          &cv->speed, &cv->coef_speed))
             goto done;
-        for (size_t i = 0; i < np; i++) {
-            double v = coefficients_grid_point(&q->speeds, i);
-
-            cv->speed[i] = v;
-            damped_amplitudes(md, road, v, 0.0, d, C);
-            for (size_t hp = 0; hp < K * m; hp++)
-                cv->coef_speed[hp * np + i] = C[hp];
-        }
     }
     st = PH_OK;
 done:

@@ -1,7 +1,7 @@
 /*
  * error: the mapping of PH_ERROR_MAP and the problem accumulator.  The
- * switches have no default, so -Wswitch names a code added to the map and
- * forgotten here (there is nothing to forget: all three are generated).
+ * status, slug and title of every code come from one table generated from
+ * the map, so a code cannot be added without them.
  */
 #include "potholed/error.h"
 
@@ -10,40 +10,36 @@
 #include <stdio.h>
 #include <string.h>
 
+/* Each code's status, slug and title, generated from the one list. */
+static const struct {
+    int status;
+    const char *slug, *title;
+} INFO[] = {
+#define PH_ERROR_INFO(c, status, slug, title) [c] = {status, slug, title},
+    PH_ERROR_MAP(PH_ERROR_INFO)
+#undef PH_ERROR_INFO
+};
+
+/* A code outside the list (a corrupted value) reads as an internal error. */
+static ph_status known(ph_status code)
+{
+    return (unsigned)code < sizeof(INFO) / sizeof(INFO[0]) ? code
+                                                           : PH_E_INTERNAL;
+}
+
 int error_http_status(ph_status code)
 {
-    switch (code) {
-#define PH_ERROR_CASE(c, status, slug, title)                                  \
-    case c:                                                                    \
-        return status;
-        PH_ERROR_MAP(PH_ERROR_CASE)
-#undef PH_ERROR_CASE
-    }
-    return 500;
+    return INFO[known(code)].status;
 }
 
 const char *error_slug(ph_status code)
 {
-    switch (code) {
-#define PH_ERROR_CASE(c, status, slug, title)                                  \
-    case c:                                                                    \
-        return slug;
-        PH_ERROR_MAP(PH_ERROR_CASE)
-#undef PH_ERROR_CASE
-    }
-    return "internal-error";
+    return INFO[known(code)].slug;
 }
 
 const char *error_title(ph_status code)
 {
-    switch (code) {
-#define PH_ERROR_CASE(c, status, slug, title)                                  \
-    case c:                                                                    \
-        return title;
-        PH_ERROR_MAP(PH_ERROR_CASE)
-#undef PH_ERROR_CASE
-    }
-    return "Internal error";
+    return INFO[known(code)].title;
 }
 
 void error_problem_init(struct ph_problem *pb)

@@ -391,20 +391,11 @@ ph_status simulate_run(const struct ph_modal *md, const struct ph_road *road,
             }
         }
     }
-    for (size_t s = 0; s < m; s++)
-        free(ci[s].p);
-    free(ci);
-    free(terms);
-    free(brk);
-    free(st);
-    free(qf);
-    free(u);
-    free(du);
-    free(f);
-    damping_free(own);
-    *out = r;
-    return PH_OK;
+    ok = true;
+    goto done;
 nomem:
+    ok = false;
+done:
     for (size_t s = 0; ci != NULL && s < m; s++)
         free(ci[s].p);
     free(ci);
@@ -416,6 +407,10 @@ nomem:
     free(du);
     free(f);
     damping_free(own);
-    simulate_free(&r);
-    return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    if (!ok) {
+        simulate_free(&r);
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    }
+    *out = r;
+    return PH_OK;
 }

@@ -46,32 +46,28 @@ static const struct route ROUTES[] = {
 
 #define NROUTES (sizeof(ROUTES) / sizeof(ROUTES[0]))
 
-static const char *const LABELS[PH_ROUTE_COUNT] = {
-#define ROUTE_LABEL(rid, rmethod, rpath, rsegment, rhandler, rauth)            \
-    [PH_ROUTE_##rid] = rpath rsegment,
-    PH_ROUTES(ROUTE_LABEL)
-#undef ROUTE_LABEL
+/* Each route's PATH column and its metrics label (PATH SEGMENT). */
+static const struct {
+    const char *path, *label;
+} NAMES[PH_ROUTE_COUNT] = {
+#define ROUTE_NAMES(rid, rmethod, rpath, rsegment, rhandler, rauth)            \
+    [PH_ROUTE_##rid] = {rpath, rpath rsegment},
+    PH_ROUTES(ROUTE_NAMES)
+#undef ROUTE_NAMES
 };
 
 const char *routes_label(enum ph_route r)
 {
-    if ((unsigned)r >= PH_ROUTE_COUNT || LABELS[r] == NULL)
+    if ((unsigned)r >= PH_ROUTE_COUNT || NAMES[r].label == NULL)
         return "unknown";
-    return LABELS[r];
+    return NAMES[r].label;
 }
-
-static const char *const PATHS[PH_ROUTE_COUNT] = {
-#define ROUTE_PATH(rid, rmethod, rpath, rsegment, rhandler, rauth)             \
-    [PH_ROUTE_##rid] = rpath,
-    PH_ROUTES(ROUTE_PATH)
-#undef ROUTE_PATH
-};
 
 const char *routes_path(enum ph_route r)
 {
-    if ((unsigned)r >= PH_ROUTE_COUNT || PATHS[r] == NULL)
+    if ((unsigned)r >= PH_ROUTE_COUNT || NAMES[r].path == NULL)
         return "";
-    return PATHS[r];
+    return NAMES[r].path;
 }
 
 static bool path_matches(const struct route *r, const char *path)
