@@ -155,6 +155,37 @@ static bool number_member(struct dec *d, const struct jv *obj, const char *base,
     return number_of(d, v, ptr, out);
 }
 
+/*
+ * The size *n of the array a at ptr, checked: an array (else "must be an
+ * array of KIND"), of want ITEMS when want is not 0, not empty, and at
+ * most max.  False with the problem recorded otherwise.
+ */
+static bool sized_array(struct dec *d, const struct jv *a, const char *ptr,
+                        const char *kind, const char *items, size_t want,
+                        size_t max, size_t *n)
+{
+    if (!jv_is_array(a)) {
+        error_fail(d->pb, PH_E_INVALID, ptr, "must be an array of %s", kind);
+        return false;
+    }
+    *n = jv_size(a);
+    if (want != 0 && *n != want) {
+        error_fail(d->pb, PH_E_DIMENSION, ptr, "must have %zu %s, has %zu",
+                   want, items, *n);
+        return false;
+    }
+    if (*n == 0) {
+        fail(d, PH_E_INVALID, ptr, "must not be empty");
+        return false;
+    }
+    if (*n > max) {
+        error_fail(d->pb, PH_E_LIMIT, ptr, "has %zu %s; the limit is %zu", *n,
+                   items, max);
+        return false;
+    }
+    return true;
+}
+
 /* A JSON array of numbers of length want (0: any, >= 1) into new *out. */
 static bool vector_of(struct dec *d, const struct jv *a, const char *ptr,
                       size_t want, size_t max, double **out, size_t *len)
@@ -164,25 +195,8 @@ static bool vector_of(struct dec *d, const struct jv *a, const char *ptr,
     double *x;
     bool ok = true;
 
-    if (!jv_is_array(a)) {
-        fail(d, PH_E_INVALID, ptr, "must be an array of numbers");
+    if (!sized_array(d, a, ptr, "numbers", "entries", want, max, &n))
         return false;
-    }
-    n = jv_size(a);
-    if (want != 0 && n != want) {
-        error_fail(d->pb, PH_E_DIMENSION, ptr, "must have %zu entries, has %zu",
-                   want, n);
-        return false;
-    }
-    if (n == 0) {
-        fail(d, PH_E_INVALID, ptr, "must not be empty");
-        return false;
-    }
-    if (n > max) {
-        error_fail(d->pb, PH_E_LIMIT, ptr, "has %zu entries; the limit is %zu",
-                   n, max);
-        return false;
-    }
     x = malloc(n * sizeof(double));
     if (x == NULL) {
         fail(d, PH_E_NOMEM, NULL, "out of memory");
@@ -224,25 +238,8 @@ static bool matrix_of(struct dec *d, const struct jv *a, const char *ptr,
     size_t r, c = cols;
     double *x;
 
-    if (!jv_is_array(a)) {
-        fail(d, PH_E_INVALID, ptr, "must be an array of rows");
+    if (!sized_array(d, a, ptr, "rows", "rows", rows, max_rows, &r))
         return false;
-    }
-    r = jv_size(a);
-    if (rows != 0 && r != rows) {
-        error_fail(d->pb, PH_E_DIMENSION, ptr, "must have %zu rows, has %zu",
-                   rows, r);
-        return false;
-    }
-    if (r == 0) {
-        fail(d, PH_E_INVALID, ptr, "must not be empty");
-        return false;
-    }
-    if (r > max_rows) {
-        error_fail(d->pb, PH_E_LIMIT, ptr, "has %zu rows; the limit is %zu", r,
-                   max_rows);
-        return false;
-    }
     if (c == 0) {
         const struct jv *row0 = jv_at(a, 0);
 
