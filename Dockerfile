@@ -50,11 +50,11 @@ RUN for t in unit e2e oracle; do build/potholed-$t --jobs=2 || exit 1; done \
 FROM docker.io/library/debian:bookworm-slim
 
 # The shared libraries build/potholed links (Makefile LIBS): libmicrohttpd,
-# jansson, LAPACKE (which brings the reference LAPACK and BLAS, the ones the
+# LAPACKE (which brings the reference LAPACK and BLAS, the ones the
 # tests ran against) and libcrypto.
 RUN apt-get update \
     && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-        libmicrohttpd12 libjansson4 liblapacke libssl3 \
+        libmicrohttpd12 liblapacke libssl3 \
     && rm -rf /var/lib/apt/lists/* /var/cache/apt/* /var/log/apt /var/log/dpkg.log
 
 # A fixed, numeric, non-root UID and GID: Kubernetes' runAsNonRoot can only

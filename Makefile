@@ -13,7 +13,7 @@ CSTD    := -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L
 OPT     ?= -O2 -g
 CFLAGS  ?=
 LDFLAGS ?=
-LIBS    := -lmicrohttpd -ljansson -llapacke -llapack -lblas -lcrypto -lm \
+LIBS    := -lmicrohttpd -llapacke -llapack -lblas -lcrypto -lm \
            -ldl -lpthread
 
 ifdef SANITIZE
@@ -125,7 +125,7 @@ $(BUILD)/tests/%.o: ALL_CFLAGS += -Itests/common
 define test_binary
 $(BUILD)/potholed-$(1): $(patsubst %.c,$(BUILD)/%.o,$(TEST_SRC_$(1)) \
                         $(TEST_COMMON)) $(LIB_OBJ)
-	$$(CC) $$(ALL_LDFLAGS) $$^ -lcriterion -lcurl $$(LIBS) -o $$@
+	$$(CC) $$(ALL_LDFLAGS) $$^ -lcriterion -lcurl -ljansson $$(LIBS) -o $$@
 endef
 $(foreach k,$(TEST_KINDS),$(eval $(call test_binary,$(k))))
 
@@ -287,7 +287,7 @@ fuzz-build:
 
 # The fuzz binaries (only ever built with BUILD=$(FUZZ_BUILD), above).
 $(BUILD)/fuzz_%: $(BUILD)/tests/fuzz/fuzz_%.o $(LIB_OBJ)
-	$(CC) $(ALL_LDFLAGS) -fsanitize=fuzzer $^ $(LIBS) -o $@
+	$(CC) $(ALL_LDFLAGS) -fsanitize=fuzzer $^ -ljansson $(LIBS) -o $@
 
 .SECONDARY: $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz/%.o)
 -include $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz/%.d)
