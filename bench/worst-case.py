@@ -8,7 +8,7 @@ Writes each request document to a temporary directory and runs
 time (user + sys) of the runs, the wall time of that run, the cost
 estimate of the request, and what came out.  The CPU time is what one
 request costs one core; on a loaded machine the wall time is longer.
-README "Hostile clients" has the figures and the bound they support.
+docs/operations.md, "The compute-cost bound" has the figures and the bound they support.
 
 The requests push every limit the estimate does not price in: the
 largest vehicle (--max-dofs 200, --max-contacts 64), phases past 1e8 rad

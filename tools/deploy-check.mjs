@@ -1,6 +1,6 @@
 #!/usr/bin/env node
 // deploy-check.mjs: validates the Kubernetes manifests of deploy/ offline
-// (`make deploy-check`; README, "Container and Kubernetes").
+// (`make deploy-check`; docs/operations.md, "Kubernetes").
 //
 //   node tools/deploy-check.mjs [--selftest] --potholed BIN KUSTOMIZATION_DIR...
 //

@@ -1,6 +1,6 @@
 /*
  * coefficients: the Fourier coefficients of the contact forces after the
- * passage (MATH.md section 4; the paper's section 3, Theorems 1 and 2),
+ * passage (docs/model.md section 4; the paper's section 3, Theorems 1 and 2),
  * their grouping into harmonics, alpha (eq. 33), Phi (eqs. 20, 23, 31),
  * the bounds, the warnings of section 5 and the curves of Figs. 6 to 11.
  *
@@ -46,7 +46,7 @@ struct ph_grouping {
 };
 
 /*
- * One harmonic.  For a damped vehicle (MATH.md section 6) it is one
+ * One harmonic.  For a damped vehicle (docs/model.md section 6) it is one
  * decaying mode k of md->damped (first = k, nmodes = 1): frequency_hz the
  * damped frequency Im(lambda) / (2 pi) (0 for a real eigenvalue),
  * decay_rate -Re(lambda), damping_ratio -Re(lambda) / |lambda|, no phi and

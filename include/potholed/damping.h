@@ -1,5 +1,5 @@
 /*
- * damping: the damped vehicle of MATH.md section 6 (the paper's section
+ * damping: the damped vehicle of docs/model.md section 6 (the paper's section
  * 5.2), decomposed into decaying modes, exactly (the state-space
  * eigenproblem, 5.2.2) or approximately (the undamped modes with the
  * off-diagonal modal damping dropped, 5.2.1), and the coefficients of the
@@ -13,8 +13,8 @@
  *   D = Phi^T C Phi,  B_K = Phi^T S_v^T K_int,  B_C = Phi^T S_v^T C_int,
  *   F_c = G' y - K_int u - C_int u',   G' = [B_K^T Omega^-1, B_C^T],
  *
- * u_s(t) = r(v t - l_s).  Q' is similar to MATH.md's Q = [[0, I], [-M^-1 K,
- * -M^-1 C]] (x = T y, T = diag(Phi Omega^-1, Phi)), so it has the same
+ * u_s(t) = r(v t - l_s).  Q' is similar to docs/model.md's Q = [[0, I], [-M^-1
+ * K, -M^-1 C]] (x = T y, T = diag(Phi Omega^-1, Phi)), so it has the same
  * eigenvalues and gives the same forces, but it is well scaled: with D = 0
  * it is skew-symmetric, its eigenvectors orthogonal, and the conditioning
  * of its eigenvectors measures only what the damping does.  The exact
@@ -91,7 +91,7 @@ struct ph_damped *damping_undamped(const struct ph_modal *md);
 /*
  * The hot kernel of a damped vehicle: the complex amplitude d[k * m + p] of
  * every decaying mode k and contact p at t_free, so that after the passage
- * F_p(t) = sum_k Re[d_kp e^{lambda_k (t - t_free)}] (MATH.md section 6):
+ * F_p(t) = sum_k Re[d_kp e^{lambda_k (t - t_free)}] (docs/model.md section 6):
  *
  *   d_kp = gv_kp P(lambda_k) e^{lambda_k t_free}
  *          sum_s e^{-lambda_k l_s / v} (wk_ks + lambda_k wc_ks),

@@ -1,8 +1,8 @@
 /*
  * decomposition: the decomposed vehicle, the one object the engine builds
  * once per vehicle and the cache shares.  struct ph_modal is the undamped
- * decomposition of MATH.md section 2 (modal.h builds it) and owns its
- * optional damped part, struct ph_damped, the decaying modes of MATH.md
+ * decomposition of docs/model.md section 2 (modal.h builds it) and owns its
+ * optional damped part, struct ph_damped, the decaying modes of docs/model.md
  * section 6 (damping.h builds it).  Both are immutable once built, so
  * threads share them; modal_free releases the whole object, damped part
  * included.  This header only declares the types and their release, so
@@ -58,7 +58,7 @@ struct ph_modal {
                                  /* road's direct term in a time history     */
     /* The damped decomposition (damping.h), owned: released by
      * modal_free.  NULL for an undamped vehicle: then every result is that
-     * of MATH.md section 4. */
+     * of docs/model.md section 4. */
     struct ph_damped *damped;
     size_t bytes; /* heap bytes held (the damped part too), for the cache */
 };

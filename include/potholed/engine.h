@@ -29,7 +29,7 @@
 #include "potholed/simulate.h"
 #include "potholed/vehicle.h"
 
-/* Limits on what one request may ask (README "Limits"). */
+/* Limits on what one request may ask (docs/operations.md, "Limits"). */
 struct ph_limits {
     size_t max_dofs;           /* n, default 200                       */
     size_t max_contacts;       /* m, default 64                        */
@@ -37,7 +37,7 @@ struct ph_limits {
     size_t max_profile_points; /* samples of one profile, 100000       */
     size_t max_irregularities; /* items of one road, 1000              */
     double max_curve_values;   /* numbers in all curves, 2e6           */
-    double max_work;           /* coefficients_cost, 5e6 (README)      */
+    double max_work;           /* coefficients_cost, 5e6 (docs/operations.md) */
 };
 
 /* Fills *lim with the defaults above (the daemon's and the command line's

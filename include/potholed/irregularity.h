@@ -1,6 +1,6 @@
 /*
  * irregularity: road irregularities and their time spectra w R(w)
- * (MATH.md section 3), evaluated stably at and near every removable
+ * (docs/model.md section 3), evaluated stably at and near every removable
  * singularity: no NaN, no Inf, full accuracy within 1e-9 of one.
  *
  * R(w) = integral r(v t) e^{-i w t} dt, the leading contact reaching x = 0 of
@@ -85,7 +85,7 @@ double complex irregularity_road_spectrum_at(const struct ph_road *road,
                                              double t_ref);
 
 /*
- * The spectrum at a complex frequency s, for damped vehicles (MATH.md
+ * The spectrum at a complex frequency s, for damped vehicles (docs/model.md
  * section 6): Y(s) = s P(s) e^{s t_ref}, P(s) = integral r(v t) e^{-s t} dt,
  * of the whole road (each irregularity at its offset; width as above).
  * On the imaginary axis, Y(i w) = i w R(w) e^{i w t_ref}, i times

@@ -1,6 +1,6 @@
 /*
- * modal: the modal decomposition of MATH.md section 2 (the paper's section
- * 2): K phi = w^2 M phi by LAPACK dsygvd, the normalisation and sign
+ * modal: the modal decomposition of docs/model.md section 2 (the paper's
+ * section 2): K phi = w^2 M phi by LAPACK dsygvd, the normalisation and sign
  * convention, modal masses and stiffnesses, the model scaling matrix A
  * (eq. 7), the Lemma 1 residual and the static contact forces (section 5).
  *

@@ -1,5 +1,5 @@
 /*
- * vehicle: the linear vehicle model of MATH.md section 1 in the paper's
+ * vehicle: the linear vehicle model of docs/model.md section 1 in the paper's
  * notation, built from each input model and checked for physical sense.
  *
  * All matrices are dense and row-major: M[i * n + j].  A struct ph_vehicle
@@ -7,7 +7,7 @@
  * a fault names the request member at fault as data (error_fault with a
  * PH_FIELD_VEHICLE_* or PH_FIELD_AXLE_* field and the axle or contact
  * index), because the models' member names are part of the request contract
- * (README); the JSON layer writes the pointer.
+ * (docs/api.md); the JSON layer writes the pointer.
  */
 #ifndef POTHOLED_VEHICLE_H
 #define POTHOLED_VEHICLE_H
@@ -25,7 +25,7 @@
 #define PH_MAX_LENGTH    1e6  /* position, width, offset, distance: m    */
 
 /*
- * How a damped vehicle is decomposed (MATH.md section 6): the state-space
+ * How a damped vehicle is decomposed (docs/model.md section 6): the state-space
  * eigenproblem (exact) or the undamped modes with the off-diagonal modal
  * damping dropped (modal).  Irrelevant, and not part of the vehicle_id,
  * when the vehicle is undamped.
@@ -42,7 +42,7 @@ struct ph_vehicle {
     double *l;              /* m distances behind the leading contact  */
     unsigned char *gravity; /* n 0/1 flags, or NULL when not known     */
     /*
-     * Damping, N s/m (MATH.md section 6): both NULL for an undamped
+     * Damping, N s/m (docs/model.md section 6): both NULL for an undamped
      * vehicle, both set (n x n and m x m, symmetric) for a damped one.  A
      * builder given only zero damping leaves them NULL, so that such a
      * vehicle is the undamped one in every respect (its id too).
@@ -100,12 +100,12 @@ bool vehicle_is_damped(const struct ph_vehicle *v);
 void vehicle_drop_zero_damping(struct ph_vehicle *v);
 
 /*
- * The built-in models of MATH.md section 1.  Each validates its parameters
- * (every mass and stiffness finite and > 0, positions finite), builds *out
- * (which it owns on success) and returns PH_OK; on failure it records the
- * problem (fields PH_FIELD_VEHICLE_*, PH_FIELD_AXLE_* with the axle index)
- * and leaves *out zeroed.  vehicle_rigid_body refuses more axles than lim
- * allows (PH_E_LIMIT); axles (naxles of them) and lim are borrowed.
+ * The built-in models of docs/model.md section 1.  Each validates its
+ * parameters (every mass and stiffness finite and > 0, positions finite),
+ * builds *out (which it owns on success) and returns PH_OK; on failure it
+ * records the problem (fields PH_FIELD_VEHICLE_*, PH_FIELD_AXLE_* with the axle
+ * index) and leaves *out zeroed.  vehicle_rigid_body refuses more axles than
+ * lim allows (PH_E_LIMIT); axles (naxles of them) and lim are borrowed.
  */
 ph_status vehicle_quarter_car(double sprung_mass, double unsprung_mass,
                               double suspension_stiffness,
@@ -158,7 +158,7 @@ ph_status vehicle_validate(const struct ph_vehicle *v, struct ph_problem *pb);
  * fail. */
 void vehicle_supported_stiffness(const struct ph_vehicle *v, double *K);
 
-/* C = Cbar + Sv^T Cint Sv (MATH.md section 6) into C (n x n, caller's
+/* C = Cbar + Sv^T Cint Sv (docs/model.md section 6) into C (n x n, caller's
  * buffer) for a damped vehicle.  Cannot fail. */
 void vehicle_damping(const struct ph_vehicle *v, double *C);
 

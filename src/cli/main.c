@@ -42,7 +42,7 @@ static void usage(FILE *out)
             "                                        contact forces in "
             "time\n"
             "  potholed serve [OPTIONS]              run the HTTP daemon "
-            "(see README)\n"
+            "(see docs/operations.md)\n"
             "  potholed --help | --version\n\n"
             "Exit status: 0 done; 2 invalid request or command line (an "
             "RFC 9457 problem\ndocument on stderr); 1 internal failure.\n\n",

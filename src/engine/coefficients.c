@@ -1,6 +1,7 @@
 /*
- * coefficients: Theorem 1 and 2 of the paper in the conventions of MATH.md
- * section 4.  Oscillator j passes every contact's copy of the road (eq. 15):
+ * coefficients: Theorem 1 and 2 of the paper in the conventions of
+ * docs/model.md section 4.  Oscillator j passes every contact's copy of the
+ * road (eq. 15):
  *
  *   S_j = sum_s a_js e^{-i w_j l_s / v},   E_j = S_j w_j R(w_j),
  *   c_jp = -i a_jp k~_j E_j e^{i w_j t_free},   t_free = (b + l_max) / v,
@@ -70,7 +71,7 @@ ph_status coefficients_group(const struct ph_modal *md, double tolerance,
 
 /* |z| by one square root, which costs a third of hypot (cabs); hypot is
  * kept where the squares could overflow or lose digits to underflow.  The
- * result is within an ulp or so of hypot's, far inside MATH.md's
+ * result is within an ulp or so of hypot's, far inside docs/model.md's
  * tolerances, and every modulus of this file goes through it, so a curve
  * and the single-point answer at the same point still agree to the bit. */
 static inline double modulus(double complex z)
@@ -453,7 +454,7 @@ static bool damped_curve(const struct ph_modal *md, const struct ph_road *road,
 
 /*
  * coefficients_compute for a damped vehicle: one decaying harmonic per
- * decaying mode (MATH.md section 6), no phi or alpha, and the curves of
+ * decaying mode (docs/model.md section 6), no phi or alpha, and the curves of
  * its amplitudes against b/v and speed.
  */
 static ph_status compute_damped(const struct ph_modal *md,

@@ -1,5 +1,5 @@
 /*
- * damping: the decaying modes of a damped vehicle (MATH.md section 6) in
+ * damping: the decaying modes of a damped vehicle (docs/model.md section 6) in
  * the undamped modal co-ordinates of damping.h, by LAPACK dgeev on the
  * 2n x 2n state matrix Q' (exact) or by the closed form of each mode's
  * 2 x 2 block (modal), and the coefficients of the contact forces after the

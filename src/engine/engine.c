@@ -16,8 +16,8 @@
  * costs about 20 ns, but 90 ns when its phase is past 1e8 rad (glibc's
  * slow argument reduction), which a stiff, light vehicle at the slowest
  * speed reaches for every one; at 5e6 the costliest request the other
- * defaults admit takes about half a second of one core (README "Hostile
- * clients"; 5e7 took four).
+ * defaults admit takes about half a second of one core (docs/operations.md,
+ * "The compute-cost bound"; 5e7 took four).
  */
 void engine_default_limits(struct ph_limits *lim)
 {

@@ -1,5 +1,5 @@
 /*
- * irregularity: the shapes of MATH.md section 3 and their spectra w R(w).
+ * irregularity: the shapes of docs/model.md section 3 and their spectra w R(w).
  *
  * Every closed form is written so that its removable singularities cancel
  * analytically, not numerically:

@@ -1,9 +1,9 @@
 /*
- * modal: LAPACKE wrapper for the modal decomposition (MATH.md section 2).
+ * modal: LAPACKE wrapper for the modal decomposition (docs/model.md section 2).
  *
  * dsygvd solves K phi = w^2 M phi with phi^T M phi = I; the eigenvectors are
- * then rescaled to unit Euclidean norm with the sign convention of MATH.md,
- * which reproduces the paper's modal masses and its matrix A.
+ * then rescaled to unit Euclidean norm with the sign convention of
+ * docs/model.md, which reproduces the paper's modal masses and its matrix A.
  */
 #include "potholed/modal.h"
 

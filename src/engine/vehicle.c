@@ -1,7 +1,7 @@
 /*
  * vehicle: builds M, Kbar, S_v, K_int and l from the built-in models
- * (MATH.md section 1) and checks any vehicle for physical sense.  Inputs that
- * are not physical are refused, never repaired.
+ * (docs/model.md section 1) and checks any vehicle for physical sense.  Inputs
+ * that are not physical are refused, never repaired.
  */
 #include "potholed/vehicle.h"
 #include "engine/internal.h"

@@ -1,5 +1,5 @@
 /*
- * codec: the documents of potholed's contract (README, openapi.yaml) and
+ * codec: the documents of potholed's contract (docs/api.md, openapi.yaml) and
  * the engine's structs, both ways.  Three files, one header, because every
  * handler uses all three: decode.c reads the request documents (over the
  * reader of read.h), encode.c writes the answers and problem.c the RFC
@@ -28,7 +28,7 @@
 #include "potholed/modal.h"
 
 /*
- * A compute request document (README).  With allow_vehicle_id the document
+ * A compute request document (docs/api.md).  With allow_vehicle_id the document
  * may name a cached vehicle by "vehicle_id" instead of giving "vehicle"
  * (the daemon); without, "vehicle" is required (the command line).  On
  * success *out is filled and owned by the caller (engine_request_free);
@@ -41,7 +41,7 @@ ph_status codec_decode_request(const char *buf, size_t len,
                                struct ph_problem *pb);
 
 /*
- * A simulate request document (README "Time histories"): "vehicle" (or,
+ * A simulate request document (docs/api.md, "Time histories"): "vehicle" (or,
  * with allow_vehicle_id, "vehicle_id"), "irregularity", "speed", "duration"
  * and "sample_rate", into out->sim (and out->query.speed).  As
  * codec_decode_request otherwise; the number of samples is the engine's to

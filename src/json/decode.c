@@ -1,5 +1,5 @@
 /*
- * decode: the request documents of potholed (README, openapi.yaml) into
+ * decode: the request documents of potholed (docs/api.md, openapi.yaml) into
  * the engine's structs: compute, simulate and the vehicle document
  * (codec.h).
  *

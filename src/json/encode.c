@@ -1,5 +1,5 @@
 /*
- * encode: the answers of potholed (README, openapi.yaml) from the engine's
+ * encode: the answers of potholed (docs/api.md, openapi.yaml) from the engine's
  * structs: the modal members every answer about a vehicle starts with, the
  * compute response, the simulate response and the vehicle document
  * (codec.h).
@@ -65,7 +65,7 @@ static void put_per_harmonic_contact(struct write *w, const double *x, size_t H,
     write_char(w, ']');
 }
 
-/* The damped decomposition's members (MATH.md section 6). */
+/* The damped decomposition's members (docs/model.md section 6). */
 static void put_damped_modes(struct write *w, const struct ph_damped *dd)
 {
     if (dd->method == PH_DAMPING_MODAL)

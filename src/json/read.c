@@ -9,7 +9,7 @@
  * strtod.  It exists because jansson's reader went a byte at a time
  * through a character stream (170 instructions a byte), and jansson's
  * tree cost a malloc and a free for every value, a hashed insertion for
- * every member, and a walk to free it (README, Benchmark).
+ * every member, and a walk to free it (docs/performance.md).
  *
  * What it refuses, each with the line and column of the offending byte:
  * anything outside the grammar; bytes that are not UTF-8 (overlong forms,

@@ -7,7 +7,7 @@
  * written whole, in the order they were given, by whichever comes first:
  * the buffer filling up, or a flusher thread every LOGSINK_FLUSH_MS.  One
  * write(2) a line was the only system call a request made beyond the bare
- * server's (strace, README's Benchmark); batched, it is one write for
+ * server's (strace, docs/performance.md); batched, it is one write for
  * hundreds of lines.  The price: a line can
  * reach stderr up to LOGSINK_FLUSH_MS late, and lines still in the buffer
  * are lost if the process is killed (SIGKILL, a crash).  logsink_stop

@@ -670,7 +670,7 @@ static json_t *vehicle_of(json_t *req)
 
 /* ---- independent closed forms for the checks --------------------------- */
 
-/* w R(w) of the cosine pothole (MATH.md section 3), gamma = f b / v. */
+/* w R(w) of the cosine pothole (docs/model.md section 3), gamma = f b / v. */
 static double complex wr_cosine(double a, double gamma)
 {
     return -a * cexp(-I * M_PI * gamma) * sin(M_PI * gamma) /
@@ -1032,7 +1032,7 @@ Test(cli, example_sequence_has_no_phi_alpha_but_speed_curves)
         near(num_get(ho, "gamma"), num_get(ho, "frequency_hz") * b / v, 1e-12,
              "gamma");
     }
-    /* The single-mode harmonics from the closed forms of MATH.md 3-4:
+    /* The single-mode harmonics from the closed forms of docs/model.md 3-4:
      * |c_jp| = |a_jp| k~_j |S_j| |sum_k w R_k e^{-i w o_k / v}|. */
     for (size_t h = 0; h < 2; h++) {
         json_t *mo = at(modes, h);

@@ -548,7 +548,7 @@ Test(http_hostile, request_line, .fini = hx_cleanup, .timeout = 60)
          .after = OPEN},
         /* libmicrohttpd 0.9.75 ends the target at a raw NUL before the
          * daemon sees it, so this is served as /livez: the daemon cannot
-         * tell (README "Hostile clients"). */
+         * tell (docs/operations.md, "The compute-cost bound"). */
         {.name = "a raw NUL in the target",
          .raw = "GET /livez\0junk HTTP/1.1\r\n" HOST "\r\n",
          .raw_len = sizeof("GET /livez\0junk HTTP/1.1\r\n" HOST "\r\n") - 1,
@@ -939,7 +939,7 @@ Test(http_hostile, bodies, .fini = hx_cleanup, .timeout = 60)
          .status = {400},
          .slug = {"malformed-json"},
          .after = OPEN},
-        /* A number too large for a double: 422 (README "Errors"). */
+        /* A number too large for a double: 422 (docs/api.md, "Errors"). */
         {.name = "1e999",
          .body = DOC(QC_VEHICLE, COSINE, "1e999"),
          .status = {422},

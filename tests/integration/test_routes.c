@@ -306,7 +306,7 @@ Test(http_routes, coefficients_paper_quarter_car_miss_then_hit,
     cr_assert(is_vehicle_id(id), "vehicle_id %s", id);
     cr_assert(hx_expect_check(&ex, r1.json, 1e-12, why, sizeof(why)), "%s",
               why);
-    /* The paper's modes (README, worked example). */
+    /* The paper's modes (README.md, worked example). */
     modes = hx_member(&r1, "modes");
     cr_assert_eq(json_array_size(modes), 2);
     assert_rel(json_number_value(
@@ -689,7 +689,7 @@ Test(http_routes, malformed_json_is_400, .fini = hx_cleanup, .timeout = 30)
 
 /*
  * An empty body is malformed JSON like any other, and its detail gives a
- * real position (README: "the detail gives line and column"), not
+ * real position (docs/api.md: "the detail gives line and column"), not
  * jansson's complaint about its own arguments.
  */
 Test(http_routes, empty_body_is_400_with_a_real_position, .fini = hx_cleanup,

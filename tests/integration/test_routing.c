@@ -1,5 +1,5 @@
 /*
- * test_routing: the routing keys README's "Container and Kubernetes"
+ * test_routing: the routing keys docs/operations.md, "Scaling out"
  * tells clients to send so that a load balancer can hash a vehicle to one
  * pod: an X-Vehicle-Id header (ingress-nginx upstream-hash-by
  * "$http_x_vehicle_id") or a vehicle query parameter ("$arg_vehicle").  The
@@ -90,7 +90,7 @@ Test(http_routing, routing_keys_change_no_answer)
     }
 
     /* An id the pod does not hold: 404, the key notwithstanding, so the
-     * client resends the vehicle (README). */
+     * client resends the vehicle (docs/operations.md). */
     snprintf(by_id, sizeof(by_id),
              "{\"vehicle_id\":\"%064d\",\"irregularity\":{\"shape\":\"cosine\","
              "\"depth\":0.01,\"width\":1.2},\"speed\":20}",

@@ -3,7 +3,7 @@
  *
  * It integrates the equation of motion of a linear vehicle on a road
  * irregularity (Pesterev, Bergman & Tan 2003, eq. 5; with damping, section
- * 5.2 and MATH.md section 6)
+ * 5.2 and docs/model.md section 6)
  *
  *     M z'' + C z' + K z = S_v^T (K_int S_r r + C_int S_r r'),
  *     (S_r r)(t)_s = r(v t - l_s),  r' its time derivative,

@@ -1,6 +1,6 @@
 /*
- * test_oracle: the engine's closed-form coefficients c_jp (MATH.md section
- * 4) against the independent time-domain oracle of tests/oracle (RK4 on
+ * test_oracle: the engine's closed-form coefficients c_jp (docs/model.md
+ * section 4) against the independent time-domain oracle of tests/oracle (RK4 on
  * eq. 5 with Richardson extrapolation, then a least-squares fit of the free
  * vibration after t_free), for four vehicles (two statically determinate,
  * two not) over four roads: a cosine pothole, a half-sine bump, a sampled

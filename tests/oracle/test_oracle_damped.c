@@ -5,7 +5,7 @@
  * damper's velocity input included, every kink of the road on a step
  * boundary).
  *
- *   - Harmonics: the exact method's decaying coefficients d_kp (MATH.md
+ *   - Harmonics: the exact method's decaying coefficients d_kp (docs/model.md
  *     section 6) against a least-squares fit of the oracle's free vibration
  *     after t_free on the engine's eigenvalues (oracle_fit_decaying): 1e-6
  *     relative in amplitude and phase, and the fit residual below 1e-8

@@ -3,7 +3,7 @@
  * problem.c), through the codec_* functions directly, no processes.
  *
  * Decoding: valid documents of every vehicle model (the built M, Kbar, S_v,
- * K_int, l and gravity flags checked against MATH.md section 1 by values
+ * K_int, l and gravity flags checked against docs/model.md section 1 by values
  * worked out by hand), roads given as one object or an array, profiles,
  * offsets, the default frequency tolerance, curve grids and vehicle_id; then
  * every class of refusal with its exact code and the JSON Pointer of the
@@ -295,7 +295,7 @@ Test(codec, decode_quarter_car)
 {
     struct ph_request req;
     const struct ph_vehicle *v = &req.vehicle;
-    /* MATH.md section 1: M = diag(m_s, m_u), Kbar = k_s [[1,-1],[-1,1]],
+    /* docs/model.md section 1: M = diag(m_s, m_u), Kbar = k_s [[1,-1],[-1,1]],
      * S_v = [0 1], K_int = [k_t], l = [0]; gravity on both DOFs. */
     const double M[] = {36000, 0, 0, 4000};
     const double K[] = {8e6, -8e6, -8e6, 8e6};

@@ -1,8 +1,8 @@
 /*
  * test_coefficients: harmonics, grouping, alpha, Phi, bounds, warnings and
- * curves (MATH.md section 4 and 5) by the identities that tie them together;
- * the values themselves are checked against the oracle (test_oracle) and
- * the paper (test_paper).
+ * curves (docs/model.md section 4 and 5) by the identities that tie them
+ * together; the values themselves are checked against the oracle (test_oracle)
+ * and the paper (test_paper).
  */
 #include <criterion/criterion.h>
 #include <math.h>
@@ -78,7 +78,7 @@ Test(coefficients, grouping_follows_the_tolerance)
 }
 
 /* One mode per harmonic: C = alpha Phi exactly (eqs. 23, 33), and the
- * bounds are what MATH.md defines, over a sweep of widths and speeds. */
+ * bounds are what docs/model.md defines, over a sweep of widths and speeds. */
 Test(coefficients, single_mode_harmonics_are_alpha_times_phi)
 {
     struct ph_vehicle v;

@@ -1,10 +1,10 @@
 /*
- * test_damping: the damped decomposition and its coefficients (MATH.md
+ * test_damping: the damped decomposition and its coefficients (docs/model.md
  * section 6, src/engine/damping.c), checked by properties that need no oracle:
  *
  *   - the undamped limit: C = 0 through the damped code path, both methods,
- *     gives the undamped eigenvalues i w_j and the undamped c_jp of MATH.md
- *     section 4 to 1e-12; a tiny damping moves them continuously (the
+ *     gives the undamped eigenvalues i w_j and the undamped c_jp of
+ * docs/model.md section 4 to 1e-12; a tiny damping moves them continuously (the
  *     difference shrinks in proportion to the damping);
  *   - proportional damping, C = a M + b K: the modal method equals the
  *     exact one to 1e-9 and the nonproportionality is zero to rounding;

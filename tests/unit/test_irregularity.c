@@ -1,6 +1,6 @@
 /*
- * test_irregularity: the irregularities of MATH.md section 3 and their time
- * spectra w R(w) (src/engine/irregularity.c).
+ * test_irregularity: the irregularities of docs/model.md section 3 and their
+ * time spectra w R(w) (src/engine/irregularity.c).
  *
  * Every spectrum is checked, as a complex value, against an independent
  * reference: w * integral_0^T r(v t) e^{-i w t} dt by composite 16-point

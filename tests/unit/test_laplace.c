@@ -1,9 +1,9 @@
 /*
  * test_laplace: the spectra at complex frequencies of damped vehicles,
- * Y(s) = s P(s) e^{s t_ref} (irregularity_road_laplace_at, MATH.md section
- * 6): on the imaginary axis they are i times the real spectra of section
- * 3; off it they match quadrature of their definition, near the removable
- * singularities too; they are continuous across the switch to their
+ * Y(s) = s P(s) e^{s t_ref} (irregularity_road_laplace_at, docs/model.md
+ * section 6): on the imaginary axis they are i times the real spectra of
+ * section 3; off it they match quadrature of their definition, near the
+ * removable singularities too; they are continuous across the switch to their
  * exponential forms; and they stay finite however strongly s decays.
  */
 #include <criterion/criterion.h>

@@ -1,6 +1,6 @@
 /*
- * test_modal: the modal decomposition (MATH.md section 2) by its defining
- * properties on every test vehicle, Lemma 1 as MATH.md corrects it, the
+ * test_modal: the modal decomposition (docs/model.md section 2) by its defining
+ * properties on every test vehicle, Lemma 1 as docs/model.md corrects it, the
  * static loads (section 5), repeated frequencies, and the refusals.
  */
 #include <criterion/criterion.h>

@@ -1,7 +1,7 @@
 /*
  * test_paper: the paper's values (tests/data/paper.json, a copy of
  * ../shared/reference/paper.json): the published ones to the digits the
- * paper prints, the ones computed under MATH.md to 1e-9 relative, through
+ * paper prints, the ones computed under docs/model.md to 1e-9 relative, through
  * the whole path a request takes (codec, engine, codec).
  */
 #include <criterion/criterion.h>
@@ -214,7 +214,7 @@ Test(paper, computed_values)
                     smax = fmax(smax, fabs(num_at(esc, p)));
                 for (size_t p = 0; p < json_array_size(esc); p++)
                     /* Relative to the mode's largest entry: the sign
-                     * convention of MATH.md section 2 must match too. */
+                     * convention of docs/model.md section 2 must match too. */
                     cr_expect_leq(
                         fabs(num_at(json_object_get(m, "scaling"), p) -
                              num_at(esc, p)),

@@ -1,5 +1,5 @@
 /*
- * test_vehicle: the linear vehicle models of MATH.md section 1
+ * test_vehicle: the linear vehicle models of docs/model.md section 1
  * (src/engine/vehicle.c).
  *
  * The built-in models (quarter_car, rigid_body) must produce exactly the

@@ -1,6 +1,6 @@
 /*
  * POST /vehicles decomposes and caches a vehicle; GET /vehicles/{id} shows
- * a cached one.  Both answer the vehicle document (README).
+ * a cached one.  Both answer the vehicle document (docs/api.md).
  */
 #include <stdio.h>
 #include <string.h>
