@@ -1,5 +1,6 @@
-# Scales on CPU: a request's cost is CPU time (docs/operations.md: the CPU per request
-# of each kind of request), and a pod's memory is bounded by its cache.
+# Scales on CPU: a request's cost is CPU time (docs/operations.md: the CPU
+# per request of each kind of request), and a pod's memory is bounded by its
+# cache.
 ---
 apiVersion: autoscaling/v2
 kind: HorizontalPodAutoscaler
