@@ -118,7 +118,7 @@ static void bench_history(const struct ph_vehicle *v, const struct ph_modal *md,
                           struct history_bench *out)
 {
     static const double steps[] = {1000, 400, 200, 100, 50, 30, 20};
-    struct ph_sim_query q = {speed, 10.0, 1000.0};
+    struct ph_sim_query q = {speed, 10.0, 1000.0, false};
     struct ph_sim_result res;
     struct ph_problem pb;
     double *K = assembled(v, false),

@@ -17,6 +17,7 @@
 #include "potholed/error.h"
 #include "potholed/irregularity.h"
 #include "potholed/modal.h"
+#include "potholed/warning.h"
 
 #define PH_DEFAULT_TOLERANCE 0.01
 /* Speeds accepted, m/s, and the longest b/v of a curve, s. */
@@ -79,18 +80,20 @@ struct ph_curves {
     double *coef_speed; /* H x m x nspeed                               */
 };
 
-#define PH_WARNING_LEN 240
-
 struct ph_result {
     size_t m, nharm;
     bool damped; /* the harmonics are decaying ones (md->damped)    */
     double speed;
     double reference_time;         /* t_free = (b + l_max) / v         */
     struct ph_harmonic *harmonics; /* nharm                            */
-    double *peak_bound;            /* m, sum_h C_hp                    */
-    double *rms;                   /* m, sqrt(sum_h C_hp^2 / 2)        */
-    size_t nwarnings;
-    char (*warnings)[PH_WARNING_LEN];
+    /* m: sum over the groups g of numerically equal frequencies (relative
+     * 1e-9, whatever the tolerance) of abs(c_gp) (docs/model.md section
+     * 4); for a damped vehicle the sum of the decaying amplitudes. */
+    double *peak_bound;
+    double *rms; /* m, sqrt(sum_g abs(c_gp)^2 / 2)                    */
+    /* The decomposition's, the road's and the speed's plausibility
+     * warnings, then lift-off after and during the passage (section 5). */
+    struct ph_warnings warnings;
     bool has_b_over_v, has_speed;
     struct ph_curves curves;
     void *block; /* the one allocation behind harmonics, peak_bound, rms,

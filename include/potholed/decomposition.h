@@ -16,6 +16,7 @@
 #include <stddef.h>
 
 #include "potholed/vehicle.h"
+#include "potholed/warning.h"
 
 #define PH_GRAVITY 9.80665 /* m/s^2 */
 /* Below this Lemma 1 residual a vehicle is statically determinate. */
@@ -50,6 +51,7 @@ struct ph_modal {
     double *l;                   /* m contact positions (copy)                */
     double l_max;                /* largest l_s                               */
     double *static_forces;       /* m, or NULL when gravity DOFs are unknown  */
+    double weight;               /* N, g e^T M e, or 0 when they are unknown  */
     double lemma_residual;       /* max|A^T K~ A - K_int| / max|K_int|        */
     double lemma_direct;         /* max|K_int S_v K^-1 S_v^T K_int - K_int| / */
                                  /* max|K_int|, by a linear solve with K      */
@@ -60,6 +62,11 @@ struct ph_modal {
      * modal_free.  NULL for an undamped vehicle: then every result is that
      * of docs/model.md section 4. */
     struct ph_damped *damped;
+    /* The vehicle's own warnings, found when it is decomposed, so that a
+     * request by vehicle_id gets them too: a natural frequency outside
+     * the plausible range, an axle far from its body, a static load within
+     * 1e-9 W of 0 (warning.h).  Owned. */
+    struct ph_warnings warnings;
     size_t bytes; /* heap bytes held (the damped part too), for the cache */
 };
 

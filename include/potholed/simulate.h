@@ -37,6 +37,7 @@
 #include "potholed/error.h"
 #include "potholed/irregularity.h"
 #include "potholed/modal.h"
+#include "potholed/warning.h"
 
 /* Numbers in all the forces of one time history (samples x contacts). */
 #define PH_MAX_SAMPLES 1000000
@@ -48,6 +49,7 @@ struct ph_sim_query {
     double speed;       /* m/s                                         */
     double duration;    /* s after the leading contact reaches x = 0   */
     double sample_rate; /* Hz: samples at t_i = i / sample_rate        */
+    bool total_loads;   /* force holds static + dynamic ("loads": "total") */
 };
 
 struct ph_sim_result {
@@ -55,9 +57,25 @@ struct ph_sim_result {
     double speed;
     double reference_time; /* t_free = (b + l_max) / v                 */
     double *time;          /* samples, s                               */
-    double *force;         /* m x samples: force[p * samples + i], N   */
-    double *peak_force;    /* m: max_i |F_p(t_i)|                      */
-    double *peak_time;     /* m: the first t_i where it is reached     */
+    /* m x samples: force[p * samples + i], N, the dynamic tyre load
+     * (compression positive, docs/model.md section 1), or with
+     * total_loads the total: static + dynamic. */
+    double *force;
+    bool total_loads;   /* what force holds                          */
+    double *peak_force; /* m: max_i |F_p(t_i)| of the dynamic load    */
+    double *peak_time;  /* m: the first t_i where it is reached       */
+    /* m each, or all three NULL when the vehicle's static loads are not
+     * known (matrices without gravity_dofs): the static loads, the
+     * smallest total load over the samples, and the dynamic load
+     * coefficient (the rms of the dynamic load over the samples over the
+     * static load). */
+    double *static_forces;
+    double *min_total_load;
+    double *dynamic_load_coefficient;
+    /* The decomposition's, the road's and the speed's plausibility
+     * warnings, then lift-off (a total load below 0 at a sample, with the
+     * first such instant). */
+    struct ph_warnings warnings;
 };
 
 /* The number of samples, floor(duration x rate) + 1 (t = 0 included,

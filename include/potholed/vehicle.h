@@ -32,6 +32,9 @@
  */
 enum ph_damping_method { PH_DAMPING_EXACT, PH_DAMPING_MODAL };
 
+/* The input models (docs/model.md section 1). */
+enum ph_model { PH_MODEL_MATRICES, PH_MODEL_QUARTER_CAR, PH_MODEL_RIGID_BODY };
+
 struct ph_vehicle {
     size_t n;               /* degrees of freedom                      */
     size_t m;               /* contact points                          */
@@ -50,6 +53,18 @@ struct ph_vehicle {
     double *Cbar;                  /* n x n free-free damping            */
     double *Cint;                  /* m x m interaction (tyre) damping   */
     enum ph_damping_method method; /* for a damped vehicle               */
+    /*
+     * Where it came from, for the faults and warnings that name a member
+     * (a vehicle that cannot stand is refused at the member that places
+     * its contacts).  Neither is part of the vehicle_id: the same vehicle
+     * written as two models is one vehicle.
+     */
+    enum ph_model model;
+    /* The axle farthest from its body's centre of mass and that distance,
+     * m (rigid_body; 0 for the other models), for the plausibility
+     * warning. */
+    size_t far_axle;
+    double far_axle_distance;
 };
 
 struct ph_axle {

@@ -305,13 +305,13 @@ static ph_status result_alloc(struct ph_result *r, bool with_alpha)
 
     if (K > SIZE_MAX / sizeof(struct ph_harmonic) ||
         m > (SIZE_MAX / sizeof(double) - 2) / (per * K + 2) ||
-        m > SIZE_MAX / 4 / PH_WARNING_LEN)
+        m > SIZE_MAX / 4 / sizeof(struct ph_warning))
         return PH_E_NOMEM;
     nd = 2 * m + per * K * m;
     at_d = K * sizeof(struct ph_harmonic); /* a multiple of 8 */
     at_w = at_d + nd * sizeof(double);
     if (at_w > SIZE_MAX / 2 ||
-        (b = calloc(1, at_w + m * PH_WARNING_LEN)) == NULL)
+        (b = calloc(1, at_w + m * sizeof(struct ph_warning))) == NULL)
         return PH_E_NOMEM;
     r->block = b;
     r->harmonics = (struct ph_harmonic *)(void *)b;
@@ -325,7 +325,8 @@ static ph_status result_alloc(struct ph_result *r, bool with_alpha)
         r->harmonics[h].envelope = d + 2 * m;
         r->harmonics[h].alpha = with_alpha ? d + 3 * m : NULL;
     }
-    r->warnings = (char(*)[PH_WARNING_LEN])(void *)(b + at_w);
+    r->warnings.items = (struct ph_warning *)(void *)(b + at_w);
+    r->warnings.cap = m;
     return PH_OK;
 }
 
@@ -381,13 +382,19 @@ static void add_warnings(const struct ph_modal *md, struct ph_result *r)
     if (md->static_forces == NULL)
         return;
     for (size_t p = 0; p < md->m; p++)
-        if (r->peak_bound[p] > md->static_forces[p])
-            snprintf(r->warnings[r->nwarnings++], PH_WARNING_LEN,
-                     "contact %zu: the peak bound of the dynamic force "
-                     "(%.6g N) exceeds the static load (%.6g N): the tyre "
-                     "can leave the road, where the linear model stops "
-                     "holding",
-                     p, r->peak_bound[p], md->static_forces[p]);
+        if (r->peak_bound[p] > md->static_forces[p]) {
+            struct ph_warning w = {.code = PH_W_LIFT_OFF_AFTER,
+                                   .has_contact = true,
+                                   .contact = p,
+                                   .value = r->peak_bound[p]};
+
+            warnings_add(&r->warnings, &w,
+                         "contact %zu: the peak bound of the dynamic force "
+                         "(%.6g N) exceeds the static load (%.6g N): the "
+                         "tyre can leave the road, where the linear model "
+                         "stops holding",
+                         p, r->peak_bound[p], md->static_forces[p]);
+        }
 }
 
 /* The peak bound, rms and warnings of r from its harmonics. */

@@ -276,10 +276,10 @@ char *codec_encode_response(const char *id, const struct ph_modal *md,
     WRITE_LIT(&w, ",\"rms\":");
     write_reals(&w, res->rms, res->m);
     WRITE_LIT(&w, ",\"warnings\":[");
-    for (size_t k = 0; k < res->nwarnings && w.status == WRITE_OK; k++) {
+    for (size_t k = 0; k < res->warnings.count && w.status == WRITE_OK; k++) {
         if (k > 0)
             write_char(&w, ',');
-        put_text(&w, res->warnings[k]);
+        put_text(&w, res->warnings.items[k].message);
     }
     write_char(&w, ']');
     if (res->has_b_over_v || res->has_speed) {

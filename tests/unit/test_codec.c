@@ -1823,10 +1823,10 @@ static void expect_result(json_t *o, const struct ph_result *r)
                  "peak_bound");
     expect_reals(json_object_get(o, "rms"), r->rms, r->m, 1, "rms");
     cr_assert(json_is_array(warn));
-    cr_assert_eq(json_array_size(warn), r->nwarnings);
-    for (size_t k = 0; k < r->nwarnings; k++)
+    cr_assert_eq(json_array_size(warn), r->warnings.count);
+    for (size_t k = 0; k < r->warnings.count; k++)
         cr_assert_str_eq(json_string_value(json_array_get(warn, k)),
-                         r->warnings[k]);
+                         r->warnings.items[k].message);
     if (!r->has_b_over_v && !r->has_speed) {
         cr_assert_null(cv);
         return;
@@ -1934,7 +1934,7 @@ Test(codec, encode_response_without_curves_and_with_warnings)
      * response carries warnings. */
     compute(REQ(QC, "{'shape': 'cosine', 'depth': 0.5, 'width': 0.5}", ""), &c);
     cr_assert_not(c.res.has_b_over_v || c.res.has_speed);
-    cr_assert_gt(c.res.nwarnings, 0);
+    cr_assert_gt(c.res.warnings.count, 0);
     roundtrip(&c, "hit");
     computed_free(&c);
 }
@@ -2325,8 +2325,8 @@ static json_t *ref_response(const char *id, const struct ph_modal *md,
     ref_set(&e, o, "harmonics", harm);
     ref_set(&e, o, "peak_bound", ref_reals(&e, res->peak_bound, res->m));
     ref_set(&e, o, "rms", ref_reals(&e, res->rms, res->m));
-    for (size_t w = 0; w < res->nwarnings; w++)
-        ref_push(&e, warn, ref_text(res->warnings[w]));
+    for (size_t w = 0; w < res->warnings.count; w++)
+        ref_push(&e, warn, ref_text(res->warnings.items[w].message));
     ref_set(&e, o, "warnings", warn);
     if (res->has_b_over_v || res->has_speed)
         ref_set(&e, o, "curves", ref_curves(&e, res));
@@ -2440,7 +2440,7 @@ Test(codec, encode_other_documents_as_the_jansson_encoder)
 
     /* No curves, warnings. */
     compute(REQ(QC, "{'shape': 'cosine', 'depth': 0.5, 'width': 0.5}", ""), &c);
-    cr_assert_gt(c.res.nwarnings, 0);
+    cr_assert_gt(c.res.warnings.count, 0);
     expect_response_as_reference(&c, &c.res, NULL);
     computed_free(&c);
 
@@ -2470,7 +2470,7 @@ Test(codec, encode_warnings_escaped_as_the_jansson_encoder)
         "",
     };
     enum { NT = sizeof(texts) / sizeof(texts[0]) };
-    char warnings[NT][PH_WARNING_LEN];
+    struct ph_warning warnings[NT] = {0};
     struct computed c;
     struct ph_result r;
     size_t len = 0;
@@ -2478,17 +2478,17 @@ Test(codec, encode_warnings_escaped_as_the_jansson_encoder)
 
     compute(QC_CURVES, &c);
     for (size_t i = 0; i < NT; i++)
-        snprintf(warnings[i], PH_WARNING_LEN, "%s", texts[i]);
+        snprintf(warnings[i].message, PH_WARNING_LEN, "%s", texts[i]);
     r = c.res;
-    r.warnings = warnings;
-    r.nwarnings = NT;
+    r.warnings.items = warnings;
+    r.warnings.count = r.warnings.cap = NT;
     expect_response_as_reference(&c, &r, "miss");
 
     /* Bytes that are not UTF-8 refuse the document, as jansson did. */
-    snprintf(warnings[0], PH_WARNING_LEN, "bad \xff byte");
+    snprintf(warnings[0].message, PH_WARNING_LEN, "bad \xff byte");
     s = codec_encode_response(c.id, &c.md, NULL, 0, &r, "miss", &len);
     cr_assert_null(s);
-    snprintf(warnings[0], PH_WARNING_LEN, "overlong \xc0\xaf");
+    snprintf(warnings[0].message, PH_WARNING_LEN, "overlong \xc0\xaf");
     s = codec_encode_response(c.id, &c.md, NULL, 0, &r, "miss", &len);
     cr_assert_null(s);
     computed_free(&c);

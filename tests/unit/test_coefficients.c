@@ -362,12 +362,13 @@ Test(coefficients, a_lifting_tyre_is_warned_about)
     q.tolerance = 0.01;
     compute(&md, &rd, &q, &r);
     cr_assert_gt(r.peak_bound[0], md.static_forces[0]);
-    cr_expect_eq(r.nwarnings, 1);
-    cr_expect(strstr(r.warnings[0], "contact 0") != NULL, "%s", r.warnings[0]);
+    cr_expect_eq(r.warnings.count, 1);
+    cr_expect(strstr(r.warnings.items[0].message, "contact 0") != NULL, "%s",
+              r.warnings.items[0].message);
     coefficients_free(&r);
     compute(&md, &rs, &q, &r);
     cr_expect_lt(r.peak_bound[0], md.static_forces[0]);
-    cr_expect_eq(r.nwarnings, 0);
+    cr_expect_eq(r.warnings.count, 0);
     coefficients_free(&r);
     modal_free(&md);
     vehicle_free(&v);

@@ -49,7 +49,7 @@ static void run(const struct ph_modal *md, const struct ph_road *road,
                 double speed, double duration, double rate,
                 struct ph_sim_result *res)
 {
-    struct ph_sim_query q = {speed, duration, rate};
+    struct ph_sim_query q = {speed, duration, rate, false};
     struct ph_problem pb;
 
     error_problem_init(&pb);
