@@ -518,6 +518,51 @@ const CASES = {
     return `${sim.time.length} samples, peak ${sim.peak_force[0]} N`;
   },
 
+  // Total tyre loads: the quarter car over a 2 cm deep, 0.1 m wide cosine
+  // at 20 m/s leaves the road during the passage (its static load is
+  // 392 kN, the total falls below 0 for a few milliseconds).  The total
+  // plot is static + dynamic, sample by sample, the stretches below zero
+  // are shaded, and the table shows the least total load.
+  async total_loads(browser) {
+    const { ctx, page, w } = await open(browser);
+    await load(page);
+    const road = page.locator('#road');
+    await road.getByLabel(/^Depth a/).first().fill('0.02');
+    await road.getByLabel(/^Width b/).first().fill('0.1');
+    await page.getByLabel(/^Sample rate/).fill('20000');
+    await page.getByLabel(/^Duration/).fill('0.5');
+    const g = await generation(page);
+    await page.click('#compute');
+    check(await settled(page, g) === 'done', await page.textContent('#status'));
+    const req = lastPost(w, '/simulate');
+    check(req && req.sample_rate === 20000 && req.irregularity.width === 0.1, `the /simulate request: ${JSON.stringify(req)}`);
+    const sim = (await api('/simulate', req)).json;
+    const res = (await api('/coefficients', lastPost(w, '/coefficients'))).json;
+    const st = sim.static_contact_forces?.[0] ?? res.static_contact_forces[0];
+    const total = sim.contact_forces[0].map((f) => st + f);
+    const least = Math.min(...total);
+    check(least < 0, `the scenario should lift the tyre off: least total ${least} N`);
+    const pd = await plotData(page, 'c1-total');
+    check(pd && pd.drawn, 'no total-load plot');
+    check(pd.labels[0] === 'A total, contact 1' && pd.labels[1] === 'A static, contact 1', `series: ${pd.labels.join('; ')}`);
+    const kmin = total.indexOf(least);
+    for (const k of [0, kmin, Math.floor(total.length / 2), total.length - 1]) {
+      check(pd.x[k] === sim.time[k] && pd.ys[0][k] === total[k], `total sample ${k}: plotted ${pd.ys[0][k]}, static + dynamic ${total[k]}`);
+      check(pd.ys[1][k] === st, `static line at ${k}: ${pd.ys[1][k]}`);
+    }
+    const shaded = await page.evaluate(() => window.potholed.plotted['c1-total'].shaded);
+    check(shaded.length > 0, 'nothing shaded');
+    total.forEach((v, k) => {
+      if (v < 0) check(shaded.some(([a, b]) => a <= sim.time[k] && sim.time[k] <= b), `t = ${sim.time[k]} s (total ${v} N) is not shaded`);
+    });
+    check(shaded.every(([a, b]) => total.some((v, k) => v < 0 && sim.time[k] >= a && sim.time[k] <= b)), `a shaded stretch with no negative total: ${JSON.stringify(shaded)}`);
+    const peaks = await page.textContent('[data-table="peaks"] tbody');
+    check(peaks.includes(String(Number(least.toPrecision(6)))), `peaks table lacks the least total ${least}: ${peaks}`);
+    check(w.errors.length === 0, w.errors.join('; '));
+    await ctx.close();
+    return `least total ${least} N at ${sim.time[kmin]} s; ${shaded.length} shaded stretch(es)`;
+  },
+
   // Gated on issue 6: a damped quarter car is computed and shown.
   async damping_api(browser) {
     const { ctx, page, w } = await open(browser);

@@ -132,6 +132,18 @@ Test(browser, the_time_history_of_simulate, .fini = hx_cleanup, .timeout = 180)
     hx_stop(&d, 10.0);
 }
 
+/* Total tyre loads (static + dynamic) and the stretches where the tyre
+ * leaves the road, shaded, against the real /simulate and /coefficients. */
+Test(browser, total_loads_and_lift_off_are_shown, .fini = hx_cleanup,
+     .timeout = 180)
+{
+    struct hx_daemon d;
+
+    hx_start(&d, NULL);
+    run_cases(&d, "totals", "total_loads", "");
+    hx_stop(&d, 10.0);
+}
+
 /* The damping fields against the real damping members. */
 Test(browser, damping_fields_reach_the_api, .fini = hx_cleanup, .timeout = 180)
 {

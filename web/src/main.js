@@ -234,26 +234,64 @@ function drawTables(runs) {
   }
 }
 
+// The static load of contact p of one vehicle: the /simulate answer's,
+// else that of its /coefficients answer (the same vehicle), else null (a
+// `matrices` vehicle without gravity DOFs).
+function staticLoad(s, p) {
+  return s.sim.static_contact_forces?.[p] ?? s.res?.static_contact_forces?.[p] ?? null;
+}
+
+// Total tyre loads: static + dynamic, sample by sample (the dynamic load
+// is positive in compression, so it adds to the static load).
+function totals(s, p) {
+  const st = staticLoad(s, p);
+  if (st === null) return null;
+  const dyn = s.sim.contact_forces[p];
+  return s.sim.loads === 'total' ? dyn.slice() : dyn.map((f) => st + f);
+}
+
 function drawHistory(sims) {
   const box = $('history');
   box.replaceChildren();
   if (!sims.length) return;
-  box.append(h('h2', {}, 'Contact-force time history (POST /simulate)'));
+  box.append(h('h2', {}, 'Tyre loads in time (POST /simulate)'));
   const m = Math.max(...sims.map((s) => s.sim.contact_forces.length));
   const rows = [];
-  for (const { name, sim } of sims) {
-    sim.peak_force.forEach((f, p) => rows.push(h('tr', {}, h('th', { scope: 'row' }, `${name}, contact ${p + 1}`), h('td', {}, fmt(f)), h('td', {}, fmt(sim.peak_time[p])))));
+  for (const s of sims) {
+    s.sim.peak_force.forEach((f, p) => {
+      const tot = totals(s, p);
+      const least = tot ? Math.min(...tot) : null;
+      rows.push(h('tr', {}, h('th', { scope: 'row' }, `${s.name}, contact ${p + 1}`), h('td', {}, fmt(f)), h('td', {}, fmt(s.sim.peak_time[p])),
+        h('td', {}, fmt(staticLoad(s, p))), h('td', { class: least !== null && least < 0 ? 'lift-off' : '' }, fmt(least)),
+        h('td', {}, fmt(s.sim.dynamic_load_coefficient?.[p] ?? null))));
+    });
   }
-  box.append(h('table', { class: 'data', dataset: { table: 'peaks' } }, h('caption', {}, 'Peak dynamic contact force'),
-    h('thead', {}, h('tr', {}, h('th', { scope: 'col' }, 'Vehicle, contact'), h('th', { scope: 'col' }, 'Largest |F| (N)'), h('th', { scope: 'col' }, 'At t (s)'))),
+  box.append(h('table', { class: 'data', dataset: { table: 'peaks' } }, h('caption', {}, 'Dynamic and total tyre loads over the history (compression positive)'),
+    h('thead', {}, h('tr', {}, ['Vehicle, contact', 'Largest |dynamic load| (N)', 'At t (s)', 'Static load (N)', 'Least total load (N)', 'Dynamic load coefficient'].map((c) => h('th', { scope: 'col' }, c)))),
     h('tbody', {}, rows)));
   const grid = h('div', { class: 'plots' });
   box.append(grid);
   for (let p = 0; p < m; p++) {
-    const curves = sims.filter((s) => p < s.sim.contact_forces.length).map((s, k) => ({
+    const here = sims.filter((s) => p < s.sim.contact_forces.length);
+    const curves = here.map((s, k) => ({
       label: `${s.name} contact ${p + 1}`, y: s.sim.contact_forces[p], color: k, dash: s.name === 'B', vehicle: s.name,
     }));
-    plot(grid, { name: `c${p + 1}-history`, title: `Dynamic contact force at contact ${p + 1} against time`, xLabel: 't (s)', yLabel: 'F (N)', x: sims[0].sim.time, curves, markerX: null });
+    plot(grid, { name: `c${p + 1}-history`, title: `Dynamic tyre load at contact ${p + 1} against time (compression positive)`, xLabel: 't (s)', yLabel: 'F (N)', x: sims[0].sim.time, curves, markerX: null });
+    const withTotals = here.map((s, k) => ({ s, k, tot: totals(s, p) })).filter((c) => c.tot);
+    if (!withTotals.length) {
+      noPlot(grid, `Total tyre load at contact ${p + 1}`, 'The vehicle gives no gravity DOFs, so its static loads are not known.');
+      continue;
+    }
+    const tcurves = withTotals.flatMap(({ s, k, tot }) => [
+      { label: `${s.name} total, contact ${p + 1}`, y: tot, color: k, dash: s.name === 'B', vehicle: s.name },
+      { label: `${s.name} static, contact ${p + 1}`, y: tot.map(() => staticLoad(s, p)), color: 7, dash: true, vehicle: s.name },
+    ]);
+    plot(grid, {
+      name: `c${p + 1}-total`,
+      title: `Total tyre load at contact ${p + 1} against time: static + dynamic; shaded where the tyre would leave the road`,
+      xLabel: 't (s)', yLabel: 'total load (N)', x: sims[0].sim.time, curves: tcurves, markerX: null,
+      shade: tcurves.map((c, i) => (c.label.includes(' total,') ? i : -1)).filter((i) => i >= 0),
+    });
   }
 }
 
@@ -304,7 +342,7 @@ async function compute() {
   if (ok.length && !failed) {
     drawTables(ok);
     drawCurves(ok, runs[0].body);
-    drawHistory(sims.map((s, i) => ({ name: runs[i].name, sim: s.value })).filter((s) => s.sim));
+    drawHistory(sims.map((s, i) => ({ name: runs[i].name, sim: s.value, res: state.responses[runs[i].name] })).filter((s) => s.sim));
     $('status').textContent = `Computed ${ok.map((r) => `vehicle ${r.name} (${r.res.harmonics.length} harmonics, cache ${r.res.cache})`).join(' and ')} in ${Math.round(performance.now() - t0)} ms.`;
   } else {
     $('tables').replaceChildren();

@@ -28,9 +28,42 @@ function withMarker(x, curves, markerX) {
   return { xs, ys, markerIndex: i };
 }
 
-function options(spec, width, markerIndex) {
+// The x intervals where curve k of the plot is below zero (the tyre has
+// left the road), each from the first sample below to the last.
+export function belowZero(x, y) {
+  const out = [];
+  let start = null;
+  for (let i = 0; i < y.length; i++) {
+    const below = y[i] !== null && y[i] < 0;
+    if (below && start === null) start = i;
+    if (!below && start !== null) {
+      out.push([x[start], x[i - 1]]);
+      start = null;
+    }
+  }
+  if (start !== null) out.push([x[start], x[y.length - 1]]);
+  return out;
+}
+
+// A uPlot hook that shades the intervals (x0, x1) across the plot.
+function shadeHook(intervals) {
+  return (u) => {
+    const { ctx, bbox } = u;
+    ctx.save();
+    ctx.fillStyle = 'rgba(192, 57, 43, 0.18)';
+    for (const [x0, x1] of intervals) {
+      const a = u.valToPos(x0, 'x', true);
+      const b = u.valToPos(x1, 'x', true);
+      ctx.fillRect(Math.min(a, b), bbox.top, Math.max(Math.abs(b - a), 2), bbox.height);
+    }
+    ctx.restore();
+  };
+}
+
+function options(spec, width, markerIndex, shaded) {
   const log = (on) => (on ? { distr: 3 } : { distr: 1 });
   return {
+    hooks: shaded.length ? { drawAxes: [shadeHook(shaded)] } : {},
     width,
     height: 260,
     scales: { x: { time: false, ...log(spec.logX) }, y: log(spec.logY) },
@@ -67,7 +100,9 @@ function draw(entry) {
   const data = [xs, ...ys.map((y) => (spec.logY ? y.map((v) => (v > 0 ? v : null)) : y))];
   entry.u?.destroy();
   const width = Math.max(320, Math.min(600, root.clientWidth || 520));
-  entry.u = new uPlot(options(spec, width, markerIndex), data, entry.chart);
+  // spec.shade: the curves whose stretches below zero are shaded.
+  entry.shaded = (spec.shade ?? []).flatMap((k) => belowZero(xs, ys[k]));
+  entry.u = new uPlot(options(spec, width, markerIndex, entry.shaded), data, entry.chart);
   entry.markerIndex = markerIndex;
   entry.x = xs;
   entry.index = markerIndex ?? 0;
@@ -96,7 +131,8 @@ function onKey(entry, ev) {
 
 // A figure with its caption, its axis switches and the chart.
 // spec: {name, title, xLabel, yLabel, x, curves: [{label, y, marker,
-// color, dash}], markerX, logX, logY, note}
+// color, dash}], markerX, logX, logY, note, shade: [curve indices whose
+// stretches below zero are shaded]}
 export function plot(container, spec) {
   const id = newId('plot');
   const chart = h('div', {

@@ -15,7 +15,8 @@ export function modesTable(name, res) {
   const damped = res.modes.some((m) => 'eigenvalue' in m);
   const head = ['Mode', 'Frequency (Hz)', 'Modal mass (kg)', 'Modal stiffness (N/m)',
     'Scaling a_jp, per contact', 'Shape (unit norm)', ...(damped ? ['Eigenvalue (re, im; 1/s)'] : [])];
-  const rows = res.modes.map((m, j) => [String(j), fmt(m.frequency_hz), fmt(m.modal_mass),
+  // Modes are counted from 1 for a person (mode 1 is modes[0]).
+  const rows = res.modes.map((m, j) => [String(j + 1), fmt(m.frequency_hz), fmt(m.modal_mass),
     fmt(m.modal_stiffness), list(m.scaling), list(m.shape), ...(damped ? [list(m.eigenvalue)] : [])]);
   return table(`Vehicle ${name}: modes`, head, rows, `modes-${name}`);
 }
@@ -46,11 +47,11 @@ export function summary(name, res) {
     ['Contact positions l (m)', list(res.contact_positions)],
     ['Statically determinate (Lemma 1 residual)', `${res.statically_determinate ? 'yes' : 'no'} (${fmt(res.lemma_residual, 3)})`],
     ['Static contact forces (N)', res.static_contact_forces ? list(res.static_contact_forces) : 'no gravity DOFs given'],
-    ['Peak bound, sum of C (N)', list(res.peak_bound)],
+    ['Peak bound of the dynamic load after the passage (N)', list(res.peak_bound)],
     ['RMS (N)', list(res.rms)],
   ];
   if (res.nonproportionality !== undefined) items.push(['Non-proportionality of the damping', fmt(res.nonproportionality)]);
   return h('div', { class: 'summary' },
     h('dl', {}, items.map(([k, v]) => [h('dt', {}, k), h('dd', {}, v)])),
-    res.warnings?.length ? h('ul', { class: 'warnings' }, res.warnings.map((w) => h('li', {}, w))) : null);
+    res.warnings?.length ? h('ul', { class: 'warnings' }, res.warnings.map((w) => h('li', { dataset: { code: w.code ?? '' } }, w.message ?? w))) : null);
 }
