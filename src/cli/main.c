@@ -6,6 +6,7 @@
  * line was refused (the problem document is on stderr), 1 internal failure.
  */
 #include <dlfcn.h>
+#include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,7 +24,7 @@ extern const char potholed_openapi[];
 extern const size_t potholed_openapi_len;
 
 #ifndef POTHOLED_VERSION
-#define POTHOLED_VERSION "0.1.0"
+#define POTHOLED_VERSION "0.2.0"
 #endif
 
 static void usage(FILE *out)
@@ -48,6 +49,20 @@ static void usage(FILE *out)
             "RFC 9457 problem\ndocument on stderr); 1 internal failure.\n\n",
             POTHOLED_VERSION);
     config_usage(out);
+}
+
+/* True when the options of a command (before its FILE or "--") ask for
+ * --help or -h: the usage then goes to stdout and the exit status is 0,
+ * whatever else the line holds. */
+static bool asks_help(int argc, char **argv)
+{
+    for (int i = 0; i < argc; i++) {
+        if (strcmp(argv[i], "--") == 0)
+            return false;
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0)
+            return true;
+    }
+    return false;
 }
 
 /*
@@ -239,6 +254,12 @@ int main(int argc, char **argv)
     }
     if (strcmp(argv[1], "--version") == 0) {
         printf("potholed %s\n", POTHOLED_VERSION);
+        return 0;
+    }
+    if ((strcmp(argv[1], "compute") == 0 || strcmp(argv[1], "simulate") == 0 ||
+         strcmp(argv[1], "serve") == 0) &&
+        asks_help(argc - 2, argv + 2)) {
+        usage(stdout);
         return 0;
     }
     if (strcmp(argv[1], "compute") == 0)

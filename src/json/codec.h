@@ -52,6 +52,19 @@ ph_status codec_decode_simulate(const char *buf, size_t len,
                                 bool allow_vehicle_id, struct ph_request *out,
                                 struct ph_problem *pb);
 
+/*
+ * codec_decode_simulate (simulate) or codec_decode_request, and
+ * *road_is_array (when not NULL) set when the document gave its
+ * irregularities as a JSON array (for the pointers of the answer's
+ * warnings: codec_encode_response).  Either request also takes the other's
+ * members, checked as the other checks them and ignored, so that one
+ * scenario document feeds both commands.
+ */
+ph_status codec_decode_job(bool simulate, const char *buf, size_t len,
+                           const struct ph_limits *lim, bool allow_vehicle_id,
+                           struct ph_request *out, bool *road_is_array,
+                           struct ph_problem *pb);
+
 /* A {"vehicle": Vehicle} document (POST /vehicles). */
 ph_status codec_decode_vehicle_document(const char *buf, size_t len,
                                         const struct ph_limits *lim,
@@ -70,23 +83,28 @@ char *codec_encode_modal(const char *id, const struct ph_modal *md,
  * The compute response.  Its modal members are modal_text (modal_len
  * bytes, what codec_encode_modal gave for id and md) when it is not NULL,
  * else formatted from id and md.  cache, when not NULL, is added as
- * "cache" (the daemon's "hit" or "miss").  *len gets the length without
- * the NUL.
+ * "cache" (the daemon's "hit" or "miss").  Its warnings are objects
+ * (openapi.yaml, Warning), their pointers naming the road's members as the
+ * request gave them (road_is_array: a JSON array of irregularities).
+ * *len gets the length without the NUL.
  */
 char *codec_encode_response(const char *id, const struct ph_modal *md,
                             const char *modal_text, size_t modal_len,
-                            const struct ph_result *res, const char *cache,
-                            size_t *len);
+                            const struct ph_result *res, bool road_is_array,
+                            const char *cache, size_t *len);
 
 /*
  * The simulate response of vehicle id for query q: "vehicle_id",
  * "contacts", "speed", "duration", "sample_rate", "reference_time", "time",
- * "contact_forces" (per contact), "peak_force", "peak_time", and "cache"
- * when not NULL.  A new string, *len its length.
+ * "loads" ("dynamic" or "total": what contact_forces holds),
+ * "contact_forces" (per contact), "peak_force", "peak_time",
+ * "static_contact_forces", "min_total_load" and "dynamic_load_coefficient"
+ * (when res has them), "warnings", and "cache" when not NULL.  A new
+ * string, *len its length.
  */
 char *codec_encode_simulate(const char *id, const struct ph_sim_result *res,
-                            const struct ph_sim_query *q, const char *cache,
-                            size_t *len);
+                            const struct ph_sim_query *q, bool road_is_array,
+                            const char *cache, size_t *len);
 
 /* The vehicle document of POST and GET /vehicles (modal_text as above). */
 char *codec_encode_vehicle(const char *id, const struct ph_modal *md,

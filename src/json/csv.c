@@ -240,12 +240,14 @@ char *csv_encode_simulate(const struct ph_sim_result *res, size_t *len)
 
     if (cols == NULL || cells == NULL)
         goto done;
-    /* One row a sample: its time, then the dynamic force of each contact
-     * (the JSON's time and contact_forces[p]). */
+    /* One row a sample: its time, then the load of each contact (the
+     * JSON's time and contact_forces[p]), named by what it holds (the
+     * JSON's "loads"). */
     cols[0] = (struct ph_csv_column){"time", 0, 0, "s"};
     cells[0] = (struct ph_csv_cells){res->time, 1};
     for (size_t p = 0; p < res->m; p++) {
-        cols[1 + p] = (struct ph_csv_column){"force", 0, p + 1, "N"};
+        cols[1 + p] = (struct ph_csv_column){
+            res->total_loads ? "total load" : "dynamic load", 0, p + 1, "N"};
         cells[1 + p] = (struct ph_csv_cells){res->force + p * res->samples, 1};
     }
     t = csv_new(NULL, cols, ncols, 256 + 20 * ncols * res->samples);

@@ -26,6 +26,7 @@
 struct dec {
     const struct ph_limits *lim;
     struct ph_problem *pb;
+    bool road_is_array; /* "irregularity" was a JSON array */
 };
 
 static bool failed(const struct dec *d)
@@ -653,6 +654,7 @@ static void decode_road(struct dec *d, const struct jv *j,
     size_t count = 1;
     bool as_array = jv_is_array(j);
 
+    d->road_is_array = as_array;
     if (as_array) {
         count = jv_size(j);
         if (count == 0) {
@@ -781,11 +783,15 @@ static const struct jv *parse(struct dec *d, const char *buf, size_t len)
     return root;
 }
 
+/* One scenario document feeds both commands: each takes the other's
+ * members too (checked as the other checks them, then ignored). */
 static const char *const REQUEST[] = {
-    "vehicle", "irregularity", "speed", "frequency_tolerance", "curves", NULL};
+    "vehicle", "irregularity", "speed",       "frequency_tolerance",
+    "curves",  "duration",     "sample_rate", "loads",
+    NULL};
 static const char *const REQUEST_ID[] = {
     "vehicle", "vehicle_id", "irregularity", "speed", "frequency_tolerance",
-    "curves",  NULL};
+    "curves",  "duration",   "sample_rate",  "loads", NULL};
 
 /* "vehicle" or "vehicle_id" of a request document into req. */
 static void decode_vehicle_or_id(struct dec *d, const struct jv *root,
@@ -829,59 +835,26 @@ static void decode_road_and_speed(struct dec *d, const struct jv *root,
                    PH_MAX_SPEED);
 }
 
-ph_status codec_decode_request(const char *buf, size_t len,
-                               const struct ph_limits *lim,
-                               bool allow_vehicle_id, struct ph_request *out,
-                               struct ph_problem *pb)
-{
-    struct dec d = {lim, pb};
-    struct ph_request req;
-    const struct jv *root, *j;
-
-    memset(out, 0, sizeof(*out));
-    memset(&req, 0, sizeof(req));
-    root = parse(&d, buf, len);
-    if (root == NULL)
-        return pb->code;
-    only_members(&d, root, "", allow_vehicle_id ? REQUEST_ID : REQUEST);
-    decode_vehicle_or_id(&d, root, allow_vehicle_id, &req);
-    decode_road_and_speed(&d, root, &req);
-    req.query.tolerance = PH_DEFAULT_TOLERANCE;
-    if (jv_get(root, "frequency_tolerance") != NULL &&
-        number_member(&d, root, "", "frequency_tolerance", false,
-                      &req.query.tolerance) &&
-        !(req.query.tolerance >= 0))
-        fail(&d, PH_E_INVALID, "/frequency_tolerance", "must be >= 0");
-    if ((j = jv_get(root, "curves")) != NULL)
-        decode_curves(&d, j, &req.query);
-    if (!failed(&d) && req.query.want_b_over_v && req.road.count > 1)
-        fail(&d, PH_E_INVALID, "/curves/b_over_v",
-             "curves against b/v are defined for a single irregularity; "
-             "for several only the speed curves exist");
-
-    jsonread_release(root);
-    if (failed(&d)) {
-        engine_request_free(&req);
-        return pb->code;
-    }
-    *out = req;
-    return PH_OK;
-}
-
-static const char *const SIMULATE[] = {"vehicle",  "irregularity", "speed",
-                                       "duration", "sample_rate",  NULL};
+static const char *const SIMULATE[] = {
+    "vehicle",  "irregularity",        "speed",
+    "duration", "sample_rate",         "loads",
+    "curves",   "frequency_tolerance", NULL};
 static const char *const SIMULATE_ID[] = {
-    "vehicle",     "vehicle_id", "irregularity", "speed", "duration",
-    "sample_rate", NULL};
+    "vehicle", "vehicle_id", "irregularity",
+    "speed",   "duration",   "sample_rate",
+    "loads",   "curves",     "frequency_tolerance",
+    NULL};
 
 /* A number member that must lie in (0, hi]. */
 static void positive_member(struct dec *d, const struct jv *root,
-                            const char *key, double hi, const char *unit,
-                            double *out)
+                            const char *key, bool required, double hi,
+                            const char *unit, double *out)
 {
     char ptr[PTR_LEN];
 
-    if (!number_member(d, root, "", key, true, out))
+    if (!required && jv_get(root, key) == NULL)
+        return;
+    if (!number_member(d, root, "", key, required, out))
         return;
     if (!(*out > 0 && *out <= hi)) {
         ptr_key(ptr, "", key);
@@ -890,36 +863,126 @@ static void positive_member(struct dec *d, const struct jv *root,
     }
 }
 
-ph_status codec_decode_simulate(const char *buf, size_t len,
-                                const struct ph_limits *lim,
-                                bool allow_vehicle_id, struct ph_request *out,
-                                struct ph_problem *pb)
+/* "duration" and "sample_rate" (required by simulate) into *sim. */
+static void decode_sampling(struct dec *d, const struct jv *root, bool required,
+                            struct ph_sim_query *sim)
 {
-    struct dec d = {lim, pb};
+    positive_member(d, root, "duration", required, PH_MAX_DURATION, "s",
+                    &sim->duration);
+    positive_member(d, root, "sample_rate", required, PH_MAX_SAMPLE_RATE, "Hz",
+                    &sim->sample_rate);
+}
+
+/* "loads": "dynamic" (the default) or "total", into sim->total_loads. */
+static void decode_loads(struct dec *d, const struct jv *root,
+                         struct ph_sim_query *sim)
+{
+    const struct jv *j = jv_get(root, "loads");
+
+    if (j == NULL)
+        return;
+    if (jv_is_string(j) && strcmp(jv_string(j), "dynamic") == 0)
+        sim->total_loads = false;
+    else if (jv_is_string(j) && strcmp(jv_string(j), "total") == 0)
+        sim->total_loads = true;
+    else
+        fail(d, PH_E_INVALID, "/loads", "must be \"dynamic\" or \"total\"");
+}
+
+/* "frequency_tolerance" (>= 0) and "curves" into *q. */
+static void decode_tolerance_and_curves(struct dec *d, const struct jv *root,
+                                        struct ph_query *q)
+{
+    const struct jv *j;
+
+    q->tolerance = PH_DEFAULT_TOLERANCE;
+    if (jv_get(root, "frequency_tolerance") != NULL &&
+        number_member(d, root, "", "frequency_tolerance", false,
+                      &q->tolerance) &&
+        !(q->tolerance >= 0))
+        fail(d, PH_E_INVALID, "/frequency_tolerance", "must be >= 0");
+    if ((j = jv_get(root, "curves")) != NULL)
+        decode_curves(d, j, q);
+}
+
+/* The compute request (simulate false) or the simulate request. */
+static ph_status decode_job(bool simulate, const char *buf, size_t len,
+                            const struct ph_limits *lim, bool allow_vehicle_id,
+                            struct ph_request *out, bool *road_is_array,
+                            struct ph_problem *pb)
+{
+    struct dec d = {lim, pb, false};
     struct ph_request req;
+    struct ph_query ignored_query;
+    struct ph_sim_query ignored_sim;
     const struct jv *root;
 
     memset(out, 0, sizeof(*out));
     memset(&req, 0, sizeof(req));
+    memset(&ignored_query, 0, sizeof(ignored_query));
+    memset(&ignored_sim, 0, sizeof(ignored_sim));
+    if (road_is_array != NULL)
+        *road_is_array = false;
     root = parse(&d, buf, len);
     if (root == NULL)
         return pb->code;
-    only_members(&d, root, "", allow_vehicle_id ? SIMULATE_ID : SIMULATE);
+    if (simulate)
+        only_members(&d, root, "", allow_vehicle_id ? SIMULATE_ID : SIMULATE);
+    else
+        only_members(&d, root, "", allow_vehicle_id ? REQUEST_ID : REQUEST);
     decode_vehicle_or_id(&d, root, allow_vehicle_id, &req);
     decode_road_and_speed(&d, root, &req);
-    positive_member(&d, root, "duration", PH_MAX_DURATION, "s",
-                    &req.sim.duration);
-    positive_member(&d, root, "sample_rate", PH_MAX_SAMPLE_RATE, "Hz",
-                    &req.sim.sample_rate);
-    req.sim.speed = req.query.speed;
-    req.query.tolerance = PH_DEFAULT_TOLERANCE;
+    if (simulate) {
+        decode_sampling(&d, root, true, &req.sim);
+        decode_loads(&d, root, &req.sim);
+        req.sim.speed = req.query.speed;
+        /* The compute members: checked, then the defaults kept. */
+        decode_tolerance_and_curves(&d, root, &ignored_query);
+        req.query.tolerance = PH_DEFAULT_TOLERANCE;
+    } else {
+        decode_tolerance_and_curves(&d, root, &req.query);
+        if (!failed(&d) && req.query.want_b_over_v && req.road.count > 1)
+            fail(&d, PH_E_INVALID, "/curves/b_over_v",
+                 "curves against b/v are defined for a single irregularity; "
+                 "for several only the speed curves exist");
+        /* The simulate members: checked, then ignored. */
+        decode_sampling(&d, root, false, &ignored_sim);
+        decode_loads(&d, root, &ignored_sim);
+    }
     jsonread_release(root);
     if (failed(&d)) {
         engine_request_free(&req);
         return pb->code;
     }
+    if (road_is_array != NULL)
+        *road_is_array = d.road_is_array;
     *out = req;
     return PH_OK;
+}
+
+ph_status codec_decode_job(bool simulate, const char *buf, size_t len,
+                           const struct ph_limits *lim, bool allow_vehicle_id,
+                           struct ph_request *out, bool *road_is_array,
+                           struct ph_problem *pb)
+{
+    return decode_job(simulate, buf, len, lim, allow_vehicle_id, out,
+                      road_is_array, pb);
+}
+
+ph_status codec_decode_request(const char *buf, size_t len,
+                               const struct ph_limits *lim,
+                               bool allow_vehicle_id, struct ph_request *out,
+                               struct ph_problem *pb)
+{
+    return decode_job(false, buf, len, lim, allow_vehicle_id, out, NULL, pb);
+}
+
+ph_status codec_decode_simulate(const char *buf, size_t len,
+                                const struct ph_limits *lim,
+                                bool allow_vehicle_id, struct ph_request *out,
+                                struct ph_problem *pb)
+{
+    return decode_job(true, buf, len, lim, allow_vehicle_id, out, NULL, pb);
 }
 
 static const char *const VEHICLE_DOC[] = {"vehicle", NULL};
@@ -929,7 +992,7 @@ ph_status codec_decode_vehicle_document(const char *buf, size_t len,
                                         struct ph_vehicle *out,
                                         struct ph_problem *pb)
 {
-    struct dec d = {lim, pb};
+    struct dec d = {lim, pb, false};
     const struct jv *root, *jv;
     struct ph_vehicle v;
 

@@ -19,6 +19,7 @@
 #include <string.h>
 
 #include "potholed/damping.h"
+#include "json/pointer.h"
 #include "json/utf8.h"
 #include "json/write.h"
 
@@ -38,6 +39,70 @@ static void put_text(struct write *w, const char *s)
             n = i - 1;
     }
     write_string(w, s, n);
+}
+
+/* The name of a warning's code in the contract (openapi.yaml, Warning). */
+static const char *warning_code_name(enum ph_warning_code code)
+{
+    switch (code) {
+    case PH_W_LIFT_OFF_AFTER:
+        return "lift-off-after-passage";
+    case PH_W_LIFT_OFF_DURING:
+        return "lift-off-during-passage";
+    case PH_W_LIFT_OFF:
+        return "lift-off";
+    case PH_W_BARELY_TOUCHES:
+        return "barely-touches";
+    case PH_W_FREQUENCY_LOW:
+        return "frequency-low";
+    case PH_W_FREQUENCY_HIGH:
+        return "frequency-high";
+    case PH_W_DEPTH:
+        return "depth";
+    case PH_W_SPEED:
+        return "speed";
+    case PH_W_AXLE_DISTANCE:
+        return "axle-distance";
+    }
+    return "unknown"; /* not reached: the switch names every code */
+}
+
+/* ,"warnings":[{"code", "message", "contact"?, "pointer"?, "time"?,
+ * "value"}]: contact 0-based, the pointer of the request member (the
+ * road's members as the request gave them: road_is_array). */
+static void put_warnings(struct write *w, const struct ph_warnings *ws,
+                         bool road_is_array)
+{
+    WRITE_LIT(w, ",\"warnings\":[");
+    for (size_t k = 0; k < ws->count && w->status == WRITE_OK; k++) {
+        const struct ph_warning *x = &ws->items[k];
+
+        if (k > 0)
+            write_char(w, ',');
+        WRITE_LIT(w, "{\"code\":");
+        write_cstring(w, warning_code_name(x->code));
+        WRITE_LIT(w, ",\"message\":");
+        put_text(w, x->message);
+        if (x->has_contact) {
+            WRITE_LIT(w, ",\"contact\":");
+            write_uint(w, x->contact);
+        }
+        if (x->field != PH_FIELD_NONE) {
+            char ptr[PH_PROBLEM_POINTER_LEN];
+
+            pointer_field(x->field, x->index, road_is_array, ptr, sizeof(ptr));
+            WRITE_LIT(w, ",\"pointer\":");
+            write_cstring(w, ptr);
+        }
+        if (x->has_time) {
+            WRITE_LIT(w, ",\"time\":");
+            write_real(w, x->time);
+        }
+        WRITE_LIT(w, ",\"value\":");
+        write_real(w, x->value);
+        write_char(w, '}');
+    }
+    write_char(w, ']');
 }
 
 /* An array of rows, rows x cols of x (row-major). */
@@ -248,8 +313,8 @@ char *codec_encode_modal(const char *id, const struct ph_modal *md, size_t *len)
 
 char *codec_encode_response(const char *id, const struct ph_modal *md,
                             const char *modal_text, size_t modal_len,
-                            const struct ph_result *res, const char *cache,
-                            size_t *len)
+                            const struct ph_result *res, bool road_is_array,
+                            const char *cache, size_t *len)
 {
     struct write w;
 
@@ -275,13 +340,7 @@ char *codec_encode_response(const char *id, const struct ph_modal *md,
     write_reals(&w, res->peak_bound, res->m);
     WRITE_LIT(&w, ",\"rms\":");
     write_reals(&w, res->rms, res->m);
-    WRITE_LIT(&w, ",\"warnings\":[");
-    for (size_t k = 0; k < res->warnings.count && w.status == WRITE_OK; k++) {
-        if (k > 0)
-            write_char(&w, ',');
-        put_text(&w, res->warnings.items[k].message);
-    }
-    write_char(&w, ']');
+    put_warnings(&w, &res->warnings, road_is_array);
     if (res->has_b_over_v || res->has_speed) {
         WRITE_LIT(&w, ",\"curves\":");
         put_curves(&w, res);
@@ -295,8 +354,8 @@ char *codec_encode_response(const char *id, const struct ph_modal *md,
 }
 
 char *codec_encode_simulate(const char *id, const struct ph_sim_result *res,
-                            const struct ph_sim_query *q, const char *cache,
-                            size_t *len)
+                            const struct ph_sim_query *q, bool road_is_array,
+                            const char *cache, size_t *len)
 {
     struct write w;
     size_t N = res->samples, m = res->m;
@@ -319,12 +378,29 @@ char *codec_encode_simulate(const char *id, const struct ph_sim_result *res,
     write_real(&w, res->reference_time);
     WRITE_LIT(&w, ",\"time\":");
     write_reals(&w, res->time, N);
+    if (res->total_loads)
+        WRITE_LIT(&w, ",\"loads\":\"total\"");
+    else
+        WRITE_LIT(&w, ",\"loads\":\"dynamic\"");
     WRITE_LIT(&w, ",\"contact_forces\":");
     put_rows(&w, res->force, m, N);
     WRITE_LIT(&w, ",\"peak_force\":");
     write_reals(&w, res->peak_force, m);
     WRITE_LIT(&w, ",\"peak_time\":");
     write_reals(&w, res->peak_time, m);
+    if (res->static_forces != NULL) {
+        WRITE_LIT(&w, ",\"static_contact_forces\":");
+        write_reals(&w, res->static_forces, m);
+    }
+    if (res->min_total_load != NULL) {
+        WRITE_LIT(&w, ",\"min_total_load\":");
+        write_reals(&w, res->min_total_load, m);
+    }
+    if (res->dynamic_load_coefficient != NULL) {
+        WRITE_LIT(&w, ",\"dynamic_load_coefficient\":");
+        write_reals(&w, res->dynamic_load_coefficient, m);
+    }
+    put_warnings(&w, &res->warnings, road_is_array);
     if (cache != NULL) {
         WRITE_LIT(&w, ",\"cache\":");
         write_cstring(&w, cache);

@@ -26,14 +26,14 @@ static void irregularity_at(char *out, size_t len, bool road_is_array, size_t k,
         snprintf(out, len, "/irregularity/%s/%zu", member, j);
 }
 
-static void render(const struct ph_problem_item *it, bool road_is_array,
-                   char *out, size_t len)
+void pointer_field(enum ph_field field, const size_t index[2],
+                   bool road_is_array, char *out, size_t len)
 {
-    size_t i = it->index[0], j = it->index[1];
+    size_t i = index[0], j = index[1];
     const char *fixed = NULL;
 
     out[0] = '\0';
-    switch (it->field) {
+    switch (field) {
     case PH_FIELD_NONE:
         return;
     case PH_FIELD_ROOT:
@@ -150,7 +150,8 @@ void pointer_resolve(struct ph_problem *pb, bool road_is_array)
 
         if (it->field == PH_FIELD_NONE)
             continue;
-        render(it, road_is_array, it->pointer, sizeof(it->pointer));
+        pointer_field(it->field, it->index, road_is_array, it->pointer,
+                      sizeof(it->pointer));
         it->field = PH_FIELD_NONE;
     }
     if (pb->detail_item != 0) {

@@ -21,4 +21,12 @@
  */
 void pointer_resolve(struct ph_problem *pb, bool road_is_array);
 
+/*
+ * The pointer of one request member, field with its indices (as in struct
+ * ph_problem_item and struct ph_warning), into out (len bytes, cut to fit):
+ * "" for PH_FIELD_NONE and PH_FIELD_ROOT alike.  road_is_array as above.
+ */
+void pointer_field(enum ph_field field, const size_t index[2],
+                   bool road_is_array, char *out, size_t len);
+
 #endif

@@ -67,14 +67,11 @@ struct ph_cache_entry *pipeline_decomposition(struct ph_cache *cache,
 
 /* The decoder, the cost check, the computation and the encoder of a job. */
 static ph_status decode(const struct ph_pipeline_in *in, struct ph_request *rq,
-                        struct ph_problem *pb)
+                        bool *road_is_array, struct ph_problem *pb)
 {
-    bool by_id = in->cache != NULL;
-
-    if (in->job == PH_JOB_SIMULATE)
-        return codec_decode_simulate(in->body, in->len, in->limits, by_id, rq,
-                                     pb);
-    return codec_decode_request(in->body, in->len, in->limits, by_id, rq, pb);
+    return codec_decode_job(in->job == PH_JOB_SIMULATE, in->body, in->len,
+                            in->limits, in->cache != NULL, rq, road_is_array,
+                            pb);
 }
 
 static ph_status check(const struct ph_pipeline_in *in,
@@ -88,7 +85,7 @@ static ph_status check(const struct ph_pipeline_in *in,
 }
 
 static ph_status compute_encode(const struct ph_pipeline_in *in,
-                                const struct ph_request *rq,
+                                const struct ph_request *rq, bool road_is_array,
                                 const struct ph_cache_entry *e,
                                 struct ph_pipeline_out *out,
                                 struct ph_problem *pb)
@@ -103,9 +100,10 @@ static ph_status compute_encode(const struct ph_pipeline_in *in,
         st = engine_simulate(md, rq, in->limits, &res, pb);
         if (st != PH_OK)
             return st;
-        out->body = in->csv ? csv_encode_simulate(&res, &out->len)
-                            : codec_encode_simulate(id, &res, &rq->sim,
-                                                    out->cache, &out->len);
+        out->body =
+            in->csv ? csv_encode_simulate(&res, &out->len)
+                    : codec_encode_simulate(id, &res, &rq->sim, road_is_array,
+                                            out->cache, &out->len);
         simulate_free(&res);
     } else {
         struct ph_result res;
@@ -117,7 +115,8 @@ static ph_status compute_encode(const struct ph_pipeline_in *in,
             return st;
         out->body = in->csv ? csv_encode_coefficients(rq, &res, &out->len)
                             : codec_encode_response(id, md, text, tl, &res,
-                                                    out->cache, &out->len);
+                                                    road_is_array, out->cache,
+                                                    &out->len);
         coefficients_free(&res);
     }
     /* The engine hands over finite numbers only, so a failed encoding is a
@@ -133,11 +132,11 @@ ph_status pipeline_run(const struct ph_pipeline_in *in,
 {
     struct ph_request rq;
     struct ph_cache_entry *e = NULL;
-    bool hit = false, kept;
+    bool hit = false, kept, road_is_array;
     ph_status st;
 
     memset(out, 0, sizeof(*out));
-    st = decode(in, &rq, pb);
+    st = decode(in, &rq, &road_is_array, pb);
     if (st != PH_OK)
         return st;
     if (rq.has_vehicle) {
@@ -160,7 +159,7 @@ ph_status pipeline_run(const struct ph_pipeline_in *in,
     memcpy(out->vehicle_id, cache_entry_id(e), sizeof(out->vehicle_id));
     if (in->cache != NULL)
         out->cache = hit ? "hit" : "miss";
-    st = compute_encode(in, &rq, e, out, pb);
+    st = compute_encode(in, &rq, road_is_array, e, out, pb);
     cache_unref(e);
     engine_request_free(&rq);
     return st;

@@ -517,8 +517,12 @@ static json_t *response(const struct cli_run *r, double speed, bool want_curves)
     }
     v = get(o, "warnings");
     cr_assert(json_is_array(v));
-    for (size_t i = 0; i < json_array_size(v); i++)
-        cr_assert(json_is_string(at(v, i)));
+    for (size_t i = 0; i < json_array_size(v); i++) {
+        cr_assert(json_is_object(at(v, i)));
+        cr_assert(json_is_string(get(at(v, i), "code")));
+        cr_assert(json_is_string(get(at(v, i), "message")));
+        cr_assert(json_is_number(get(at(v, i), "value")));
+    }
     cr_assert_eq(json_object_get(o, "curves") != NULL, want_curves, "curves %s",
                  want_curves ? "missing" : "not asked for");
     return o;
@@ -1450,6 +1454,66 @@ Test(cli, unknown_flag_is_named)
     cli_free(&r);
 }
 
+/* --help, alone or after a command, prints the usage on stdout: exit 0. */
+Test(cli, help_exits_0_with_the_usage_on_stdout)
+{
+    static const char *const cmds[] = {"compute", "simulate", "serve"};
+    struct cli_run r;
+
+    cli_run(&r, &NO_INPUT, ARGS("--help"));
+    cr_assert_eq(r.exit_status, 0);
+    cr_assert_not_null(strstr(r.out, "Usage:"), "%s", r.out);
+    cr_assert_eq(r.errlen, 0, "%s", r.err);
+    cli_free(&r);
+    for (size_t i = 0; i < sizeof(cmds) / sizeof(cmds[0]); i++) {
+        cli_run(&r, &NO_INPUT, ARGS(cmds[i], "--help"));
+        cr_expect_eq(r.exit_status, 0, "%s: %d", cmds[i], r.exit_status);
+        cr_expect_not_null(strstr(r.out, "Usage:"), "%s", cmds[i]);
+        cr_expect_not_null(strstr(r.out, "--max-dofs"), "%s", cmds[i]);
+        cr_expect_eq(r.errlen, 0, "%s: %s", cmds[i], r.err);
+        cli_free(&r);
+        cli_run(&r, &NO_INPUT, ARGS(cmds[i], "--port", "0", "-h"));
+        cr_expect_eq(r.exit_status, 0, "%s -h: %d", cmds[i], r.exit_status);
+        cr_expect_not_null(strstr(r.out, "Usage:"), "%s", cmds[i]);
+        cli_free(&r);
+        /* An unknown flag is still refused. */
+        cli_run(&r, &NO_INPUT, ARGS(cmds[i], "--no-such-flag"));
+        cr_expect_eq(r.exit_status, 2, "%s: %d", cmds[i], r.exit_status);
+        cr_expect_eq(r.outlen, 0);
+        cli_free(&r);
+    }
+}
+
+/* One scenario document feeds both commands: the worked examples of
+ * docs/api.md. */
+Test(cli, one_scenario_file_feeds_compute_and_simulate)
+{
+    static const char *const files[] = {"half-car-bump.json",
+                                        "half-car-pothole.json"};
+
+    for (size_t i = 0; i < sizeof(files) / sizeof(files[0]); i++) {
+        char path[4096];
+        struct cli_run r;
+        json_t *doc;
+
+        example_path(path, sizeof(path), files[i]);
+        cli_run(&r, &NO_INPUT, ARGS("compute", path));
+        cr_expect_eq(r.exit_status, 0, "%s: %s", files[i], r.err);
+        doc = parse(r.out, r.outlen, "stdout");
+        cr_expect_eq(json_array_size(get(doc, "peak_bound")), 2);
+        cr_expect(json_is_array(get(doc, "warnings")));
+        json_decref(doc);
+        cli_free(&r);
+        cli_run(&r, &NO_INPUT, ARGS("simulate", path));
+        cr_expect_eq(r.exit_status, 0, "%s: %s", files[i], r.err);
+        doc = parse(r.out, r.outlen, "stdout");
+        cr_expect_eq(json_array_size(get(doc, "time")), 2001);
+        cr_expect_str_eq(json_string_value(get(doc, "loads")), "dynamic");
+        json_decref(doc);
+        cli_free(&r);
+    }
+}
+
 /* serve refuses to start on a token file it cannot use: exit 2, a message
  * naming the flag or variable, and never the token, before listening. */
 Test(cli, serve_refuses_a_bad_token_file)
@@ -1593,9 +1657,14 @@ static void simulate_in_process(const char *doc, size_t len,
 Test(cli, simulate_example_prints_the_history)
 {
     static const char *const MEMBERS[] = {
-        "vehicle_id",  "contacts",       "speed", "duration",
-        "sample_rate", "reference_time", "time",  "contact_forces",
-        "peak_force",  "peak_time",      NULL};
+        "vehicle_id",     "contacts",
+        "speed",          "duration",
+        "sample_rate",    "reference_time",
+        "time",           "loads",
+        "contact_forces", "peak_force",
+        "peak_time",      "static_contact_forces",
+        "min_total_load", "dynamic_load_coefficient",
+        "warnings",       NULL};
     char path[4096], *body;
     size_t len;
     struct cli_run r, s;
@@ -1611,6 +1680,8 @@ Test(cli, simulate_example_prints_the_history)
     cr_assert_eq(r.errlen, 0);
     doc = parse(r.out, r.outlen, "stdout");
     only(doc, MEMBERS, "the simulate response");
+    cr_assert_str_eq(json_string_value(get(doc, "loads")), "dynamic");
+    cr_assert(json_is_array(get(doc, "warnings")));
     cr_assert_eq(json_array_size(get(doc, "time")), 401);
     forces = get(doc, "contact_forces");
     cr_assert_eq(json_array_size(forces), 2);

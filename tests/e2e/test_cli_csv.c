@@ -144,7 +144,9 @@ Test(cli_csv, a_time_history_as_a_table, .timeout = 60)
     k = json_array_size(time);
     /* A header and one row a sample; no extra newline. */
     cr_assert_eq(lines(csv), k + 1);
-    cr_assert(strncmp(csv, "time [s],force c1 [N],force c2 [N]\r\n", 36) == 0,
+    cr_assert(strncmp(csv,
+                      "time [s],dynamic load c1 [N],dynamic load c2 [N]\r\n",
+                      50) == 0,
               "%.60s", csv);
     cr_assert(csv[strlen(csv) - 1] == '\n' && csv[strlen(csv) - 2] == '\r');
     /* The last row: the last sample, its forces as in the JSON. */

@@ -359,7 +359,8 @@ Test(http_simulate, csv_when_accept_prefers_it, .fini = hx_cleanup,
         *next = '\0';
         next += 2;
         if (rows == 0) {
-            cr_expect_str_eq(line, "time [s],force c1 [N],force c2 [N]");
+            cr_expect_str_eq(
+                line, "time [s],dynamic load c1 [N],dynamic load c2 [N]");
             continue;
         }
         {

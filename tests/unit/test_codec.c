@@ -29,6 +29,7 @@
 #include "pipeline/pipeline.h"
 #include "potholed/engine.h"
 #include "json/codec.h"
+#include "json/pointer.h"
 
 /* ---- documents --------------------------------------------------------- */
 
@@ -1824,9 +1825,14 @@ static void expect_result(json_t *o, const struct ph_result *r)
     expect_reals(json_object_get(o, "rms"), r->rms, r->m, 1, "rms");
     cr_assert(json_is_array(warn));
     cr_assert_eq(json_array_size(warn), r->warnings.count);
-    for (size_t k = 0; k < r->warnings.count; k++)
-        cr_assert_str_eq(json_string_value(json_array_get(warn, k)),
+    for (size_t k = 0; k < r->warnings.count; k++) {
+        json_t *wk = json_array_get(warn, k);
+
+        cr_assert(json_is_object(wk));
+        cr_assert_str_eq(json_string_value(json_object_get(wk, "message")),
                          r->warnings.items[k].message);
+        cr_assert_not_null(json_string_value(json_object_get(wk, "code")));
+    }
     if (!r->has_b_over_v && !r->has_speed) {
         cr_assert_null(cv);
         return;
@@ -1895,8 +1901,8 @@ static void computed_free(struct computed *c)
 static void roundtrip(const struct computed *c, const char *cache)
 {
     size_t len = 0;
-    char *s =
-        codec_encode_response(c->id, &c->md, NULL, 0, &c->res, cache, &len);
+    char *s = codec_encode_response(c->id, &c->md, NULL, 0, &c->res, false,
+                                    cache, &len);
     json_t *j = parse_output(s, len);
 
     expect_modal(j, c->id, &c->md);
@@ -2008,7 +2014,7 @@ static void expect_refused(const struct computed *c, const struct ph_modal *md,
                            const struct ph_result *r, const char *what)
 {
     size_t len = 12345;
-    char *s = codec_encode_response(c->id, md, NULL, 0, r, "miss", &len);
+    char *s = codec_encode_response(c->id, md, NULL, 0, r, false, "miss", &len);
 
     cr_assert_null(s, "%s: encoded anyway: %s", what, s);
 }
@@ -2311,6 +2317,38 @@ static json_t *ref_curves(struct ref_enc *e, const struct ph_result *r)
     return o;
 }
 
+/* The contract's names of the codes, in the order of PH_WARNING_MAP. */
+static const char *const REF_CODES[] = {"lift-off-after-passage",
+                                        "lift-off-during-passage",
+                                        "lift-off",
+                                        "barely-touches",
+                                        "frequency-low",
+                                        "frequency-high",
+                                        "depth",
+                                        "speed",
+                                        "axle-distance"};
+
+static json_t *ref_warning(struct ref_enc *e, const struct ph_warning *x,
+                           bool road_is_array)
+{
+    json_t *o = json_object();
+
+    ref_set(e, o, "code", json_string(REF_CODES[x->code]));
+    ref_set(e, o, "message", ref_text(x->message));
+    if (x->has_contact)
+        ref_set(e, o, "contact", json_integer((json_int_t)x->contact));
+    if (x->field != PH_FIELD_NONE) {
+        char ptr[PH_PROBLEM_POINTER_LEN];
+
+        pointer_field(x->field, x->index, road_is_array, ptr, sizeof(ptr));
+        ref_set(e, o, "pointer", json_string(ptr));
+    }
+    if (x->has_time)
+        ref_set(e, o, "time", ref_num(e, x->time));
+    ref_set(e, o, "value", ref_num(e, x->value));
+    return o;
+}
+
 static json_t *ref_response(const char *id, const struct ph_modal *md,
                             const struct ph_result *res, const char *cache)
 {
@@ -2326,7 +2364,7 @@ static json_t *ref_response(const char *id, const struct ph_modal *md,
     ref_set(&e, o, "peak_bound", ref_reals(&e, res->peak_bound, res->m));
     ref_set(&e, o, "rms", ref_reals(&e, res->rms, res->m));
     for (size_t w = 0; w < res->warnings.count; w++)
-        ref_push(&e, warn, ref_text(res->warnings.items[w].message));
+        ref_push(&e, warn, ref_warning(&e, &res->warnings.items[w], false));
     ref_set(&e, o, "warnings", warn);
     if (res->has_b_over_v || res->has_speed)
         ref_set(&e, o, "curves", ref_curves(&e, res));
@@ -2373,14 +2411,15 @@ static void expect_response_as_reference(const struct computed *c,
                                          const char *cache)
 {
     size_t len = 0, tl = 0, len2 = 0;
-    char *s = codec_encode_response(c->id, &c->md, NULL, 0, r, cache, &len);
+    char *s =
+        codec_encode_response(c->id, &c->md, NULL, 0, r, false, cache, &len);
     char *text = codec_encode_modal(c->id, &c->md, &tl);
     char *s2;
 
     /* From the cached text of the modal members: the very same bytes. */
     cr_assert_not_null(text);
     cr_assert_eq(strlen(text), tl);
-    s2 = codec_encode_response(c->id, &c->md, text, tl, r, cache, &len2);
+    s2 = codec_encode_response(c->id, &c->md, text, tl, r, false, cache, &len2);
     cr_assert_not_null(s2);
     cr_expect_eq(len2, len);
     cr_expect_str_eq(s2, s);
@@ -2460,6 +2499,75 @@ Test(codec, encode_other_documents_as_the_jansson_encoder)
     computed_free(&c);
 }
 
+/* Every code by its contract name, and each optional member only when
+ * the warning has it (hand-filled: the engine fills few of them yet). */
+Test(codec, encode_warnings_as_objects)
+{
+    struct ph_warning ws[3] = {0};
+    struct computed c;
+    struct ph_result r;
+    size_t len = 0;
+    char *s;
+    json_t *doc, *arr, *w;
+
+    compute(QC_CURVES, &c);
+    ws[0].code = PH_W_LIFT_OFF_DURING;
+    ws[0].has_contact = true;
+    ws[0].contact = 1;
+    ws[0].has_time = true;
+    ws[0].time = 0.125;
+    ws[0].value = -1500.5;
+    snprintf(ws[0].message, PH_WARNING_LEN, "contact 2 leaves the road");
+    ws[1].code = PH_W_AXLE_DISTANCE;
+    ws[1].field = PH_FIELD_AXLE_POSITION;
+    ws[1].index[0] = 2;
+    ws[1].value = 25;
+    snprintf(ws[1].message, PH_WARNING_LEN, "axle 3 is 25 m away");
+    ws[2].code = PH_W_DEPTH;
+    ws[2].field = PH_FIELD_IRREGULARITY_DEPTH;
+    ws[2].index[0] = 1;
+    ws[2].value = 0.5;
+    snprintf(ws[2].message, PH_WARNING_LEN, "deep");
+    r = c.res;
+    r.warnings.items = ws;
+    r.warnings.count = r.warnings.cap = 3;
+    s = codec_encode_response(c.id, &c.md, NULL, 0, &r, true, NULL, &len);
+    cr_assert_not_null(s);
+    cr_expect_not_null(
+        strstr(s, "\"warnings\":[{\"code\":\"lift-off-during-passage\","
+                  "\"message\":\"contact 2 leaves the road\",\"contact\":1,"
+                  "\"time\":0.125,\"value\":-1500.5},"
+                  "{\"code\":\"axle-distance\",\"message\":\"axle 3 is 25 m "
+                  "away\",\"pointer\":\"/vehicle/axles/2/position\","
+                  "\"value\":25.0},{\"code\":\"depth\",\"message\":\"deep\","
+                  "\"pointer\":\"/irregularity/1/depth\",\"value\":0.5}]"),
+        "%s", s);
+    free(s);
+    /* A road given as one object: its members have no index. */
+    s = codec_encode_response(c.id, &c.md, NULL, 0, &r, false, NULL, &len);
+    doc = parse_output(s, len);
+    arr = json_object_get(doc, "warnings");
+    w = json_array_get(arr, 2);
+    cr_expect_str_eq(json_string_value(json_object_get(w, "pointer")),
+                     "/irregularity/depth");
+    cr_expect_null(json_object_get(json_array_get(arr, 1), "contact"));
+    cr_expect_null(json_object_get(json_array_get(arr, 1), "time"));
+    json_decref(doc);
+    free(s);
+    /* Every code has its name. */
+    for (size_t k = 0; k < sizeof(REF_CODES) / sizeof(REF_CODES[0]); k++) {
+        char want[64];
+
+        ws[0].code = (enum ph_warning_code)k;
+        s = codec_encode_response(c.id, &c.md, NULL, 0, &r, true, NULL, &len);
+        cr_assert_not_null(s);
+        snprintf(want, sizeof(want), "{\"code\":\"%s\",", REF_CODES[k]);
+        cr_expect_not_null(strstr(s, want), "code %zu", k);
+        free(s);
+    }
+    computed_free(&c);
+}
+
 Test(codec, encode_warnings_escaped_as_the_jansson_encoder)
 {
     static const char *const texts[] = {
@@ -2486,10 +2594,10 @@ Test(codec, encode_warnings_escaped_as_the_jansson_encoder)
 
     /* Bytes that are not UTF-8 refuse the document, as jansson did. */
     snprintf(warnings[0].message, PH_WARNING_LEN, "bad \xff byte");
-    s = codec_encode_response(c.id, &c.md, NULL, 0, &r, "miss", &len);
+    s = codec_encode_response(c.id, &c.md, NULL, 0, &r, false, "miss", &len);
     cr_assert_null(s);
     snprintf(warnings[0].message, PH_WARNING_LEN, "overlong \xc0\xaf");
-    s = codec_encode_response(c.id, &c.md, NULL, 0, &r, "miss", &len);
+    s = codec_encode_response(c.id, &c.md, NULL, 0, &r, false, "miss", &len);
     cr_assert_null(s);
     computed_free(&c);
 }

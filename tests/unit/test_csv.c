@@ -157,7 +157,7 @@ static struct both compute_both(const char *example)
                  "%s", pb.detail);
     cr_assert_eq(pipeline_decompose(&rq.vehicle, id, &md, &pb), PH_OK);
     cr_assert_eq(engine_compute(&md, &rq, &lim, &res, &pb), PH_OK);
-    js = codec_encode_response(id, &md, NULL, 0, &res, NULL, &jl);
+    js = codec_encode_response(id, &md, NULL, 0, &res, false, NULL, &jl);
     b.csv_text = csv_encode_coefficients(&rq, &res, &cl);
     cr_assert_not_null(js);
     cr_assert_not_null(b.csv_text);

@@ -65,7 +65,7 @@ static char *answer(const char *vehicle, struct ph_problem *pb)
     }
     cr_assert_eq(engine_compute(&md, &rq, &lim, &res, pb), PH_OK, "%s",
                  pb->detail);
-    out = codec_encode_response(id, &md, NULL, 0, &res, NULL, &len);
+    out = codec_encode_response(id, &md, NULL, 0, &res, false, NULL, &len);
     cr_assert_not_null(out);
     coefficients_free(&res);
     modal_free(&md);

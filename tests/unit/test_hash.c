@@ -83,7 +83,7 @@ static char *response_of(const char *doc, char id[65])
     cr_assert_eq(pipeline_decompose(&req.vehicle, id, &md, &pb), PH_OK, "%s",
                  pb.detail);
     cr_assert_eq(engine_compute(&md, &req, &lim, &res, &pb), PH_OK);
-    out = codec_encode_response(id, &md, NULL, 0, &res, NULL, &len);
+    out = codec_encode_response(id, &md, NULL, 0, &res, false, NULL, &len);
     cr_assert_not_null(out);
     coefficients_free(&res);
     modal_free(&md);

@@ -82,7 +82,8 @@ static void run_point(json_t *vehicle, json_t *irregularity, double speed,
                  "%s", pb.detail);
     cr_assert_eq(engine_compute(&r->md, &r->req, &lim, &r->res, &pb), PH_OK,
                  "%s", pb.detail);
-    out = codec_encode_response(r->id, &r->md, NULL, 0, &r->res, NULL, &outlen);
+    out = codec_encode_response(r->id, &r->md, NULL, 0, &r->res, false, NULL,
+                                &outlen);
     cr_assert_not_null(out);
     r->doc = json_loadb(out, outlen, 0, &err);
     cr_assert_not_null(r->doc, "%s", err.text);

@@ -29,6 +29,7 @@
 #include "potholed/engine.h"
 #include "potholed/simulate.h"
 #include "json/codec.h"
+#include "json/csv.h"
 #include "json/pointer.h"
 
 static void shaped_road(struct ph_road *road, enum ph_shape shape, double depth,
@@ -326,9 +327,14 @@ Test(simulate, the_decoder_names_the_member_at_fault)
         {",\"duration\":1,\"sample_rate\":0", "/sample_rate"},
         {",\"duration\":1,\"sample_rate\":2e9", "/sample_rate"},
         {",\"duration\":\"1\",\"sample_rate\":100", "/duration"},
-        {",\"duration\":1,\"sample_rate\":100,\"curves\":{}", "/curves"},
-        {",\"duration\":1,\"sample_rate\":100,\"frequency_tolerance\":0",
+        /* The compute members are taken, but checked as compute checks
+         * them. */
+        {",\"duration\":1,\"sample_rate\":100,\"curves\":1", "/curves"},
+        {",\"duration\":1,\"sample_rate\":100,\"frequency_tolerance\":-1",
          "/frequency_tolerance"},
+        {",\"duration\":1,\"sample_rate\":100,\"loads\":\"peak\"", "/loads"},
+        {",\"duration\":1,\"sample_rate\":100,\"loads\":1", "/loads"},
+        {",\"duration\":1,\"sample_rate\":100,\"nonsense\":1", "/nonsense"},
     };
 
     for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
@@ -366,4 +372,171 @@ Test(simulate, vehicle_id_only_where_allowed)
     cr_expect_eq(rq.sim.duration, 1.0);
     cr_expect_eq(rq.sim.sample_rate, 10.0);
     engine_request_free(&rq);
+}
+
+/* One scenario document feeds both commands: each decoder takes the other's
+ * members (checked, then ignored), and "loads" picks what the forces hold. */
+Test(simulate, one_scenario_document_feeds_both_decoders)
+{
+    static const char *const both =
+        ",\"duration\":2,\"sample_rate\":1000,"
+        "\"loads\":\"total\",\"frequency_tolerance\""
+        ":0.01,\"curves\":{\"speed\":{\"min\":5,"
+        "\"max\":30,\"points\":4}}";
+    struct ph_request rq;
+    struct ph_problem pb;
+    struct ph_limits lim;
+    char doc[1024];
+
+    cr_assert_eq(decode(both, &rq, &pb), PH_OK, "%s", pb.detail);
+    cr_expect(rq.sim.total_loads);
+    cr_expect_eq(rq.sim.duration, 2.0);
+    cr_expect_eq(rq.sim.sample_rate, 1000.0);
+    /* The compute members leave the simulate request as it was. */
+    cr_expect_eq(rq.query.tolerance, PH_DEFAULT_TOLERANCE);
+    cr_expect(!rq.query.want_speed);
+    engine_request_free(&rq);
+    cr_assert_eq(decode(",\"duration\":2,\"sample_rate\":1000,\"loads\":"
+                        "\"dynamic\"",
+                        &rq, &pb),
+                 PH_OK);
+    cr_expect(!rq.sim.total_loads);
+    engine_request_free(&rq);
+
+    /* The compute decoder takes the simulate members too. */
+    engine_default_limits(&lim);
+    snprintf(doc, sizeof(doc),
+             "{\"vehicle\":%s,\"irregularity\":{\"shape\":\"cosine\","
+             "\"depth\":0.01,\"width\":1.2},\"speed\":20%s}",
+             QC, both);
+    error_problem_init(&pb);
+    cr_assert_eq(codec_decode_request(doc, strlen(doc), &lim, false, &rq, &pb),
+                 PH_OK, "%s", pb.detail);
+    cr_expect_eq(rq.query.tolerance, 0.01);
+    cr_expect(rq.query.want_speed);
+    cr_expect_eq(rq.query.speeds.points, 4);
+    engine_request_free(&rq);
+
+    /* ... checked as simulate checks them. */
+    static const struct {
+        const char *rest, *pointer;
+    } bad[] = {
+        {",\"duration\":\"2\"", "/duration"},
+        {",\"duration\":-1", "/duration"},
+        {",\"sample_rate\":0", "/sample_rate"},
+        {",\"loads\":\"peak\"", "/loads"},
+        {",\"unknown\":true", "/unknown"},
+    };
+    for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+        snprintf(doc, sizeof(doc),
+                 "{\"vehicle\":%s,\"irregularity\":{\"shape\":\"cosine\","
+                 "\"depth\":0.01,\"width\":1.2},\"speed\":20%s}",
+                 QC, bad[i].rest);
+        error_problem_init(&pb);
+        cr_expect_eq(
+            codec_decode_request(doc, strlen(doc), &lim, false, &rq, &pb),
+            PH_E_INVALID, "case %zu", i);
+        cr_expect_geq(pb.nerrors, 1);
+        cr_expect_str_eq(pb.items[0].pointer, bad[i].pointer, "case %zu: %s", i,
+                         pb.detail);
+    }
+}
+
+/* The simulate answer from a hand-filled history (the engine fills the
+ * static loads, the smallest totals and the DLC after its change). */
+static void hand_filled(struct ph_sim_result *r, struct ph_warning *w,
+                        double *time, double *force, double *stat, double *mint,
+                        double *dlc, double *peak, double *pt)
+{
+    memset(r, 0, sizeof(*r));
+    r->m = 2;
+    r->samples = 2;
+    r->speed = 20;
+    r->reference_time = 0.15;
+    time[0] = 0;
+    time[1] = 0.5;
+    force[0] = 100;
+    force[1] = -250.5;
+    force[2] = 3;
+    force[3] = 4;
+    r->time = time;
+    r->force = force;
+    peak[0] = 250.5;
+    peak[1] = 4;
+    pt[0] = 0.5;
+    pt[1] = 0.5;
+    r->peak_force = peak;
+    r->peak_time = pt;
+    stat[0] = 1000;
+    stat[1] = 2000;
+    mint[0] = 749.5;
+    mint[1] = 2003;
+    dlc[0] = 0.25;
+    dlc[1] = 0.5;
+    r->static_forces = stat;
+    r->min_total_load = mint;
+    r->dynamic_load_coefficient = dlc;
+    memset(w, 0, sizeof(*w));
+    w->code = PH_W_LIFT_OFF;
+    w->has_contact = true;
+    w->contact = 0;
+    w->has_time = true;
+    w->time = 0.5;
+    w->value = -250.5;
+    snprintf(w->message, PH_WARNING_LEN, "contact 1 leaves the road");
+    r->warnings.items = w;
+    r->warnings.count = r->warnings.cap = 1;
+}
+
+Test(simulate, the_answer_carries_the_loads_and_the_warnings)
+{
+    struct ph_sim_result r;
+    struct ph_sim_query q = {20, 0.5, 2, false};
+    struct ph_warning w;
+    double time[2], force[4], stat[2], mint[2], dlc[2], peak[2], pt[2];
+    size_t len = 0;
+    char *s;
+
+    hand_filled(&r, &w, time, force, stat, mint, dlc, peak, pt);
+    s = codec_encode_simulate("ab", &r, &q, false, NULL, &len);
+    cr_assert_not_null(s);
+    cr_expect_str_eq(
+        s, "{\"vehicle_id\":\"ab\",\"contacts\":2,\"speed\":20.0,"
+           "\"duration\":0.5,\"sample_rate\":2.0,\"reference_time\":0.15,"
+           "\"time\":[0.0,0.5],\"loads\":\"dynamic\","
+           "\"contact_forces\":[[100.0,-250.5],[3.0,4.0]],"
+           "\"peak_force\":[250.5,4.0],\"peak_time\":[0.5,0.5],"
+           "\"static_contact_forces\":[1000.0,2000.0],"
+           "\"min_total_load\":[749.5,2003.0],"
+           "\"dynamic_load_coefficient\":[0.25,0.5],"
+           "\"warnings\":[{\"code\":\"lift-off\",\"message\":\"contact 1 "
+           "leaves the road\",\"contact\":0,\"time\":0.5,\"value\":-250.5}]}");
+    free(s);
+    s = csv_encode_simulate(&r, &len);
+    cr_assert_not_null(s);
+    cr_expect(strncmp(s, "time [s],dynamic load c1 [N],dynamic load c2 [N]\r\n",
+                      50) == 0,
+              "%s", s);
+    free(s);
+
+    /* Without static loads (matrices without gravity DOFs) the three are
+     * absent, and the warnings are an empty array; "total" loads. */
+    r.total_loads = true;
+    r.static_forces = r.min_total_load = r.dynamic_load_coefficient = NULL;
+    r.warnings.count = 0;
+    s = codec_encode_simulate("ab", &r, &q, false, "hit", &len);
+    cr_assert_not_null(s);
+    cr_expect_not_null(strstr(s, "\"loads\":\"total\""), "%s", s);
+    cr_expect_null(strstr(s, "static_contact_forces"), "%s", s);
+    cr_expect_null(strstr(s, "min_total_load"), "%s", s);
+    cr_expect_null(strstr(s, "dynamic_load_coefficient"), "%s", s);
+    cr_expect_not_null(strstr(s, "\"warnings\":[],\"cache\":\"hit\"}"), "%s",
+                       s);
+    free(s);
+    s = csv_encode_simulate(&r, &len);
+    cr_assert_not_null(s);
+    cr_expect(
+        strncmp(s, "time [s],total load c1 [N],total load c2 [N]\r\n", 46) == 0,
+        "%s", s);
+    free(s);
 }
