@@ -134,10 +134,36 @@ static EVP_MD_CTX *thread_ctx(void)
     return ctx;
 }
 
+/* md (len bytes) as hex digits into out (2 len + 1 bytes). */
+static void to_hex(const unsigned char *md, unsigned int len, char *out)
+{
+    static const char hex[] = "0123456789abcdef";
+
+    for (unsigned int i = 0; i < len; i++) {
+        out[2 * i] = hex[md[i] >> 4];
+        out[2 * i + 1] = hex[md[i] & 15];
+    }
+    out[2 * len] = '\0';
+}
+
+ph_status hash_bytes(const void *p, size_t len, char out[65])
+{
+    EVP_MD_CTX *ctx = thread_ctx();
+    unsigned char md[EVP_MAX_MD_SIZE];
+    unsigned int n = 0;
+
+    out[0] = '\0';
+    if (ctx == NULL || !EVP_DigestInit_ex(ctx, sha256, NULL) ||
+        !EVP_DigestUpdate(ctx, p, len) || !EVP_DigestFinal_ex(ctx, md, &n) ||
+        n != 32)
+        return PH_E_INTERNAL;
+    to_hex(md, n, out);
+    return PH_OK;
+}
+
 ph_status hash_vehicle(const struct ph_vehicle *v,
                        char id[PH_VEHICLE_ID_LEN + 1])
 {
-    static const char hex[] = "0123456789abcdef";
     struct sink sink, *ctx = &sink;
     unsigned char md[EVP_MAX_MD_SIZE], flag = v->gravity != NULL;
     unsigned int len = 0;
@@ -158,10 +184,6 @@ ph_status hash_vehicle(const struct ph_vehicle *v,
          EVP_DigestFinal_ex(sink.md, md, &len);
     if (!ok || len != PH_VEHICLE_ID_LEN / 2)
         return PH_E_INTERNAL;
-    for (unsigned int i = 0; i < len; i++) {
-        id[2 * i] = hex[md[i] >> 4];
-        id[2 * i + 1] = hex[md[i] & 15];
-    }
-    id[PH_VEHICLE_ID_LEN] = '\0';
+    to_hex(md, len, id);
     return PH_OK;
 }

@@ -23,4 +23,11 @@
 ph_status hash_vehicle(const struct ph_vehicle *v,
                        char id[PH_VEHICLE_ID_LEN + 1]);
 
+/*
+ * The SHA-256 of len bytes at p as 64 lowercase hex digits and a NUL (the
+ * daemon's entity-tag of its embedded spec).  PH_OK, or PH_E_INTERNAL when
+ * the digest is unavailable (out is then "").
+ */
+ph_status hash_bytes(const void *p, size_t len, char out[65]);
+
 #endif

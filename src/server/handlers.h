@@ -28,4 +28,15 @@ bool handlers_json_body(const struct ph_http_request *req,
 bool handlers_negotiate(const struct ph_http_request *req,
                         struct ph_http_reply *reply, bool *csv);
 
+/*
+ * Adds the ETag etag (a quoted strong entity-tag that outlives the reply)
+ * and the Cache-Control cache_control, and when the request's
+ * If-None-Match matches etag ("*", or a list holding it, compared weakly
+ * as RFC 9110 section 13.1.2 says) makes the reply a 304 without a body
+ * and returns true; else returns false and the handler answers 200.
+ */
+bool handlers_not_modified(const struct ph_http_request *req,
+                           struct ph_http_reply *reply, const char *etag,
+                           const char *cache_control);
+
 #endif

@@ -43,8 +43,9 @@ struct ph_http_reply {
     char allow[64];      /* "" or the Allow header             */
     enum ph_route route; /* for metrics and the access log     */
     char vehicle_id[PH_VEHICLE_ID_LEN + 1]; /* "" or the vehicle      */
-    const char *cache;            /* "hit", "miss" or NULL              */
-    const char *www_authenticate; /* a static string, or NULL    */
+    const char *cache;                /* "hit", "miss" or NULL              */
+    const char *www_authenticate;     /* a static string, or NULL    */
+    char etag[PH_VEHICLE_ID_LEN + 3]; /* an ETag's value made per request */
     struct ph_reply_header headers[PH_REPLY_HEADERS];
     size_t nheaders;
 };

@@ -3,7 +3,10 @@
  */
 #include "server/service.h"
 
+#include <stdio.h>
 #include <string.h>
+
+#include "pipeline/hash.h"
 
 ph_status service_init(struct ph_service *svc, const struct ph_config *cfg,
                        const char *openapi, size_t openapi_len)
@@ -20,6 +23,16 @@ ph_status service_init(struct ph_service *svc, const struct ph_config *cfg,
     atomic_init(&svc->stopping, false);
     svc->openapi = openapi;
     svc->openapi_len = openapi_len;
+    if (openapi != NULL) {
+        char hex[65];
+
+        if (hash_bytes(openapi, openapi_len, hex) != PH_OK) {
+            service_free(svc);
+            return PH_E_INTERNAL;
+        }
+        snprintf(svc->openapi_etag, sizeof(svc->openapi_etag), "\"%.32s\"",
+                 hex);
+    }
     return PH_OK;
 }
 

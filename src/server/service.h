@@ -28,6 +28,9 @@ struct ph_service {
     atomic_bool stopping;
     const char *openapi; /* the spec, embedded at build time (borrowed) */
     size_t openapi_len;
+    /* Its strong entity-tag: the first 32 hex digits of its SHA-256,
+     * quoted (computed once, in service_init). */
+    char openapi_etag[35];
     /* The dashboard's files (borrowed; NULL and 0 serve no dashboard):
      * main sets them after service_init. */
     const struct ph_asset *assets;
@@ -36,7 +39,8 @@ struct ph_service {
 
 /*
  * Builds a service from cfg: the cache with its bounds and the metrics.
- * Returns PH_OK or PH_E_NOMEM (then nothing is left allocated).
+ * Returns PH_OK or PH_E_NOMEM (then nothing is left allocated), or
+ * PH_E_INTERNAL when the spec's entity-tag cannot be computed.
  */
 ph_status service_init(struct ph_service *svc, const struct ph_config *cfg,
                        const char *openapi, size_t openapi_len);

@@ -313,3 +313,102 @@ Test(http_cache, byte_bound_holds_and_evicted_ids_are_404, .fini = hx_cleanup,
     free(big);
     hx_stop(&d, 10.0);
 }
+
+/* GET /vehicles/{id}: the id is the content's hash, so the document is
+ * immutable under it: a strong ETag (the quoted id), a year's
+ * Cache-Control, and 304 to an If-None-Match that matches it (weakly, as
+ * RFC 9110 says); an id not cached is 404 whatever the tag. */
+Test(http_cache, vehicle_get_has_an_etag_and_answers_304, .fini = hx_cleanup,
+     .timeout = 60)
+{
+    static const char *const prefixes[] = {"", "W/", "\"x\", ", NULL};
+    struct hx_daemon d;
+    struct hx_resp r;
+    char id[65], path[128], etag[80], inm[160];
+
+    hx_start(&d, NULL);
+    post_car(&d, 0, 201, id);
+    snprintf(path, sizeof(path), "/vehicles/%s", id);
+    snprintf(etag, sizeof(etag), "\"%s\"", id);
+    hx_get(&d, path, &r);
+    cr_assert_eq(r.status, 200);
+    cr_assert_not_null(hx_header(&r, "ETag"));
+    cr_expect_str_eq(hx_header(&r, "ETag"), etag);
+    cr_expect_str_eq(hx_header(&r, "Cache-Control"),
+                     "public, max-age=31536000, immutable");
+    hx_resp_free(&r);
+    for (size_t i = 0; i < 4; i++) {
+        struct hx_req rq = {.method = "GET", .path = path};
+
+        if (prefixes[i] != NULL)
+            snprintf(inm, sizeof(inm), "If-None-Match: %s%s", prefixes[i],
+                     etag);
+        else
+            snprintf(inm, sizeof(inm), "If-None-Match: *");
+        rq.headers = HX_FLAGS(inm);
+        hx_do(&d, &rq, &r);
+        cr_expect_eq(r.status, 304, "%s: %ld", inm, r.status);
+        cr_expect_eq(r.len, 0);
+        cr_expect_str_eq(hx_header(&r, "ETag"), etag);
+        hx_resp_free(&r);
+    }
+    {
+        struct hx_req rq = {.method = "GET",
+                            .path = path,
+                            .headers = HX_FLAGS("If-None-Match: \"stale\"")};
+
+        hx_do(&d, &rq, &r);
+        cr_expect_eq(r.status, 200);
+        cr_expect_str_eq(json_string_value(hx_member(&r, "vehicle_id")), id);
+        hx_resp_free(&r);
+    }
+    {
+        /* Not cached: 404, even to "*". */
+        struct hx_req rq = {.method = "GET",
+                            .path = "/vehicles/"
+                                    "0000000000000000000000000000000000000000"
+                                    "000000000000000000000000",
+                            .headers = HX_FLAGS("If-None-Match: *")};
+
+        hx_do(&d, &rq, &r);
+        hx_assert_problem(&r, 404, "unknown-vehicle");
+        hx_resp_free(&r);
+    }
+    hx_stop(&d, 10.0);
+}
+
+/* GET /openapi.yaml: a strong ETag of the embedded spec, and 304. */
+Test(http_cache, openapi_has_an_etag_and_answers_304, .fini = hx_cleanup,
+     .timeout = 60)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    char etag[80], inm[120];
+
+    hx_start(&d, NULL);
+    hx_get(&d, "/openapi.yaml", &r);
+    cr_assert_eq(r.status, 200);
+    cr_assert_not_null(hx_header(&r, "ETag"));
+    snprintf(etag, sizeof(etag), "%s", hx_header(&r, "ETag"));
+    cr_expect_eq(strlen(etag), 34, "%s", etag);
+    cr_expect(etag[0] == '"' && etag[33] == '"', "%s", etag);
+    cr_expect_str_eq(hx_header(&r, "Cache-Control"), "no-cache");
+    cr_expect_gt(r.len, 1000);
+    hx_resp_free(&r);
+    /* The same tag every time (computed once, from the content). */
+    hx_get(&d, "/openapi.yaml", &r);
+    cr_expect_str_eq(hx_header(&r, "ETag"), etag);
+    hx_resp_free(&r);
+    snprintf(inm, sizeof(inm), "If-None-Match: %s", etag);
+    {
+        struct hx_req rq = {
+            .method = "GET", .path = "/openapi.yaml", .headers = HX_FLAGS(inm)};
+
+        hx_do(&d, &rq, &r);
+        cr_expect_eq(r.status, 304);
+        cr_expect_eq(r.len, 0);
+        cr_expect_str_eq(hx_header(&r, "ETag"), etag);
+        hx_resp_free(&r);
+    }
+    hx_stop(&d, 10.0);
+}

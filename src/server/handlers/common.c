@@ -1,6 +1,8 @@
 /*
- * handlers/common: what the POST handlers share: the media type check and
- * the content negotiation of the routes that answer JSON or CSV.
+ * handlers/common: what the handlers share: the media type check and the
+ * content negotiation of the routes that answer JSON or CSV, and the
+ * entity-tags and 304s of the GET routes whose content never changes
+ * under a name.
  */
 #include <string.h>
 #include <strings.h>
@@ -39,5 +41,22 @@ bool handlers_negotiate(const struct ph_http_request *req,
         return false;
     }
     *csv = chosen == 1;
+    return true;
+}
+
+bool handlers_not_modified(const struct ph_http_request *req,
+                           struct ph_http_reply *reply, const char *etag,
+                           const char *cache_control)
+{
+    service_add_header(reply, "ETag", etag);
+    service_add_header(reply, "Cache-Control", cache_control);
+    /* RFC 9110 section 13.1.2: GET and HEAD answer 304 to a match (weak
+     * comparison: a W/ tag matches too). */
+    if (!negotiate_etag_matches(req->if_none_match, etag))
+        return false;
+    reply->status = 304;
+    reply->content_type = NULL;
+    reply->static_body = "";
+    reply->len = 0;
     return true;
 }

@@ -10,7 +10,6 @@
 #include <string.h>
 
 #include "server/handlers.h"
-#include "server/negotiate.h"
 
 /* Every file of the dashboard is same-origin; the API calls are fetches
  * to this origin (connect-src), and nothing may frame the page. */
@@ -31,21 +30,13 @@ static const struct ph_asset *find(const struct ph_service *svc,
 static void serve(const struct ph_asset *a, const struct ph_http_request *req,
                   struct ph_http_reply *reply, const char *cache_control)
 {
-    service_add_header(reply, "ETag", a->etag);
-    service_add_header(reply, "Cache-Control", cache_control);
     service_add_header(reply, "X-Content-Type-Options", "nosniff");
     if (strcmp(a->path, "/") == 0) {
         service_add_header(reply, "Content-Security-Policy", CSP);
         service_add_header(reply, "Referrer-Policy", "no-referrer");
     }
-    /* RFC 9110 section 13.1.2: GET and HEAD answer 304 to a match. */
-    if (negotiate_etag_matches(req->if_none_match, a->etag)) {
-        reply->status = 304;
-        reply->content_type = NULL;
-        reply->static_body = "";
-        reply->len = 0;
+    if (handlers_not_modified(req, reply, a->etag, cache_control))
         return;
-    }
     reply->status = 200;
     reply->content_type = a->content_type;
     reply->static_body = a->body;

@@ -56,6 +56,9 @@ void handle_metrics(struct ph_service *svc, const struct ph_http_request *req,
 void handle_openapi(struct ph_service *svc, const struct ph_http_request *req,
                     struct ph_http_reply *reply)
 {
-    (void)req;
+    /* The spec is built into the binary: it changes with the binary
+     * only, so a client revalidates (cheaply: a 304). */
+    if (handlers_not_modified(req, reply, svc->openapi_etag, "no-cache"))
+        return;
     fixed(reply, 200, "application/yaml", svc->openapi, svc->openapi_len);
 }

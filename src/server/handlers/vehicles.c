@@ -93,6 +93,15 @@ void handle_vehicle_get(struct ph_service *svc,
         return;
     }
     reply->cache = "hit";
+    /* The id is the hash of the vehicle's content: the document under it
+     * never changes (only its presence in the cache does). */
+    snprintf(reply->etag, sizeof(reply->etag), "\"%s\"", cache_entry_id(e));
+    if (handlers_not_modified(req, reply, reply->etag,
+                              "public, max-age=31536000, immutable")) {
+        memcpy(reply->vehicle_id, cache_entry_id(e), sizeof(reply->vehicle_id));
+        cache_unref(e);
+        return;
+    }
     vehicle_reply(reply, e, 200);
     cache_unref(e);
 }
