@@ -1,7 +1,7 @@
 openapi: 3.1.0
 info:
   title: potholed
-  version: 0.1.0
+  version: 0.2.0
   summary: Pothole-induced tyre forces of linear vehicle models, in closed form.
   description: |
     potholed computes the dynamic contact (tyre) forces that a linear vehicle
@@ -336,7 +336,7 @@ paths:
                   sample_rate: 100
       responses:
         '200':
-          description: The time history, as JSON or, when `Accept` prefers it, as CSV (a header row `time [s],force c1 [N],..`, then one row a sample).
+          description: The time history, as JSON or, when `Accept` prefers it, as CSV (a header row `time [s],dynamic load c1 [N],..`, or `total load c1 [N]` with `loads` `total`, then one row a sample).
           headers:
             Vary:
               $ref: '#/components/headers/VaryAccept'
@@ -347,7 +347,7 @@ paths:
               examples:
                 damped-quarter-car:
                   summary: The response to the example
-                  value: {"vehicle_id":"4131783d10dc4b412bf210e826873ca5aa1a356b6ef1ff08e0a81ae191645bd1","contacts":1,"speed":20.0,"duration":0.05,"sample_rate":100.0,"reference_time":0.06,"time":[0.0,0.01,0.02,0.03,0.04,0.05],"contact_forces":[[0.0,64575.38569880579,149694.9427467596,126850.02308145302,-11394.485865521798,-138472.23721223354]],"peak_force":[149694.9427467596],"peak_time":[0.02],"cache":"miss"}
+                  value: {"vehicle_id":"4131783d10dc4b412bf210e826873ca5aa1a356b6ef1ff08e0a81ae191645bd1","contacts":1,"speed":20.0,"duration":0.05,"sample_rate":100.0,"reference_time":0.06,"time":[0.0,0.01,0.02,0.03,0.04,0.05],"loads":"dynamic","contact_forces":[[0.0,64575.38569880579,149694.9427467596,126850.02308145302,-11394.485865521798,-138472.23721223354]],"peak_force":[149694.9427467596],"peak_time":[0.02],"warnings":[],"cache":"miss"}
             text/csv; charset=utf-8; header=present:
               schema:
                 type: string
@@ -355,7 +355,7 @@ paths:
               examples:
                 damped-quarter-car:
                   summary: The example's time history as CSV
-                  value: "time [s],force c1 [N]\r\n0.0,0.0\r\n0.01,64575.38569880579\r\n"
+                  value: "time [s],dynamic load c1 [N]\r\n0.0,0.0\r\n0.01,64575.38569880579\r\n"
         '400':
           $ref: '#/components/responses/BadRequest'
         '401':
@@ -482,10 +482,22 @@ paths:
           $ref: '#/components/responses/FramingError'
         '200':
           description: The cached vehicle's document, as `POST /vehicles` returned it.
+          headers:
+            ETag:
+              $ref: '#/components/headers/VehicleETag'
+            Cache-Control:
+              $ref: '#/components/headers/ImmutableCacheControl'
           content:
             application/json:
               schema:
                 $ref: '#/components/schemas/VehicleDocument'
+        '304':
+          description: The `If-None-Match` of the request matches the vehicle's `ETag` (`*` too, or a list that holds it, compared weakly) and the vehicle is cached; no body. A vehicle not in the cache is 404 whatever the tag.
+          headers:
+            ETag:
+              $ref: '#/components/headers/VehicleETag'
+            Cache-Control:
+              $ref: '#/components/headers/ImmutableCacheControl'
         '401':
           $ref: '#/components/responses/Unauthorized'
         '404':
@@ -613,10 +625,21 @@ paths:
           $ref: '#/components/responses/FramingError'
         '200':
           description: The OpenAPI document of the daemon, as built into it.
+          headers:
+            ETag:
+              $ref: '#/components/headers/ETag'
+            Cache-Control:
+              description: '`no-cache`: revalidate each time (cheap: a 304); the document changes with the binary.'
+              required: true
+              schema:
+                type: string
+                const: no-cache
           content:
             application/yaml:
               schema:
                 type: string
+        '304':
+          $ref: '#/components/responses/NotModified'
         '401':
           $ref: '#/components/responses/Unauthorized'
         '405':
@@ -772,6 +795,18 @@ components:
       schema:
         type: string
         pattern: ^"[0-9a-f]{32}"$
+    VehicleETag:
+      description: The strong entity-tag of a vehicle's document, its quoted `vehicle_id` (the content's hash, so the document never changes under it).
+      required: true
+      schema:
+        type: string
+        pattern: ^"[0-9a-f]{64}"$
+    ImmutableCacheControl:
+      description: '`public, max-age=31536000, immutable`: the content never changes under this name.'
+      required: true
+      schema:
+        type: string
+        const: public, max-age=31536000, immutable
     VaryAccept:
       description: The answer depends on `Accept` (JSON or CSV); `Origin` joins it when CORS allows a list of origins.
       required: true
@@ -1424,6 +1459,63 @@ components:
           default: 0.01
         curves:
           $ref: '#/components/schemas/CurveRequest'
+        duration:
+          description: Taken so that one scenario document feeds both `POST /coefficients` and `POST /simulate`; checked as `POST /simulate` checks it (422 at `/duration` otherwise), then ignored.
+          type: number
+          exclusiveMinimum: 0
+          maximum: 1000000
+        sample_rate:
+          description: As `duration`, checked as `POST /simulate` checks it, then ignored.
+          type: number
+          exclusiveMinimum: 0
+          maximum: 1000000000
+        loads:
+          $ref: '#/components/schemas/Loads'
+
+    Loads:
+      description: What `contact_forces` of `POST /simulate` holds, the dynamic tyre load (`dynamic`, the default) or the total one, static + dynamic (`total`); anything else is 422 at `/loads`. `POST /coefficients` takes it and ignores it.
+      type: string
+      enum: [dynamic, total]
+      default: dynamic
+
+    Warning:
+      description: |
+        Something an answer tells besides its numbers (docs/api.md,
+        "Warnings"); it never refuses the request. `message` is a sentence
+        for a person, in which contacts, modes and harmonics count from 1;
+        the other members are for programs and index from 0.
+      type: object
+      additionalProperties: false
+      required: [code, message, value]
+      properties:
+        code:
+          description: |
+            `lift-off-after-passage`: the bound of the dynamic load after the passage exceeds the static load;
+            `lift-off-during-passage`: the total load falls below 0 during the passage;
+            `lift-off`: a sample of the time history has a total load below 0 (`time` the first);
+            `barely-touches`: a static load within 1e-9 of the weight of 0;
+            `frequency-low` / `frequency-high`: a natural frequency below 0.3 Hz or above 50 Hz;
+            `depth`: a depth or height above 0.3 m;
+            `speed`: a speed above 60 m/s;
+            `axle-distance`: an axle over 20 m from its body's centre.
+          type: string
+          enum: [lift-off-after-passage, lift-off-during-passage, lift-off, barely-touches, frequency-low, frequency-high, depth, speed, axle-distance]
+        message:
+          description: One sentence for a person (contacts, modes and harmonics counted from 1).
+          type: string
+        contact:
+          description: The contact it concerns, 0-based (an index of the per-contact arrays); absent when it concerns none.
+          type: integer
+          minimum: 0
+        pointer:
+          description: The JSON Pointer (RFC 6901) of the request member it concerns, such as `/vehicle/axles/1/position`; absent when none.
+          type: string
+        time:
+          description: The first instant it holds, s; absent when it has none.
+          type: number
+        value:
+          description: The quantity the message names, in its unit (N, Hz, m or m/s).
+          type: number
 
     SimulateRequest:
       description: |
@@ -1465,6 +1557,16 @@ components:
           type: number
           exclusiveMinimum: 0
           maximum: 1000000000
+        loads:
+          $ref: '#/components/schemas/Loads'
+        frequency_tolerance:
+          description: Taken so that one scenario document feeds both routes; checked as `POST /coefficients` checks it, then ignored.
+          type: number
+          minimum: 0
+        curves:
+          allOf:
+            - $ref: '#/components/schemas/CurveRequest'
+          description: Taken so that one scenario document feeds both routes; checked as `POST /coefficients` checks it, then ignored.
 
     # ---- responses -----------------------------------------------------------
     Mode:
@@ -1823,10 +1925,10 @@ components:
             type: number
             minimum: 0
         warnings:
-          description: One sentence per contact whose `peak_bound` exceeds its static load (the tyre can leave the road, where the linear model stops holding); empty when none, or when gravity DOFs are unknown.
+          description: The plausibility warnings of the vehicle, the road and the speed, then lift-off after and during the passage; empty when none.
           type: array
           items:
-            type: string
+            $ref: '#/components/schemas/Warning'
         curves:
           $ref: '#/components/schemas/Curves'
         cache:
@@ -1837,13 +1939,14 @@ components:
       description: |
         The response of `POST /simulate`; `potholed simulate` prints the
         same document without `cache`. `contact_forces[p][i]` is the
-        dynamic contact force F_p(t_i) = (K_int (S_v z - S_r r) + C_int
-        (S_v z' - S_r r'))_p, N, at `time[i]`; where the road's slope jumps
+        tyre load of contact p at `time[i]`, N, compression positive: the
+        dynamic load, or with `loads` `total` the total (static +
+        dynamic; docs/api.md, "Signs and totals"); where the road's slope jumps
         (a profile knot, the ends of a half sine) with tyre damping, a
         sample at that instant takes the value just after it.
       type: object
       additionalProperties: false
-      required: [vehicle_id, contacts, speed, duration, sample_rate, reference_time, time, contact_forces, peak_force, peak_time, cache]
+      required: [vehicle_id, contacts, speed, duration, sample_rate, reference_time, time, loads, contact_forces, peak_force, peak_time, warnings, cache]
       properties:
         vehicle_id:
           $ref: '#/components/schemas/VehicleId'
@@ -1874,8 +1977,12 @@ components:
           items:
             type: number
             minimum: 0
+        loads:
+          description: What `contact_forces` holds, as the request asked.
+          type: string
+          enum: [dynamic, total]
         contact_forces:
-          description: Per contact, the dynamic force at each sample time, N.
+          description: Per contact, the load at each sample time, N (dynamic or total, by `loads`).
           type: array
           minItems: 1
           items:
@@ -1884,7 +1991,7 @@ components:
             items:
               type: number
         peak_force:
-          description: Per contact, the largest |F_p(t_i)| over the samples, N.
+          description: Per contact, the largest |F_p(t_i)| of the dynamic load over the samples, N.
           type: array
           minItems: 1
           items:
@@ -1897,6 +2004,25 @@ components:
           items:
             type: number
             minimum: 0
+        static_contact_forces:
+          $ref: '#/components/schemas/StaticContactForces'
+        min_total_load:
+          description: Per contact, the smallest total load (static + dynamic) over the samples, N; below 0 where the tyre leaves the road. Present only with the static loads.
+          type: array
+          minItems: 1
+          items:
+            type: number
+        dynamic_load_coefficient:
+          description: Per contact, the DLC, the rms of the dynamic load over the samples divided by the static load, dimensionless. Present only with the static loads.
+          type: array
+          minItems: 1
+          items:
+            type: number
+        warnings:
+          description: The plausibility warnings of the vehicle, the road and the speed, then lift-off (a total load below 0 at a sample); empty when none.
+          type: array
+          items:
+            $ref: '#/components/schemas/Warning'
         cache:
           description: Whether the vehicle's decomposition was found in the cache.
           type: string

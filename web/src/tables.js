@@ -52,5 +52,5 @@ export function summary(name, res) {
   if (res.nonproportionality !== undefined) items.push(['Non-proportionality of the damping', fmt(res.nonproportionality)]);
   return h('div', { class: 'summary' },
     h('dl', {}, items.map(([k, v]) => [h('dt', {}, k), h('dd', {}, v)])),
-    res.warnings?.length ? h('ul', { class: 'warnings' }, res.warnings.map((w) => h('li', {}, w))) : null);
+    res.warnings?.length ? h('ul', { class: 'warnings' }, res.warnings.map((w) => h('li', {}, w.message))) : null);
 }
