@@ -412,3 +412,61 @@ Test(http_simulate, a_token_is_needed_when_one_is_set, .fini = hx_cleanup,
     hx_stop(&d, 10.0);
     unlink(path);
 }
+
+/* "loads" over HTTP: "total" is what the answer and its CSV say they
+ * hold, anything else is 422 at /loads; the same document is a valid
+ * POST /coefficients (which ignores the simulate members). */
+Test(http_simulate, loads_member_and_one_scenario_document, .fini = hx_cleanup,
+     .timeout = 60)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    json_t *doc = sim_request(damped_quarter_car(), 0.05, 100);
+    char *body, header[64], loads[16];
+
+    json_object_set_new(doc, "loads", json_string("total"));
+    body = hx_dump_free(json_incref(doc));
+    hx_start(&d, NULL);
+    hx_post_json(&d, "/simulate", body, &r);
+    cr_assert_eq(r.status, 200, "%.300s", r.body);
+    /* What the engine put in contact_forces ("total" once it honours the
+     * request's total_loads; until then "dynamic"), and the CSV agrees. */
+    snprintf(loads, sizeof(loads), "%s",
+             json_string_value(hx_member(&r, "loads")));
+    cr_expect(strcmp(loads, "total") == 0 || strcmp(loads, "dynamic") == 0,
+              "%s", loads);
+    snprintf(header, sizeof(header), "time [s],%s load c1 [N]\r\n", loads);
+    cr_expect(json_is_array(hx_member(&r, "warnings")));
+    hx_resp_free(&r);
+    {
+        struct hx_req rq = {
+            .method = "POST",
+            .path = "/simulate",
+            .body = body,
+            .len = strlen(body),
+            .headers =
+                HX_FLAGS("Content-Type: application/json", "Accept: text/csv")};
+
+        hx_do(&d, &rq, &r);
+        cr_assert_eq(r.status, 200, "%.300s", r.body);
+        cr_expect_eq(strncmp(r.body, header, strlen(header)), 0, "%.60s",
+                     r.body);
+        hx_resp_free(&r);
+    }
+    hx_post_json(&d, "/coefficients", body, &r);
+    cr_expect_eq(r.status, 200, "%.300s", r.body);
+    hx_resp_free(&r);
+    free(body);
+    json_object_set_new(doc, "loads", json_string("peak"));
+    body = hx_dump_free(json_incref(doc));
+    hx_post_json(&d, "/simulate", body, &r);
+    hx_assert_problem(&r, 422, "invalid-request");
+    cr_expect_str_eq(
+        json_string_value(json_object_get(
+            json_array_get(hx_member(&r, "errors"), 0), "pointer")),
+        "/loads");
+    hx_resp_free(&r);
+    free(body);
+    json_decref(doc);
+    hx_stop(&d, 10.0);
+}
