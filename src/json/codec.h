@@ -42,8 +42,10 @@ ph_status codec_decode_request(const char *buf, size_t len,
 
 /*
  * A simulate request document (docs/api.md, "Time histories"): "vehicle" (or,
- * with allow_vehicle_id, "vehicle_id"), "irregularity", "speed", "duration"
- * and "sample_rate", into out->sim (and out->query.speed).  As
+ * with allow_vehicle_id, "vehicle_id"), "irregularity", "speed", "duration",
+ * "sample_rate" and the optional "loads" ("dynamic" or "total"), into
+ * out->sim (and out->query.speed); "frequency_tolerance" and "curves" are
+ * checked and ignored (codec_decode_job).  As
  * codec_decode_request otherwise; the number of samples is the engine's to
  * check (engine_check_simulate), since it depends on the contacts.
  */
