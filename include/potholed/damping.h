@@ -28,8 +28,9 @@
  *   gv_kp = mult_k (G' V_k)_p,  wk_ks = (V^-1 [0; B_K])_ks,
  *   wc_ks = (V^-1 [0; B_C])_ks,  mult_k = 2 for a pair, 1 for a real one,
  *
- * and the force is F_p(t) = Re sum_k gv_kp q_k(t) - (K_int u + C_int u')_p
- * with q_k' = lambda_k q_k + sum_s (wk_ks u_s + wc_ks u_s').
+ * and the contact force is F_c,p(t) = Re sum_k gv_kp q_k(t) - (K_int u +
+ * C_int u')_p with q_k' = lambda_k q_k + sum_s (wk_ks u_s + wc_ks u_s');
+ * every force reported is the tyre's load on the road, F = -F_c.
  *
  * struct ph_damped is declared in decomposition.h: immutable once built,
  * owned by the struct ph_modal it is attached to (md->damped, released by
@@ -93,7 +94,7 @@ struct ph_damped *damping_undamped(const struct ph_modal *md);
  * every decaying mode k and contact p at t_free, so that after the passage
  * F_p(t) = sum_k Re[d_kp e^{lambda_k (t - t_free)}] (docs/model.md section 6):
  *
- *   d_kp = gv_kp P(lambda_k) e^{lambda_k t_free}
+ *   d_kp = -gv_kp P(lambda_k) e^{lambda_k t_free}
  *          sum_s e^{-lambda_k l_s / v} (wk_ks + lambda_k wc_ks),
  *
  * evaluated as Y(lambda) / lambda (irregularity_road_laplace_at, referred

@@ -23,9 +23,9 @@
  * After the last contact has left the road the forces are evaluated from
  * q at that time, e^{lambda (t - t_end)}: the sum of the harmonics.
  *
- * The force is F_p(t) = Re sum_k gv_kp q_k(t) - (K_int u(t) + C_int
- * u'(t))_p, the dynamic part of F_c = K_int (S_v z - u) + C_int (S_v z' -
- * u').  Where u' jumps (a profile knot, the ends of a half sine) with tyre
+ * The force is F_p(t) = (K_int u(t) + C_int u'(t))_p - Re sum_k gv_kp
+ * q_k(t), the dynamic tyre load on the road, compression positive: -F_c,
+ * F_c = K_int (S_v z - u) + C_int (S_v z' - u') (docs/model.md section 1).  Where u' jumps (a profile knot, the ends of a half sine) with tyre
  * damping, F jumps too; a sample at that instant takes the value just
  * after it (u' of the piece that starts there).
  */

@@ -4,10 +4,12 @@
  * road (eq. 15):
  *
  *   S_j = sum_s a_js e^{-i w_j l_s / v},   E_j = S_j w_j R(w_j),
- *   c_jp = -i a_jp k~_j E_j e^{i w_j t_free},   t_free = (b + l_max) / v,
+ *   c_jp = i a_jp k~_j E_j e^{i w_j t_free},   t_free = (b + l_max) / v,
  *
- * so that after the passage F_p(t) = sum_j Re[c_jp e^{i w_j (t - t_free)}]
- * (eq. 13, exact for every vehicle once r = 0 at all contacts).
+ * so that after the passage the reported load (the tyre's on the road,
+ * compression positive: F = -F_c, docs/model.md section 1) is F_p(t) =
+ * sum_j Re[c_jp e^{i w_j (t - t_free)}] (eq. 13, exact for every vehicle
+ * once r = 0 at all contacts).
  */
 #include "potholed/coefficients.h"
 
@@ -117,9 +119,9 @@ static void modal_from_sums(const struct ph_modal *md,
 
     for (size_t j = 0; j < n; j++) {
         double w = md->omega[j];
-        /* -i S_j w R(w) e^{i w t_free}, the last two in one factor. */
+        /* i S_j w R(w) e^{i w t_free}, the last two in one factor. */
         double complex base =
-            -I * S[j] * irregularity_road_spectrum_at(road, w, v, width, tf);
+            I * S[j] * irregularity_road_spectrum_at(road, w, v, width, tf);
 
         for (size_t p = 0; p < m; p++)
             c[j * m + p] = md->ak[j * m + p] * base;
@@ -137,9 +139,9 @@ void coefficients_modal(const struct ph_modal *md, const struct ph_road *road,
 
     for (size_t j = 0; j < n; j++) {
         double w = md->omega[j];
-        /* -i S_j w R(w) e^{i w t_free}, the last two in one factor. */
+        /* i S_j w R(w) e^{i w t_free}, the last two in one factor. */
         double complex base =
-            -I * passage_sum(md, j, v) *
+            I * passage_sum(md, j, v) *
             irregularity_road_spectrum_at(road, w, v, width, tf);
 
         for (size_t p = 0; p < m; p++)

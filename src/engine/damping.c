@@ -589,7 +589,7 @@ void damping_coefficients(const struct ph_modal *md, const struct ph_road *road,
         if (cimag(l) == 0.0)
             q = creal(q);
         for (size_t p = 0; p < m; p++)
-            d[k * m + p] = dd->gv[k * m + p] * q;
+            d[k * m + p] = -dd->gv[k * m + p] * q; /* F = -F_c */
     }
     if (t_free != NULL)
         *t_free = (ext + md->l_max) / v;

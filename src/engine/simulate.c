@@ -300,13 +300,17 @@ static void forces(const struct ph_modal *md, const struct ph_damped *dd,
             s += creal(dd->gv[k * m + p] * q[k]);
         f[p] = s;
     }
-    if (!road_on)
-        return;
-    for (size_t s = 0; s < m; s++)
-        contact_value(&ci[s], t, &u[s], &du[s]);
-    for (size_t p = 0; p < m; p++)
+    if (road_on) {
         for (size_t s = 0; s < m; s++)
-            f[p] -= md->kint[p * m + s] * u[s] + dd->cint[p * m + s] * du[s];
+            contact_value(&ci[s], t, &u[s], &du[s]);
+        for (size_t p = 0; p < m; p++)
+            for (size_t s = 0; s < m; s++)
+                f[p] -=
+                    md->kint[p * m + s] * u[s] + dd->cint[p * m + s] * du[s];
+    }
+    /* The tyre's load on the road, compression positive: F = -F_c. */
+    for (size_t p = 0; p < m; p++)
+        f[p] = -f[p];
 }
 
 ph_status simulate_run(const struct ph_modal *md, const struct ph_road *road,

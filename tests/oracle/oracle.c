@@ -11,7 +11,7 @@
  *
  *   with r(x) and its slope r'(x) evaluated directly from the definition of
  *   each irregularity (never a spectrum, never a modal decomposition), and
- *   returns the contact forces F = K_int (S_v z - u) + C_int (S_v z' - u')
+ *   returns the tyre loads F = -(K_int (S_v z - u) + C_int (S_v z' - u'))
  *   at sample times (oracle_forces), or fits them over [t_free, t_free +
  *   window] with the caller's frequencies (oracle_fit) or decaying modes
  *   (oracle_fit_decaying).  C = C_int = 0 (NULL) is the undamped vehicle.
@@ -254,7 +254,7 @@ static void input(const struct system *sys, double t, double tref, double *u,
     }
 }
 
-/* F = K_int (S_v z - u(t)) + C_int (S_v z' - u'(t+)) into f (m); sys->work
+/* F = -K_int (S_v z - u(t)) - C_int (S_v z' - u'(t+)) into f (m); sys->work
  * (2m) is used as scratch.                                                 */
 static void forces_at(const struct system *sys, const double *x, double t,
                       double *f)
@@ -283,7 +283,7 @@ static void forces_at(const struct system *sys, const double *x, double t,
             if (sys->Cint != NULL)
                 acc += sys->Cint[p * m + q] * dv[q];
         }
-        f[p] = acc;
+        f[p] = -acc; /* the tyre's load on the road: -F_c */
     }
 }
 

@@ -11,9 +11,10 @@
  * from rest at t = 0 (the leading contact reaches x = 0 of the road), by
  * classical RK4 with every break point of the input (each contact entering and
  * leaving each irregularity, each profile knot) on a step boundary, and then
- * fits, by linear least squares, the free vibration of the contact forces
+ * fits, by linear least squares, the free vibration of the tyre loads on
+ * the road (compression positive, docs/model.md section 1)
  *
- *     F_c(t) = K_int (S_v z - S_r r) + C_int (S_v z' - S_r r')
+ *     F(t) = -F_c(t) = K_int (S_r r - S_v z) + C_int (S_r r' - S_v z')
  *
  * after t_free with the model  F_p(t) = sum_j Re[c_jp e^{i w_j (t - t_free)}]
  * (oracle_fit), or sum_j Re[c_jp e^{lambda_j (t - t_free)}] for a damped
@@ -99,7 +100,7 @@ int oracle_fit_decaying(const struct oracle_vehicle *veh,
                         double complex *c, double *residual);
 
 /*
- * The contact forces F_c(t) at the sample times t[0..nt-1] (ascending,
+ * The tyre loads F(t) = -F_c(t) at the sample times t[0..nt-1] (ascending,
  * >= 0), from the same integration; f[k * m + p].  Returns 0, or -1 on
  * failure.  Used by tests that look at the passage itself.
  * max_step = 0 means a default: the shortest-passage rule of oracle_options

@@ -183,8 +183,8 @@ Test(simulate, samples_times_and_peaks)
 }
 
 /* On a half sine the road's slope at t = 0 is -a pi v / b: the tyre damper
- * pushes at once, F(0) = -c_t u'(0+) = c_t a pi v / b (the value just
- * after the jump). */
+ * unloads the tyre at once, F(0) = c_t u'(0+) = -c_t a pi v / b (the value
+ * just after the jump; F = -F_c is the tyre's load on the road). */
 Test(simulate, tyre_damper_force_at_the_first_instant)
 {
     struct ph_vehicle v;
@@ -197,7 +197,7 @@ Test(simulate, tyre_damper_force_at_the_first_instant)
     fx_decompose(&v, &md);
     shaped_road(&road, PH_SHAPE_HALF_SINE, a, b);
     run(&md, &road, speed, 0.1, 1000.0, &s);
-    cr_expect_leq(fx_rel(s.force[0], ct * a * M_PI * speed / b), 1e-14,
+    cr_expect_leq(fx_rel(s.force[0], -ct * a * M_PI * speed / b), 1e-14,
                   "F(0) = %.17g", s.force[0]);
     simulate_free(&s);
     irregularity_road_free(&road);
