@@ -92,6 +92,7 @@ const char *error_title(ph_status code);
     X(PH_FIELD_VEHICLE_CONTACT_DAMPING, 0)                                     \
     X(PH_FIELD_VEHICLE_CONTACT_POSITIONS, 0)                                   \
     X(PH_FIELD_VEHICLE_CONTACT_POSITION, 1)                                    \
+    X(PH_FIELD_VEHICLE_GRAVITY_DOFS, 0)                                        \
     X(PH_FIELD_IRREGULARITY_OFFSET, 1)                                         \
     X(PH_FIELD_IRREGULARITY_DEPTH, 1)                                          \
     X(PH_FIELD_IRREGULARITY_WIDTH, 1)                                          \
@@ -101,6 +102,7 @@ const char *error_title(ph_status code);
     X(PH_FIELD_IRREGULARITY_ELEVATION_AT, 2)                                   \
     X(PH_FIELD_CURVES, 0)                                                      \
     X(PH_FIELD_CURVES_B_OVER_V, 0)                                             \
+    X(PH_FIELD_SPEED, 0)                                                       \
     X(PH_FIELD_SAMPLE_RATE, 0)
 
 enum ph_field {

@@ -7,6 +7,8 @@
  */
 #include "potholed/modal.h"
 
+#include "engine/internal.h"
+
 #include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
@@ -20,6 +22,9 @@
  * about 1e-16): K is refused as not positive definite.
  */
 #define MECHANISM_TOL 1e-12
+/* A static load below -STAND_TOL x the weight cannot stand; within it of 0
+ * the tyre barely touches (docs/model.md section 5). */
+#define STAND_TOL 1e-9
 
 void damping_free(struct ph_damped *dd)
 {
@@ -47,6 +52,7 @@ void modal_free(struct ph_modal *md)
     free(md->l);
     free(md->static_forces);
     free(md->kint);
+    free(md->warnings.items);
     damping_free(md->damped);
     memset(md, 0, sizeof(*md));
 }
@@ -68,14 +74,21 @@ static ph_status modal_alloc(struct ph_modal *md, size_t n, size_t m,
     md->kint = malloc(m * m * sizeof(double));
     if (with_static)
         md->static_forces = malloc(m * sizeof(double));
-    if (!md->omega || !md->frequency_hz || !md->modal_mass ||
+    /* At most one warning per mode (its frequency), per contact (barely
+     * touching) and one for a far axle. */
+    md->warnings.cap = n + m + 1;
+    md->warnings.items = calloc(md->warnings.cap, sizeof(struct ph_warning));
+    if (!md->warnings.items ||
+        !md->omega || !md->frequency_hz || !md->modal_mass ||
         !md->modal_stiffness || !md->shape || !md->scaling || !md->ak ||
         !md->l || !md->kint || (with_static && !md->static_forces)) {
         modal_free(md);
         return PH_E_NOMEM;
     }
-    md->bytes = sizeof(*md) + sizeof(double) * (4 * n + n * n + 2 * n * m + m +
-                                                m * m + (with_static ? m : 0));
+    md->bytes = sizeof(*md) +
+                sizeof(double) * (4 * n + n * n + 2 * n * m + m + m * m +
+                                  (with_static ? m : 0)) +
+                md->warnings.cap * sizeof(struct ph_warning);
     return PH_OK;
 }
 
@@ -130,6 +143,153 @@ static double lemma_gap(const double *R, const double *Kint, size_t m)
     return num / den;
 }
 
+/* Kbar e = 0 and S_v e = 1 to this fraction of the largest entry. */
+#define GRAVITY_TOL 1e-9
+
+/*
+ * The gravity DOFs e must be a rigid vertical translation (docs/model.md
+ * section 5): Kbar e = 0 (no spring strained) and S_v e = 1 (every contact
+ * moves with it), each to 1e-9 of the largest entry of Kbar or S_v.  Else
+ * g M e is not the weight and the static loads mean nothing.
+ */
+static bool gravity_ok(const struct ph_vehicle *v, struct ph_problem *pb)
+{
+    size_t n = v->n, m = v->m;
+    double kt = GRAVITY_TOL * max_abs(v->Kbar, n * n);
+    double st = GRAVITY_TOL * max_abs(v->Sv, m * n);
+
+    for (size_t i = 0; i < n; i++) {
+        double s = 0.0;
+
+        for (size_t k = 0; k < n; k++)
+            if (v->gravity[k])
+                s += v->Kbar[i * n + k];
+        if (fabs(s) > kt) {
+            error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_GRAVITY_DOFS, 0, 0,
+                        "these DOFs are not a rigid vertical translation: "
+                        "moving them together strains the free-free "
+                        "stiffness (row %zu of Kbar e is %.6g), so g M e "
+                        "is not the weight",
+                        i + 1, s);
+            return false;
+        }
+    }
+    for (size_t p = 0; p < m; p++) {
+        double s = 0.0;
+
+        for (size_t k = 0; k < n; k++)
+            if (v->gravity[k])
+                s += v->Sv[p * n + k];
+        if (fabs(s - 1.0) > st) {
+            error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_GRAVITY_DOFS, 0, 0,
+                        "these DOFs are not a rigid vertical translation: "
+                        "contact %zu moves by %.6g, not 1, when they all "
+                        "rise by 1",
+                        p + 1, s);
+            return false;
+        }
+    }
+    return true;
+}
+
+/* The member that places contact p, for a fault or warning about it. */
+static enum ph_field contact_field(const struct ph_vehicle *v)
+{
+    switch (v->model) {
+    case PH_MODEL_RIGID_BODY:
+        return PH_FIELD_AXLE_POSITION;
+    case PH_MODEL_QUARTER_CAR:
+        return PH_FIELD_VEHICLE;
+    case PH_MODEL_MATRICES:
+        break;
+    }
+    return PH_FIELD_VEHICLE_CONTACT_POSITION;
+}
+
+/*
+ * A vehicle must stand on its contacts (docs/model.md section 5): a static
+ * load below -1e-9 W would need a tyre to pull on the road, and is refused
+ * at the member that places that contact; one within 1e-9 W of 0 is a
+ * warning.
+ */
+static ph_status stands(const struct ph_vehicle *v, struct ph_modal *md,
+                        struct ph_problem *pb)
+{
+    double tol = STAND_TOL * md->weight;
+    enum ph_field field = contact_field(v);
+
+    for (size_t p = 0; p < md->m; p++) {
+        double f = md->static_forces[p];
+
+        if (f < -tol)
+            return error_fault(pb, PH_E_INVALID, field, p, 0,
+                               "the static load of contact %zu would be %.6g "
+                               "N (the tyre would have to pull on the road): "
+                               "the vehicle cannot stand on its contacts as "
+                               "placed",
+                               p + 1, f);
+    }
+    for (size_t p = 0; p < md->m; p++) {
+        double f = md->static_forces[p];
+
+        if (fabs(f) <= tol) {
+            struct ph_warning w = {.code = PH_W_BARELY_TOUCHES,
+                                   .has_contact = true,
+                                   .contact = p,
+                                   .field = field,
+                                   .index = {p, 0},
+                                   .value = f};
+
+            warnings_add(&md->warnings, &w,
+                         "the static load of contact %zu is %.6g N, within "
+                         "1e-9 of the weight (%.6g N) of 0: the tyre barely "
+                         "touches the road",
+                         p + 1, f, md->weight);
+        }
+    }
+    return PH_OK;
+}
+
+/* The vehicle's plausibility warnings (warning.h): a natural frequency
+ * outside [0.3, 50] Hz, one per such mode; an axle far from its body. */
+static void plausibility(const struct ph_vehicle *v, struct ph_modal *md)
+{
+    for (size_t j = 0; j < md->n; j++) {
+        double f = md->frequency_hz[j];
+        struct ph_warning w = {.value = f};
+
+        if (f < PH_PLAUSIBLE_MIN_HZ) {
+            w.code = PH_W_FREQUENCY_LOW;
+            warnings_add(&md->warnings, &w,
+                         "mode %zu has a natural frequency of %.6g Hz, "
+                         "below %g Hz: check the units: masses in kg, "
+                         "stiffnesses in N/m",
+                         j + 1, f, PH_PLAUSIBLE_MIN_HZ);
+        } else if (f > PH_PLAUSIBLE_MAX_HZ) {
+            w.code = PH_W_FREQUENCY_HIGH;
+            warnings_add(&md->warnings, &w,
+                         "mode %zu has a natural frequency of %.6g Hz, "
+                         "above %g Hz: check the units: masses in kg, "
+                         "stiffnesses in N/m",
+                         j + 1, f, PH_PLAUSIBLE_MAX_HZ);
+        }
+    }
+    if (v->far_axle_distance > PH_PLAUSIBLE_MAX_DISTANCE) {
+        struct ph_warning w = {.code = PH_W_AXLE_DISTANCE,
+                               .has_contact = true,
+                               .contact = v->far_axle,
+                               .field = PH_FIELD_AXLE_POSITION,
+                               .index = {v->far_axle, 0},
+                               .value = v->far_axle_distance};
+
+        warnings_add(&md->warnings, &w,
+                     "axle %zu is %.6g m from the centre of mass, more than "
+                     "%g m: check the units: positions in m",
+                     v->far_axle + 1, v->far_axle_distance,
+                     PH_PLAUSIBLE_MAX_DISTANCE);
+    }
+}
+
 /* The smallest reciprocal condition number of M accepted: 1e13 leaves
  * the eigenvectors about three digits above rounding; the paper's vehicles
  * are near 1e2. */
@@ -170,6 +330,12 @@ ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,
                          "the supported stiffness K = Kbar + Sv^T Kint Sv is "
                          "not positive definite: the vehicle is a mechanism "
                          "or does not rest on the ground");
+        goto done;
+    }
+
+    /* After K (a vehicle off the ground is that, not bad gravity DOFs). */
+    if (v->gravity != NULL && !gravity_ok(v, pb)) {
+        st = pb->code;
         goto done;
     }
 
@@ -317,7 +483,17 @@ ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,
                 s += SvTK[i * m + p] * f[i];
             md.static_forces[p] = s;
         }
+        for (size_t k = 0; k < n; k++)
+            if (v->gravity[k])
+                for (size_t i = 0; i < n; i++)
+                    if (v->gravity[i])
+                        md.weight += v->M[i * n + k];
+        md.weight *= PH_GRAVITY;
+        st = stands(v, &md, pb);
+        if (st != PH_OK)
+            goto done;
     }
+    plausibility(v, &md);
 
     memcpy(md.l, v->l, m * sizeof(double));
     memcpy(md.kint, v->Kint, m * m * sizeof(double));

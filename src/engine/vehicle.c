@@ -172,6 +172,7 @@ vehicle_quarter_car_damped(double sprung_mass, double unsprung_mass,
     v.l[0] = 0.0;
     v.gravity[0] = 1;
     v.gravity[1] = 1;
+    v.model = PH_MODEL_QUARTER_CAR;
     *out = v;
     return PH_OK;
 }
@@ -269,7 +270,12 @@ ph_status vehicle_rigid_body_damped(double mass, double pitch_inertia,
         if (damped)
             v.Cint[i * k + i] = damping[i].tire;
         v.l[i] = xmax - axles[i].position;
+        if (fabs(axles[i].position) > v.far_axle_distance) {
+            v.far_axle = i;
+            v.far_axle_distance = fabs(axles[i].position);
+        }
     }
+    v.model = PH_MODEL_RIGID_BODY;
     *out = v;
     return PH_OK;
 }

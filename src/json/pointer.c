@@ -108,6 +108,9 @@ static void render(const struct ph_problem_item *it, bool road_is_array,
     case PH_FIELD_VEHICLE_CONTACT_POSITION:
         snprintf(out, len, "/vehicle/contact_positions/%zu", i);
         return;
+    case PH_FIELD_VEHICLE_GRAVITY_DOFS:
+        fixed = "/vehicle/gravity_dofs";
+        break;
     case PH_FIELD_IRREGULARITY_OFFSET:
         irregularity(out, len, road_is_array, i, "offset");
         return;
@@ -134,6 +137,9 @@ static void render(const struct ph_problem_item *it, bool road_is_array,
         break;
     case PH_FIELD_CURVES_B_OVER_V:
         fixed = "/curves/b_over_v";
+        break;
+    case PH_FIELD_SPEED:
+        fixed = "/speed";
         break;
     case PH_FIELD_SAMPLE_RATE:
         fixed = "/sample_rate";

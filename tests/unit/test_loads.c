@@ -83,3 +83,153 @@ Test(loads, a_bump_presses_the_tyre_a_pothole_unloads_it)
     modal_free(&md);
     vehicle_free(&v);
 }
+
+/* ------------------------------------------------------------------ */
+/* A vehicle must stand (docs/model.md section 5)                       */
+
+static ph_status rigid_decompose(double mass, double inertia,
+                                 const struct ph_axle *ax, size_t k,
+                                 struct ph_modal *md, struct ph_problem *pb)
+{
+    struct ph_vehicle_limits lim = {200, 64};
+    struct ph_vehicle v;
+    ph_status st;
+
+    error_problem_init(pb);
+    cr_assert_eq(vehicle_rigid_body(mass, inertia, ax, k, &lim, &v, pb), PH_OK,
+                 "%s", pb->detail);
+    st = engine_validate_decompose(&v, md, pb);
+    vehicle_free(&v);
+    return st;
+}
+
+static const struct ph_warning *find_warning(const struct ph_warnings *l,
+                                             enum ph_warning_code code,
+                                             size_t nth)
+{
+    for (size_t i = 0; i < l->count; i++)
+        if (l->items[i].code == code && nth-- == 0)
+            return &l->items[i];
+    return NULL;
+}
+
+/* The centre of mass ahead of... behind every axle: the front axle (listed
+ * first, at +3 m) would carry -W/2 and the rear one 3W/2. */
+Test(loads, a_centre_of_mass_behind_every_axle_is_refused)
+{
+    const struct ph_axle ax[2] = {{3.0, 500, 1e6, 3e6}, {1.0, 500, 1e6, 3e6}};
+    struct ph_modal md;
+    struct ph_problem pb;
+
+    cr_assert_eq(rigid_decompose(20000, 5e4, ax, 2, &md, &pb), PH_E_INVALID);
+    cr_assert_eq(pb.nerrors, 1);
+    cr_expect_eq(pb.items[0].field, PH_FIELD_AXLE_POSITION);
+    cr_expect_eq(pb.items[0].index[0], 0);
+    cr_expect_not_null(strstr(pb.items[0].message, "contact 1 would be -"),
+                       "%s", pb.items[0].message);
+    cr_expect_not_null(strstr(pb.items[0].message, "cannot stand"));
+}
+
+/* docs/model.md section 5: the paper's half-car body on three axles gets
+ * 192.5, 172.9 and -3.5 kN; refused at the third axle. */
+Test(loads, the_paper_body_on_three_axles_cannot_stand)
+{
+    const struct ph_axle ax[3] = {{0.3, 300, 4e6, 1.2e7},
+                                  {-0.7, 300, 4e6, 1.2e7},
+                                  {-9.7, 300, 4e6, 1.2e7}};
+    struct ph_modal md;
+    struct ph_problem pb;
+    double f;
+
+    cr_assert_eq(rigid_decompose(3.6e4, 1.44e5, ax, 3, &md, &pb),
+                 PH_E_INVALID);
+    cr_expect_eq(pb.items[0].field, PH_FIELD_AXLE_POSITION);
+    cr_expect_eq(pb.items[0].index[0], 2);
+    cr_assert_not_null(strstr(pb.items[0].message, "contact 3 would be "),
+                       "%s", pb.items[0].message);
+    f = strtod(strstr(pb.items[0].message, "would be ") + 9, NULL);
+    cr_expect_lt(fabs(f + 3.5e3), 0.05e3, "%g", f);
+}
+
+/* The centre of mass 5 cm ahead of the front axle: the body pulls the rear
+ * axle up by 20000 g 0.05 / 2 = 500 g, its own weight, so the rear tyre's
+ * static load is 0 to rounding, a warning; the weight is g e^T M e. */
+Test(loads, a_tyre_that_barely_touches_is_a_warning)
+{
+    const struct ph_axle ax[2] = {{-0.05, 500, 1e6, 3e6},
+                                  {-2.05, 500, 1e6, 3e6}};
+    struct ph_modal md;
+    struct ph_problem pb;
+    const struct ph_warning *w;
+
+    cr_assert_eq(rigid_decompose(20000, 5e4, ax, 2, &md, &pb), PH_OK, "%s",
+                 pb.detail);
+    cr_expect_leq(fx_rel(md.weight, PH_GRAVITY * 21000), 1e-15);
+    cr_expect_leq(fabs(md.static_forces[1]), 1e-9 * md.weight);
+    w = find_warning(&md.warnings, PH_W_BARELY_TOUCHES, 0);
+    cr_assert_not_null(w);
+    cr_expect(w->has_contact);
+    cr_expect_eq(w->contact, 1);
+    cr_expect_eq(w->field, PH_FIELD_AXLE_POSITION);
+    cr_expect_eq(w->index[0], 1);
+    cr_expect_not_null(strstr(w->message, "contact 2"), "%s", w->message);
+    cr_expect_null(find_warning(&md.warnings, PH_W_BARELY_TOUCHES, 1));
+    modal_free(&md);
+}
+
+/* matrices: gravity DOFs that are not a rigid vertical translation are
+ * refused at /vehicle/gravity_dofs (here an axle is left out: S_v e = 0
+ * for its contact, and Kbar e != 0); a contact that would pull is refused
+ * at its contact position. */
+Test(loads, matrices_gravity_dofs_must_be_a_rigid_translation)
+{
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_problem pb;
+
+    fx_matrices8(&v);
+    error_problem_init(&pb);
+    cr_assert_eq(engine_validate_decompose(&v, &md, &pb), PH_OK, "%s",
+                 pb.detail);
+    /* The static loads sum to the weight for a rigid translation. */
+    cr_expect_leq(fx_rel(md.static_forces[0] + md.static_forces[1] +
+                             md.static_forces[2] + md.static_forces[3],
+                         md.weight),
+                  1e-12);
+    modal_free(&md);
+    v.gravity[7] = 0;
+    error_problem_init(&pb);
+    cr_assert_eq(engine_validate_decompose(&v, &md, &pb), PH_E_INVALID);
+    cr_expect_eq(pb.items[0].field, PH_FIELD_VEHICLE_GRAVITY_DOFS);
+    vehicle_free(&v);
+}
+
+Test(loads, a_matrices_contact_that_would_pull_is_refused_at_its_position)
+{
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_problem pb;
+
+    /* The quarter car's numbers with the body pulled up off the tyre: a
+     * gravity load only on the sprung mass cannot make a contact pull, so
+     * use a two-contact beam: DOFs [heave, pitch], contacts at +1 and +3
+     * m from the centre of mass (l = 2 and 0). */
+    cr_assert_eq(vehicle_alloc(&v, 2, 2, true), PH_OK);
+    v.M[0] = 1000;
+    v.M[3] = 500;
+    v.Sv[0] = 1.0; /* contact 0 at +1: z + 1 t */
+    v.Sv[1] = 1.0;
+    v.Sv[2] = 1.0; /* contact 1 at +3 */
+    v.Sv[3] = 3.0;
+    v.Kint[0] = 1e6;
+    v.Kint[3] = 1e6;
+    v.l[0] = 2.0;
+    v.l[1] = 0.0;
+    v.gravity[0] = 1;
+    error_problem_init(&pb);
+    cr_assert_eq(engine_validate_decompose(&v, &md, &pb), PH_E_INVALID, "%s",
+                 pb.detail);
+    cr_expect_eq(pb.items[0].field, PH_FIELD_VEHICLE_CONTACT_POSITION);
+    cr_expect_eq(pb.items[0].index[0], 1);
+    vehicle_free(&v);
+}

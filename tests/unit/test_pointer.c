@@ -59,6 +59,7 @@ static const struct want WANTS[] = {
          "/vehicle/contact_positions"),
     SAME(PH_FIELD_VEHICLE_CONTACT_POSITION, 5, 0,
          "/vehicle/contact_positions/5"),
+    SAME(PH_FIELD_VEHICLE_GRAVITY_DOFS, 0, 0, "/vehicle/gravity_dofs"),
     {PH_FIELD_IRREGULARITY_OFFSET, 2, 0, "/irregularity/offset",
      "/irregularity/2/offset"},
     {PH_FIELD_IRREGULARITY_DEPTH, 0, 0, "/irregularity/depth",
@@ -74,6 +75,7 @@ static const struct want WANTS[] = {
      "/irregularity/3/elevation/41"},
     SAME(PH_FIELD_CURVES, 0, 0, "/curves"),
     SAME(PH_FIELD_CURVES_B_OVER_V, 0, 0, "/curves/b_over_v"),
+    SAME(PH_FIELD_SPEED, 0, 0, "/speed"),
     SAME(PH_FIELD_SAMPLE_RATE, 0, 0, "/sample_rate"),
 };
 
