@@ -22,6 +22,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Frequencies within this relative distance are numerically equal. */
+#define EQUAL_FREQUENCY 1e-9
+/* A phase is 0 where C_hp is below this fraction of the contact's largest. */
+#define PHASE_NOISE 1e-12
+
 void coefficients_grouping_free(struct ph_grouping *g)
 {
     free(g->first);
@@ -37,6 +42,11 @@ ph_status coefficients_group(const struct ph_modal *md, double tolerance,
     struct ph_grouping g = {0};
 
     memset(out, 0, sizeof(*out));
+    /* Never below 1e-9: numerically equal frequencies (a repeated
+     * eigenvalue) are one harmonic whatever the tolerance (docs/model.md
+     * section 4). */
+    if (!(tolerance >= EQUAL_FREQUENCY))
+        tolerance = EQUAL_FREQUENCY;
     g.first = malloc(n * sizeof(size_t));
     g.nmodes = malloc(n * sizeof(size_t));
     g.frequency_hz = malloc(n * sizeof(double));
@@ -299,7 +309,7 @@ static ph_status curves_speed(const struct ph_modal *md,
  * glibc's tcache of their size on every request.  PH_E_NOMEM leaves *r
  * without them.
  */
-static ph_status result_alloc(struct ph_result *r, bool with_alpha)
+static ph_status result_alloc(struct ph_result *r, bool with_alpha, size_t wcap)
 {
     size_t K = r->nharm, m = r->m, per = with_alpha ? 4 : 3, nd, at_d, at_w;
     unsigned char *b;
@@ -307,13 +317,13 @@ static ph_status result_alloc(struct ph_result *r, bool with_alpha)
 
     if (K > SIZE_MAX / sizeof(struct ph_harmonic) ||
         m > (SIZE_MAX / sizeof(double) - 2) / (per * K + 2) ||
-        m > SIZE_MAX / 4 / sizeof(struct ph_warning))
+        wcap > SIZE_MAX / 4 / sizeof(struct ph_warning))
         return PH_E_NOMEM;
     nd = 2 * m + per * K * m;
     at_d = K * sizeof(struct ph_harmonic); /* a multiple of 8 */
     at_w = at_d + nd * sizeof(double);
     if (at_w > SIZE_MAX / 2 ||
-        (b = calloc(1, at_w + m * sizeof(struct ph_warning))) == NULL)
+        (b = calloc(1, at_w + wcap * sizeof(struct ph_warning))) == NULL)
         return PH_E_NOMEM;
     r->block = b;
     r->harmonics = (struct ph_harmonic *)(void *)b;
@@ -328,7 +338,7 @@ static ph_status result_alloc(struct ph_result *r, bool with_alpha)
         r->harmonics[h].alpha = with_alpha ? d + 3 * m : NULL;
     }
     r->warnings.items = (struct ph_warning *)(void *)(b + at_w);
-    r->warnings.cap = m;
+    r->warnings.cap = wcap;
     return PH_OK;
 }
 
@@ -379,11 +389,33 @@ static void fill_harmonics(const struct ph_modal *md,
     }
 }
 
-static void add_warnings(const struct ph_modal *md, struct ph_result *r)
+/* The capacity of a result's warnings: the common ones, then lift-off
+ * after and during the passage for each contact. */
+static size_t warning_capacity(const struct ph_modal *md,
+                               const struct ph_road *road)
 {
+    return md->warnings.count + road->count + 1 + 2 * md->m;
+}
+
+/*
+ * r's warnings (docs/model.md section 5): the decomposition's, the road's
+ * and the speed's, then lift-off after the passage (peak_bound above the
+ * static load) and during it (a total load below 0 at a sample of the
+ * exact history over 0 <= t <= t_free).  PH_E_NOMEM when the passage's
+ * scratch cannot be had.
+ */
+static ph_status add_warnings(const struct ph_modal *md,
+                              const struct ph_road *road, double speed,
+                              struct ph_result *r)
+{
+    size_t m = md->m;
+    double *min_total, *first;
+    bool ok;
+
+    warnings_common(md, road, speed, &r->warnings);
     if (md->static_forces == NULL)
-        return;
-    for (size_t p = 0; p < md->m; p++)
+        return PH_OK;
+    for (size_t p = 0; p < m; p++)
         if (r->peak_bound[p] > md->static_forces[p]) {
             struct ph_warning w = {.code = PH_W_LIFT_OFF_AFTER,
                                    .has_contact = true,
@@ -391,16 +423,57 @@ static void add_warnings(const struct ph_modal *md, struct ph_result *r)
                                    .value = r->peak_bound[p]};
 
             warnings_add(&r->warnings, &w,
-                         "contact %zu: the peak bound of the dynamic force "
-                         "(%.6g N) exceeds the static load (%.6g N): the "
-                         "tyre can leave the road, where the linear model "
-                         "stops holding",
-                         p, r->peak_bound[p], md->static_forces[p]);
+                         "contact %zu: the peak bound of the dynamic load "
+                         "after the passage (%.6g N) exceeds the static load "
+                         "(%.6g N): the tyre can leave the road, where the "
+                         "linear model stops holding",
+                         p + 1, r->peak_bound[p], md->static_forces[p]);
         }
+    min_total = malloc(2 * m * sizeof(double));
+    if (min_total == NULL)
+        return PH_E_NOMEM;
+    first = min_total + m;
+    ok = simulate_lift_off(md, road, speed, r->reference_time,
+                           simulate_passage_rate(md, road, speed), min_total,
+                           first);
+    for (size_t p = 0; ok && p < m; p++)
+        if (first[p] >= 0.0) {
+            struct ph_warning w = {.code = PH_W_LIFT_OFF_DURING,
+                                   .has_contact = true,
+                                   .contact = p,
+                                   .has_time = true,
+                                   .time = first[p],
+                                   .value = min_total[p]};
+
+            warnings_add(&r->warnings, &w,
+                         "contact %zu: during the passage the total tyre "
+                         "load falls below 0 at t = %.6g s (its smallest is "
+                         "%.6g N, the static load %.6g N): the tyre leaves "
+                         "the road, where the linear model stops holding",
+                         p + 1, first[p], min_total[p], md->static_forces[p]);
+        }
+    free(min_total);
+    return ok ? PH_OK : PH_E_NOMEM;
 }
 
-/* The peak bound, rms and warnings of r from its harmonics. */
-static void bounds(const struct ph_modal *md, struct ph_result *r)
+/* Phases of rounding noise mean nothing: 0 where C_hp is below 1e-12 of
+ * the largest C of contact p over the harmonics. */
+static void zero_phases(struct ph_result *r)
+{
+    for (size_t p = 0; p < r->m; p++) {
+        double big = 0.0;
+
+        for (size_t h = 0; h < r->nharm; h++)
+            big = fmax(big, r->harmonics[h].coefficients[p]);
+        for (size_t h = 0; h < r->nharm; h++)
+            if (r->harmonics[h].coefficients[p] < PHASE_NOISE * big)
+                r->harmonics[h].phase[p] = 0.0;
+    }
+}
+
+/* A damped vehicle's peak bound (the sum of the decaying amplitudes at
+ * t_free, coinciding eigenvalues being one term already) and rms. */
+static void bounds(struct ph_result *r)
 {
     for (size_t p = 0; p < r->m; p++) {
         double sum = 0.0, sq = 0.0;
@@ -414,7 +487,37 @@ static void bounds(const struct ph_modal *md, struct ph_result *r)
         r->peak_bound[p] = sum;
         r->rms[p] = sqrt(sq / 2.0);
     }
-    add_warnings(md, r);
+}
+
+/*
+ * An undamped vehicle's peak bound and rms over the groups g of
+ * numerically equal frequencies (relative 1e-9, whatever the tolerance),
+ * c_gp = sum_{j in g} c_jp: peak_bound_p = sum_g |c_gp|, rms_p =
+ * sqrt(sum_g |c_gp|^2 / 2) (docs/model.md section 4).  Not sum_h C_hp:
+ * close but unequal frequencies of one harmonic beat up to their envelope.
+ */
+static void undamped_bounds(const struct ph_modal *md,
+                            const double complex *c, struct ph_result *r)
+{
+    size_t n = md->n, m = md->m;
+
+    for (size_t p = 0; p < m; p++) {
+        double sum = 0.0, sq = 0.0;
+
+        for (size_t j = 0; j < n;) {
+            double f0 = md->frequency_hz[j], a;
+            double complex cg = 0.0;
+
+            for (; j < n && md->frequency_hz[j] - f0 <= EQUAL_FREQUENCY * f0;
+                 j++)
+                cg += c[j * m + p];
+            a = modulus(cg);
+            sum += a;
+            sq += a * a;
+        }
+        r->peak_bound[p] = sum;
+        r->rms[p] = sqrt(sq / 2.0);
+    }
 }
 
 /* Amplitudes |d_kp| of a damped vehicle, at speed v and width. */
@@ -483,7 +586,8 @@ static ph_status compute_damped(const struct ph_modal *md,
     r.damped = true;
     r.speed = q->speed;
     r.nharm = K;
-    if (!d || !C || result_alloc(&r, false) != PH_OK)
+    if (!d || !C ||
+        result_alloc(&r, false, warning_capacity(md, road)) != PH_OK)
         goto done;
     damping_coefficients(md, road, q->speed, 0.0, d, &r.reference_time);
     for (size_t k = 0; k < K; k++) {
@@ -504,7 +608,10 @@ static ph_status compute_damped(const struct ph_modal *md,
             hm->envelope[p] = hm->coefficients[p];
         }
     }
-    bounds(md, &r);
+    bounds(&r);
+    zero_phases(&r);
+    if (add_warnings(md, road, q->speed, &r) != PH_OK)
+        goto done;
     if (q->want_b_over_v) {
         r.has_b_over_v = true;
         cv->nbv = q->b_over_v.points;
@@ -563,26 +670,20 @@ ph_status coefficients_compute(const struct ph_modal *md,
     c = malloc(n * m * sizeof(*c));
     S = malloc(n * sizeof(*S));
     C = malloc(g.count * m * sizeof(double));
-    if (result_alloc(&r, road->count == 1) != PH_OK || !c || !S || !C) {
+    if (result_alloc(&r, road->count == 1, warning_capacity(md, road)) !=
+            PH_OK ||
+        !c || !S || !C) {
         st = PH_E_NOMEM;
         goto done;
     }
 
     coefficients_modal(md, road, q->speed, 0.0, c, &r.reference_time);
     fill_harmonics(md, road, &g, q, c, S, C, &r);
-    for (size_t p = 0; p < m; p++) {
-        double sum = 0.0, sq = 0.0;
-
-        for (size_t h = 0; h < g.count; h++) {
-            double ch = r.harmonics[h].coefficients[p];
-
-            sum += ch;
-            sq += ch * ch;
-        }
-        r.peak_bound[p] = sum;
-        r.rms[p] = sqrt(sq / 2.0);
-    }
-    add_warnings(md, &r);
+    undamped_bounds(md, c, &r);
+    zero_phases(&r);
+    st = add_warnings(md, road, q->speed, &r);
+    if (st != PH_OK)
+        goto done;
 
     if (q->want_b_over_v) {
         r.has_b_over_v = true;

@@ -157,9 +157,22 @@ ph_status engine_check_vehicle(const struct ph_vehicle *v,
     return PH_OK;
 }
 
-/* engine_check_cost with the modes counted: n harmonics at most. */
+/*
+ * The samples of the passage's lift-off check (docs/model.md section 5),
+ * 0 <= t <= t_free at `rate`, or 0 when the static loads are unknown.
+ */
+static size_t passage_samples(const struct ph_road *road, double speed,
+                              double l_max, double rate)
+{
+    double t_free = (road->extent + l_max) / speed;
+
+    return simulate_samples(t_free, rate);
+}
+
+/* engine_check_cost with the modes counted: n harmonics at most; the
+ * passage's `passage` samples. */
 static ph_status check_cost(size_t modes, size_t m, double decompose,
-                            const struct ph_request *req,
+                            size_t passage, const struct ph_request *req,
                             const struct ph_limits *lim, struct ph_problem *pb)
 {
     const struct ph_query *q = &req->query;
@@ -177,10 +190,14 @@ static ph_status check_cost(size_t modes, size_t m, double decompose,
                            "for fewer points",
                            values, modes, m, lim->max_curve_values);
     work = coefficients_cost(modes, m, &req->road, q) + decompose;
+    if (passage > 0)
+        work += simulate_cost(modes, m, &req->road, passage);
     if (work > lim->max_work)
         return too_much_work(work, lim,
                              "ask for fewer curve points or a shorter "
-                             "profile",
+                             "profile, or a wider irregularity or a higher "
+                             "speed (the passage is sampled 200 times "
+                             "across each irregularity)",
                              pb);
     return PH_OK;
 }
@@ -189,9 +206,20 @@ ph_status engine_check_cost(size_t n, size_t m, const struct ph_request *req,
                             const struct ph_limits *lim, struct ph_problem *pb)
 {
     double decompose;
-    size_t modes = request_modes(n, req, &decompose);
+    size_t modes = request_modes(n, req, &decompose), passage = 0;
 
-    return check_cost(modes, m, decompose, req, lim, pb);
+    /* Before the decomposition only the irregularities' part of the
+     * passage's rate is known; engine_compute checks it all. */
+    if (req->has_vehicle && req->vehicle.gravity != NULL) {
+        double rate = 0.0;
+
+        for (size_t k = 0; k < req->road.count; k++)
+            rate = fmax(rate, 200.0 * req->query.speed /
+                                  req->road.items[k].width);
+        passage = passage_samples(&req->road, req->query.speed,
+                                  vehicle_max_position(&req->vehicle), rate);
+    }
+    return check_cost(modes, m, decompose, passage, req, lim, pb);
 }
 
 /* The decaying modes of a decomposition (n for an undamped vehicle). */
@@ -263,8 +291,14 @@ ph_status engine_compute(const struct ph_modal *md,
                          const struct ph_limits *lim, struct ph_result *out,
                          struct ph_problem *pb)
 {
-    ph_status st = check_cost(modes_of(md), md->m, 0.0, req, lim, pb);
+    size_t passage = 0;
+    ph_status st;
 
+    if (md->static_forces != NULL)
+        passage = passage_samples(
+            &req->road, req->query.speed, md->l_max,
+            simulate_passage_rate(md, &req->road, req->query.speed));
+    st = check_cost(modes_of(md), md->m, 0.0, passage, req, lim, pb);
     memset(out, 0, sizeof(*out));
     if (st != PH_OK)
         return st;

@@ -13,6 +13,8 @@
 
 #include "engine/trig.h"
 #include "potholed/irregularity.h"
+#include "potholed/modal.h"
+#include "potholed/warning.h"
 
 /* e^{i x}, one sincos (src/engine/trig.h). */
 static inline double complex expi(double x)
@@ -50,5 +52,32 @@ static inline double max_abs(const double *a, size_t count)
             mx = fabs(a[i]);
     return mx;
 }
+
+/*
+ * The warnings every answer about md on road at speed starts with, into
+ * out: md's own, then the road's (a depth or elevation above 0.3 m, one per
+ * irregularity) and the speed's (above 60 m/s).  At most md->warnings.count
+ * + road->count + 1 of them (warning.c).
+ */
+void warnings_common(const struct ph_modal *md, const struct ph_road *road,
+                     double speed, struct ph_warnings *out);
+
+/*
+ * The passage's sample rate, Hz: 50 per shortest modal period (1 / f_max
+ * undamped, 2 pi / max|lambda| damped) and 200 across each irregularity
+ * (b_k / v), whichever is more (simulate.c).
+ */
+double simulate_passage_rate(const struct ph_modal *md,
+                             const struct ph_road *road, double speed);
+
+/*
+ * The smallest total load (static + dynamic) of each contact over the
+ * samples t_i = i / rate, 0 <= t_i <= t_end, into min_total (m), and the
+ * first t_i where it is negative into first (m; -1 where it never is).
+ * md->static_forces must be known.  False when out of memory.
+ */
+bool simulate_lift_off(const struct ph_modal *md, const struct ph_road *road,
+                       double speed, double t_end, double rate,
+                       double *min_total, double *first);
 
 #endif

@@ -9,12 +9,17 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/internal.h"
 #include "potholed/damping.h"
 
 /* Below this |z| the phi functions are summed as series (16 terms leave
  * 0.5^16 / 16! = 7e-19 out). */
 #define PHI_SERIES 0.5
 #define PHI_TERMS  16
+/* The passage's samples: per shortest modal period, across the narrowest
+ * irregularity (docs/model.md section 5). */
+#define PASSAGE_PER_PERIOD 50.0
+#define PASSAGE_PER_WIDTH  200.0
 
 enum piece_kind { PIECE_LINEAR, PIECE_SINUSOID };
 
@@ -41,6 +46,10 @@ void simulate_free(struct ph_sim_result *r)
     free(r->force);
     free(r->peak_force);
     free(r->peak_time);
+    free(r->static_forces);
+    free(r->min_total_load);
+    free(r->dynamic_load_coefficient);
+    free(r->warnings.items);
     memset(r, 0, sizeof(*r));
 }
 
@@ -313,12 +322,18 @@ static void forces(const struct ph_modal *md, const struct ph_damped *dd,
         f[p] = -f[p];
 }
 
-ph_status simulate_run(const struct ph_modal *md, const struct ph_road *road,
-                       const struct ph_sim_query *q, struct ph_sim_result *out,
-                       struct ph_problem *pb)
+/* What is done with each sample: f holds the m dynamic loads at t_i. */
+typedef void (*sample_sink)(void *ctx, size_t i, double t, const double *f);
+
+/*
+ * The time history at t_i = i / rate, i < N, each sample handed to sink.
+ * False when out of memory.
+ */
+static bool history(const struct ph_modal *md, const struct ph_road *road,
+                    double speed, size_t N, double rate, sample_sink sink,
+                    void *ctx)
 {
-    size_t m = md->m, N = simulate_samples(q->duration, q->sample_rate);
-    size_t per = pieces_per_contact(road), nb = 0, e = 0;
+    size_t m = md->m, per = pieces_per_contact(road), nb = 0, e = 0;
     struct ph_damped *own = NULL;
     const struct ph_damped *dd = md->damped;
     struct contact_input *ci = calloc(m, sizeof(*ci));
@@ -327,39 +342,28 @@ ph_status simulate_run(const struct ph_modal *md, const struct ph_road *road,
     double complex *st = NULL, *qf = NULL;
     double *u = malloc(m * sizeof(double)), *du = malloc(m * sizeof(double));
     double *f = malloc(m * sizeof(double));
-    struct ph_sim_result r = {0};
     double tc = 0.0, t_end = 0.0;
-    bool ok = ci && terms && brk && u && du && f && N > 0;
+    bool ok = ci && terms && brk && u && du && f;
 
-    memset(out, 0, sizeof(*out));
     if (ok && dd == NULL)
         ok = (dd = own = damping_undamped(md)) != NULL;
     if (ok) {
         st = calloc(dd->count, sizeof(*st));
         qf = calloc(dd->count, sizeof(*qf));
-        r.time = malloc(N * sizeof(double));
-        r.force = malloc(N * m * sizeof(double));
-        r.peak_force = calloc(m, sizeof(double));
-        r.peak_time = calloc(m, sizeof(double));
-        ok = st && qf && r.time && r.force && r.peak_force && r.peak_time;
+        ok = st && qf;
     }
     for (size_t s = 0; ok && s < m; s++) {
-        ok = contact_pieces(road, q->speed, md->l[s] / q->speed, &ci[s]);
+        ok = contact_pieces(road, speed, md->l[s] / speed, &ci[s]);
         for (size_t i = 0; ok && i < ci[s].count; i++) {
             brk[nb++] = ci[s].p[i].t0;
             brk[nb++] = ci[s].p[i].t1;
             t_end = fmax(t_end, ci[s].p[i].t1);
         }
     }
-    if (!ok)
-        goto nomem;
-    qsort(brk, nb, sizeof(double), double_order);
-    r.m = m;
-    r.samples = N;
-    r.speed = q->speed;
-    r.reference_time = (road->extent + md->l_max) / q->speed;
-    for (size_t i = 0; i < N; i++) {
-        double ti = (double)i / q->sample_rate;
+    if (ok)
+        qsort(brk, nb, sizeof(double), double_order);
+    for (size_t i = 0; ok && i < N; i++) {
+        double ti = (double)i / rate;
         bool road_on = ti < t_end;
         const double complex *qs = st;
 
@@ -386,20 +390,8 @@ ph_status simulate_run(const struct ph_modal *md, const struct ph_road *road,
             qs = qf;
         }
         forces(md, dd, ci, ti, road_on, qs, u, du, f);
-        r.time[i] = ti;
-        for (size_t p = 0; p < m; p++) {
-            r.force[p * N + i] = f[p];
-            if (fabs(f[p]) > r.peak_force[p]) {
-                r.peak_force[p] = fabs(f[p]);
-                r.peak_time[p] = ti;
-            }
-        }
+        sink(ctx, i, ti, f);
     }
-    ok = true;
-    goto done;
-nomem:
-    ok = false;
-done:
     for (size_t s = 0; ci != NULL && s < m; s++)
         free(ci[s].p);
     free(ci);
@@ -411,6 +403,170 @@ done:
     free(du);
     free(f);
     damping_free(own);
+    return ok;
+}
+
+/* The smallest total load of each contact and the first instant it is
+ * negative (lift-off), over the samples; static loads known. */
+struct lift_off {
+    const double *static_forces;
+    size_t m;
+    double *min_total; /* m */
+    double *first;     /* m: the first t with a negative total, or -1 */
+};
+
+static void lift_off_init(struct lift_off *lo)
+{
+    for (size_t p = 0; p < lo->m; p++) {
+        lo->min_total[p] = INFINITY;
+        lo->first[p] = -1.0;
+    }
+}
+
+static void lift_off_sample(struct lift_off *lo, double t, const double *f)
+{
+    for (size_t p = 0; p < lo->m; p++) {
+        double total = lo->static_forces[p] + f[p];
+
+        if (total < lo->min_total[p])
+            lo->min_total[p] = total;
+        if (total < 0.0 && lo->first[p] < 0.0)
+            lo->first[p] = t;
+    }
+}
+
+static void lift_off_sink(void *ctx, size_t i, double t, const double *f)
+{
+    (void)i;
+    lift_off_sample(ctx, t, f);
+}
+
+struct store {
+    struct ph_sim_result *r;
+    struct lift_off lo; /* static_forces NULL when unknown */
+    double *sq;         /* m: sum of F^2                    */
+};
+
+static void store_sink(void *ctx, size_t i, double t, const double *f)
+{
+    struct store *s = ctx;
+    struct ph_sim_result *r = s->r;
+    size_t N = r->samples;
+
+    r->time[i] = t;
+    for (size_t p = 0; p < r->m; p++) {
+        r->force[p * N + i] = f[p];
+        if (fabs(f[p]) > r->peak_force[p]) {
+            r->peak_force[p] = fabs(f[p]);
+            r->peak_time[p] = t;
+        }
+    }
+    if (s->lo.static_forces != NULL) {
+        lift_off_sample(&s->lo, t, f);
+        for (size_t p = 0; p < r->m; p++)
+            s->sq[p] += f[p] * f[p];
+    }
+}
+
+bool simulate_lift_off(const struct ph_modal *md, const struct ph_road *road,
+                       double speed, double t_end, double rate,
+                       double *min_total, double *first)
+{
+    struct lift_off lo = {md->static_forces, md->m, min_total, first};
+    size_t N = simulate_samples(t_end, rate);
+
+    lift_off_init(&lo);
+    return history(md, road, speed, N, rate, lift_off_sink, &lo);
+}
+
+double simulate_passage_rate(const struct ph_modal *md,
+                             const struct ph_road *road, double speed)
+{
+    double w = 0.0, rate = 0.0;
+
+    if (md->damped != NULL)
+        for (size_t k = 0; k < md->damped->count; k++)
+            w = fmax(w, cabs(md->damped->lambda[k]));
+    else if (md->n > 0)
+        w = md->omega[md->n - 1];
+    rate = PASSAGE_PER_PERIOD * w / (2.0 * M_PI);
+    for (size_t k = 0; k < road->count; k++)
+        rate = fmax(rate, PASSAGE_PER_WIDTH * speed / road->items[k].width);
+    return rate;
+}
+
+ph_status simulate_run(const struct ph_modal *md, const struct ph_road *road,
+                       const struct ph_sim_query *q, struct ph_sim_result *out,
+                       struct ph_problem *pb)
+{
+    size_t m = md->m, N = simulate_samples(q->duration, q->sample_rate);
+    bool known = md->static_forces != NULL;
+    struct ph_sim_result r = {0};
+    struct store s = {.r = &r};
+    bool ok = N > 0;
+
+    memset(out, 0, sizeof(*out));
+    r.m = m;
+    r.samples = N;
+    r.speed = q->speed;
+    r.reference_time = (road->extent + md->l_max) / q->speed;
+    r.total_loads = q->total_loads && known;
+    r.warnings.cap = md->warnings.count + road->count + 1 + m;
+    if (ok) {
+        r.time = malloc(N * sizeof(double));
+        r.force = malloc(N * m * sizeof(double));
+        r.peak_force = calloc(m, sizeof(double));
+        r.peak_time = calloc(m, sizeof(double));
+        r.warnings.items = calloc(r.warnings.cap, sizeof(struct ph_warning));
+        ok = r.time && r.force && r.peak_force && r.peak_time &&
+             r.warnings.items;
+    }
+    if (ok && known) {
+        r.static_forces = malloc(m * sizeof(double));
+        r.min_total_load = malloc(m * sizeof(double));
+        r.dynamic_load_coefficient = malloc(m * sizeof(double));
+        s.lo = (struct lift_off){md->static_forces, m, r.min_total_load,
+                                 malloc(m * sizeof(double))};
+        s.sq = calloc(m, sizeof(double));
+        ok = r.static_forces && r.min_total_load &&
+             r.dynamic_load_coefficient && s.lo.first && s.sq;
+        if (ok) {
+            memcpy(r.static_forces, md->static_forces, m * sizeof(double));
+            lift_off_init(&s.lo);
+        }
+    }
+    if (ok)
+        ok = history(md, road, q->speed, N, q->sample_rate, store_sink, &s);
+    if (ok) {
+        warnings_common(md, road, q->speed, &r.warnings);
+        for (size_t p = 0; known && p < m; p++) {
+            double st = md->static_forces[p];
+            double rms = sqrt(s.sq[p] / (double)N);
+
+            r.dynamic_load_coefficient[p] = st > 0.0 ? rms / st : 0.0;
+            if (s.lo.first[p] >= 0.0) {
+                struct ph_warning w = {.code = PH_W_LIFT_OFF,
+                                       .has_contact = true,
+                                       .contact = p,
+                                       .has_time = true,
+                                       .time = s.lo.first[p],
+                                       .value = r.min_total_load[p]};
+
+                warnings_add(&r.warnings, &w,
+                             "contact %zu: the total tyre load falls below "
+                             "0 at t = %.6g s (its smallest is %.6g N): the "
+                             "tyre leaves the road, where the linear model "
+                             "stops holding",
+                             p + 1, s.lo.first[p], r.min_total_load[p]);
+            }
+        }
+        if (r.total_loads)
+            for (size_t p = 0; p < m; p++)
+                for (size_t i = 0; i < N; i++)
+                    r.force[p * N + i] += md->static_forces[p];
+    }
+    free((void *)s.lo.first);
+    free(s.sq);
     if (!ok) {
         simulate_free(&r);
         return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");

@@ -362,8 +362,14 @@ Test(coefficients, a_lifting_tyre_is_warned_about)
     q.tolerance = 0.01;
     compute(&md, &rd, &q, &r);
     cr_assert_gt(r.peak_bound[0], md.static_forces[0]);
-    cr_expect_eq(r.warnings.count, 1);
-    cr_expect(strstr(r.warnings.items[0].message, "contact 0") != NULL, "%s",
+    /* After the passage, and (a 15 cm hole) during it too. */
+    cr_assert_eq(r.warnings.count, 2);
+    cr_expect_eq(r.warnings.items[0].code, PH_W_LIFT_OFF_AFTER);
+    cr_expect_eq(r.warnings.items[0].contact, 0);
+    cr_expect_eq(r.warnings.items[0].value, r.peak_bound[0]);
+    cr_expect_eq(r.warnings.items[1].code, PH_W_LIFT_OFF_DURING);
+    /* Messages count contacts from 1. */
+    cr_expect(strstr(r.warnings.items[0].message, "contact 1:") != NULL, "%s",
               r.warnings.items[0].message);
     coefficients_free(&r);
     compute(&md, &rs, &q, &r);

@@ -85,8 +85,13 @@ Test(engine, work_is_bounded_before_any_work)
     req = request(QC ", \"curves\": {\"speed\": {\"min\": 1, \"max\": 40, "
                      "\"points\": 5000}}}",
                   &lim);
-    cost = coefficients_cost(2, 1, &req.road, &req.query);
-    cr_assert_gt(cost, 0);
+    /* The curves, and the passage's lift-off check (docs/model.md section
+     * 5): before the decomposition its rate is 200 samples across the
+     * 1.2 m at 20 m/s, over t_free = 1.2 / 20 s. */
+    cost = coefficients_cost(2, 1, &req.road, &req.query) +
+           simulate_cost(2, 1, &req.road,
+                         simulate_samples(1.2 / 20, 200 * 20 / 1.2));
+    cr_assert_gt(cost, coefficients_cost(2, 1, &req.road, &req.query));
     lim.max_work = cost;
     error_problem_init(&pb);
     cr_expect_eq(engine_check_cost(2, 1, &req, &lim, &pb), PH_OK);
