@@ -502,18 +502,29 @@ static json_t *response(const struct cli_run *r, double speed, bool want_curves)
     numbers(get(o, "peak_bound"), m, "peak_bound");
     numbers(get(o, "rms"), m, "rms");
     for (size_t p = 0; p < m; p++) {
-        double sum = 0.0, sq = 0.0;
+        double sum = 0.0, sq = 0.0, env = 0.0, pk;
+        bool single = true;
 
         for (size_t h = 0; h < nh; h++) {
             double c = num_at(get(at(harm, h), "coefficients"), p);
 
             sum += c;
             sq += c * c;
+            env += num_at(get(at(harm, h), "envelope"), p);
+            single &= json_array_size(get(at(harm, h), "modes")) == 1;
         }
-        /* The same sums in the same order: only the last bit may differ. */
-        near(num_at(get(o, "peak_bound"), p), sum, 1e-14, "peak_bound");
-        /* rms: the same sum of squares, then one sqrt. */
-        near(num_at(get(o, "rms"), p), sqrt(sq / 2), 1e-14, "rms");
+        pk = num_at(get(o, "peak_bound"), p);
+        if (single) {
+            /* One mode a harmonic: the groups of equal frequencies are the
+             * harmonics, the same sums in the same order (the last bit). */
+            near(pk, sum, 1e-14, "peak_bound");
+            near(num_at(get(o, "rms"), p), sqrt(sq / 2), 1e-14, "rms");
+        } else {
+            /* Close modes beat: between the amplitudes at t_free and the
+             * envelopes (docs/model.md section 4). */
+            cr_assert_geq(pk, sum * (1 - 1e-14), "peak_bound %g < %g", pk, sum);
+            cr_assert_leq(pk, env * (1 + 1e-14), "peak_bound %g > %g", pk, env);
+        }
     }
     v = get(o, "warnings");
     cr_assert(json_is_array(v));

@@ -10,6 +10,7 @@
 #include <criterion/logging.h>
 #include <complex.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -231,5 +232,225 @@ Test(loads, a_matrices_contact_that_would_pull_is_refused_at_its_position)
                  pb.detail);
     cr_expect_eq(pb.items[0].field, PH_FIELD_VEHICLE_CONTACT_POSITION);
     cr_expect_eq(pb.items[0].index[0], 1);
+    vehicle_free(&v);
+}
+
+/* ------------------------------------------------------------------ */
+/* peak_bound, rms, grouping and phases (docs/model.md section 4)        */
+
+static void coefficients(const struct ph_modal *md, const struct ph_road *road,
+                         double speed, double tolerance, struct ph_result *r)
+{
+    struct ph_query q = {0};
+    struct ph_problem pb;
+
+    q.speed = speed;
+    q.tolerance = tolerance;
+    error_problem_init(&pb);
+    cr_assert_eq(coefficients_compute(md, road, &q, r, &pb), PH_OK, "%s",
+                 pb.detail);
+}
+
+/* A steer axle and a tandem whose two axle-hop modes are 0.31 % apart
+ * (10.6805 and 10.7133 Hz), so the default tolerance groups them into one
+ * harmonic; the steer's hop (10.512 Hz) stays apart. */
+static void steer_and_tandem(struct ph_modal *md)
+{
+    const struct ph_axle ax[3] = {{4.0, 600, 6e5, 2e6},
+                                  {-2.0, 1000, 5e5, 4e6},
+                                  {-3.3, 1000, 5e5, 4.02e6}};
+    struct ph_problem pb;
+
+    cr_assert_eq(rigid_decompose(20000, 1e5, ax, 3, md, &pb), PH_OK, "%s",
+                 pb.detail);
+}
+
+/* The issue: a long undamped history after the passage reaches
+ * peak_bound (within 5 %) and never exceeds it, while the old bound, the
+ * sum of the harmonics' amplitudes at t_free, is 24 % below what the
+ * rear tandem tyre actually reaches. */
+Test(loads, peak_bound_bounds_the_beat_of_close_modes, .timeout = 60)
+{
+    struct ph_modal md;
+    struct ph_road road;
+    struct ph_result r;
+    struct ph_sim_result s;
+    size_t close = SIZE_MAX;
+
+    steer_and_tandem(&md);
+    cr_assert_lt((md.frequency_hz[4] - md.frequency_hz[3]) /
+                     md.frequency_hz[3],
+                 0.004);
+    one_road(&road, PH_SHAPE_COSINE, 0.01, 0.5);
+    coefficients(&md, &road, 15.0, 0.01, &r);
+    for (size_t h = 0; h < r.nharm; h++)
+        if (r.harmonics[h].nmodes == 2)
+            close = h;
+    cr_assert_neq(close, SIZE_MAX, "the two tandem modes are one harmonic");
+    /* 60 s at 50 samples per shortest period: 32140 x 3 numbers. */
+    sim(&md, &road, 15.0, 60.0, 50.0 * md.frequency_hz[md.n - 1], false, &s);
+    for (size_t p = 0; p < 3; p++) {
+        double mx = 0.0, old = 0.0, sq = 0.0;
+
+        for (size_t i = 0; i < s.samples; i++)
+            if (s.time[i] > r.reference_time)
+                mx = fmax(mx, fabs(s.force[p * s.samples + i]));
+        for (size_t h = 0; h < r.nharm; h++) {
+            old += r.harmonics[h].coefficients[p];
+            sq += r.harmonics[h].coefficients[p] *
+                  r.harmonics[h].coefficients[p];
+        }
+        cr_expect_leq(mx, r.peak_bound[p] * (1 + 1e-9), "contact %zu: %g > %g",
+                      p, mx, r.peak_bound[p]);
+        cr_expect_geq(mx, 0.95 * r.peak_bound[p], "contact %zu: %g < 0.95 %g",
+                      p, mx, r.peak_bound[p]);
+        /* With every frequency apart the rms is that of the modes. */
+        cr_expect_gt(r.rms[p], 0.0);
+        if (p == 2) {
+            /* 50326 N reached, the new bound 50998 N, the old 38136 N. */
+            cr_expect_lt(old, 0.8 * mx, "old %g, max %g", old, mx);
+            cr_expect_lt(fabs(mx - 50326) / 50326, 1e-3, "%g", mx);
+            cr_expect_lt(fabs(r.peak_bound[p] - 50998) / 50998, 1e-3, "%g",
+                         r.peak_bound[p]);
+            /* The groups are the modes here: rms_p^2 = sum |c_jp|^2 / 2,
+             * above the harmonics' sqrt(sum C_hp^2 / 2) (the close pair
+             * counted as its sum at t_free). */
+            cr_expect_gt(r.rms[p], sqrt(sq / 2.0));
+        }
+    }
+    simulate_free(&s);
+    coefficients_free(&r);
+    irregularity_road_free(&road);
+    modal_free(&md);
+}
+
+/* A half car with I = m a^2 is two identical quarter cars: its frequencies
+ * repeat (2e-15 apart).  With frequency_tolerance 0 they are still one
+ * harmonic each, since their split is arbitrary. */
+Test(loads, repeated_frequencies_are_one_harmonic_at_tolerance_zero)
+{
+    const struct ph_axle ax[2] = {{1.5, 2000, 4e6, 1.2e7},
+                                  {-1.5, 2000, 4e6, 1.2e7}};
+    struct ph_modal md;
+    struct ph_problem pb;
+    struct ph_road road;
+    struct ph_result r;
+
+    cr_assert_eq(rigid_decompose(36000, 81000, ax, 2, &md, &pb), PH_OK);
+    cr_assert_neq(md.frequency_hz[0], md.frequency_hz[1]);
+    cr_assert_lt(fabs(md.frequency_hz[1] - md.frequency_hz[0]),
+                 1e-12 * md.frequency_hz[0]);
+    one_road(&road, PH_SHAPE_COSINE, 0.01, 0.5);
+    coefficients(&md, &road, 10.0, 0.0, &r);
+    cr_assert_eq(r.nharm, 2);
+    cr_expect_eq(r.harmonics[0].nmodes, 2);
+    cr_expect_eq(r.harmonics[1].nmodes, 2);
+    /* Each harmonic is one group: the bound is the sum of the amplitudes
+     * and both (identical) tyres get the same. */
+    for (size_t p = 0; p < 2; p++)
+        cr_expect_leq(fx_rel(r.peak_bound[p],
+                             r.harmonics[0].coefficients[p] +
+                                 r.harmonics[1].coefficients[p]),
+                      1e-14);
+    cr_expect_leq(fx_rel(r.peak_bound[0], r.peak_bound[1]), 1e-9);
+    cr_expect_leq(fx_rel(r.harmonics[1].coefficients[0], 141624), 1e-5, "%g",
+                  r.harmonics[1].coefficients[0]);
+    coefficients_free(&r);
+    irregularity_road_free(&road);
+    modal_free(&md);
+}
+
+/* gamma = f_1 b / v = 2 puts mode 1 at a zero of the cosine's Phi: its
+ * amplitude is rounding noise (3e-11 N beside 130 N), and its phase 0. */
+Test(loads, the_phase_of_rounding_noise_is_zero)
+{
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_road road;
+    struct ph_result r;
+
+    fx_quarter_car(&v, 8e6);
+    fx_decompose(&v, &md);
+    one_road(&road, PH_SHAPE_COSINE, 0.01, 2.0 * 10.0 / md.frequency_hz[0]);
+    coefficients(&md, &road, 10.0, 0.01, &r);
+    cr_assert_eq(r.nharm, 2);
+    cr_assert_lt(r.harmonics[0].coefficients[0],
+                 1e-12 * r.harmonics[1].coefficients[0]);
+    cr_expect_eq(r.harmonics[0].phase[0], 0.0);
+    cr_expect_neq(r.harmonics[1].phase[0], 0.0);
+    coefficients_free(&r);
+    irregularity_road_free(&road);
+    modal_free(&md);
+    vehicle_free(&v);
+}
+
+/* ------------------------------------------------------------------ */
+/* Lift-off during the passage (docs/model.md section 5)                */
+
+/* The paper's quarter car over a 2 cm deep, 0.1 m wide cosine at 20 m/s:
+ * peak_bound 83 kN is far below the static 392 kN, yet the tyre leaves the
+ * road during the passage: the total falls to -85 kN at t = 1.8 ms. */
+Test(loads, the_quarter_car_lifts_off_during_a_short_pothole)
+{
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_road road;
+    struct ph_result r;
+    const struct ph_warning *w;
+
+    fx_quarter_car(&v, 8e6);
+    fx_decompose(&v, &md);
+    one_road(&road, PH_SHAPE_COSINE, 0.02, 0.1);
+    coefficients(&md, &road, 20.0, 0.01, &r);
+    cr_expect_lt(fabs(r.peak_bound[0] - 83.4e3), 0.5e3, "%g", r.peak_bound[0]);
+    cr_expect_lt(r.peak_bound[0], md.static_forces[0]);
+    cr_expect_null(find_warning(&r.warnings, PH_W_LIFT_OFF_AFTER, 0));
+    w = find_warning(&r.warnings, PH_W_LIFT_OFF_DURING, 0);
+    cr_assert_not_null(w);
+    cr_expect(w->has_contact);
+    cr_expect_eq(w->contact, 0);
+    cr_expect(w->has_time);
+    cr_expect_lt(fabs(w->value + 85e3), 0.03 * 85e3, "%g", w->value);
+    /* 40000 samples a second (200 across 5 ms): the first negative one. */
+    cr_expect_lt(fabs(w->time - 1.825e-3), 1e-9, "%.17g", w->time);
+    cr_expect_lt(w->time, r.reference_time);
+    cr_expect_not_null(strstr(w->message, "contact 1:"), "%s", w->message);
+    coefficients_free(&r);
+    irregularity_road_free(&road);
+    /* A shallow, wide one: no lift-off at all. */
+    one_road(&road, PH_SHAPE_COSINE, 0.005, 1.0);
+    coefficients(&md, &road, 20.0, 0.01, &r);
+    cr_expect_eq(r.warnings.count, 0);
+    coefficients_free(&r);
+    irregularity_road_free(&road);
+    modal_free(&md);
+    vehicle_free(&v);
+}
+
+/* The history agrees: the smallest total load over the same samples. */
+Test(loads, the_passage_check_agrees_with_the_history)
+{
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_road road;
+    struct ph_result r;
+    struct ph_sim_result s;
+    const struct ph_warning *w;
+    double mn = INFINITY;
+
+    fx_quarter_car(&v, 8e6);
+    fx_decompose(&v, &md);
+    one_road(&road, PH_SHAPE_COSINE, 0.02, 0.1);
+    coefficients(&md, &road, 20.0, 0.01, &r);
+    w = find_warning(&r.warnings, PH_W_LIFT_OFF_DURING, 0);
+    cr_assert_not_null(w);
+    sim(&md, &road, 20.0, r.reference_time, 40000.0, false, &s);
+    for (size_t i = 0; i < s.samples; i++)
+        mn = fmin(mn, md.static_forces[0] + s.force[i]);
+    cr_expect_leq(fx_rel(w->value, mn), 1e-12, "%g %g", w->value, mn);
+    simulate_free(&s);
+    coefficients_free(&r);
+    irregularity_road_free(&road);
+    modal_free(&md);
     vehicle_free(&v);
 }
