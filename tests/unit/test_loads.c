@@ -454,3 +454,280 @@ Test(loads, the_passage_check_agrees_with_the_history)
     modal_free(&md);
     vehicle_free(&v);
 }
+
+/* ------------------------------------------------------------------ */
+/* Plausibility warnings                                                */
+
+static void quarter(double ms, double mu, double ks, double kt,
+                    struct ph_modal *md)
+{
+    struct ph_vehicle v;
+    struct ph_problem pb;
+
+    error_problem_init(&pb);
+    cr_assert_eq(vehicle_quarter_car(ms, mu, ks, kt, &v, &pb), PH_OK);
+    error_problem_init(&pb);
+    cr_assert_eq(engine_validate_decompose(&v, md, &pb), PH_OK, "%s",
+                 pb.detail);
+    vehicle_free(&v);
+}
+
+/* Masses in tonnes: 64.7 and 451.7 Hz, both above 50 Hz; stiffnesses in
+ * kN/m: 0.065 Hz below 0.3 Hz (the other, 0.45 Hz, is not).  One warning
+ * per mode, counted from 1. */
+Test(loads, implausible_frequencies_are_warned_about)
+{
+    struct ph_modal md;
+
+    quarter(36, 4, 8e6, 2.4e7, &md);
+    cr_assert_eq(md.warnings.count, 2);
+    for (size_t j = 0; j < 2; j++) {
+        cr_expect_eq(md.warnings.items[j].code, PH_W_FREQUENCY_HIGH);
+        cr_expect_eq(md.warnings.items[j].value, md.frequency_hz[j]);
+        cr_expect_not_null(strstr(md.warnings.items[j].message, "kg"));
+    }
+    cr_expect_lt(fabs(md.warnings.items[0].value - 64.74), 0.01, "%g",
+                 md.warnings.items[0].value);
+    cr_expect_not_null(strstr(md.warnings.items[1].message, "mode 2 "));
+    modal_free(&md);
+    quarter(36000, 4000, 8e3, 2.4e4, &md);
+    cr_assert_eq(md.warnings.count, 1);
+    cr_expect_eq(md.warnings.items[0].code, PH_W_FREQUENCY_LOW);
+    cr_expect_lt(fabs(md.warnings.items[0].value - 0.0647), 0.001, "%g",
+                 md.warnings.items[0].value);
+    cr_expect_not_null(strstr(md.warnings.items[0].message, "mode 1 "));
+    modal_free(&md);
+    /* The paper's quarter car (2.05, 14.3 Hz): none. */
+    quarter(36000, 4000, 8e6, 2.4e7, &md);
+    cr_expect_eq(md.warnings.count, 0);
+    modal_free(&md);
+}
+
+/* An axle 25 m behind the centre of mass. */
+Test(loads, a_far_axle_is_warned_about)
+{
+    const struct ph_axle ax[2] = {{1.0, 500, 1e6, 3e6}, {-25.0, 500, 1e6, 3e6}};
+    struct ph_vehicle_limits lim = {200, 64};
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_problem pb;
+    const struct ph_warning *w;
+
+    error_problem_init(&pb);
+    cr_assert_eq(vehicle_rigid_body(20000, 5e5, ax, 2, &lim, &v, &pb), PH_OK);
+    cr_expect_eq(v.model, PH_MODEL_RIGID_BODY);
+    cr_expect_eq(v.far_axle, 1);
+    cr_expect_eq(v.far_axle_distance, 25.0);
+    cr_assert_eq(engine_validate_decompose(&v, &md, &pb), PH_OK, "%s",
+                 pb.detail);
+    w = find_warning(&md.warnings, PH_W_AXLE_DISTANCE, 0);
+    cr_assert_not_null(w);
+    cr_expect_eq(w->field, PH_FIELD_AXLE_POSITION);
+    cr_expect_eq(w->index[0], 1);
+    cr_expect_eq(w->value, 25.0);
+    cr_expect_not_null(strstr(w->message, "axle 2 "), "%s", w->message);
+    modal_free(&md);
+    vehicle_free(&v);
+}
+
+/* A 0.5 m deep pothole at 70 m/s, on a vehicle in tonnes: the vehicle's
+ * warnings first, then the road's, then the speed's (then lift-off), in
+ * the coefficients and in a time history alike. */
+Test(loads, warnings_come_in_order)
+{
+    struct ph_modal md;
+    struct ph_road road;
+    struct ph_result r;
+    struct ph_sim_result s;
+
+    quarter(36, 4, 8e6, 2.4e7, &md);
+    one_road(&road, PH_SHAPE_COSINE, 0.5, 1.0);
+    coefficients(&md, &road, 70.0, 0.01, &r);
+    cr_assert_geq(r.warnings.count, 4);
+    cr_expect_eq(r.warnings.items[0].code, PH_W_FREQUENCY_HIGH);
+    cr_expect_eq(r.warnings.items[1].code, PH_W_FREQUENCY_HIGH);
+    cr_expect_eq(r.warnings.items[2].code, PH_W_DEPTH);
+    cr_expect_eq(r.warnings.items[2].field, PH_FIELD_IRREGULARITY_DEPTH);
+    cr_expect_eq(r.warnings.items[2].index[0], 0);
+    cr_expect_eq(r.warnings.items[2].value, 0.5);
+    cr_expect_eq(r.warnings.items[3].code, PH_W_SPEED);
+    cr_expect_eq(r.warnings.items[3].field, PH_FIELD_SPEED);
+    cr_expect_eq(r.warnings.items[3].value, 70.0);
+    cr_expect_not_null(strstr(r.warnings.items[3].message, "m/s"));
+    for (size_t i = 4; i < r.warnings.count; i++)
+        cr_expect(r.warnings.items[i].code == PH_W_LIFT_OFF_AFTER ||
+                  r.warnings.items[i].code == PH_W_LIFT_OFF_DURING);
+    cr_expect_eq(r.warnings.dropped, 0);
+    sim(&md, &road, 70.0, 0.1, 5000.0, false, &s);
+    cr_assert_geq(s.warnings.count, 4);
+    cr_expect_eq(s.warnings.items[0].code, PH_W_FREQUENCY_HIGH);
+    cr_expect_eq(s.warnings.items[2].code, PH_W_DEPTH);
+    cr_expect_eq(s.warnings.items[3].code, PH_W_SPEED);
+    simulate_free(&s);
+    coefficients_free(&r);
+    irregularity_road_free(&road);
+    modal_free(&md);
+}
+
+/* A profile 40 cm deep at its second sample. */
+Test(loads, a_deep_profile_is_warned_about_at_its_sample)
+{
+    struct ph_modal md;
+    struct ph_road road = {0};
+    struct ph_problem pb;
+    struct ph_result r;
+    const struct ph_warning *w;
+
+    quarter(36000, 4000, 8e6, 2.4e7, &md);
+    road.count = 1;
+    road.items = calloc(1, sizeof(*road.items));
+    cr_assert_not_null(road.items);
+    road.items[0].shape = PH_SHAPE_PROFILE;
+    road.items[0].npoints = 4;
+    road.items[0].x = malloc(4 * sizeof(double));
+    road.items[0].r = malloc(4 * sizeof(double));
+    cr_assert(road.items[0].x && road.items[0].r);
+    memcpy(road.items[0].x, (double[]){0, 0.5, 1.0, 1.5}, 4 * sizeof(double));
+    memcpy(road.items[0].r, (double[]){0, -0.2, -0.4, 0}, 4 * sizeof(double));
+    road.items[0].width = 1.5;
+    error_problem_init(&pb);
+    cr_assert_eq(irregularity_validate(&road, &pb), PH_OK, "%s", pb.detail);
+    coefficients(&md, &road, 20.0, 0.01, &r);
+    w = find_warning(&r.warnings, PH_W_DEPTH, 0);
+    cr_assert_not_null(w);
+    cr_expect_eq(w->field, PH_FIELD_IRREGULARITY_ELEVATION_AT);
+    cr_expect_eq(w->index[0], 0);
+    cr_expect_eq(w->index[1], 2);
+    cr_expect_eq(w->value, -0.4);
+    coefficients_free(&r);
+    irregularity_road_free(&road);
+    modal_free(&md);
+}
+
+/* ------------------------------------------------------------------ */
+/* A time history's static and total loads                              */
+
+Test(loads, a_history_reports_static_and_total_loads)
+{
+    struct ph_modal md;
+    struct ph_road road;
+    struct ph_sim_result s, t;
+    const struct ph_warning *w;
+    double mn = INFINITY, sq = 0.0, first = -1.0, st;
+
+    quarter(36000, 4000, 8e6, 2.4e7, &md);
+    one_road(&road, PH_SHAPE_COSINE, 0.02, 0.1);
+    sim(&md, &road, 20.0, 0.5, 40000.0, false, &s);
+    cr_assert_not_null(s.static_forces);
+    cr_assert_not_null(s.min_total_load);
+    cr_assert_not_null(s.dynamic_load_coefficient);
+    cr_expect(!s.total_loads);
+    st = s.static_forces[0];
+    cr_expect_eq(st, md.static_forces[0]);
+    for (size_t i = 0; i < s.samples; i++) {
+        double f = s.force[i];
+
+        mn = fmin(mn, st + f);
+        sq += f * f;
+        if (st + f < 0 && first < 0)
+            first = s.time[i];
+    }
+    cr_expect_eq(s.min_total_load[0], mn);
+    cr_expect_lt(fabs(mn + 85e3), 0.03 * 85e3, "%g", mn);
+    cr_expect_leq(fx_rel(s.dynamic_load_coefficient[0],
+                         sqrt(sq / (double)s.samples) / st),
+                  1e-12);
+    cr_expect_gt(s.dynamic_load_coefficient[0], 0.0);
+    w = find_warning(&s.warnings, PH_W_LIFT_OFF, 0);
+    cr_assert_not_null(w);
+    cr_expect_eq(w->contact, 0);
+    cr_expect(w->has_time);
+    cr_expect_eq(w->time, first);
+    cr_expect_eq(w->value, mn);
+    cr_expect_not_null(strstr(w->message, "contact 1:"), "%s", w->message);
+
+    /* Total loads: static + dynamic; the peaks stay the dynamic load's. */
+    sim(&md, &road, 20.0, 0.5, 40000.0, true, &t);
+    cr_expect(t.total_loads);
+    for (size_t i = 0; i < s.samples; i++)
+        cr_assert_eq(t.force[i], st + s.force[i], "sample %zu", i);
+    cr_expect_eq(t.peak_force[0], s.peak_force[0]);
+    cr_expect_eq(t.peak_time[0], s.peak_time[0]);
+    cr_expect_eq(t.min_total_load[0], mn);
+    simulate_free(&s);
+    simulate_free(&t);
+    irregularity_road_free(&road);
+    modal_free(&md);
+}
+
+/* matrices without gravity DOFs: no static loads, so none of the three,
+ * the forces stay dynamic, and no lift-off is judged. */
+Test(loads, without_gravity_dofs_there_are_no_static_loads)
+{
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_problem pb;
+    struct ph_road road;
+    struct ph_sim_result s;
+    struct ph_result r;
+
+    fx_matrices8(&v);
+    v.gravity = NULL;
+    error_problem_init(&pb);
+    cr_assert_eq(engine_validate_decompose(&v, &md, &pb), PH_OK, "%s",
+                 pb.detail);
+    cr_expect_null(md.static_forces);
+    cr_expect_eq(md.weight, 0.0);
+    one_road(&road, PH_SHAPE_COSINE, 0.1, 0.1);
+    sim(&md, &road, 20.0, 0.5, 2000.0, true, &s);
+    cr_expect_null(s.static_forces);
+    cr_expect_null(s.min_total_load);
+    cr_expect_null(s.dynamic_load_coefficient);
+    cr_expect(!s.total_loads);
+    cr_expect_null(find_warning(&s.warnings, PH_W_LIFT_OFF, 0));
+    coefficients(&md, &road, 20.0, 0.01, &r);
+    cr_expect_null(find_warning(&r.warnings, PH_W_LIFT_OFF_DURING, 0));
+    cr_expect_null(find_warning(&r.warnings, PH_W_LIFT_OFF_AFTER, 0));
+    coefficients_free(&r);
+    simulate_free(&s);
+    irregularity_road_free(&road);
+    modal_free(&md);
+    vehicle_free(&v);
+}
+
+/* A damped quarter car: the lift-off after the passage compares the sum of
+ * the decaying amplitudes at t_free; during it the same exact history. */
+Test(loads, a_damped_vehicle_lifts_off_too)
+{
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_road road;
+    struct ph_result r;
+    struct ph_sim_result s;
+    const struct ph_warning *w;
+    double sum = 0.0, mn = INFINITY;
+
+    fx_damped_quarter_car(&v);
+    fx_decompose(&v, &md);
+    cr_assert_not_null(md.damped);
+    one_road(&road, PH_SHAPE_COSINE, 0.15, 1.0);
+    coefficients(&md, &road, 25.0, 0.01, &r);
+    for (size_t h = 0; h < r.nharm; h++)
+        sum += r.harmonics[h].coefficients[0];
+    cr_expect_leq(fx_rel(r.peak_bound[0], sum), 1e-15);
+    w = find_warning(&r.warnings, PH_W_LIFT_OFF_AFTER, 0);
+    cr_assert_not_null(w, "%g vs %g", r.peak_bound[0], md.static_forces[0]);
+    cr_expect_eq(w->value, r.peak_bound[0]);
+    w = find_warning(&r.warnings, PH_W_LIFT_OFF_DURING, 0);
+    cr_assert_not_null(w);
+    /* The same minimum from a history at 200 samples across 40 ms. */
+    sim(&md, &road, 25.0, r.reference_time, 200.0 * 25.0, false, &s);
+    for (size_t i = 0; i < s.samples; i++)
+        mn = fmin(mn, md.static_forces[0] + s.force[i]);
+    cr_expect_leq(fx_rel(w->value, mn), 0.01, "%g %g", w->value, mn);
+    simulate_free(&s);
+    coefficients_free(&r);
+    irregularity_road_free(&road);
+    modal_free(&md);
+    vehicle_free(&v);
+}
