@@ -65,8 +65,11 @@ struct ph_harmonic {
     bool has_phi;         /* one irregularity only, undamped           */
     double *alpha;        /* m, or NULL for several irregularities     */
     double *coefficients; /* m, C_hp                                   */
-    double *phase;        /* m, rad                                    */
-    double *envelope;     /* m, sum of abs(c_jp)                       */
+    /* m, rad: arg(sum_{j in h} c_jp), of the tyre load on the road
+     * (compression positive); 0 where C_hp is below 1e-12 of the largest C
+     * of contact p (rounding noise has no angle). */
+    double *phase;
+    double *envelope; /* m, sum of abs(c_jp)                       */
 };
 
 struct ph_curves {
@@ -103,7 +106,9 @@ struct ph_result {
 /*
  * Groups the modes of md: a mode joins the current harmonic when its
  * frequency is within tolerance x the frequency of the harmonic's first
- * mode.  Returns PH_OK or PH_E_NOMEM (then *out is zeroed).
+ * mode, the tolerance never below 1e-9 (so that numerically equal
+ * frequencies, a repeated eigenvalue, are one harmonic even at 0).
+ * Returns PH_OK or PH_E_NOMEM (then *out is zeroed).
  */
 ph_status coefficients_group(const struct ph_modal *md, double tolerance,
                              struct ph_grouping *out);
@@ -127,9 +132,11 @@ void coefficients_amplitudes(const struct ph_grouping *g, size_t m,
                              const double complex *c, double *C);
 
 /*
- * An estimate of the work a query costs, in complex exponentials, for a
- * vehicle of n modes and m contacts, so that a caller can refuse a request
- * before doing it.  Pure: no allocation, no failure.
+ * An estimate of the work a query's coefficients and curves cost, in
+ * complex exponentials, for a vehicle of n modes and m contacts, so that a
+ * caller can refuse a request before doing it.  The passage's lift-off
+ * check is a time history (simulate_cost), which engine_check_cost adds.
+ * Pure: no allocation, no failure.
  */
 double coefficients_cost(size_t n, size_t m, const struct ph_road *road,
                          const struct ph_query *q);
@@ -141,6 +148,11 @@ double coefficients_cost(size_t n, size_t m, const struct ph_road *road,
  * failure *out is zeroed.  md, road and q are borrowed and not changed.  For a
  * damped vehicle (md->damped) the harmonics are its decaying modes, one each
  * (frequency_tolerance does not group them), from damping_coefficients.
+ * When md's static loads are known it also evaluates the passage, 0 <= t
+ * <= t_free, with simulate's exact history on samples at least 50 per
+ * shortest modal period and 200 across each irregularity, for the
+ * lift-off warnings (docs/model.md section 5); only at q's point, never
+ * along the curves.
  */
 ph_status coefficients_compute(const struct ph_modal *md,
                                const struct ph_road *road,

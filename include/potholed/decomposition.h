@@ -64,8 +64,9 @@ struct ph_modal {
     struct ph_damped *damped;
     /* The vehicle's own warnings, found when it is decomposed, so that a
      * request by vehicle_id gets them too: a natural frequency outside
-     * the plausible range, an axle far from its body, a static load within
-     * 1e-9 W of 0 (warning.h).  Owned. */
+     * the plausible range (one per such mode), an axle far from its body,
+     * a static load within 1e-9 W of 0 (warning.h).  Owned, freed by
+     * modal_free, counted in bytes. */
     struct ph_warnings warnings;
     size_t bytes; /* heap bytes held (the damped part too), for the cache */
 };

@@ -25,9 +25,10 @@
  *
  * The force is F_p(t) = (K_int u(t) + C_int u'(t))_p - Re sum_k gv_kp
  * q_k(t), the dynamic tyre load on the road, compression positive: -F_c,
- * F_c = K_int (S_v z - u) + C_int (S_v z' - u') (docs/model.md section 1).  Where u' jumps (a profile knot, the ends of a half sine) with tyre
- * damping, F jumps too; a sample at that instant takes the value just
- * after it (u' of the piece that starts there).
+ * F_c = K_int (S_v z - u) + C_int (S_v z' - u') (docs/model.md section 1).
+ * Where u' jumps (a profile knot, the ends of a half sine) with tyre damping, F
+ * jumps too; a sample at that instant takes the value just after it (u' of the
+ * piece that starts there).
  */
 #ifndef POTHOLED_SIMULATE_H
 #define POTHOLED_SIMULATE_H
@@ -68,13 +69,14 @@ struct ph_sim_result {
      * known (matrices without gravity_dofs): the static loads, the
      * smallest total load over the samples, and the dynamic load
      * coefficient (the rms of the dynamic load over the samples over the
-     * static load). */
+     * static load; 0 where the static load is not positive). */
     double *static_forces;
     double *min_total_load;
     double *dynamic_load_coefficient;
     /* The decomposition's, the road's and the speed's plausibility
-     * warnings, then lift-off (a total load below 0 at a sample, with the
-     * first such instant). */
+     * warnings, then lift-off (PH_W_LIFT_OFF per contact whose total load
+     * is below 0 at a sample: time the first such sample, value the
+     * smallest total load).  Items owned, freed by simulate_free. */
     struct ph_warnings warnings;
 };
 

@@ -496,8 +496,8 @@ static void bounds(struct ph_result *r)
  * sqrt(sum_g |c_gp|^2 / 2) (docs/model.md section 4).  Not sum_h C_hp:
  * close but unequal frequencies of one harmonic beat up to their envelope.
  */
-static void undamped_bounds(const struct ph_modal *md,
-                            const double complex *c, struct ph_result *r)
+static void undamped_bounds(const struct ph_modal *md, const double complex *c,
+                            struct ph_result *r)
 {
     size_t n = md->n, m = md->m;
 

@@ -214,8 +214,8 @@ ph_status engine_check_cost(size_t n, size_t m, const struct ph_request *req,
         double rate = 0.0;
 
         for (size_t k = 0; k < req->road.count; k++)
-            rate = fmax(rate, 200.0 * req->query.speed /
-                                  req->road.items[k].width);
+            rate =
+                fmax(rate, 200.0 * req->query.speed / req->road.items[k].width);
         passage = passage_samples(&req->road, req->query.speed,
                                   vehicle_max_position(&req->vehicle), rate);
     }

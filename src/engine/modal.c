@@ -78,10 +78,9 @@ static ph_status modal_alloc(struct ph_modal *md, size_t n, size_t m,
      * touching) and one for a far axle. */
     md->warnings.cap = n + m + 1;
     md->warnings.items = calloc(md->warnings.cap, sizeof(struct ph_warning));
-    if (!md->warnings.items ||
-        !md->omega || !md->frequency_hz || !md->modal_mass ||
-        !md->modal_stiffness || !md->shape || !md->scaling || !md->ak ||
-        !md->l || !md->kint || (with_static && !md->static_forces)) {
+    if (!md->warnings.items || !md->omega || !md->frequency_hz ||
+        !md->modal_mass || !md->modal_stiffness || !md->shape || !md->scaling ||
+        !md->ak || !md->l || !md->kint || (with_static && !md->static_forces)) {
         modal_free(md);
         return PH_E_NOMEM;
     }

@@ -5,8 +5,8 @@
 
 #include "engine/internal.h"
 
-#include <stdarg.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 
 void warnings_add(struct ph_warnings *list, const struct ph_warning *w,

@@ -6,9 +6,9 @@
  * contacts, lift-off after and during the passage, the plausibility
  * warnings, and the static and total loads of a time history.
  */
+#include <complex.h>
 #include <criterion/criterion.h>
 #include <criterion/logging.h>
-#include <complex.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -104,9 +104,8 @@ static ph_status rigid_decompose(double mass, double inertia,
     return st;
 }
 
-static const struct ph_warning *find_warning(const struct ph_warnings *l,
-                                             enum ph_warning_code code,
-                                             size_t nth)
+static const struct ph_warning *
+find_warning(const struct ph_warnings *l, enum ph_warning_code code, size_t nth)
 {
     for (size_t i = 0; i < l->count; i++)
         if (l->items[i].code == code && nth-- == 0)
@@ -142,12 +141,11 @@ Test(loads, the_paper_body_on_three_axles_cannot_stand)
     struct ph_problem pb;
     double f;
 
-    cr_assert_eq(rigid_decompose(3.6e4, 1.44e5, ax, 3, &md, &pb),
-                 PH_E_INVALID);
+    cr_assert_eq(rigid_decompose(3.6e4, 1.44e5, ax, 3, &md, &pb), PH_E_INVALID);
     cr_expect_eq(pb.items[0].field, PH_FIELD_AXLE_POSITION);
     cr_expect_eq(pb.items[0].index[0], 2);
-    cr_assert_not_null(strstr(pb.items[0].message, "contact 3 would be "),
-                       "%s", pb.items[0].message);
+    cr_assert_not_null(strstr(pb.items[0].message, "contact 3 would be "), "%s",
+                       pb.items[0].message);
     f = strtod(strstr(pb.items[0].message, "would be ") + 9, NULL);
     cr_expect_lt(fabs(f + 3.5e3), 0.05e3, "%g", f);
 }
@@ -278,8 +276,7 @@ Test(loads, peak_bound_bounds_the_beat_of_close_modes, .timeout = 60)
     size_t close = SIZE_MAX;
 
     steer_and_tandem(&md);
-    cr_assert_lt((md.frequency_hz[4] - md.frequency_hz[3]) /
-                     md.frequency_hz[3],
+    cr_assert_lt((md.frequency_hz[4] - md.frequency_hz[3]) / md.frequency_hz[3],
                  0.004);
     one_road(&road, PH_SHAPE_COSINE, 0.01, 0.5);
     coefficients(&md, &road, 15.0, 0.01, &r);
@@ -297,8 +294,8 @@ Test(loads, peak_bound_bounds_the_beat_of_close_modes, .timeout = 60)
                 mx = fmax(mx, fabs(s.force[p * s.samples + i]));
         for (size_t h = 0; h < r.nharm; h++) {
             old += r.harmonics[h].coefficients[p];
-            sq += r.harmonics[h].coefficients[p] *
-                  r.harmonics[h].coefficients[p];
+            sq +=
+                r.harmonics[h].coefficients[p] * r.harmonics[h].coefficients[p];
         }
         cr_expect_leq(mx, r.peak_bound[p] * (1 + 1e-9), "contact %zu: %g > %g",
                       p, mx, r.peak_bound[p]);
@@ -348,10 +345,10 @@ Test(loads, repeated_frequencies_are_one_harmonic_at_tolerance_zero)
     /* Each harmonic is one group: the bound is the sum of the amplitudes
      * and both (identical) tyres get the same. */
     for (size_t p = 0; p < 2; p++)
-        cr_expect_leq(fx_rel(r.peak_bound[p],
-                             r.harmonics[0].coefficients[p] +
-                                 r.harmonics[1].coefficients[p]),
-                      1e-14);
+        cr_expect_leq(
+            fx_rel(r.peak_bound[p], r.harmonics[0].coefficients[p] +
+                                        r.harmonics[1].coefficients[p]),
+            1e-14);
     cr_expect_leq(fx_rel(r.peak_bound[0], r.peak_bound[1]), 1e-9);
     cr_expect_leq(fx_rel(r.harmonics[1].coefficients[0], 141624), 1e-5, "%g",
                   r.harmonics[1].coefficients[0]);
