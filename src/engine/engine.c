@@ -265,7 +265,10 @@ ph_status engine_check_simulate(size_t n, size_t m,
 static bool sim_finite(const struct ph_sim_result *r)
 {
     return all_finite(r->force, r->m * r->samples) &&
-           all_finite(r->peak_force, r->m) && isfinite(r->reference_time);
+           all_finite(r->peak_force, r->m) && isfinite(r->reference_time) &&
+           (r->static_forces == NULL ||
+            (all_finite(r->min_total_load, r->m) &&
+             all_finite(r->dynamic_load_coefficient, r->m)));
 }
 
 ph_status engine_simulate(const struct ph_modal *md,
