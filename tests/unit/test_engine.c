@@ -5,6 +5,7 @@
  */
 #include <criterion/criterion.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -204,4 +205,39 @@ Test(engine, decompose_validates_and_hashes)
     cr_expect_eq(pipeline_decompose(&v, id, &md, &pb), PH_E_NOT_SYMMETRIC);
     cr_expect_str_eq(id, "untouched");
     vehicle_free(&v);
+}
+
+/* The passage's lift-off check is sampled 200 times across the
+ * irregularity over t_free = (b + l_max) / v: a 1 mm pothole under a 30 m
+ * vehicle at 50 m/s is 6e6 samples, refused before any work, though its
+ * coefficients alone would cost little.  A 0.5 m one is not. */
+Test(engine, the_passage_check_is_counted_before_any_work)
+{
+    static const char head[] =
+        "{\"vehicle\": {\"model\": \"rigid_body\", \"mass\": 20000, "
+        "\"pitch_inertia\": 5e5, \"axles\": [{\"position\": 15, "
+        "\"unsprung_mass\": 500, \"suspension_stiffness\": 1e6, "
+        "\"tire_stiffness\": 3e6}, {\"position\": -15, \"unsprung_mass\": "
+        "500, \"suspension_stiffness\": 1e6, \"tire_stiffness\": 3e6}]}, "
+        "\"irregularity\": {\"shape\": \"cosine\", \"depth\": 0.01, "
+        "\"width\": ";
+    char doc[1024];
+    struct ph_limits lim;
+    struct ph_request req;
+    struct ph_problem pb;
+
+    engine_default_limits(&lim);
+    snprintf(doc, sizeof(doc), "%s0.001}, \"speed\": 50}", head);
+    req = request(doc, &lim);
+    cr_expect_lt(coefficients_cost(6, 2, &req.road, &req.query),
+                 lim.max_work / 100);
+    error_problem_init(&pb);
+    cr_expect_eq(engine_check_cost(6, 2, &req, &lim, &pb), PH_E_LIMIT);
+    engine_request_free(&req);
+    snprintf(doc, sizeof(doc), "%s0.5}, \"speed\": 50}", head);
+    req = request(doc, &lim);
+    error_problem_init(&pb);
+    cr_expect_eq(engine_check_cost(6, 2, &req, &lim, &pb), PH_OK, "%s",
+                 pb.detail);
+    engine_request_free(&req);
 }
