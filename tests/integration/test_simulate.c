@@ -429,15 +429,40 @@ Test(http_simulate, loads_member_and_one_scenario_document, .fini = hx_cleanup,
     hx_start(&d, NULL);
     hx_post_json(&d, "/simulate", body, &r);
     cr_assert_eq(r.status, 200, "%.300s", r.body);
-    /* What the engine put in contact_forces ("total" once it honours the
-     * request's total_loads; until then "dynamic"), and the CSV agrees. */
+    /* contact_forces holds the totals: static + the dynamic load of the
+     * same document asked with "dynamic", sample by sample; and the CSV
+     * agrees. */
     snprintf(loads, sizeof(loads), "%s",
              json_string_value(hx_member(&r, "loads")));
-    cr_expect(strcmp(loads, "total") == 0 || strcmp(loads, "dynamic") == 0,
-              "%s", loads);
+    cr_expect_str_eq(loads, "total");
+    {
+        json_t *tot = json_incref(
+                   json_array_get(hx_member(&r, "contact_forces"), 0)),
+               *dyn;
+        double st = json_number_value(
+            json_array_get(hx_member(&r, "static_contact_forces"), 0));
+        char *dbody;
+        size_t n = json_array_size(tot);
+
+        cr_expect(json_is_array(hx_member(&r, "warnings")));
+        hx_resp_free(&r);
+        json_object_set_new(doc, "loads", json_string("dynamic"));
+        dbody = hx_dump_free(json_incref(doc));
+        hx_post_json(&d, "/simulate", dbody, &r);
+        free(dbody);
+        cr_assert_eq(r.status, 200, "%.300s", r.body);
+        cr_expect_str_eq(json_string_value(hx_member(&r, "loads")), "dynamic");
+        dyn = json_array_get(hx_member(&r, "contact_forces"), 0);
+        cr_assert_eq(json_array_size(dyn), n);
+        cr_assert_gt(n, 2);
+        for (size_t k = 0; k < n; k += n / 3)
+            cr_expect_eq(json_number_value(json_array_get(tot, k)),
+                         st + json_number_value(json_array_get(dyn, k)),
+                         "sample %zu", k);
+        json_decref(tot);
+        hx_resp_free(&r);
+    }
     snprintf(header, sizeof(header), "time [s],%s load c1 [N]\r\n", loads);
-    cr_expect(json_is_array(hx_member(&r, "warnings")));
-    hx_resp_free(&r);
     {
         struct hx_req rq = {
             .method = "POST",
