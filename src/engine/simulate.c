@@ -159,7 +159,7 @@ static void piece_value(const struct piece *pc, double t, double *u, double *du)
         *u = pc->u0 + pc->g * (t - pc->t0);
         *du = pc->g;
     } else {
-        double complex e = pc->A * cexp(I * pc->W * (t - pc->t0));
+        double complex e = pc->A * expi(pc->W * (t - pc->t0));
 
         *u = pc->c0 + creal(e);
         *du = creal(I * pc->W * e);
@@ -232,12 +232,39 @@ struct term {
  * Advances q (dd->count modes) from ta to tb with the pieces of every
  * contact; terms is scratch for m x pieces entries.
  */
+/*
+ * One mode's propagators for the last step length h, and its sinusoid
+ * integrals for the last (h, W): the samples of a history are evenly
+ * spaced, so most steps repeat them, and each costs complex exponentials.
+ * A step within STEP_SAME of the cached h reuses them (the difference is
+ * rounding of the sample times, a few ulps of t).
+ */
+struct step_cache {
+    double h;
+    double complex E, p1, p2;
+    double W;
+    double complex Jp, Jm;
+};
+
+#define STEP_SAME 1e-12
+
+static bool same_step(double a, double b)
+{
+    return fabs(a - b) <= STEP_SAME * fabs(b);
+}
+
 static void advance(const struct ph_damped *dd, struct contact_input *ci,
                     size_t m, double ta, double tb, double complex *q,
-                    struct term *terms)
+                    struct term *terms, struct step_cache *cache)
 {
     double h = tb - ta, mid = 0.5 * (ta + tb);
     size_t nt = 0;
+    /* Without tyre dampers (cint 0, so every wc is 0) the u' terms add
+     * nothing: an undamped vehicle's step skips them. */
+    bool tyre_damped = false;
+
+    for (size_t i = 0; i < m * m && !tyre_damped; i++)
+        tyre_damped = dd->cint[i] != 0.0;
 
     for (size_t s = 0; s < m; s++) {
         struct contact_input *c = &ci[s];
@@ -260,17 +287,25 @@ static void advance(const struct ph_damped *dd, struct contact_input *ci,
             } else {
                 t->c0 = pc->c0;
                 t->W = pc->W;
-                t->A = pc->A * cexp(I * pc->W * (ta - pc->t0));
+                t->A = pc->A * expi(pc->W * (ta - pc->t0));
             }
         }
     }
     for (size_t k = 0; k < dd->count; k++) {
-        double complex l = dd->lambda[k], z = l * h, E = cexp(z), p1, p2;
+        struct step_cache *c = &cache[k];
+        double complex l = dd->lambda[k], E, p1, p2;
         double complex acc = 0.0;
         const double complex *wk = dd->wk + k * m, *wc = dd->wc + k * m;
 
-        if (nt > 0)
-            phi12(z, &p1, &p2);
+        if (!same_step(h, c->h)) {
+            c->h = h;
+            c->E = cexp(l * h);
+            phi12(l * h, &c->p1, &c->p2);
+            c->W = NAN; /* the sinusoid integrals are of the old h */
+        }
+        E = c->E;
+        p1 = c->p1;
+        p2 = c->p2;
         for (size_t j = 0; j < nt; j++) {
             const struct term *t = &terms[j];
             double complex U, dU;
@@ -281,14 +316,28 @@ static void advance(const struct ph_damped *dd, struct contact_input *ci,
                 U = t->ua * I0 + t->g * I1;
                 dU = t->g * I0;
             } else {
-                double complex Jp = sinusoid_integral(l, t->W, h, E);
-                double complex Jm = sinusoid_integral(l, -t->W, h, E);
-                double complex B = I * t->W * t->A;
+                double complex Jp, Jm;
+
+                if (!(c->W == t->W)) {
+                    c->W = t->W;
+                    c->Jp = sinusoid_integral(l, t->W, h, E);
+                    c->Jm = sinusoid_integral(l, -t->W, h, E);
+                }
+                Jp = c->Jp;
+                Jm = c->Jm;
 
                 U = t->c0 * h * p1 + 0.5 * (t->A * Jp + conj(t->A) * Jm);
-                dU = 0.5 * (B * Jp + conj(B) * Jm);
+                if (tyre_damped) {
+                    double complex B = I * t->W * t->A;
+
+                    dU = 0.5 * (B * Jp + conj(B) * Jm);
+                } else {
+                    dU = 0.0;
+                }
             }
-            acc += wk[t->s] * U + wc[t->s] * dU;
+            acc += wk[t->s] * U;
+            if (tyre_damped)
+                acc += wc[t->s] * dU;
         }
         q[k] = E * q[k] + acc;
     }
@@ -340,6 +389,7 @@ static bool history(const struct ph_modal *md, const struct ph_road *road,
     struct term *terms = malloc((m * per + 1) * sizeof(*terms));
     double *brk = malloc((2 * m * per + 1) * sizeof(double));
     double complex *st = NULL, *qf = NULL;
+    struct step_cache *cache = NULL;
     double *u = malloc(m * sizeof(double)), *du = malloc(m * sizeof(double));
     double *f = malloc(m * sizeof(double));
     double tc = 0.0, t_end = 0.0;
@@ -350,7 +400,10 @@ static bool history(const struct ph_modal *md, const struct ph_road *road,
     if (ok) {
         st = calloc(dd->count, sizeof(*st));
         qf = calloc(dd->count, sizeof(*qf));
-        ok = st && qf;
+        cache = malloc(dd->count * sizeof(*cache));
+        ok = st && qf && cache;
+        for (size_t k = 0; ok && k < dd->count; k++)
+            cache[k].h = NAN; /* nothing cached: no h is the same as NaN */
     }
     for (size_t s = 0; ok && s < m; s++) {
         ok = contact_pieces(road, speed, md->l[s] / speed, &ci[s]);
@@ -370,11 +423,11 @@ static bool history(const struct ph_modal *md, const struct ph_road *road,
         if (road_on) {
             for (; e < nb && brk[e] <= ti; e++)
                 if (brk[e] > tc) {
-                    advance(dd, ci, m, tc, brk[e], st, terms);
+                    advance(dd, ci, m, tc, brk[e], st, terms, cache);
                     tc = brk[e];
                 }
             if (ti > tc) {
-                advance(dd, ci, m, tc, ti, st, terms);
+                advance(dd, ci, m, tc, ti, st, terms, cache);
                 tc = ti;
             }
         } else {
@@ -382,7 +435,7 @@ static bool history(const struct ph_modal *md, const struct ph_road *road,
              * from there (no error accumulates). */
             for (; e < nb; e++)
                 if (brk[e] > tc) {
-                    advance(dd, ci, m, tc, brk[e], st, terms);
+                    advance(dd, ci, m, tc, brk[e], st, terms, cache);
                     tc = brk[e];
                 }
             for (size_t k = 0; k < dd->count; k++)
@@ -399,6 +452,7 @@ static bool history(const struct ph_modal *md, const struct ph_road *road,
     free(brk);
     free(st);
     free(qf);
+    free(cache);
     free(u);
     free(du);
     free(f);
