@@ -289,3 +289,17 @@ double *fx_supported(const struct ph_vehicle *v, bool damping)
         }
     return X;
 }
+
+void fx_road(struct ph_road *road, enum ph_shape shape, double depth,
+             double width)
+{
+    struct ph_problem pb;
+
+    memset(road, 0, sizeof(*road));
+    road->count = 1;
+    road->items = calloc(1, sizeof(*road->items));
+    cr_assert_not_null(road->items);
+    road->items[0] = fx_shaped(shape, depth, width, 0.0);
+    error_problem_init(&pb);
+    cr_assert_eq(irregularity_validate(road, &pb), PH_OK);
+}

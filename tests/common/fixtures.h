@@ -33,6 +33,10 @@ void fx_vehicle(enum fx_kind kind, struct ph_vehicle *v);
 /* A cosine or half-sine irregularity (owning nothing). */
 struct ph_irregularity fx_shaped(enum ph_shape shape, double depth,
                                  double width, double offset);
+/* A validated road of one such irregularity at offset 0 (the caller owns
+ * it: irregularity_road_free). */
+void fx_road(struct ph_road *road, enum ph_shape shape, double depth,
+             double width);
 
 /* Damped vehicles: the quarter car with c_s = 3e5, c_t = 2e4 N s/m; the
  * half car with different front and rear dampers; fx_matrices8 with

@@ -20,20 +20,6 @@
 #include "potholed/engine.h"
 #include "potholed/simulate.h"
 
-static void one_road(struct ph_road *road, enum ph_shape shape, double depth,
-                     double width)
-{
-    struct ph_problem pb;
-
-    memset(road, 0, sizeof(*road));
-    road->count = 1;
-    road->items = calloc(1, sizeof(*road->items));
-    cr_assert_not_null(road->items);
-    road->items[0] = fx_shaped(shape, depth, width, 0.0);
-    error_problem_init(&pb);
-    cr_assert_eq(irregularity_validate(road, &pb), PH_OK);
-}
-
 static void sim(const struct ph_modal *md, const struct ph_road *road,
                 double speed, double duration, double rate, bool total,
                 struct ph_sim_result *res)
@@ -65,8 +51,8 @@ Test(loads, a_bump_presses_the_tyre_a_pothole_unloads_it)
 
     fx_quarter_car(&v, 8e6);
     fx_decompose(&v, &md);
-    one_road(&bump, PH_SHAPE_COSINE, -0.01, 1.0);
-    one_road(&hole, PH_SHAPE_COSINE, 0.01, 1.0);
+    fx_road(&bump, PH_SHAPE_COSINE, -0.01, 1.0);
+    fx_road(&hole, PH_SHAPE_COSINE, 0.01, 1.0);
     sim(&md, &bump, 10.0, 0.02, 2000.0, false, &sb);
     sim(&md, &hole, 10.0, 0.02, 2000.0, false, &sh);
     /* The first samples: about k_t times the road's rise, 2.4e7 x r. */
@@ -278,7 +264,7 @@ Test(loads, peak_bound_bounds_the_beat_of_close_modes, .timeout = 60)
     steer_and_tandem(&md);
     cr_assert_lt((md.frequency_hz[4] - md.frequency_hz[3]) / md.frequency_hz[3],
                  0.004);
-    one_road(&road, PH_SHAPE_COSINE, 0.01, 0.5);
+    fx_road(&road, PH_SHAPE_COSINE, 0.01, 0.5);
     coefficients(&md, &road, 15.0, 0.01, &r);
     for (size_t h = 0; h < r.nharm; h++)
         if (r.harmonics[h].nmodes == 2)
@@ -337,7 +323,7 @@ Test(loads, repeated_frequencies_are_one_harmonic_at_tolerance_zero)
     cr_assert_neq(md.frequency_hz[0], md.frequency_hz[1]);
     cr_assert_lt(fabs(md.frequency_hz[1] - md.frequency_hz[0]),
                  1e-12 * md.frequency_hz[0]);
-    one_road(&road, PH_SHAPE_COSINE, 0.01, 0.5);
+    fx_road(&road, PH_SHAPE_COSINE, 0.01, 0.5);
     coefficients(&md, &road, 10.0, 0.0, &r);
     cr_assert_eq(r.nharm, 2);
     cr_expect_eq(r.harmonics[0].nmodes, 2);
@@ -368,7 +354,7 @@ Test(loads, the_phase_of_rounding_noise_is_zero)
 
     fx_quarter_car(&v, 8e6);
     fx_decompose(&v, &md);
-    one_road(&road, PH_SHAPE_COSINE, 0.01, 2.0 * 10.0 / md.frequency_hz[0]);
+    fx_road(&road, PH_SHAPE_COSINE, 0.01, 2.0 * 10.0 / md.frequency_hz[0]);
     coefficients(&md, &road, 10.0, 0.01, &r);
     cr_assert_eq(r.nharm, 2);
     cr_assert_lt(r.harmonics[0].coefficients[0],
@@ -397,7 +383,7 @@ Test(loads, the_quarter_car_lifts_off_during_a_short_pothole)
 
     fx_quarter_car(&v, 8e6);
     fx_decompose(&v, &md);
-    one_road(&road, PH_SHAPE_COSINE, 0.02, 0.1);
+    fx_road(&road, PH_SHAPE_COSINE, 0.02, 0.1);
     coefficients(&md, &road, 20.0, 0.01, &r);
     cr_expect_lt(fabs(r.peak_bound[0] - 83.4e3), 0.5e3, "%g", r.peak_bound[0]);
     cr_expect_lt(r.peak_bound[0], md.static_forces[0]);
@@ -415,7 +401,7 @@ Test(loads, the_quarter_car_lifts_off_during_a_short_pothole)
     coefficients_free(&r);
     irregularity_road_free(&road);
     /* A shallow, wide one: no lift-off at all. */
-    one_road(&road, PH_SHAPE_COSINE, 0.005, 1.0);
+    fx_road(&road, PH_SHAPE_COSINE, 0.005, 1.0);
     coefficients(&md, &road, 20.0, 0.01, &r);
     cr_expect_eq(r.warnings.count, 0);
     coefficients_free(&r);
@@ -437,7 +423,7 @@ Test(loads, the_passage_check_agrees_with_the_history)
 
     fx_quarter_car(&v, 8e6);
     fx_decompose(&v, &md);
-    one_road(&road, PH_SHAPE_COSINE, 0.02, 0.1);
+    fx_road(&road, PH_SHAPE_COSINE, 0.02, 0.1);
     coefficients(&md, &road, 20.0, 0.01, &r);
     w = find_warning(&r.warnings, PH_W_LIFT_OFF_DURING, 0);
     cr_assert_not_null(w);
@@ -538,7 +524,7 @@ Test(loads, warnings_come_in_order)
     struct ph_sim_result s;
 
     quarter(36, 4, 8e6, 2.4e7, &md);
-    one_road(&road, PH_SHAPE_COSINE, 0.5, 1.0);
+    fx_road(&road, PH_SHAPE_COSINE, 0.5, 1.0);
     coefficients(&md, &road, 70.0, 0.01, &r);
     cr_assert_geq(r.warnings.count, 4);
     cr_expect_eq(r.warnings.items[0].code, PH_W_FREQUENCY_HIGH);
@@ -613,7 +599,7 @@ Test(loads, a_history_reports_static_and_total_loads)
     double mn = INFINITY, sq = 0.0, first = -1.0, st;
 
     quarter(36000, 4000, 8e6, 2.4e7, &md);
-    one_road(&road, PH_SHAPE_COSINE, 0.02, 0.1);
+    fx_road(&road, PH_SHAPE_COSINE, 0.02, 0.1);
     sim(&md, &road, 20.0, 0.5, 40000.0, false, &s);
     cr_assert_not_null(s.static_forces);
     cr_assert_not_null(s.min_total_load);
@@ -675,7 +661,7 @@ Test(loads, without_gravity_dofs_there_are_no_static_loads)
                  pb.detail);
     cr_expect_null(md.static_forces);
     cr_expect_eq(md.weight, 0.0);
-    one_road(&road, PH_SHAPE_COSINE, 0.1, 0.1);
+    fx_road(&road, PH_SHAPE_COSINE, 0.1, 0.1);
     sim(&md, &road, 20.0, 0.5, 2000.0, true, &s);
     cr_expect_null(s.static_forces);
     cr_expect_null(s.min_total_load);
@@ -707,7 +693,7 @@ Test(loads, a_damped_vehicle_lifts_off_too)
     fx_damped_quarter_car(&v);
     fx_decompose(&v, &md);
     cr_assert_not_null(md.damped);
-    one_road(&road, PH_SHAPE_COSINE, 0.15, 1.0);
+    fx_road(&road, PH_SHAPE_COSINE, 0.15, 1.0);
     coefficients(&md, &road, 25.0, 0.01, &r);
     for (size_t h = 0; h < r.nharm; h++)
         sum += r.harmonics[h].coefficients[0];

@@ -32,20 +32,6 @@
 #include "json/csv.h"
 #include "json/pointer.h"
 
-static void shaped_road(struct ph_road *road, enum ph_shape shape, double depth,
-                        double width)
-{
-    struct ph_problem pb;
-
-    memset(road, 0, sizeof(*road));
-    road->count = 1;
-    road->items = calloc(1, sizeof(*road->items));
-    cr_assert_not_null(road->items);
-    road->items[0] = fx_shaped(shape, depth, width, 0.0);
-    error_problem_init(&pb);
-    cr_assert_eq(irregularity_validate(road, &pb), PH_OK);
-}
-
 static void run(const struct ph_modal *md, const struct ph_road *road,
                 double speed, double duration, double rate,
                 struct ph_sim_result *res)
@@ -102,7 +88,7 @@ ParameterizedTest(struct after_case *tc, simulate,
         fx_vehicle(tc->vehicle, &v);
     }
     fx_decompose(&v, &md);
-    shaped_road(&road, tc->shape, 0.02, 0.9);
+    fx_road(&road, tc->shape, 0.02, 0.9);
     q.speed = 12.0;
     q.tolerance = 0.0;
     error_problem_init(&pb);
@@ -151,7 +137,7 @@ Test(simulate, samples_times_and_peaks)
 
     fx_damped_half_car(&v);
     fx_decompose(&v, &md);
-    shaped_road(&road, PH_SHAPE_COSINE, 0.01, 1.0);
+    fx_road(&road, PH_SHAPE_COSINE, 0.01, 1.0);
     /* 0.29 s at 100 Hz is 28.999999999999996 samples after 0: 30 in all. */
     cr_expect_eq(simulate_samples(0.29, 100.0), 30);
     cr_expect_eq(simulate_samples(10.0, 1000.0), 10001);
@@ -196,7 +182,7 @@ Test(simulate, tyre_damper_force_at_the_first_instant)
 
     fx_damped_quarter_car(&v);
     fx_decompose(&v, &md);
-    shaped_road(&road, PH_SHAPE_HALF_SINE, a, b);
+    fx_road(&road, PH_SHAPE_HALF_SINE, a, b);
     run(&md, &road, speed, 0.1, 1000.0, &s);
     cr_expect_leq(fx_rel(s.force[0], -ct * a * M_PI * speed / b), 1e-14,
                   "F(0) = %.17g", s.force[0]);
@@ -219,9 +205,9 @@ Test(simulate, linear_in_the_road)
 
     fx_damped_matrices8(&v);
     fx_decompose(&v, &md);
-    shaped_road(&one, PH_SHAPE_COSINE, 0.02, 1.3);
-    shaped_road(&two, PH_SHAPE_HALF_SINE, -0.01, 0.7);
-    shaped_road(&deep, PH_SHAPE_COSINE, 0.04, 1.3);
+    fx_road(&one, PH_SHAPE_COSINE, 0.02, 1.3);
+    fx_road(&two, PH_SHAPE_HALF_SINE, -0.01, 0.7);
+    fx_road(&deep, PH_SHAPE_COSINE, 0.04, 1.3);
     both.count = 2;
     both.items = calloc(2, sizeof(*both.items));
     cr_assert_not_null(both.items);
