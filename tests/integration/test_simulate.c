@@ -495,3 +495,74 @@ Test(http_simulate, loads_member_and_one_scenario_document, .fini = hx_cleanup,
     json_decref(doc);
     hx_stop(&d, 10.0);
 }
+
+/*
+ * The peak bound over HTTP, as a user would check it: a steer axle and a
+ * tandem whose two axle hops (10.68 and 10.71 Hz) are 0.31 % apart, so
+ * the default frequency_tolerance groups them into one harmonic.  A 60 s
+ * undamped history from POST /simulate stays below /coefficients'
+ * peak_bound after the passage and comes within 5 % of it at every
+ * contact; the sum of the harmonics' coefficients at t_free (what
+ * peak_bound once was) is exceeded by the history at the rear tyre.
+ */
+Test(http_simulate, a_long_history_reaches_but_never_passes_peak_bound,
+     .fini = hx_cleanup, .timeout = 120)
+{
+    static const double ax[3][4] = {{4.0, 600, 6e5, 2e6},
+                                    {-2.0, 1000, 5e5, 4e6},
+                                    {-3.3, 1000, 5e5, 4.02e6}};
+    struct hx_daemon d;
+    struct hx_resp rc, rs;
+    json_t *axles = json_array(), *doc, *bound, *harm, *forces, *time;
+    double t_free;
+    char *body;
+
+    for (size_t i = 0; i < 3; i++)
+        json_array_append_new(
+            axles, json_pack("{s:f, s:f, s:f, s:f}", "position", ax[i][0],
+                             "unsprung_mass", ax[i][1], "suspension_stiffness",
+                             ax[i][2], "tire_stiffness", ax[i][3]));
+    doc = hx_request(json_pack("{s:s, s:f, s:f, s:o}", "model", "rigid_body",
+                               "mass", 20000.0, "pitch_inertia", 1e5, "axles",
+                               axles),
+                     0.01, 0.5, 15.0);
+    /* 50 samples a period of the fastest mode (10.71 Hz) and more. */
+    json_object_set_new(doc, "duration", json_real(60.0));
+    json_object_set_new(doc, "sample_rate", json_real(600.0));
+    body = hx_dump_free(doc);
+    hx_start(&d, NULL);
+    hx_post_json(&d, "/coefficients", body, &rc);
+    cr_assert_eq(rc.status, 200, "%.300s", rc.body);
+    hx_post_json(&d, "/simulate", body, &rs);
+    cr_assert_eq(rs.status, 200, "%.300s", rs.body);
+    free(body);
+    bound = hx_member(&rc, "peak_bound");
+    harm = hx_member(&rc, "harmonics");
+    t_free = json_number_value(hx_member(&rc, "reference_time"));
+    forces = hx_member(&rs, "contact_forces");
+    time = hx_member(&rs, "time");
+    cr_assert_eq(json_array_size(forces), 3);
+    for (size_t p = 0; p < 3; p++) {
+        json_t *f = json_array_get(forces, p);
+        double b = json_number_value(json_array_get(bound, p)), mx = 0.0,
+               old = 0.0;
+
+        for (size_t i = 0; i < json_array_size(f); i++)
+            if (json_number_value(json_array_get(time, i)) > t_free)
+                mx = fmax(mx, fabs(json_number_value(json_array_get(f, i))));
+        for (size_t h = 0; h < json_array_size(harm); h++)
+            old += json_number_value(json_array_get(
+                json_object_get(json_array_get(harm, h), "coefficients"), p));
+        cr_expect_leq(mx, b * (1 + 1e-9), "contact %zu: history %g > bound %g",
+                      p + 1, mx, b);
+        cr_expect_geq(mx, 0.95 * b, "contact %zu: history %g < 0.95 x %g",
+                      p + 1, mx, b);
+        if (p == 2)
+            cr_expect_gt(mx, old * 1.2,
+                         "rear: the history %g should pass the old sum %g", mx,
+                         old);
+    }
+    hx_resp_free(&rc);
+    hx_resp_free(&rs);
+    hx_stop(&d, 10.0);
+}
