@@ -1,8 +1,8 @@
 /*
  * daemon: the HTTP daemon's start and stop (libmicrohttpd with our own
  * acceptor, registry and reaper), its quiesce, and `potholed serve` as a
- * whole: server_run starts it, waits for SIGTERM or SIGINT, drains and
- * stops.
+ * whole: server_run starts it, waits for SIGTERM, SIGINT or SIGHUP, drains
+ * and stops.
  */
 #include "server/daemon.h"
 #include "server/http_internal.h"
@@ -152,8 +152,8 @@ void http_stop(struct ph_http *h)
 #define DRAIN_QUIET_S 0.2
 
 /*
- * SIGTERM or SIGINT: /readyz turns 503, the listening socket is quiesced,
- * and the requests on the connections already open are answered (with
+ * SIGTERM, SIGINT or SIGHUP: /readyz turns 503, the listening socket is
+ * quiesced, and the requests on the connections already open are answered (with
  * Connection: close) until none is in flight and none has begun for
  * DRAIN_QUIET_S, for up to --drain-seconds in all.  Then svc->stopping
  * refuses what still arrives, the requests that began before it finish
@@ -224,6 +224,10 @@ int server_run(const struct ph_config *cfg, const struct ph_content *content)
     sigemptyset(&sigs);
     sigaddset(&sigs, SIGTERM);
     sigaddset(&sigs, SIGINT);
+    /* SIGHUP too: a supervisor or a closing terminal sends it, there is no
+     * configuration to reload, and its default action would drop the
+     * requests in flight and the buffered log lines. */
+    sigaddset(&sigs, SIGHUP);
     pthread_sigmask(SIG_BLOCK, &sigs, NULL);
     signal(SIGPIPE, SIG_IGN);
     /* After the mask: the flusher thread must not take the signals. */

@@ -538,3 +538,47 @@ Test(http_drain, sigint_drains_an_idle_daemon_at_once, .fini = hx_cleanup,
     cr_assert(hx_log_wait(&d, "signal 2: draining", 1.0));
     cr_assert(hx_log_wait(&d, "drained: no request in flight", 1.0));
 }
+
+/* SIGHUP (a supervisor, or the terminal closing) drains as SIGTERM does:
+ * the request in flight is answered, the process exits 0, and the
+ * request's access-log line reaches stderr before it does. */
+Test(http_drain, sighup_finishes_the_request_in_flight_and_logs_it,
+     .fini = hx_cleanup, .timeout = 60)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    CURL *ka_metrics = curl_easy_init();
+    char *qc = quarter_car_request(), *raw;
+    size_t len, half = strlen(qc) / 2;
+    bool closed;
+    json_t *line;
+    int fd;
+
+    cr_assert(ka_metrics);
+    hx_start(&d, HX_FLAGS("--drain-seconds", "5"));
+    fd = start_slow_request(&d, qc);
+    wait_inflight(ka_metrics, d.port, 2);
+    curl_easy_cleanup(ka_metrics);
+
+    hx_signal(&d, SIGHUP);
+    cr_assert(hx_log_wait(&d, "signal 1: draining", 5.0 * hx_slow()),
+              "no drain in the log");
+    hx_send(fd, qc + half, strlen(qc) - half);
+    raw = hx_raw_read(fd, 10.0 * hx_slow(), 1, &len, &closed);
+    cr_assert_gt(hx_parse_response(raw, len, false, &r), 0,
+                 "the request in flight got no answer:\n%s", raw);
+    cr_assert_eq(r.status, 200, "%.300s", r.body);
+    hx_resp_free(&r);
+    free(raw);
+    close(fd);
+
+    cr_assert(hx_wait_exit(&d, 10.0 * hx_slow()),
+              "still running after the drain");
+    cr_assert_eq(d.exit_status, 0, "exit status %d (signal %d)", d.exit_status,
+                 d.term_signal);
+    line = hx_access_log(&d, "POST", "/coefficients", 200, 0, 1.0);
+    cr_assert(line != NULL, "no access-log line for the request in flight");
+    json_decref(line);
+    cr_assert(hx_log_wait(&d, "\"stopped\"", 1.0));
+    free(qc);
+}
