@@ -168,11 +168,20 @@ char *logline_message(bool json, const char *level, const char *msg)
         return write_finish(&w, NULL);
     }
     {
-        size_t len = strlen(t) + strlen(level) + strlen(msg) + 4;
-        char *line = malloc(len);
+        /* A message can quote a client (libmicrohttpd's quote the request
+         * target): its controls and non-ASCII bytes become '?' as in the
+         * access line's path, so no client byte reaches a terminal raw. */
+        size_t n = strlen(msg), len = strlen(t) + strlen(level) + n + 4;
+        char *m = malloc(n + 1), *line = malloc(len);
 
-        if (line != NULL)
-            snprintf(line, len, "%s %s %s\n", t, level, msg);
+        if (m != NULL && line != NULL) {
+            ascii_cut(m, n + 1, msg);
+            snprintf(line, len, "%s %s %s\n", t, level, m);
+        } else {
+            free(line);
+            line = NULL;
+        }
+        free(m);
         return line;
     }
 }

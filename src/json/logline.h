@@ -21,8 +21,10 @@ char *logline_access(bool json, const char *method, const char *path,
                      int status, size_t bytes, double seconds,
                      const char *vehicle_id, const char *cache);
 
-/* One log line {time, level, msg} (or "time level msg"); msg is cut to
- * printable ASCII in the JSON line. */
+/* One log line {time, level, msg} (or "time level msg").  msg may quote
+ * a client: in both formats its control bytes (newlines included), DEL
+ * and non-ASCII bytes become '?', and the JSON line cuts it to 256
+ * bytes. */
 char *logline_message(bool json, const char *level, const char *msg);
 
 #endif

@@ -20,16 +20,6 @@
 #include "server/acceptor.h"
 #include "server/log.h"
 
-static void mhd_log(void *cls, const char *fmt, va_list ap)
-{
-    char msg[512];
-
-    (void)cls;
-    vsnprintf(msg, sizeof(msg), fmt, ap);
-    msg[strcspn(msg, "\n")] = '\0';
-    log_message("warning", "%s", msg);
-}
-
 struct ph_http *http_start(struct ph_service *svc, unsigned *port)
 {
     const struct ph_config *cfg = &svc->cfg;
@@ -68,7 +58,7 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port)
     registry_init(h);
     h->d = MHD_start_daemon(
         flags, 0, NULL, NULL, on_request, svc, MHD_OPTION_EXTERNAL_LOGGER,
-        mhd_log, svc, MHD_OPTION_THREAD_POOL_SIZE, (unsigned int)cfg->threads,
+        log_mhd, svc, MHD_OPTION_THREAD_POOL_SIZE, (unsigned int)cfg->threads,
         MHD_OPTION_CONNECTION_LIMIT, (unsigned int)mhd_limit,
         MHD_OPTION_PER_IP_CONNECTION_LIMIT, (unsigned int)cfg->per_ip_limit,
         MHD_OPTION_CONNECTION_TIMEOUT, (unsigned int)cfg->timeout,

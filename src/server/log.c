@@ -61,6 +61,21 @@ void log_message(const char *level, const char *fmt, ...)
     emit(logline_message(json(), level, msg));
 }
 
+void log_mhd(void *cls, const char *fmt, va_list ap)
+{
+    char msg[512];
+    size_t n;
+
+    (void)cls;
+    vsnprintf(msg, sizeof(msg), fmt, ap);
+    /* Its own line ends are dropped; any other newline is a client's and
+     * is escaped with the rest by logline_message. */
+    n = strlen(msg);
+    while (n > 0 && (msg[n - 1] == '\n' || msg[n - 1] == '\r'))
+        msg[--n] = '\0';
+    emit(logline_message(json(), "warning", msg));
+}
+
 void log_access(const char *method, const char *path, int status, size_t len,
                 double seconds, const char *vehicle_id, const char *cache)
 {

@@ -11,6 +11,7 @@
 #ifndef POTHOLED_LOG_H
 #define POTHOLED_LOG_H
 
+#include <stdarg.h>
 #include <stdbool.h>
 #include <stddef.h>
 
@@ -31,6 +32,11 @@ void log_stop(void);
 /* One message line of level ("info", "warning", "error"), buffered. */
 void log_message(const char *level, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
+
+/* libmicrohttpd's MHD_OPTION_EXTERNAL_LOGGER: its message (which may
+ * quote the request target) as one "warning" line, escaped like every
+ * client byte (logline_message).  cls is unused. */
+void log_mhd(void *cls, const char *fmt, va_list ap);
 
 /* One access-log line (logline_access), buffered.  vehicle_id
  * and cache may be NULL. */
