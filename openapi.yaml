@@ -150,8 +150,9 @@ info:
     **Authentication.** Off by default. A daemon started with
     `--auth-token-file` requires `Authorization: Bearer <token>` (RFC 6750;
     the scheme in any case) on the operations that carry the `bearerAuth`
-    security requirement: `POST /coefficients`, `POST /vehicles`,
-    `GET /vehicles/{id}` and `GET /openapi.yaml` (and their `HEAD`).
+    security requirement: `POST /coefficients`, `POST /simulate`,
+    `POST /vehicles`, `GET /vehicles/{id}` and `GET /openapi.yaml` (and
+    their `HEAD`).
     `/livez`, `/readyz`, `/metrics`, the dashboard (`/` and `/assets/`) and
     every `OPTIONS` preflight stay open.
     Without the token, or with a wrong one, they answer 401 `unauthorized`
