@@ -28,11 +28,11 @@ static char *large_answer_request(void)
     json_t *doc =
         hx_request(hx_quarter_car(36000, 4000, 8e6, 2.4e7), 0.01, 1.2, 20);
 
-    json_object_set_new(
-        doc, "curves",
-        json_pack("{s:{s:f, s:f, s:i}, s:{s:f, s:f, s:i}}", "b_over_v", "min",
-                  0.01, "max", 2.0, "points", 20000, "speed", "min", 1.0,
-                  "max", 40.0, "points", 20000));
+    json_object_set_new(doc, "curves",
+                        json_pack("{s:{s:f, s:f, s:i}, s:{s:f, s:f, s:i}}",
+                                  "b_over_v", "min", 0.01, "max", 2.0, "points",
+                                  20000, "speed", "min", 1.0, "max", 40.0,
+                                  "points", 20000));
     return hx_dump_free(doc);
 }
 
@@ -61,8 +61,7 @@ static char *log_bytes(const struct hx_daemon *d, size_t *len)
 }
 
 /* Sends raw request bytes, reads the answer, closes. */
-static void send_and_read(const struct hx_daemon *d, const char *req,
-                          size_t n)
+static void send_and_read(const struct hx_daemon *d, const char *req, size_t n)
 {
     int fd = hx_connect(d->port);
     size_t len;
@@ -122,8 +121,7 @@ Test(http_log, client_bytes_never_reach_a_text_log_raw, .fini = hx_cleanup,
             setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
             cr_assert_gt(recv(fd, first, sizeof(first), 0), 0,
                          "no answer began");
-            cr_assert(strncmp(first, "HTTP/1.1 200", 12) == 0, "%.200s",
-                      first);
+            cr_assert(strncmp(first, "HTTP/1.1 200", 12) == 0, "%.200s", first);
         }
         cr_assert(setsockopt(fd, SOL_SOCKET, SO_LINGER, &rst, sizeof(rst)) ==
                   0);
@@ -140,8 +138,7 @@ Test(http_log, client_bytes_never_reach_a_text_log_raw, .fini = hx_cleanup,
                   "byte 0x%02x at %zu of the log:\n%s", c, i, log);
     }
     cr_assert(strstr(log, "Failed to send") == NULL ||
-                  strstr(log, "`http://x??[1;31mRED?[0m/coefficients'") !=
-                      NULL,
+                  strstr(log, "`http://x??[1;31mRED?[0m/coefficients'") != NULL,
               "%s", log);
     cr_assert(strstr(log, "GET /x???? 404") != NULL, "%s", log);
     if (!warned)

@@ -12,8 +12,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "json/logline.h"
 #include "server/log.h"
+#include "json/logline.h"
 
 /* A request target as a client can make libmicrohttpd quote it. */
 static const char hostile[] = "http://x\r\x1b[1;31mRED\x1b[0m\n\x7f\xc3\xa9"
