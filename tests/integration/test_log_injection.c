@@ -1,12 +1,11 @@
 /*
- * test_log_injection: with --log-format text, no byte a client controls
- * reaches stderr raw.  The request targets carry CR, ESC sequences, DEL
- * and non-ASCII bytes, percent-encoded (decoded into the path) and raw;
- * one of them asks for a large CSV answer and resets the connection while
- * it is sent, which makes libmicrohttpd log its "Failed to send the
- * response ... for the request for `TARGET'" message.  Then the daemon's
- * whole stderr must hold no byte below 0x20 but '\n', no DEL and no byte
- * from 0x80 up.
+ * test_log_injection: with --log-format text or json, no byte a client
+ * controls reaches stderr raw.  The request targets carry CR, ESC sequences,
+ * DEL and non-ASCII bytes, percent-encoded (decoded into the path) and raw; one
+ * of them asks for a large CSV answer and resets the connection while it is
+ * sent, which makes libmicrohttpd log its "Failed to send the response ... for
+ * the request for `TARGET'" message.  Then the daemon's whole stderr must hold
+ * no byte below 0x20 but '\n', no DEL and no byte from 0x80 up.
  */
 #include <criterion/criterion.h>
 #include <errno.h>
@@ -75,8 +74,9 @@ static void send_and_read(const struct hx_daemon *d, const char *req, size_t n)
     close(fd);
 }
 
-Test(http_log, client_bytes_never_reach_a_text_log_raw, .fini = hx_cleanup,
-     .timeout = 90)
+/* The requests above against a daemon with --log-format format; access
+ * is how the access line of GET /x<DEL><é><0xff> must read. */
+static void assert_escaped(const char *format, const char *access)
 {
     static const char *const targets[] = {
         "/coefficients%0d%1b[1;31mRED%1b[0m%0a%7f%c3%a9%01",
@@ -91,7 +91,7 @@ Test(http_log, client_bytes_never_reach_a_text_log_raw, .fini = hx_cleanup,
     struct linger rst = {1, 0};
     int fd;
 
-    hx_start(&d, HX_FLAGS("--log-format", "text"));
+    hx_start(&d, HX_FLAGS("--log-format", format));
     for (size_t i = 0; i < sizeof(targets) / sizeof(targets[0]); i++) {
         int n = snprintf(head, sizeof(head),
                          "GET %s HTTP/1.1\r\n" HOST "Connection: close\r\n\r\n",
@@ -140,10 +140,22 @@ Test(http_log, client_bytes_never_reach_a_text_log_raw, .fini = hx_cleanup,
     cr_assert(strstr(log, "Failed to send") == NULL ||
                   strstr(log, "`http://x??[1;31mRED?[0m/coefficients'") != NULL,
               "%s", log);
-    cr_assert(strstr(log, "GET /x???? 404") != NULL, "%s", log);
+    cr_assert(strstr(log, access) != NULL, "%s", log);
     if (!warned)
         cr_log_warn("libmicrohttpd logged no send failure: only the access "
                     "log was checked");
     free(log);
     free(body);
+}
+
+Test(http_log, client_bytes_never_reach_a_text_log_raw, .fini = hx_cleanup,
+     .timeout = 90)
+{
+    assert_escaped("text", "GET /x???? 404");
+}
+
+Test(http_log, client_bytes_never_reach_a_json_log_raw, .fini = hx_cleanup,
+     .timeout = 90)
+{
+    assert_escaped("json", "\"path\":\"/x????\",\"status\":404");
 }
