@@ -32,8 +32,10 @@ bool handlers_negotiate(const struct ph_http_request *req,
  * Adds the ETag etag (a quoted strong entity-tag that outlives the reply)
  * and the Cache-Control cache_control, and when the request's
  * If-None-Match matches etag ("*", or a list holding it, compared weakly
- * as RFC 9110 section 13.1.2 says) makes the reply a 304 without a body
- * and returns true; else returns false and the handler answers 200.
+ * as RFC 9110 section 13.1.2 says) returns true: the handler then fills
+ * the reply as for the 200 but with status 304 and no Content-Type, so
+ * that the 304's Content-Length is the 200's (RFC 9110 section 8.6; the
+ * HTTP layer never sends a 304's body).  Else returns false.
  */
 bool handlers_not_modified(const struct ph_http_request *req,
                            struct ph_http_reply *reply, const char *etag,

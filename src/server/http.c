@@ -116,6 +116,11 @@ static enum MHD_Result answer(struct ph_service *svc, struct MHD_Connection *c,
     enum MHD_Result ok;
     bool preflight = strcmp(method, "OPTIONS") == 0 && rep->status == 204;
 
+    /* A 304 holds the body its 200 would have: libmicrohttpd 0.9.75 then
+     * writes that body's Content-Length (RFC 9110 section 8.6 allows no
+     * other) and never sends the body of a 304; an empty one would get
+     * "Content-Length: 0". */
+
     if (rep->static_body != NULL)
         r = MHD_create_response_from_buffer(rep->len, (void *)rep->static_body,
                                             MHD_RESPMEM_PERSISTENT);
@@ -149,7 +154,8 @@ static enum MHD_Result answer(struct ph_service *svc, struct MHD_Connection *c,
         double dt = now() - st->start;
 
         metrics_observe(svc->metrics, rep->route, rep->status, dt);
-        log_access(method, url, rep->status, rep->len, dt,
+        log_access(method, url, rep->status, rep->status == 304 ? 0 : rep->len,
+                   dt,
                    rep->vehicle_id[0] ? rep->vehicle_id : NULL, rep->cache);
     }
     service_reply_free(rep);

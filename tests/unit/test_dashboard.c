@@ -114,7 +114,8 @@ Test(dashboard, a_matching_etag_is_304_without_a_body)
     for (size_t i = 0; i < sizeof(MATCH) / sizeof(MATCH[0]); i++) {
         get("GET", "/", MATCH[i], &rep);
         cr_assert_eq(rep.status, 304, "If-None-Match: %s", MATCH[i]);
-        cr_assert_eq(rep.len, 0);
+        /* The 200's length, which becomes the 304's Content-Length. */
+        cr_assert_eq(rep.len, ASSETS[0].len);
         cr_assert_null(rep.content_type);
         cr_assert_str_eq(header(&rep, "ETag"), ASSETS[0].etag);
         service_reply_free(&rep);

@@ -52,11 +52,5 @@ bool handlers_not_modified(const struct ph_http_request *req,
     service_add_header(reply, "Cache-Control", cache_control);
     /* RFC 9110 section 13.1.2: GET and HEAD answer 304 to a match (weak
      * comparison: a W/ tag matches too). */
-    if (!negotiate_etag_matches(req->if_none_match, etag))
-        return false;
-    reply->status = 304;
-    reply->content_type = NULL;
-    reply->static_body = "";
-    reply->len = 0;
-    return true;
+    return negotiate_etag_matches(req->if_none_match, etag);
 }

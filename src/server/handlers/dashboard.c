@@ -35,10 +35,13 @@ static void serve(const struct ph_asset *a, const struct ph_http_request *req,
         service_add_header(reply, "Content-Security-Policy", CSP);
         service_add_header(reply, "Referrer-Policy", "no-referrer");
     }
-    if (handlers_not_modified(req, reply, a->etag, cache_control))
-        return;
-    reply->status = 200;
-    reply->content_type = a->content_type;
+    if (handlers_not_modified(req, reply, a->etag, cache_control)) {
+        reply->status = 304;
+        reply->content_type = NULL;
+    } else {
+        reply->status = 200;
+        reply->content_type = a->content_type;
+    }
     reply->static_body = a->body;
     reply->len = a->len;
 }

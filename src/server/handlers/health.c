@@ -59,6 +59,7 @@ void handle_openapi(struct ph_service *svc, const struct ph_http_request *req,
     /* The spec is built into the binary: it changes with the binary
      * only, so a client revalidates (cheaply: a 304). */
     if (handlers_not_modified(req, reply, svc->openapi_etag, "no-cache"))
-        return;
-    fixed(reply, 200, "application/yaml", svc->openapi, svc->openapi_len);
+        fixed(reply, 304, NULL, svc->openapi, svc->openapi_len);
+    else
+        fixed(reply, 200, "application/yaml", svc->openapi, svc->openapi_len);
 }

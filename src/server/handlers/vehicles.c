@@ -98,10 +98,11 @@ void handle_vehicle_get(struct ph_service *svc,
     snprintf(reply->etag, sizeof(reply->etag), "\"%s\"", cache_entry_id(e));
     if (handlers_not_modified(req, reply, reply->etag,
                               "public, max-age=31536000, immutable")) {
-        memcpy(reply->vehicle_id, cache_entry_id(e), sizeof(reply->vehicle_id));
-        cache_unref(e);
-        return;
+        vehicle_reply(reply, e, 304);
+        if (reply->status == 304)
+            reply->content_type = NULL;
+    } else {
+        vehicle_reply(reply, e, 200);
     }
-    vehicle_reply(reply, e, 200);
     cache_unref(e);
 }

@@ -1,0 +1,79 @@
+/*
+ * test_http_details: the HTTP details RFC 9110 and RFC 9112 fix and that
+ * a client or a proxy relies on: a 304 carries no Content-Length but its
+ * 200's.
+ */
+#include <criterion/criterion.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "harness.h"
+
+static char *vehicle_doc(void)
+{
+    return hx_dump_free(
+        hx_vehicle_doc(hx_quarter_car(36000, 4000, 8e6, 2.4e7)));
+}
+
+/* GET path, then GET it with its ETag: a 304 whose Content-Length, if
+ * any, is the 200's, never 0. */
+static void assert_304_length(const struct hx_daemon *d, const char *path)
+{
+    struct hx_resp r;
+    char etag[160], inm[200], len200[32];
+    const char *cl;
+
+    hx_get(d, path, &r);
+    cr_assert_eq(r.status, 200, "%s: %ld", path, r.status);
+    cr_assert_not_null(hx_header(&r, "ETag"), "%s", path);
+    snprintf(etag, sizeof(etag), "%s", hx_header(&r, "ETag"));
+    snprintf(len200, sizeof(len200), "%zu", r.len);
+    hx_resp_free(&r);
+    snprintf(inm, sizeof(inm), "If-None-Match: %s", etag);
+    {
+        struct hx_req rq = {
+            .method = "GET", .path = path, .headers = HX_FLAGS(inm)};
+
+        hx_do(d, &rq, &r);
+    }
+    cr_assert_eq(r.status, 304, "%s: %ld", path, r.status);
+    cr_assert_eq(r.len, 0, "%s", path);
+    cl = hx_header(&r, "Content-Length");
+    if (cl != NULL)
+        cr_assert_str_eq(cl, len200, "%s: a 304's Content-Length", path);
+    cr_assert_str_eq(hx_header(&r, "ETag"), etag);
+    hx_resp_free(&r);
+}
+
+Test(http_details, every_304_carries_no_length_but_the_200s,
+     .fini = hx_cleanup, .timeout = 60)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    char asset[128] = "", vehicle[128];
+    char *doc = vehicle_doc();
+    const char *a;
+
+    hx_start(&d, NULL);
+    hx_get(&d, "/", &r);
+    a = strstr(r.body, "/assets/");
+    cr_assert_not_null(a, "the page names no asset");
+    for (size_t i = 0; i + 1 < sizeof(asset) && a[i] != '"' && a[i] != '\'';
+         i++)
+        asset[i] = a[i];
+    hx_resp_free(&r);
+    hx_post_json(&d, "/vehicles", doc, &r);
+    cr_assert_eq(r.status, 201, "%ld %s", r.status, r.body);
+    snprintf(vehicle, sizeof(vehicle), "/vehicles/%s",
+             json_string_value(hx_member(&r, "vehicle_id")));
+    hx_resp_free(&r);
+    free(doc);
+
+    assert_304_length(&d, "/");
+    assert_304_length(&d, asset);
+    assert_304_length(&d, vehicle);
+    assert_304_length(&d, "/openapi.yaml");
+    hx_stop(&d, 10.0);
+}
