@@ -1,7 +1,11 @@
 /*
  * test_http_details: the HTTP details RFC 9110 and RFC 9112 fix and that
  * a client or a proxy relies on: a 304 carries no Content-Length but its
- * 200's.
+ * 200's, a body in a Content-Encoding the daemon does not decode is 415,
+ * so is a JSON body in another charset or with garbage after its type,
+ * OPTIONS * answers for the server, CONNECT is 405 with a problem, and the
+ * optional whitespace RFC 9112 allows after a Transfer-Encoding value is
+ * accepted.
  */
 #include <criterion/criterion.h>
 #include <stdio.h>
@@ -75,5 +79,61 @@ Test(http_details, every_304_carries_no_length_but_the_200s,
     assert_304_length(&d, asset);
     assert_304_length(&d, vehicle);
     assert_304_length(&d, "/openapi.yaml");
+    hx_stop(&d, 10.0);
+}
+
+/* POST /vehicles with a valid document and the extra headers given. */
+static void post_vehicle(const struct hx_daemon *d, const char *const *headers,
+                         bool chunked, struct hx_resp *r)
+{
+    char *doc = vehicle_doc();
+    struct hx_req rq = {.method = "POST",
+                        .path = "/vehicles",
+                        .headers = headers,
+                        .body = doc,
+                        .len = strlen(doc),
+                        .chunked = chunked,
+                        .chunk = 64};
+
+    hx_do(d, &rq, r);
+    free(doc);
+}
+
+Test(http_details, json_in_another_charset_or_with_garbage_is_415,
+     .fini = hx_cleanup, .timeout = 60)
+{
+    static const char *const REFUSED[] = {
+        "Content-Type: application/json; charset=UTF-16",
+        "Content-Type: application/json; charset=\"utf-16le\"",
+        "Content-Type: application/json;charset=latin1",
+        "Content-Type: application/json x",
+        "Content-Type: application/json x; charset=utf-8",
+        "Content-Type: application/jsonx",
+        "Content-Type: application/json; charset",
+        "Content-Type: application/json; charset=\"utf-8",
+    };
+    static const char *const ACCEPTED[] = {
+        "Content-Type: application/json",
+        "Content-Type: application/json; charset=utf-8",
+        "Content-Type: application/json;charset=\"UTF-8\"",
+        "Content-Type: Application/JSON ; Charset=Utf-8",
+        "Content-Type: application/json; foo=bar",
+    };
+    struct hx_daemon d;
+    struct hx_resp r;
+
+    hx_start(&d, NULL);
+    for (size_t i = 0; i < sizeof(REFUSED) / sizeof(REFUSED[0]); i++) {
+        post_vehicle(&d, HX_FLAGS(REFUSED[i]), false, &r);
+        cr_assert_eq(r.status, 415, "%s: %ld", REFUSED[i], r.status);
+        hx_assert_problem(&r, 415, "unsupported-media-type");
+        hx_resp_free(&r);
+    }
+    for (size_t i = 0; i < sizeof(ACCEPTED) / sizeof(ACCEPTED[0]); i++) {
+        post_vehicle(&d, HX_FLAGS(ACCEPTED[i]), false, &r);
+        cr_assert(r.status == 201 || r.status == 200, "%s: %ld %s",
+                  ACCEPTED[i], r.status, r.body);
+        hx_resp_free(&r);
+    }
     hx_stop(&d, 10.0);
 }

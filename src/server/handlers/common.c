@@ -10,19 +10,94 @@
 #include "server/handlers.h"
 #include "server/negotiate.h"
 
+static const char *skip_ows(const char *s)
+{
+    while (*s == ' ' || *s == '\t')
+        s++;
+    return s;
+}
+
+/* RFC 9110 tchar. */
+static bool tchar(char ch)
+{
+    return (ch >= '0' && ch <= '9') || (ch >= 'a' && ch <= 'z') ||
+           (ch >= 'A' && ch <= 'Z') ||
+           (ch != '\0' && strchr("!#$%&'*+-.^_`|~", ch) != NULL);
+}
+
+/*
+ * Whether ct is application/json with parameters that RFC 9110 section
+ * 8.3.1 parses (OWS ";" OWS name=value, the value a token or a quoted
+ * string) and a charset, if one is given, of utf-8 (RFC 8259 section
+ * 8.1: JSON exchanged between systems is UTF-8).
+ */
+static bool json_media_type(const char *ct)
+{
+    static const char TYPE[] = "application/json";
+    const char *p;
+
+    if (ct == NULL)
+        return false;
+    p = skip_ows(ct);
+    if (strncasecmp(p, TYPE, sizeof(TYPE) - 1) != 0)
+        return false;
+    p = skip_ows(p + sizeof(TYPE) - 1);
+    while (*p == ';') {
+        const char *name, *value;
+        size_t nlen, vlen;
+        char unquoted[16];
+        size_t ulen = 0;
+        bool toolong = false;
+
+        p = skip_ows(p + 1);
+        if (*p == ';' || *p == '\0')
+            continue; /* an empty parameter */
+        name = p;
+        while (tchar(*p))
+            p++;
+        nlen = (size_t)(p - name);
+        if (nlen == 0 || *p != '=')
+            return false;
+        value = ++p;
+        if (*p == '"') {
+            for (p++; *p != '"'; p++) {
+                if (*p == '\0')
+                    return false;
+                if (*p == '\\' && *++p == '\0')
+                    return false;
+                if (ulen + 1 < sizeof(unquoted))
+                    unquoted[ulen++] = *p;
+                else
+                    toolong = true;
+            }
+            p++;
+        } else {
+            while (tchar(*p))
+                p++;
+            vlen = (size_t)(p - value);
+            if (vlen == 0)
+                return false;
+            toolong = vlen >= sizeof(unquoted);
+            ulen = toolong ? 0 : vlen;
+            memcpy(unquoted, value, ulen);
+        }
+        unquoted[ulen] = '\0';
+        if (nlen == 7 && strncasecmp(name, "charset", 7) == 0 &&
+            (toolong || strcasecmp(unquoted, "utf-8") != 0))
+            return false;
+        p = skip_ows(p);
+    }
+    return *p == '\0';
+}
+
 bool handlers_json_body(const struct ph_http_request *req,
                         struct ph_http_reply *reply)
 {
-    const char *ct = req->content_type;
-    size_t len = strlen("application/json");
-
-    /* The media type, case-insensitively, with optional parameters. */
-    if (ct != NULL && strncasecmp(ct, "application/json", len) == 0 &&
-        (ct[len] == '\0' || ct[len] == ';' || ct[len] == ' '))
+    if (json_media_type(req->content_type))
         return true;
     service_refuse(reply, PH_E_MEDIA_TYPE,
-                   "the body must be JSON: send Content-Type: "
-                   "application/json");
+                   "the body must be JSON in UTF-8: send Content-Type: "
+                   "application/json (a charset, if any, utf-8)");
     return false;
 }
 
