@@ -205,3 +205,40 @@ long long declared_length(struct MHD_Connection *c)
         return (long long)(1ULL << 62);
     return (long long)n;
 }
+
+/* Clears *cls when a Content-Encoding lists a coding other than
+ * identity (the list's empty elements aside, RFC 9110 section 5.6.1). */
+static enum MHD_Result only_identity(void *cls, enum MHD_ValueKind kind,
+                                     const char *key, const char *value)
+{
+    bool *ok = cls;
+    const char *p = value != NULL ? value : "";
+
+    (void)kind;
+    if (strcasecmp(key, "Content-Encoding") != 0)
+        return MHD_YES;
+    while (*p != '\0') {
+        const char *start;
+        size_t n;
+
+        while (*p == ' ' || *p == '\t' || *p == ',')
+            p++;
+        start = p;
+        while (*p != '\0' && *p != ',')
+            p++;
+        n = (size_t)(p - start);
+        while (n > 0 && (start[n - 1] == ' ' || start[n - 1] == '\t'))
+            n--;
+        if (n > 0 && !(n == 8 && strncasecmp(start, "identity", 8) == 0))
+            *ok = false;
+    }
+    return MHD_YES;
+}
+
+bool identity_encoded(struct MHD_Connection *c)
+{
+    bool ok = true;
+
+    MHD_get_connection_values(c, MHD_HEADER_KIND, only_identity, &ok);
+    return ok;
+}

@@ -237,6 +237,15 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
                 return answer(svc, c, method, url, st, &rep, true);
             }
         }
+        if ((declared > 0 || MHD_lookup_connection_value(
+                                 c, MHD_HEADER_KIND, "Transfer-Encoding")) &&
+            !identity_encoded(c))
+            /* A gzip body read as it is would be a 400 and a plain one
+             * labelled gzip a 200: refused before the body is read. */
+            return refuse(svc, c, method, url, st, PH_E_MEDIA_TYPE,
+                          "the body has a Content-Encoding: this server "
+                          "decodes none (send the body as it is, without "
+                          "Content-Encoding, or with identity)");
         if (declared > (long long)st->max) {
             char msg[128];
 

@@ -127,6 +127,10 @@ const char *origin_form(const char *url);
 /* framing.c: the declared body size, or -1 when absent or unreadable. */
 long long declared_length(struct MHD_Connection *c);
 
+/* Whether every Content-Encoding of the request is identity (or there is
+ * none): the daemon decodes no content coding (RFC 9110 section 8.4). */
+bool identity_encoded(struct MHD_Connection *c);
+
 /* cors.c: the CORS headers of an answer to an allowed Origin. */
 void cors_add(const struct ph_service *svc, struct MHD_Connection *c,
               struct MHD_Response *r, const struct ph_http_reply *rep,

@@ -99,6 +99,39 @@ static void post_vehicle(const struct hx_daemon *d, const char *const *headers,
     free(doc);
 }
 
+Test(http_details, a_body_in_a_content_encoding_is_415, .fini = hx_cleanup,
+     .timeout = 60)
+{
+    static const char *const ENCODINGS[] = {"gzip", "deflate", "br",
+                                            "gzip, identity", "x-unknown"};
+    struct hx_daemon d;
+    struct hx_resp r;
+    char ce[64];
+
+    hx_start(&d, NULL);
+    for (size_t i = 0; i < sizeof(ENCODINGS) / sizeof(ENCODINGS[0]); i++)
+        for (int chunked = 0; chunked < 2; chunked++) {
+            snprintf(ce, sizeof(ce), "Content-Encoding: %s", ENCODINGS[i]);
+            /* The body is plain JSON: labelled, it must not be read as
+             * it is. */
+            post_vehicle(&d,
+                         HX_FLAGS("Content-Type: application/json", ce),
+                         chunked, &r);
+            hx_assert_problem(&r, 415, "unsupported-media-type");
+            cr_assert(strstr(json_string_value(hx_member(&r, "detail")),
+                             "Content-Encoding") != NULL,
+                      "%s", r.body);
+            hx_resp_free(&r);
+        }
+    post_vehicle(&d,
+                 HX_FLAGS("Content-Type: application/json",
+                          "Content-Encoding: identity"),
+                 false, &r);
+    cr_assert_eq(r.status, 201, "%ld %s", r.status, r.body);
+    hx_resp_free(&r);
+    hx_stop(&d, 10.0);
+}
+
 Test(http_details, json_in_another_charset_or_with_garbage_is_415,
      .fini = hx_cleanup, .timeout = 60)
 {
