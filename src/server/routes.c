@@ -27,6 +27,8 @@ struct route {
 /* The Allow text of a route, from its METHOD column. */
 #define ROUTE_ALLOW_GET      "GET, HEAD, OPTIONS"
 #define ROUTE_ALLOW_POST     "POST, OPTIONS"
+/* The methods of the server as a whole (OPTIONS *, CONNECT). */
+#define ROUTES_SERVER_ALLOW  "GET, HEAD, POST, OPTIONS"
 #define ROUTE_OPEN_OPEN      true
 #define ROUTE_OPEN_PROTECTED false
 
@@ -157,6 +159,23 @@ void routes_dispatch(struct ph_service *svc, const struct ph_http_request *req,
     const struct route *found = lookup(req->path);
 
     reply->route = PH_ROUTE_NONE;
+    if (strcmp(req->method, "CONNECT") == 0 ||
+        (strcmp(req->path, "*") == 0 && strcmp(req->method, "OPTIONS") == 0)) {
+        /* RFC 9110 sections 9.3.6 and 9.3.7: CONNECT asks for a tunnel,
+         * which no resource here opens (405), and OPTIONS * asks about
+         * the server as a whole (204).  Allow names the methods of the
+         * server. */
+        memcpy(reply->allow, ROUTES_SERVER_ALLOW, sizeof(ROUTES_SERVER_ALLOW));
+        if (strcmp(req->method, "OPTIONS") == 0) {
+            reply->status = 204;
+            reply->content_type = NULL;
+        } else {
+            service_refuse(reply, PH_E_METHOD,
+                           "CONNECT is not supported: this server opens no "
+                           "tunnels");
+        }
+        return;
+    }
     if (found == NULL) {
         struct ph_problem pb;
 

@@ -3,9 +3,7 @@
  * a client or a proxy relies on: a 304 carries no Content-Length but its
  * 200's, a body in a Content-Encoding the daemon does not decode is 415,
  * so is a JSON body in another charset or with garbage after its type,
- * OPTIONS * answers for the server, CONNECT is 405 with a problem, and the
- * optional whitespace RFC 9112 allows after a Transfer-Encoding value is
- * accepted.
+ * OPTIONS * answers for the server, and CONNECT is 405 with a problem.
  */
 #include <criterion/criterion.h>
 #include <stdio.h>
@@ -14,6 +12,20 @@
 #include <unistd.h>
 
 #include "harness.h"
+
+/* One raw request on a fresh connection; the answer (caller frees). */
+static char *raw(const struct hx_daemon *d, const char *request)
+{
+    size_t len;
+    bool closed;
+    int fd = hx_connect(d->port);
+    char *out;
+
+    hx_send_str(fd, request);
+    out = hx_raw_read(fd, 5.0, 1, &len, &closed);
+    close(fd);
+    return out;
+}
 
 static char *vehicle_doc(void)
 {
@@ -168,5 +180,32 @@ Test(http_details, json_in_another_charset_or_with_garbage_is_415,
                   ACCEPTED[i], r.status, r.body);
         hx_resp_free(&r);
     }
+    hx_stop(&d, 10.0);
+}
+
+Test(http_details, options_star_is_204_and_connect_is_405,
+     .fini = hx_cleanup, .timeout = 60)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    char *out;
+    size_t used;
+
+    hx_start(&d, NULL);
+    out = raw(&d, "OPTIONS * HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
+    used = hx_parse_response(out, strlen(out), false, &r);
+    cr_assert_gt(used, 0, "%s", out);
+    cr_assert_eq(r.status, 204, "%s", out);
+    cr_assert_str_eq(hx_header(&r, "Allow"), "GET, HEAD, POST, OPTIONS");
+    hx_resp_free(&r);
+    free(out);
+
+    out = raw(&d, "CONNECT 127.0.0.1:443 HTTP/1.1\r\nHost: 127.0.0.1:443\r\n\r\n");
+    used = hx_parse_response(out, strlen(out), true, &r);
+    cr_assert_gt(used, 0, "%s", out);
+    hx_assert_problem(&r, 405, "method-not-allowed");
+    cr_assert_str_eq(hx_header(&r, "Allow"), "GET, HEAD, POST, OPTIONS");
+    hx_resp_free(&r);
+    free(out);
     hx_stop(&d, 10.0);
 }
