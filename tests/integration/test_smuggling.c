@@ -163,6 +163,16 @@ Test(http_smuggling, transfer_encoding_other_than_chunked_is_400,
                    "chunked\r\n\r\n" SMUGGLED_CHUNKED,
          true},
         {"TE empty", POST_HEAD "Transfer-Encoding: \r\n\r\n" SMUGGLED, true},
+        /* RFC 9112 makes the trailing space optional whitespace, but
+         * libmicrohttpd 0.9.75 keeps it and does not frame the body as
+         * chunked (it waits for the close): accepting it would make the
+         * two disagree on where the request ends. */
+        {"TE 'chunked '",
+         POST_HEAD "Transfer-Encoding: chunked \r\n\r\n" SMUGGLED_CHUNKED,
+         true},
+        {"TE 'chunked\\t'",
+         POST_HEAD "Transfer-Encoding: chunked\t\r\n\r\n" SMUGGLED_CHUNKED,
+         true},
     };
 
     run_cases(CASES, sizeof(CASES) / sizeof(CASES[0]));
