@@ -155,8 +155,7 @@ static enum MHD_Result answer(struct ph_service *svc, struct MHD_Connection *c,
 
         metrics_observe(svc->metrics, rep->route, rep->status, dt);
         log_access(method, url, rep->status, rep->status == 304 ? 0 : rep->len,
-                   dt,
-                   rep->vehicle_id[0] ? rep->vehicle_id : NULL, rep->cache);
+                   dt, rep->vehicle_id[0] ? rep->vehicle_id : NULL, rep->cache);
     }
     service_reply_free(rep);
     return ok;

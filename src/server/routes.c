@@ -25,8 +25,8 @@ struct route {
 };
 
 /* The Allow text of a route, from its METHOD column. */
-#define ROUTE_ALLOW_GET      "GET, HEAD, OPTIONS"
-#define ROUTE_ALLOW_POST     "POST, OPTIONS"
+#define ROUTE_ALLOW_GET  "GET, HEAD, OPTIONS"
+#define ROUTE_ALLOW_POST "POST, OPTIONS"
 /* The methods of the server as a whole (OPTIONS *, CONNECT). */
 #define ROUTES_SERVER_ALLOW  "GET, HEAD, POST, OPTIONS"
 #define ROUTE_OPEN_OPEN      true

@@ -63,8 +63,8 @@ static void assert_304_length(const struct hx_daemon *d, const char *path)
     hx_resp_free(&r);
 }
 
-Test(http_details, every_304_carries_no_length_but_the_200s,
-     .fini = hx_cleanup, .timeout = 60)
+Test(http_details, every_304_carries_no_length_but_the_200s, .fini = hx_cleanup,
+     .timeout = 60)
 {
     struct hx_daemon d;
     struct hx_resp r;
@@ -126,8 +126,7 @@ Test(http_details, a_body_in_a_content_encoding_is_415, .fini = hx_cleanup,
             snprintf(ce, sizeof(ce), "Content-Encoding: %s", ENCODINGS[i]);
             /* The body is plain JSON: labelled, it must not be read as
              * it is. */
-            post_vehicle(&d,
-                         HX_FLAGS("Content-Type: application/json", ce),
+            post_vehicle(&d, HX_FLAGS("Content-Type: application/json", ce),
                          chunked, &r);
             hx_assert_problem(&r, 415, "unsupported-media-type");
             cr_assert(strstr(json_string_value(hx_member(&r, "detail")),
@@ -176,15 +175,15 @@ Test(http_details, json_in_another_charset_or_with_garbage_is_415,
     }
     for (size_t i = 0; i < sizeof(ACCEPTED) / sizeof(ACCEPTED[0]); i++) {
         post_vehicle(&d, HX_FLAGS(ACCEPTED[i]), false, &r);
-        cr_assert(r.status == 201 || r.status == 200, "%s: %ld %s",
-                  ACCEPTED[i], r.status, r.body);
+        cr_assert(r.status == 201 || r.status == 200, "%s: %ld %s", ACCEPTED[i],
+                  r.status, r.body);
         hx_resp_free(&r);
     }
     hx_stop(&d, 10.0);
 }
 
-Test(http_details, options_star_is_204_and_connect_is_405,
-     .fini = hx_cleanup, .timeout = 60)
+Test(http_details, options_star_is_204_and_connect_is_405, .fini = hx_cleanup,
+     .timeout = 60)
 {
     struct hx_daemon d;
     struct hx_resp r;
@@ -200,7 +199,8 @@ Test(http_details, options_star_is_204_and_connect_is_405,
     hx_resp_free(&r);
     free(out);
 
-    out = raw(&d, "CONNECT 127.0.0.1:443 HTTP/1.1\r\nHost: 127.0.0.1:443\r\n\r\n");
+    out = raw(&d,
+              "CONNECT 127.0.0.1:443 HTTP/1.1\r\nHost: 127.0.0.1:443\r\n\r\n");
     used = hx_parse_response(out, strlen(out), true, &r);
     cr_assert_gt(used, 0, "%s", out);
     hx_assert_problem(&r, 405, "method-not-allowed");
