@@ -85,10 +85,10 @@ info:
     | 401 | `/problems/unauthorized` | Unauthorized (a protected operation without the right bearer token, when the daemon has one) |
     | 404 | `/problems/not-found` | Not found (no such path) |
     | 404 | `/problems/unknown-vehicle` | Vehicle not in the cache |
-    | 405 | `/problems/method-not-allowed` | Method not allowed (with `Allow`) |
     | 406 | `/problems/not-acceptable` | Not acceptable (an `Accept` that takes neither `application/json` nor `text/csv`, on `POST /coefficients`) |
     | 413 | `/problems/body-too-large` | Request body too large |
-    | 415 | `/problems/unsupported-media-type` | Unsupported media type (a POST body must be `application/json`) |
+    | 405 | `/problems/method-not-allowed` | Method not allowed (with `Allow`; also `CONNECT` on any target) |
+    | 415 | `/problems/unsupported-media-type` | Unsupported media type (a POST body must be `application/json`, with no charset or `charset=utf-8`; a body with a `Content-Encoding` other than `identity` is refused on any route) |
     | 422 | `/problems/invalid-request` | Invalid request (wrong type, unknown or missing member, non-finite or out-of-range number) |
     | 422 | `/problems/not-symmetric` | Matrix is not symmetric |
     | 422 | `/problems/mass-not-positive-definite` | Mass matrix is not positive definite |
@@ -106,7 +106,9 @@ info:
     honours); a known path asked with a method it does not answer is 405
     `method-not-allowed` with `Allow`. Every `GET` also answers `HEAD`
     (the same status and headers, no body). `OPTIONS` on every path is a
-    204 CORS preflight.
+    204 CORS preflight; `OPTIONS *` is 204 with `Allow: GET, HEAD, POST,
+    OPTIONS`, the methods of the server. `CONNECT` is 405 with that
+    `Allow`: the server opens no tunnels.
 
     **Content negotiation.** `POST /coefficients` answers JSON or CSV by
     the request's `Accept` (RFC 9110 section 12.5.1): the highest `q`
@@ -492,7 +494,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/VehicleDocument'
         '304':
-          description: The `If-None-Match` of the request matches the vehicle's `ETag` (`*` too, or a list that holds it, compared weakly) and the vehicle is cached; no body. A vehicle not in the cache is 404 whatever the tag.
+          description: The `If-None-Match` of the request matches the vehicle's `ETag` (`*` too, or a list that holds it, compared weakly) and the vehicle is cached; no body (its `Content-Length`, if any, is the 200's). A vehicle not in the cache is 404 whatever the tag.
           headers:
             ETag:
               $ref: '#/components/headers/VehicleETag'
@@ -863,7 +865,7 @@ components:
 
   responses:
     NotModified:
-      description: The `If-None-Match` of the request matches the `ETag`; no body.
+      description: The `If-None-Match` of the request matches the `ETag`; no body. Its `Content-Length`, if any, is the one the 200 would have.
       headers:
         ETag:
           $ref: '#/components/headers/ETag'
@@ -994,7 +996,7 @@ components:
                   status:
                     const: 413
     UnsupportedMediaType:
-      description: The body is not `application/json`.
+      description: The body is not `application/json` (a `charset` other than `utf-8`, or anything but parameters after the type, is refused too), or it has a `Content-Encoding` other than `identity`, which the server does not decode.
       content:
         application/problem+json:
           schema:
