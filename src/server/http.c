@@ -116,6 +116,11 @@ static enum MHD_Result answer(struct ph_service *svc, struct MHD_Connection *c,
     enum MHD_Result ok;
     bool preflight = strcmp(method, "OPTIONS") == 0 && rep->status == 204;
 
+    /* A 304 holds the body its 200 would have: libmicrohttpd 0.9.75 then
+     * writes that body's Content-Length (RFC 9110 section 8.6 allows no
+     * other) and never sends the body of a 304; an empty one would get
+     * "Content-Length: 0". */
+
     if (rep->static_body != NULL)
         r = MHD_create_response_from_buffer(rep->len, (void *)rep->static_body,
                                             MHD_RESPMEM_PERSISTENT);
@@ -149,8 +154,8 @@ static enum MHD_Result answer(struct ph_service *svc, struct MHD_Connection *c,
         double dt = now() - st->start;
 
         metrics_observe(svc->metrics, rep->route, rep->status, dt);
-        log_access(method, url, rep->status, rep->len, dt,
-                   rep->vehicle_id[0] ? rep->vehicle_id : NULL, rep->cache);
+        log_access(method, url, rep->status, rep->status == 304 ? 0 : rep->len,
+                   dt, rep->vehicle_id[0] ? rep->vehicle_id : NULL, rep->cache);
     }
     service_reply_free(rep);
     return ok;
@@ -231,6 +236,15 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
                 return answer(svc, c, method, url, st, &rep, true);
             }
         }
+        if ((declared > 0 || MHD_lookup_connection_value(
+                                 c, MHD_HEADER_KIND, "Transfer-Encoding")) &&
+            !identity_encoded(c))
+            /* A gzip body read as it is would be a 400 and a plain one
+             * labelled gzip a 200: refused before the body is read. */
+            return refuse(svc, c, method, url, st, PH_E_MEDIA_TYPE,
+                          "the body has a Content-Encoding: this server "
+                          "decodes none (send the body as it is, without "
+                          "Content-Encoding, or with identity)");
         if (declared > (long long)st->max) {
             char msg[128];
 
