@@ -1,8 +1,11 @@
 /*
  * test_acceptor: src/server/acceptor.c with a libmicrohttpd pool of two
- * threads, as src/server/http.c starts it.  16 connections waiting together,
- * one request each, are served 8 and 8 by the two threads (libmicrohttpd's own
- * accept gives up to ten in a row to one thread); the port is the one bound;
+ * threads, as src/server/http.c starts it.  16 connections waiting together
+ * are handed 8 and 8 to the two workers (libmicrohttpd's own accept gives up
+ * to ten in a row to one thread): the test reads the worker each connection
+ * was given to (MHD_CONNECTION_INFO_DAEMON, in the notify callback), which is
+ * the acceptor's hand-out and does not depend on which thread the scheduler
+ * runs first, and each connection is then served; the port is the one bound;
  * the stopped acceptor leaves the socket listening with its backlog, and a
  * connection made then is not served until someone accepts it.
  */
@@ -24,20 +27,44 @@
 #define CONNECTIONS 16
 
 static pthread_mutex_t mu = PTHREAD_MUTEX_INITIALIZER;
-static pthread_t tids[4];
-static int counts[4], ntids;
+/* The workers connections were handed to, and how many each got. */
+static const struct MHD_Daemon *workers[4];
+static int counts[4], nworkers;
 
-static enum MHD_Result count_thread(void *cls, struct MHD_Connection *c,
-                                    const char *url, const char *method,
-                                    const char *version,
-                                    const char *upload_data,
-                                    size_t *upload_data_size, void **con_cls)
+/* Records the worker a new connection was given to (its assignment, made
+ * when the acceptor added it, whichever thread runs first). */
+static void note_worker(void *cls, struct MHD_Connection *c,
+                        void **socket_context,
+                        enum MHD_ConnectionNotificationCode toe)
+{
+    const union MHD_ConnectionInfo *info;
+    int i;
+
+    (void)cls;
+    (void)socket_context;
+    if (toe != MHD_CONNECTION_NOTIFY_STARTED)
+        return;
+    info = MHD_get_connection_info(c, MHD_CONNECTION_INFO_DAEMON);
+    if (info == NULL)
+        return;
+    pthread_mutex_lock(&mu);
+    for (i = 0; i < nworkers && workers[i] != info->daemon; i++)
+        ;
+    if (i == nworkers && nworkers < 4)
+        workers[nworkers++] = info->daemon;
+    if (i < 4)
+        counts[i]++;
+    pthread_mutex_unlock(&mu);
+}
+
+static enum MHD_Result answer_ok(void *cls, struct MHD_Connection *c,
+                                 const char *url, const char *method,
+                                 const char *version, const char *upload_data,
+                                 size_t *upload_data_size, void **con_cls)
 {
     static const char OK[] = "ok";
     struct MHD_Response *r;
     enum MHD_Result ret;
-    pthread_t self = pthread_self();
-    int i;
 
     (void)cls;
     (void)url;
@@ -45,18 +72,10 @@ static enum MHD_Result count_thread(void *cls, struct MHD_Connection *c,
     (void)version;
     (void)upload_data;
     (void)upload_data_size;
-    if (*con_cls == NULL) { /* headers only: count once, at the answer */
+    if (*con_cls == NULL) { /* headers only: answer on the next call */
         *con_cls = (void *)1;
         return MHD_YES;
     }
-    pthread_mutex_lock(&mu);
-    for (i = 0; i < ntids && !pthread_equal(tids[i], self); i++)
-        ;
-    if (i == ntids && ntids < 4)
-        tids[ntids++] = self;
-    if (i < 4)
-        counts[i]++;
-    pthread_mutex_unlock(&mu);
     r = MHD_create_response_from_buffer(sizeof(OK) - 1, (void *)OK,
                                         MHD_RESPMEM_PERSISTENT);
     ret = MHD_queue_response(c, MHD_HTTP_OK, r);
@@ -68,9 +87,9 @@ static struct MHD_Daemon *pool_of_two(void)
 {
     struct MHD_Daemon *d = MHD_start_daemon(
         MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC | MHD_USE_NO_LISTEN_SOCKET,
-        0, NULL, NULL, count_thread, NULL, MHD_OPTION_THREAD_POOL_SIZE,
+        0, NULL, NULL, answer_ok, NULL, MHD_OPTION_THREAD_POOL_SIZE,
         (unsigned int)2, MHD_OPTION_CONNECTION_TIMEOUT, (unsigned int)10,
-        MHD_OPTION_END);
+        MHD_OPTION_NOTIFY_CONNECTION, note_worker, NULL, MHD_OPTION_END);
 
     cr_assert_not_null(d);
     return d;
@@ -138,7 +157,9 @@ Test(acceptor, connections_opened_together_are_spread_evenly)
     cr_assert_not_null(a);
     for (int i = 0; i < CONNECTIONS; i++)
         get_ok(fds[i]);
-    cr_assert_eq(ntids, 2, "%d threads served the connections", ntids);
+    /* Every connection has been served, so every one has been given to a
+     * worker and noted. */
+    cr_assert_eq(nworkers, 2, "connections given to %d workers", nworkers);
     cr_assert_eq(counts[0] + counts[1], CONNECTIONS);
     cr_assert_eq(counts[0], CONNECTIONS / 2, "split %d to %d", counts[0],
                  counts[1]);
