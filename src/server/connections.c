@@ -5,8 +5,12 @@
  */
 #include "server/http_internal.h"
 
+#include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
 #include <stdlib.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include "server/log.h"
 
@@ -29,6 +33,84 @@ void registry_free(struct ph_http *h)
     free(h);
 }
 
+/* Under the lock: keeps a duplicate of fd, which libmicrohttpd is about
+ * to close, for the lingerer (http_internal.h). */
+static void linger_add(struct ph_http *h, int fd)
+{
+    int d;
+
+    if (h->nlingering >= LINGER_MAX || !h->lingerer_started || h->stopping)
+        return; /* closed at once */
+    d = fcntl(fd, F_DUPFD_CLOEXEC, 0);
+    if (d < 0)
+        return;
+    shutdown(d, SHUT_WR); /* the answer is all queued: the client sees EOF */
+    h->lingering[h->nlingering++] = (struct lingering){
+        .fd = d,
+        .until_ms = now_ms() + LINGER_MS,
+        .left = LINGER_BYTES(h->svc->cfg.max_body_bytes)};
+}
+
+/* Reads and drops what is waiting on l; whether l is done with (end of
+ * file, an error, its time or its bytes used up). */
+static bool linger_drain(struct lingering *l, long long t)
+{
+    static char sink[65536]; /* the lingerer's alone */
+
+    if (t >= l->until_ms)
+        return true;
+    for (;;) {
+        ssize_t n = recv(l->fd, sink, sizeof(sink), MSG_DONTWAIT);
+
+        if (n > 0) {
+            if ((size_t)n >= l->left)
+                return true;
+            l->left -= (size_t)n;
+            continue;
+        }
+        if (n < 0 && errno == EINTR)
+            continue;
+        return n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK);
+    }
+}
+
+static void *lingerer_main(void *arg)
+{
+    struct ph_http *h = arg;
+    struct pollfd p[LINGER_MAX];
+
+    pthread_mutex_lock(&h->lock);
+    while (!h->stopping) {
+        size_t n = h->nlingering;
+        long long t;
+
+        for (size_t i = 0; i < n; i++)
+            p[i] = (struct pollfd){.fd = h->lingering[i].fd, .events = POLLIN};
+        pthread_mutex_unlock(&h->lock);
+        /* New entries wait for the next round: 50 ms at most. */
+        poll(p, n, 50);
+        t = now_ms();
+        pthread_mutex_lock(&h->lock);
+        /* Only this thread removes entries, and in reverse order the
+         * swap below moves an entry already looked at (or a new one). */
+        for (size_t i = n; i-- > 0;) {
+            struct lingering *l = &h->lingering[i];
+
+            if (t < l->until_ms && p[i].revents == 0)
+                continue;
+            if (linger_drain(l, t)) {
+                close(l->fd);
+                *l = h->lingering[--h->nlingering];
+            }
+        }
+    }
+    for (size_t i = 0; i < h->nlingering; i++)
+        close(h->lingering[i].fd);
+    h->nlingering = 0;
+    pthread_mutex_unlock(&h->lock);
+    return NULL;
+}
+
 void on_connection(void *cls, struct MHD_Connection *c, void **socket_context,
                    enum MHD_ConnectionNotificationCode toe)
 {
@@ -46,6 +128,8 @@ void on_connection(void *cls, struct MHD_Connection *c, void **socket_context,
         if (k->next != NULL)
             k->next->prev = k->prev;
         h->nconns--;
+        if (atomic_load(&k->linger))
+            linger_add(h, k->fd);
         pthread_mutex_unlock(&h->lock);
         free(k);
         *socket_context = NULL;
@@ -129,6 +213,11 @@ ph_status reaper_start(struct ph_http *h)
     if (pthread_create(&h->reaper, NULL, reaper_main, h) != 0)
         return PH_E_INTERNAL;
     h->reaper_started = true;
+    /* Without the lingerer, connections close at once, as before. */
+    pthread_mutex_lock(&h->lock);
+    h->lingerer_started =
+        pthread_create(&h->lingerer, NULL, lingerer_main, h) == 0;
+    pthread_mutex_unlock(&h->lock);
     return PH_OK;
 }
 
@@ -142,4 +231,8 @@ void reaper_stop(struct ph_http *h)
     pthread_mutex_unlock(&h->lock);
     pthread_join(h->reaper, NULL);
     h->reaper_started = false;
+    if (h->lingerer_started) {
+        pthread_join(h->lingerer, NULL);
+        h->lingerer_started = false;
+    }
 }

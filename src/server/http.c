@@ -208,8 +208,10 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
         if (atomic_load(&svc->stopping))
             return MHD_NO;
         code = check_framing(c, method, version, &why);
-        if (code != PH_OK)
+        if (code != PH_OK) {
+            conn_linger(c); /* a body may be on its way */
             return refuse(svc, c, method, url, st, code, why);
+        }
         declared = declared_length(c);
         if (svc->cfg.auth &&
             (declared > 0 || MHD_lookup_connection_value(
@@ -218,16 +220,20 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
              * body: a 401, and any answer that does not depend on the body
              * (404, 405, OPTIONS, the GET routes), goes out before the body
              * is read, and the connection closes after it (libmicrohttpd
-             * closes after any answer queued this early).  A request
+             * closes after any answer queued this early), by lingering
+             * (http_internal.h) so that the client reads the answer.  A request
              * without a body is answered as usual and keeps its
              * connection. */
             struct ph_http_request req = request_of(svc, c, st, method, url);
             struct ph_http_reply rep = {0};
 
-            if (!routes_authorize(svc, &req, &rep))
+            if (!routes_authorize(svc, &req, &rep)) {
+                conn_linger(c);
                 return answer(svc, c, method, url, st, &rep, true);
+            }
             if (!routes_takes_body(&req)) {
                 routes_dispatch(svc, &req, &rep);
+                conn_linger(c);
                 return answer(svc, c, method, url, st, &rep, true);
             }
         }
@@ -236,6 +242,7 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
 
             snprintf(msg, sizeof(msg),
                      "the body is larger than the limit of %zu bytes", st->max);
+            conn_linger(c);
             return refuse(svc, c, method, url, st, PH_E_TOO_LARGE, msg);
         }
         return MHD_YES; /* the body, if any, comes in the next calls */

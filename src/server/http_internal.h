@@ -42,6 +42,30 @@ struct conn {
      * one is being answered. */
     _Atomic long long since_ms;
     bool cut; /* shut down by the reaper (under the lock) */
+    /* Answered before its body arrived: closed by lingering (below). */
+    _Atomic bool linger;
+};
+
+/*
+ * Lingering close (nginx's lingering_close).  A connection answered before
+ * its body has arrived (413 from Content-Length, 401, 404, 405, a framing
+ * refusal) still has body bytes coming; closed with them unread, the kernel
+ * sends a reset, and the client, still sending, loses the answer (EPIPE or
+ * ECONNRESET).  libmicrohttpd 0.9.75 half-closes after such an answer and
+ * then closes, reading nothing.  So at its close notice a duplicate of the
+ * descriptor is kept: half-closed, read and dropped for up to LINGER_MS and
+ * LINGER_BYTES (the body a too-large upload may send anyway, see
+ * DISCARD_FACTOR), then closed, at most LINGER_MAX at a time (past that,
+ * closed at once as before).
+ */
+#define LINGER_MS 2000
+#define LINGER_MAX 256
+#define LINGER_BYTES(max) (DISCARD_FACTOR * (max) + ((size_t)1 << 20))
+
+struct lingering {
+    int fd;
+    long long until_ms;
+    size_t left;
 };
 
 struct ph_http {
@@ -55,6 +79,10 @@ struct ph_http {
     bool reaper_started, stopping;
     struct conn *conns;
     size_t nconns;
+    pthread_t lingerer; /* reads and closes the lingering connections */
+    bool lingerer_started;
+    struct lingering lingering[LINGER_MAX]; /* under the lock */
+    size_t nlingering;
 };
 
 /* How often the reaper looks, in ms. */
@@ -95,6 +123,15 @@ static inline struct conn *conn_of(struct MHD_Connection *c)
         MHD_get_connection_info(c, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
 
     return info != NULL ? info->socket_context : NULL;
+}
+
+/* c is answered before its body has arrived: linger at its close. */
+static inline void conn_linger(struct MHD_Connection *c)
+{
+    struct conn *k = conn_of(c);
+
+    if (k != NULL)
+        atomic_store(&k->linger, true);
 }
 
 /* The request on c has arrived (answering it), or a next one may start. */
