@@ -45,10 +45,10 @@ static void linger_add(struct ph_http *h, int fd)
     if (d < 0)
         return;
     shutdown(d, SHUT_WR); /* the answer is all queued: the client sees EOF */
-    h->lingering[h->nlingering++] = (struct lingering){
-        .fd = d,
-        .until_ms = now_ms() + LINGER_MS,
-        .left = LINGER_BYTES(h->svc->cfg.max_body_bytes)};
+    h->lingering[h->nlingering++] =
+        (struct lingering){.fd = d,
+                           .until_ms = now_ms() + LINGER_MS,
+                           .left = LINGER_BYTES(h->svc->cfg.max_body_bytes)};
 }
 
 /* Reads and drops what is waiting on l; whether l is done with (end of

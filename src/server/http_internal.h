@@ -58,8 +58,8 @@ struct conn {
  * DISCARD_FACTOR), then closed, at most LINGER_MAX at a time (past that,
  * closed at once as before).
  */
-#define LINGER_MS 2000
-#define LINGER_MAX 256
+#define LINGER_MS         2000
+#define LINGER_MAX        256
 #define LINGER_BYTES(max) (DISCARD_FACTOR * (max) + ((size_t)1 << 20))
 
 struct lingering {

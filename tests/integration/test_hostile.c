@@ -27,10 +27,12 @@
 #include <criterion/criterion.h>
 #include <ctype.h>
 #include <errno.h>
+#include <poll.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include "harness.h"
@@ -1576,4 +1578,91 @@ Test(http_hostile, a_request_that_arrived_in_time_is_answered_however_long,
     free(body);
     hx_stop(&d, 10.0);
     hx_expect_free(&ex);
+}
+
+/* ---- lingering close ---------------------------------------------------- */
+
+/*
+ * Reads fd until the daemon closes it (10 s at most), asserting that the
+ * close is an end of file, not a reset.  Returns the bytes (the caller
+ * frees them) and their count.
+ */
+static char *read_to_eof(int fd, size_t *len)
+{
+    size_t cap = 65536, got = 0;
+    char *buf = malloc(cap);
+    double until = hx_now() + 10.0;
+
+    cr_assert_not_null(buf);
+    for (;;) {
+        struct pollfd p = {.fd = fd, .events = POLLIN};
+        ssize_t n;
+
+        cr_assert_gt(poll(&p, 1, 100), -1);
+        cr_assert_lt(hx_now(), until, "not closed within 10 s");
+        if (p.revents == 0)
+            continue;
+        if (got + 1 == cap) {
+            cap *= 2;
+            buf = realloc(buf, cap);
+            cr_assert_not_null(buf);
+        }
+        n = recv(fd, buf + got, cap - 1 - got, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        cr_assert_geq(n, 0, "read after %zu bytes: %s", got, strerror(errno));
+        if (n == 0)
+            break;
+        got += (size_t)n;
+    }
+    buf[got] = '\0';
+    *len = got;
+    return buf;
+}
+
+/*
+ * A client that sends a body over --max-body-bytes in one go (headers and
+ * 2 MiB together, a send buffer of 64 KiB so that the send waits on the
+ * daemon's reading, as it does over a real network) gets the whole send
+ * through and then reads the whole 413 and an end of file: the daemon
+ * answers from the Content-Length, half-closes, and reads and drops the body
+ * before it closes (lingering close).  Closed with the body unread, the
+ * kernel's reset made the send fail with EPIPE and could lose the answer.
+ */
+Test(http_hostile, oversize_body_sent_at_once_reads_the_413, .fini = hx_cleanup,
+     .timeout = 120)
+{
+    enum { TRIES = 20, BODY = 2 << 20 };
+    static const char HEAD[] = POST_HEAD "Content-Length: 2097152\r\n\r\n";
+    struct hx_daemon d;
+    size_t len = sizeof(HEAD) - 1 + BODY;
+    char *req = malloc(len);
+
+    cr_assert_not_null(req);
+    memcpy(req, HEAD, sizeof(HEAD) - 1);
+    memset(req + sizeof(HEAD) - 1, ' ', BODY);
+    hx_start(&d, NULL);
+    for (int i = 0; i < TRIES; i++) {
+        int fd = hx_connect(d.port), small = 65536;
+        struct timeval tv = {.tv_sec = 10};
+        struct hx_resp r;
+        size_t got;
+        char *buf;
+
+        cr_assert_geq(fd, 0, "connect: %s", strerror(errno));
+        cr_assert_eq(
+            setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &small, sizeof(small)), 0);
+        cr_assert_eq(setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof(tv)),
+                     0);
+        hx_send(fd, req, len); /* asserts: no EPIPE, no ECONNRESET */
+        buf = read_to_eof(fd, &got);
+        cr_assert_gt(hx_parse_response(buf, got, true, &r), 0,
+                     "try %d: no whole answer in %zu bytes", i, got);
+        hx_assert_problem(&r, 413, "body-too-large");
+        hx_resp_free(&r);
+        free(buf);
+        close(fd);
+    }
+    free(req);
+    hx_stop(&d, 10.0);
 }
