@@ -27,9 +27,10 @@
 #define CONNECTIONS 16
 
 static pthread_mutex_t mu = PTHREAD_MUTEX_INITIALIZER;
-/* The workers connections were handed to, and how many each got. */
+/* The workers connections were handed to, how many each got, and how many
+ * of each descriptor parity each got. */
 static const struct MHD_Daemon *workers[4];
-static int counts[4], nworkers;
+static int counts[4], parity[4][2], nworkers;
 
 /* Records the worker a new connection was given to (its assignment, made
  * when the acceptor added it, whichever thread runs first). */
@@ -37,7 +38,7 @@ static void note_worker(void *cls, struct MHD_Connection *c,
                         void **socket_context,
                         enum MHD_ConnectionNotificationCode toe)
 {
-    const union MHD_ConnectionInfo *info;
+    const union MHD_ConnectionInfo *info, *fdi;
     int i;
 
     (void)cls;
@@ -45,15 +46,18 @@ static void note_worker(void *cls, struct MHD_Connection *c,
     if (toe != MHD_CONNECTION_NOTIFY_STARTED)
         return;
     info = MHD_get_connection_info(c, MHD_CONNECTION_INFO_DAEMON);
-    if (info == NULL)
+    fdi = MHD_get_connection_info(c, MHD_CONNECTION_INFO_CONNECTION_FD);
+    if (info == NULL || fdi == NULL)
         return;
     pthread_mutex_lock(&mu);
     for (i = 0; i < nworkers && workers[i] != info->daemon; i++)
         ;
     if (i == nworkers && nworkers < 4)
         workers[nworkers++] = info->daemon;
-    if (i < 4)
+    if (i < 4) {
         counts[i]++;
+        parity[i][fdi->connect_fd % 2]++;
+    }
     pthread_mutex_unlock(&mu);
 }
 
@@ -158,11 +162,25 @@ Test(acceptor, connections_opened_together_are_spread_evenly)
     for (int i = 0; i < CONNECTIONS; i++)
         get_ok(fds[i]);
     /* Every connection has been served, so every one has been given to a
-     * worker and noted. */
+     * worker and noted.  What spreads them is that each goes to the worker
+     * its descriptor selects (its number modulo the pool): one worker gets
+     * every even descriptor, the other every odd one.  That is asserted
+     * exactly; how even the split is then follows from the numbers the
+     * kernel gave the burst (consecutive, unless another descriptor of the
+     * process was freed meanwhile), which no test controls, so it is
+     * bounded, not pinned. */
     cr_assert_eq(nworkers, 2, "connections given to %d workers", nworkers);
     cr_assert_eq(counts[0] + counts[1], CONNECTIONS);
-    cr_assert_eq(counts[0], CONNECTIONS / 2, "split %d to %d", counts[0],
-                 counts[1]);
+    cr_assert(parity[0][0] == 0 || parity[0][1] == 0,
+              "worker 1 got %d even and %d odd descriptors", parity[0][0],
+              parity[0][1]);
+    cr_assert(parity[1][0] == 0 || parity[1][1] == 0,
+              "worker 2 got %d even and %d odd descriptors", parity[1][0],
+              parity[1][1]);
+    cr_assert_geq(counts[0], CONNECTIONS / 2 - 2, "split %d to %d", counts[0],
+                  counts[1]);
+    cr_assert_geq(counts[1], CONNECTIONS / 2 - 2, "split %d to %d", counts[0],
+                  counts[1]);
     for (int i = 0; i < CONNECTIONS; i++)
         close(fds[i]);
     acceptor_stop(a);
