@@ -41,6 +41,7 @@
     X(PH_E_ILL_CONDITIONED, 422, "ill-conditioned",                            \
       "Damped modes are ill-conditioned")                                      \
     X(PH_E_DRAINING, 503, "draining", "Service is shutting down")              \
+    X(PH_E_OVERLOADED, 503, "overloaded", "Service is overloaded")             \
     X(PH_E_NO_CONVERGENCE, 500, "no-convergence",                              \
       "Eigensolver did not converge")                                          \
     X(PH_E_NOMEM, 500, "out-of-memory", "Out of memory")                       \

@@ -21,7 +21,8 @@
 struct acceptor {
     int fd;
     int stop[2]; /* a pipe: a byte in it, or its closing, stops the thread */
-    struct MHD_Daemon *d;
+    acceptor_hand *hand;
+    void *cls;
     pthread_t thread;
 };
 
@@ -47,7 +48,19 @@ int acceptor_listen(const struct sockaddr_in *addr, int backlog, unsigned *port)
     return fd;
 }
 
+/* The plain hand-off.  libmicrohttpd closes c itself when it refuses it
+ * (all workers at their connection limit, or the per-IP limit). */
+static void to_mhd(void *cls, int c, const struct sockaddr *sa, socklen_t len)
+{
+    MHD_add_connection(cls, c, sa, len);
+}
+
 int acceptor_take(int fd, struct MHD_Daemon *d, size_t max)
+{
+    return acceptor_take_to(fd, to_mhd, d, max);
+}
+
+int acceptor_take_to(int fd, acceptor_hand *hand, void *cls, size_t max)
 {
     for (size_t n = 0; n < max; n++) {
         struct sockaddr_storage sa;
@@ -60,9 +73,7 @@ int acceptor_take(int fd, struct MHD_Daemon *d, size_t max)
                 continue;
             return errno; /* EAGAIN: the backlog is empty */
         }
-        /* libmicrohttpd closes c itself when it refuses it (all workers
-         * at their connection limit, or the per-IP limit). */
-        MHD_add_connection(d, c, (struct sockaddr *)&sa, len);
+        hand(cls, c, (struct sockaddr *)&sa, len);
     }
     return 0;
 }
@@ -81,7 +92,7 @@ static void *accept_loop(void *arg)
             break;
         if (r > 0 && p[1].revents != 0)
             break;
-        e = acceptor_take(a->fd, a->d, ACCEPT_BATCH);
+        e = acceptor_take_to(a->fd, a->hand, a->cls, ACCEPT_BATCH);
         /* Out of descriptors or memory: the connection stays in the
          * backlog, and accepting again at once would spin, so wait on
          * the stop pipe alone for a while. */
@@ -95,12 +106,18 @@ static void *accept_loop(void *arg)
 
 struct acceptor *acceptor_start(int fd, struct MHD_Daemon *d)
 {
+    return acceptor_start_to(fd, to_mhd, d);
+}
+
+struct acceptor *acceptor_start_to(int fd, acceptor_hand *hand, void *cls)
+{
     struct acceptor *a = calloc(1, sizeof(*a));
 
     if (a == NULL)
         return NULL;
     a->fd = fd;
-    a->d = d;
+    a->hand = hand;
+    a->cls = cls;
     if (pipe2(a->stop, O_CLOEXEC) != 0) {
         free(a);
         return NULL;

@@ -26,6 +26,16 @@
 struct acceptor;
 
 /*
+ * What is done with each accepted connection: fd (non-blocking,
+ * close-on-exec, now the callee's) from the peer at sa.  potholed's daemon
+ * passes its admission (src/server/connections.c), which enforces the
+ * connection limits before libmicrohttpd sees the connection; the plain
+ * forms below hand every connection to libmicrohttpd as it is.
+ */
+typedef void acceptor_hand(void *cls, int fd, const struct sockaddr *sa,
+                           socklen_t len);
+
+/*
  * A non-blocking, close-on-exec TCP socket bound to addr (SO_REUSEADDR)
  * and listening with the given backlog, or -1 with errno set.  *port is
  * the port it got (addr's, or the kernel's choice for port 0).
@@ -41,9 +51,13 @@ int acceptor_listen(const struct sockaddr_in *addr, int backlog,
  * over the backlog.
  */
 int acceptor_take(int fd, struct MHD_Daemon *d, size_t max);
+/* The same, giving each connection to hand(cls, ...). */
+int acceptor_take_to(int fd, acceptor_hand *hand, void *cls, size_t max);
 
 /* Starts the thread that accepts on fd for d; NULL when it cannot. */
 struct acceptor *acceptor_start(int fd, struct MHD_Daemon *d);
+/* The same, giving each connection to hand(cls, ...). */
+struct acceptor *acceptor_start_to(int fd, acceptor_hand *hand, void *cls);
 
 /*
  * Stops and joins the thread; the socket stays open and listening (what

@@ -64,6 +64,23 @@ static const struct option OPTIONS[] = {
      "serve: most open connections from one client address"},
     {"--listen-backlog", SIZE, OFF(listen_backlog), 1, 65535,
      "serve: listen queue length"},
+    {"--workers", SIZE, OFF(workers), 1, 256,
+     "serve: threads that compute the POST routes (default: the CPUs "
+     "online);\n      libmicrohttpd's --threads then only read and write"},
+    {"--queue-limit", SIZE, OFF(queue_limit), 0, 65536,
+     "serve: computations that may wait for a worker; past it, 503 "
+     "with Retry-After"},
+    {"--max-pending-bytes", SIZE, OFF(max_pending_bytes), 65536, 68719476736.0,
+     "serve: most bytes of answers not yet taken by their clients and "
+     "of bodies\n      being received; past it, new POSTs get 503 with "
+     "Retry-After"},
+    {"--min-send-rate", SIZE, OFF(min_send_rate), 0, 1073741824,
+     "serve: bytes per second a client must take of an answer, over "
+     "5 s windows;\n      a slower reader is cut off (0: no floor)"},
+    {"--admin-port", SIZE, OFF(admin_port), 0, 65535,
+     "serve: TCP port of a second listener for /livez, /readyz and "
+     "/metrics alone\n      (never behind the token nor the compute "
+     "queue); 0 for none"},
     {"--cors-origin", TEXT, OFF(cors_origin), 0, 0,
      "serve: origins allowed by CORS: none (default), *, or a comma list"},
     {"--log-format", LOGFMT, OFF(log_format), 0, 0,
@@ -92,6 +109,11 @@ void config_defaults(struct ph_config *cfg)
     cfg->connection_limit = 1024;
     cfg->per_ip_limit = 64;
     cfg->listen_backlog = 128;
+    cfg->workers = cfg->threads;
+    cfg->queue_limit = 64;
+    cfg->max_pending_bytes = (size_t)64 << 20;
+    cfg->min_send_rate = 65536;
+    cfg->admin_port = 0;
     cfg->cors_origin[0] = '\0';
     cfg->log_format = PH_LOG_JSON;
     cfg->format = PH_FORMAT_JSON;

@@ -25,17 +25,22 @@ struct ph_config {
     size_t max_body_bytes;     /* request body, default 1 MiB                */
     enum ph_out_format format; /* compute --format, default json        */
     /* The daemon (serve). */
-    char bind[64];           /* listen address, default 127.0.0.1          */
-    size_t port;             /* default 8080; 0 picks a free port          */
-    size_t threads;          /* thread pool, default the CPUs online       */
-    size_t cache_entries;    /* cached decompositions, default 1024        */
-    size_t cache_bytes;      /* their bytes, default 64 MiB                */
-    size_t timeout;          /* idle connection timeout, s, default 30     */
-    size_t drain_seconds;    /* SIGTERM drain, s, default 10               */
-    size_t connection_limit; /* open connections, default 1024             */
-    size_t per_ip_limit;     /* open connections per client IP, 64         */
-    size_t listen_backlog;   /* default 128                                */
-    char cors_origin[1024];  /* "" none, "*", or comma-separated origins  */
+    char bind[64];            /* listen address, default 127.0.0.1          */
+    size_t port;              /* default 8080; 0 picks a free port          */
+    size_t threads;           /* thread pool, default the CPUs online       */
+    size_t cache_entries;     /* cached decompositions, default 1024        */
+    size_t cache_bytes;       /* their bytes, default 64 MiB                */
+    size_t timeout;           /* idle connection timeout, s, default 30     */
+    size_t drain_seconds;     /* SIGTERM drain, s, default 10               */
+    size_t connection_limit;  /* open connections, default 1024             */
+    size_t per_ip_limit;      /* open connections per client IP, 64         */
+    size_t listen_backlog;    /* default 128                                */
+    size_t workers;           /* compute pool, default the CPUs online      */
+    size_t queue_limit;       /* computations waiting for it, default 64    */
+    size_t max_pending_bytes; /* answers and bodies held, default 64 MiB   */
+    size_t min_send_rate;     /* bytes/s a reader must take, default 64 kB */
+    size_t admin_port;        /* probes and metrics listener, 0 for none   */
+    char cors_origin[1024];   /* "" none, "*", or comma-separated origins  */
     enum ph_log_format log_format; /* json (default) or text              */
     /* --auth-token-file: when auth is set, every route but the probes and
      * /metrics needs "Authorization: Bearer <token>".  Only the token's

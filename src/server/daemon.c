@@ -18,7 +18,9 @@
 #include <unistd.h>
 
 #include "server/acceptor.h"
+#include "server/admin.h"
 #include "server/log.h"
+#include "server/pool.h"
 
 struct ph_http *http_start(struct ph_service *svc, unsigned *port)
 {
@@ -28,11 +30,13 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port)
     /* No listening socket of libmicrohttpd's: the acceptor thread spreads
      * the connections over the pool (src/server/acceptor.h). */
     unsigned int flags = MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC |
-                         MHD_USE_ERROR_LOG | MHD_USE_NO_LISTEN_SOCKET;
-    /* Room above --connection-limit for the connections turned away in
-     * on_connection, which count until they close: libmicrohttpd's own
-     * limit would refuse connections before the registry saw them. */
-    size_t mhd_limit = cfg->connection_limit + cfg->connection_limit / 8 + 8;
+                         MHD_USE_ERROR_LOG | MHD_USE_NO_LISTEN_SOCKET |
+                         MHD_ALLOW_SUSPEND_RESUME;
+    /* Out of reach (http_internal.h, admission): libmicrohttpd splits its
+     * limit among the pool, and gives each worker the connections whose
+     * descriptors select it, so every worker gets room for all of them,
+     * and more for the few it still counts after their close notice. */
+    size_t mhd_limit = cfg->threads * (cfg->connection_limit + 64);
 
     if (h == NULL)
         return NULL;
@@ -55,30 +59,52 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port)
         free(h);
         return NULL;
     }
-    registry_init(h);
+    if (!registry_init(h)) {
+        log_message("error", "out of memory");
+        close(h->listen_fd);
+        free(h);
+        return NULL;
+    }
+    h->pool = pool_start(cfg->workers, cfg->queue_limit);
+    if (h->pool == NULL) {
+        log_message("error", "cannot start the compute pool");
+        close(h->listen_fd);
+        registry_free(h);
+        return NULL;
+    }
+    /* No per-address limit of libmicrohttpd's either: the admission keeps
+     * --per-ip-connection-limit, with a 503. */
     h->d = MHD_start_daemon(
-        flags, 0, NULL, NULL, on_request, svc, MHD_OPTION_EXTERNAL_LOGGER,
+        flags, 0, NULL, NULL, on_request, h, MHD_OPTION_EXTERNAL_LOGGER,
         log_mhd, svc, MHD_OPTION_THREAD_POOL_SIZE, (unsigned int)cfg->threads,
         MHD_OPTION_CONNECTION_LIMIT, (unsigned int)mhd_limit,
-        MHD_OPTION_PER_IP_CONNECTION_LIMIT, (unsigned int)cfg->per_ip_limit,
         MHD_OPTION_CONNECTION_TIMEOUT, (unsigned int)cfg->timeout,
         MHD_OPTION_STRICT_FOR_CLIENT, (int)1, MHD_OPTION_NOTIFY_COMPLETED,
-        on_completed, svc, MHD_OPTION_NOTIFY_CONNECTION, on_connection, h,
+        on_completed, h, MHD_OPTION_NOTIFY_CONNECTION, on_connection, h,
         MHD_OPTION_UNESCAPE_CALLBACK, unescape, NULL, MHD_OPTION_END);
     if (h->d == NULL) {
         log_message("error", "cannot start libmicrohttpd");
+        pool_stop(h->pool);
         close(h->listen_fd);
         registry_free(h);
         return NULL;
     }
     if (reaper_start(h) != PH_OK) {
         log_message("error", "cannot start the reaper thread");
+        pool_stop(h->pool);
         MHD_stop_daemon(h->d);
         close(h->listen_fd);
         registry_free(h);
         return NULL;
     }
-    h->acceptor = acceptor_start(h->listen_fd, h->d);
+    if (cfg->admin_port != 0) {
+        h->admin = admin_start(svc, &addr.sin_addr);
+        if (h->admin == NULL) {
+            http_stop(h);
+            return NULL;
+        }
+    }
+    h->acceptor = acceptor_start_to(h->listen_fd, admit, h);
     if (h->acceptor == NULL) {
         log_message("error", "cannot start the acceptor thread");
         http_stop(h);
@@ -104,15 +130,15 @@ void http_quiesce(struct ph_http *h)
      * clients' connect() succeeded and their requests may be sent, so
      * shutting the socket down with them inside would reset them
      * unanswered.  They are served like the others. */
-    acceptor_take(h->listen_fd, h->d, ADOPT_MAX);
+    acceptor_take_to(h->listen_fd, admit, h, ADOPT_MAX);
     shutdown(h->listen_fd, SHUT_RDWR);
 }
 
 int http_add_connection(struct ph_http *h, int fd, const struct sockaddr *addr,
                         socklen_t addrlen)
 {
-    /* libmicrohttpd closes fd itself when it refuses it. */
-    return MHD_add_connection(h->d, fd, addr, addrlen) == MHD_YES ? 0 : -1;
+    /* Admitted as the acceptor's are; fd is closed when refused. */
+    return admit_one(h, fd, addr, addrlen) ? 0 : -1;
 }
 
 unsigned http_open_connections(struct ph_http *h)
@@ -129,6 +155,11 @@ void http_stop(struct ph_http *h)
         return;
     acceptor_stop(h->acceptor);
     h->acceptor = NULL;
+    admin_stop(h->admin);
+    /* Before libmicrohttpd stops: the running jobs finish and the waiting
+     * ones are answered, and each resumes its connection. */
+    pool_stop(h->pool);
+    h->pool = NULL;
     reaper_stop(h);
     /* Its close notices still take the lock: destroyed after it. */
     MHD_stop_daemon(h->d);

@@ -16,7 +16,69 @@
 #include <strings.h>
 
 #include "server/log.h"
+#include "server/pool.h"
 #include "server/routes.h"
+
+/*
+ * An owned answer body, counted in --max-pending-bytes from the time it is
+ * queued until libmicrohttpd lets go of it, and read out through a
+ * callback so that the bytes a client takes are known (--min-send-rate,
+ * connections.c).
+ */
+struct held {
+    struct ph_metrics *metrics;
+    struct conn *k; /* NULL when unregistered; valid while it is read */
+    char *body;
+    size_t len, held;
+};
+
+static ssize_t held_read(void *cls, uint64_t pos, char *buf, size_t max)
+{
+    struct held *a = cls;
+    size_t n;
+
+    if (pos >= a->len)
+        return MHD_CONTENT_READER_END_OF_STREAM;
+    n = a->len - (size_t)pos < max ? a->len - (size_t)pos : max;
+    memcpy(buf, a->body + pos, n);
+    if (a->k != NULL)
+        atomic_fetch_add(&a->k->sent, n);
+    return (ssize_t)n;
+}
+
+static void held_free(void *cls)
+{
+    struct held *a = cls;
+
+    metrics_pending(a->metrics, -(long long)a->held);
+    free(a->body);
+    free(a);
+}
+
+/* The response of an owned body, which it takes (NULL: out of memory, the
+ * body freed). */
+static struct MHD_Response *held_response(struct ph_service *svc,
+                                          struct MHD_Connection *c, char *body,
+                                          size_t len, bool counted)
+{
+    struct held *a = malloc(sizeof(*a));
+    struct MHD_Response *r;
+
+    if (a == NULL) {
+        if (counted)
+            metrics_pending(svc->metrics, -(long long)len);
+        free(body);
+        return NULL;
+    }
+    *a = (struct held){svc->metrics, conn_of(c), body, len, len};
+    if (!counted)
+        metrics_pending(svc->metrics, (long long)len);
+    r = MHD_create_response_from_callback(len, 64 * 1024, held_read, a,
+                                          held_free);
+    if (r == NULL)
+        held_free(a);
+    return r;
+}
 
 /* How many Authorization headers a request carries: two could name two
  * tokens, so routes_authorize refuses more than one. */
@@ -107,14 +169,16 @@ static struct ph_http_request request_of(const struct ph_service *svc,
 }
 
 /* Turns rep into a libmicrohttpd response, queues it, logs and counts. */
-static enum MHD_Result answer(struct ph_service *svc, struct MHD_Connection *c,
+static enum MHD_Result answer(struct ph_http *h, struct MHD_Connection *c,
                               const char *method, const char *url,
                               struct request_state *st,
                               struct ph_http_reply *rep, bool close)
 {
+    struct ph_service *svc = h->svc;
     struct MHD_Response *r;
     enum MHD_Result ok;
     bool preflight = strcmp(method, "OPTIONS") == 0 && rep->status == 204;
+    bool tracked = false;
 
     /* A 304 holds the body its 200 would have: libmicrohttpd 0.9.75 then
      * writes that body's Content-Length (RFC 9110 section 8.6 allows no
@@ -124,12 +188,14 @@ static enum MHD_Result answer(struct ph_service *svc, struct MHD_Connection *c,
     if (rep->static_body != NULL)
         r = MHD_create_response_from_buffer(rep->len, (void *)rep->static_body,
                                             MHD_RESPMEM_PERSISTENT);
-    else {
-        r = MHD_create_response_from_buffer(rep->len, rep->body,
-                                            MHD_RESPMEM_MUST_FREE);
-        if (r != NULL)
-            rep->body = NULL; /* libmicrohttpd frees it */
-    }
+    else if (rep->body != NULL) {
+        r = held_response(svc, c, rep->body, rep->len, rep->counted);
+        rep->body = NULL; /* the response's, even when it failed */
+        tracked =
+            rep->len > 0 && rep->status != 304 && strcmp(method, "HEAD") != 0;
+    } else
+        r = MHD_create_response_from_buffer(0, (void *)"",
+                                            MHD_RESPMEM_PERSISTENT);
     if (r == NULL) {
         service_reply_free(rep);
         return MHD_NO; /* closes the connection */
@@ -148,6 +214,8 @@ static enum MHD_Result answer(struct ph_service *svc, struct MHD_Connection *c,
     if (close || atomic_load(&svc->draining))
         MHD_add_response_header(r, "Connection", "close");
     conn_mark(c, true);
+    if (tracked)
+        conn_sending(h, c, true);
     ok = MHD_queue_response(c, (unsigned)rep->status, r);
     MHD_destroy_response(r);
     {
@@ -161,7 +229,7 @@ static enum MHD_Result answer(struct ph_service *svc, struct MHD_Connection *c,
     return ok;
 }
 
-static enum MHD_Result refuse(struct ph_service *svc, struct MHD_Connection *c,
+static enum MHD_Result refuse(struct ph_http *h, struct MHD_Connection *c,
                               const char *method, const char *url,
                               struct request_state *st, ph_status code,
                               const char *why)
@@ -171,12 +239,55 @@ static enum MHD_Result refuse(struct ph_service *svc, struct MHD_Connection *c,
     rep.route = PH_ROUTE_NONE;
     service_refuse(&rep, code, why);
     /* The rest of the stream cannot be trusted to frame a next request. */
-    return answer(svc, c, method, url, st, &rep, true);
+    return answer(h, c, method, url, st, &rep, true);
 }
 
-static enum MHD_Result too_large(struct ph_service *svc,
-                                 struct MHD_Connection *c, const char *method,
-                                 const char *url, struct request_state *st)
+/* Fills rep with the 503 overloaded, with Retry-After, of the bound why
+ * names, and counts it. */
+static void shed_reply(struct ph_http *h, struct ph_http_reply *rep,
+                       enum ph_shed why)
+{
+    char detail[200];
+
+    if (why == PH_SHED_QUEUE)
+        snprintf(detail, sizeof(detail),
+                 "every worker is busy and %zu computations wait "
+                 "(--queue-limit): retry later",
+                 h->svc->cfg.queue_limit);
+    else
+        snprintf(detail, sizeof(detail),
+                 "the server holds as many bytes of unsent answers and "
+                 "unread bodies as it may (--max-pending-bytes, %zu): "
+                 "retry later",
+                 h->svc->cfg.max_pending_bytes);
+    service_refuse(rep, PH_E_OVERLOADED, detail);
+    service_add_header(rep, "Retry-After", "1");
+    metrics_shed(h->svc->metrics, why);
+}
+
+/* Answers the 503 of shed_reply. */
+static enum MHD_Result shed(struct ph_http *h, struct MHD_Connection *c,
+                            const char *method, const char *url,
+                            struct request_state *st, enum ph_shed why,
+                            bool close)
+{
+    struct ph_http_reply rep = {0};
+
+    rep.route = PH_ROUTE_NONE;
+    shed_reply(h, &rep, why);
+    return answer(h, c, method, url, st, &rep, close);
+}
+
+/* Whether the held bytes are at --max-pending-bytes. */
+static bool over_pending(const struct ph_http *h)
+{
+    return metrics_pending_now(h->svc->metrics) >=
+           (long long)h->svc->cfg.max_pending_bytes;
+}
+
+static enum MHD_Result too_large(struct ph_http *h, struct MHD_Connection *c,
+                                 const char *method, const char *url,
+                                 struct request_state *st)
 {
     char msg[128];
 
@@ -184,7 +295,99 @@ static enum MHD_Result too_large(struct ph_service *svc,
              "the body is larger than the limit of %zu bytes "
              "(--max-body-bytes)",
              st->max);
-    return refuse(svc, c, method, url, st, PH_E_TOO_LARGE, msg);
+    return refuse(h, c, method, url, st, PH_E_TOO_LARGE, msg);
+}
+
+/*
+ * A request computed in the pool (pool.h): its connection is suspended
+ * from the end of its body until the job is done, so libmicrohttpd's
+ * threads go on reading and writing the other connections meanwhile.  The
+ * request's strings point into the connection (its headers, st->body),
+ * which a suspended connection keeps.  The job is its request state's,
+ * freed in on_completed.
+ */
+struct job {
+    struct pool_job base; /* first: the pool hands this back */
+    struct ph_http *h;
+    struct MHD_Connection *c;
+    struct ph_http_request req;
+    struct ph_http_reply rep;
+    pthread_mutex_t lock;
+    bool done; /* rep is filled in */
+};
+
+static void job_run(struct pool_job *pj, bool cancelled)
+{
+    struct job *j = (struct job *)pj;
+    struct MHD_Connection *c = j->c;
+
+    metrics_queued(j->h->svc->metrics, -1);
+    if (cancelled)
+        service_refuse(&j->rep, PH_E_DRAINING,
+                       "the server stopped before this request was "
+                       "computed: send it again elsewhere");
+    else if (over_pending(j->h))
+        /* Checked again as it starts: the answers computed while it
+         * waited may have filled the bound, and past this point only the
+         * workers' own answers can add to it. */
+        shed_reply(j->h, &j->rep, PH_SHED_MEMORY);
+    else
+        routes_dispatch(j->h->svc, &j->req, &j->rep);
+    /* Counted from now, not from when libmicrohttpd's thread queues it:
+     * the next job's check above must see it. */
+    if (j->rep.body != NULL)
+        metrics_pending(j->h->svc->metrics, (long long)j->rep.len);
+    j->rep.counted = j->rep.body != NULL;
+    /* The submitter suspends the connection under the lock, so by now it
+     * is suspended; once resumed, the job may be freed at any moment. */
+    pthread_mutex_lock(&j->lock);
+    j->done = true;
+    pthread_mutex_unlock(&j->lock);
+    MHD_resume_connection(c);
+}
+
+static void job_free(struct job *j)
+{
+    if (j == NULL)
+        return;
+    /* Never answered (the connection closed while it was computed). */
+    if (j->rep.counted && j->rep.body != NULL)
+        metrics_pending(j->h->svc->metrics, -(long long)j->rep.len);
+    service_reply_free(&j->rep);
+    pthread_mutex_destroy(&j->lock);
+    free(j);
+}
+
+/* Queues the request in the pool, suspending its connection, or sheds it
+ * when the queue is full. */
+static enum MHD_Result compute(struct ph_http *h, struct MHD_Connection *c,
+                               const char *method, const char *url,
+                               struct request_state *st,
+                               const struct ph_http_request *req)
+{
+    struct job *j = calloc(1, sizeof(*j));
+
+    if (j == NULL)
+        return MHD_NO;
+    j->base.run = job_run;
+    j->h = h;
+    j->c = c;
+    j->req = *req;
+    pthread_mutex_init(&j->lock, NULL);
+    metrics_queued(h->svc->metrics, 1);
+    /* Under the job's lock, so that it cannot resume the connection
+     * before this suspends it. */
+    pthread_mutex_lock(&j->lock);
+    if (!pool_submit(h->pool, &j->base)) {
+        pthread_mutex_unlock(&j->lock);
+        metrics_queued(h->svc->metrics, -1);
+        job_free(j);
+        return shed(h, c, method, url, st, PH_SHED_QUEUE, false);
+    }
+    st->job = j;
+    MHD_suspend_connection(c);
+    pthread_mutex_unlock(&j->lock);
+    return MHD_YES;
 }
 
 enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
@@ -192,7 +395,8 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
                            const char *upload_data, size_t *upload_data_size,
                            void **con_cls)
 {
-    struct ph_service *svc = cls;
+    struct ph_http *h = cls;
+    struct ph_service *svc = h->svc;
     struct request_state *st = *con_cls;
 
     url = origin_form(url);
@@ -215,7 +419,7 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
         code = check_framing(c, method, version, &why);
         if (code != PH_OK) {
             conn_linger(c); /* a body may be on its way */
-            return refuse(svc, c, method, url, st, code, why);
+            return refuse(h, c, method, url, st, code, why);
         }
         declared = declared_length(c);
         if (svc->cfg.auth &&
@@ -234,12 +438,12 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
 
             if (!routes_authorize(svc, &req, &rep)) {
                 conn_linger(c);
-                return answer(svc, c, method, url, st, &rep, true);
+                return answer(h, c, method, url, st, &rep, true);
             }
             if (!routes_takes_body(&req)) {
                 routes_dispatch(svc, &req, &rep);
                 conn_linger(c);
-                return answer(svc, c, method, url, st, &rep, true);
+                return answer(h, c, method, url, st, &rep, true);
             }
         }
         if ((declared > 0 || MHD_lookup_connection_value(
@@ -247,7 +451,7 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
             !identity_encoded(c))
             /* A gzip body read as it is would be a 400 and a plain one
              * labelled gzip a 200: refused before the body is read. */
-            return refuse(svc, c, method, url, st, PH_E_MEDIA_TYPE,
+            return refuse(h, c, method, url, st, PH_E_MEDIA_TYPE,
                           "the body has a Content-Encoding: this server "
                           "decodes none (send the body as it is, without "
                           "Content-Encoding, or with identity)");
@@ -257,7 +461,14 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
             snprintf(msg, sizeof(msg),
                      "the body is larger than the limit of %zu bytes", st->max);
             conn_linger(c);
-            return refuse(svc, c, method, url, st, PH_E_TOO_LARGE, msg);
+            return refuse(h, c, method, url, st, PH_E_TOO_LARGE, msg);
+        }
+        if ((declared > 0 || MHD_lookup_connection_value(
+                                 c, MHD_HEADER_KIND, "Transfer-Encoding")) &&
+            over_pending(h)) {
+            /* No body is read while the held bytes are at the bound. */
+            conn_linger(c);
+            return shed(h, c, method, url, st, PH_SHED_MEMORY, true);
         }
         return MHD_YES; /* the body, if any, comes in the next calls */
     }
@@ -273,7 +484,7 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
             st->body = NULL;
             st->len = st->cap = 0;
         }
-        if (st->too_large) {
+        if (st->too_large || st->shed) {
             st->discarded += n;
             *upload_data_size = 0;
             /* A body that goes on and on is cut off without an answer. */
@@ -290,9 +501,23 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
                 cap *= 2;
             if (cap > st->max)
                 cap = st->max;
+            /* The body's buffer counts in --max-pending-bytes. */
+            if (metrics_pending(svc->metrics, (long long)(cap - st->cap)) >
+                (long long)svc->cfg.max_pending_bytes) {
+                metrics_pending(svc->metrics, -(long long)cap);
+                st->shed = true;
+                free(st->body);
+                st->body = NULL;
+                st->len = st->cap = 0;
+                st->discarded += n;
+                *upload_data_size = 0;
+                return MHD_YES;
+            }
             nb = realloc(st->body, cap);
-            if (nb == NULL)
+            if (nb == NULL) {
+                metrics_pending(svc->metrics, -(long long)(cap - st->cap));
                 return MHD_NO;
+            }
             st->body = nb;
             st->cap = cap;
         }
@@ -304,8 +529,13 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
     /* The request has arrived: --timeout no longer runs while it is
      * computed and answered. */
     conn_mark(c, true);
+    if (st->job != NULL)
+        /* Resumed: the pool has computed it (a resume comes only then). */
+        return answer(h, c, method, url, st, &st->job->rep, false);
     if (st->too_large)
-        return too_large(svc, c, method, url, st);
+        return too_large(h, c, method, url, st);
+    if (st->shed)
+        return shed(h, c, method, url, st, PH_SHED_MEMORY, true);
     {
         struct ph_http_request req = request_of(svc, c, st, method, url);
         struct ph_http_reply rep = {0};
@@ -314,8 +544,15 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
             req.body = st->body;
             req.body_len = st->len;
         }
+        if (h->pool != NULL && routes_takes_body(&req)) {
+            /* Every computation: none starts while the answers already
+             * computed hold the bytes. */
+            if (over_pending(h))
+                return shed(h, c, method, url, st, PH_SHED_MEMORY, false);
+            return compute(h, c, method, url, st, &req);
+        }
         routes_dispatch(svc, &req, &rep);
-        return answer(svc, c, method, url, st, &rep, false);
+        return answer(h, c, method, url, st, &rep, false);
     }
 }
 
@@ -323,14 +560,18 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
 void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
                   enum MHD_RequestTerminationCode toe)
 {
-    struct ph_service *svc = cls;
+    struct ph_http *h = cls;
+    struct ph_service *svc = h->svc;
     struct request_state *st = *con_cls;
 
     (void)toe;
+    conn_sending(h, c, false);
     conn_mark(c, false); /* the next request's time starts now */
     if (st == NULL)
         return;
     metrics_inflight(svc->metrics, -1);
+    metrics_pending(svc->metrics, -(long long)st->cap);
+    job_free(st->job);
     free(st->body);
     free(st->accept);
     free(st);

@@ -44,6 +44,37 @@ struct conn {
     bool cut; /* shut down by the reaper (under the lock) */
     /* Answered before its body arrived: closed by lingering (below). */
     _Atomic bool linger;
+    /* The answer being sent, for --min-send-rate: the bytes handed to
+     * libmicrohttpd so far (its reader adds them), and, under the lock,
+     * whether one is being sent and the reaper's window over it. */
+    _Atomic size_t sent;
+    bool sending;
+    long long window_ms; /* when the window began */
+    size_t window_sent;  /* sent at that time     */
+};
+
+/*
+ * Admission (connections.c): libmicrohttpd 0.9.75 at its own connection
+ * limit deadlocks the worker that refuses (new_connection_process_ returns
+ * without unlocking cleanup_connection_mutex), and it counts a connection
+ * until its cleanup, so its limit is never to be reached.  Every
+ * connection is admitted here first: it counts from its hand-off to
+ * libmicrohttpd until libmicrohttpd's close notice (which comes at its
+ * cleanup, just before its own count drops), by descriptor and by peer
+ * address; past --connection-limit or --per-ip-connection-limit it gets
+ * a 503 and a close from here and never reaches libmicrohttpd, whose own
+ * limits are set out of reach (daemon.c).  A descriptor admitted but
+ * never started (libmicrohttpd out of memory closes it without a notice)
+ * is released when the kernel gives its number out again.
+ */
+struct admitted {
+    bool live;
+    unsigned gen;           /* admissions of this descriptor so far */
+    unsigned char peer[16]; /* the address, IPv4 mapped into IPv6 */
+};
+struct peer_count {
+    unsigned char peer[16];
+    size_t count; /* 0: an empty slot */
 };
 
 /*
@@ -83,10 +114,22 @@ struct ph_http {
     bool lingerer_started;
     struct lingering lingering[LINGER_MAX]; /* under the lock */
     size_t nlingering;
+    /* Admission, under the lock (above). */
+    size_t held;           /* connections libmicrohttpd holds     */
+    struct admitted *byfd; /* indexed by descriptor, nbyfd long  */
+    size_t nbyfd;
+    struct peer_count *peers; /* open addressing, npeers a power of 2 */
+    size_t npeers;
+    long long warned_ms;      /* the last "limit reached" warning     */
+    size_t refused;           /* refusals since then                  */
+    struct pool *pool;        /* the compute pool (pool.h)            */
+    struct MHD_Daemon *admin; /* --admin-port's, or NULL (admin.c) */
 };
 
 /* How often the reaper looks, in ms. */
 #define REAPER_PERIOD_MS 100
+
+struct job;
 
 /* Per-request state, from the first call to the completion callback. */
 struct request_state {
@@ -94,8 +137,12 @@ struct request_state {
     char *body;
     size_t len, cap, max; /* cap <= max: bounded at creation */
     bool too_large;
+    /* Its body would have passed --max-pending-bytes: dropped as it
+     * comes, and the request answered 503 at its end. */
+    bool shed;
     size_t discarded; /* bytes dropped after the limit was crossed */
     char *accept;     /* several Accept headers joined, or NULL     */
+    struct job *job;  /* its computation in the pool, or NULL      */
 };
 
 /* How much past --max-body-bytes is read and dropped before a body that
@@ -143,12 +190,22 @@ static inline void conn_mark(struct MHD_Connection *c, bool answering)
         atomic_store(&k->since_ms, answering ? 0 : now_ms());
 }
 
-/* connections.c: the registry's lock and condition, and their end. */
-void registry_init(struct ph_http *h);
+/* connections.c: the registry's lock and condition, and their end;
+ * registry_init returns false when out of memory. */
+bool registry_init(struct ph_http *h);
 void registry_free(struct ph_http *h);
 /* connections.c: the MHD_OPTION_NOTIFY_CONNECTION callback (cls is h). */
 void on_connection(void *cls, struct MHD_Connection *c, void **socket_context,
                    enum MHD_ConnectionNotificationCode toe);
+/* connections.c: the acceptor's hand-off (acceptor.h, cls is h): admits
+ * fd to libmicrohttpd, or answers it 503 and closes it. */
+void admit(void *cls, int fd, const struct sockaddr *sa, socklen_t len);
+/* connections.c: whether fd was admitted and handed over. */
+bool admit_one(struct ph_http *h, int fd, const struct sockaddr *sa,
+               socklen_t len);
+/* connections.c: a new answer of tracked bytes begins on c (its reader
+ * adds to k->sent), for --min-send-rate; and it ended. */
+void conn_sending(struct ph_http *h, struct MHD_Connection *c, bool on);
 /* connections.c: the reaper thread, started and stopped. */
 ph_status reaper_start(struct ph_http *h);
 void reaper_stop(struct ph_http *h);
@@ -173,7 +230,7 @@ void cors_add(const struct ph_service *svc, struct MHD_Connection *c,
               struct MHD_Response *r, const struct ph_http_reply *rep,
               bool preflight);
 
-/* http.c: the MHD access handler and completion callback (cls is svc). */
+/* http.c: the MHD access handler and completion callback (cls is h). */
 enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
                            const char *method, const char *version,
                            const char *upload_data, size_t *upload_data_size,

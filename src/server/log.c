@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "server/logsink.h"
+#include "server/service.h"
 #include "json/logline.h"
 
 static atomic_bool json_lines = true;
@@ -61,12 +62,32 @@ void log_message(const char *level, const char *fmt, ...)
     emit(logline_message(json(), level, msg));
 }
 
+/* The message libmicrohttpd 0.9.75 logs as it sends an answer of its own
+ * (transmit_error_response_len: a request line or headers past its
+ * memory, a malformed or too long chunk line, ...), its status the first
+ * argument. */
+static const char OWN_ANSWER[] =
+    "Error processing request (HTTP response code is %u";
+
 void log_mhd(void *cls, const char *fmt, va_list ap)
 {
+    struct ph_service *svc = cls;
     char msg[512];
     size_t n;
 
-    (void)cls;
+    if (strncmp(fmt, OWN_ANSWER, sizeof(OWN_ANSWER) - 1) == 0) {
+        /* Its answer is counted and logged like the daemon's own: no
+         * callback of potholed's sees it otherwise. */
+        va_list aq;
+        unsigned status;
+
+        va_copy(aq, ap);
+        status = va_arg(aq, unsigned);
+        va_end(aq);
+        if (svc != NULL)
+            metrics_observe(svc->metrics, PH_ROUTE_NONE, (int)status, 0.0);
+        emit(logline_access(json(), "-", "-", (int)status, 0, 0.0, NULL, NULL));
+    }
     vsnprintf(msg, sizeof(msg), fmt, ap);
     /* Its own line ends are dropped; any other newline is a client's and
      * is escaped with the rest by logline_message. */

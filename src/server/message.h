@@ -48,6 +48,9 @@ struct ph_http_reply {
     char etag[PH_VEHICLE_ID_LEN + 3]; /* an ETag's value made per request */
     struct ph_reply_header headers[PH_REPLY_HEADERS];
     size_t nheaders;
+    /* body's bytes already count in --max-pending-bytes (the HTTP
+     * layer's: a reply computed in its pool). */
+    bool counted;
 };
 
 /* Fills reply with the problem document of pb (its status and type). */

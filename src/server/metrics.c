@@ -30,6 +30,9 @@ struct ph_metrics {
     atomic_uint_fast64_t micros[PH_ROUTE_COUNT]; /* sum of durations */
     atomic_long inflight;
     atomic_ullong begun;
+    atomic_llong pending;
+    atomic_long queued, connections;
+    atomic_uint_fast64_t shed[PH_SHED_COUNT];
 };
 
 struct ph_metrics *metrics_new(void)
@@ -47,6 +50,11 @@ struct ph_metrics *metrics_new(void)
     }
     atomic_init(&m->inflight, 0);
     atomic_init(&m->begun, 0);
+    atomic_init(&m->pending, 0);
+    atomic_init(&m->queued, 0);
+    atomic_init(&m->connections, 0);
+    for (size_t i = 0; i < PH_SHED_COUNT; i++)
+        atomic_init(&m->shed[i], 0);
     return m;
 }
 
@@ -137,6 +145,31 @@ static void put(struct text *t, const char *fmt, ...)
     }
 }
 
+void metrics_shed(struct ph_metrics *m, enum ph_shed why)
+{
+    atomic_fetch_add_explicit(&m->shed[why], 1, memory_order_relaxed);
+}
+
+long long metrics_pending(struct ph_metrics *m, long long delta)
+{
+    return atomic_fetch_add(&m->pending, delta) + delta;
+}
+
+long long metrics_pending_now(struct ph_metrics *m)
+{
+    return atomic_load(&m->pending);
+}
+
+void metrics_queued(struct ph_metrics *m, int delta)
+{
+    atomic_fetch_add_explicit(&m->queued, delta, memory_order_relaxed);
+}
+
+void metrics_connections(struct ph_metrics *m, int delta)
+{
+    atomic_fetch_add_explicit(&m->connections, delta, memory_order_relaxed);
+}
+
 static uint64_t load(atomic_uint_fast64_t *a)
 {
     return (uint64_t)atomic_load_explicit(a, memory_order_relaxed);
@@ -205,6 +238,27 @@ char *metrics_render(struct ph_metrics *m, struct ph_cache *cache, int draining,
         "or SIGINT.\n# TYPE potholed_draining gauge\n"
         "potholed_draining %d\n",
         draining);
+    put(&t,
+        "# HELP potholed_pending_bytes Bytes of answers not yet taken by "
+        "their clients and of bodies being received (--max-pending-bytes)."
+        "\n# TYPE potholed_pending_bytes gauge\npotholed_pending_bytes %lld\n"
+        "# HELP potholed_queue_depth Computations waiting for a worker "
+        "(--queue-limit).\n# TYPE potholed_queue_depth gauge\n"
+        "potholed_queue_depth %ld\n"
+        "# HELP potholed_connections Connections open "
+        "(--connection-limit).\n# TYPE potholed_connections gauge\n"
+        "potholed_connections %ld\n"
+        "# HELP potholed_shed_total Requests and connections answered 503 "
+        "overloaded, by the bound they met.\n"
+        "# TYPE potholed_shed_total counter\n"
+        "potholed_shed_total{reason=\"connections\"} %llu\n"
+        "potholed_shed_total{reason=\"queue\"} %llu\n"
+        "potholed_shed_total{reason=\"memory\"} %llu\n",
+        atomic_load(&m->pending), atomic_load(&m->queued),
+        atomic_load(&m->connections),
+        (unsigned long long)load(&m->shed[PH_SHED_CONNECTIONS]),
+        (unsigned long long)load(&m->shed[PH_SHED_QUEUE]),
+        (unsigned long long)load(&m->shed[PH_SHED_MEMORY]));
     if (cache != NULL) {
         struct ph_cache_stats st;
 

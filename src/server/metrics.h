@@ -25,6 +25,25 @@ long metrics_inflight_now(struct ph_metrics *m);
  * tells from it whether anything arrived between two looks. */
 unsigned long long metrics_begun_now(struct ph_metrics *m);
 
+/* Why a request or connection was shed (answered 503 overloaded). */
+enum ph_shed {
+    PH_SHED_CONNECTIONS, /* --connection-limit, --per-ip-connection-limit */
+    PH_SHED_QUEUE,       /* --queue-limit                               */
+    PH_SHED_MEMORY,      /* --max-pending-bytes                         */
+    PH_SHED_COUNT
+};
+void metrics_shed(struct ph_metrics *m, enum ph_shed why);
+
+/* The bytes of answers not yet taken by their clients and of bodies being
+ * received: add (delta > 0) or release (delta < 0).  Returns the total
+ * after the change. */
+long long metrics_pending(struct ph_metrics *m, long long delta);
+long long metrics_pending_now(struct ph_metrics *m);
+/* Computations waiting for a worker of the pool. */
+void metrics_queued(struct ph_metrics *m, int delta);
+/* Connections libmicrohttpd holds (admitted and not yet closed). */
+void metrics_connections(struct ph_metrics *m, int delta);
+
 /*
  * The exposition text: new, NUL-terminated, caller frees; NULL when out of
  * memory.  cache may be NULL.  draining is 0 or 1.

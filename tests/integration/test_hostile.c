@@ -1453,19 +1453,27 @@ static void assert_served(int fd, const char *what)
     free(raw);
 }
 
-/* fd, connected past a limit, must be closed unanswered at once. */
-static void assert_turned_away(int fd, const char *what)
+/* fd, connected past a limit, must be answered 503 overloaded at once,
+ * with Retry-After and the flag in its detail, and closed. */
+static void assert_turned_away(int fd, const char *what, const char *flag)
 {
     static const char GET[] = GET_LIVEZ;
     size_t len;
     bool closed;
     char *raw;
 
-    /* It may be closed already: a failed send is no failure. */
+    /* The answer comes whether or not the request is sent; a failed send
+     * (the connection already half-closed) is no failure. */
     (void)!send(fd, GET, sizeof(GET) - 1, MSG_NOSIGNAL);
-    raw = hx_raw_read(fd, READ_S, 0, &len, &closed);
-    cr_assert(closed, "%s was kept", what);
-    cr_assert_eq(len, 0, "%s was answered: %s", what, raw);
+    raw = hx_raw_read(fd, READ_S, 1, &len, &closed);
+    cr_assert(strncmp(raw, "HTTP/1.1 503 ", 13) == 0, "%s got: %s", what, raw);
+    cr_assert(strstr(raw, "\r\nRetry-After: 1\r\n") != NULL, "%s", raw);
+    cr_assert(strstr(raw, "\r\nConnection: close\r\n") != NULL, "%s", raw);
+    cr_assert(strstr(raw, "/problems/overloaded") != NULL, "%s", raw);
+    cr_assert(strstr(raw, flag) != NULL, "%s: no %s in %s", what, flag, raw);
+    free(raw);
+    raw = hx_raw_read(fd, READ_S, 1, &len, &closed);
+    cr_assert(closed && len == 0, "%s was kept, or sent more: %s", what, raw);
     free(raw);
 }
 
@@ -1487,14 +1495,15 @@ Test(http_hostile, connections_past_the_connection_limit_are_closed,
     for (size_t k = 0; k < 3; k++) {
         extra = hx_connect(d.port);
         if (extra >= 0) {
-            assert_turned_away(extra, "a connection past the limit");
+            assert_turned_away(extra, "a connection past the limit",
+                               "--connection-limit");
             close(extra);
         }
     }
     /* The connections it holds are still served. */
     for (size_t i = 0; i < 3; i++)
         assert_served(held[i], "a held connection");
-    cr_assert(hx_log_wait(&d, "connection limit", 5.0));
+    cr_assert(hx_log_wait(&d, "--connection-limit reached", 5.0));
     close(held[0]);
     hx_sleep_ms(100);
     assert_still_serving(&d, &ex, "the connection limit");
@@ -1520,7 +1529,8 @@ Test(http_hostile, one_client_at_its_limit_does_not_shut_out_another,
     assert_served(b, "the second connection of 127.0.0.1");
     c = hx_connect(d.port);
     if (c >= 0) {
-        assert_turned_away(c, "a third connection of 127.0.0.1");
+        assert_turned_away(c, "a third connection of 127.0.0.1",
+                           "--per-ip-connection-limit");
         close(c);
     }
     /* Another client address is served meanwhile, and so are a and b. */

@@ -1089,21 +1089,20 @@ Test(http_server, per_client_connection_limit_holds, .fini = hx_cleanup,
     raw = hx_raw_read(b, 5.0, 1, &len, &closed);
     cr_assert(!closed && strncmp(raw, "HTTP/1.1 200", 12) == 0, "%s", raw);
     free(raw);
-    /* A third from the same address is closed unanswered. */
+    /* A third from the same address is answered 503 and closed. */
     c = hx_connect(d.port);
-    if (c >= 0) {
-        static const char GET[] = "GET /livez HTTP/1.1\r\nHost: x\r\n\r\n";
-
-        /* It may be closed already: a failed send is no failure. */
-        if (send(c, GET, sizeof(GET) - 1, MSG_NOSIGNAL) < 0)
-            cr_log_info("send on the third connection: %s", strerror(errno));
-        raw = hx_raw_read(c, 5.0, 0, &len, &closed);
-        cr_assert(closed, "a third connection was kept");
-        cr_assert_eq(len, 0, "a third connection was answered: %s", raw);
-        free(raw);
-        close(c);
-    }
-    cr_assert(hx_log_wait(&d, "connection limit", 5.0));
+    cr_assert_geq(c, 0);
+    raw = hx_raw_read(c, 5.0, 1, &len, &closed);
+    cr_assert(strncmp(raw, "HTTP/1.1 503 ", 13) == 0 &&
+                  strstr(raw, "--per-ip-connection-limit") != NULL &&
+                  strstr(raw, "\r\nRetry-After: 1\r\n") != NULL,
+              "the third connection got: %s", raw);
+    free(raw);
+    raw = hx_raw_read(c, 5.0, 1, &len, &closed);
+    cr_assert(closed && len == 0, "the third connection was kept: %s", raw);
+    free(raw);
+    close(c);
+    cr_assert(hx_log_wait(&d, "--per-ip-connection-limit reached", 5.0));
     /* One closed: room for one more. */
     close(a);
     hx_sleep_ms(100);

@@ -45,6 +45,7 @@ static const struct mapping MAPPINGS[] = {
     {PH_E_ILL_CONDITIONED, 422, "ill-conditioned",
      "Damped modes are ill-conditioned"},
     {PH_E_DRAINING, 503, "draining", "Service is shutting down"},
+    {PH_E_OVERLOADED, 503, "overloaded", "Service is overloaded"},
     {PH_E_NO_CONVERGENCE, 500, "no-convergence",
      "Eigensolver did not converge"},
     {PH_E_NOMEM, 500, "out-of-memory", "Out of memory"},
