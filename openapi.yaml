@@ -97,6 +97,7 @@ info:
     | 422 | `/problems/limit-exceeded` | Request exceeds a limit (also: a result that would overflow double precision) |
     | 422 | `/problems/ill-conditioned` | Damped modes are ill-conditioned (a mode damped so near critically that its eigenvectors are nearly parallel; condition number above 1e5) |
     | 503 | `/problems/draining` | Service is shutting down |
+    | 503 | `/problems/overloaded` | Service is overloaded (with `Retry-After: 1`: every compute worker busy and `--queue-limit` waiting, `--max-pending-bytes` of answers held, or, on a new connection of any path, `--connection-limit` or `--per-ip-connection-limit` reached; retry later or elsewhere) |
     | 500 | `/problems/no-convergence` | Eigensolver did not converge |
     | 500 | `/problems/out-of-memory` | Out of memory |
     | 500 | `/problems/internal-error` | Internal error |
@@ -283,6 +284,8 @@ paths:
           $ref: '#/components/responses/Unprocessable'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/Overloaded'
     options:
       operationId: preflightCoefficients
       tags: [compute]
@@ -377,6 +380,8 @@ paths:
           $ref: '#/components/responses/Unprocessable'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/Overloaded'
     options:
       operationId: preflightSimulate
       tags: [compute]
@@ -461,6 +466,8 @@ paths:
           $ref: '#/components/responses/Unprocessable'
         '500':
           $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/Overloaded'
     options:
       operationId: preflightVehicles
       tags: [vehicles]
@@ -591,8 +598,14 @@ paths:
         `potholed_draining` (gauges), `potholed_cache_hits_total`,
         `potholed_cache_misses_total`, `potholed_cache_evictions_total`
         (counters), `potholed_cache_entries` and `potholed_cache_bytes`
-        (gauges). Route labels are the paths of this document
-        (`/vehicles/{id}` for every vehicle).
+        (gauges), `potholed_pending_bytes`, `potholed_queue_depth` and
+        `potholed_connections` (gauges) and `potholed_shed_total` (counter,
+        by `reason`: `connections`, `queue`, `memory`). Route labels are the
+        paths of this document (`/vehicles/{id}` for every vehicle);
+        `unknown` also counts the answers libmicrohttpd writes itself (a
+        request line or headers past its memory, a malformed chunk line)
+        and the 503 of a refused connection. The same three operational
+        routes are served on `--admin-port` when it is set.
       responses:
         '400':
           $ref: '#/components/responses/FramingError'
@@ -1087,6 +1100,38 @@ components:
                 status: 401
                 detail: 'this route needs a bearer token: send Authorization: Bearer <token>'
                 errors: []
+    Overloaded:
+      description: |
+        Shed: every compute worker is busy and `--queue-limit` requests
+        wait, or the answers not yet taken by their clients hold
+        `--max-pending-bytes`. Nothing was computed; send the request
+        again after `Retry-After` seconds (or to another replica). A new
+        connection past `--connection-limit` or
+        `--per-ip-connection-limit` gets the same answer on any path, and
+        is then closed.
+      headers:
+        Retry-After:
+          description: Seconds to wait before retrying.
+          required: true
+          schema:
+            type: integer
+            minimum: 1
+      content:
+        application/problem+json:
+          schema:
+            allOf:
+              - $ref: '#/components/schemas/Problem'
+              - properties:
+                  type:
+                    const: /problems/overloaded
+                  status:
+                    const: 503
+          example:
+            type: /problems/overloaded
+            title: Service is overloaded
+            status: 503
+            detail: 'every worker is busy and 64 computations wait (--queue-limit): retry later'
+            errors: []
     Draining:
       description: The daemon is shutting down and takes no new work.
       content:
@@ -2140,6 +2185,7 @@ components:
             - /problems/limit-exceeded
             - /problems/ill-conditioned
             - /problems/draining
+            - /problems/overloaded
             - /problems/no-convergence
             - /problems/out-of-memory
             - /problems/internal-error
