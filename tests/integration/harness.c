@@ -9,20 +9,24 @@
 #include <criterion/criterion.h>
 #include <criterion/hooks.h>
 #include <ctype.h>
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <math.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
 #include <pthread.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 #include <sys/file.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/time.h>
 #include <sys/wait.h>
@@ -637,10 +641,13 @@ static void resp_init(struct hx_resp *out)
     out->headers = json_object();
 }
 
-bool hx_http(CURL *curl, unsigned port, const struct hx_req *rq,
-             struct hx_resp *out)
+/* hx_http, hx_http_from and hx_http_unlogged: rq from the local address
+ * from (NULL: the kernel's choice), recorded in the contract log or not. */
+static bool http_send(CURL *curl, unsigned port, const char *from,
+                      bool contract, const struct hx_req *rq,
+                      struct hx_resp *out)
 {
-    char url[1024], errbuf[CURL_ERROR_SIZE] = "";
+    char url[1024], errbuf[CURL_ERROR_SIZE] = "", iface[64];
     struct curl_slist *hdrs = NULL;
     struct hx_buf body = {0};
     struct source src = {rq->body, rq->len, 0, rq->chunk ? rq->chunk : 1024};
@@ -671,6 +678,10 @@ bool hx_http(CURL *curl, unsigned port, const struct hx_req *rq,
     curl_easy_setopt(curl, CURLOPT_HEADERDATA, out->headers);
     curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, on_body);
     curl_easy_setopt(curl, CURLOPT_WRITEDATA, &body);
+    if (from != NULL) {
+        snprintf(iface, sizeof(iface), "host!%s", from);
+        curl_easy_setopt(curl, CURLOPT_INTERFACE, iface);
+    }
 
     for (size_t i = 0; rq->headers != NULL && rq->headers[i] != NULL; i++) {
         if (strncasecmp(rq->headers[i], "Expect:", 7) == 0)
@@ -718,9 +729,27 @@ bool hx_http(CURL *curl, unsigned port, const struct hx_req *rq,
     curl_slist_free_all(hdrs);
     if (own)
         curl_easy_cleanup(curl);
-    if (out->status > 0)
+    if (out->status > 0 && contract)
         hx_contract_log(rq->method, rq->path, out);
     return out->status > 0;
+}
+
+bool hx_http(CURL *curl, unsigned port, const struct hx_req *rq,
+             struct hx_resp *out)
+{
+    return http_send(curl, port, NULL, true, rq, out);
+}
+
+bool hx_http_from(CURL *curl, unsigned port, const char *src,
+                  const struct hx_req *rq, struct hx_resp *out)
+{
+    return http_send(curl, port, src, true, rq, out);
+}
+
+bool hx_http_unlogged(CURL *curl, unsigned port, const char *src,
+                      const struct hx_req *rq, struct hx_resp *out)
+{
+    return http_send(curl, port, src, false, rq, out);
 }
 
 void hx_do(const struct hx_daemon *d, const struct hx_req *rq,
@@ -1432,3 +1461,727 @@ const struct hx_route HX_ROUTES[] = {
     {"/simulate", "POST, OPTIONS"},
 };
 const size_t HX_NROUTES = sizeof(HX_ROUTES) / sizeof(HX_ROUTES[0]);
+
+/* ---- overload: processes, sockets, streams, costly requests ------------- */
+
+long hx_raise_nofile(void)
+{
+    struct rlimit rl;
+
+    cr_assert_eq(getrlimit(RLIMIT_NOFILE, &rl), 0, "getrlimit: %s",
+                 strerror(errno));
+    if (rl.rlim_cur != rl.rlim_max) {
+        rl.rlim_cur = rl.rlim_max;
+        cr_assert_eq(setrlimit(RLIMIT_NOFILE, &rl), 0, "setrlimit: %s",
+                     strerror(errno));
+    }
+    return rl.rlim_cur == RLIM_INFINITY || rl.rlim_cur > LONG_MAX
+               ? LONG_MAX
+               : (long)rl.rlim_cur;
+}
+
+long hx_rss_kib(pid_t pid)
+{
+    char path[64], line[256];
+    long kib = -1;
+    FILE *f;
+
+    snprintf(path, sizeof(path), "/proc/%d/status", (int)pid);
+    f = fopen(path, "re");
+    if (f == NULL)
+        return -1;
+    while (fgets(line, sizeof(line), f) != NULL)
+        if (strncmp(line, "VmRSS:", 6) == 0) {
+            kib = strtol(line + 6, NULL, 10);
+            break;
+        }
+    fclose(f);
+    return kib;
+}
+
+long hx_fd_count(pid_t pid)
+{
+    char path[64];
+    struct dirent *e;
+    long n = 0;
+    DIR *dir;
+
+    snprintf(path, sizeof(path), "/proc/%d/fd", (int)pid);
+    dir = opendir(path);
+    if (dir == NULL)
+        return -1;
+    while ((e = readdir(dir)) != NULL)
+        if (e->d_name[0] != '.')
+            n++;
+    closedir(dir);
+    return n;
+}
+
+double hx_cpu_seconds(pid_t pid)
+{
+    char path[64], text[1024], *p;
+    unsigned long utime, stime;
+    size_t n;
+    FILE *f;
+
+    snprintf(path, sizeof(path), "/proc/%d/stat", (int)pid);
+    f = fopen(path, "re");
+    if (f == NULL)
+        return NAN;
+    n = fread(text, 1, sizeof(text) - 1, f);
+    fclose(f);
+    text[n] = '\0';
+    /* The command name, field 2, is in parentheses and may hold spaces:
+     * the fields after it start after the last ')'.  utime and stime are
+     * fields 14 and 15, the 12th and 13th after it. */
+    p = strrchr(text, ')');
+    if (p == NULL ||
+        sscanf(p + 1, " %*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %lu %lu",
+               &utime, &stime) != 2)
+        return NAN;
+    return (double)(utime + stime) / (double)sysconf(_SC_CLK_TCK);
+}
+
+unsigned hx_free_port(void)
+{
+    struct sockaddr_in a;
+    socklen_t len = sizeof(a);
+    int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+
+    cr_assert_geq(fd, 0, "socket: %s", strerror(errno));
+    memset(&a, 0, sizeof(a));
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    cr_assert_eq(bind(fd, (struct sockaddr *)&a, sizeof(a)), 0, "bind: %s",
+                 strerror(errno));
+    cr_assert_eq(getsockname(fd, (struct sockaddr *)&a, &len), 0);
+    close(fd);
+    return ntohs(a.sin_port);
+}
+
+/* ---- the largest VmRSS, sampled by a thread ---------------------------- */
+
+struct hx_rss_watch {
+    pthread_t thread;
+    pid_t pid;
+    long period_ms;
+    atomic_bool stop;
+    atomic_long max_kib, samples;
+};
+
+static void *rss_watch_main(void *arg)
+{
+    struct hx_rss_watch *w = arg;
+
+    while (!atomic_load(&w->stop)) {
+        long kib = hx_rss_kib(w->pid);
+
+        if (kib > atomic_load(&w->max_kib))
+            atomic_store(&w->max_kib, kib);
+        if (kib >= 0)
+            atomic_fetch_add(&w->samples, 1);
+        hx_sleep_ms(w->period_ms);
+    }
+    return NULL;
+}
+
+struct hx_rss_watch *hx_rss_watch_start(pid_t pid, long period_ms)
+{
+    struct hx_rss_watch *w = calloc(1, sizeof(*w));
+
+    cr_assert_not_null(w);
+    w->pid = pid;
+    w->period_ms = period_ms;
+    atomic_init(&w->stop, false);
+    atomic_init(&w->max_kib, hx_rss_kib(pid));
+    atomic_init(&w->samples, 0);
+    cr_assert_eq(pthread_create(&w->thread, NULL, rss_watch_main, w), 0);
+    return w;
+}
+
+long hx_rss_watch_max(struct hx_rss_watch *w)
+{
+    return atomic_load(&w->max_kib);
+}
+
+long hx_rss_watch_stop(struct hx_rss_watch *w, long *samples)
+{
+    long max;
+
+    atomic_store(&w->stop, true);
+    pthread_join(w->thread, NULL);
+    max = atomic_load(&w->max_kib);
+    if (samples != NULL)
+        *samples = atomic_load(&w->samples);
+    free(w);
+    return max;
+}
+
+/* ---- raw sockets that tell an end of file from a reset ---------------- */
+
+int hx_connect_async(unsigned port, const char *src)
+{
+    struct sockaddr_in a;
+    int fd = socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+
+    if (fd < 0)
+        return -1;
+    memset(&a, 0, sizeof(a));
+    a.sin_family = AF_INET;
+    if (src != NULL && (inet_pton(AF_INET, src, &a.sin_addr) != 1 ||
+                        bind(fd, (struct sockaddr *)&a, sizeof(a)) != 0)) {
+        int e = errno;
+
+        close(fd);
+        errno = e;
+        return -1;
+    }
+    a.sin_port = htons((uint16_t)port);
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (connect(fd, (struct sockaddr *)&a, sizeof(a)) != 0 &&
+        errno != EINPROGRESS) {
+        int e = errno;
+
+        close(fd);
+        errno = e;
+        return -1;
+    }
+    return fd;
+}
+
+int hx_connect_rcvbuf(unsigned port, const char *src, int rcvbuf)
+{
+    struct sockaddr_in a;
+    struct timeval tv = {10, 0};
+    int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+
+    if (fd < 0)
+        return -1;
+    memset(&a, 0, sizeof(a));
+    a.sin_family = AF_INET;
+    /* Before connect(), so that the window the SYN offers is small. */
+    if (setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf)) != 0 ||
+        (src != NULL && (inet_pton(AF_INET, src, &a.sin_addr) != 1 ||
+                         bind(fd, (struct sockaddr *)&a, sizeof(a)) != 0))) {
+        int e = errno;
+
+        close(fd);
+        errno = e;
+        return -1;
+    }
+    a.sin_port = htons((uint16_t)port);
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (connect(fd, (struct sockaddr *)&a, sizeof(a)) != 0) {
+        int e = errno;
+
+        close(fd);
+        errno = e;
+        return -1;
+    }
+    setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof(tv));
+    return fd;
+}
+
+int hx_connect_within(unsigned port, const char *src, int rcvbuf,
+                      double timeout_s)
+{
+    struct sockaddr_in a;
+    struct timeval tv = {10, 0};
+    struct pollfd p;
+    int fd = socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    int e = 0, n;
+
+    if (fd < 0)
+        return -1;
+    memset(&a, 0, sizeof(a));
+    a.sin_family = AF_INET;
+    if ((rcvbuf > 0 &&
+         setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf)) != 0) ||
+        (src != NULL && (inet_pton(AF_INET, src, &a.sin_addr) != 1 ||
+                         bind(fd, (struct sockaddr *)&a, sizeof(a)) != 0))) {
+        e = errno;
+        goto fail;
+    }
+    a.sin_port = htons((uint16_t)port);
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (connect(fd, (struct sockaddr *)&a, sizeof(a)) != 0) {
+        if (errno != EINPROGRESS) {
+            e = errno;
+            goto fail;
+        }
+        p = (struct pollfd){.fd = fd, .events = POLLOUT};
+        while ((n = poll(&p, 1, (int)(timeout_s * 1000))) < 0 && errno == EINTR)
+            ;
+        e = n == 0 ? ETIMEDOUT : n < 0 ? errno : hx_connect_result(fd);
+        if (e != 0)
+            goto fail;
+    }
+    if (fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK) != 0) {
+        e = errno;
+        goto fail;
+    }
+    setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof(tv));
+    return fd;
+fail:
+    close(fd);
+    errno = e;
+    return -1;
+}
+
+int hx_connect_result(int fd)
+{
+    int err = 0;
+    socklen_t len = sizeof(err);
+
+    if (getsockopt(fd, SOL_SOCKET, SO_ERROR, &err, &len) != 0)
+        return errno;
+    return err;
+}
+
+char *hx_raw_read_end(int fd, double timeout_s, size_t responses, size_t *len,
+                      enum hx_end *end)
+{
+    struct hx_buf b = {0};
+    double deadline = hx_now() + timeout_s;
+    char chunk[65536];
+
+    *end = HX_END_TIMEOUT;
+    for (;;) {
+        struct pollfd pf = {fd, POLLIN, 0};
+        double left = deadline - hx_now();
+        ssize_t got;
+        int n;
+
+        if (left <= 0)
+            break;
+        n = poll(&pf, 1, (int)(left * 1000) + 1);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            break;
+        got = recv(fd, chunk, sizeof(chunk), MSG_DONTWAIT);
+        if (got < 0 && (errno == EINTR || errno == EAGAIN))
+            continue;
+        if (got == 0) {
+            *end = HX_END_EOF;
+            break;
+        }
+        if (got < 0) {
+            *end = HX_END_RESET; /* ECONNRESET, or another error */
+            break;
+        }
+        buf_add(&b, chunk, (size_t)got);
+        if (responses > 0 && complete_responses(b.p, b.len) >= responses) {
+            *end = HX_END_DONE;
+            break;
+        }
+    }
+    return buf_take(&b, len);
+}
+
+const char *hx_end_name(enum hx_end end)
+{
+    switch (end) {
+    case HX_END_TIMEOUT:
+        return "still open";
+    case HX_END_DONE:
+        return "answered, open";
+    case HX_END_EOF:
+        return "end of file";
+    case HX_END_RESET:
+        return "reset";
+    }
+    return "?";
+}
+
+/* ---- a response read as it comes, chunked or not ------------------------ */
+
+void hx_stream_init(struct hx_stream *s, int fd)
+{
+    memset(s, 0, sizeof(*s));
+    s->fd = fd;
+    s->clen = -1;
+    s->end = HX_END_TIMEOUT;
+}
+
+void hx_stream_free(struct hx_stream *s)
+{
+    free(s->buf);
+    s->buf = NULL;
+    s->len = s->cap = 0;
+}
+
+/* The first k bytes of needle in p[0..n), or NULL. */
+static const char *find_bytes(const char *p, size_t n, const char *needle,
+                              size_t k)
+{
+    for (size_t i = 0; i + k <= n; i++)
+        if (p[i] == needle[0] && memcmp(p + i, needle, k) == 0)
+            return p + i;
+    return NULL;
+}
+
+/* Whether word (lower case) appears in s, in any case. */
+static bool find_word(const char *s, const char *word)
+{
+    size_t k = strlen(word);
+
+    for (; *s; s++)
+        if (strncasecmp(s, word, k) == 0)
+            return true;
+    return false;
+}
+
+/* A hexadecimal chunk size of the line at p (up to its ';' or CR), or -1. */
+static long long chunk_size(const char *p, const char *eol)
+{
+    long long v = 0;
+    size_t digits = 0;
+
+    for (; p < eol && isxdigit((unsigned char)*p); p++, digits++) {
+        if (v > (LLONG_MAX >> 4))
+            return -1;
+        v = v * 16 + (isdigit((unsigned char)*p)
+                          ? *p - '0'
+                          : tolower((unsigned char)*p) - 'a' + 10);
+    }
+    return digits > 0 ? v : -1;
+}
+
+/* Walks the chunks that have arrived; sets complete at the last one. */
+static void stream_walk(struct hx_stream *s)
+{
+    while (!s->complete && !s->bad) {
+        const char *p = s->buf + s->walk, *end = s->buf + s->len;
+        const char *eol = find_bytes(p, (size_t)(end - p), "\r\n", 2);
+        long long n;
+
+        if (eol == NULL)
+            return;
+        n = chunk_size(p, eol);
+        if (n < 0) {
+            s->bad = true;
+            return;
+        }
+        if (n == 0) {
+            /* The last chunk: an empty trailer section, or fields ending
+             * in an empty line. */
+            if (end - eol >= 4 && memcmp(eol + 2, "\r\n", 2) == 0)
+                s->complete = true;
+            else if (find_bytes(eol, (size_t)(end - eol), "\r\n\r\n", 4) !=
+                     NULL)
+                s->complete = true;
+            return;
+        }
+        if ((long long)(end - eol) < 2 + n + 2)
+            return;
+        s->walk = (size_t)(eol + 2 + n + 2 - s->buf);
+    }
+}
+
+/* After bytes arrive: the head, then whether the body is all in. */
+static void stream_update(struct hx_stream *s)
+{
+    if (s->head == 0) {
+        const char *e = find_crlfcrlf(s->buf, s->len), *line, *next;
+        json_t *h;
+
+        if (e == NULL)
+            return;
+        s->head = (size_t)(e - s->buf) + 4;
+        /* The fields alone: the body is not in yet. */
+        h = json_object();
+        if (h == NULL || strncmp(s->buf, "HTTP/1.", 7) != 0 ||
+            sscanf(s->buf + 8, " %3d", &s->status) != 1 || s->status < 100) {
+            s->bad = true;
+            json_decref(h);
+            return;
+        }
+        line = memchr(s->buf, '\n', s->head);
+        for (line = line + 1; line < e; line = next + 1) {
+            next = memchr(line, '\n', (size_t)(e + 2 - line));
+            if (next == NULL)
+                break;
+            add_header(h, line, (size_t)(next - line));
+        }
+        {
+            const char *te =
+                json_string_value(json_object_get(h, "transfer-encoding"));
+            const char *cl =
+                json_string_value(json_object_get(h, "content-length"));
+
+            s->chunked = te != NULL && find_word(te, "chunked");
+            if (!s->chunked && cl != NULL)
+                s->clen = strtoll(cl, NULL, 10);
+            if (!s->chunked && cl == NULL &&
+                (s->status < 200 || s->status == 204 || s->status == 304))
+                s->clen = 0;
+        }
+        json_decref(h);
+        s->walk = s->head;
+    }
+    if (s->chunked)
+        stream_walk(s);
+    else if (s->clen >= 0 && s->len - s->head >= (size_t)s->clen)
+        s->complete = true;
+}
+
+size_t hx_stream_read(struct hx_stream *s, size_t max, double timeout_s)
+{
+    double deadline = hx_now() + timeout_s;
+    size_t got_total = 0;
+
+    while (got_total < max && !s->complete && s->end == HX_END_TIMEOUT &&
+           !s->bad) {
+        struct pollfd pf = {s->fd, POLLIN, 0};
+        double left = deadline - hx_now();
+        size_t want = max - got_total;
+        ssize_t got;
+        int n;
+
+        if (left <= 0)
+            break;
+        n = poll(&pf, 1, (int)(left * 1000) + 1);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            break;
+        if (s->cap - s->len < 65536 + 1) {
+            size_t cap = s->cap ? s->cap * 2 : 1 << 20;
+            char *p = cap <= HX_BUF_MAX ? realloc(s->buf, cap) : NULL;
+
+            if (p == NULL) {
+                s->bad = true;
+                break;
+            }
+            s->buf = p;
+            s->cap = cap;
+        }
+        if (want > 65536)
+            want = 65536;
+        got = recv(s->fd, s->buf + s->len, want, MSG_DONTWAIT);
+        if (got < 0 && (errno == EINTR || errno == EAGAIN))
+            continue;
+        if (got <= 0) {
+            s->end = got == 0 ? HX_END_EOF : HX_END_RESET;
+            break;
+        }
+        s->len += (size_t)got;
+        s->buf[s->len] = '\0';
+        got_total += (size_t)got;
+        stream_update(s);
+    }
+    if (s->complete && s->end == HX_END_TIMEOUT)
+        s->end = HX_END_DONE;
+    /* A response delimited by the end of the stream. */
+    if (!s->complete && s->head > 0 && !s->chunked && s->clen < 0 &&
+        s->end == HX_END_EOF)
+        s->complete = true;
+    return got_total;
+}
+
+bool hx_stream_response(const struct hx_stream *s, struct hx_resp *out)
+{
+    const char *p, *end;
+    char *body;
+    size_t n = 0;
+
+    resp_init(out);
+    out->body = calloc(1, 1);
+    if (!s->complete || s->buf == NULL)
+        return false;
+    hx_resp_free(out);
+    if (!s->chunked)
+        return hx_parse_response(s->buf, s->len, true, out) > 0;
+    /* The head alone (a chunked answer has no Content-Length), then the
+     * body put together from its chunks. */
+    if (hx_parse_response(s->buf, s->head, true, out) == 0)
+        return false;
+    body = malloc(s->len - s->head + 1);
+    if (body == NULL)
+        return false;
+    for (p = s->buf + s->head, end = s->buf + s->len;;) {
+        const char *eol = find_bytes(p, (size_t)(end - p), "\r\n", 2);
+        long long k = eol != NULL ? chunk_size(p, eol) : -1;
+
+        if (k <= 0)
+            break;
+        memcpy(body + n, eol + 2, (size_t)k);
+        n += (size_t)k;
+        p = eol + 2 + k + 2;
+    }
+    body[n] = '\0';
+    free(out->body);
+    json_decref(out->json);
+    out->body = body;
+    out->len = n;
+    out->json = is_json_type(out->content_type) && n > 0
+                    ? json_loadb(body, n, 0, NULL)
+                    : NULL;
+    return true;
+}
+
+/* ---- /metrics, summed ---------------------------------------------------- */
+
+double hx_metric_sum(const char *text, const char *name, const char *label)
+{
+    size_t n = strlen(name);
+    double sum = 0;
+    bool any = false;
+
+    for (const char *line = text; line && *line;) {
+        const char *next = strchr(line, '\n');
+        const char *close = strchr(line, '}');
+        size_t ll = next ? (size_t)(next - line) : strlen(line);
+
+        if (line[0] != '#' && strncmp(line, name, n) == 0 && line[n] == '{' &&
+            close != NULL && (size_t)(close - line) < ll) {
+            size_t lab = label != NULL ? strlen(label) : 0;
+            bool match = label == NULL;
+
+            for (const char *p = line + n; !match && p + lab <= close; p++)
+                match = strncmp(p, label, lab) == 0;
+            if (match) {
+                sum += strtod(close + 1, NULL);
+                any = true;
+            }
+        }
+        line = next ? next + 1 : NULL;
+    }
+    return any ? sum : NAN;
+}
+
+/* ---- the overloaded answer ---------------------------------------------- */
+
+bool hx_is_overloaded(const struct hx_resp *r, const char *flag, char *why,
+                      size_t whylen)
+{
+    const char *ra = hx_header(r, "retry-after");
+    const char *type, *title, *detail;
+    size_t tl;
+
+    if (r->status != 503) {
+        snprintf(why, whylen, "status %ld, not 503: %.300s", r->status,
+                 r->body ? r->body : "");
+        return false;
+    }
+    if (r->content_type == NULL ||
+        strcmp(r->content_type, "application/problem+json") != 0) {
+        snprintf(why, whylen, "a 503 of Content-Type %s",
+                 r->content_type ? r->content_type : "(none)");
+        return false;
+    }
+    if (ra == NULL || strcmp(ra, "1") != 0) {
+        snprintf(why, whylen, "a 503 with Retry-After %s", ra ? ra : "(none)");
+        return false;
+    }
+    type = json_string_value(json_object_get(r->json, "type"));
+    title = json_string_value(json_object_get(r->json, "title"));
+    detail = json_string_value(json_object_get(r->json, "detail"));
+    tl = type != NULL ? strlen(type) : 0;
+    if (type == NULL || tl < 11 || strcmp(type + tl - 11, "/overloaded") != 0 ||
+        title == NULL || strcmp(title, "Service is overloaded") != 0 ||
+        json_integer_value(json_object_get(r->json, "status")) != 503 ||
+        detail == NULL) {
+        snprintf(why, whylen,
+                 "a 503 that is not the overloaded problem: %.300s",
+                 r->body ? r->body : "");
+        return false;
+    }
+    if (flag != NULL && strstr(detail, flag) == NULL) {
+        snprintf(why, whylen,
+                 "an overloaded 503 whose detail does not name %s: "
+                 "%.300s",
+                 flag, detail);
+        return false;
+    }
+    return true;
+}
+
+/* ---- costly requests ----------------------------------------------------- */
+
+char *hx_costly_csv_request(void)
+{
+    json_t *doc =
+        hx_request(hx_quarter_car(36000, 4000, 8e6, 2.4e7), 0.01, 1.2, 20);
+
+    cr_assert_eq(
+        json_object_set_new(doc, "curves",
+                            json_pack("{s:{s:f, s:f, s:i}, s:{s:f, s:f, s:i}}",
+                                      "b_over_v", "min", 0.005, "max", 1.0,
+                                      "points", 100000, "speed", "min", 2.0,
+                                      "max", 40.0, "points", 100000)),
+        0);
+    return hx_dump_free(doc);
+}
+
+/* n equal masses in a chain of springs k, m contacts spread over them
+ * (test_hostile.c's chain_vehicle): a valid vehicle of any size. */
+static json_t *chain_vehicle(size_t n, size_t m, double mass, double k)
+{
+    json_t *M = json_array(), *K = json_array(), *S = json_array(),
+           *Ki = json_array(), *l = json_array(), *v;
+
+    cr_assert(M && K && S && Ki && l);
+    for (size_t i = 0; i < n; i++) {
+        json_t *mr = json_array(), *kr = json_array();
+
+        cr_assert(mr && kr);
+        for (size_t j = 0; j < n; j++) {
+            double kv = 0.0;
+
+            if (j == i)
+                kv = (i == 0 || i == n - 1) ? k : 2.0 * k;
+            else if (j + 1 == i || i + 1 == j)
+                kv = -k;
+            cr_assert_eq(json_array_append_new(mr, j == i ? json_real(mass)
+                                                          : json_integer(0)),
+                         0);
+            cr_assert_eq(json_array_append_new(kr, kv != 0.0 ? json_real(kv)
+                                                             : json_integer(0)),
+                         0);
+        }
+        cr_assert_eq(json_array_append_new(M, mr), 0);
+        cr_assert_eq(json_array_append_new(K, kr), 0);
+    }
+    for (size_t s = 0; s < m; s++) {
+        json_t *sr = json_array(), *kr = json_array();
+
+        cr_assert(sr && kr);
+        for (size_t j = 0; j < n; j++)
+            cr_assert_eq(
+                json_array_append_new(sr, json_integer(j == s * (n / m))), 0);
+        for (size_t j = 0; j < m; j++)
+            cr_assert_eq(json_array_append_new(kr, j == s ? json_real(2.0 * k)
+                                                          : json_integer(0)),
+                         0);
+        cr_assert_eq(json_array_append_new(S, sr), 0);
+        cr_assert_eq(json_array_append_new(Ki, kr), 0);
+        cr_assert_eq(json_array_append_new(l, json_real(0.5 * (double)s)), 0);
+    }
+    v = json_pack("{s:s, s:o, s:o, s:o, s:o, s:o}", "model", "matrices", "mass",
+                  M, "free_stiffness", K, "sensor", S, "contact_stiffness", Ki,
+                  "contact_positions", l);
+    cr_assert_not_null(v);
+    return v;
+}
+
+char *hx_costly_cpu_request(size_t dofs, size_t samples)
+{
+    json_t *x = json_array(), *e = json_array(), *doc;
+
+    cr_assert(x && e && samples >= 2);
+    for (size_t i = 0; i < samples; i++) {
+        cr_assert_eq(json_array_append_new(x, json_integer((json_int_t)i)), 0);
+        cr_assert_eq(
+            json_array_append_new(e, json_integer(i == 0 || i + 1 == samples
+                                                      ? 0
+                                                      : (json_int_t)(i % 2))),
+            0);
+    }
+    doc = json_pack("{s:o, s:{s:s, s:o, s:o}, s:f}", "vehicle",
+                    chain_vehicle(dofs, 1, 1.0, 1e20), "irregularity", "shape",
+                    "profile", "x", x, "elevation", e, "speed", 1e-3);
+    cr_assert_not_null(doc);
+    return hx_dump_free(doc);
+}

@@ -139,6 +139,17 @@ struct hx_resp {
 bool hx_http(CURL *curl, unsigned port, const struct hx_req *rq,
              struct hx_resp *out);
 
+/* hx_http from the local address src (such as "127.0.0.30"), so that the
+ * daemon sees another client.  Never asserts. */
+bool hx_http_from(CURL *curl, unsigned port, const char *src,
+                  const struct hx_req *rq, struct hx_resp *out);
+
+/* hx_http_from (src may be NULL) that leaves the contract log alone: for
+ * answers of megabytes, which would swell it without telling the contract
+ * more than a small one.  Never asserts. */
+bool hx_http_unlogged(CURL *curl, unsigned port, const char *src,
+                      const struct hx_req *rq, struct hx_resp *out);
+
 /* hx_http that must get a response. */
 void hx_do(const struct hx_daemon *d, const struct hx_req *rq,
            struct hx_resp *out);
@@ -212,6 +223,75 @@ size_t hx_parse_response(const char *buf, size_t len, bool at_eof,
 /* How many HTTP responses (status lines at a line start) buf holds. */
 size_t hx_count_responses(const char *buf, size_t len);
 
+/* How a raw read ended. */
+enum hx_end {
+    HX_END_TIMEOUT, /* still open when the time was up */
+    HX_END_DONE,    /* the responses asked for came; still open */
+    HX_END_EOF,     /* the peer closed: an end of file */
+    HX_END_RESET    /* the peer reset the connection (or another error) */
+};
+const char *hx_end_name(enum hx_end end);
+
+/*
+ * hx_raw_read that tells an end of file from a reset: reads until the
+ * peer closes, `responses` complete responses (Content-Length framed) are
+ * in (0: no such stop), or timeout_s pass, and says which in *end.
+ * Never asserts.
+ */
+char *hx_raw_read_end(int fd, double timeout_s, size_t responses, size_t *len,
+                      enum hx_end *end);
+
+/*
+ * A non-blocking socket connecting from src (NULL: the kernel's choice) to
+ * 127.0.0.1:port, the connection under way or made, or -1 with errno set;
+ * once it polls writable, hx_connect_result says 0 or the connect's errno.
+ * For bursts of thousands, which blocking connects would serialize behind a
+ * full listen queue.  Never asserts.
+ */
+int hx_connect_async(unsigned port, const char *src);
+int hx_connect_result(int fd);
+
+/* hx_connect_from (src may be NULL) with a receive buffer of rcvbuf bytes,
+ * set before the connect so that the window it offers stays small: a
+ * client that reads slowly then holds little in its kernel.  Never
+ * asserts. */
+int hx_connect_rcvbuf(unsigned port, const char *src, int rcvbuf);
+
+/* hx_connect_rcvbuf (rcvbuf 0: the default) that gives up after timeout_s
+ * (errno ETIMEDOUT): a wedged daemon, whose listen queue is full, cannot
+ * hold a worker thread for the minutes of the kernel's SYN retries.
+ * Never asserts. */
+int hx_connect_within(unsigned port, const char *src, int rcvbuf,
+                      double timeout_s);
+
+/*
+ * One response read from a raw socket as it arrives, however framed
+ * (Content-Length, chunked, or the end of the stream), at the pace the
+ * caller chooses: a reader that takes 256 kB every 5 s.  Never asserts.
+ */
+struct hx_stream {
+    int fd;
+    char *buf; /* every byte received, NUL-terminated */
+    size_t len, cap;
+    size_t head;  /* bytes of the status line and fields; 0 until in */
+    int status;   /* of the status line, once the head is in */
+    bool chunked; /* Transfer-Encoding: chunked */
+    long long clen;
+    size_t walk;     /* where the next chunk-size line starts */
+    bool complete;   /* the whole response is in */
+    bool bad;        /* unparseable, or out of memory */
+    enum hx_end end; /* HX_END_TIMEOUT while nothing ended it */
+};
+void hx_stream_init(struct hx_stream *s, int fd);
+/* Reads up to max more bytes, until the response is complete, the peer
+ * closes, or timeout_s pass; returns the bytes read this call. */
+size_t hx_stream_read(struct hx_stream *s, size_t max, double timeout_s);
+/* The complete response, its body put together from the chunks (out is
+ * always filled; the caller frees it); false when it is not complete. */
+bool hx_stream_response(const struct hx_stream *s, struct hx_resp *out);
+/* Frees the bytes (not the socket). */
+void hx_stream_free(struct hx_stream *s);
+
 /* ---- /metrics ----------------------------------------------------------- */
 
 /* The value of the sample "name{labels}" (exactly as written), or NAN. */
@@ -219,6 +299,10 @@ double hx_metric(const char *text, const char *sample);
 
 /* GET /metrics and one sample of it (asserting that it is there). */
 double hx_scrape(const struct hx_daemon *d, const char *sample);
+
+/* The sum of the samples name{...} whose labels hold label (such as
+ * status="500"; NULL: every one), or NAN when there is none. */
+double hx_metric_sum(const char *text, const char *name, const char *label);
 
 /* Runs `promtool check metrics` on text; returns its exit status and its
  * output (new) in *output. */
@@ -272,6 +356,51 @@ void hx_expect_free(struct hx_expect *ex);
  */
 bool hx_expect_check(const struct hx_expect *ex, const json_t *response,
                      double rel, char *why, size_t whylen);
+
+/* ---- overload ----------------------------------------------------------- */
+
+/*
+ * Whether r is the daemon's answer to overload: 503, Content-Type
+ * application/problem+json, Retry-After: 1, a problem whose type ends in
+ * "/overloaded", titled "Service is overloaded", of status 503, whose
+ * detail names flag (NULL: any detail).  Else false, with why.  Never
+ * asserts: safe in worker threads.
+ */
+bool hx_is_overloaded(const struct hx_resp *r, const char *flag, char *why,
+                      size_t whylen);
+
+/* Raises this process's RLIMIT_NOFILE soft limit to its hard limit (a
+ * daemon started afterwards inherits it); returns the limit. */
+long hx_raise_nofile(void);
+
+/* From /proc (never assert): VmRSS in KiB, the open descriptors, and the
+ * CPU seconds (user and system) of process pid; -1 or NAN when gone. */
+long hx_rss_kib(pid_t pid);
+long hx_fd_count(pid_t pid);
+double hx_cpu_seconds(pid_t pid);
+
+/* A TCP port of 127.0.0.1 free a moment ago (bound to port 0, then
+ * closed), for a second listener such as --admin-port. */
+unsigned hx_free_port(void);
+
+/* A thread that samples pid's VmRSS every period_ms and keeps the
+ * largest (KiB); stop returns it, and the samples taken in *samples. */
+struct hx_rss_watch;
+struct hx_rss_watch *hx_rss_watch_start(pid_t pid, long period_ms);
+long hx_rss_watch_max(struct hx_rss_watch *w);
+long hx_rss_watch_stop(struct hx_rss_watch *w, long *samples);
+
+/*
+ * Costly requests (new strings).  The CSV one is the paper's quarter car
+ * over the 1 cm, 1.2 m cosine at 20 m/s with both curves at 100 000 points:
+ * with Accept: text/csv its answer is about 23 MB, within every default
+ * limit.  The CPU one is test_hostile.c's worst case: a 200-DOF chain on
+ * 64 contacts crossing a zig-zag profile of `samples` points at 1e-3 m/s,
+ * whose every phase is past 1e8 rad (the slow sine); its cost estimate is
+ * 200 x (65 + 2 samples), under --max-work 5e6 up to 12467 samples.
+ */
+char *hx_costly_csv_request(void);
+char *hx_costly_cpu_request(size_t dofs, size_t samples);
 
 /* Monotonic seconds. */
 double hx_now(void);
