@@ -679,8 +679,8 @@ static void report(const struct attacker *a)
         }
     if (n + 64 < sizeof(line))
         snprintf(line + n, sizeof(line) - n,
-                 "; %zu cut, %zu resets, %zu connect errors", a->cut, a->resets,
-                 a->errors);
+                 " (%zu cut, %zu resets, %zu connect errors)", a->cut,
+                 a->resets, a->errors);
     cr_log_info("%s", line);
 }
 
