@@ -746,15 +746,28 @@ static void start_trickle(const struct hx_daemon *d, const char *body,
     hx_stream_init(s, fd);
 }
 
-/* The log line that names --min-send-rate, if any (new), else NULL. */
-static char *rate_warning(const struct hx_daemon *d)
+/* The bytes of the daemon's stderr so far. */
+static size_t log_length(const struct hx_daemon *d)
 {
-    char *log = hx_log(d), *at = strstr(log, "--min-send-rate"), *line = NULL;
+    char *log = hx_log(d);
+    size_t n = strlen(log);
 
+    free(log);
+    return n;
+}
+
+/* The first log line past the first `from` bytes that names
+ * --min-send-rate (new), else NULL.  Lines before, such as a note at
+ * start-up about the flag, are not the cut. */
+static char *rate_warning(const struct hx_daemon *d, size_t from)
+{
+    char *log = hx_log(d), *at, *line = NULL;
+
+    at = strlen(log) > from ? strstr(log + from, "--min-send-rate") : NULL;
     if (at != NULL) {
         char *start = at, *end = strchr(at, '\n');
 
-        while (start > log && start[-1] != '\n')
+        while (start > log + from && start[-1] != '\n')
             start--;
         line = strndup(start, end ? (size_t)(end - start) : strlen(start));
     }
@@ -776,10 +789,11 @@ Test(overload, a_client_that_reads_too_slowly_is_cut, .fini = hx_cleanup,
     struct hx_stream s;
     char *body = hx_costly_csv_request(), *warning = NULL;
     double t0, next;
-    size_t rounds = 0, before;
+    size_t rounds = 0, before, from;
 
     hx_start(&d, HX_FLAGS("--drain-seconds", "5"));
     reference_csv(&d, "127.0.0.29", body, &ref);
+    from = log_length(&d);
     start_trickle(&d, body, &s);
     t0 = next = hx_now();
     while (warning == NULL && hx_now() - t0 < 40.0 * hx_slow()) {
@@ -789,7 +803,7 @@ Test(overload, a_client_that_reads_too_slowly_is_cut, .fini = hx_cleanup,
             next += TRICKLE_PERIOD;
         }
         hx_sleep_ms(250);
-        warning = rate_warning(&d);
+        warning = rate_warning(&d, from);
     }
     cr_assert_not_null(warning,
                        "no --min-send-rate warning %.0f s into a trickle of "
@@ -832,10 +846,11 @@ Test(overload, min_send_rate_0_lets_a_slow_reader_finish, .fini = hx_cleanup,
     struct hx_stream s;
     char *body = hx_costly_csv_request(), *warning;
     double t0, next;
-    size_t rounds = 0;
+    size_t rounds = 0, from;
 
     hx_start(&d, HX_FLAGS("--min-send-rate", "0", "--drain-seconds", "5"));
     reference_csv(&d, "127.0.0.29", body, &ref);
+    from = log_length(&d);
     start_trickle(&d, body, &s);
     t0 = next = hx_now();
     while (hx_now() - t0 < 12.0) {
@@ -852,7 +867,7 @@ Test(overload, min_send_rate_0_lets_a_slow_reader_finish, .fini = hx_cleanup,
     }
     cr_assert_eq(s.end, HX_END_TIMEOUT, "the trickle was ended: %s",
                  hx_end_name(s.end));
-    warning = rate_warning(&d);
+    warning = rate_warning(&d, from);
     cr_assert_null(warning, "logged with --min-send-rate 0: %s", warning);
     cr_assert_gt(metric(&d, "potholed_pending_bytes"), 0,
                  "nothing pending for a client still reading its answer");
@@ -1352,16 +1367,6 @@ static size_t access_lines(const struct hx_daemon *d, size_t from, long status)
             n++;
         json_decref(j);
     }
-    free(log);
-    return n;
-}
-
-/* The bytes of the daemon's stderr so far. */
-static size_t log_length(const struct hx_daemon *d)
-{
-    char *log = hx_log(d);
-    size_t n = strlen(log);
-
     free(log);
     return n;
 }
