@@ -1177,8 +1177,12 @@ Test(overload, past_the_queue_limit_a_request_is_refused_at_once,
                 "refused",
                 ok, refused, extra_refused);
     cr_assert_geq(refused, 1, "nothing was refused past the queue");
-    cr_assert_geq(ok, 3, "only %zu computed: one running and two queued fit",
-                  ok);
+    /* The small /simulate and /vehicles arrive before the large bodies
+     * do and may take a place of the three. */
+    cr_assert_geq(ok + (EXTRA - extra_refused), 3,
+                  "only %zu computed (and %zu of the two behind them): one "
+                  "running and two queued fit",
+                  ok, EXTRA - extra_refused);
     cr_assert_eq(metric(&d, "potholed_shed_total{reason=\"queue\"}"),
                  (double)(refused + extra_refused));
     cr_assert_eq(metric(&d, "potholed_queue_depth"), 0);
