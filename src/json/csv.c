@@ -193,7 +193,10 @@ char *csv_encode_coefficients(const struct ph_request *req,
         cells[0] = (struct ph_csv_cells){cv->b_over_v, 1};
         cells[1] = (struct ph_csv_cells){&res->speed, 0};
         for (size_t h = 0; h < L.H; h++) {
-            cells[L.phi + h] = (struct ph_csv_cells){cv->phi + h * cv->nbv, 1};
+            /* A damped vehicle has no phi (NULL: empty cells, not NULL
+             * plus an offset, which read wild memory from h = 1 on). */
+            cells[L.phi + h] = (struct ph_csv_cells){
+                cv->phi != NULL ? cv->phi + h * cv->nbv : NULL, 1};
             for (size_t p = 0; p < L.m; p++) {
                 size_t hp = h * L.m + p;
 

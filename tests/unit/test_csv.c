@@ -138,21 +138,33 @@ struct both {
     char *csv_text;
 };
 
+static struct both compute_both_doc(const char *doc, size_t len);
+
 static struct both compute_both(const char *example)
+{
+    size_t len;
+    char *doc = fx_read(example, &len);
+    struct both b = compute_both_doc(doc, len);
+
+    free(doc);
+    return b;
+}
+
+/* The JSON document and the CSV table of the request document doc. */
+static struct both compute_both_doc(const char *doc, size_t len)
 {
     struct ph_limits lim;
     struct ph_problem pb;
     struct ph_request rq;
     struct ph_modal md;
     struct ph_result res;
-    char id[PH_VEHICLE_ID_LEN + 1], *doc, *js;
-    size_t len, jl, cl;
+    char id[PH_VEHICLE_ID_LEN + 1], *js;
+    size_t jl, cl;
     json_error_t err;
     struct both b;
 
     engine_default_limits(&lim);
     error_problem_init(&pb);
-    doc = fx_read(example, &len);
     cr_assert_eq(codec_decode_request(doc, len, &lim, false, &rq, &pb), PH_OK,
                  "%s", pb.detail);
     cr_assert_eq(pipeline_decompose(&rq.vehicle, id, &md, &pb), PH_OK);
@@ -166,7 +178,6 @@ static struct both compute_both(const char *example)
     cr_assert_not_null(b.json, "%s", err.text);
     b.csv = split(b.csv_text);
     free(js);
-    free(doc);
     coefficients_free(&res);
     modal_free(&md);
     engine_request_free(&rq);
@@ -337,5 +348,42 @@ Test(csv, a_request_without_curves_is_one_row)
     cr_expect_eq(num(&b.csv, 1, 4), jnum(json_object_get(h2, "phi")));
     cr_expect_eq(num(&b.csv, 1, 6), jnum(path(h2, "alpha", 0, -1, -1)));
     cr_expect_eq(num(&b.csv, 1, 8), jnum(path(h2, "coefficients", 0, -1, -1)));
+    both_free(&b);
+}
+
+/* A damped vehicle has no phi: along its b/v curves the phi cells are
+ * empty (they once read wild memory from the second harmonic on, a
+ * crash), and the coefficients are the JSON's. */
+Test(csv, a_damped_vehicle_has_no_phi_along_b_over_v)
+{
+    static const char DOC[] =
+        "{\"vehicle\":{\"model\":\"rigid_body\",\"mass\":36000,"
+        "\"pitch_inertia\":144000,\"axles\":[{\"position\":1.5,"
+        "\"unsprung_mass\":2000,\"suspension_stiffness\":4e6,"
+        "\"tire_stiffness\":1.2e7,\"suspension_damping\":1.5e5,"
+        "\"tire_damping\":1e4},{\"position\":-1.5,\"unsprung_mass\":2000,"
+        "\"suspension_stiffness\":4e6,\"tire_stiffness\":1.2e7,"
+        "\"suspension_damping\":0.8e5,\"tire_damping\":3e3}]},"
+        "\"irregularity\":{\"shape\":\"cosine\",\"depth\":0.01,"
+        "\"width\":1.0},\"speed\":10,\"curves\":{\"b_over_v\":{"
+        "\"min\":0.005,\"max\":1,\"points\":50}}}";
+    struct both b = compute_both_doc(DOC, sizeof(DOC) - 1);
+    const struct table *t = &b.csv;
+    json_t *harm = json_object_get(b.json, "harmonics");
+    json_t *curves = json_object_get(b.json, "curves");
+    size_t H = json_array_size(harm);
+
+    cr_assert_geq(H, 2, "one harmonic would not have shown the fault");
+    cr_assert(json_is_null(json_object_get(curves, "phi")));
+    cr_assert_eq(t->nrows, 1 + 1 + 50);
+    for (size_t r = 2; r < t->nrows; r++) {
+        cr_assert_str_eq(t->cells[r][0], "b_over_v");
+        for (size_t h = 0; h < H; h++) {
+            expect_empty(t, r, 3 + h);
+            cr_expect_eq(num(t, r, column(t, "coefficient h2 c2 [N]")),
+                         jnum(path(curves, "coefficients_vs_b_over_v", 1, 1,
+                                   (int)(r - 2))));
+        }
+    }
     both_free(&b);
 }
