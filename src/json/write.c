@@ -91,6 +91,58 @@ void write_reals_bounded(struct write *w, const double *x, size_t n)
         w->len = start; /* no half list */
 }
 
+/* How many numbers a piece of room bytes has space for, with a comma
+ * each and the brackets (write_reals' room: DTOA_BUFSIZE a number). */
+static size_t reals_fitting(size_t room)
+{
+    return room < 2 ? 0 : (room - 2) / (DTOA_BUFSIZE + 1);
+}
+
+bool write_reals_part(struct write *w, const double *x, size_t n, size_t *at,
+                      size_t until)
+{
+    size_t i = *at; /* tokens: 0 '[', 1 .. n the numbers, n + 1 ']' */
+
+    if (w->status != WRITE_OK)
+        return false;
+    if (i == 0 && (until == SIZE_MAX ||
+                   (w->len < until && n <= reals_fitting(until - w->len)))) {
+        write_reals(w, x, n);
+        *at = n + 2;
+        return w->status == WRITE_OK;
+    }
+    while (i < n + 2 && w->len < until && w->status == WRITE_OK) {
+        size_t c, len;
+        char *p;
+
+        if (i == 0 || i == n + 1) {
+            write_char(w, i == 0 ? '[' : ']');
+            i++;
+            continue;
+        }
+        /* As many numbers as fit before until, one at least. */
+        c = reals_fitting(until - w->len);
+        if (c == 0)
+            c = 1;
+        if (c > n + 1 - i)
+            c = n + 1 - i;
+        if (!write_room(w, 1 + c * (DTOA_BUFSIZE + 1)))
+            break;
+        p = w->buf + w->len;
+        if (i > 1)
+            *p++ = ',';
+        len = dtoa_format_list(x + i - 1, c, p);
+        if (len == (size_t)-1) { /* a non-finite number */
+            w->status = WRITE_INVALID;
+            break;
+        }
+        w->len = (size_t)(p + len - w->buf);
+        i += c;
+    }
+    *at = i;
+    return i == n + 2 && w->status == WRITE_OK;
+}
+
 /* A character past ASCII, cp, as \uXXXX (a surrogate pair past U+FFFF),
  * as jansson's JSON_ENSURE_ASCII wrote it. */
 static void write_u_escape(struct write *w, uint32_t cp)

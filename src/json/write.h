@@ -190,4 +190,17 @@ static inline void write_reals(struct write *w, const double *x, size_t n)
     w->len = (size_t)(p - w->buf);
 }
 
+/*
+ * The array [x_0, ..., x_n-1] a piece at a time, for a document written as
+ * it is read (stream.h): writes its tokens ('[', each number with its
+ * comma, ']') from *at on (0: the start) until w->len reaches until,
+ * advances *at, and returns true when the array is complete (false also
+ * when status is set).  A number is never cut, so w may pass until by one
+ * number; the writer is meant to be unbounded (a bounded one may refuse a
+ * piece for the room write_reals makes).  From the start with room for
+ * all, and always with until SIZE_MAX, it is write_reals itself.
+ */
+bool write_reals_part(struct write *w, const double *x, size_t n, size_t *at,
+                      size_t until);
+
 #endif

@@ -126,3 +126,75 @@ Test(write, too_large_is_not_an_invalid_value)
     cr_assert_str_eq(w.buf, "\"caf\\u00E9 \\uD83D\\uDE00\"");
     write_free(&w);
 }
+
+/*
+ * write_reals_part: an array written a piece at a time, each piece ending
+ * once the text reaches `until` (a stream's buffer), is write_reals' text
+ * for every piece size, from 1 byte (a number a piece) to all at once, and
+ * the lengths 0, 1 and many; a piece never passes until by more than one
+ * number and its comma.
+ */
+Test(write, an_array_in_pieces_is_the_array_at_once)
+{
+    static const size_t LENS[] = {0, 1, 2, 37, 1000};
+    static const size_t STEPS[] = {1, 2, 25, 41, 100, 4096, SIZE_MAX};
+    double x[1000];
+
+    for (size_t i = 0; i < 1000; i++)
+        x[i] = (i % 3 == 0 ? -1.0 : 1.0) * (double)i * 1.0e-3 * (double)(i % 7);
+    for (size_t l = 0; l < sizeof(LENS) / sizeof(LENS[0]); l++) {
+        size_t n = LENS[l], want_len;
+        struct write want;
+        char *ws;
+
+        cr_assert(write_init(&want, 0, WRITE_UNBOUNDED));
+        write_reals(&want, x, n);
+        ws = write_finish(&want, &want_len);
+        cr_assert_not_null(ws);
+        for (size_t s = 0; s < sizeof(STEPS) / sizeof(STEPS[0]); s++) {
+            struct write w;
+            size_t at = 0, pieces = 0, len = 0;
+            bool done = false;
+            char *got;
+
+            cr_assert(write_init(&w, 0, WRITE_UNBOUNDED));
+            while (!done) {
+                size_t until =
+                    STEPS[s] == SIZE_MAX ? SIZE_MAX : w.len + STEPS[s];
+
+                done = write_reals_part(&w, x, n, &at, until);
+                cr_assert_eq(w.status, WRITE_OK);
+                if (until != SIZE_MAX)
+                    cr_assert_leq(w.len, until + DTOA_BUFSIZE + 1);
+                cr_assert_lt(++pieces, 100000, "no progress");
+            }
+            cr_expect_eq(at, n + 2);
+            got = write_finish(&w, &len);
+            cr_expect(len == want_len && strcmp(got, ws) == 0,
+                      "%zu numbers in steps of %zu: %s", n, STEPS[s], got);
+            free(got);
+        }
+        free(ws);
+    }
+}
+
+/* A number that is not finite fails the array where it stands, whatever
+ * the pieces: WRITE_INVALID, and the numbers before it written. */
+Test(write, an_array_in_pieces_fails_at_a_non_finite_number)
+{
+    double x[100];
+    struct write w;
+    size_t at = 0;
+
+    for (size_t i = 0; i < 100; i++)
+        x[i] = (double)i;
+    x[60] = NAN;
+    cr_assert(write_init(&w, 0, WRITE_UNBOUNDED));
+    while (w.status == WRITE_OK &&
+           !write_reals_part(&w, x, 100, &at, w.len + 50))
+        ;
+    cr_expect_eq(w.status, WRITE_INVALID);
+    cr_expect_leq(at, 61);
+    cr_expect(w.len > 0 && w.len < 61 * 5);
+    write_free(&w);
+}
