@@ -108,6 +108,36 @@ char *codec_encode_simulate(const char *id, const struct ph_sim_result *res,
                             const struct ph_sim_query *q, bool road_is_array,
                             const char *cache, size_t *len);
 
+struct ph_stream;
+
+/*
+ * The compute and simulate responses as streams (stream.h): byte for byte
+ * the text of codec_encode_response and codec_encode_simulate for the
+ * same arguments, from the same builder, formatted as it is read.  Each
+ * steals *res (the stream owns it; *res is zeroed), also when it fails:
+ * then it returns NULL with *res freed, memory having run out or a value
+ * outside the large arrays not being writable.  id, md, q and cache are
+ * read during the call only; modal_text, when not NULL, is borrowed until
+ * stream_free, so the caller gives the stream what keeps it alive
+ * (stream_hold: the cache entry).  A number of the curves or forces that
+ * is not finite fails the stream when it is read (stream_failed).
+ */
+struct ph_stream *codec_stream_response(const char *id,
+                                        const struct ph_modal *md,
+                                        const char *modal_text,
+                                        size_t modal_len, struct ph_result *res,
+                                        bool road_is_array, const char *cache);
+struct ph_stream *codec_stream_simulate(const char *id,
+                                        struct ph_sim_result *res,
+                                        const struct ph_sim_query *q,
+                                        bool road_is_array, const char *cache);
+
+/* About the bytes of those answers (a guess, not a bound: 25 a number of
+ * the curves or forces, and 4 kB), for the buffer's first size and the
+ * choice of streaming them.  Pure. */
+size_t codec_response_size_hint(const struct ph_result *res);
+size_t codec_simulate_size_hint(const struct ph_sim_result *res);
+
 /* The vehicle document of POST and GET /vehicles (modal_text as above). */
 char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
                            const char *modal_text, size_t modal_len,

@@ -1,7 +1,8 @@
 /*
  * csv: RFC 4180 rows in the JSON layer's buffer (write.h), and the compute
- * and simulate tables (csv.h).  Writes no JSON; reads the engine's structs
- * only.
+ * and simulate tables (csv.h), each built once through a sink (stream.h)
+ * for both its buffered text and its stream.  Writes no JSON; reads the
+ * engine's structs only.
  */
 #include "json/csv.h"
 
@@ -9,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "json/stream.h"
 #include "json/write.h"
 
 struct ph_csv {
@@ -53,6 +55,21 @@ static void put_name(struct write *w, const struct ph_csv_column *c)
     put_field(w, name);
 }
 
+/* The header row: the text column's name when there is one, then the
+ * columns'. */
+static void put_header(struct write *w, const char *label_column,
+                       const struct ph_csv_column *cols, size_t ncols)
+{
+    if (label_column != NULL)
+        put_field(w, label_column);
+    for (size_t c = 0; c < ncols; c++) {
+        if (c > 0 || label_column != NULL)
+            write_char(w, ',');
+        put_name(w, &cols[c]);
+    }
+    WRITE_LIT(w, "\r\n");
+}
+
 struct ph_csv *csv_new(const char *label_column,
                        const struct ph_csv_column *cols, size_t ncols,
                        size_t size_hint)
@@ -66,33 +83,49 @@ struct ph_csv *csv_new(const char *label_column,
     write_init(&t->w, 0, WRITE_UNBOUNDED);
     if (size_hint > 0)
         write_room(&t->w, size_hint); /* a failure fails csv_finish */
-    if (t->labelled)
-        put_field(&t->w, label_column);
-    for (size_t c = 0; c < ncols; c++) {
-        if (c > 0 || t->labelled)
-            write_char(&t->w, ',');
-        put_name(&t->w, &cols[c]);
-    }
-    WRITE_LIT(&t->w, "\r\n");
+    put_header(&t->w, label_column, cols, ncols);
     return t;
+}
+
+bool csv_rows_write(struct write *w, const struct ph_csv_rows *b, size_t *at,
+                    size_t until)
+{
+    /* Tokens a row: 0 the label field (nothing when not labelled), 1 ..
+     * ncols the cells, ncols + 1 the CRLF. */
+    size_t per = b->ncols + 2, i = *at / per, c = *at % per;
+    const char *label = b->label != NULL ? b->label : "";
+
+    for (; i < b->rows; i++, c = 0) {
+        for (; c < per; c++) {
+            if (w->len >= until || w->status != WRITE_OK)
+                goto out;
+            if (c == 0) {
+                if (b->labelled)
+                    put_field(w, label);
+            } else if (c <= b->ncols) {
+                const struct ph_csv_cells *x = &b->cells[c - 1];
+
+                if (c > 1 || b->labelled)
+                    write_char(w, ',');
+                if (x->x != NULL)
+                    write_real(w, x->x[i * x->stride]);
+            } else {
+                WRITE_LIT(w, "\r\n");
+            }
+        }
+    }
+out:
+    *at = i * per + c;
+    return i == b->rows && w->status == WRITE_OK;
 }
 
 void csv_block(struct ph_csv *t, const char *label,
                const struct ph_csv_cells *cells, size_t rows)
 {
-    struct write *w = &t->w;
+    struct ph_csv_rows b = {t->labelled, label, cells, t->ncols, rows};
+    size_t at = 0;
 
-    for (size_t i = 0; i < rows && w->status == WRITE_OK; i++) {
-        if (t->labelled)
-            put_field(w, label != NULL ? label : "");
-        for (size_t c = 0; c < t->ncols; c++) {
-            if (c > 0 || t->labelled)
-                write_char(w, ',');
-            if (cells[c].x != NULL)
-                write_real(w, cells[c].x[i * cells[c].stride]);
-        }
-        WRITE_LIT(w, "\r\n");
-    }
+    csv_rows_write(&t->w, &b, &at, SIZE_MAX);
 }
 
 char *csv_finish(struct ph_csv *t, size_t *len)
@@ -134,8 +167,32 @@ static double width_of(const struct ph_road *road)
     return road->count == 1 ? road->items[0].width : road->extent;
 }
 
-char *csv_encode_coefficients(const struct ph_request *req,
-                              const struct ph_result *res, size_t *len)
+/* The rows of a table through k (its text column is "sweep" in the
+ * compute table, none in the simulate table). */
+static void put_block(struct ph_sink *k, bool labelled, const char *label,
+                      const struct ph_csv_cells *cells, size_t ncols,
+                      size_t rows)
+{
+    struct ph_csv_rows b = {labelled, label, cells, ncols, rows};
+
+    sink_csv_rows(k, &b);
+}
+
+size_t csv_coefficients_size_hint(const struct ph_result *res)
+{
+    const struct ph_curves *cv = &res->curves;
+    size_t rows = 1 + (res->has_b_over_v ? cv->nbv : 0) +
+                  (res->has_speed ? cv->nspeed : 0);
+
+    /* About 20 bytes a cell. */
+    return 256 + 20 * layout_of(res).ncols * rows;
+}
+
+/* The compute table of req and res through k (csv.h); k's status set when
+ * out of memory.  req is read here only; res must outlive what k streams
+ * (the stream's own copy). */
+static void put_coefficients(struct ph_sink *k, const struct ph_request *req,
+                             const struct ph_result *res)
 {
     struct layout L = layout_of(res);
     const struct ph_curves *cv = &res->curves;
@@ -143,10 +200,6 @@ char *csv_encode_coefficients(const struct ph_request *req,
     struct ph_csv_cells *cells = calloc(L.ncols, sizeof(*cells));
     double b = width_of(&req->road), bv_point = b / res->speed;
     double *bv_speed = NULL;
-    size_t rows = 1 + (res->has_b_over_v ? cv->nbv : 0) +
-                  (res->has_speed ? cv->nspeed : 0);
-    struct ph_csv *t = NULL;
-    char *out = NULL;
 
     if (res->has_speed) {
         bv_speed = malloc((cv->nspeed ? cv->nspeed : 1) * sizeof(double));
@@ -154,8 +207,10 @@ char *csv_encode_coefficients(const struct ph_request *req,
             for (size_t i = 0; i < cv->nspeed; i++)
                 bv_speed[i] = b / cv->speed[i];
     }
-    if (cols == NULL || cells == NULL || (res->has_speed && bv_speed == NULL))
+    if (cols == NULL || cells == NULL || (res->has_speed && bv_speed == NULL)) {
+        k->w->status = WRITE_NOMEM;
         goto done;
+    }
     cols[0] = (struct ph_csv_column){"b_over_v", 0, 0, "s"};
     cols[1] = (struct ph_csv_column){"speed", 0, 0, "m/s"};
     for (size_t h = 0; h < L.H; h++) {
@@ -167,10 +222,7 @@ char *csv_encode_coefficients(const struct ph_request *req,
                 (struct ph_csv_column){"coefficient", h + 1, p + 1, "N"};
         }
     }
-    /* About 20 bytes a cell. */
-    t = csv_new("sweep", cols, L.ncols, 256 + 20 * L.ncols * rows);
-    if (t == NULL)
-        goto done;
+    put_header(k->w, "sweep", cols, L.ncols);
 
     /* The request's own point: the harmonics. */
     cells[0] = (struct ph_csv_cells){&bv_point, 0};
@@ -187,7 +239,7 @@ char *csv_encode_coefficients(const struct ph_request *req,
                 (struct ph_csv_cells){&hm->coefficients[p], 0};
         }
     }
-    csv_block(t, "point", cells, 1);
+    put_block(k, true, "point", cells, L.ncols, 1);
 
     if (res->has_b_over_v) {
         cells[0] = (struct ph_csv_cells){cv->b_over_v, 1};
@@ -205,7 +257,7 @@ char *csv_encode_coefficients(const struct ph_request *req,
                     (struct ph_csv_cells){cv->coef_bv + hp * cv->nbv, 1};
             }
         }
-        csv_block(t, "b_over_v", cells, cv->nbv);
+        put_block(k, true, "b_over_v", cells, L.ncols, cv->nbv);
     }
     if (res->has_speed) {
         cells[0] = (struct ph_csv_cells){bv_speed, 1};
@@ -221,28 +273,59 @@ char *csv_encode_coefficients(const struct ph_request *req,
                     (struct ph_csv_cells){cv->coef_speed + hp * cv->nspeed, 1};
             }
         }
-        csv_block(t, "speed", cells, cv->nspeed);
+        put_block(k, true, "speed", cells, L.ncols, cv->nspeed);
     }
-    out = csv_finish(t, len);
-    t = NULL;
+    /* The speed block reads bv_speed as long as it is being written. */
+    sink_release(k, bv_speed, (cv->nspeed ? cv->nspeed : 1) * sizeof(double));
+    bv_speed = NULL;
 done:
-    free(csv_finish(t, NULL)); /* only after a failure before the end */
     free(bv_speed);
     free(cols);
     free(cells);
-    return out;
 }
 
-char *csv_encode_simulate(const struct ph_sim_result *res, size_t *len)
+char *csv_encode_coefficients(const struct ph_request *req,
+                              const struct ph_result *res, size_t *len)
+{
+    struct write w;
+    struct ph_sink k = sink_buffer(&w);
+
+    write_init(&w, 0, WRITE_UNBOUNDED);
+    write_room(&w, csv_coefficients_size_hint(res)); /* fails write_finish */
+    put_coefficients(&k, req, res);
+    return write_finish(&w, len);
+}
+
+struct ph_stream *csv_stream_coefficients(const struct ph_request *req,
+                                          struct ph_result *res)
+{
+    struct ph_sink k;
+    struct ph_stream *s = stream_begin(&k);
+
+    if (s == NULL) {
+        coefficients_free(res);
+        return NULL;
+    }
+    put_coefficients(&k, req, stream_own_result(s, res));
+    return stream_end(&k);
+}
+
+size_t csv_simulate_size_hint(const struct ph_sim_result *res)
+{
+    return 256 + 20 * (1 + res->m) * res->samples;
+}
+
+/* The simulate table of res through k (csv.h). */
+static void put_simulate(struct ph_sink *k, const struct ph_sim_result *res)
 {
     size_t ncols = 1 + res->m;
     struct ph_csv_column *cols = calloc(ncols, sizeof(*cols));
     struct ph_csv_cells *cells = calloc(ncols, sizeof(*cells));
-    struct ph_csv *t = NULL;
-    char *out = NULL;
 
-    if (cols == NULL || cells == NULL)
+    if (cols == NULL || cells == NULL) {
+        k->w->status = WRITE_NOMEM;
         goto done;
+    }
     /* One row a sample: its time, then the load of each contact (the
      * JSON's time and contact_forces[p]), named by what it holds (the
      * JSON's "loads"). */
@@ -253,13 +336,33 @@ char *csv_encode_simulate(const struct ph_sim_result *res, size_t *len)
             res->total_loads ? "total load" : "dynamic load", 0, p + 1, "N"};
         cells[1 + p] = (struct ph_csv_cells){res->force + p * res->samples, 1};
     }
-    t = csv_new(NULL, cols, ncols, 256 + 20 * ncols * res->samples);
-    if (t == NULL)
-        goto done;
-    csv_block(t, NULL, cells, res->samples);
-    out = csv_finish(t, len);
+    put_header(k->w, NULL, cols, ncols);
+    put_block(k, false, NULL, cells, ncols, res->samples);
 done:
     free(cols);
     free(cells);
-    return out;
+}
+
+char *csv_encode_simulate(const struct ph_sim_result *res, size_t *len)
+{
+    struct write w;
+    struct ph_sink k = sink_buffer(&w);
+
+    write_init(&w, 0, WRITE_UNBOUNDED);
+    write_room(&w, csv_simulate_size_hint(res)); /* fails write_finish */
+    put_simulate(&k, res);
+    return write_finish(&w, len);
+}
+
+struct ph_stream *csv_stream_simulate(struct ph_sim_result *res)
+{
+    struct ph_sink k;
+    struct ph_stream *s = stream_begin(&k);
+
+    if (s == NULL) {
+        simulate_free(res);
+        return NULL;
+    }
+    put_simulate(&k, stream_own_sim(s, res));
+    return stream_end(&k);
 }

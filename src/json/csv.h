@@ -12,9 +12,10 @@
  * cell reads back as exactly the double the JSON holds; a cell with no
  * value is empty.  Lines end in CRLF.
  *
- * Every function returns a new NUL-terminated string that the caller
- * frees, or NULL when memory runs out or a number is not finite (the
- * engine never produces one).
+ * Every csv_encode_* function returns a new NUL-terminated string that
+ * the caller frees, or NULL when memory runs out or a number is not finite
+ * (the engine never produces one).  Each has a csv_stream_* twin that
+ * gives the same bytes as a stream (stream.h), from the same builder.
  */
 #ifndef POTHOLED_CSV_H
 #define POTHOLED_CSV_H
@@ -88,5 +89,25 @@ char *csv_encode_coefficients(const struct ph_request *req,
  * of memory.
  */
 char *csv_encode_simulate(const struct ph_sim_result *res, size_t *len);
+
+struct ph_stream;
+
+/*
+ * The same tables as streams (stream.h), byte for byte the text of
+ * csv_encode_coefficients and csv_encode_simulate.  Each steals *res (the
+ * stream owns it; *res is zeroed), also when it fails: then it returns
+ * NULL with *res freed, memory having run out (or a number of a short
+ * block, such as the point row of a few columns, not being finite).  req
+ * is read during the call only.  A number of the long blocks that is not
+ * finite fails the stream when it is read (stream_failed).
+ */
+struct ph_stream *csv_stream_coefficients(const struct ph_request *req,
+                                          struct ph_result *res);
+struct ph_stream *csv_stream_simulate(struct ph_sim_result *res);
+
+/* About the bytes of those tables (a guess, not a bound: 20 a cell), for
+ * the buffers' first size and the choice of streaming them.  Pure. */
+size_t csv_coefficients_size_hint(const struct ph_result *res);
+size_t csv_simulate_size_hint(const struct ph_sim_result *res);
 
 #endif

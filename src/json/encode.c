@@ -11,6 +11,12 @@
  * exactly and always as reals.  A value that cannot be written (a
  * non-finite number, a string that is not UTF-8) fails the whole document
  * rather than silently vanishing from it.
+ *
+ * The compute and simulate answers are built through a sink (stream.h),
+ * once for both their buffered text (codec_encode_*) and their stream
+ * (codec_stream_*): the result's arrays (the curves and forces are most
+ * of a large answer) go through sink_reals, everything else is written as
+ * it always was.
  */
 #include "json/codec.h"
 
@@ -20,6 +26,7 @@
 
 #include "potholed/damping.h"
 #include "json/pointer.h"
+#include "json/stream.h"
 #include "json/utf8.h"
 #include "json/write.h"
 
@@ -106,26 +113,31 @@ static void put_warnings(struct write *w, const struct ph_warnings *ws,
 }
 
 /* An array of rows, rows x cols of x (row-major). */
-static void put_rows(struct write *w, const double *x, size_t rows, size_t cols)
+static void put_rows(struct ph_sink *k, const double *x, size_t rows,
+                     size_t cols)
 {
+    struct write *w = k->w;
+
     write_char(w, '[');
     for (size_t i = 0; i < rows && w->status == WRITE_OK; i++) {
         if (i > 0)
             write_char(w, ',');
-        write_reals(w, x + i * cols, cols);
+        sink_reals(k, x + i * cols, cols);
     }
     write_char(w, ']');
 }
 
-/* [per harmonic [per contact [k]]] from x[(h * m + p) * k + i]. */
-static void put_per_harmonic_contact(struct write *w, const double *x, size_t H,
-                                     size_t m, size_t k)
+/* [per harmonic [per contact [n]]] from x[(h * m + p) * n + i]. */
+static void put_per_harmonic_contact(struct ph_sink *k, const double *x,
+                                     size_t H, size_t m, size_t n)
 {
+    struct write *w = k->w;
+
     write_char(w, '[');
     for (size_t h = 0; h < H && w->status == WRITE_OK; h++) {
         if (h > 0)
             write_char(w, ',');
-        put_rows(w, x + h * m * k, m, k);
+        put_rows(k, x + h * m * n, m, n);
     }
     write_char(w, ']');
 }
@@ -203,8 +215,11 @@ static void put_modal(struct write *w, const char *id,
         put_damped_modes(w, md->damped);
 }
 
-static void put_harmonic(struct write *w, const struct ph_harmonic *h, size_t m)
+static void put_harmonic(struct ph_sink *k, const struct ph_harmonic *h,
+                         size_t m)
 {
+    struct write *w = k->w;
+
     WRITE_LIT(w, "{\"frequency_hz\":");
     write_real(w, h->frequency_hz);
     if (h->damped) {
@@ -228,46 +243,47 @@ static void put_harmonic(struct write *w, const struct ph_harmonic *h, size_t m)
         WRITE_LIT(w, "null");
     WRITE_LIT(w, ",\"alpha\":");
     if (h->alpha != NULL)
-        write_reals(w, h->alpha, m);
+        sink_reals(k, h->alpha, m);
     else
         WRITE_LIT(w, "null");
     WRITE_LIT(w, ",\"coefficients\":");
-    write_reals(w, h->coefficients, m);
+    sink_reals(k, h->coefficients, m);
     WRITE_LIT(w, ",\"phase\":");
-    write_reals(w, h->phase, m);
+    sink_reals(k, h->phase, m);
     WRITE_LIT(w, ",\"envelope\":");
-    write_reals(w, h->envelope, m);
+    sink_reals(k, h->envelope, m);
     write_char(w, '}');
 }
 
-static void put_curves(struct write *w, const struct ph_result *r)
+static void put_curves(struct ph_sink *k, const struct ph_result *r)
 {
     const struct ph_curves *c = &r->curves;
+    struct write *w = k->w;
 
     write_char(w, '{');
     if (r->has_b_over_v) {
         WRITE_LIT(w, "\"b_over_v\":");
-        write_reals(w, c->b_over_v, c->nbv);
+        sink_reals(k, c->b_over_v, c->nbv);
         WRITE_LIT(w, ",\"phi\":");
         if (c->phi != NULL)
-            put_rows(w, c->phi, r->nharm, c->nbv);
+            put_rows(k, c->phi, r->nharm, c->nbv);
         else
             WRITE_LIT(w, "null");
         WRITE_LIT(w, ",\"coefficients_vs_b_over_v\":");
-        put_per_harmonic_contact(w, c->coef_bv, r->nharm, r->m, c->nbv);
+        put_per_harmonic_contact(k, c->coef_bv, r->nharm, r->m, c->nbv);
     }
     if (r->has_speed) {
         if (r->has_b_over_v)
             write_char(w, ',');
         WRITE_LIT(w, "\"speed\":");
-        write_reals(w, c->speed, c->nspeed);
+        sink_reals(k, c->speed, c->nspeed);
         WRITE_LIT(w, ",\"alpha\":");
         if (c->alpha != NULL)
-            put_per_harmonic_contact(w, c->alpha, r->nharm, r->m, c->nspeed);
+            put_per_harmonic_contact(k, c->alpha, r->nharm, r->m, c->nspeed);
         else
             WRITE_LIT(w, "null");
         WRITE_LIT(w, ",\"coefficients_vs_speed\":");
-        put_per_harmonic_contact(w, c->coef_speed, r->nharm, r->m, c->nspeed);
+        put_per_harmonic_contact(k, c->coef_speed, r->nharm, r->m, c->nspeed);
     }
     write_char(w, '}');
 }
@@ -277,7 +293,7 @@ static void put_curves(struct write *w, const struct ph_result *r)
  * comma).  A guess, not a bound: the buffer still grows when it is short,
  * and pages malloc maps but nobody writes cost nothing. */
 #define NUMBER_BYTES 25
-static size_t response_size_hint(const struct ph_result *res)
+size_t codec_response_size_hint(const struct ph_result *res)
 {
     const struct ph_curves *c = &res->curves;
     size_t n = 0, hm = res->nharm * res->m;
@@ -290,15 +306,16 @@ static size_t response_size_hint(const struct ph_result *res)
            n * NUMBER_BYTES + DTOA_BUFSIZE;
 }
 
-/* The modal members: the cached text when there is one, else formatted. */
-static void put_modal_or_text(struct write *w, const char *id,
+/* The modal members: the cached text when there is one (a stream borrows
+ * it), else formatted. */
+static void put_modal_or_text(struct ph_sink *k, const char *id,
                               const struct ph_modal *md, const char *text,
                               size_t text_len)
 {
     if (text != NULL)
-        write_bytes(w, text, text_len);
+        sink_text(k, text, text_len);
     else
-        put_modal(w, id, md);
+        put_modal(k->w, id, md);
 }
 
 char *codec_encode_modal(const char *id, const struct ph_modal *md, size_t *len)
@@ -311,46 +328,134 @@ char *codec_encode_modal(const char *id, const struct ph_modal *md, size_t *len)
     return write_finish(&w, len);
 }
 
+/* The compute response through k (codec_encode_response). */
+static void put_response(struct ph_sink *k, const char *id,
+                         const struct ph_modal *md, const char *modal_text,
+                         size_t modal_len, const struct ph_result *res,
+                         bool road_is_array, const char *cache)
+{
+    struct write *w = k->w;
+
+    write_char(w, '{');
+    put_modal_or_text(k, id, md, modal_text, modal_len);
+    WRITE_LIT(w, ",\"speed\":");
+    write_real(w, res->speed);
+    WRITE_LIT(w, ",\"reference_time\":");
+    write_real(w, res->reference_time);
+    WRITE_LIT(w, ",\"harmonics\":[");
+    for (size_t h = 0; h < res->nharm && w->status == WRITE_OK; h++) {
+        if (h > 0)
+            write_char(w, ',');
+        put_harmonic(k, &res->harmonics[h], res->m);
+    }
+    WRITE_LIT(w, "],\"peak_bound\":");
+    sink_reals(k, res->peak_bound, res->m);
+    WRITE_LIT(w, ",\"rms\":");
+    sink_reals(k, res->rms, res->m);
+    put_warnings(w, &res->warnings, road_is_array);
+    if (res->has_b_over_v || res->has_speed) {
+        WRITE_LIT(w, ",\"curves\":");
+        put_curves(k, res);
+    }
+    if (cache != NULL) {
+        WRITE_LIT(w, ",\"cache\":");
+        write_cstring(w, cache);
+    }
+    write_char(w, '}');
+}
+
 char *codec_encode_response(const char *id, const struct ph_modal *md,
                             const char *modal_text, size_t modal_len,
                             const struct ph_result *res, bool road_is_array,
                             const char *cache, size_t *len)
 {
     struct write w;
+    struct ph_sink k = sink_buffer(&w);
 
     /* The curves dominate a large answer: room for all of them at once
      * (DTOA_BUFSIZE a number) spares the doubling reallocations, which
      * copied and page-faulted a 400 kB answer several times over. */
     write_init(&w, 0, WRITE_UNBOUNDED);
-    if (!write_room(&w, response_size_hint(res)))
+    if (!write_room(&w, codec_response_size_hint(res)))
         return NULL;
-    write_char(&w, '{');
-    put_modal_or_text(&w, id, md, modal_text, modal_len);
-    WRITE_LIT(&w, ",\"speed\":");
-    write_real(&w, res->speed);
-    WRITE_LIT(&w, ",\"reference_time\":");
-    write_real(&w, res->reference_time);
-    WRITE_LIT(&w, ",\"harmonics\":[");
-    for (size_t h = 0; h < res->nharm && w.status == WRITE_OK; h++) {
-        if (h > 0)
-            write_char(&w, ',');
-        put_harmonic(&w, &res->harmonics[h], res->m);
-    }
-    WRITE_LIT(&w, "],\"peak_bound\":");
-    write_reals(&w, res->peak_bound, res->m);
-    WRITE_LIT(&w, ",\"rms\":");
-    write_reals(&w, res->rms, res->m);
-    put_warnings(&w, &res->warnings, road_is_array);
-    if (res->has_b_over_v || res->has_speed) {
-        WRITE_LIT(&w, ",\"curves\":");
-        put_curves(&w, res);
-    }
-    if (cache != NULL) {
-        WRITE_LIT(&w, ",\"cache\":");
-        write_cstring(&w, cache);
-    }
-    write_char(&w, '}');
+    put_response(&k, id, md, modal_text, modal_len, res, road_is_array, cache);
     return write_finish(&w, len);
+}
+
+struct ph_stream *codec_stream_response(const char *id,
+                                        const struct ph_modal *md,
+                                        const char *modal_text,
+                                        size_t modal_len, struct ph_result *res,
+                                        bool road_is_array, const char *cache)
+{
+    struct ph_sink k;
+    struct ph_stream *s = stream_begin(&k);
+
+    if (s == NULL) {
+        coefficients_free(res);
+        return NULL;
+    }
+    put_response(&k, id, md, modal_text, modal_len, stream_own_result(s, res),
+                 road_is_array, cache);
+    return stream_end(&k);
+}
+
+size_t codec_simulate_size_hint(const struct ph_sim_result *res)
+{
+    return 1024 + res->samples * (res->m + 1) * NUMBER_BYTES;
+}
+
+/* The simulate response through k (codec_encode_simulate). */
+static void put_simulate(struct ph_sink *k, const char *id,
+                         const struct ph_sim_result *res,
+                         const struct ph_sim_query *q, bool road_is_array,
+                         const char *cache)
+{
+    struct write *w = k->w;
+    size_t N = res->samples, m = res->m;
+
+    WRITE_LIT(w, "{\"vehicle_id\":");
+    write_cstring(w, id);
+    WRITE_LIT(w, ",\"contacts\":");
+    write_uint(w, m);
+    WRITE_LIT(w, ",\"speed\":");
+    write_real(w, res->speed);
+    WRITE_LIT(w, ",\"duration\":");
+    write_real(w, q->duration);
+    WRITE_LIT(w, ",\"sample_rate\":");
+    write_real(w, q->sample_rate);
+    WRITE_LIT(w, ",\"reference_time\":");
+    write_real(w, res->reference_time);
+    WRITE_LIT(w, ",\"time\":");
+    sink_reals(k, res->time, N);
+    if (res->total_loads)
+        WRITE_LIT(w, ",\"loads\":\"total\"");
+    else
+        WRITE_LIT(w, ",\"loads\":\"dynamic\"");
+    WRITE_LIT(w, ",\"contact_forces\":");
+    put_rows(k, res->force, m, N);
+    WRITE_LIT(w, ",\"peak_force\":");
+    sink_reals(k, res->peak_force, m);
+    WRITE_LIT(w, ",\"peak_time\":");
+    sink_reals(k, res->peak_time, m);
+    if (res->static_forces != NULL) {
+        WRITE_LIT(w, ",\"static_contact_forces\":");
+        sink_reals(k, res->static_forces, m);
+    }
+    if (res->min_total_load != NULL) {
+        WRITE_LIT(w, ",\"min_total_load\":");
+        sink_reals(k, res->min_total_load, m);
+    }
+    if (res->dynamic_load_coefficient != NULL) {
+        WRITE_LIT(w, ",\"dynamic_load_coefficient\":");
+        sink_reals(k, res->dynamic_load_coefficient, m);
+    }
+    put_warnings(w, &res->warnings, road_is_array);
+    if (cache != NULL) {
+        WRITE_LIT(w, ",\"cache\":");
+        write_cstring(w, cache);
+    }
+    write_char(w, '}');
 }
 
 char *codec_encode_simulate(const char *id, const struct ph_sim_result *res,
@@ -358,55 +463,30 @@ char *codec_encode_simulate(const char *id, const struct ph_sim_result *res,
                             const char *cache, size_t *len)
 {
     struct write w;
-    size_t N = res->samples, m = res->m;
+    struct ph_sink k = sink_buffer(&w);
 
     /* A large answer (up to a million numbers): room for all at once. */
     write_init(&w, 0, WRITE_UNBOUNDED);
-    if (!write_room(&w, 1024 + N * (m + 1) * NUMBER_BYTES))
+    if (!write_room(&w, codec_simulate_size_hint(res)))
         return NULL;
-    WRITE_LIT(&w, "{\"vehicle_id\":");
-    write_cstring(&w, id);
-    WRITE_LIT(&w, ",\"contacts\":");
-    write_uint(&w, m);
-    WRITE_LIT(&w, ",\"speed\":");
-    write_real(&w, res->speed);
-    WRITE_LIT(&w, ",\"duration\":");
-    write_real(&w, q->duration);
-    WRITE_LIT(&w, ",\"sample_rate\":");
-    write_real(&w, q->sample_rate);
-    WRITE_LIT(&w, ",\"reference_time\":");
-    write_real(&w, res->reference_time);
-    WRITE_LIT(&w, ",\"time\":");
-    write_reals(&w, res->time, N);
-    if (res->total_loads)
-        WRITE_LIT(&w, ",\"loads\":\"total\"");
-    else
-        WRITE_LIT(&w, ",\"loads\":\"dynamic\"");
-    WRITE_LIT(&w, ",\"contact_forces\":");
-    put_rows(&w, res->force, m, N);
-    WRITE_LIT(&w, ",\"peak_force\":");
-    write_reals(&w, res->peak_force, m);
-    WRITE_LIT(&w, ",\"peak_time\":");
-    write_reals(&w, res->peak_time, m);
-    if (res->static_forces != NULL) {
-        WRITE_LIT(&w, ",\"static_contact_forces\":");
-        write_reals(&w, res->static_forces, m);
-    }
-    if (res->min_total_load != NULL) {
-        WRITE_LIT(&w, ",\"min_total_load\":");
-        write_reals(&w, res->min_total_load, m);
-    }
-    if (res->dynamic_load_coefficient != NULL) {
-        WRITE_LIT(&w, ",\"dynamic_load_coefficient\":");
-        write_reals(&w, res->dynamic_load_coefficient, m);
-    }
-    put_warnings(&w, &res->warnings, road_is_array);
-    if (cache != NULL) {
-        WRITE_LIT(&w, ",\"cache\":");
-        write_cstring(&w, cache);
-    }
-    write_char(&w, '}');
+    put_simulate(&k, id, res, q, road_is_array, cache);
     return write_finish(&w, len);
+}
+
+struct ph_stream *codec_stream_simulate(const char *id,
+                                        struct ph_sim_result *res,
+                                        const struct ph_sim_query *q,
+                                        bool road_is_array, const char *cache)
+{
+    struct ph_sink k;
+    struct ph_stream *s = stream_begin(&k);
+
+    if (s == NULL) {
+        simulate_free(res);
+        return NULL;
+    }
+    put_simulate(&k, id, stream_own_sim(s, res), q, road_is_array, cache);
+    return stream_end(&k);
 }
 
 char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
@@ -414,11 +494,12 @@ char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
                            size_t *len)
 {
     struct write w;
+    struct ph_sink k = sink_buffer(&w);
 
     if (!write_init(&w, 0, WRITE_UNBOUNDED))
         return NULL;
     write_char(&w, '{');
-    put_modal_or_text(&w, id, md, modal_text, modal_len);
+    put_modal_or_text(&k, id, md, modal_text, modal_len);
     write_char(&w, '}');
     return write_finish(&w, len);
 }
