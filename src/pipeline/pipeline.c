@@ -84,14 +84,84 @@ static ph_status check(const struct ph_pipeline_in *in,
     return engine_check_cost(n, m, rq, in->limits, pb);
 }
 
+/* cache_unref for stream_hold. */
+static void entry_release(void *e)
+{
+    cache_unref(e);
+}
+
+/*
+ * The answer of a computed result as out->body, or as out->stream when its
+ * estimate passes in->stream_above.  Frees *res or gives it to the stream.
+ * A stream takes the caller's reference *e (then *e is NULL): the cached
+ * text of its modal members is one of its parts.
+ */
+static void encode_coefficients(const struct ph_pipeline_in *in,
+                                const struct ph_request *rq, bool road_is_array,
+                                struct ph_cache_entry **e,
+                                struct ph_result *res,
+                                struct ph_pipeline_out *out)
+{
+    const struct ph_modal *md = cache_entry_modal(*e);
+    const char *id = cache_entry_id(*e);
+    size_t tl, hint = in->csv ? csv_coefficients_size_hint(res)
+                              : codec_response_size_hint(res);
+    const char *text = cache_entry_text(*e, &tl);
+
+    if (in->stream_above == 0 || hint <= in->stream_above) {
+        out->body = in->csv ? csv_encode_coefficients(rq, res, &out->len)
+                            : codec_encode_response(id, md, text, tl, res,
+                                                    road_is_array, out->cache,
+                                                    &out->len);
+        coefficients_free(res);
+        return;
+    }
+    if (in->csv) {
+        out->stream = csv_stream_coefficients(rq, res);
+        return; /* the table holds no text of the entry's */
+    }
+    out->stream =
+        codec_stream_response(id, md, text, tl, res, road_is_array, out->cache);
+    if (out->stream != NULL) {
+        /* The entry's bytes are the cache's while it holds the entry. */
+        size_t bytes = in->cache != NULL && cache_holds(in->cache, id)
+                           ? 0
+                           : cache_entry_bytes(*e);
+
+        stream_hold(out->stream, entry_release, *e, bytes);
+        *e = NULL;
+    }
+}
+
+static void encode_simulate(const struct ph_pipeline_in *in,
+                            const struct ph_request *rq, bool road_is_array,
+                            const char *id, struct ph_sim_result *res,
+                            struct ph_pipeline_out *out)
+{
+    size_t hint =
+        in->csv ? csv_simulate_size_hint(res) : codec_simulate_size_hint(res);
+
+    if (in->stream_above == 0 || hint <= in->stream_above) {
+        out->body =
+            in->csv ? csv_encode_simulate(res, &out->len)
+                    : codec_encode_simulate(id, res, &rq->sim, road_is_array,
+                                            out->cache, &out->len);
+        simulate_free(res);
+        return;
+    }
+    /* The simulate answer holds no text of the entry's. */
+    out->stream = in->csv ? csv_stream_simulate(res)
+                          : codec_stream_simulate(id, res, &rq->sim,
+                                                  road_is_array, out->cache);
+}
+
 static ph_status compute_encode(const struct ph_pipeline_in *in,
                                 const struct ph_request *rq, bool road_is_array,
-                                const struct ph_cache_entry *e,
+                                struct ph_cache_entry **e,
                                 struct ph_pipeline_out *out,
                                 struct ph_problem *pb)
 {
-    const struct ph_modal *md = cache_entry_modal(e);
-    const char *id = cache_entry_id(e);
+    const struct ph_modal *md = cache_entry_modal(*e);
     ph_status st;
 
     if (in->job == PH_JOB_SIMULATE) {
@@ -100,30 +170,21 @@ static ph_status compute_encode(const struct ph_pipeline_in *in,
         st = engine_simulate(md, rq, in->limits, &res, pb);
         if (st != PH_OK)
             return st;
-        out->body =
-            in->csv ? csv_encode_simulate(&res, &out->len)
-                    : codec_encode_simulate(id, &res, &rq->sim, road_is_array,
-                                            out->cache, &out->len);
-        simulate_free(&res);
+        encode_simulate(in, rq, road_is_array, cache_entry_id(*e), &res, out);
     } else {
         struct ph_result res;
-        size_t tl;
-        const char *text = cache_entry_text(e, &tl);
 
         st = engine_compute(md, rq, in->limits, &res, pb);
         if (st != PH_OK)
             return st;
-        out->body = in->csv ? csv_encode_coefficients(rq, &res, &out->len)
-                            : codec_encode_response(id, md, text, tl, &res,
-                                                    road_is_array, out->cache,
-                                                    &out->len);
-        coefficients_free(&res);
+        encode_coefficients(in, rq, road_is_array, e, &res, out);
     }
-    /* The engine hands over finite numbers only, so a failed encoding is a
-     * failed allocation. */
-    if (out->body == NULL)
+    /* The engine hands over finite numbers only, so a failed encoding (or
+     * a stream that could not be built) is a failed allocation. */
+    if (out->body == NULL && out->stream == NULL)
         return error_fail(pb, PH_E_NOMEM, NULL,
                           "out of memory while encoding the response");
+    out->held = out->stream != NULL ? stream_held_bytes(out->stream) : out->len;
     return PH_OK;
 }
 
@@ -159,8 +220,8 @@ ph_status pipeline_run(const struct ph_pipeline_in *in,
     memcpy(out->vehicle_id, cache_entry_id(e), sizeof(out->vehicle_id));
     if (in->cache != NULL)
         out->cache = hit ? "hit" : "miss";
-    st = compute_encode(in, &rq, road_is_array, e, out, pb);
-    cache_unref(e);
+    st = compute_encode(in, &rq, road_is_array, &e, out, pb);
+    cache_unref(e); /* NULL when a stream took it */
     engine_request_free(&rq);
     return st;
 }

@@ -8,6 +8,15 @@
  * The server and the command line are two thin doors onto it: the daemon
  * passes its cache and asks for the "cache" member of the answers; the
  * command line passes no cache.  Nothing here knows HTTP.
+ *
+ * A large answer can come back as a stream (json/stream.h) instead of a
+ * text: the result itself, formatted as it is read, so that a client
+ * reading slowly (or never) pins the result and a small buffer, not tens
+ * of megabytes of text as well.  Everything that can be refused is
+ * refused before a stream is handed out (decode, cost check,
+ * decomposition, compute, and the literal part of the encoding); only the
+ * curves' or forces' formatting is left, and it fails only on a number
+ * that is not finite, which the engine never produces.
  */
 #ifndef POTHOLED_PIPELINE_H
 #define POTHOLED_PIPELINE_H
@@ -18,6 +27,7 @@
 #include "pipeline/cache.h"
 #include "pipeline/hash.h"
 #include "potholed/engine.h"
+#include "json/stream.h"
 
 /* What a request document asks for. */
 enum ph_job {
@@ -34,11 +44,21 @@ struct ph_pipeline_in {
     /* The daemon's cache (borrowed), or NULL: then the document must
      * carry its vehicle, and the answer has no "cache" member. */
     struct ph_cache *cache;
+    /* Answers whose size estimate (codec_response_size_hint and its
+     * kin) passes this many bytes come back as out->stream; 0: never. */
+    size_t stream_above;
 };
 
 struct ph_pipeline_out {
-    char *body; /* the answer, new (the caller frees it); NULL on failure */
+    /* The answer: either body, new (the caller frees it), len bytes; or,
+     * when in->stream_above chose it, stream, new (stream_free), body
+     * NULL and len 0.  Both NULL on failure. */
+    char *body;
     size_t len;
+    struct ph_stream *stream;
+    /* The bytes the answer holds until it is sent and freed: len for a
+     * body, stream_held_bytes for a stream (for memory accounting). */
+    size_t held;
     /* Set as soon as the vehicle is known (also when a later step fails):
      * "" or the vehicle_id, and "hit", "miss" or NULL. */
     char vehicle_id[PH_VEHICLE_ID_LEN + 1];
@@ -47,9 +67,16 @@ struct ph_pipeline_out {
 
 /*
  * Runs the document in->body through the pipeline.  Returns PH_OK with
- * out->body set, or the failure with pb filled and out->body NULL (out's
- * vehicle_id and cache may still be set).  A vehicle_id document needs a
- * cache: without one it is refused by the decoder.
+ * out->body or out->stream set, or the failure with pb filled and both
+ * NULL (out's vehicle_id and cache may still be set).  A vehicle_id
+ * document needs a cache: without one it is refused by the decoder.
+ *
+ * A stream owns the result and a reference to the vehicle's cache entry
+ * (its modal members' text), released by stream_free; it may be read and
+ * freed in another thread than this one's, once at a time.  When
+ * stream_read ends with stream_failed, the answer's status and first
+ * bytes are gone: the server cuts the connection (a truncated chunked
+ * body), it cannot send a problem any more.
  */
 ph_status pipeline_run(const struct ph_pipeline_in *in,
                        struct ph_pipeline_out *out, struct ph_problem *pb);
