@@ -87,32 +87,51 @@ struct ph_csv *csv_new(const char *label_column,
     return t;
 }
 
+/* Cells from .. to - 1 of row i (0-based), each after its comma. */
+static inline void put_cells(struct write *w, const struct ph_csv_cells *cells,
+                             size_t from, size_t to, size_t i, bool labelled)
+{
+    for (size_t c = from; c < to; c++) {
+        if (c > 0 || labelled)
+            write_char(w, ',');
+        if (cells[c].x != NULL)
+            write_real(w, cells[c].x[i * cells[c].stride]);
+    }
+}
+
 bool csv_rows_write(struct write *w, const struct ph_csv_rows *b, size_t *at,
                     size_t until)
 {
     /* Tokens a row: 0 the label field (nothing when not labelled), 1 ..
-     * ncols the cells, ncols + 1 the CRLF. */
-    size_t per = b->ncols + 2, i = *at / per, c = *at % per;
+     * ncols the cells, ncols + 1 the CRLF.  Without an end (a buffered
+     * table) a row's cells are one loop without a comparison a cell, as
+     * they always were; the status is checked once a row (a failed write
+     * is a no-op). */
+    const struct ph_csv_cells *cells = b->cells;
+    const size_t ncols = b->ncols, per = ncols + 2;
     const char *label = b->label != NULL ? b->label : "";
+    size_t i = *at / per, c = *at % per;
 
-    for (; i < b->rows; i++, c = 0) {
-        for (; c < per; c++) {
-            if (w->len >= until || w->status != WRITE_OK)
+    for (; i < b->rows && w->status == WRITE_OK; i++, c = 0) {
+        if (c == 0) {
+            if (w->len >= until)
                 goto out;
-            if (c == 0) {
-                if (b->labelled)
-                    put_field(w, label);
-            } else if (c <= b->ncols) {
-                const struct ph_csv_cells *x = &b->cells[c - 1];
-
-                if (c > 1 || b->labelled)
-                    write_char(w, ',');
-                if (x->x != NULL)
-                    write_real(w, x->x[i * x->stride]);
-            } else {
-                WRITE_LIT(w, "\r\n");
-            }
+            if (b->labelled)
+                put_field(w, label);
+            c = 1;
         }
+        if (until == SIZE_MAX) {
+            put_cells(w, cells, c - 1, ncols, i, b->labelled);
+            c = ncols + 1;
+        }
+        for (; c <= ncols; c++) {
+            if (w->len >= until)
+                goto out;
+            put_cells(w, cells, c - 1, c, i, b->labelled);
+        }
+        if (w->len >= until)
+            goto out;
+        WRITE_LIT(w, "\r\n");
     }
 out:
     *at = i * per + c;

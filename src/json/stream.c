@@ -115,16 +115,10 @@ static bool close_text(struct ph_stream *s)
     return true;
 }
 
-void sink_reals(struct ph_sink *k, const double *x, size_t n)
+void sink_reals_part(struct ph_sink *k, const double *x, size_t n)
 {
     struct part *p;
 
-    if (k->s == NULL || n <= SINK_INLINE_REALS) {
-        size_t at = 0;
-
-        write_reals_part(k->w, x, n, &at, SIZE_MAX);
-        return;
-    }
     if (!close_text(k->s) || (p = push(k->s)) == NULL)
         return;
     p->kind = PART_REALS;

@@ -128,9 +128,18 @@ const struct ph_sim_result *stream_own_sim(struct ph_stream *s,
 /*
  * [x_0, ..., x_n-1] as write_reals writes it.  Buffered (or short) at
  * once; streaming, x is borrowed until stream_free (it must be owned by
- * the stream: its result).
+ * the stream: its result).  sink_reals_part is the streaming case alone.
  */
-void sink_reals(struct ph_sink *k, const double *x, size_t n);
+void sink_reals_part(struct ph_sink *k, const double *x, size_t n);
+static inline void sink_reals(struct ph_sink *k, const double *x, size_t n)
+{
+    /* Inline, as write_reals is: a small answer has a dozen short arrays,
+     * and a call each was 5 % of its encoding. */
+    if (k->s == NULL || n <= SINK_INLINE_REALS)
+        write_reals(k->w, x, n);
+    else
+        sink_reals_part(k, x, n);
+}
 
 /* The len bytes of text as they are.  Buffered copied at once; streaming
  * borrowed until stream_free (stream_hold what keeps them alive). */
