@@ -1,7 +1,7 @@
 /*
  * bare: the floor the daemon is measured against in bench/http-bench.sh.
  * A libmicrohttpd server started exactly as src/server/http.c starts potholed
- * (MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC | MHD_USE_NO_LISTEN_SOCKET,
+ * (MHD_USE_POLL_INTERNAL_THREAD | MHD_USE_ITC | MHD_USE_NO_LISTEN_SOCKET,
  * a thread pool of the CPUs online or --threads N, the same connection
  * limits, timeout and backlog as the daemon's defaults, and the same
  * acceptor thread, src/server/acceptor.c), which reads the whole request body
@@ -186,7 +186,7 @@ int main(int argc, char **argv)
         return 1;
     }
     d = MHD_start_daemon(
-        MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC | MHD_USE_ERROR_LOG |
+        MHD_USE_POLL_INTERNAL_THREAD | MHD_USE_ITC | MHD_USE_ERROR_LOG |
             MHD_USE_NO_LISTEN_SOCKET,
         0, NULL, NULL, on_request, NULL, MHD_OPTION_THREAD_POOL_SIZE,
         (unsigned int)threads, MHD_OPTION_CONNECTION_LIMIT,

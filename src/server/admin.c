@@ -104,10 +104,12 @@ struct MHD_Daemon *admin_start(struct ph_service *svc,
     d = MHD_start_daemon(
         MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL | MHD_USE_ERROR_LOG,
         (uint16_t)svc->cfg.admin_port, NULL, NULL, admin_request, svc,
-        MHD_OPTION_SOCK_ADDR, (struct sockaddr *)&sa,
-        MHD_OPTION_CONNECTION_LIMIT, (unsigned int)ADMIN_CONNECTIONS,
-        MHD_OPTION_CONNECTION_TIMEOUT, (unsigned int)ADMIN_TIMEOUT_S,
-        MHD_OPTION_EXTERNAL_LOGGER, log_mhd, svc, MHD_OPTION_END);
+        /* First, or libmicrohttpd logs the options before it through its
+         * own logger. */
+        MHD_OPTION_EXTERNAL_LOGGER, log_mhd, svc, MHD_OPTION_SOCK_ADDR,
+        (struct sockaddr *)&sa, MHD_OPTION_CONNECTION_LIMIT,
+        (unsigned int)ADMIN_CONNECTIONS, MHD_OPTION_CONNECTION_TIMEOUT,
+        (unsigned int)ADMIN_TIMEOUT_S, MHD_OPTION_END);
     if (d == NULL)
         log_message("error",
                     "cannot listen on the admin port %zu (in use, or the "

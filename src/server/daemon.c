@@ -28,8 +28,14 @@ struct ph_http *http_start(struct ph_service *svc, unsigned *port)
     struct ph_http *h = calloc(1, sizeof(*h));
     struct sockaddr_in addr;
     /* No listening socket of libmicrohttpd's: the acceptor thread spreads
-     * the connections over the pool (src/server/acceptor.h). */
-    unsigned int flags = MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_ITC |
+     * the connections over the pool (src/server/acceptor.h).  poll, not
+     * epoll: libmicrohttpd 0.9.75's epoll loop calls epoll_wait again,
+     * with the same timeout, whenever one call returned exactly its
+     * MAX_EVENTS (128) events, so a worker whose 128 connections all had
+     * a request at once blocks in the second call with those requests
+     * unread, until another event or the timeout (a burst of 256
+     * keep-alive clients on two threads stalled for --timeout). */
+    unsigned int flags = MHD_USE_POLL_INTERNAL_THREAD | MHD_USE_ITC |
                          MHD_USE_ERROR_LOG | MHD_USE_NO_LISTEN_SOCKET |
                          MHD_ALLOW_SUSPEND_RESUME;
     /* Out of reach (http_internal.h, admission): libmicrohttpd splits its

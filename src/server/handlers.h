@@ -12,6 +12,12 @@
 /* The handlers themselves, ph_handler handle_coefficients and the others,
  * are declared from the route table (server/routes.h). */
 
+/* Answers estimated past this many bytes are streamed from the result
+ * (json/stream.h, chunked on the wire) rather than formatted into one
+ * text first: a client that reads slowly then holds the result and a
+ * small buffer, not the text beside them. */
+#define PH_STREAM_ABOVE ((size_t)1 << 20)
+
 /*
  * Shared by the POST handlers: refuses (415) a body that is not JSON.
  * Returns true when the request may go on.

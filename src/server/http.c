@@ -18,17 +18,19 @@
 #include "server/log.h"
 #include "server/pool.h"
 #include "server/routes.h"
+#include "json/stream.h"
 
 /*
- * An owned answer body, counted in --max-pending-bytes from the time it is
- * queued until libmicrohttpd lets go of it, and read out through a
- * callback so that the bytes a client takes are known (--min-send-rate,
- * connections.c).
+ * An owned answer, a body or a stream, counted in --max-pending-bytes from
+ * the time it is computed until libmicrohttpd lets go of it, and read out
+ * through a callback so that the bytes a client takes are known
+ * (--min-send-rate, connections.c).
  */
 struct held {
     struct ph_metrics *metrics;
     struct conn *k; /* NULL when unregistered; valid while it is read */
-    char *body;
+    char *body;     /* len bytes, or NULL for the stream */
+    struct ph_stream *stream;
     size_t len, held;
 };
 
@@ -37,10 +39,19 @@ static ssize_t held_read(void *cls, uint64_t pos, char *buf, size_t max)
     struct held *a = cls;
     size_t n;
 
-    if (pos >= a->len)
-        return MHD_CONTENT_READER_END_OF_STREAM;
-    n = a->len - (size_t)pos < max ? a->len - (size_t)pos : max;
-    memcpy(buf, a->body + pos, n);
+    if (a->stream != NULL) {
+        n = stream_read(a->stream, buf, max);
+        if (n == 0)
+            /* A failure after the status line: the connection is cut,
+             * so the client sees a truncated answer, not a whole one. */
+            return stream_failed(a->stream) ? MHD_CONTENT_READER_END_WITH_ERROR
+                                            : MHD_CONTENT_READER_END_OF_STREAM;
+    } else {
+        if (pos >= a->len)
+            return MHD_CONTENT_READER_END_OF_STREAM;
+        n = a->len - (size_t)pos < max ? a->len - (size_t)pos : max;
+        memcpy(buf, a->body + pos, n);
+    }
     if (a->k != NULL)
         atomic_fetch_add(&a->k->sent, n);
     return (ssize_t)n;
@@ -52,29 +63,36 @@ static void held_free(void *cls)
 
     metrics_pending(a->metrics, -(long long)a->held);
     free(a->body);
+    stream_free(a->stream);
     free(a);
 }
 
-/* The response of an owned body, which it takes (NULL: out of memory, the
- * body freed). */
+/* The response of rep's owned body or stream, which it takes from rep
+ * (NULL: out of memory, and they are freed). */
 static struct MHD_Response *held_response(struct ph_service *svc,
-                                          struct MHD_Connection *c, char *body,
-                                          size_t len, bool counted)
+                                          struct MHD_Connection *c,
+                                          struct ph_http_reply *rep)
 {
     struct held *a = malloc(sizeof(*a));
     struct MHD_Response *r;
+    size_t held = rep->stream != NULL ? rep->held : rep->len;
 
     if (a == NULL) {
-        if (counted)
-            metrics_pending(svc->metrics, -(long long)len);
-        free(body);
-        return NULL;
+        if (rep->counted)
+            metrics_pending(svc->metrics, -(long long)held);
+        rep->counted = false;
+        return NULL; /* the reply, freed by the caller, frees them */
     }
-    *a = (struct held){svc->metrics, conn_of(c), body, len, len};
-    if (!counted)
-        metrics_pending(svc->metrics, (long long)len);
-    r = MHD_create_response_from_callback(len, 64 * 1024, held_read, a,
-                                          held_free);
+    *a = (struct held){svc->metrics, conn_of(c), rep->body,
+                       rep->stream,  rep->len,   held};
+    rep->body = NULL;
+    rep->stream = NULL;
+    if (!rep->counted)
+        metrics_pending(svc->metrics, (long long)held);
+    rep->counted = false;
+    r = MHD_create_response_from_callback(a->stream != NULL ? MHD_SIZE_UNKNOWN
+                                                            : a->len,
+                                          64 * 1024, held_read, a, held_free);
     if (r == NULL)
         held_free(a);
     return r;
@@ -178,7 +196,7 @@ static enum MHD_Result answer(struct ph_http *h, struct MHD_Connection *c,
     struct MHD_Response *r;
     enum MHD_Result ok;
     bool preflight = strcmp(method, "OPTIONS") == 0 && rep->status == 204;
-    bool tracked = false;
+    bool tracked = false, streamed = false;
 
     /* A 304 holds the body its 200 would have: libmicrohttpd 0.9.75 then
      * writes that body's Content-Length (RFC 9110 section 8.6 allows no
@@ -188,11 +206,11 @@ static enum MHD_Result answer(struct ph_http *h, struct MHD_Connection *c,
     if (rep->static_body != NULL)
         r = MHD_create_response_from_buffer(rep->len, (void *)rep->static_body,
                                             MHD_RESPMEM_PERSISTENT);
-    else if (rep->body != NULL) {
-        r = held_response(svc, c, rep->body, rep->len, rep->counted);
-        rep->body = NULL; /* the response's, even when it failed */
-        tracked =
-            rep->len > 0 && rep->status != 304 && strcmp(method, "HEAD") != 0;
+    else if (rep->body != NULL || rep->stream != NULL) {
+        streamed = rep->stream != NULL;
+        tracked = (rep->len > 0 || streamed) && rep->status != 304 &&
+                  strcmp(method, "HEAD") != 0;
+        r = held_response(svc, c, rep);
     } else
         r = MHD_create_response_from_buffer(0, (void *)"",
                                             MHD_RESPMEM_PERSISTENT);
@@ -222,8 +240,21 @@ static enum MHD_Result answer(struct ph_http *h, struct MHD_Connection *c,
         double dt = now() - st->start;
 
         metrics_observe(svc->metrics, rep->route, rep->status, dt);
-        log_access(method, url, rep->status, rep->status == 304 ? 0 : rep->len,
-                   dt, rep->vehicle_id[0] ? rep->vehicle_id : NULL, rep->cache);
+        if (streamed && st->end_log == NULL &&
+            (st->end_log = malloc(sizeof(*st->end_log) + strlen(url) + 1)) !=
+                NULL) {
+            struct end_log *e = st->end_log;
+
+            e->status = rep->status;
+            e->seconds = dt;
+            e->cache = rep->cache;
+            memcpy(e->vehicle_id, rep->vehicle_id, sizeof(e->vehicle_id));
+            snprintf(e->method, sizeof(e->method), "%s", method);
+            strcpy(e->path, url);
+        } else
+            log_access(method, url, rep->status,
+                       rep->status == 304 ? 0 : rep->len, dt,
+                       rep->vehicle_id[0] ? rep->vehicle_id : NULL, rep->cache);
     }
     service_reply_free(rep);
     return ok;
@@ -335,9 +366,12 @@ static void job_run(struct pool_job *pj, bool cancelled)
         routes_dispatch(j->h->svc, &j->req, &j->rep);
     /* Counted from now, not from when libmicrohttpd's thread queues it:
      * the next job's check above must see it. */
-    if (j->rep.body != NULL)
-        metrics_pending(j->h->svc->metrics, (long long)j->rep.len);
-    j->rep.counted = j->rep.body != NULL;
+    if (j->rep.stream == NULL)
+        j->rep.held = j->rep.len;
+    if (j->rep.body != NULL || j->rep.stream != NULL) {
+        metrics_pending(j->h->svc->metrics, (long long)j->rep.held);
+        j->rep.counted = true;
+    }
     /* The submitter suspends the connection under the lock, so by now it
      * is suspended; once resumed, the job may be freed at any moment. */
     pthread_mutex_lock(&j->lock);
@@ -351,8 +385,8 @@ static void job_free(struct job *j)
     if (j == NULL)
         return;
     /* Never answered (the connection closed while it was computed). */
-    if (j->rep.counted && j->rep.body != NULL)
-        metrics_pending(j->h->svc->metrics, -(long long)j->rep.len);
+    if (j->rep.counted)
+        metrics_pending(j->h->svc->metrics, -(long long)j->rep.held);
     service_reply_free(&j->rep);
     pthread_mutex_destroy(&j->lock);
     free(j);
@@ -565,6 +599,18 @@ void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
     struct request_state *st = *con_cls;
 
     (void)toe;
+    if (st != NULL && st->end_log != NULL) {
+        /* The bytes handed to libmicrohttpd: all of them when the answer
+         * went out whole, fewer when the client went or was cut. */
+        struct end_log *e = st->end_log;
+        struct conn *k = conn_of(c);
+
+        log_access(e->method, e->path, e->status,
+                   k != NULL ? atomic_load(&k->sent) : 0, e->seconds,
+                   e->vehicle_id[0] ? e->vehicle_id : NULL, e->cache);
+        free(e);
+        st->end_log = NULL;
+    }
     conn_sending(h, c, false);
     conn_mark(c, false); /* the next request's time starts now */
     if (st == NULL)

@@ -143,6 +143,18 @@ struct request_state {
     size_t discarded; /* bytes dropped after the limit was crossed */
     char *accept;     /* several Accept headers joined, or NULL     */
     struct job *job;  /* its computation in the pool, or NULL      */
+    /* A streamed answer's access-log line, written at the completion with
+     * the bytes sent (unknown before), or NULL. */
+    struct end_log *end_log;
+};
+
+struct end_log {
+    int status;
+    double seconds;
+    const char *cache; /* static */
+    char vehicle_id[PH_VEHICLE_ID_LEN + 1];
+    char method[16];
+    char path[]; /* NUL-terminated */
 };
 
 /* How much past --max-body-bytes is read and dropped before a body that

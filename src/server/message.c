@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "json/codec.h"
+#include "json/stream.h"
 
 /* The document of last resort, when even a problem cannot be encoded. */
 static const char OOM_PROBLEM[] =
@@ -53,5 +54,6 @@ void service_add_header(struct ph_http_reply *reply, const char *name,
 void service_reply_free(struct ph_http_reply *reply)
 {
     free(reply->body);
+    stream_free(reply->stream);
     memset(reply, 0, sizeof(*reply));
 }

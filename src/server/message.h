@@ -32,7 +32,10 @@ struct ph_reply_header {
     const char *name, *value; /* static or borrowed for the reply's life */
 };
 
-/* One reply.  body is owned (free) unless static_body is set. */
+struct ph_stream;
+
+/* One reply.  body is owned (free) unless static_body is set; a stream
+ * (json/stream.h), when set, is owned too and is the body instead. */
 struct ph_http_reply {
     int status;
     const char *content_type; /* a static string                    */
@@ -48,8 +51,10 @@ struct ph_http_reply {
     char etag[PH_VEHICLE_ID_LEN + 3]; /* an ETag's value made per request */
     struct ph_reply_header headers[PH_REPLY_HEADERS];
     size_t nheaders;
-    /* body's bytes already count in --max-pending-bytes (the HTTP
-     * layer's: a reply computed in its pool). */
+    struct ph_stream *stream; /* a body formatted as it is sent, or NULL */
+    size_t held; /* the bytes body or stream hold while they wait     */
+    /* held already counts in --max-pending-bytes (the HTTP layer's: a
+     * reply computed in its pool). */
     bool counted;
 };
 

@@ -1015,6 +1015,69 @@ static const char *find_crlfcrlf(const char *buf, size_t len)
     return NULL;
 }
 
+/* The chunks of a chunked body from at (RFC 9112 section 7.1: size lines
+ * in hex, optional extensions, no trailers here): with body NULL only
+ * measured (its size in *n), else copied into body.  Returns the offset
+ * past the last chunk, or 0 when buf holds no complete body. */
+static size_t walk_chunks(const char *buf, size_t len, size_t at, char *body,
+                          size_t *n)
+{
+    *n = 0;
+    for (;;) {
+        const char *eol = NULL;
+        unsigned long long size;
+        char *endp;
+
+        for (size_t i = at; i + 1 < len; i++)
+            if (buf[i] == '\r' && buf[i + 1] == '\n') {
+                eol = buf + i;
+                break;
+            }
+        if (eol == NULL)
+            return 0;
+        size = strtoull(buf + at, &endp, 16);
+        if (endp == buf + at)
+            return 0;
+        at = (size_t)(eol - buf) + 2;
+        if (size == 0)
+            return len - at >= 2 && buf[at] == '\r' && buf[at + 1] == '\n'
+                       ? at + 2
+                       : 0;
+        if (len - at < size + 2)
+            return 0;
+        if (body != NULL)
+            memcpy(body + *n, buf + at, size);
+        *n += size;
+        at += size + 2;
+    }
+}
+
+/* The rest of hx_parse_response for a chunked body: decoded into out;
+ * the bytes used, or 0 when incomplete.  Measured first, so that a
+ * reader asking again and again as bytes come copies nothing until the
+ * body is whole. */
+static size_t parse_chunked(const char *buf, size_t len, size_t at, int status,
+                            struct hx_resp *out)
+{
+    size_t n, end = walk_chunks(buf, len, at, NULL, &n);
+
+    if (end == 0)
+        return 0;
+    free(out->body);
+    out->body = malloc(n + 1);
+    if (out->body == NULL)
+        return 0;
+    walk_chunks(buf, len, at, out->body, &n);
+    out->body[n] = '\0';
+    out->len = n;
+    out->status = status;
+    if (hx_header(out, "content-type") != NULL)
+        out->content_type = strdup(hx_header(out, "content-type"));
+    if (is_json_type(out->content_type) && n > 0)
+        out->json = json_loadb(out->body, n, 0, NULL);
+    return end;
+}
+
 size_t hx_parse_response(const char *buf, size_t len, bool at_eof,
                          struct hx_resp *out)
 {
@@ -1045,6 +1108,13 @@ size_t hx_parse_response(const char *buf, size_t len, bool at_eof,
 
         if (v != NULL)
             cl = strtoll(v, NULL, 10);
+    }
+    {
+        const char *te = hx_header(out, "transfer-encoding");
+
+        if (te != NULL && strstr(te, "chunked") != NULL &&
+            !(status < 200 || status == 204 || status == 304))
+            return parse_chunked(buf, len, head, status, out);
     }
     if (cl >= 0)
         body_len = (size_t)cl;
@@ -1982,43 +2052,13 @@ size_t hx_stream_read(struct hx_stream *s, size_t max, double timeout_s)
 
 bool hx_stream_response(const struct hx_stream *s, struct hx_resp *out)
 {
-    const char *p, *end;
-    char *body;
-    size_t n = 0;
-
     resp_init(out);
     out->body = calloc(1, 1);
     if (!s->complete || s->buf == NULL)
         return false;
     hx_resp_free(out);
-    if (!s->chunked)
-        return hx_parse_response(s->buf, s->len, true, out) > 0;
-    /* The head alone (a chunked answer has no Content-Length), then the
-     * body put together from its chunks. */
-    if (hx_parse_response(s->buf, s->head, true, out) == 0)
-        return false;
-    body = malloc(s->len - s->head + 1);
-    if (body == NULL)
-        return false;
-    for (p = s->buf + s->head, end = s->buf + s->len;;) {
-        const char *eol = find_bytes(p, (size_t)(end - p), "\r\n", 2);
-        long long k = eol != NULL ? chunk_size(p, eol) : -1;
-
-        if (k <= 0)
-            break;
-        memcpy(body + n, eol + 2, (size_t)k);
-        n += (size_t)k;
-        p = eol + 2 + k + 2;
-    }
-    body[n] = '\0';
-    free(out->body);
-    json_decref(out->json);
-    out->body = body;
-    out->len = n;
-    out->json = is_json_type(out->content_type) && n > 0
-                    ? json_loadb(body, n, 0, NULL)
-                    : NULL;
-    return true;
+    /* hx_parse_response decodes a chunked body too. */
+    return hx_parse_response(s->buf, s->len, true, out) > 0;
 }
 
 /* ---- /metrics, summed ---------------------------------------------------- */

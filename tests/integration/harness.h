@@ -213,7 +213,8 @@ char *hx_raw_read(int fd, double timeout_s, size_t responses, size_t *len,
 
 /*
  * Parses the first HTTP/1.1 response of buf (status line, headers, a body
- * of Content-Length bytes, or the rest of buf when it has none and at_eof)
+ * of Content-Length bytes, a chunked body decoded, or the rest of buf when
+ * it has neither and at_eof)
  * into out (which the caller frees).  Returns the bytes it used, or 0 when
  * buf holds no complete response.  Never asserts.
  */

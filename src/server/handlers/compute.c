@@ -17,7 +17,8 @@ static void run(struct ph_service *svc, const struct ph_http_request *req,
                                 .body = req->body,
                                 .len = req->body_len,
                                 .limits = &svc->cfg.limits,
-                                .cache = svc->cache};
+                                .cache = svc->cache,
+                                .stream_above = PH_STREAM_ABOVE};
     struct ph_pipeline_out out;
     struct ph_problem pb;
 
@@ -31,6 +32,8 @@ static void run(struct ph_service *svc, const struct ph_http_request *req,
         reply->status = 200;
         reply->body = out.body;
         reply->len = out.len;
+        reply->stream = out.stream;
+        reply->held = out.held;
         reply->content_type = in.csv ? PH_CSV_MEDIA_TYPE : "application/json";
     } else {
         service_problem(reply, &pb);
