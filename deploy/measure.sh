@@ -4,7 +4,8 @@
 #
 # Starts BUILD_DIR/potholed serve (default build/) on a free port of
 # 127.0.0.1 with the settings of the pods, deploy/base/potholed.env (only
-# --bind and --port are overridden), and drives it with wrk for
+# --bind, --port and --admin-port are overridden: no admin listener, whose
+# fixed port could be taken on this machine), and drives it with wrk for
 # MEASURE_DURATION each (default 10s):
 #
 #   (a)  POST /coefficients, the quarter car at one point, cache hit, -c16
@@ -58,7 +59,8 @@ trap 'exit 130' INT TERM HUP
 env_args=$(grep -E '^POTHOLED_[A-Z_]+=' "$HERE/base/potholed.env") ||
     die "no POTHOLED_ settings in $HERE/base/potholed.env"
 # shellcheck disable=SC2086 # one word per KEY=VALUE line, none has spaces
-env $env_args "$DAEMON" serve --bind 127.0.0.1 --port 0 2>"$TMP/daemon.log" &
+env $env_args "$DAEMON" serve --bind 127.0.0.1 --port 0 --admin-port 0 \
+    2>"$TMP/daemon.log" &
 PID=$!
 i=0
 PORT=

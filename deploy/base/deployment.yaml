@@ -40,20 +40,29 @@ spec:
           image: potholed
           imagePullPolicy: IfNotPresent
           args: ["serve"]
+          # http: the API, behind the Service.  admin: /livez, /readyz and
+          # /metrics alone (POTHOLED_ADMIN_PORT), for the kubelet's probes
+          # and Prometheus; not in the Service, so never load-balanced.
           ports:
             - name: http
               containerPort: 8080
+              protocol: TCP
+            - name: admin
+              containerPort: 9090
               protocol: TCP
           envFrom:
             - configMapRef:
                 name: potholed-config
           # Measured with deploy/measure.sh (docs/operations.md,
-          # "Kubernetes"): the daemon with these settings peaked at 80 MiB
-          # resident with its cache full (64 MiB, POTHOLED_CACHE_BYTES) and
-          # 11 MiB idle; 256 open connections added 8 MiB.  The limit leaves
-          # room for the connection limit (1024) and bodies being uploaded.
-          # CPU: POTHOLED_THREADS=2 workers can use at most 2 cores; one core
-          # requested is what the HPA's 70 % is measured against.
+          # "Resources"): with these settings the daemon is 11 MiB idle and
+          # peaked at 108 to 113 MiB resident with its cache full (64 MiB,
+          # POTHOLED_CACHE_BYTES), within the request.  The limit is for the
+          # worst-case estimate in potholed.env, about 243 MiB: the cache,
+          # the answers and bodies pending (POTHOLED_MAX_PENDING_BYTES) plus
+          # one computation of overshoot per worker, and the memory pools of
+          # the connection limit (1024).
+          # CPU: POTHOLED_WORKERS=2 compute threads can use at most 2 cores;
+          # one core requested is what the HPA's 70 % is measured against.
           resources:
             requests:
               cpu: "1"
@@ -61,17 +70,20 @@ spec:
             limits:
               cpu: "2"
               memory: 256Mi
+          # On the admin port: a flood on http (its compute queue full, its
+          # connection limits reached) gets 503s on http, and neither
+          # restarts the pod nor takes it out of the Service.
           livenessProbe:
             httpGet:
               path: /livez
-              port: http
+              port: admin
             periodSeconds: 10
             timeoutSeconds: 2
             failureThreshold: 3
           readinessProbe:
             httpGet:
               path: /readyz
-              port: http
+              port: admin
             periodSeconds: 5
             timeoutSeconds: 2
             failureThreshold: 2

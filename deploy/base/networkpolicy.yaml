@@ -1,8 +1,12 @@
-# Only the daemon's port is reachable, from anywhere in the cluster (an
-# overlay narrows the sources, see deploy/overlays/example); nothing else
-# on the pods is.  The pods open no connection themselves, so egress is
-# closed entirely.  (The kubelet's probes come from the node, which common
-# network plugins always admit.)
+# Only the daemon's two ports are reachable; nothing else on the pods is.
+#   - http (8080), the API: from anywhere in the cluster (an overlay narrows
+#     the sources, see deploy/overlays/example).
+#   - admin (9090), /livez, /readyz and /metrics: for Prometheus, which
+#     scrapes it.  An overlay should narrow it to the monitoring namespace
+#     (the example overlay does).  The kubelet's probes come from the node,
+#     which common network plugins always admit, whatever the rules.
+# One rule per port, so that an overlay narrows each on its own.  The pods
+# open no connection themselves, so egress is closed entirely.
 ---
 apiVersion: networking.k8s.io/v1
 kind: NetworkPolicy
@@ -17,5 +21,8 @@ spec:
   ingress:
     - ports:
         - port: 8080
+          protocol: TCP
+    - ports:
+        - port: 9090
           protocol: TCP
   egress: []

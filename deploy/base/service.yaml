@@ -1,3 +1,5 @@
+# The API port only.  The admin port (probes, /metrics) is not
+# load-balanced: the kubelet and Prometheus address each pod itself.
 ---
 apiVersion: v1
 kind: Service
