@@ -183,6 +183,9 @@ bench: deps
 # both still run by `make test` and the sanitizer build:
 # - cli::out_of_memory_is_a_500 runs `compute` under RLIMIT_AS, which
 #   valgrind itself cannot start under;
+# - chaos/* and overload/answers_held_for_non_readers_stay_within_the_bound
+#   assert the daemon's resident memory, which memcheck's shadow memory
+#   multiplies;
 # - the 20 million dtoa round trips are 200 000 here (DTOA_ROUNDTRIPS).
 .PHONY: test-valgrind soak
 VALGRIND_LOG := $(abspath $(BUILD))/valgrind
@@ -203,7 +206,8 @@ test-valgrind: deps
 	    POTHOLED_TEST_SLOW=$(VALGRIND_SLOW) DTOA_ROUNDTRIPS=200000 \
 	    POTHOLED_CONTRACT_LOG=$(CONTRACT_LOG) \
 	        $(VALGRIND) $$t --jobs=2 \
-	        --filter '!(cli/out_of_memory_is_a_500)' || status=1; \
+	        --filter '!(cli/out_of_memory_is_a_500|chaos/*|overload/answers_held_for_non_readers_stay_within_the_bound)' \
+	        || status=1; \
 	done; \
 	sh scripts/valgrind-report.sh $(VALGRIND_LOG) || status=1; \
 	exit $$status
