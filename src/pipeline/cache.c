@@ -240,6 +240,22 @@ void cache_stats(struct ph_cache *c, struct ph_cache_stats *out)
     pthread_mutex_unlock(&c->lock);
 }
 
+bool cache_dimensions(struct ph_cache *c, const char *id, size_t *n, size_t *m)
+{
+    struct ph_cache_entry *e;
+
+    if (c == NULL)
+        return false;
+    pthread_mutex_lock(&c->lock);
+    e = find(c, id);
+    if (e != NULL) {
+        *n = e->md.n;
+        *m = e->md.m;
+    }
+    pthread_mutex_unlock(&c->lock);
+    return e != NULL;
+}
+
 bool cache_holds(struct ph_cache *c, const char *id)
 {
     bool held;

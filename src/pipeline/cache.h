@@ -78,6 +78,11 @@ const char *cache_entry_text(const struct ph_cache_entry *e, size_t *len);
 
 void cache_stats(struct ph_cache *c, struct ph_cache_stats *out);
 
+/* The DOFs and contacts of id's decomposition when id is cached, without
+ * counting a hit or a miss or touching its recency; false when it is not
+ * (or c is NULL). */
+bool cache_dimensions(struct ph_cache *c, const char *id, size_t *n, size_t *m);
+
 /* Whether id is cached now, without counting a hit or a miss. */
 bool cache_holds(struct ph_cache *c, const char *id);
 

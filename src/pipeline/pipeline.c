@@ -188,6 +188,35 @@ static ph_status compute_encode(const struct ph_pipeline_in *in,
     return PH_OK;
 }
 
+bool pipeline_cheap(const struct ph_pipeline_in *in, double max_work,
+                    size_t max_dofs)
+{
+    struct ph_limits lim = *in->limits;
+    struct ph_request rq;
+    struct ph_problem pb;
+    size_t n = 0, m = 0;
+    bool road_is_array, cheap = false;
+
+    error_problem_init(&pb);
+    if (decode(in, &rq, &road_is_array, &pb) != PH_OK)
+        return false;
+    if (rq.has_vehicle) {
+        n = rq.vehicle.n;
+        m = rq.vehicle.m;
+    } else if (!cache_dimensions(in->cache, rq.vehicle_id, &n, &m)) {
+        n = 0; /* not cached: a 404 the pipeline gives */
+    }
+    if (n > 0 && n <= max_dofs) {
+        if (max_work < lim.max_work)
+            lim.max_work = max_work;
+        cheap = (in->job == PH_JOB_SIMULATE
+                     ? engine_check_simulate(n, m, &rq, &lim, &pb)
+                     : engine_check_cost(n, m, &rq, &lim, &pb)) == PH_OK;
+    }
+    engine_request_free(&rq);
+    return cheap;
+}
+
 ph_status pipeline_run(const struct ph_pipeline_in *in,
                        struct ph_pipeline_out *out, struct ph_problem *pb)
 {

@@ -82,6 +82,18 @@ ph_status pipeline_run(const struct ph_pipeline_in *in,
                        struct ph_pipeline_out *out, struct ph_problem *pb);
 
 /*
+ * Whether the document in->body is cheap: it decodes, its vehicle is
+ * cached or has at most max_dofs degrees of freedom, and its cost check
+ * passes with --max-work lowered to max_work.  For the daemon, which
+ * computes a cheap request where it read it rather than hand it to its
+ * pool.  A document that fails to decode, or is refused, is not cheap
+ * (the pipeline refuses it properly later).  Allocates nothing that
+ * outlives the call.
+ */
+bool pipeline_cheap(const struct ph_pipeline_in *in, double max_work,
+                    size_t max_dofs);
+
+/*
  * The decomposition of a decoded vehicle as a referenced entry (cache_unref
  * it): from cache on a hit (no validation, no LAPACK: the same bytes hash to
  * the same id), else validated, decomposed, its modal members encoded once,

@@ -108,7 +108,7 @@ void config_defaults(struct ph_config *cfg)
     cfg->drain_seconds = 10;
     cfg->connection_limit = 1024;
     cfg->per_ip_limit = 64;
-    cfg->listen_backlog = 128;
+    cfg->listen_backlog = 1024;
     cfg->workers = cfg->threads;
     cfg->queue_limit = 64;
     cfg->max_pending_bytes = (size_t)64 << 20;

@@ -34,7 +34,7 @@ struct ph_config {
     size_t drain_seconds;     /* SIGTERM drain, s, default 10               */
     size_t connection_limit;  /* open connections, default 1024             */
     size_t per_ip_limit;      /* open connections per client IP, 64         */
-    size_t listen_backlog;    /* default 128                                */
+    size_t listen_backlog;    /* default 1024                               */
     size_t workers;           /* compute pool, default the CPUs online      */
     size_t queue_limit;       /* computations waiting for it, default 64    */
     size_t max_pending_bytes; /* answers and bodies held, default 64 MiB   */

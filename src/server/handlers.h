@@ -19,6 +19,23 @@
 #define PH_STREAM_ABOVE ((size_t)1 << 20)
 
 /*
+ * What the daemon computes where it read the request, on its I/O thread,
+ * rather than in its pool: a handoff to the pool and back costs more than
+ * such a request, and one of them delays the other connections of that
+ * thread by a millisecond at most.  A body of at most PH_INLINE_BODY
+ * bytes whose vehicle has at most PH_INLINE_DOFS degrees of freedom (or is
+ * cached) and whose cost passes PH_INLINE_WORK (--max-work's unit: 5e6 is
+ * about half a second of a core) and PH_INLINE_VALUES curve values.
+ */
+#define PH_INLINE_BODY   ((size_t)16384)
+#define PH_INLINE_DOFS   12
+#define PH_INLINE_WORK   5e3
+#define PH_INLINE_VALUES 2e4
+
+/* Whether req, a POST to /coefficients or /simulate, is that cheap. */
+bool handlers_cheap(struct ph_service *svc, const struct ph_http_request *req);
+
+/*
  * Shared by the POST handlers: refuses (415) a body that is not JSON.
  * Returns true when the request may go on.
  */

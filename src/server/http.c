@@ -15,6 +15,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "server/handlers.h"
 #include "server/log.h"
 #include "server/pool.h"
 #include "server/routes.h"
@@ -583,7 +584,8 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
              * computed hold the bytes. */
             if (over_pending(h))
                 return shed(h, c, method, url, st, PH_SHED_MEMORY, false);
-            return compute(h, c, method, url, st, &req);
+            if (!handlers_cheap(svc, &req))
+                return compute(h, c, method, url, st, &req);
         }
         routes_dispatch(svc, &req, &rep);
         return answer(h, c, method, url, st, &rep, false);

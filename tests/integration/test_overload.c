@@ -430,7 +430,14 @@ Test(overload, a_burst_of_2000_connections_leaves_the_daemon_whole,
 
     cr_assert_geq(nofile, N + 512, "RLIMIT_NOFILE is %ld", nofile);
     hx_expect_compute(qc, &ex);
-    hx_start(&d, HX_FLAGS("--drain-seconds", "5"));
+    /* The defaults but two: a listen queue that holds the whole burst, so
+     * that no handshake waits on the kernel's SYN retries (the client's
+     * connect completes, the server's side waits for a retransmitted
+     * ACK: seconds the daemon cannot see); and --timeout, which on a busy
+     * machine could reap the first connections held before the burst is
+     * all in. */
+    hx_start(&d, HX_FLAGS("--drain-seconds", "5", "--timeout", "600",
+                          "--listen-backlog", "4096"));
     hx_get(&d, "/livez", &r);
     cr_assert_eq(r.status, 200);
     hx_resp_free(&r);
@@ -472,7 +479,19 @@ Test(overload, a_burst_of_2000_connections_leaves_the_daemon_whole,
     }
     cr_assert_eq(connected, N, "%zu of %d connections completed in %.0f s",
                  connected, N, 30.0 * hx_slow());
-    /* Held about a second, reading what comes. */
+    /* Held, reading what comes, until every connection past the limit has
+     * its answer (bounded: a busy machine only makes it slower), and then
+     * a second more for any other. */
+    until = hx_now() + 60.0 * hx_slow();
+    for (;;) {
+        size_t answered = 0;
+
+        burst_poll(c, N, p, 50);
+        for (size_t i = 0; i < N; i++)
+            answered += c[i].len > 0 || c[i].end != HX_END_TIMEOUT;
+        if (answered >= (size_t)(N - LIMIT) || hx_now() >= until)
+            break;
+    }
     until = hx_now() + 1.0 * hx_slow();
     while (hx_now() < until)
         burst_poll(c, N, p, 50);

@@ -42,6 +42,27 @@ static void run(struct ph_service *svc, const struct ph_http_request *req,
     reply->cache = out.cache;
 }
 
+bool handlers_cheap(struct ph_service *svc, const struct ph_http_request *req)
+{
+    struct ph_limits lim = svc->cfg.limits;
+    struct ph_pipeline_in in = {.body = req->body,
+                                .len = req->body_len,
+                                .limits = &lim,
+                                .cache = svc->cache};
+
+    if (req->body == NULL || req->body_len > PH_INLINE_BODY)
+        return false;
+    if (strcmp(req->path, routes_path(PH_ROUTE_COEFFICIENTS)) == 0)
+        in.job = PH_JOB_COEFFICIENTS;
+    else if (strcmp(req->path, routes_path(PH_ROUTE_SIMULATE)) == 0)
+        in.job = PH_JOB_SIMULATE;
+    else
+        return false;
+    if (lim.max_curve_values > PH_INLINE_VALUES)
+        lim.max_curve_values = PH_INLINE_VALUES;
+    return pipeline_cheap(&in, PH_INLINE_WORK, PH_INLINE_DOFS);
+}
+
 void handle_coefficients(struct ph_service *svc,
                          const struct ph_http_request *req,
                          struct ph_http_reply *reply)
