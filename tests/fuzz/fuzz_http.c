@@ -7,17 +7,24 @@
  *
  * The daemon is started once, in-process, with one worker thread (so that
  * inputs are served in order, one at a time) and no TCP client: for each
- * input the target makes a socketpair, hands one end to the daemon
- * (http_add_connection), writes the input on the other, shuts its writing
- * side, and reads until the daemon closes.  Writing and reading alternate
- * through poll, so a long pipelined answer cannot deadlock the two.
+ * input the target makes a socketpair, writes the whole input into one
+ * end, hands the other to the daemon (http_add_connection), shuts its
+ * writing side once the daemon has read every byte, and reads until the
+ * daemon closes.
  *
- * The half close waits until the daemon has read every byte (SIOCOUTQ is
- * 0).  libmicrohttpd 0.9.75 on edge-triggered epoll does not see an end
- * of stream that arrives together with the data, and would then keep the
- * connection until its idle timeout; arriving alone, it is seen at once,
- * so an input that leaves a request unfinished costs microseconds, not a
- * second, and every input is served the same way on every run.
+ * The half close waits for the daemon's reads (SIOCINQ, on a duplicate of
+ * the daemon's end, is 0).  libmicrohttpd 0.9.75 on edge-triggered epoll
+ * does not see an end of stream that arrives together with the data, and
+ * would then keep the connection until its idle timeout; arriving alone,
+ * it is seen at once, so an input that leaves a request unfinished costs
+ * microseconds, not a second.  The input is written before the daemon
+ * has the socket, so it reads the input the same way on every run.
+ *
+ * No wait sleeps for a fixed time: the target's end is in an
+ * edge-triggered epoll set, which wakes it when the daemon has read (its
+ * reads free the send buffer: EPOLLOUT), answered or closed, and the only
+ * timeout is the HANG_S bound.  After its close the daemon counts the
+ * connection out within microseconds; wait_released yields until then.
  *
  * Invariants, each an abort that libFuzzer records as a crash:
  * - the daemon closes the connection within HANG_S seconds of the client's
@@ -34,18 +41,18 @@
  * log goes to stderr: run with -close_fd_mask=2 (make fuzz does) to keep
  * libFuzzer's output readable; sanitizer reports still get through.
  */
-#define _GNU_SOURCE /* ppoll */
 #include <arpa/inet.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <linux/sockios.h>
-#include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/epoll.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <time.h>
@@ -64,6 +71,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 static struct ph_service svc;
 static struct ph_http *daemon_h;
+/* The epoll instance that waits on the client's end of each input, and
+ * the address every connection comes from. */
+static int ep = -1;
+static struct sockaddr_in addr;
 /* stderr as it was before libFuzzer's -close_fd_mask=2 closed it, so that
  * die() is still heard. */
 static int report_fd = 2;
@@ -116,14 +127,21 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     daemon_h = http_start(&svc, &port);
     if (daemon_h == NULL)
         die("http_start");
+    ep = epoll_create1(EPOLL_CLOEXEC);
+    if (ep < 0)
+        die("epoll_create1");
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(40000);
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     return 0;
 }
 
-/* Waits until the daemon holds no connection and no request state. */
+/* Waits until the daemon holds no connection and no request state.  It
+ * shuts a connection down before it counts it out, so this is a few
+ * microseconds of yielding to its thread, not a sleep. */
 static void wait_released(void)
 {
     double t0 = now();
-    struct timespec tick = {0, 20 * 1000};
 
     while (http_open_connections(daemon_h) != 0 ||
            metrics_inflight_now(svc.metrics) != 0) {
@@ -131,7 +149,7 @@ static void wait_released(void)
             die(http_open_connections(daemon_h) != 0
                     ? "the daemon kept a closed connection"
                     : "a request's state was never completed");
-        nanosleep(&tick, NULL);
+        sched_yield();
     }
 }
 
@@ -159,78 +177,104 @@ static void check_answers(const char *s, size_t n)
         }
 }
 
+/* Sends what the socket takes of the input. */
+static void send_some(int fd, const uint8_t *data, size_t size, size_t *sent)
+{
+    while (*sent < size) {
+        ssize_t n = send(fd, data + *sent, size - *sent, MSG_NOSIGNAL);
+
+        if (n > 0)
+            *sent += (size_t)n;
+        else if (n < 0 && errno == EINTR)
+            continue;
+        else if (n < 0 && errno == EAGAIN)
+            return; /* full: EPOLLOUT will say when to go on */
+        else
+            *sent = size; /* the daemon closed: stop writing */
+    }
+}
+
+/* Reads what is there; whether the daemon has closed (or reset) its end.
+ * A short read leaves the socket empty, and what arrives later wakes
+ * epoll again, unless the end of stream was already there (hup). */
+static bool recv_some(int fd, char *seen, size_t cap, size_t *got, bool hup)
+{
+    static char sink[65536]; /* the answers past seen */
+
+    for (;;) {
+        bool in_seen = *got < cap;
+        size_t room = in_seen ? cap - *got : sizeof(sink);
+        ssize_t n = recv(fd, in_seen ? seen + *got : sink, room, 0);
+
+        if (n > 0) {
+            *got += (size_t)n;
+            if ((size_t)n < room && !hup)
+                return false;
+        } else if (n < 0 && errno == EINTR) {
+            continue;
+        } else {
+            return n == 0 || errno != EAGAIN;
+        }
+    }
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    struct sockaddr_in addr;
     static char seen[1 << 18]; /* the first 256 kB of the answers */
-    char buf[65536];
+    struct epoll_event ev = {EPOLLIN | EPOLLOUT | EPOLLRDHUP | EPOLLET, {0}};
     size_t sent = 0, got = 0;
-    double start = now();
+    double end = now() + HANG_S;
     bool wr_shut = false;
-    int sv[2];
+    int sv[2], peer;
 
-    if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0)
+    if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0,
+                   sv) != 0)
         die("socketpair");
-    if (fcntl(sv[0], F_SETFL, O_NONBLOCK) != 0)
-        die("fcntl");
-    memset(&addr, 0, sizeof(addr));
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(40000);
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (http_add_connection(daemon_h, sv[1], (struct sockaddr *)&addr,
+    /* The daemon's end, kept to ask how much of the input it has not read
+     * yet (SIOCINQ); the daemon closes its descriptor, and this one keeps
+     * the socket until the input is done. */
+    peer = fcntl(sv[1], F_DUPFD_CLOEXEC, 0);
+    if (peer < 0)
+        die("dup");
+    /* All of it before the daemon has its end: it reads the input whole
+     * (up to its buffer) the same way on every run. */
+    send_some(sv[0], data, size, &sent);
+    if (epoll_ctl(ep, EPOLL_CTL_ADD, sv[0], &ev) != 0)
+        die("epoll_ctl");
+    if (http_add_connection(daemon_h, sv[1], (const struct sockaddr *)&addr,
                             sizeof(addr)) != 0)
         die("the daemon refused a connection");
     for (;;) {
-        struct pollfd p = {sv[0], POLLIN, 0};
-        ssize_t n;
-        int ready;
+        int ms = (int)((end - now()) * 1e3), n;
 
+        /* Bounded as a whole: a daemon that stops reading, or never
+         * closes, is a hang. */
+        if (ms < 0)
+            die("the daemon neither took the input and closed the "
+                "connection, nor stopped answering, within 5 s");
+        /* Edge-triggered, so each wake-up is news: the daemon has read
+         * (which frees send buffer: EPOLLOUT), answered or closed. */
+        n = epoll_wait(ep, &ev, 1, ms);
+        if (n < 0 && errno != EINTR)
+            die("epoll_wait");
+        if (n <= 0)
+            continue;
+        send_some(sv[0], data, size, &sent);
         if (!wr_shut && sent == size) {
-            int queued = 0;
+            int unread = 0;
 
-            if (ioctl(sv[0], SIOCOUTQ, &queued) != 0 || queued == 0) {
+            if (ioctl(peer, SIOCINQ, &unread) != 0 || unread == 0) {
                 shutdown(sv[0], SHUT_WR);
                 wr_shut = true;
             }
         }
-        if (sent < size)
-            p.events |= POLLOUT;
-        /* Bounded as a whole: a daemon that stops reading, or never
-         * closes, is a hang. */
-        if (now() - start > HANG_S)
-            die("the daemon neither took the input and closed the "
-                "connection, nor stopped answering, within 5 s");
-        {
-            /* While the daemon is still reading, look again soon: it may
-             * read without answering, which wakes no poll. */
-            struct timespec wait = {
-                0, sent == size && !wr_shut ? 20 * 1000 : 100 * 1000 * 1000};
-
-            ready = ppoll(&p, 1, &wait, NULL);
-        }
-        if (ready < 0 && errno != EINTR)
-            die("poll");
-        if (p.revents & POLLOUT) {
-            n = send(sv[0], data + sent, size - sent, MSG_NOSIGNAL);
-            if (n > 0)
-                sent += (size_t)n;
-            else if (n < 0 && errno != EAGAIN && errno != EINTR)
-                sent = size; /* the daemon closed: stop writing */
-        }
-        if (p.revents & (POLLIN | POLLHUP | POLLERR)) {
-            n = recv(sv[0], buf, sizeof(buf), 0);
-            if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR))
-                break; /* closed, or reset */
-            if (n > 0) {
-                size_t room = got < sizeof(seen) ? sizeof(seen) - got : 0;
-                size_t keep = (size_t)n < room ? (size_t)n : room;
-
-                memcpy(seen + got, buf, keep);
-                got += (size_t)n;
-            }
-        }
+        if ((ev.events & (EPOLLIN | EPOLLRDHUP | EPOLLHUP | EPOLLERR)) &&
+            recv_some(sv[0], seen, sizeof(seen), &got,
+                      ev.events & (EPOLLRDHUP | EPOLLHUP | EPOLLERR)))
+            break;
     }
-    close(sv[0]);
+    close(sv[0]); /* which also takes it out of ep */
+    close(peer);
     check_answers(seen, got < sizeof(seen) ? got : sizeof(seen));
     wait_released();
     return 0;
