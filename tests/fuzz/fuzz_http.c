@@ -38,15 +38,20 @@
  *
  * The engine limits are small, as in fuzz_document.c, and the body limit
  * is 4 kB so that the 413 paths are reached by short inputs.  The access
- * log goes to stderr: run with -close_fd_mask=2 (make fuzz does) to keep
- * libFuzzer's output readable; sanitizer reports still get through.
+ * log goes to stderr, batched by the daemon's log sink (so a replay
+ * prints it a moment after libFuzzer's lines): run with -close_fd_mask=2
+ * (make fuzz does) to keep libFuzzer's output readable; sanitizer reports
+ * still get through.
  */
 #include <arpa/inet.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <linux/sockios.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sched.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -55,10 +60,12 @@
 #include <sys/epoll.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
+#include <sys/syscall.h>
 #include <time.h>
 #include <unistd.h>
 
 #include "server/http.h"
+#include "server/log.h"
 #include "server/message.h"
 #include "server/service.h"
 
@@ -75,6 +82,8 @@ static struct ph_http *daemon_h;
  * the address every connection comes from. */
 static int ep = -1;
 static struct sockaddr_in addr;
+/* The daemon's end of the current input, or -1 (see setsockopt). */
+static atomic_int daemon_fd = -1;
 /* stderr as it was before libFuzzer's -close_fd_mask=2 closed it, so that
  * die() is still heard. */
 static int report_fd = 2;
@@ -89,6 +98,7 @@ static double now(void)
 
 static void die(const char *what)
 {
+    log_flush();
     dprintf(report_fd, "fuzz_http: %s\n", what);
     abort();
 }
@@ -124,6 +134,10 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
              "https://dash.example.org");
     if (service_init(&svc, &cfg, "openapi: 3.1.0\n", 15) != PH_OK)
         die("service_init");
+    /* The daemon's lines are batched (one write every 50 ms, not one a
+     * line), and flushed at exit and before an abort of this file's. */
+    if (log_start(2))
+        atexit(log_flush);
     daemon_h = http_start(&svc, &port);
     if (daemon_h == NULL)
         die("http_start");
@@ -241,6 +255,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     send_some(sv[0], data, size, &sent);
     if (epoll_ctl(ep, EPOLL_CTL_ADD, sv[0], &ev) != 0)
         die("epoll_ctl");
+    atomic_store(&daemon_fd, sv[1]);
     if (http_add_connection(daemon_h, sv[1], (const struct sockaddr *)&addr,
                             sizeof(addr)) != 0)
         die("the daemon refused a connection");
@@ -277,5 +292,24 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     close(peer);
     check_answers(seen, got < sizeof(seen) ? got : sizeof(seen));
     wait_released();
+    atomic_store(&daemon_fd, -1);
     return 0;
+}
+
+/*
+ * libmicrohttpd 0.9.75 sets TCP_NODELAY and TCP_CORK around every answer
+ * on a connection it did not accept itself.  On a Unix socket Linux
+ * answers EOPNOTSUPP, which it takes for the failure of a TCP socket: it
+ * logs three warnings an answer, about a sixth of the time of an input,
+ * and none of it potholed's.  On the daemon's end of the current input
+ * those two options succeed here without a system call, as on the real
+ * daemon's TCP sockets; a Unix socket has no Nagle delay and no cork to
+ * set.  Every other call goes to the kernel.
+ */
+int setsockopt(int fd, int level, int name, const void *val, socklen_t len)
+{
+    if (level == IPPROTO_TCP && (name == TCP_NODELAY || name == TCP_CORK) &&
+        fd == atomic_load(&daemon_fd) && fd >= 0)
+        return 0;
+    return (int)syscall(SYS_setsockopt, fd, level, name, val, len);
 }
