@@ -243,11 +243,14 @@ deploy-check: deps
 
 # `make fuzz`: the libFuzzer targets of tests/fuzz/ (docs/testing.md, "Fuzzing"),
 # built with clang-14 and ASan+UBSan in build/fuzz/ by a sub-make, then
-# each run for FUZZ_SECONDS on its seeds (read only) and its dictionary.
-# What libFuzzer finds new goes to build/fuzz/corpus/, a crash, leak or
-# timeout to build/fuzz/artifacts/, and the target exits non-zero.
-# `make fuzz-ci` is the short run meant for CI (20 s a target).
+# each run for FUZZ_SECONDS, or to FUZZ_RUNS executions when that is set,
+# on its seeds (read only) and its dictionary.  What libFuzzer finds new
+# goes to build/fuzz/corpus/, which the next run starts from with the
+# seeds; a crash, leak or timeout goes to build/fuzz/artifacts/, and the
+# target exits non-zero.  `make fuzz-ci` is the short run meant for CI
+# (20 s a target).  FUZZ_TARGETS=fuzz_http runs one target only.
 FUZZ_SECONDS ?= 60
+FUZZ_RUNS    ?=
 FUZZ_TARGETS := fuzz_document fuzz_http
 FUZZ_BUILD   := build/fuzz
 FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all \
@@ -258,6 +261,13 @@ FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all \
 FUZZ_FLAGS   := -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
                 -dict=tests/fuzz/potholed.dict -print_final_stats=1
 FUZZ_FLAGS_fuzz_http := -close_fd_mask=2
+FUZZ_STOP    = $(if $(FUZZ_RUNS),-runs=$(FUZZ_RUNS),-max_total_time=$(FUZZ_SECONDS))
+FUZZ_UNTIL   = $(if $(FUZZ_RUNS),to $(FUZZ_RUNS) executions,for $(FUZZ_SECONDS) s)
+# ASan's quarantine of freed memory, 256 MB by default, is what made the
+# targets' RSS reach 500 MB, and recycling memory that long out of the
+# cache cost fuzz_http a third of its time.  32 MB still holds the memory
+# freed by the last few hundred inputs.  Set in ASAN_OPTIONS, it wins.
+FUZZ_ASAN_OPTIONS ?= quarantine_size_mb=32
 
 .PHONY: fuzz fuzz-build fuzz-ci
 
@@ -265,16 +275,17 @@ fuzz: fuzz-build
 	@mkdir -p $(FUZZ_BUILD)/artifacts
 	@for t in $(FUZZ_TARGETS); do \
 	    mkdir -p $(FUZZ_BUILD)/corpus/$$t; \
-	    echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
+	    echo "fuzz: $$t $(FUZZ_UNTIL)"; \
+	    ASAN_OPTIONS="$(FUZZ_ASAN_OPTIONS)$${ASAN_OPTIONS:+:$$ASAN_OPTIONS}" \
 	    nice -n 10 $(FUZZ_BUILD)/$$t $(FUZZ_FLAGS) \
 	        $$( [ $$t = fuzz_http ] && echo "$(FUZZ_FLAGS_fuzz_http)" ) \
-	        -max_total_time=$(FUZZ_SECONDS) \
+	        $(FUZZ_STOP) \
 	        -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$t- \
 	        $(FUZZ_BUILD)/corpus/$$t tests/fuzz/corpus/$$t || exit 1; \
 	done
 
 fuzz-ci:
-	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=20
+	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=20 FUZZ_RUNS=
 
 # clang, unlike gcc, flags the vsnprintf of a va_list logger as a
 # non-literal format: that warning is off for this build only.
