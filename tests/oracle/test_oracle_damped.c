@@ -241,7 +241,7 @@ ParameterizedTest(struct history_case *tc, oracle_damped, time_history,
     struct ph_modal md;
     struct ph_road road;
     struct oracle_irregularity orc[2];
-    struct ph_sim_query q;
+    struct ph_sim_query q = {0};
     struct ph_sim_result res;
     struct ph_problem pb;
     size_t norc, n, m, N;
