@@ -41,11 +41,14 @@ COPY tests tests
 COPY examples examples
 RUN make -j2 PREBUILT_WEB=.image-web build/potholed build/potholed-unit \
         build/potholed-e2e build/potholed-oracle build/potholed-integration
-# Criterion prints its summary last; a failing test fails the build.  The
-# browser suite needs Chromium, which this stage does not install: it runs
-# in `make test` on the host.
+# Criterion prints its summary last; a failing test fails the build.  Three
+# tests run in `make test` on the host only: the browser suite needs
+# Chromium, which this stage does not install; the connection burst and the
+# chaos test need thousands of descriptors, and a RUN under podman's chroot
+# isolation is held to 1024 (its runtime cannot set rlimits).
 RUN for t in unit e2e oracle; do build/potholed-$t --jobs=2 || exit 1; done \
-    && build/potholed-integration --jobs=2 --filter '!(browser/*)'
+    && build/potholed-integration --jobs=2 \
+        --filter '!(browser/*|chaos/*|overload/a_burst_of_2000_connections_leaves_the_daemon_whole)'
 
 FROM docker.io/library/debian:bookworm-slim
 
