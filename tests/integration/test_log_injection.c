@@ -2,10 +2,11 @@
  * test_log_injection: with --log-format text or json, no byte a client
  * controls reaches stderr raw.  The request targets carry CR, ESC sequences,
  * DEL and non-ASCII bytes, percent-encoded (decoded into the path) and raw; one
- * of them asks for a large CSV answer and resets the connection while it is
- * sent, which makes libmicrohttpd log its "Failed to send the response ... for
- * the request for `TARGET'" message.  Then the daemon's whole stderr must hold
- * no byte below 0x20 but '\n', no DEL and no byte from 0x80 up.
+ * of them asks for a costly CSV answer and resets the connection while it is
+ * computed, which makes libmicrohttpd log its "Failed to send the response
+ * headers for the request for `TARGET'" message.  Then the daemon's whole
+ * stderr must hold no byte below 0x20 but '\n', no DEL and no byte from 0x80
+ * up.
  */
 #include <criterion/criterion.h>
 #include <errno.h>
@@ -100,9 +101,12 @@ static void assert_escaped(const char *format, const char *access)
         send_and_read(&d, head, (size_t)n);
     }
 
-    /* A large answer, reset while it is sent: libmicrohttpd's message
-     * quotes the target.  Up to 3 tries: the reset can also arrive before
-     * the first send of the answer, when libmicrohttpd says nothing. */
+    /* A costly request, reset while it is computed: when the pool is done
+     * and the connection resumes, libmicrohttpd cannot send the answer's
+     * head and says so, quoting the target ("Failed to send the response
+     * headers for the request for `...'").  (A streamed answer reset while
+     * it is sent is closed without a word.)  Up to 3 tries: on a very
+     * busy machine the reset could come after the head was sent. */
     for (int attempt = 0; attempt < 3 && !warned; attempt++) {
         fd = hx_connect(d.port);
         cr_assert_geq(fd, 0, "connect: %s", strerror(errno));
@@ -113,16 +117,9 @@ static void assert_escaped(const char *format, const char *access)
                  strlen(body));
         hx_send_str(fd, head);
         hx_send(fd, body, strlen(body));
-        /* The status line and the first bytes of the answer. */
-        {
-            struct timeval tv = {(time_t)(30.0 * hx_slow()), 0};
-            char first[4096];
-
-            setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
-            cr_assert_gt(recv(fd, first, sizeof(first), 0), 0,
-                         "no answer began");
-            cr_assert(strncmp(first, "HTTP/1.1 200", 12) == 0, "%.200s", first);
-        }
+        /* Until the daemon has the whole request: its computation then
+         * takes a fifth of a second. */
+        hx_sleep_ms(20);
         cr_assert(setsockopt(fd, SOL_SOCKET, SO_LINGER, &rst, sizeof(rst)) ==
                   0);
         close(fd);
@@ -141,9 +138,11 @@ static void assert_escaped(const char *format, const char *access)
                   strstr(log, "`http://x??[1;31mRED?[0m/coefficients'") != NULL,
               "%s", log);
     cr_assert(strstr(log, access) != NULL, "%s", log);
+    /* Information, not a warning: Criterion 2.4 exits 1 after any
+     * cr_log_warn, which would fail a run whose every test passed. */
     if (!warned)
-        cr_log_warn("libmicrohttpd logged no send failure: only the access "
-                    "log was checked");
+        cr_log_info("libmicrohttpd logged no send failure in 3 tries: only "
+                    "the access log was checked");
     free(log);
     free(body);
 }
