@@ -847,10 +847,19 @@ Test(chaos, every_attacker_at_once_leaves_the_well_behaved_client_served,
                      "first: %s",
                      att[i].name, att[i].index, att[i].anomalies,
                      att[i].anomaly);
+#ifndef __SANITIZE_ADDRESS__
     cr_assert_leq(max_rss, bound,
                   "VmRSS reached %ld KiB: over baseline %ld + 32 MiB + cache "
                   "%.0f + 64 MiB = %ld KiB",
                   max_rss, baseline, cache_max, bound);
+#else
+    /* Built with AddressSanitizer, the daemon keeps 256 MB of freed memory
+     * in quarantine and a shadow of the rest: its resident memory says
+     * nothing of potholed's bound, which `make test` checks. */
+    cr_log_info("AddressSanitizer build: VmRSS %ld KiB not held to the "
+                "bound of %ld KiB",
+                max_rss, bound);
+#endif
 
     /* Quiet again: nothing held, and the POST is served. */
     {

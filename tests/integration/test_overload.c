@@ -698,10 +698,14 @@ Test(overload, answers_held_for_non_readers_stay_within_the_bound,
                 "samples (bound %ld KiB)",
                 most_pending, max_rss, samples, bound);
     cr_assert_eq(pending, 0, "%.0f bytes still pending after 60 s", pending);
+#ifndef __SANITIZE_ADDRESS__
+    /* (Built with AddressSanitizer, the resident memory is its quarantine
+     * and shadow's; `make test` checks the bound.) */
     cr_assert_leq(max_rss, bound,
                   "VmRSS reached %ld KiB: over baseline %ld + 32 MiB + cache "
                   "%.0f + 64 MiB = %ld KiB",
                   max_rss, baseline, cache_max, bound);
+#endif
     cr_assert_gt(metric(&d, "potholed_shed_total{reason=\"memory\"}"), 0);
 
     /* What each non-reader got: a 200 cut short, or the 503. */
