@@ -1111,11 +1111,11 @@ components:
         is then closed.
       headers:
         Retry-After:
-          description: Seconds to wait before retrying.
+          description: Seconds to wait before retrying (RFC 9110 section 10.2.3, delay-seconds).
           required: true
           schema:
-            type: integer
-            minimum: 1
+            type: string
+            pattern: ^[1-9][0-9]*$
       content:
         application/problem+json:
           schema:
