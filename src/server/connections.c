@@ -27,8 +27,17 @@ bool registry_init(struct ph_http *h)
     while (n < 2 * h->svc->cfg.connection_limit)
         n *= 2;
     h->peers = calloc(n, sizeof(*h->peers));
-    if (h->peers == NULL)
+    h->linger_cap = h->svc->cfg.connection_limit > LINGER_MIN
+                        ? h->svc->cfg.connection_limit
+                        : LINGER_MIN;
+    h->lingering = calloc(h->linger_cap, sizeof(*h->lingering));
+    h->linger_poll = calloc(h->linger_cap, sizeof(*h->linger_poll));
+    if (h->peers == NULL || h->lingering == NULL || h->linger_poll == NULL) {
+        free(h->peers);
+        free(h->lingering);
+        free(h->linger_poll);
         return false;
+    }
     h->npeers = n;
     pthread_mutex_init(&h->lock, NULL);
     pthread_condattr_init(&ca);
@@ -44,18 +53,50 @@ void registry_free(struct ph_http *h)
     pthread_cond_destroy(&h->wake);
     pthread_mutex_destroy(&h->lock);
     free(h->peers);
+    free(h->lingering);
+    free(h->linger_poll);
     free(h->byfd);
     free(h);
 }
 
+/* Closes fd after reading and dropping what has already arrived on it
+ * (64 KiB at most, without waiting): closed with unread bytes, a socket
+ * sends a reset, which can destroy the answer the client has not read. */
+static void close_drained(int fd)
+{
+    static _Thread_local char sink[16384];
+
+    for (int i = 0; i < 4; i++) {
+        ssize_t n = recv(fd, sink, sizeof(sink), MSG_DONTWAIT);
+
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            break;
+    }
+    close(fd);
+}
+
 /* Under the lock: fd (the caller's, now the lingerer's) is half-closed,
- * read and dropped until its bounds, then closed (http_internal.h); or
- * closed at once when LINGER_MAX linger already. */
+ * read and dropped until its bounds, then closed (http_internal.h).  When
+ * linger_cap linger already, the oldest makes room; with no lingerer, fd
+ * is closed at once, after what it holds is read. */
 static void lingering_add_fd(struct ph_http *h, int fd)
 {
-    if (h->nlingering >= LINGER_MAX || !h->lingerer_started || h->stopping) {
-        close(fd);
+    if (!h->lingerer_started || h->stopping) {
+        shutdown(fd, SHUT_WR);
+        close_drained(fd);
         return;
+    }
+    if (h->nlingering >= h->linger_cap) {
+        size_t old = 0;
+
+        /* Every entry lingers LINGER_MS: the soonest due came first. */
+        for (size_t i = 1; i < h->nlingering; i++)
+            if (h->lingering[i].until_ms < h->lingering[old].until_ms)
+                old = i;
+        close_drained(h->lingering[old].fd);
+        h->lingering[old] = h->lingering[--h->nlingering];
     }
     shutdown(fd, SHUT_WR); /* the answer is all queued: the client sees EOF */
     h->lingering[h->nlingering++] =
@@ -70,7 +111,7 @@ static void linger_add(struct ph_http *h, int fd)
 {
     int d;
 
-    if (h->nlingering >= LINGER_MAX || !h->lingerer_started || h->stopping)
+    if (!h->lingerer_started || h->stopping)
         return; /* closed at once */
     d = fcntl(fd, F_DUPFD_CLOEXEC, 0);
     if (d >= 0)
@@ -103,7 +144,7 @@ static bool linger_drain(struct lingering *l, long long t)
 static void *lingerer_main(void *arg)
 {
     struct ph_http *h = arg;
-    struct pollfd p[LINGER_MAX];
+    struct pollfd *p = h->linger_poll;
 
     pthread_mutex_lock(&h->lock);
     while (!h->stopping) {
@@ -117,12 +158,20 @@ static void *lingerer_main(void *arg)
         poll(p, n, 50);
         t = now_ms();
         pthread_mutex_lock(&h->lock);
-        /* Only this thread removes entries, and in reverse order the
-         * swap below moves an entry already looked at (or a new one). */
+        /* In reverse order, the swap below moves an entry already looked
+         * at (or a new one).  While this thread polled, lingering_add_fd
+         * may have closed an entry to make room and moved the last into
+         * its place: p[i] tells of lingering[i] only if it is still there
+         * (a descriptor number given out again makes at most a needless
+         * read that finds nothing). */
         for (size_t i = n; i-- > 0;) {
             struct lingering *l = &h->lingering[i];
+            bool ready;
 
-            if (t < l->until_ms && p[i].revents == 0)
+            if (i >= h->nlingering)
+                continue;
+            ready = p[i].fd == l->fd && p[i].revents != 0;
+            if (t < l->until_ms && !ready)
                 continue;
             if (linger_drain(l, t)) {
                 close(l->fd);

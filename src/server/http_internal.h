@@ -8,6 +8,7 @@
 #define POTHOLED_HTTP_INTERNAL_H
 
 #include <microhttpd.h>
+#include <poll.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdbool.h>
@@ -86,11 +87,14 @@ struct peer_count {
  * then closes, reading nothing.  So at its close notice a duplicate of the
  * descriptor is kept: half-closed, read and dropped for up to LINGER_MS and
  * LINGER_BYTES (the body a too-large upload may send anyway, see
- * DISCARD_FACTOR), then closed, at most LINGER_MAX at a time (past that,
- * closed at once as before).
+ * DISCARD_FACTOR), then closed.  As many linger at once as
+ * --connection-limit allows connections, LINGER_MIN at least; when that
+ * many already linger, the oldest is read and closed to make room (it has
+ * had the most time to read its answer), so that a flood of closes cannot
+ * make a later client's close a reset.
  */
 #define LINGER_MS         2000
-#define LINGER_MAX        256
+#define LINGER_MIN        256
 #define LINGER_BYTES(max) (DISCARD_FACTOR * (max) + ((size_t)1 << 20))
 
 struct lingering {
@@ -112,8 +116,9 @@ struct ph_http {
     size_t nconns;
     pthread_t lingerer; /* reads and closes the lingering connections */
     bool lingerer_started;
-    struct lingering lingering[LINGER_MAX]; /* under the lock */
-    size_t nlingering;
+    struct lingering *lingering; /* under the lock, linger_cap long */
+    struct pollfd *linger_poll;  /* the lingerer's own, linger_cap long */
+    size_t nlingering, linger_cap;
     /* Admission, under the lock (above). */
     size_t held;           /* connections libmicrohttpd holds     */
     struct admitted *byfd; /* indexed by descriptor, nbyfd long  */

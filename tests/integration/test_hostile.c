@@ -1676,3 +1676,62 @@ Test(http_hostile, oversize_body_sent_at_once_reads_the_413, .fini = hx_cleanup,
     free(req);
     hx_stop(&d, 10.0);
 }
+
+/*
+ * More closes than may linger at once.  With --connection-limit 1 held by a
+ * silent connection, 300 clients (LINGER_MIN is 256) each send a request
+ * and never close: each is answered 503 at admission and lingers for its
+ * 2 s.  Then one more client sends 2 MiB at once, as the oversize test
+ * does: it still gets its whole send through and reads the 503 and an end
+ * of file, because the oldest lingering connection makes room for it.
+ * When a full table closed the newcomer at once, with its body unread, the
+ * kernel's reset failed its send (the chaos test's well-behaved client
+ * once read "Connection reset by peer" so).
+ */
+Test(http_hostile, a_close_past_the_lingering_table_is_no_reset,
+     .fini = hx_cleanup, .timeout = 120)
+{
+    enum { FILLERS = 300, BODY = 2 << 20 };
+    static const char SMALL[] = "GET /livez HTTP/1.1\r\n" HOST "\r\n";
+    static const char HEAD[] = POST_HEAD "Content-Length: 2097152\r\n\r\n";
+    static int fillers[FILLERS];
+    struct hx_daemon d;
+    struct timeval tv = {.tv_sec = 10};
+    size_t len = sizeof(HEAD) - 1 + BODY, got;
+    char *req = malloc(len), *buf;
+    int silent, fd, small = 65536;
+    struct hx_resp r;
+
+    cr_assert_geq(hx_raise_nofile(), 2 * FILLERS + 64);
+    cr_assert_not_null(req);
+    memcpy(req, HEAD, sizeof(HEAD) - 1);
+    memset(req + sizeof(HEAD) - 1, ' ', BODY);
+    hx_start(&d, HX_FLAGS("--connection-limit", "1"));
+    silent = hx_connect(d.port);
+    cr_assert_geq(silent, 0, "connect: %s", strerror(errno));
+    hx_sleep_ms(200); /* admitted: the one connection there may be */
+    for (int i = 0; i < FILLERS; i++) {
+        fillers[i] = hx_connect(d.port);
+        cr_assert_geq(fillers[i], 0, "filler %d: connect: %s", i,
+                      strerror(errno));
+        hx_send(fillers[i], SMALL, sizeof(SMALL) - 1);
+    }
+    fd = hx_connect(d.port);
+    cr_assert_geq(fd, 0, "connect: %s", strerror(errno));
+    cr_assert_eq(setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &small, sizeof(small)),
+                 0);
+    cr_assert_eq(setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof(tv)), 0);
+    hx_send(fd, req, len); /* asserts: no EPIPE, no ECONNRESET */
+    buf = read_to_eof(fd, &got);
+    cr_assert_gt(hx_parse_response(buf, got, true, &r), 0,
+                 "no whole answer in %zu bytes", got);
+    hx_assert_problem(&r, 503, "overloaded");
+    hx_resp_free(&r);
+    free(buf);
+    close(fd);
+    for (int i = 0; i < FILLERS; i++)
+        close(fillers[i]);
+    close(silent);
+    free(req);
+    hx_stop(&d, 10.0);
+}
