@@ -54,10 +54,10 @@ FROM docker.io/library/debian:bookworm-slim
 
 # The shared libraries build/potholed links (Makefile LIBS): libmicrohttpd,
 # LAPACKE (which brings the reference LAPACK and BLAS, the ones the
-# tests ran against) and libcrypto.
+# tests ran against), libcrypto and GSL (the coupled bridge integration).
 RUN apt-get update \
     && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-        libmicrohttpd12 liblapacke libssl3 \
+        libmicrohttpd12 liblapacke libssl3 libgsl27 \
     && rm -rf /var/lib/apt/lists/* /var/cache/apt/* /var/log/apt /var/log/dpkg.log
 
 # A fixed, numeric, non-root UID and GID: Kubernetes' runAsNonRoot can only

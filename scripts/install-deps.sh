@@ -30,6 +30,7 @@ liblapacke-dev
 libssl-dev
 libcriterion-dev
 libmicrohttpd-dev
+libgsl-dev
 libcurl4-openssl-dev
 prometheus
 python3

@@ -104,7 +104,18 @@ const char *error_title(ph_status code);
     X(PH_FIELD_CURVES, 0)                                                      \
     X(PH_FIELD_CURVES_B_OVER_V, 0)                                             \
     X(PH_FIELD_SPEED, 0)                                                       \
-    X(PH_FIELD_SAMPLE_RATE, 0)
+    X(PH_FIELD_SAMPLE_RATE, 0)                                                 \
+    X(PH_FIELD_BRIDGE, 0)                                                      \
+    X(PH_FIELD_BRIDGE_SPAN, 0)                                                 \
+    X(PH_FIELD_BRIDGE_MASS_PER_LENGTH, 0)                                      \
+    X(PH_FIELD_BRIDGE_FREQUENCY_HZ, 0)                                         \
+    X(PH_FIELD_BRIDGE_FLEXURAL_RIGIDITY, 0)                                    \
+    X(PH_FIELD_BRIDGE_DAMPING_RATIO, 0)                                        \
+    X(PH_FIELD_BRIDGE_MODES, 0)                                                \
+    X(PH_FIELD_BRIDGE_START, 0)                                                \
+    X(PH_FIELD_BRIDGE_AFTER, 0)                                                \
+    X(PH_FIELD_BRIDGE_SAMPLE_RATE, 0)                                          \
+    X(PH_FIELD_BRIDGE_BAND, 0)
 
 enum ph_field {
 #define PH_FIELD_ENUM(field, nindex) field,

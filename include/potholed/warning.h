@@ -28,7 +28,9 @@
     X(PH_W_FREQUENCY_HIGH)  /* a natural frequency above 50 Hz            */   \
     X(PH_W_DEPTH)           /* a depth or height above 0.3 m              */   \
     X(PH_W_SPEED)           /* a speed above 60 m/s                       */   \
-    X(PH_W_AXLE_DISTANCE)   /* an axle over 20 m from its body's centre   */
+    X(PH_W_AXLE_DISTANCE)   /* an axle over 20 m from its body's centre   */ \
+    X(PH_W_BRIDGE_RESONANCE) /* a bridge mode near a vehicle harmonic, and */ \
+                             /* the vehicle over 5 % of the span's mass    */
 
 enum ph_warning_code {
 #define PH_WARNING_ENUM(code) code,

@@ -70,6 +70,8 @@ static const char *warning_code_name(enum ph_warning_code code)
         return "speed";
     case PH_W_AXLE_DISTANCE:
         return "axle-distance";
+    case PH_W_BRIDGE_RESONANCE:
+        return "bridge-resonance";
     }
     return "unknown"; /* not reached: the switch names every code */
 }

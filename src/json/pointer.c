@@ -144,6 +144,39 @@ void pointer_field(enum ph_field field, const size_t index[2],
     case PH_FIELD_SAMPLE_RATE:
         fixed = "/sample_rate";
         break;
+    case PH_FIELD_BRIDGE:
+        fixed = "/bridge";
+        break;
+    case PH_FIELD_BRIDGE_SPAN:
+        fixed = "/bridge/span";
+        break;
+    case PH_FIELD_BRIDGE_MASS_PER_LENGTH:
+        fixed = "/bridge/mass_per_length";
+        break;
+    case PH_FIELD_BRIDGE_FREQUENCY_HZ:
+        fixed = "/bridge/frequency_hz";
+        break;
+    case PH_FIELD_BRIDGE_FLEXURAL_RIGIDITY:
+        fixed = "/bridge/flexural_rigidity";
+        break;
+    case PH_FIELD_BRIDGE_DAMPING_RATIO:
+        fixed = "/bridge/damping_ratio";
+        break;
+    case PH_FIELD_BRIDGE_MODES:
+        fixed = "/bridge/modes";
+        break;
+    case PH_FIELD_BRIDGE_START:
+        fixed = "/bridge/start";
+        break;
+    case PH_FIELD_BRIDGE_AFTER:
+        fixed = "/bridge/after";
+        break;
+    case PH_FIELD_BRIDGE_SAMPLE_RATE:
+        fixed = "/bridge/sample_rate";
+        break;
+    case PH_FIELD_BRIDGE_BAND:
+        fixed = "/bridge/band";
+        break;
     }
     if (fixed != NULL)
         snprintf(out, len, "%s", fixed);
