@@ -39,11 +39,11 @@
 #include "potholed/irregularity.h"
 #include "potholed/warning.h"
 
-#define PH_BRIDGE_MAX_MODES 50
-#define PH_BRIDGE_DEFAULT_MODES 5
-#define PH_BRIDGE_DEFAULT_DAMPING 0.02
+#define PH_BRIDGE_MAX_MODES           50
+#define PH_BRIDGE_DEFAULT_MODES       5
+#define PH_BRIDGE_DEFAULT_DAMPING     0.02
 #define PH_BRIDGE_DEFAULT_SAMPLE_RATE 2000.0
-#define PH_BRIDGE_DEFAULT_BAND 0.1
+#define PH_BRIDGE_DEFAULT_BAND        0.1
 /* The coupled integration's relative (and, on the state's scale, absolute)
  * tolerance. */
 #define PH_BRIDGE_RTOL 1e-11
@@ -57,8 +57,8 @@ enum ph_interaction {
 };
 
 struct ph_bridge {
-    double span;              /* L, m, > 0                                   */
-    double mass_per_length;   /* mu, kg/m, > 0                               */
+    double span;            /* L, m, > 0                                   */
+    double mass_per_length; /* mu, kg/m, > 0                               */
     /* Exactly one is given (> 0), the other 0; bridge_validate fills it. */
     double frequency_hz;      /* f_1, Hz                                     */
     double flexural_rigidity; /* EI, N m^2                                   */
@@ -124,18 +124,35 @@ double bridge_cost(const struct ph_modal *md, const struct ph_road *road,
                    const struct ph_bridge *b, double speed,
                    enum ph_interaction which);
 
+/* The work of one step of the coupled integration, in the units of
+ * --max-work: a caller's budget of steps is its work over this. */
+double bridge_step_cost(const struct ph_modal *md, const struct ph_bridge *b);
+
 /*
  * Computes the crossing at speed (> 0) for the interactions in `which`,
  * the histories when `history`.  md must have static loads (the caller
  * refuses a vehicle without: 422).  Returns PH_OK and fills *out (owned:
  * bridge_free), PH_E_NOMEM, or PH_E_LIMIT when the coupled integration
- * would take more than max_steps steps (0: no limit) or fails.  md, road
+ * would take more than max_steps steps over both its crossings (the
+ * irregular and the smooth road; 0: no limit) or fails.  md, road
  * and b are borrowed.
  */
 ph_status bridge_run(const struct ph_modal *md, const struct ph_road *road,
                      const struct ph_bridge *b, double speed,
                      enum ph_interaction which, bool history, size_t max_steps,
                      struct ph_bridge_result *out, struct ph_problem *pb);
+
+/*
+ * The dynamic increments alone, for a curve's point: di[0] uncoupled and
+ * di[1] coupled, NaN where not in `which`; no smooth road, no history, no
+ * warnings.  *steps (when not NULL) gets the coupled integration's steps.
+ * Returns as bridge_run.
+ */
+ph_status bridge_increment(const struct ph_modal *md,
+                           const struct ph_road *road,
+                           const struct ph_bridge *b, double speed,
+                           enum ph_interaction which, size_t max_steps,
+                           double di[2], size_t *steps, struct ph_problem *pb);
 
 /* Frees the arrays of *r and zeroes it; safe on a zeroed struct. */
 void bridge_free(struct ph_bridge_result *r);

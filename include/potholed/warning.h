@@ -20,16 +20,16 @@
 
 /* X(code): every warning the engine gives. */
 #define PH_WARNING_MAP(X)                                                      \
-    X(PH_W_LIFT_OFF_AFTER)  /* after the passage: bound above static load */   \
-    X(PH_W_LIFT_OFF_DURING) /* during the passage: total load below 0     */   \
-    X(PH_W_LIFT_OFF)        /* a time history: total load below 0         */   \
-    X(PH_W_BARELY_TOUCHES)  /* a static load within 1e-9 W of 0           */   \
-    X(PH_W_FREQUENCY_LOW)   /* a natural frequency below 0.3 Hz           */   \
-    X(PH_W_FREQUENCY_HIGH)  /* a natural frequency above 50 Hz            */   \
-    X(PH_W_DEPTH)           /* a depth or height above 0.3 m              */   \
-    X(PH_W_SPEED)           /* a speed above 60 m/s                       */   \
-    X(PH_W_AXLE_DISTANCE)   /* an axle over 20 m from its body's centre   */ \
-    X(PH_W_BRIDGE_RESONANCE) /* a bridge mode near a vehicle harmonic, and */ \
+    X(PH_W_LIFT_OFF_AFTER)   /* after the passage: bound above static load */  \
+    X(PH_W_LIFT_OFF_DURING)  /* during the passage: total load below 0     */  \
+    X(PH_W_LIFT_OFF)         /* a time history: total load below 0         */  \
+    X(PH_W_BARELY_TOUCHES)   /* a static load within 1e-9 W of 0           */  \
+    X(PH_W_FREQUENCY_LOW)    /* a natural frequency below 0.3 Hz           */  \
+    X(PH_W_FREQUENCY_HIGH)   /* a natural frequency above 50 Hz            */  \
+    X(PH_W_DEPTH)            /* a depth or height above 0.3 m              */  \
+    X(PH_W_SPEED)            /* a speed above 60 m/s                       */  \
+    X(PH_W_AXLE_DISTANCE)    /* an axle over 20 m from its body's centre   */  \
+    X(PH_W_BRIDGE_RESONANCE) /* a bridge mode near a vehicle harmonic, and */  \
                              /* the vehicle over 5 % of the span's mass    */
 
 enum ph_warning_code {

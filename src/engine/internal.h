@@ -80,4 +80,44 @@ bool simulate_lift_off(const struct ph_modal *md, const struct ph_road *road,
                        double speed, double t_end, double rate,
                        double *min_total, double *first);
 
+/* ---- a contact's road input, piece by piece (simulate.c) ---------------- */
+
+enum piece_kind { PIECE_LINEAR, PIECE_SINUSOID };
+
+/*
+ * One piece of one contact's input u_s on [t0, t1): linear, u = u0 + g (t -
+ * t0), or a sinusoid, u = c0 + Re[A e^{i W (t - t0)}].
+ */
+struct piece {
+    double t0, t1;
+    enum piece_kind kind;
+    double u0, g;     /* linear                       */
+    double c0, W;     /* sinusoid                     */
+    double complex A; /* sinusoid, at t0              */
+};
+
+struct contact_input {
+    struct piece *p; /* sorted by t0 */
+    size_t count, first;
+};
+
+/* Pieces per contact: one per shaped irregularity, segments of profiles. */
+size_t pieces_per_contact(const struct ph_road *road);
+
+/* The pieces of the contact at lag l_s / v, sorted by t0, into ci (ci->p
+ * owned by the caller: free); false when out of memory. */
+bool contact_pieces(const struct ph_road *road, double v, double lag,
+                    struct contact_input *ci);
+
+/* u(t) and u'(t) of one piece, t in [t0, t1]. */
+void piece_value(const struct piece *pc, double t, double *u, double *du);
+
+/* u_s(t) and u_s'(t+) of a contact: the pieces with t0 <= t < t1, from
+ * ci->first on. */
+void contact_value(const struct contact_input *ci, double t, double *u,
+                   double *du);
+
+/* qsort's order of doubles. */
+int double_order(const void *a, const void *b);
+
 #endif

@@ -21,25 +21,6 @@
 #define PASSAGE_PER_PERIOD 50.0
 #define PASSAGE_PER_WIDTH  200.0
 
-enum piece_kind { PIECE_LINEAR, PIECE_SINUSOID };
-
-/*
- * One piece of one contact's input u_s on [t0, t1): linear, u = u0 + g (t -
- * t0), or a sinusoid, u = c0 + Re[A e^{i W (t - t0)}].
- */
-struct piece {
-    double t0, t1;
-    enum piece_kind kind;
-    double u0, g;     /* linear                       */
-    double c0, W;     /* sinusoid                     */
-    double complex A; /* sinusoid, at t0              */
-};
-
-struct contact_input {
-    struct piece *p; /* sorted by t0 */
-    size_t count, first;
-};
-
 void simulate_free(struct ph_sim_result *r)
 {
     free(r->time);
@@ -64,7 +45,7 @@ size_t simulate_samples(double duration, double sample_rate)
 }
 
 /* Pieces per contact: one per shaped irregularity, segments of profiles. */
-static size_t pieces_per_contact(const struct ph_road *road)
+size_t pieces_per_contact(const struct ph_road *road)
 {
     size_t c = 0;
 
@@ -94,7 +75,7 @@ static int piece_order(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static int double_order(const void *a, const void *b)
+int double_order(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
 
@@ -103,8 +84,8 @@ static int double_order(const void *a, const void *b)
 
 /* The pieces of contact at lag l_s / v (sorted), into ci; false when out of
  * memory. */
-static bool contact_pieces(const struct ph_road *road, double v, double lag,
-                           struct contact_input *ci)
+bool contact_pieces(const struct ph_road *road, double v, double lag,
+                    struct contact_input *ci)
 {
     size_t c = 0, cap = pieces_per_contact(road);
 
@@ -153,7 +134,7 @@ static bool contact_pieces(const struct ph_road *road, double v, double lag,
 }
 
 /* u(t) and u'(t) of one piece, t in [t0, t1]. */
-static void piece_value(const struct piece *pc, double t, double *u, double *du)
+void piece_value(const struct piece *pc, double t, double *u, double *du)
 {
     if (pc->kind == PIECE_LINEAR) {
         *u = pc->u0 + pc->g * (t - pc->t0);
@@ -167,8 +148,8 @@ static void piece_value(const struct piece *pc, double t, double *u, double *du)
 }
 
 /* u_s(t) and u_s'(t+) of a contact: the pieces with t0 <= t < t1. */
-static void contact_value(const struct contact_input *ci, double t, double *u,
-                          double *du)
+void contact_value(const struct contact_input *ci, double t, double *u,
+                   double *du)
 {
     *u = *du = 0.0;
     for (size_t i = ci->first; i < ci->count && ci->p[i].t0 <= t; i++)
