@@ -21,14 +21,14 @@
 #define PHI_TERMS  18
 /* A divided difference of more than two nodes: the exponential of the
  * bidiagonal matrix, scaled to this norm, summed to this many terms. */
-#define DD_MAX     4
-#define DD_NORM    0.5
-#define DD_TERMS   18
+#define DD_MAX   4
+#define DD_NORM  0.5
+#define DD_TERMS 18
 /* Distinct input terms (sigma, j) whose divided differences are kept for
  * the step length: a cosine's three, a profile's two. */
-#define DD_KEYS    6
+#define DD_KEYS 6
 /* A step within this of the cached one reuses its exponentials. */
-#define STEP_SAME  1e-12
+#define STEP_SAME 1e-12
 /* The coupled integration: steps per shortest period, for the estimate. */
 #define STEPS_PER_PERIOD 12.0
 #define RHS_PER_STEP     13.0
@@ -59,20 +59,19 @@ ph_status bridge_validate(struct ph_bridge *b, struct ph_problem *pb)
           c.mass_per_length <= 1e9))
         st = error_fault(pb, PH_E_INVALID, PH_FIELD_BRIDGE_MASS_PER_LENGTH, 0,
                          0, "must be a mass per length in kg/m above 0");
-    if (!isfinite(c.frequency_hz) || c.frequency_hz < 0 ||
-        c.frequency_hz > 1e4)
+    if (!isfinite(c.frequency_hz) || c.frequency_hz < 0 || c.frequency_hz > 1e4)
         st = error_fault(pb, PH_E_INVALID, PH_FIELD_BRIDGE_FREQUENCY_HZ, 0, 0,
                          "must be a frequency in Hz above 0 and at most "
                          "10000");
     else if (!isfinite(c.flexural_rigidity) || c.flexural_rigidity < 0 ||
              c.flexural_rigidity > 1e16)
-        st = error_fault(pb, PH_E_INVALID, PH_FIELD_BRIDGE_FLEXURAL_RIGIDITY,
-                         0, 0,
+        st = error_fault(pb, PH_E_INVALID, PH_FIELD_BRIDGE_FLEXURAL_RIGIDITY, 0,
+                         0,
                          "must be a flexural rigidity in N m^2 above 0 and "
                          "at most 1e16");
     else if (has_f && has_ei)
-        st = error_fault(pb, PH_E_INVALID, PH_FIELD_BRIDGE_FLEXURAL_RIGIDITY,
-                         0, 0,
+        st = error_fault(pb, PH_E_INVALID, PH_FIELD_BRIDGE_FLEXURAL_RIGIDITY, 0,
+                         0,
                          "give exactly one of frequency_hz and "
                          "flexural_rigidity, not both");
     else if (!has_f && !has_ei)
@@ -84,9 +83,9 @@ ph_status bridge_validate(struct ph_bridge *b, struct ph_problem *pb)
         st = error_fault(pb, PH_E_INVALID, PH_FIELD_BRIDGE_DAMPING_RATIO, 0, 0,
                          "must be at least 0 and below 1");
     if (c.modes < 1 || c.modes > PH_BRIDGE_MAX_MODES)
-        st = error_fault(pb, PH_E_INVALID, PH_FIELD_BRIDGE_MODES, 0, 0,
-                         "must be an integer from 1 to %d",
-                         PH_BRIDGE_MAX_MODES);
+        st =
+            error_fault(pb, PH_E_INVALID, PH_FIELD_BRIDGE_MODES, 0, 0,
+                        "must be an integer from 1 to %d", PH_BRIDGE_MAX_MODES);
     if (!(isfinite(c.start) && fabs(c.start) <= 1e5))
         st = error_fault(pb, PH_E_INVALID, PH_FIELD_BRIDGE_START, 0, 0,
                          "must be a road position in m, at most 100000 from "
@@ -111,9 +110,9 @@ ph_status bridge_validate(struct ph_bridge *b, struct ph_problem *pb)
 
             c.flexural_rigidity = c.mass_per_length * r * r;
         } else {
-            c.frequency_hz =
-                k2 * sqrt(c.flexural_rigidity / c.mass_per_length) /
-                (2.0 * M_PI);
+            c.frequency_hz = k2 *
+                             sqrt(c.flexural_rigidity / c.mass_per_length) /
+                             (2.0 * M_PI);
         }
     }
     *b = c;
@@ -184,8 +183,7 @@ double bridge_cost(const struct ph_modal *md, const struct ph_road *road,
         double steps = fmax((double)N, STEPS_PER_PERIOD * (t1 - t0) *
                                            fastest(md, b) / (2.0 * M_PI));
 
-        cost += 2.0 * (steps + 4.0 * events) *
-                bridge_step_cost(md, b);
+        cost += 2.0 * (steps + 4.0 * events) * bridge_step_cost(md, b);
     }
     return cost;
 }
@@ -292,7 +290,8 @@ static double complex dd_exp(const double complex *z, int n, double h)
             for (int j = i; j < n; j++) {
                 T[i][j] = P[i][j];
                 E[i][j] += P[i][j];
-                small = fmax(small, fabs(creal(P[i][j])) + fabs(cimag(P[i][j])));
+                small =
+                    fmax(small, fabs(creal(P[i][j])) + fabs(cimag(P[i][j])));
                 big = fmax(big, fabs(creal(E[i][j])) + fabs(cimag(E[i][j])));
             }
         if (small <= 1e-18 * big)
@@ -324,8 +323,8 @@ struct setup {
     const struct ph_bridge *b;
     size_t m, K, N;
     double v, t0, t1, muL;
-    double *tau;  /* m: the time contact p reaches the first support */
-    double *w;    /* N: w_n, rad/s                                  */
+    double *tau; /* m: the time contact p reaches the first support */
+    double *w;   /* N: w_n, rad/s                                  */
     struct contact_input *ci; /* m, NULL pieces for the smooth road */
     double *events;
     size_t nevents;
@@ -465,13 +464,13 @@ struct term {
 /* The exponentials of one step length h (the samples' repeat it). */
 struct unc_cache {
     double h;
-    double complex *El;   /* K: e^{lambda_k h}                       */
-    double complex *I0;   /* K: integral of e^{lambda (h - s)}        */
-    double complex *I1;   /* K: integral of e^{lambda (h - s)} s      */
-    double complex *Ep;   /* nb: e^{p_n h}                             */
-    double complex *Es;   /* nb x 2: dd2(p_n, i e Omega_n)             */
-    double complex *Eh;   /* nb x 2 x K x 2: dd2(p_n, lambda' + i e W) */
-    double W;             /* the sinusoid integrals' W                 */
+    double complex *El;      /* K: e^{lambda_k h}                       */
+    double complex *I0;      /* K: integral of e^{lambda (h - s)}        */
+    double complex *I1;      /* K: integral of e^{lambda (h - s)} s      */
+    double complex *Ep;      /* nb: e^{p_n h}                             */
+    double complex *Es;      /* nb x 2: dd2(p_n, i e Omega_n)             */
+    double complex *Eh;      /* nb x 2 x K x 2: dd2(p_n, lambda' + i e W) */
+    double W;                /* the sinusoid integrals' W                 */
     double complex *Jp, *Jm; /* K: dd2(lambda, +- i W)                */
     /* The input terms' divided differences for this h, by the term's
      * (sigma, j): DD_KEYS of them at a time, each nb x 2 x (2 K + 1)
@@ -516,15 +515,15 @@ static bool cache_init(struct unc_cache *c, size_t K, size_t nb)
 
 struct unc {
     const struct setup *s;
-    bool dynamic;           /* the vehicle's dynamic loads (not smooth) */
-    size_t nb;              /* odd bridge modes                         */
-    double complex *p;      /* nb: the mode's exponent                  */
-    double complex *kappa;  /* nb: (2 / mu L) / (2 i Delta_n)           */
-    double *Om;             /* nb: n pi v / L                           */
-    double complex *eta;    /* nb                                       */
-    double complex *q;      /* K: the vehicle's modes                   */
-    double complex *qn;     /* K: scratch                               */
-    double complex *b;      /* K x terms: the modes' input coefficients  */
+    bool dynamic;          /* the vehicle's dynamic loads (not smooth) */
+    size_t nb;             /* odd bridge modes                         */
+    double complex *p;     /* nb: the mode's exponent                  */
+    double complex *kappa; /* nb: (2 / mu L) / (2 i Delta_n)           */
+    double *Om;            /* nb: n pi v / L                           */
+    double complex *eta;   /* nb                                       */
+    double complex *q;     /* K: the vehicle's modes                   */
+    double complex *qn;    /* K: scratch                               */
+    double complex *b;     /* K x terms: the modes' input coefficients  */
     /* Over the contacts on the span (nb x 2 [x K]), for the set in on:
      * sum_p ph_p gv_kp, sum_p ph_p conj(gv_kp), sum_p ph_p F_static,p, with
      * ph_p = e^{-i e Omega_n tau_p} (nb x 2 x m). */
@@ -585,9 +584,9 @@ static bool unc_init(struct unc *u, const struct setup *s, bool dynamic)
     u->ph = calloc(nb * 2 * s->m, sizeof(*u->ph));
     u->on = calloc(s->m, sizeof(bool));
     u->terms = malloc(u->cap * sizeof(*u->terms));
-    ok = cache_init(&u->cc[0], K, nb) && cache_init(&u->cc[1], K, nb) &&
-         u->p && u->kappa && u->Om && u->eta && u->q && u->qn && u->b &&
-         u->G && u->Gc && u->GF && u->ph && u->on && u->terms;
+    ok = cache_init(&u->cc[0], K, nb) && cache_init(&u->cc[1], K, nb) && u->p &&
+         u->kappa && u->Om && u->eta && u->q && u->qn && u->b && u->G &&
+         u->Gc && u->GF && u->ph && u->on && u->terms;
     u->c = &u->cc[0];
     for (size_t k = 0; ok && k < nb; k++) {
         size_t n = 2 * k; /* mode n + 1, odd */
@@ -674,10 +673,9 @@ static size_t unc_terms(struct unc *u, double ta, double mid)
                 double complex iW = I * pc->W;
 
                 u->terms[nt++] = (struct term){p, 0.0, pc->c0, 0.0, 0};
+                u->terms[nt++] = (struct term){p, iW, 0.5 * A, 0.5 * iW * A, 0};
                 u->terms[nt++] =
-                    (struct term){p, iW, 0.5 * A, 0.5 * iW * A, 0};
-                u->terms[nt++] = (struct term){p, -iW, 0.5 * conj(A),
-                                               0.5 * conj(iW * A), 0};
+                    (struct term){p, -iW, 0.5 * conj(A), 0.5 * conj(iW * A), 0};
             }
         }
     }
@@ -851,11 +849,10 @@ static bool unc_advance(void *ctx, double ta, double tb)
                     if (bk == 0.0)
                         continue;
                     slot = term_values(u, tm);
-                    x += bk * cached_dd(slot, at, pn, &lm, tm->sigma + iO,
-                                        tm->j, h);
+                    x += bk *
+                         cached_dd(slot, at, pn, &lm, tm->sigma + iO, tm->j, h);
                     xc += conj(bk) * cached_dd(slot, at + 1, pn, &lc,
-                                               conj(tm->sigma) + iO, tm->j,
-                                               h);
+                                               conj(tm->sigma) + iO, tm->j, h);
                 }
                 part -= 0.5 * (G[k] * x + Gc[k] * xc);
             }
@@ -942,13 +939,13 @@ static bool uncoupled(const struct setup *s, bool dynamic, size_t N,
 
 struct cpl {
     const struct setup *s;
-    bool road;           /* the irregularity (false: the smooth road) */
-    size_t dim;          /* 2 K + 2 N                                  */
-    bool *on;            /* m: on the span over the current interval   */
+    bool road;            /* the irregularity (false: the smooth road) */
+    size_t dim;           /* 2 K + 2 N                                  */
+    bool *on;             /* m: on the span over the current interval   */
     size_t *first, *last; /* m: the current interval's active pieces   */
-    double *phi, *dphi;  /* m x N: the shapes and slopes at xi_p       */
-    double *u, *du, *F;  /* m                                          */
-    double *y, *scale;   /* dim                                        */
+    double *phi, *dphi;   /* m x N: the shapes and slopes at xi_p       */
+    double *u, *du, *F;   /* m                                          */
+    double *y, *scale;    /* dim                                        */
     double *out;
     double peak, peak_t;
     size_t steps, max_steps;
@@ -1173,9 +1170,8 @@ static ph_status coupled(const struct setup *s, bool road, size_t N,
             const struct piece *pc = &s->ci[p].p[i];
 
             U = fmax(U, pc->kind == PIECE_LINEAR
-                            ? fmax(fabs(pc->u0), fabs(pc->u0 + pc->g *
-                                                                   (pc->t1 -
-                                                                    pc->t0)))
+                            ? fmax(fabs(pc->u0),
+                                   fabs(pc->u0 + pc->g * (pc->t1 - pc->t0)))
                             : fabs(pc->c0) + cabs(pc->A));
         }
     U = fmax(U, Q);
@@ -1184,8 +1180,7 @@ static ph_status coupled(const struct setup *s, bool road, size_t N,
         double g = 0.0, a = fmax(cabs(s->dd->lambda[k]), 1e-3 * wmax);
 
         for (size_t q = 0; q < m; q++)
-            g += cabs(s->dd->wk[k * m + q]) +
-                 cabs(s->dd->wc[k * m + q]) * a;
+            g += cabs(s->dd->wk[k * m + q]) + cabs(s->dd->wc[k * m + q]) * a;
         c.scale[2 * k] = c.scale[2 * k + 1] = fmax(U * g / a, 1e-300);
     }
     for (size_t n = 0; n < Nb; n++) {
@@ -1194,9 +1189,8 @@ static ph_status coupled(const struct setup *s, bool road, size_t N,
     }
     sys = (gsl_odeiv2_system){cpl_rhs, NULL, c.dim, &c};
     w.d = gsl_odeiv2_driver_alloc_scaled_new(
-        &sys, gsl_odeiv2_step_rk8pd,
-        fmin(1.0 / s->b->sample_rate, 0.1 / wmax), PH_BRIDGE_RTOL,
-        PH_BRIDGE_RTOL, 1.0, 0.0, c.scale);
+        &sys, gsl_odeiv2_step_rk8pd, fmin(1.0 / s->b->sample_rate, 0.1 / wmax),
+        PH_BRIDGE_RTOL, PH_BRIDGE_RTOL, 1.0, 0.0, c.scale);
     if (w.d == NULL) {
         cpl_free(&c);
         return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
@@ -1222,7 +1216,8 @@ static ph_status coupled(const struct setup *s, bool road, size_t N,
                       c.gsl_status);
 }
 
-/* ---- the answer ----------------------------------------------------------- */
+/* ---- the answer -----------------------------------------------------------
+ */
 
 /* PH_W_BRIDGE_RESONANCE for each bridge mode within band of a vehicle
  * frequency, when the vehicle is heavy enough for interaction to matter. */
@@ -1230,8 +1225,8 @@ static void resonance_warnings(const struct ph_modal *md,
                                const struct ph_bridge *b,
                                struct ph_warnings *ws)
 {
-    double mass = md->weight / PH_GRAVITY, share = mass / (b->mass_per_length *
-                                                           b->span);
+    double mass = md->weight / PH_GRAVITY,
+           share = mass / (b->mass_per_length * b->span);
 
     if (!(share > PH_BRIDGE_MASS_SHARE))
         return;
@@ -1245,8 +1240,7 @@ static void resonance_warnings(const struct ph_modal *md,
                            ? cimag(md->damped->lambda[j]) / (2.0 * M_PI)
                            : md->frequency_hz[j];
 
-            if (f > 0 && fabs(f - fn) <= b->band * fn &&
-                fabs(f - fn) < best) {
+            if (f > 0 && fabs(f - fn) <= b->band * fn && fabs(f - fn) < best) {
                 best = fabs(f - fn);
                 fv = f;
             }
@@ -1355,8 +1349,7 @@ ph_status bridge_run(const struct ph_modal *md, const struct ph_road *road,
                 st = error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
         } else {
             st = coupled(&rough, true, N, max_steps, x->midspan,
-                         &x->midspan_deflection, &x->peak_time, &x->steps,
-                         pb);
+                         &x->midspan_deflection, &x->peak_time, &x->steps, pb);
             if (st == PH_OK)
                 st = coupled(&smooth, false, N, max_steps, NULL, &sp, &spt,
                              &x->steps, pb);
@@ -1381,7 +1374,8 @@ ph_status bridge_run(const struct ph_modal *md, const struct ph_road *road,
     return PH_OK;
 }
 
-ph_status bridge_increment(const struct ph_modal *md, const struct ph_road *road,
+ph_status bridge_increment(const struct ph_modal *md,
+                           const struct ph_road *road,
                            const struct ph_bridge *b, double speed,
                            enum ph_interaction which, size_t max_steps,
                            double di[2], size_t *steps, struct ph_problem *pb)
@@ -1404,8 +1398,8 @@ ph_status bridge_increment(const struct ph_modal *md, const struct ph_road *road
     if (!setup_init(&rough, md, road, b, speed))
         return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
     for (size_t i = 0; i < N; i++)
-        qs = fmax(qs, quasi_static(&rough,
-                                   rough.t0 + (double)i / b->sample_rate));
+        qs = fmax(qs,
+                  quasi_static(&rough, rough.t0 + (double)i / b->sample_rate));
     if (which & PH_BRIDGE_UNCOUPLED) {
         double peak, t;
 

@@ -151,9 +151,9 @@ static double moving_force_error(double v)
     b.modes = 7;
     b.sample_rate = 5000;
     cr_assert_eq(bridge_validate(&b, &pb), PH_OK, "%s", pb.detail);
-    cr_assert_eq(bridge_run(&md, &road, &b, v, PH_BRIDGE_UNCOUPLED, true, 0,
-                            &r, &pb),
-                 PH_OK, "%s", pb.detail);
+    cr_assert_eq(
+        bridge_run(&md, &road, &b, v, PH_BRIDGE_UNCOUPLED, true, 0, &r, &pb),
+        PH_OK, "%s", pb.detail);
     cr_assert_float_eq(r.t_start, 0.0, 0.0);
     for (size_t i = 0; i < r.samples; i++) {
         double t = r.time[i];
@@ -189,8 +189,8 @@ Test(bridge_engine, uncoupled_is_the_moving_force_at_and_near_resonance)
     /* Omega_1 = w_1: v = 2 f_1 L = 280 m/s (a thought experiment: the
      * formula's confluent case), then within 1e-9 of it either side. */
     double vres = 2.0 * 14.0 * 10.0;
-    double e0 = moving_force_error(vres), e1 = moving_force_error(vres *
-                                                                   (1 + 1e-9)),
+    double e0 = moving_force_error(vres),
+           e1 = moving_force_error(vres * (1 + 1e-9)),
            e2 = moving_force_error(vres * (1 - 1e-9));
 
     cr_assert_lt(e0, 1e-10, "at resonance: relative error %.3g", e0);
@@ -210,8 +210,8 @@ Test(bridge_engine, a_vehicle_without_static_loads_is_refused)
     md.l_max = 0;
     error_problem_init(&pb);
     cr_assert_eq(bridge_validate(&b, &pb), PH_OK);
-    cr_assert_eq(bridge_run(&md, &road, &b, 20, PH_BRIDGE_BOTH, false, 0, &r,
-                            &pb),
-                 PH_E_INVALID);
+    cr_assert_eq(
+        bridge_run(&md, &road, &b, 20, PH_BRIDGE_BOTH, false, 0, &r, &pb),
+        PH_E_INVALID);
     cr_assert_eq(pb.items[0].field, PH_FIELD_VEHICLE_GRAVITY_DOFS);
 }

@@ -77,6 +77,17 @@ static const struct want WANTS[] = {
     SAME(PH_FIELD_CURVES_B_OVER_V, 0, 0, "/curves/b_over_v"),
     SAME(PH_FIELD_SPEED, 0, 0, "/speed"),
     SAME(PH_FIELD_SAMPLE_RATE, 0, 0, "/sample_rate"),
+    SAME(PH_FIELD_BRIDGE, 0, 0, "/bridge"),
+    SAME(PH_FIELD_BRIDGE_SPAN, 0, 0, "/bridge/span"),
+    SAME(PH_FIELD_BRIDGE_MASS_PER_LENGTH, 0, 0, "/bridge/mass_per_length"),
+    SAME(PH_FIELD_BRIDGE_FREQUENCY_HZ, 0, 0, "/bridge/frequency_hz"),
+    SAME(PH_FIELD_BRIDGE_FLEXURAL_RIGIDITY, 0, 0, "/bridge/flexural_rigidity"),
+    SAME(PH_FIELD_BRIDGE_DAMPING_RATIO, 0, 0, "/bridge/damping_ratio"),
+    SAME(PH_FIELD_BRIDGE_MODES, 0, 0, "/bridge/modes"),
+    SAME(PH_FIELD_BRIDGE_START, 0, 0, "/bridge/start"),
+    SAME(PH_FIELD_BRIDGE_AFTER, 0, 0, "/bridge/after"),
+    SAME(PH_FIELD_BRIDGE_SAMPLE_RATE, 0, 0, "/bridge/sample_rate"),
+    SAME(PH_FIELD_BRIDGE_BAND, 0, 0, "/bridge/band"),
 };
 
 #define NWANTS (sizeof(WANTS) / sizeof(WANTS[0]))
