@@ -99,27 +99,34 @@ Test(bridge_engine, validate_completes_frequency_and_rigidity)
  *   q_n(t) = (2 P / (mu L w_n^2)) (sin W t - a sin w_n t) / (1 - a^2),
  *   W = n pi v / L, a = W / w_n,
  *
- * and at a = 1, (P / (mu L w_n^2)) (sin w t - w t cos w t).  In long double,
- * so that the cancellation near a = 1 stays below the comparison.
+ * and at a = 1, (P / (mu L w_n^2)) (sin w t - w t cos w t).  Near a = 1 the
+ * numerator is written without cancellation: with d = W - w,
+ *
+ *   sin W t - a sin w t = 2 cos(w t + d t / 2) sin(d t / 2) - (d / w) sin w t,
+ *   1 - a^2 = -(d / w)(1 + a),
+ *
+ * from the same W and w the engine forms.
  */
 static double moving_force(double P, const struct ph_bridge *b, double v,
                            double t)
 {
-    long double y = 0.0L, muL = (long double)b->mass_per_length * b->span;
+    double y = 0.0, muL = b->mass_per_length * b->span;
 
     for (size_t n = 1; n <= b->modes; n += 2) {
-        long double w = 2.0L * (long double)M_PI * b->frequency_hz * n * n;
-        long double W = n * (long double)M_PI * v / b->span, a = W / w;
-        long double s = (n / 2) % 2 == 0 ? 1.0L : -1.0L, q;
+        double w = 2.0 * M_PI * b->frequency_hz * (double)(n * n);
+        double W = (double)n * M_PI * v / b->span, d = W - w, a = W / w;
+        double s = (n / 2) % 2 == 0 ? 1.0 : -1.0, q;
 
-        if (a == 1.0L)
-            q = P / (muL * w * w) * (sinl(w * t) - w * t * cosl(w * t));
+        if (d == 0.0)
+            q = P / (muL * w * w) * (sin(w * t) - w * t * cos(w * t));
         else
-            q = 2.0L * P / (muL * w * w) * (sinl(W * t) - a * sinl(w * t)) /
-                (1.0L - a * a);
+            q = 2.0 * P / (muL * w * w) *
+                (2.0 * cos(w * t + 0.5 * d * t) * sin(0.5 * d * t) -
+                 d / w * sin(w * t)) /
+                (-(d / w) * (1.0 + a));
         y += s * q;
     }
-    return (double)y;
+    return y;
 }
 
 /* The crossing of a quarter car (one contact, its weight P) on a road whose
@@ -181,7 +188,7 @@ Test(bridge_engine, uncoupled_is_the_moving_force_away_from_resonance)
 {
     double e = moving_force_error(20.0);
 
-    cr_assert_lt(e, 1e-10, "relative error %.3g", e);
+    cr_assert_lt(e, 1e-12, "relative error %.3g", e);
 }
 
 Test(bridge_engine, uncoupled_is_the_moving_force_at_and_near_resonance)
@@ -193,9 +200,9 @@ Test(bridge_engine, uncoupled_is_the_moving_force_at_and_near_resonance)
            e1 = moving_force_error(vres * (1 + 1e-9)),
            e2 = moving_force_error(vres * (1 - 1e-9));
 
-    cr_assert_lt(e0, 1e-10, "at resonance: relative error %.3g", e0);
-    cr_assert_lt(e1, 1e-9, "1e-9 above: relative error %.3g", e1);
-    cr_assert_lt(e2, 1e-9, "1e-9 below: relative error %.3g", e2);
+    cr_assert_lt(e0, 1e-12, "at resonance: relative error %.3g", e0);
+    cr_assert_lt(e1, 1e-12, "1e-9 above: relative error %.3g", e1);
+    cr_assert_lt(e2, 1e-12, "1e-9 below: relative error %.3g", e2);
 }
 
 Test(bridge_engine, a_vehicle_without_static_loads_is_refused)
