@@ -990,3 +990,22 @@ out:
     system_free(&sys);
     return ret;
 }
+
+/* ---- the road, for the other integrators of tests/oracle ----------------- */
+
+double oracle_road(const struct oracle_irregularity *irr, size_t nirr, double x)
+{
+    return road(irr, nirr, x);
+}
+
+double oracle_road_slope(const struct oracle_irregularity *irr, size_t nirr,
+                         double x, double xref)
+{
+    return road_slope(irr, nirr, x, xref);
+}
+
+int oracle_check_irregularities(const struct oracle_irregularity *irr,
+                                size_t nirr)
+{
+    return check_irregularities(irr, nirr);
+}

@@ -114,4 +114,19 @@ int oracle_forces(const struct oracle_vehicle *veh,
                   double speed, const double *t, size_t nt, double max_step,
                   double *f);
 
+/*
+ * The road itself, as the integrators above see it (for tests/oracle's
+ * other integrators, such as bridge_oracle.c): r(x) of all irregularities
+ * from their definitions, and dr/dx at x of the piece that xref lies on
+ * (the piece's formula continued to x; 0 when xref is on none), so that a
+ * step that ends on a kink sees one smooth piece.  Pure; irr is borrowed.
+ */
+double oracle_road(const struct oracle_irregularity *irr, size_t nirr,
+                   double x);
+double oracle_road_slope(const struct oracle_irregularity *irr, size_t nirr,
+                         double x, double xref);
+/* 0 when the irregularities are as oracle.h requires, else -1.  Pure. */
+int oracle_check_irregularities(const struct oracle_irregularity *irr,
+                                size_t nirr);
+
 #endif
