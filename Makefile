@@ -129,7 +129,8 @@ $(BUILD)/potholed-$(1): $(patsubst %.c,$(BUILD)/%.o,$(TEST_SRC_$(1)) \
 endef
 $(foreach k,$(TEST_KINDS),$(eval $(call test_binary,$(k))))
 
-$(BENCH_BIN): $(BUILD)/bench/bench.o $(BUILD)/tests/oracle/oracle.o $(LIB_OBJ)
+$(BENCH_BIN): $(BUILD)/bench/bench.o $(BUILD)/tests/oracle/oracle.o \
+              $(BUILD)/tests/oracle/bridge_oracle.o $(LIB_OBJ)
 	$(CC) $(ALL_LDFLAGS) $^ $(LIBS) -o $@
 
 # The bare libmicrohttpd server the daemon is measured against.

@@ -22,7 +22,16 @@
  *     1e-6 of the peak (oracle_forces, cheapest step of a ladder, the exact
  *     history as the reference).
  *
- * A second table times the request path in process, without a network:
+ * A bridge table (MATH.md section 8): a 200-point uncoupled DI-against-speed
+ * curve (10 to 30 m/s) for the table's damped half car (c_s 2e4, c_t 1e3
+ * N s/m on each axle) before its row-1 span (10 m, 14 Hz, 1e4 kg/m, 5
+ * modes, start 2 m, 2000 Hz) behind a 2 cm, 0.6 m cosine pothole, by
+ * bridge_run and by the bridge oracle (tests/oracle/bridge_oracle.c) at the
+ * cheapest step of a ladder whose whole curve is within 1e-6 of the
+ * closed form's (which the tests hold to 1e-8 of the oracle at its default
+ * step), and the coupled integration's time per crossing and steps.
+ *
+ * A further table times the request path in process, without a network:
  * dtoa_format on 17-digit doubles, and routes_dispatch (decode, cache,
  * engine, encode) of the two requests bench/http-bench.sh sends as (a) and
  * (b), so that its server CPU per request can be split into this part and
@@ -39,7 +48,9 @@
 #include <string.h>
 #include <time.h>
 
+#include "../tests/oracle/bridge_oracle.h"
 #include "../tests/oracle/oracle.h"
+#include "potholed/bridge.h"
 #include "potholed/coefficients.h"
 #include "potholed/damping.h"
 #include "potholed/engine.h"
@@ -288,6 +299,195 @@ static void bench_requests(void)
     printf("\n(checksum %zu)\n", sum);
 }
 
+/* ---- bridges --------------------------------------------------------- */
+
+#define BRIDGE_SPEEDS 200
+
+/* The 200-point DI curve by bridge_run into di; returns the seconds. */
+static double bridge_curve(const struct ph_modal *md,
+                           const struct ph_road *road,
+                           const struct ph_bridge *b, double *di)
+{
+    double t = now();
+
+    for (int i = 0; i < BRIDGE_SPEEDS; i++) {
+        double v = 10.0 + 20.0 * i / (BRIDGE_SPEEDS - 1);
+        struct ph_bridge_result r;
+        struct ph_problem pb;
+
+        error_problem_init(&pb);
+        memset(&r, 0, sizeof(r));
+        if (bridge_run(md, road, b, v, PH_BRIDGE_UNCOUPLED, false, 0, &r,
+                       &pb) != PH_OK)
+            die("bridge_run");
+        di[i] = r.resp[0].dynamic_increment;
+        bridge_free(&r);
+    }
+    return now() - t;
+}
+
+/* The same curve by the oracle at max_step h; returns the seconds, or -1. */
+static double oracle_curve(const struct oracle_vehicle *ov,
+                           const unsigned char *gravity,
+                           const struct oracle_irregularity *oi,
+                           const struct oracle_bridge *ob, double h, double *di)
+{
+    double t = now();
+
+    for (int i = 0; i < BRIDGE_SPEEDS; i++) {
+        double v = 10.0 + 20.0 * i / (BRIDGE_SPEEDS - 1);
+        struct oracle_bridge_result r;
+
+        if (oracle_bridge_run(ov, gravity, oi, 1, ob, v, ORACLE_UNCOUPLED, h,
+                              &r) != 0)
+            return -1;
+        di[i] = r.dynamic_increment;
+        oracle_bridge_free(&r);
+    }
+    return now() - t;
+}
+
+static void bench_bridge(void)
+{
+    const struct ph_axle ax[2] = {{1.5, 2000, 4e6, 1.2e7},
+                                  {-1.5, 2000, 4e6, 1.2e7}};
+    const struct ph_axle_damping dm[2] = {{2e4, 1e3}, {2e4, 1e3}};
+    struct ph_vehicle_limits lim = {200, 64};
+    /* Steps per period of the fifth bridge mode (350 Hz); the samples
+     * (0.5 ms) already cut every step to 5.7 per period or fewer. */
+    static const double ladder[] = {1, 6, 10, 20, 50};
+    const double T5 = 1.0 / (25.0 * 14.0);
+    struct ph_vehicle v;
+    struct ph_modal md;
+    struct ph_road road = {0};
+    struct ph_bridge b = {0};
+    struct oracle_bridge ob = {0};
+    struct oracle_irregularity oi = {ORACLE_COSINE, 0.02, 0.6, 0.0, 0,
+                                     NULL,          NULL};
+    struct ph_problem pb;
+    double de[BRIDGE_SPEEDS], dor[BRIDGE_SPEEDS], engine_s = INFINITY;
+    double oracle_s = -1, oracle_err = 0, oracle_steps = 0, coupled_s;
+    double oracle_coupled_s, *K, *C;
+    size_t coupled_steps = 0, oracle_coupled_steps = 0;
+    int reps = 0;
+
+    error_problem_init(&pb);
+    if (vehicle_rigid_body_damped(36000, 144000, ax, dm, 2, &lim, &v, &pb) !=
+            PH_OK ||
+        engine_validate_decompose(&v, &md, &pb) != PH_OK)
+        die("bridge vehicle");
+    road.count = 1;
+    road.items = calloc(1, sizeof(*road.items));
+    if (road.items == NULL)
+        die("memory");
+    road.items[0].shape = PH_SHAPE_COSINE;
+    road.items[0].depth = 0.02;
+    road.items[0].width = 0.6;
+    if (irregularity_validate(&road, &pb) != PH_OK)
+        die("bridge road");
+    b.span = ob.span = 10;
+    b.mass_per_length = ob.mass_per_length = 1e4;
+    b.frequency_hz = ob.frequency_hz = 14;
+    b.damping_ratio = ob.damping_ratio = 0.02;
+    b.modes = ob.modes = 5;
+    b.start = ob.start = 2.0;
+    b.sample_rate = ob.sample_rate = 2000;
+    b.band = PH_BRIDGE_DEFAULT_BAND;
+    if (bridge_validate(&b, &pb) != PH_OK)
+        die("bridge");
+
+    /* The fastest of the curves in 1 s (a shared machine). */
+    {
+        double t0 = now();
+
+        do {
+            engine_s = fmin(engine_s, bridge_curve(&md, &road, &b, de));
+            reps++;
+        } while (now() - t0 < 1.0);
+    }
+    K = assembled(&v, false);
+    C = assembled(&v, true);
+    {
+        struct oracle_vehicle ov = {v.n,    v.m, v.M, K,     v.Sv,
+                                    v.Kint, v.l, C,   v.Cint};
+
+        /* The cheapest rung (they are in ascending cost) whose whole curve
+         * is within 1e-6 of the closed form's. */
+        for (size_t s = 0; s < sizeof(ladder) / sizeof(ladder[0]); s++) {
+            double err = 0, t = oracle_curve(&ov, v.gravity, &oi, &ob,
+                                             T5 / ladder[s], dor);
+
+            if (t < 0)
+                die("bridge oracle");
+            for (int i = 0; i < BRIDGE_SPEEDS; i++)
+                err = fmax(err, fabs(dor[i] - de[i]));
+            if (err <= 1e-6) {
+                oracle_s = t;
+                oracle_err = err;
+                oracle_steps = ladder[s];
+                break;
+            }
+        }
+        if (oracle_s < 0)
+            die("no oracle step reached 1e-6 on the DI curve");
+
+        /* The coupled crossing at 20 m/s: engine and oracle (its default). */
+        coupled_s = INFINITY;
+        {
+            double t0 = now();
+
+            do {
+                struct ph_bridge_result r;
+                double t = now();
+
+                memset(&r, 0, sizeof(r));
+                if (bridge_run(&md, &road, &b, 20.0, PH_BRIDGE_COUPLED, false,
+                               0, &r, &pb) != PH_OK)
+                    die("bridge_run coupled");
+                coupled_s = fmin(coupled_s, now() - t);
+                coupled_steps = r.resp[1].steps;
+                bridge_free(&r);
+            } while (now() - t0 < 1.0);
+        }
+        {
+            struct oracle_bridge_result r;
+            double t = now();
+
+            if (oracle_bridge_run(&ov, v.gravity, &oi, 1, &ob, 20.0,
+                                  ORACLE_COUPLED, 0.0, &r) != 0)
+                die("bridge oracle coupled");
+            oracle_coupled_s = now() - t;
+            oracle_coupled_steps = r.steps;
+            oracle_bridge_free(&r);
+        }
+    }
+
+    printf("\nbridges: the table's damped half car (c_s 2e4, c_t 1e3 N s/m), "
+           "2 cm x 0.6 m cosine pothole, 10 m span at 14 Hz, 1e4 kg/m, 5 "
+           "modes, start 2 m, 2000 Hz\n\n");
+    printf("| measure | value |\n|---|---|\n");
+    printf("| uncoupled DI curve, %d speeds 10-30 m/s, bridge_run (fastest "
+           "of %d) | %.3f s (%.2f ms a speed) |\n",
+           BRIDGE_SPEEDS, reps, engine_s, 1e3 * engine_s / BRIDGE_SPEEDS);
+    printf("| the same curve by the bridge oracle to 1e-6 on DI (max_step "
+           "%.3g ms, cut to one RK4 step per piece between samples and "
+           "events (0.5 ms) or finer; largest DI difference from "
+           "bridge_run %.1e) | %.3f s |\n",
+           1e3 * T5 / oracle_steps, oracle_err, oracle_s);
+    printf("| oracle / bridge_run | %.3g x |\n", oracle_s / engine_s);
+    printf("| coupled crossing at 20 m/s, bridge_run (road and smooth road; "
+           "fastest run) | %.2f ms, %zu steps |\n",
+           1e3 * coupled_s, coupled_steps);
+    printf("| the same by the oracle at its default step (1e-12) | %.3f s, "
+           "%zu RK4 steps |\n",
+           oracle_coupled_s, oracle_coupled_steps);
+    free(K);
+    free(C);
+    irregularity_road_free(&road);
+    modal_free(&md);
+    vehicle_free(&v);
+}
+
 int main(void)
 {
     const struct ph_axle ax[2] = {{1.5, 2000, 4e6, 1.2e7},
@@ -533,6 +733,7 @@ int main(void)
            ">= 1e4 |\n",
            oracle_time * point_rate);
     printf("\n(checksum %.6g)\n", sink);
+    bench_bridge();
     bench_requests();
     coefficients_grouping_free(&g);
     modal_free(&md);
