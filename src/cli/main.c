@@ -1,7 +1,8 @@
 /*
  * main: the command line.  `potholed compute [FILE|-]` reads one request
  * document and prints the response document, `potholed simulate [FILE|-]`
- * the same for a time history; the daemon (`serve`) serves the same
+ * the same for a time history, `potholed bridge [FILE|-]` for a span
+ * crossed after the irregularity; the daemon (`serve`) serves the same
  * documents.  Exit status: 0 done, 2 the request or the command
  * line was refused (the problem document is on stderr), 1 internal failure.
  */
@@ -42,6 +43,10 @@ static void usage(FILE *out)
             "document, print the\n"
             "                                        contact forces in "
             "time\n"
+            "  potholed bridge [OPTIONS] [FILE|-]    read a bridge "
+            "document, print the\n"
+            "                                        midspan deflection "
+            "of the span\n"
             "  potholed serve [OPTIONS]              run the HTTP daemon "
             "(see docs/operations.md)\n"
             "  potholed --help | --version\n\n"
@@ -185,7 +190,7 @@ static char *read_document(const char *cmd, int argc, char **argv,
 }
 
 /*
- * compute and simulate: one request document through the pipeline (no
+ * compute, simulate and bridge: one request document through the pipeline (no
  * cache), the answer on stdout (a JSON document with a newline after it; a
  * CSV table ends with its last row's CRLF already), a problem on stderr.
  */
@@ -257,7 +262,7 @@ int main(int argc, char **argv)
         return 0;
     }
     if ((strcmp(argv[1], "compute") == 0 || strcmp(argv[1], "simulate") == 0 ||
-         strcmp(argv[1], "serve") == 0) &&
+         strcmp(argv[1], "bridge") == 0 || strcmp(argv[1], "serve") == 0) &&
         asks_help(argc - 2, argv + 2)) {
         usage(stdout);
         return 0;
@@ -266,6 +271,8 @@ int main(int argc, char **argv)
         return cmd_document("compute", PH_JOB_COEFFICIENTS, argc - 2, argv + 2);
     if (strcmp(argv[1], "simulate") == 0)
         return cmd_document("simulate", PH_JOB_SIMULATE, argc - 2, argv + 2);
+    if (strcmp(argv[1], "bridge") == 0)
+        return cmd_document("bridge", PH_JOB_BRIDGE, argc - 2, argv + 2);
     if (strcmp(argv[1], "serve") == 0)
         return cmd_serve(argc - 2, argv + 2);
     fprintf(stderr, "potholed: unknown command '%s' (see --help)\n", argv[1]);

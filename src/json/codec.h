@@ -22,6 +22,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "potholed/bridge.h"
 #include "potholed/coefficients.h"
 #include "potholed/engine.h"
 #include "potholed/error.h"
@@ -66,6 +67,80 @@ ph_status codec_decode_job(bool simulate, const char *buf, size_t len,
                            const struct ph_limits *lim, bool allow_vehicle_id,
                            struct ph_request *out, bool *road_is_array,
                            struct ph_problem *pb);
+
+/*
+ * A bridge request document (POST /bridges, potholed bridge; docs/api.md,
+ * "Bridges"): the compute request's "vehicle" (or "vehicle_id"),
+ * "irregularity", "speed" and "frequency_tolerance" in req, and the
+ * "bridge" object, validated and completed by bridge_validate, with its
+ * interaction, history flag and curves.  It owns req (codec_bridge_free).
+ */
+struct ph_bridge_request {
+    struct ph_request req; /* req.query: speed and tolerance, no curves */
+    struct ph_bridge bridge;
+    enum ph_interaction which; /* default PH_BRIDGE_BOTH              */
+    bool history;              /* "history": time, quasi_static, midspan */
+    bool want_speed, want_start;
+    struct ph_grid speeds; /* "curves": {"speed": Grid}, m/s           */
+    struct ph_grid starts; /* "curves": {"start": Grid}, m (any sign)  */
+};
+
+/* Frees what *r owns and zeroes it; safe on a zeroed struct. */
+void codec_bridge_free(struct ph_bridge_request *r);
+
+/*
+ * The bridge request document into *out (owned by the caller:
+ * codec_bridge_free), with allow_vehicle_id as codec_decode_request, and
+ * *road_is_array (when not NULL) as codec_decode_job.  Refuses unknown
+ * members and wrong types with their pointers; the bridge's numbers are
+ * bridge_validate's to check (PH_FIELD_BRIDGE_*, resolved here into
+ * pointers).  On failure *out is zeroed.
+ */
+ph_status codec_decode_bridge(const char *buf, size_t len,
+                              const struct ph_limits *lim,
+                              bool allow_vehicle_id,
+                              struct ph_bridge_request *out,
+                              bool *road_is_array, struct ph_problem *pb);
+
+/* One curve of dynamic increments: values[k] and, for each interaction
+ * computed (has[i]), di[i][k]. */
+struct ph_bridge_curve {
+    size_t points;
+    double *values;
+    double *di[2];
+};
+
+/*
+ * What a bridge answer is written from: the crossing (bridge_run), the
+ * coefficients at the request's speed (for the resonances and the lift-off
+ * warnings) and the curves asked for.  Owns every array
+ * (codec_bridge_answer_free).
+ */
+struct ph_bridge_answer {
+    struct ph_bridge bridge; /* as validated                           */
+    struct ph_bridge_result run;
+    struct ph_result coef;
+    bool want_speed, want_start;
+    struct ph_bridge_curve speed, start;
+};
+
+/* Frees what *a owns and zeroes it; safe on a zeroed struct. */
+void codec_bridge_answer_free(struct ph_bridge_answer *a);
+
+/*
+ * The bridge response of vehicle id (decomposition md) for answer a: see
+ * docs/api.md, "Bridges".  cache as codec_encode_response.  A new string,
+ * *len its length.  codec_stream_bridge is the same text as a stream,
+ * stealing *a (zeroed, also on failure) as codec_stream_response steals
+ * its result.
+ */
+char *codec_encode_bridge(const char *id, const struct ph_modal *md,
+                          const struct ph_bridge_answer *a, bool road_is_array,
+                          const char *cache, size_t *len);
+struct ph_stream *codec_stream_bridge(const char *id, const struct ph_modal *md,
+                                      struct ph_bridge_answer *a,
+                                      bool road_is_array, const char *cache);
+size_t codec_bridge_size_hint(const struct ph_bridge_answer *a);
 
 /* A {"vehicle": Vehicle} document (POST /vehicles). */
 ph_status codec_decode_vehicle_document(const char *buf, size_t len,

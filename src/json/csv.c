@@ -385,3 +385,120 @@ struct ph_stream *csv_stream_simulate(struct ph_sim_result *res)
     put_simulate(&k, stream_own_sim(s, res));
     return stream_end(&k);
 }
+
+/* ---- the bridge tables -------------------------------------------------- */
+
+size_t csv_bridge_size_hint(const struct ph_bridge_answer *a)
+{
+    size_t rows = a->want_speed || a->want_start
+                      ? 1 + a->speed.points + a->start.points
+                      : a->run.samples;
+
+    return 256 + 20 * 5 * rows;
+}
+
+/* The curves' table of a through k (csv.h). */
+static void put_bridge_curves(struct ph_sink *k,
+                              const struct ph_bridge_answer *a)
+{
+    static const char *const NAME[2] = {"uncoupled", "coupled"};
+    struct ph_csv_column cols[4];
+    struct ph_csv_cells cells[4];
+    double di_point[2];
+    size_t nc = 2;
+    const struct ph_bridge_result *r = &a->run;
+
+    cols[0] = (struct ph_csv_column){"speed", 0, 0, "m/s"};
+    cols[1] = (struct ph_csv_column){"start", 0, 0, "m"};
+    for (size_t i = 0; i < 2; i++)
+        if (r->has[i]) {
+            di_point[i] = r->resp[i].dynamic_increment;
+            cols[nc++] = (struct ph_csv_column){NAME[i], 0, 0, "1"};
+        }
+    put_header(k->w, "sweep", cols, nc);
+    /* The request's own point. */
+    cells[0] = (struct ph_csv_cells){&r->speed, 0};
+    cells[1] = (struct ph_csv_cells){&a->bridge.start, 0};
+    nc = 2;
+    for (size_t i = 0; i < 2; i++)
+        if (r->has[i])
+            cells[nc++] = (struct ph_csv_cells){&di_point[i], 0};
+    put_block(k, true, "point", cells, nc, 1);
+    if (a->want_speed) {
+        cells[0] = (struct ph_csv_cells){a->speed.values, 1};
+        cells[1] = (struct ph_csv_cells){&a->bridge.start, 0};
+        nc = 2;
+        for (size_t i = 0; i < 2; i++)
+            if (r->has[i])
+                cells[nc++] = (struct ph_csv_cells){a->speed.di[i], 1};
+        put_block(k, true, "speed", cells, nc, a->speed.points);
+    }
+    if (a->want_start) {
+        cells[0] = (struct ph_csv_cells){&r->speed, 0};
+        cells[1] = (struct ph_csv_cells){a->start.values, 1};
+        nc = 2;
+        for (size_t i = 0; i < 2; i++)
+            if (r->has[i])
+                cells[nc++] = (struct ph_csv_cells){a->start.di[i], 1};
+        put_block(k, true, "start", cells, nc, a->start.points);
+    }
+}
+
+/* The midspan history's table of a through k (csv.h). */
+static void put_bridge_history(struct ph_sink *k,
+                               const struct ph_bridge_answer *a)
+{
+    static const char *const NAME[2] = {"uncoupled", "coupled"};
+    const struct ph_bridge_result *r = &a->run;
+    struct ph_csv_column cols[4];
+    struct ph_csv_cells cells[4];
+    size_t nc = 2;
+
+    if (r->time == NULL) {
+        k->w->status = WRITE_INVALID; /* the pipeline asks for it */
+        return;
+    }
+    cols[0] = (struct ph_csv_column){"time", 0, 0, "s"};
+    cols[1] = (struct ph_csv_column){"quasi_static", 0, 0, "m"};
+    cells[0] = (struct ph_csv_cells){r->time, 1};
+    cells[1] = (struct ph_csv_cells){r->quasi_static, 1};
+    for (size_t i = 0; i < 2; i++)
+        if (r->has[i]) {
+            cols[nc] = (struct ph_csv_column){NAME[i], 0, 0, "m"};
+            cells[nc++] = (struct ph_csv_cells){r->resp[i].midspan, 1};
+        }
+    put_header(k->w, NULL, cols, nc);
+    put_block(k, false, NULL, cells, nc, r->samples);
+}
+
+static void put_bridge(struct ph_sink *k, const struct ph_bridge_answer *a)
+{
+    if (a->want_speed || a->want_start)
+        put_bridge_curves(k, a);
+    else
+        put_bridge_history(k, a);
+}
+
+char *csv_encode_bridge(const struct ph_bridge_answer *a, size_t *len)
+{
+    struct write w;
+    struct ph_sink k = sink_buffer(&w);
+
+    write_init(&w, 0, WRITE_UNBOUNDED);
+    write_room(&w, csv_bridge_size_hint(a)); /* fails write_finish */
+    put_bridge(&k, a);
+    return write_finish(&w, len);
+}
+
+struct ph_stream *csv_stream_bridge(struct ph_bridge_answer *a)
+{
+    struct ph_sink k;
+    struct ph_stream *s = stream_begin(&k);
+
+    if (s == NULL) {
+        codec_bridge_answer_free(a);
+        return NULL;
+    }
+    put_bridge(&k, stream_own_bridge(s, a));
+    return stream_end(&k);
+}

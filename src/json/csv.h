@@ -25,6 +25,7 @@
 
 #include "potholed/engine.h"
 #include "potholed/simulate.h"
+#include "json/codec.h"
 
 /* The media type of every CSV answer (RFC 4180, with RFC 7111's header). */
 #define PH_CSV_MEDIA_TYPE "text/csv; charset=utf-8; header=present"
@@ -90,6 +91,22 @@ char *csv_encode_coefficients(const struct ph_request *req,
  */
 char *csv_encode_simulate(const struct ph_sim_result *res, size_t *len);
 
+/*
+ * The bridge answer (POST /bridges, potholed bridge --format csv).  With
+ * curves, one table of dynamic increments, a row per point:
+ *
+ *   sweep, speed [m/s], start [m], uncoupled [1], coupled [1]
+ *
+ * the interactions as computed; the first row, sweep "point", is the
+ * request's own speed and start, then a row for each point of the speed
+ * curve (sweep "speed", at the request's start) and of the start curve
+ * (sweep "start", at the request's speed).  Without curves, the midspan
+ * history, a row per sample: time [s], quasi_static [m], then uncoupled
+ * [m] and coupled [m] as computed (a->run must hold the history).  A new
+ * string (*len its length), or NULL when out of memory.
+ */
+char *csv_encode_bridge(const struct ph_bridge_answer *a, size_t *len);
+
 struct ph_stream;
 
 /*
@@ -104,10 +121,12 @@ struct ph_stream;
 struct ph_stream *csv_stream_coefficients(const struct ph_request *req,
                                           struct ph_result *res);
 struct ph_stream *csv_stream_simulate(struct ph_sim_result *res);
+struct ph_stream *csv_stream_bridge(struct ph_bridge_answer *a);
 
 /* About the bytes of those tables (a guess, not a bound: 20 a cell), for
  * the buffers' first size and the choice of streaming them.  Pure. */
 size_t csv_coefficients_size_hint(const struct ph_result *res);
 size_t csv_simulate_size_hint(const struct ph_sim_result *res);
+size_t csv_bridge_size_hint(const struct ph_bridge_answer *a);
 
 #endif

@@ -985,6 +985,223 @@ ph_status codec_decode_simulate(const char *buf, size_t len,
     return decode_job(true, buf, len, lim, allow_vehicle_id, out, NULL, pb);
 }
 
+/* ---- the bridge request (POST /bridges, potholed bridge) ------------- */
+
+static const char *const BRIDGE_REQUEST[] = {
+    "vehicle", "irregularity", "speed", "frequency_tolerance",
+    "bridge",  "curves",       NULL};
+static const char *const BRIDGE_REQUEST_ID[] = {"vehicle",
+                                                "vehicle_id",
+                                                "irregularity",
+                                                "speed",
+                                                "frequency_tolerance",
+                                                "bridge",
+                                                "curves",
+                                                NULL};
+static const char *const BRIDGE[] = {"span",
+                                     "mass_per_length",
+                                     "frequency_hz",
+                                     "flexural_rigidity",
+                                     "damping_ratio",
+                                     "modes",
+                                     "start",
+                                     "after",
+                                     "sample_rate",
+                                     "interaction",
+                                     "band",
+                                     "history",
+                                     NULL};
+static const char *const BRIDGE_CURVES[] = {"speed", "start", NULL};
+
+/* "interaction": "uncoupled", "coupled" or "both" (the default). */
+static enum ph_interaction decode_interaction(struct dec *d, const struct jv *o)
+{
+    const struct jv *j = jv_get(o, "interaction");
+    const char *s = jv_is_string(j) ? jv_string(j) : NULL;
+
+    if (j == NULL || (s != NULL && strcmp(s, "both") == 0))
+        return PH_BRIDGE_BOTH;
+    if (s != NULL && strcmp(s, "uncoupled") == 0)
+        return PH_BRIDGE_UNCOUPLED;
+    if (s != NULL && strcmp(s, "coupled") == 0)
+        return PH_BRIDGE_COUPLED;
+    fail(d, PH_E_INVALID, "/bridge/interaction",
+         "must be \"uncoupled\", \"coupled\" or \"both\"");
+    return PH_BRIDGE_BOTH;
+}
+
+/*
+ * The "bridge" object into *b and the interaction and history of *out,
+ * the defaults where a member is absent; bridge_validate then checks the
+ * numbers (its faults are PH_FIELD_BRIDGE_* fields, resolved later).
+ */
+static void decode_bridge_object(struct dec *d, const struct jv *o,
+                                 struct ph_bridge_request *out)
+{
+    const char *base = "/bridge";
+    struct ph_bridge *b = &out->bridge;
+    const struct jv *jf, *jei, *jm, *jh;
+
+    b->damping_ratio = PH_BRIDGE_DEFAULT_DAMPING;
+    b->modes = PH_BRIDGE_DEFAULT_MODES;
+    b->sample_rate = PH_BRIDGE_DEFAULT_SAMPLE_RATE;
+    b->band = PH_BRIDGE_DEFAULT_BAND;
+    out->which = PH_BRIDGE_BOTH;
+    if (!jv_is_object(o)) {
+        fail(d, PH_E_INVALID, base, "must be an object");
+        return;
+    }
+    only_members(d, o, base, BRIDGE);
+    number_member(d, o, base, "span", true, &b->span);
+    number_member(d, o, base, "mass_per_length", true, &b->mass_per_length);
+    jf = jv_get(o, "frequency_hz");
+    jei = jv_get(o, "flexural_rigidity");
+    if (jf != NULL && jei != NULL)
+        fail(d, PH_E_INVALID, "/bridge/flexural_rigidity",
+             "give either \"frequency_hz\" or \"flexural_rigidity\", not "
+             "both");
+    else if (jf == NULL && jei == NULL)
+        fail(d, PH_E_INVALID, "/bridge/frequency_hz",
+             "is required (or \"flexural_rigidity\")");
+    else if (jf != NULL)
+        number_member(d, o, base, "frequency_hz", true, &b->frequency_hz);
+    else
+        number_member(d, o, base, "flexural_rigidity", true,
+                      &b->flexural_rigidity);
+    optional_number(d, o, base, "damping_ratio", &b->damping_ratio);
+    jm = jv_get(o, "modes");
+    if (jm != NULL && !jv_is_integer(jm)) {
+        fail(d, PH_E_INVALID, "/bridge/modes", "must be an integer");
+    } else if (jm != NULL) {
+        long long n = jv_integer(jm);
+
+        /* Out of range either way: bridge_validate says so. */
+        b->modes = n < 1                     ? 0
+                   : n > PH_BRIDGE_MAX_MODES ? PH_BRIDGE_MAX_MODES + 1
+                                             : (size_t)n;
+    }
+    optional_number(d, o, base, "start", &b->start);
+    optional_number(d, o, base, "after", &b->after);
+    optional_number(d, o, base, "sample_rate", &b->sample_rate);
+    optional_number(d, o, base, "band", &b->band);
+    out->which = decode_interaction(d, o);
+    jh = jv_get(o, "history");
+    if (jh != NULL && jh->type != JV_TRUE && jh->type != JV_FALSE)
+        fail(d, PH_E_INVALID, "/bridge/history", "must be true or false");
+    else if (jh != NULL)
+        out->history = jh->type == JV_TRUE;
+    if (!failed(d))
+        bridge_validate(b, d->pb);
+}
+
+/* A grid of start positions: finite min < max, any sign. */
+static bool decode_start_grid(struct dec *d, const struct jv *o,
+                              struct ph_grid *g)
+{
+    const char *base = "/curves/start";
+    const struct jv *jp;
+    bool ok = true;
+
+    if (!jv_is_object(o)) {
+        fail(d, PH_E_INVALID, base, "must be an object {min, max, points}");
+        return false;
+    }
+    only_members(d, o, base, GRID);
+    ok &= number_member(d, o, base, "min", true, &g->min);
+    ok &= number_member(d, o, base, "max", true, &g->max);
+    jp = member(d, o, base, "points", true);
+    if (jp != NULL && !jv_is_integer(jp)) {
+        fail(d, PH_E_INVALID, "/curves/start/points", "must be an integer");
+        ok = false;
+    } else if (jp != NULL) {
+        long long p = jv_integer(jp);
+
+        if (p < 2 || (unsigned long long)p > d->lim->max_points) {
+            error_fail(d->pb, p < 2 ? PH_E_INVALID : PH_E_LIMIT,
+                       "/curves/start/points", "must be from 2 to %zu",
+                       d->lim->max_points);
+            ok = false;
+        } else {
+            g->points = (size_t)p;
+        }
+    } else {
+        ok = false;
+    }
+    if (ok && !(g->max > g->min)) {
+        fail(d, PH_E_INVALID, "/curves/start/max", "must be > min");
+        ok = false;
+    }
+    return ok;
+}
+
+static void decode_bridge_curves(struct dec *d, const struct jv *o,
+                                 struct ph_bridge_request *out)
+{
+    const struct jv *j;
+
+    if (!jv_is_object(o)) {
+        fail(d, PH_E_INVALID, "/curves",
+             "must be an object {\"speed\": Grid, \"start\": Grid}");
+        return;
+    }
+    only_members(d, o, "/curves", BRIDGE_CURVES);
+    if ((j = jv_get(o, "speed")) != NULL)
+        out->want_speed = decode_grid(d, j, "/curves/speed", PH_MIN_SPEED,
+                                      PH_MAX_SPEED, &out->speeds);
+    if ((j = jv_get(o, "start")) != NULL)
+        out->want_start = decode_start_grid(d, j, &out->starts);
+}
+
+void codec_bridge_free(struct ph_bridge_request *r)
+{
+    engine_request_free(&r->req);
+    memset(r, 0, sizeof(*r));
+}
+
+ph_status codec_decode_bridge(const char *buf, size_t len,
+                              const struct ph_limits *lim,
+                              bool allow_vehicle_id,
+                              struct ph_bridge_request *out,
+                              bool *road_is_array, struct ph_problem *pb)
+{
+    struct dec d = {lim, pb, false};
+    struct ph_bridge_request r;
+    const struct jv *root, *j;
+
+    memset(out, 0, sizeof(*out));
+    memset(&r, 0, sizeof(r));
+    if (road_is_array != NULL)
+        *road_is_array = false;
+    root = parse(&d, buf, len);
+    if (root == NULL)
+        return pb->code;
+    only_members(&d, root, "",
+                 allow_vehicle_id ? BRIDGE_REQUEST_ID : BRIDGE_REQUEST);
+    decode_vehicle_or_id(&d, root, allow_vehicle_id, &r.req);
+    decode_road_and_speed(&d, root, &r.req);
+    r.req.query.tolerance = PH_DEFAULT_TOLERANCE;
+    if (jv_get(root, "frequency_tolerance") != NULL &&
+        number_member(&d, root, "", "frequency_tolerance", false,
+                      &r.req.query.tolerance) &&
+        !(r.req.query.tolerance >= 0))
+        fail(&d, PH_E_INVALID, "/frequency_tolerance", "must be >= 0");
+    j = member(&d, root, "", "bridge", true);
+    if (j != NULL)
+        decode_bridge_object(&d, j, &r);
+    if ((j = jv_get(root, "curves")) != NULL)
+        decode_bridge_curves(&d, j, &r);
+    jsonread_release(root);
+    pointer_resolve(pb, d.road_is_array);
+    if (failed(&d)) {
+        codec_bridge_free(&r);
+        return pb->code;
+    }
+    if (road_is_array != NULL)
+        *road_is_array = d.road_is_array;
+    *out = r;
+    return PH_OK;
+}
+
 static const char *const VEHICLE_DOC[] = {"vehicle", NULL};
 
 ph_status codec_decode_vehicle_document(const char *buf, size_t len,

@@ -22,6 +22,7 @@
 
 #include <complex.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "potholed/damping.h"
@@ -76,40 +77,45 @@ static const char *warning_code_name(enum ph_warning_code code)
     return "unknown"; /* not reached: the switch names every code */
 }
 
-/* ,"warnings":[{"code", "message", "contact"?, "pointer"?, "time"?,
- * "value"}]: contact 0-based, the pointer of the request member (the
+/* One warning {"code", "message", "contact"?, "pointer"?, "time"?,
+ * "value"}: contact 0-based, the pointer of the request member (the
  * road's members as the request gave them: road_is_array). */
+static void put_warning(struct write *w, const struct ph_warning *x,
+                        bool road_is_array)
+{
+    WRITE_LIT(w, "{\"code\":");
+    write_cstring(w, warning_code_name(x->code));
+    WRITE_LIT(w, ",\"message\":");
+    put_text(w, x->message);
+    if (x->has_contact) {
+        WRITE_LIT(w, ",\"contact\":");
+        write_uint(w, x->contact);
+    }
+    if (x->field != PH_FIELD_NONE) {
+        char ptr[PH_PROBLEM_POINTER_LEN];
+
+        pointer_field(x->field, x->index, road_is_array, ptr, sizeof(ptr));
+        WRITE_LIT(w, ",\"pointer\":");
+        write_cstring(w, ptr);
+    }
+    if (x->has_time) {
+        WRITE_LIT(w, ",\"time\":");
+        write_real(w, x->time);
+    }
+    WRITE_LIT(w, ",\"value\":");
+    write_real(w, x->value);
+    write_char(w, '}');
+}
+
+/* ,"warnings":[Warning, ...] */
 static void put_warnings(struct write *w, const struct ph_warnings *ws,
                          bool road_is_array)
 {
     WRITE_LIT(w, ",\"warnings\":[");
     for (size_t k = 0; k < ws->count && w->status == WRITE_OK; k++) {
-        const struct ph_warning *x = &ws->items[k];
-
         if (k > 0)
             write_char(w, ',');
-        WRITE_LIT(w, "{\"code\":");
-        write_cstring(w, warning_code_name(x->code));
-        WRITE_LIT(w, ",\"message\":");
-        put_text(w, x->message);
-        if (x->has_contact) {
-            WRITE_LIT(w, ",\"contact\":");
-            write_uint(w, x->contact);
-        }
-        if (x->field != PH_FIELD_NONE) {
-            char ptr[PH_PROBLEM_POINTER_LEN];
-
-            pointer_field(x->field, x->index, road_is_array, ptr, sizeof(ptr));
-            WRITE_LIT(w, ",\"pointer\":");
-            write_cstring(w, ptr);
-        }
-        if (x->has_time) {
-            WRITE_LIT(w, ",\"time\":");
-            write_real(w, x->time);
-        }
-        WRITE_LIT(w, ",\"value\":");
-        write_real(w, x->value);
-        write_char(w, '}');
+        put_warning(w, &ws->items[k], road_is_array);
     }
     write_char(w, ']');
 }
@@ -504,4 +510,257 @@ char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
     put_modal_or_text(&k, id, md, modal_text, modal_len);
     write_char(&w, '}');
     return write_finish(&w, len);
+}
+
+/* ---- the bridge answer (POST /bridges, potholed bridge) ---------------- */
+
+void codec_bridge_answer_free(struct ph_bridge_answer *a)
+{
+    bridge_free(&a->run);
+    coefficients_free(&a->coef);
+    for (size_t k = 0; k < 2; k++) {
+        struct ph_bridge_curve *c = k == 0 ? &a->speed : &a->start;
+
+        free(c->values);
+        free(c->di[0]);
+        free(c->di[1]);
+    }
+    memset(a, 0, sizeof(*a));
+}
+
+static const char *const INTERACTION[2] = {"uncoupled", "coupled"};
+
+/* Whether a warning of the coefficients belongs in the bridge answer too:
+ * the lift-off ones, which say where the linear model stops holding (the
+ * others the crossing's own list already has). */
+static bool lift_off(const struct ph_warning *x)
+{
+    return x->code == PH_W_LIFT_OFF_AFTER || x->code == PH_W_LIFT_OFF_DURING ||
+           x->code == PH_W_LIFT_OFF;
+}
+
+static void put_bridge_warnings(struct write *w,
+                                const struct ph_bridge_answer *a,
+                                bool road_is_array)
+{
+    const struct ph_warnings *ws = &a->run.warnings, *cw = &a->coef.warnings;
+    bool first = true;
+
+    WRITE_LIT(w, ",\"warnings\":[");
+    for (size_t k = 0; k < ws->count && w->status == WRITE_OK; k++) {
+        if (!first)
+            write_char(w, ',');
+        put_warning(w, &ws->items[k], road_is_array);
+        first = false;
+    }
+    for (size_t k = 0; k < cw->count && w->status == WRITE_OK; k++) {
+        if (!lift_off(&cw->items[k]))
+            continue;
+        if (!first)
+            write_char(w, ',');
+        put_warning(w, &cw->items[k], road_is_array);
+        first = false;
+    }
+    write_char(w, ']');
+}
+
+/* One interaction's object: the peak, the static peak, DI, the smooth
+ * road's, and the histories when they were asked. */
+static void put_interaction(struct ph_sink *k, const struct ph_bridge_result *r,
+                            size_t i)
+{
+    const struct ph_bridge_response *x = &r->resp[i];
+    struct write *w = k->w;
+
+    WRITE_LIT(w, "{\"midspan_deflection\":");
+    write_real(w, x->midspan_deflection);
+    WRITE_LIT(w, ",\"static_midspan_deflection\":");
+    write_real(w, x->static_midspan_deflection);
+    WRITE_LIT(w, ",\"dynamic_increment\":");
+    write_real(w, x->dynamic_increment);
+    WRITE_LIT(w, ",\"peak_time\":");
+    write_real(w, x->peak_time);
+    WRITE_LIT(w, ",\"smooth_road\":{\"midspan_deflection\":");
+    write_real(w, x->smooth_midspan_deflection);
+    WRITE_LIT(w, ",\"dynamic_increment\":");
+    write_real(w, x->smooth_dynamic_increment);
+    write_char(w, '}');
+    if (i == 1) {
+        WRITE_LIT(w, ",\"steps\":");
+        write_uint(w, x->steps);
+    }
+    if (r->time != NULL && x->midspan != NULL) {
+        WRITE_LIT(w, ",\"time\":");
+        sink_reals(k, r->time, r->samples);
+        WRITE_LIT(w, ",\"quasi_static\":");
+        sink_reals(k, r->quasi_static, r->samples);
+        WRITE_LIT(w, ",\"midspan\":");
+        sink_reals(k, x->midspan, r->samples);
+    }
+    write_char(w, '}');
+}
+
+/* "resonances": per bridge mode n, the vehicle harmonics h with
+ * |f_h - f_n| <= band f_n, their frequencies and coefficients C_hp at the
+ * request's speed (for a damped vehicle the decaying modes'). */
+static void put_resonances(struct write *w, const struct ph_bridge_answer *a)
+{
+    const struct ph_bridge_result *r = &a->run;
+    const struct ph_result *c = &a->coef;
+
+    WRITE_LIT(w, ",\"resonances\":[");
+    for (size_t n = 0; n < r->modes && w->status == WRITE_OK; n++) {
+        double fn = r->frequencies_hz[n];
+        bool first = true;
+
+        if (n > 0)
+            write_char(w, ',');
+        WRITE_LIT(w, "{\"mode\":");
+        write_uint(w, n + 1);
+        WRITE_LIT(w, ",\"frequency_hz\":");
+        write_real(w, fn);
+        WRITE_LIT(w, ",\"harmonics\":[");
+        for (size_t h = 0; h < c->nharm; h++) {
+            const struct ph_harmonic *hm = &c->harmonics[h];
+
+            if (!(fabs(hm->frequency_hz - fn) <= a->bridge.band * fn))
+                continue;
+            if (!first)
+                write_char(w, ',');
+            first = false;
+            WRITE_LIT(w, "{\"harmonic\":");
+            write_uint(w, h);
+            WRITE_LIT(w, ",\"frequency_hz\":");
+            write_real(w, hm->frequency_hz);
+            if (hm->damped) {
+                WRITE_LIT(w, ",\"decay_rate\":");
+                write_real(w, hm->decay_rate);
+                WRITE_LIT(w, ",\"damping_ratio\":");
+                write_real(w, hm->damping_ratio);
+            }
+            WRITE_LIT(w, ",\"coefficients\":");
+            write_reals(w, hm->coefficients, c->m);
+            write_char(w, '}');
+        }
+        WRITE_LIT(w, "]}");
+    }
+    write_char(w, ']');
+}
+
+static void put_bridge_curve(struct ph_sink *k,
+                             const struct ph_bridge_answer *a,
+                             const struct ph_bridge_curve *c)
+{
+    struct write *w = k->w;
+
+    WRITE_LIT(w, "{\"values\":");
+    sink_reals(k, c->values, c->points);
+    for (size_t i = 0; i < 2; i++)
+        if (a->run.has[i]) {
+            write_char(w, ',');
+            write_cstring(w, INTERACTION[i]);
+            write_char(w, ':');
+            sink_reals(k, c->di[i], c->points);
+        }
+    write_char(w, '}');
+}
+
+/* The bridge response through k (codec_encode_bridge). */
+static void put_bridge(struct ph_sink *k, const char *id,
+                       const struct ph_modal *md,
+                       const struct ph_bridge_answer *a, bool road_is_array,
+                       const char *cache)
+{
+    const struct ph_bridge_result *r = &a->run;
+    struct write *w = k->w;
+
+    WRITE_LIT(w, "{\"vehicle_id\":");
+    write_cstring(w, id);
+    WRITE_LIT(w, ",\"contacts\":");
+    write_uint(w, md->m);
+    WRITE_LIT(w, ",\"speed\":");
+    write_real(w, r->speed);
+    WRITE_LIT(w, ",\"static_contact_forces\":");
+    write_reals(w, md->static_forces, md->m);
+    put_bridge_warnings(w, a, road_is_array);
+    WRITE_LIT(w, ",\"bridge\":{\"flexural_rigidity\":");
+    write_real(w, a->bridge.flexural_rigidity);
+    WRITE_LIT(w, ",\"frequencies_hz\":");
+    write_reals(w, r->frequencies_hz, r->modes);
+    WRITE_LIT(w, ",\"t_start\":");
+    write_real(w, r->t_start);
+    WRITE_LIT(w, ",\"t_end\":");
+    write_real(w, r->t_end);
+    WRITE_LIT(w, ",\"samples\":");
+    write_uint(w, r->samples);
+    for (size_t i = 0; i < 2; i++)
+        if (r->has[i]) {
+            write_char(w, ',');
+            write_cstring(w, INTERACTION[i]);
+            write_char(w, ':');
+            put_interaction(k, r, i);
+        }
+    put_resonances(w, a);
+    if (a->want_speed || a->want_start) {
+        WRITE_LIT(w, ",\"curves\":{");
+        if (a->want_speed) {
+            WRITE_LIT(w, "\"speed\":");
+            put_bridge_curve(k, a, &a->speed);
+        }
+        if (a->want_start) {
+            if (a->want_speed)
+                write_char(w, ',');
+            WRITE_LIT(w, "\"start\":");
+            put_bridge_curve(k, a, &a->start);
+        }
+        write_char(w, '}');
+    }
+    write_char(w, '}');
+    if (cache != NULL) {
+        WRITE_LIT(w, ",\"cache\":");
+        write_cstring(w, cache);
+    }
+    write_char(w, '}');
+}
+
+size_t codec_bridge_size_hint(const struct ph_bridge_answer *a)
+{
+    const struct ph_bridge_result *r = &a->run;
+    size_t n = 0;
+
+    for (size_t i = 0; i < 2; i++)
+        if (r->has[i] && r->resp[i].midspan != NULL)
+            n += 3 * r->samples;
+    n += 3 * (a->speed.points + a->start.points);
+    return 4096 + r->modes * (a->coef.m + 2) * 4 * NUMBER_BYTES +
+           n * NUMBER_BYTES;
+}
+
+char *codec_encode_bridge(const char *id, const struct ph_modal *md,
+                          const struct ph_bridge_answer *a, bool road_is_array,
+                          const char *cache, size_t *len)
+{
+    struct write w;
+    struct ph_sink k = sink_buffer(&w);
+
+    write_init(&w, 0, WRITE_UNBOUNDED);
+    if (!write_room(&w, codec_bridge_size_hint(a)))
+        return NULL;
+    put_bridge(&k, id, md, a, road_is_array, cache);
+    return write_finish(&w, len);
+}
+
+struct ph_stream *codec_stream_bridge(const char *id, const struct ph_modal *md,
+                                      struct ph_bridge_answer *a,
+                                      bool road_is_array, const char *cache)
+{
+    struct ph_sink k;
+    struct ph_stream *s = stream_begin(&k);
+
+    if (s == NULL) {
+        codec_bridge_answer_free(a);
+        return NULL;
+    }
+    put_bridge(&k, id, md, stream_own_bridge(s, a), road_is_array, cache);
+    return stream_end(&k);
 }

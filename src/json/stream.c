@@ -53,6 +53,7 @@ struct ph_stream {
     /* What the parts point into. */
     struct ph_result res;
     struct ph_sim_result sim;
+    struct ph_bridge_answer bridge;
     void *owned[STREAM_OWNED];
     size_t nowned;
     void (*release)(void *arg);
@@ -212,6 +213,14 @@ const struct ph_result *stream_own_result(struct ph_stream *s,
     return &s->res;
 }
 
+const struct ph_bridge_answer *stream_own_bridge(struct ph_stream *s,
+                                                 struct ph_bridge_answer *a)
+{
+    s->bridge = *a;
+    memset(a, 0, sizeof(*a));
+    return &s->bridge;
+}
+
 const struct ph_sim_result *stream_own_sim(struct ph_stream *s,
                                            struct ph_sim_result *res)
 {
@@ -250,6 +259,23 @@ static size_t sim_bytes(const struct ph_sim_result *r)
     return d * sizeof(double) + r->warnings.cap * sizeof(struct ph_warning);
 }
 
+/* The bytes of a bridge answer's arrays: the histories, the curves and
+ * the coefficients' block. */
+static size_t bridge_bytes(const struct ph_bridge_answer *a)
+{
+    const struct ph_bridge_result *r = &a->run;
+    size_t d = r->modes, per = 0;
+
+    if (r->time != NULL)
+        per += 2;
+    for (size_t i = 0; i < 2; i++)
+        per += r->resp[i].midspan != NULL;
+    d += per * r->samples;
+    d += a->speed.points * 3 + a->start.points * 3;
+    return d * sizeof(double) + r->warnings.cap * sizeof(struct ph_warning) +
+           result_bytes(&a->coef);
+}
+
 struct ph_stream *stream_end(struct ph_sink *k)
 {
     struct ph_stream *s = k->s;
@@ -275,7 +301,8 @@ struct ph_stream *stream_end(struct ph_sink *k)
         return NULL;
     }
     s->held += sizeof(*s) + s->text.cap + s->cap * sizeof(struct part) +
-               s->buf.cap + result_bytes(&s->res) + sim_bytes(&s->sim);
+               s->buf.cap + result_bytes(&s->res) + sim_bytes(&s->sim) +
+               bridge_bytes(&s->bridge);
     return s;
 }
 
@@ -397,6 +424,7 @@ void stream_free(struct ph_stream *s)
     write_free(&s->buf);
     coefficients_free(&s->res);
     simulate_free(&s->sim);
+    codec_bridge_answer_free(&s->bridge);
     for (size_t i = 0; i < s->nowned; i++)
         free(s->owned[i]);
     if (s->release != NULL)

@@ -34,6 +34,7 @@
 
 #include "potholed/coefficients.h"
 #include "potholed/simulate.h"
+#include "json/codec.h"
 #include "json/csv.h"
 #include "json/write.h"
 
@@ -117,6 +118,8 @@ const struct ph_result *stream_own_result(struct ph_stream *s,
                                           struct ph_result *res);
 const struct ph_sim_result *stream_own_sim(struct ph_stream *s,
                                            struct ph_sim_result *res);
+const struct ph_bridge_answer *stream_own_bridge(struct ph_stream *s,
+                                                 struct ph_bridge_answer *a);
 
 /* Arrays of this many numbers or fewer, and CSV blocks of this many cells
  * or fewer, are written into the literal text of a stream too (so a value

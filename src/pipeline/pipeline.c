@@ -197,6 +197,8 @@ bool pipeline_cheap(const struct ph_pipeline_in *in, double max_work,
     size_t n = 0, m = 0;
     bool road_is_array, cheap = false;
 
+    if (in->job == PH_JOB_BRIDGE)
+        return false; /* its cost needs the decomposition (pipeline.h) */
     error_problem_init(&pb);
     if (decode(in, &rq, &road_is_array, &pb) != PH_OK)
         return false;
@@ -225,6 +227,8 @@ ph_status pipeline_run(const struct ph_pipeline_in *in,
     bool hit = false, kept, road_is_array;
     ph_status st;
 
+    if (in->job == PH_JOB_BRIDGE)
+        return pipeline_run_bridge(in, out, pb);
     memset(out, 0, sizeof(*out));
     st = decode(in, &rq, &road_is_array, pb);
     if (st != PH_OK)

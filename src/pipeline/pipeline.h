@@ -32,7 +32,8 @@
 /* What a request document asks for. */
 enum ph_job {
     PH_JOB_COEFFICIENTS, /* POST /coefficients, potholed compute  */
-    PH_JOB_SIMULATE      /* POST /simulate, potholed simulate     */
+    PH_JOB_SIMULATE,     /* POST /simulate, potholed simulate     */
+    PH_JOB_BRIDGE        /* POST /bridges, potholed bridge        */
 };
 
 struct ph_pipeline_in {
@@ -115,5 +116,30 @@ struct ph_cache_entry *pipeline_decomposition(struct ph_cache *cache,
 ph_status pipeline_decompose(const struct ph_vehicle *v,
                              char id[PH_VEHICLE_ID_LEN + 1],
                              struct ph_modal *md, struct ph_problem *pb);
+
+/*
+ * The bridge job of pipeline_run and pipeline_cheap (bridge.c): decode,
+ * the cost of the coefficients checked before any work, the
+ * decomposition, the cost of the crossings (bridge_cost, once for the
+ * request and once for each curve point) checked with it against
+ * --max-work, the coefficients at the request's speed (the resonances,
+ * the lift-off warnings), the crossings, encode.  The coupled
+ * integration's steps are bounded by --max-work too (pipeline_bridge_steps).
+ * pipeline_run calls it for PH_JOB_BRIDGE.  A bridge is never cheap
+ * (pipeline_cheap): its cost needs the decomposition.
+ */
+ph_status pipeline_run_bridge(const struct ph_pipeline_in *in,
+                              struct ph_pipeline_out *out,
+                              struct ph_problem *pb);
+
+/*
+ * The most steps one coupled integration of a request may take: the
+ * steps --max-work pays for at 13 evaluations of the right-hand side a
+ * step, each (K + N) x (m + N) (bridge_cost's count; K the vehicle's
+ * modes, N the bridge's, m the contacts), shared by the request's runs
+ * crossings.  At least 1.  Pure.
+ */
+size_t pipeline_bridge_steps(const struct ph_modal *md, size_t bridge_modes,
+                             size_t runs, double max_work);
 
 #endif

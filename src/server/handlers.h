@@ -32,7 +32,9 @@
 #define PH_INLINE_WORK   5e3
 #define PH_INLINE_VALUES 2e4
 
-/* Whether req, a POST to /coefficients or /simulate, is that cheap. */
+/* Whether req, a POST to /coefficients or /simulate, is that cheap.  A
+ * POST to /bridges never is: the cost of a crossing (bridge_cost) needs
+ * the vehicle's decomposition, so every bridge goes to the pool. */
 bool handlers_cheap(struct ph_service *svc, const struct ph_http_request *req);
 
 /*

@@ -35,7 +35,8 @@
     X(OPENAPI,      GET,  "/openapi.yaml", "",       handle_openapi,       PROTECTED) \
     X(DASHBOARD,    GET,  "/",             "",       handle_dashboard,     OPEN)      \
     X(ASSET,        GET,  "/assets/",      "{name}", handle_asset,         OPEN)      \
-    X(SIMULATE,     POST, "/simulate",     "",       handle_simulate,      PROTECTED)
+    X(SIMULATE,     POST, "/simulate",     "",       handle_simulate,      PROTECTED) \
+    X(BRIDGES,      POST, "/bridges",      "",       handle_bridges,       PROTECTED)
 /* clang-format on */
 
 /* The routes, for labels; PH_ROUTE_NONE is an unknown path. */

@@ -1,7 +1,7 @@
 /*
- * POST /coefficients and POST /simulate: a request document through the
- * pipeline, answered as JSON or CSV; the vehicle may instead be named by
- * the vehicle_id of a cached one.
+ * POST /coefficients, POST /simulate and POST /bridges: a request document
+ * through the pipeline, answered as JSON or CSV; the vehicle may instead
+ * be named by the vehicle_id of a cached one.
  */
 #include <string.h>
 
@@ -9,7 +9,7 @@
 #include "server/handlers.h"
 #include "json/csv.h"
 
-/* Both routes: the media type, Accept, then the pipeline. */
+/* Every route: the media type, Accept, then the pipeline. */
 static void run(struct ph_service *svc, const struct ph_http_request *req,
                 struct ph_http_reply *reply, enum ph_job job)
 {
@@ -57,7 +57,7 @@ bool handlers_cheap(struct ph_service *svc, const struct ph_http_request *req)
     else if (strcmp(req->path, routes_path(PH_ROUTE_SIMULATE)) == 0)
         in.job = PH_JOB_SIMULATE;
     else
-        return false;
+        return false; /* a bridge too: its cost needs the decomposition */
     if (lim.max_curve_values > PH_INLINE_VALUES)
         lim.max_curve_values = PH_INLINE_VALUES;
     return pipeline_cheap(&in, PH_INLINE_WORK, PH_INLINE_DOFS);
@@ -74,4 +74,10 @@ void handle_simulate(struct ph_service *svc, const struct ph_http_request *req,
                      struct ph_http_reply *reply)
 {
     run(svc, req, reply, PH_JOB_SIMULATE);
+}
+
+void handle_bridges(struct ph_service *svc, const struct ph_http_request *req,
+                    struct ph_http_reply *reply)
+{
+    run(svc, req, reply, PH_JOB_BRIDGE);
 }
