@@ -108,11 +108,15 @@ Test(shed, every_post_route_sheds_while_unsent_answers_hold_the_bound,
     hx_post_json(&d, "/vehicles", VEHICLE_DOC, &r);
     assert_shed(&r, "/vehicles");
     hx_resp_free(&r);
+    /* Shed before its body is read: any document will do. */
+    hx_post_json(&d, "/bridges", SIM_DOC, &r);
+    assert_shed(&r, "/bridges");
+    hx_resp_free(&r);
     /* What computes nothing is still answered. */
     hx_get(&d, "/livez", &r);
     cr_assert_eq(r.status, 200);
     hx_resp_free(&r);
-    cr_assert(gauge(&d, "potholed_shed_total{reason=\"memory\"}") >= 3);
+    cr_assert(gauge(&d, "potholed_shed_total{reason=\"memory\"}") >= 4);
 
     /* The reader goes: the bytes are let go, and work is taken again. */
     close(fd);

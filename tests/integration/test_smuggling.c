@@ -287,6 +287,8 @@ Test(http_smuggling, every_route_refuses_bad_framing, .fini = hx_cleanup,
         {"OPTIONS", "/openapi.yaml"},
         {"POST", "/simulate"},
         {"OPTIONS", "/simulate"},
+        {"POST", "/bridges"},
+        {"OPTIONS", "/bridges"},
     };
     struct hx_daemon d;
 
