@@ -392,6 +392,111 @@ paths:
         '204':
           $ref: '#/components/responses/Preflight'
 
+  /bridges:
+    post:
+      operationId: crossBridge
+      security:
+        - bearerAuth: []
+      tags: [compute]
+      summary: The midspan deflection of a span crossed after the irregularity, and its dynamic increment
+      description: |
+        A simply supported Euler-Bernoulli span (docs/api.md, "Bridges";
+        MATH.md section 8) crossed by the vehicle after, or over, the
+        irregularity: its midspan deflection (downward positive), the
+        quasi-static deflection of the static loads, the dynamic increment
+        DI = (delta_dyn - delta_static) / delta_static, and the same for a
+        smooth road, for the bridge forced by the loads on the rigid road
+        (`uncoupled`, in closed form), for the vehicle and the deck
+        integrated together (`coupled`), or both; the vehicle harmonics
+        near each bridge frequency (`resonances`, the coefficients of
+        `POST /coefficients` at the request's speed); optionally the
+        histories and the DI against speed and against the span's
+        position. The vehicle needs its static loads (every built-in
+        model; a `matrices` vehicle with `gravity_dofs`, else 422). The
+        work of every crossing (the curves' points included) counts
+        against `--max-work` before any is computed, and bounds the
+        coupled integration's steps (422 `limit-exceeded`). The vehicle may
+        be named by the `vehicle_id` of a cached one; its decomposition is
+        cached as for `POST /coefficients`. A bridge is always computed in
+        the compute pool.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/BridgeRequest'
+            examples:
+              half-car-pothole-span:
+                summary: MATH.md section 8, row 1 (examples/bridge-half-car.json)
+                value:
+                  vehicle:
+                    model: rigid_body
+                    mass: 36000
+                    pitch_inertia: 144000
+                    axles:
+                      - {position: 1.5, unsprung_mass: 2000, suspension_stiffness: 4.0e+6, tire_stiffness: 1.2e+7, suspension_damping: 2.0e+4, tire_damping: 1000}
+                      - {position: -1.5, unsprung_mass: 2000, suspension_stiffness: 4.0e+6, tire_stiffness: 1.2e+7, suspension_damping: 2.0e+4, tire_damping: 1000}
+                  irregularity:
+                    shape: cosine
+                    depth: 0.02
+                    width: 0.6
+                    offset: 0
+                  speed: 20
+                  bridge:
+                    span: 10
+                    frequency_hz: 14
+                    mass_per_length: 10000
+                    damping_ratio: 0.02
+                    modes: 5
+                    start: 2
+      responses:
+        '200':
+          description: The crossing, as JSON or, when `Accept` prefers it, as CSV (with `curves`, a table of the dynamic increments `sweep,speed [m/s],start [m],uncoupled [1],coupled [1]`; without, the midspan history `time [s],quasi_static [m],uncoupled [m],coupled [m]`, the interactions as computed).
+          headers:
+            Vary:
+              $ref: '#/components/headers/VaryAccept'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/BridgeResponse'
+            text/csv; charset=utf-8; header=present:
+              schema:
+                type: string
+                description: An RFC 4180 table, the numbers as in the JSON answer.
+              examples:
+                history:
+                  summary: The start of a midspan history as CSV
+                  value: "time [s],quasi_static [m],uncoupled [m],coupled [m]\r\n0.0,0.0,0.0,0.0\r\n"
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/UnknownVehicle'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '406':
+          $ref: '#/components/responses/NotAcceptable'
+        '413':
+          $ref: '#/components/responses/BodyTooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Unprocessable'
+        '500':
+          $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/Overloaded'
+    options:
+      operationId: preflightBridges
+      tags: [compute]
+      summary: CORS preflight of /bridges
+      responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
+        '204':
+          $ref: '#/components/responses/Preflight'
+
   /vehicles:
     post:
       operationId: cacheVehicle
@@ -1545,9 +1650,10 @@ components:
             `frequency-low` / `frequency-high`: a natural frequency below 0.3 Hz or above 50 Hz;
             `depth`: a depth or height above 0.3 m;
             `speed`: a speed above 60 m/s;
-            `axle-distance`: an axle over 20 m from its body's centre.
+            `axle-distance`: an axle over 20 m from its body's centre;
+            `bridge-resonance`: a bridge frequency within `band` of a vehicle frequency while the vehicle's mass is above 5 % of the span's (`POST /bridges`).
           type: string
-          enum: [lift-off-after-passage, lift-off-during-passage, lift-off, barely-touches, frequency-low, frequency-high, depth, speed, axle-distance]
+          enum: [lift-off-after-passage, lift-off-during-passage, lift-off, barely-touches, frequency-low, frequency-high, depth, speed, axle-distance, bridge-resonance]
         message:
           description: One sentence for a person (contacts, modes and harmonics counted from 1).
           type: string
@@ -2218,3 +2324,311 @@ components:
         message:
           description: What is wrong with it.
           type: string
+
+    # ---- bridges -------------------------------------------------------------
+    Bridge:
+      description: |
+        A simply supported span (docs/api.md, "Bridges"; MATH.md section 8):
+        exactly one of `frequency_hz` and `flexural_rigidity`.
+      type: object
+      additionalProperties: false
+      required: [span, mass_per_length]
+      oneOf:
+        - required: [frequency_hz]
+        - required: [flexural_rigidity]
+      properties:
+        span:
+          description: Span L, m, > 0.
+          type: number
+          exclusiveMinimum: 0
+        mass_per_length:
+          description: Mass per length mu, kg/m, > 0.
+          type: number
+          exclusiveMinimum: 0
+        frequency_hz:
+          description: First natural frequency f_1, Hz, > 0; mode n has n^2 f_1.
+          type: number
+          exclusiveMinimum: 0
+        flexural_rigidity:
+          description: Flexural rigidity EI, N m^2, > 0; 2 pi f_1 = (pi / L)^2 sqrt(EI / mu).
+          type: number
+          exclusiveMinimum: 0
+        damping_ratio:
+          description: Modal damping ratio of every mode, 0 <= zeta_b < 1; default 0.02.
+          type: number
+          minimum: 0
+          exclusiveMaximum: 1
+        modes:
+          description: Modes N, an integer from 1 to 50; default 5.
+          type: integer
+          minimum: 1
+          maximum: 50
+        start:
+          description: The first support's road position x_0, m (the leading contact reaches x = 0 at t = 0, and the irregularities lie where the request puts them); negative puts the irregularity on the deck. Default 0.
+          type: number
+        after:
+          description: Seconds computed after the last contact has left the span, >= 0; default 0.
+          type: number
+          minimum: 0
+        sample_rate:
+          description: Samples per second, Hz, > 0; default 2000. The samples are t_i = t_start + i / sample_rate up to t_end.
+          type: number
+          exclusiveMinimum: 0
+        interaction:
+          description: "`uncoupled` (the span forced by the loads on the rigid road), `coupled` (the vehicle riding the deflecting deck) or `both` (the default)."
+          type: string
+          enum: [uncoupled, coupled, both]
+        band:
+          description: Relative band of a resonance, 0 <= band < 1; default 0.1 (a vehicle frequency f is listed for bridge mode n when |f - f_n| <= band f_n).
+          type: number
+          minimum: 0
+          exclusiveMaximum: 1
+        history:
+          description: Whether each interaction's answer holds `time`, `quasi_static` and `midspan`; default false.
+          type: boolean
+    StartGrid:
+      description: Evenly spaced first-support positions from `min` to `max`, both included, m, of any sign.
+      type: object
+      additionalProperties: false
+      required: [min, max, points]
+      properties:
+        min:
+          description: First point, m.
+          type: number
+        max:
+          description: Last point, m, > min.
+          type: number
+        points:
+          description: Number of points, an integer from 2 to `--max-points`.
+          type: integer
+          minimum: 2
+    BridgeCurveRequest:
+      description: The dynamic increment against speed (at the request's `start`) and against the first support's position (at the request's speed); every point is a crossing, counted against `--max-work`.
+      type: object
+      additionalProperties: false
+      properties:
+        speed:
+          $ref: '#/components/schemas/Grid'
+        start:
+          $ref: '#/components/schemas/StartGrid'
+    BridgeRequest:
+      description: |
+        The body of `POST /bridges` (docs/api.md, "Bridges"): exactly one of
+        `vehicle` and `vehicle_id` (`potholed bridge` takes `vehicle` only),
+        the irregularity and speed as for `POST /coefficients`, and the
+        span. `frequency_tolerance` groups the harmonics listed in
+        `resonances` as it groups those of `POST /coefficients`.
+      type: object
+      additionalProperties: false
+      required: [irregularity, speed, bridge]
+      oneOf:
+        - required: [vehicle]
+        - required: [vehicle_id]
+      properties:
+        vehicle:
+          $ref: '#/components/schemas/Vehicle'
+        vehicle_id:
+          $ref: '#/components/schemas/VehicleId'
+        irregularity:
+          description: One irregularity, or an array of them (as for `POST /coefficients`).
+          oneOf:
+            - $ref: '#/components/schemas/Irregularity'
+            - type: array
+              minItems: 1
+              items:
+                $ref: '#/components/schemas/Irregularity'
+        speed:
+          description: Speed v, m/s, from 1e-3 to 1e4.
+          type: number
+          minimum: 0.001
+          maximum: 10000
+        frequency_tolerance:
+          description: As for `POST /coefficients`; default 0.01.
+          type: number
+          minimum: 0
+        bridge:
+          $ref: '#/components/schemas/Bridge'
+        curves:
+          $ref: '#/components/schemas/BridgeCurveRequest'
+    BridgeSmoothRoad:
+      description: The same crossing with no irregularity (uncoupled, the static loads moving at speed v; coupled, the vehicle riding the deflecting deck on a flat road).
+      type: object
+      additionalProperties: false
+      required: [midspan_deflection, dynamic_increment]
+      properties:
+        midspan_deflection:
+          description: Its largest midspan deflection, m, downward positive.
+          type: number
+        dynamic_increment:
+          description: Its dynamic increment.
+          type: number
+    BridgeInteraction:
+      description: One interaction's crossing.
+      type: object
+      additionalProperties: false
+      required: [midspan_deflection, static_midspan_deflection, dynamic_increment, peak_time, smooth_road]
+      properties:
+        midspan_deflection:
+          description: delta_dyn, the largest sampled midspan deflection, m, downward positive.
+          type: number
+        static_midspan_deflection:
+          description: delta_static, the largest sampled quasi-static midspan deflection (the static loads alone at their positions), m.
+          type: number
+        dynamic_increment:
+          description: (delta_dyn - delta_static) / delta_static (the paper's eq. 1).
+          type: number
+        peak_time:
+          description: The first sample of delta_dyn, s.
+          type: number
+        smooth_road:
+          $ref: '#/components/schemas/BridgeSmoothRoad'
+        steps:
+          description: "`coupled` only: the integrator's steps, both crossings."
+          type: integer
+          minimum: 0
+        time:
+          description: With `history`, the sample times, s.
+          type: array
+          items:
+            type: number
+        quasi_static:
+          description: With `history`, the quasi-static midspan deflection at each sample, m.
+          type: array
+          items:
+            type: number
+        midspan:
+          description: With `history`, the midspan deflection at each sample, m, downward positive.
+          type: array
+          items:
+            type: number
+    BridgeResonance:
+      description: One bridge mode and the vehicle harmonics within `band` of its frequency.
+      type: object
+      additionalProperties: false
+      required: [mode, frequency_hz, harmonics]
+      properties:
+        mode:
+          description: The bridge mode n, from 1.
+          type: integer
+          minimum: 1
+        frequency_hz:
+          description: Its frequency f_n, Hz.
+          type: number
+        harmonics:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [harmonic, frequency_hz, coefficients]
+            properties:
+              harmonic:
+                description: The harmonic's index in the `harmonics` of `POST /coefficients` for the same vehicle, road, speed and tolerance, 0-based.
+                type: integer
+                minimum: 0
+              frequency_hz:
+                description: Its frequency, Hz (a damped vehicle's damped frequency).
+                type: number
+              decay_rate:
+                description: A damped vehicle's decay rate, 1/s.
+                type: number
+              damping_ratio:
+                description: A damped vehicle's damping ratio.
+                type: number
+              coefficients:
+                description: Per contact, C_hp at the request's speed, N, as `POST /coefficients` gives them.
+                type: array
+                items:
+                  type: number
+    BridgeCurve:
+      description: One curve of dynamic increments, one array per interaction computed.
+      type: object
+      additionalProperties: false
+      required: [values]
+      properties:
+        values:
+          description: The grid's points (m/s for speed, m for start).
+          type: array
+          items:
+            type: number
+        uncoupled:
+          type: array
+          items:
+            type: number
+        coupled:
+          type: array
+          items:
+            type: number
+    BridgeResult:
+      description: The span and its crossing.
+      type: object
+      additionalProperties: false
+      required: [flexural_rigidity, frequencies_hz, t_start, t_end, samples, resonances]
+      properties:
+        flexural_rigidity:
+          description: EI, N m^2 (given, or from `frequency_hz`).
+          type: number
+        frequencies_hz:
+          description: The N bridge frequencies n^2 f_1, Hz.
+          type: array
+          items:
+            type: number
+        t_start:
+          description: min(0, start / v), s.
+          type: number
+        t_end:
+          description: (start + span + l_max) / v + after, s.
+          type: number
+        samples:
+          description: The samples of the crossing.
+          type: integer
+          minimum: 1
+        uncoupled:
+          $ref: '#/components/schemas/BridgeInteraction'
+        coupled:
+          $ref: '#/components/schemas/BridgeInteraction'
+        resonances:
+          type: array
+          items:
+            $ref: '#/components/schemas/BridgeResonance'
+        curves:
+          type: object
+          additionalProperties: false
+          properties:
+            speed:
+              $ref: '#/components/schemas/BridgeCurve'
+            start:
+              $ref: '#/components/schemas/BridgeCurve'
+    BridgeResponse:
+      description: |
+        The response of `POST /bridges`; `potholed bridge` prints the same
+        document without `cache`. The warnings are the crossing's (the
+        vehicle's, the road's, the speed's, `bridge-resonance`), then the
+        lift-off warnings of the coefficients at the request's speed.
+      type: object
+      additionalProperties: false
+      required: [vehicle_id, contacts, speed, static_contact_forces, warnings, bridge, cache]
+      properties:
+        vehicle_id:
+          $ref: '#/components/schemas/VehicleId'
+        contacts:
+          description: Number of contacts m.
+          type: integer
+          minimum: 1
+        speed:
+          description: Speed v, m/s.
+          type: number
+        static_contact_forces:
+          description: Per contact, the static tyre load, N.
+          type: array
+          items:
+            type: number
+        warnings:
+          type: array
+          items:
+            $ref: '#/components/schemas/Warning'
+        bridge:
+          $ref: '#/components/schemas/BridgeResult'
+        cache:
+          description: Whether the decomposition came from the cache.
+          type: string
+          enum: [hit, miss]
