@@ -45,11 +45,19 @@ export async function call(path, body, { accept, method } = {}) {
   return r.text();
 }
 
+// POST /bridges: a span crossed after the irregularity (docs/api.md,
+// "Bridges"). body is a bridge request document; with { accept:
+// 'text/csv' } the answer is the CSV table's text.
+export function bridge(body, { accept } = {}) {
+  return call('/bridges', body, { accept });
+}
+
 // What this daemon offers beyond the coefficients, read from its own
 // openapi.yaml: CSV, POST /simulate and the damping members (issue 6).
 export function featuresOf(spec) {
   return {
     simulate: /^ {2}\/simulate:\s*$/m.test(spec),
+    bridges: /^ {2}\/bridges:\s*$/m.test(spec),
     damping: /\bsuspension_damping\b/.test(spec),
     csv: /text\/csv/.test(spec),
   };
