@@ -8,9 +8,12 @@
 #include <criterion/parameterized.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "pipeline/pipeline.h"
 #include "json/codec.h"
+#include "json/stream.h"
 
 #define VEHICLE                                                                \
     "\"vehicle\":{\"model\":\"quarter_car\",\"sprung_mass\":36000,"            \
@@ -251,4 +254,70 @@ Test(bridge_codec, several_mistakes_at_once)
     cr_expect(points_at(&pb, "/colour"));
     cr_expect(points_at(&pb, "/bridge/interaction"));
     cr_expect(points_at(&pb, "/bridge/history"));
+}
+
+/* The pipeline's answer to doc, buffered (stream_above 0) or streamed
+ * (stream_above 1: every answer), as one text. */
+static char *answer(const char *doc, bool csv, bool stream, size_t *len)
+{
+    struct ph_limits lim;
+    struct ph_problem pb;
+    struct ph_pipeline_out out;
+    struct ph_pipeline_in in = {.job = PH_JOB_BRIDGE,
+                                .body = doc,
+                                .len = strlen(doc),
+                                .csv = csv,
+                                .limits = &lim,
+                                .stream_above = stream ? 1 : 0};
+    char *text;
+    size_t n = 0, cap = 1 << 16, got;
+
+    engine_default_limits(&lim);
+    error_problem_init(&pb);
+    cr_assert_eq(pipeline_run(&in, &out, &pb), PH_OK, "%s", pb.detail);
+    if (!stream) {
+        cr_assert_not_null(out.body);
+        *len = out.len;
+        return out.body;
+    }
+    cr_assert_not_null(out.stream);
+    text = malloc(cap);
+    while ((got = stream_read(out.stream, text + n, cap - n - 1)) > 0) {
+        n += got;
+        if (cap - n < 2)
+            text = realloc(text, cap *= 2);
+    }
+    cr_assert(!stream_failed(out.stream));
+    stream_free(out.stream);
+    text[n] = '\0';
+    *len = n;
+    return text;
+}
+
+/* A stream is the buffered text byte for byte, for the JSON (with the
+ * histories and the curves) and for both CSV tables. */
+Test(bridge_codec, streams_are_the_buffered_text, .timeout = 120)
+{
+    static const char *const docs[] = {
+        "{" VEHICLE "," ROAD ",\"speed\":20,\"bridge\":{" BRIDGE
+        ",\"frequency_hz\":14,\"start\":2,\"sample_rate\":400,"
+        "\"history\":true},\"curves\":{\"start\":{\"min\":0,\"max\":4,"
+        "\"points\":3}}}",
+        "{" VEHICLE "," ROAD ",\"speed\":20,\"bridge\":{" BRIDGE
+        ",\"frequency_hz\":14,\"start\":-1,\"sample_rate\":400,"
+        "\"interaction\":\"uncoupled\"}}",
+    };
+
+    for (size_t i = 0; i < 2; i++)
+        for (int csv = 0; csv < 2; csv++) {
+            size_t la, lb;
+            char *a = answer(docs[i], csv, false, &la);
+            char *b = answer(docs[i], csv, true, &lb);
+
+            cr_assert_eq(la, lb, "doc %zu csv %d: %zu and %zu bytes", i, csv,
+                         la, lb);
+            cr_assert_eq(memcmp(a, b, la), 0, "doc %zu csv %d", i, csv);
+            free(a);
+            free(b);
+        }
 }
