@@ -21,10 +21,10 @@ static size_t vehicle_modes(const struct ph_modal *md)
 }
 
 size_t pipeline_bridge_steps(const struct ph_modal *md, size_t bridge_modes,
-                             size_t runs, double max_work)
+                             double max_work)
 {
     double per = 13.0 * (double)(vehicle_modes(md) + bridge_modes) *
-                 (double)(md->m + bridge_modes) * (double)(runs ? runs : 1);
+                 (double)(md->m + bridge_modes);
     double steps = floor(max_work / per);
 
     if (!(steps >= 1.0))
@@ -98,10 +98,20 @@ static ph_status check_crossings(const struct ph_pipeline_in *in,
     return PH_OK;
 }
 
-/* One curve: a crossing at each point, history-less, its DIs kept. */
+/* What a crossing of the coupled integration took from *budget (its steps,
+ * never below 1 left: max_steps 0 would mean no bound). */
+static void spend(size_t *budget, const struct ph_bridge_result *run)
+{
+    size_t used = run->has[1] ? run->resp[1].steps : 0;
+
+    *budget = used < *budget ? *budget - used : 1;
+}
+
+/* One curve: a crossing at each point, history-less, its DIs kept; each
+ * crossing's steps bounded by what is left of *budget. */
 static ph_status run_curve(const struct ph_modal *md,
                            const struct ph_bridge_request *r, bool speed_curve,
-                           size_t max_steps, struct ph_bridge_curve *c,
+                           size_t *budget, struct ph_bridge_curve *c,
                            struct ph_problem *pb)
 {
     const struct ph_grid *g = speed_curve ? &r->speeds : &r->starts;
@@ -120,10 +130,11 @@ static ph_status run_curve(const struct ph_modal *md,
 
         curve_point(r, speed_curve, k, &b, &v);
         c->values[k] = speed_curve ? v : b.start;
-        st = bridge_run(md, &r->req.road, &b, v, r->which, false, max_steps,
-                        &one, pb);
+        st = bridge_run(md, &r->req.road, &b, v, r->which, false, *budget, &one,
+                        pb);
         if (st != PH_OK)
             return st;
+        spend(budget, &one);
         for (size_t i = 0; i < 2; i++)
             c->di[i][k] = one.has[i] ? one.resp[i].dynamic_increment : 0.0;
         bridge_free(&one);
@@ -170,7 +181,7 @@ static ph_status compute(const struct ph_pipeline_in *in,
     /* A CSV answer without curves is the midspan history. */
     bool history = r->history || (in->csv && !r->want_speed && !r->want_start);
     struct ph_limits lim = *in->limits;
-    size_t runs = 1, max_steps;
+    size_t runs = 1, budget;
     double work = 0.0;
     ph_status st;
 
@@ -186,14 +197,18 @@ static ph_status compute(const struct ph_pipeline_in *in,
     a->bridge = r->bridge;
     a->want_speed = r->want_speed;
     a->want_start = r->want_start;
-    max_steps =
-        pipeline_bridge_steps(md, r->bridge.modes, runs, in->limits->max_work);
+    /* The steps of all the coupled crossings together are what --max-work
+     * pays for, so that their wall time is bounded as the estimate's. */
+    budget = pipeline_bridge_steps(md, r->bridge.modes, in->limits->max_work);
     st = bridge_run(md, &r->req.road, &r->bridge, r->req.query.speed, r->which,
-                    history, max_steps, &a->run, pb);
-    if (st == PH_OK && r->want_speed)
-        st = run_curve(md, r, true, max_steps, &a->speed, pb);
+                    history, budget, &a->run, pb);
+    if (st == PH_OK) {
+        spend(&budget, &a->run);
+        if (r->want_speed)
+            st = run_curve(md, r, true, &budget, &a->speed, pb);
+    }
     if (st == PH_OK && r->want_start)
-        st = run_curve(md, r, false, max_steps, &a->start, pb);
+        st = run_curve(md, r, false, &budget, &a->start, pb);
     if (st == PH_OK && !answer_finite(a))
         st = error_fault(pb, PH_E_LIMIT, PH_FIELD_ROOT, 0, 0,
                          "the crossing overflows double precision: the "

@@ -146,8 +146,17 @@ Test(bridges, row1_shape_and_values_as_the_command_line, .fini = hx_cleanup,
     same_interaction(un, obj(obj(want, "bridge"), "uncoupled"));
     same_interaction(co, obj(obj(want, "bridge"), "coupled"));
 
-    /* The resonances are /coefficients' harmonics within the band. */
-    hx_post_json(&d, "/coefficients", body, &c);
+    /* The resonances are /coefficients' harmonics within the band (the
+     * same document without its span). */
+    {
+        json_t *cdoc = row1();
+        char *cbody;
+
+        json_object_del(cdoc, "bridge");
+        cbody = hx_dump_free(cdoc);
+        hx_post_json(&d, "/coefficients", cbody, &c);
+        free(cbody);
+    }
     cr_assert_eq(c.status, 200, "%.300s", c.body);
     harm = hx_member(&c, "harmonics");
     res = obj(br, "resonances");

@@ -5,7 +5,6 @@
  * decoded request.
  */
 #include <criterion/criterion.h>
-#include <criterion/parameterized.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -142,9 +141,9 @@ struct refused {
     ph_status code;
 };
 
-ParameterizedTestParameters(bridge_codec, refused)
+Test(bridge_codec, refused)
 {
-    static struct refused cases[] = {
+    static const struct refused cases[] = {
         {",\"span\":-1,\"frequency_hz\":14", "", "/bridge/span", PH_E_INVALID},
         {",\"frequency_hz\":14,\"flexural_rigidity\":1e10", "",
          "/bridge/flexural_rigidity", PH_E_INVALID},
@@ -181,31 +180,30 @@ ParameterizedTestParameters(bridge_codec, refused)
         {",\"frequency_hz\":14", ",\"curves\":[]", "/curves", PH_E_INVALID},
     };
 
-    return cr_make_param_array(struct refused, cases,
-                               sizeof(cases) / sizeof(cases[0]));
-}
+    for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
+        const struct refused *c = &cases[i];
+        char doc[2048];
+        struct ph_bridge_request r;
+        struct ph_problem pb;
 
-ParameterizedTest(struct refused *c, bridge_codec, refused)
-{
-    char doc[2048];
-    struct ph_bridge_request r;
-    struct ph_problem pb;
-
-    snprintf(doc, sizeof(doc),
-             "{" VEHICLE "," ROAD ",\"speed\":20,\"bridge\":{" BRIDGE "%s}%s}",
-             c->members, c->outside);
-    /* A later "span" replaces nothing: the reader refuses duplicates, so
-     * the span case gives its own members without BRIDGE's span. */
-    if (strstr(c->members, "\"span\"") != NULL)
-        snprintf(doc, sizeof(doc),
-                 "{" VEHICLE "," ROAD ",\"speed\":20,\"bridge\":{"
-                 "\"mass_per_length\":1e4%s}%s}",
-                 c->members, c->outside);
-    cr_assert_eq(decode(doc, false, &r, &pb), c->code, "%s: %s", doc,
-                 pb.detail);
-    cr_expect(points_at(&pb, c->pointer), "%s: not at %s (%s, first at %s)",
-              doc, c->pointer, pb.detail, pb.items[0].pointer);
-    cr_expect(!r.req.has_vehicle, "a failed decode leaves *out zeroed");
+        /* The reader refuses duplicate keys: the span case gives its own
+         * members without BRIDGE's span. */
+        if (strstr(c->members, "\"span\"") != NULL)
+            snprintf(doc, sizeof(doc),
+                     "{" VEHICLE "," ROAD ",\"speed\":20,\"bridge\":{"
+                     "\"mass_per_length\":1e4%s}%s}",
+                     c->members, c->outside);
+        else
+            snprintf(doc, sizeof(doc),
+                     "{" VEHICLE "," ROAD ",\"speed\":20,\"bridge\":{" BRIDGE
+                     "%s}%s}",
+                     c->members, c->outside);
+        cr_assert_eq(decode(doc, false, &r, &pb), c->code, "%s: %s", doc,
+                     pb.detail);
+        cr_expect(points_at(&pb, c->pointer), "%s: not at %s (%s)", doc,
+                  c->pointer, pb.detail);
+        cr_expect(!r.req.has_vehicle, "a failed decode leaves *out zeroed");
+    }
 }
 
 Test(bridge_codec, no_bridge_and_a_bridge_not_an_object)
