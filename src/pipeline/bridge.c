@@ -13,19 +13,10 @@
 #include "json/codec.h"
 #include "json/csv.h"
 
-/* The vehicle's modes as the crossing counts them: its decaying modes when
- * it is damped. */
-static size_t vehicle_modes(const struct ph_modal *md)
+size_t pipeline_bridge_steps(const struct ph_modal *md,
+                             const struct ph_bridge *b, double max_work)
 {
-    return md->damped != NULL ? md->damped->count : md->n;
-}
-
-size_t pipeline_bridge_steps(const struct ph_modal *md, size_t bridge_modes,
-                             double max_work)
-{
-    double per = 13.0 * (double)(vehicle_modes(md) + bridge_modes) *
-                 (double)(md->m + bridge_modes);
-    double steps = floor(max_work / per);
+    double steps = floor(max_work / bridge_step_cost(md, b));
 
     if (!(steps >= 1.0))
         return 1;
@@ -98,12 +89,10 @@ static ph_status check_crossings(const struct ph_pipeline_in *in,
     return PH_OK;
 }
 
-/* What a crossing of the coupled integration took from *budget (its steps,
+/* What a crossing's coupled integration took from *budget (its steps,
  * never below 1 left: max_steps 0 would mean no bound). */
-static void spend(size_t *budget, const struct ph_bridge_result *run)
+static void spend(size_t *budget, size_t used)
 {
-    size_t used = run->has[1] ? run->resp[1].steps : 0;
-
     *budget = used < *budget ? *budget - used : 1;
 }
 
@@ -123,21 +112,21 @@ static ph_status run_curve(const struct ph_modal *md,
     if (c->values == NULL || c->di[0] == NULL || c->di[1] == NULL)
         return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
     for (size_t k = 0; k < g->points; k++) {
-        struct ph_bridge_result one;
         struct ph_bridge b;
-        double v;
+        double v, di[2];
+        size_t steps = 0;
         ph_status st;
 
         curve_point(r, speed_curve, k, &b, &v);
         c->values[k] = speed_curve ? v : b.start;
-        st = bridge_run(md, &r->req.road, &b, v, r->which, false, *budget, &one,
-                        pb);
+        st = bridge_increment(md, &r->req.road, &b, v, r->which, *budget, di,
+                              &steps, pb);
         if (st != PH_OK)
             return st;
-        spend(budget, &one);
+        spend(budget, steps);
+        /* NaN where the interaction was not asked: never written. */
         for (size_t i = 0; i < 2; i++)
-            c->di[i][k] = one.has[i] ? one.resp[i].dynamic_increment : 0.0;
-        bridge_free(&one);
+            c->di[i][k] = isfinite(di[i]) ? di[i] : 0.0;
     }
     return PH_OK;
 }
@@ -199,11 +188,11 @@ static ph_status compute(const struct ph_pipeline_in *in,
     a->want_start = r->want_start;
     /* The steps of all the coupled crossings together are what --max-work
      * pays for, so that their wall time is bounded as the estimate's. */
-    budget = pipeline_bridge_steps(md, r->bridge.modes, in->limits->max_work);
+    budget = pipeline_bridge_steps(md, &r->bridge, in->limits->max_work);
     st = bridge_run(md, &r->req.road, &r->bridge, r->req.query.speed, r->which,
                     history, budget, &a->run, pb);
     if (st == PH_OK) {
-        spend(&budget, &a->run);
+        spend(&budget, a->run.has[1] ? a->run.resp[1].steps : 0);
         if (r->want_speed)
             st = run_curve(md, r, true, &budget, &a->speed, pb);
     }

@@ -133,13 +133,12 @@ ph_status pipeline_run_bridge(const struct ph_pipeline_in *in,
                               struct ph_problem *pb);
 
 /*
- * The coupled integration's steps --max-work pays for, at 13 evaluations
- * of the right-hand side a step, each (K + N) x (m + N) (bridge_cost's
- * count; K the vehicle's modes, N the bridge's, m the contacts): the
- * budget of all the crossings of a request together, each given what the
- * ones before it left (bridge_run's max_steps).  At least 1.  Pure.
+ * The coupled integration's steps --max-work pays for (bridge_step_cost a
+ * step): the budget of all the crossings of a request together, each
+ * given what the ones before it left (bridge_run's max_steps).  At least
+ * 1.  Pure.
  */
-size_t pipeline_bridge_steps(const struct ph_modal *md, size_t bridge_modes,
-                             double max_work);
+size_t pipeline_bridge_steps(const struct ph_modal *md,
+                             const struct ph_bridge *b, double max_work);
 
 #endif
