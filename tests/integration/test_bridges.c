@@ -484,7 +484,9 @@ Test(bridges, curves_against_speed_and_start, .fini = hx_cleanup,
                                   3, "start", "min", 0.0, "max", 4.0, "points",
                                   3));
     body = hx_dump_free(doc);
-    hx_start(&d, NULL);
+    /* Seven crossings of both interactions: about 6e6 of work, over the
+     * default --max-work. */
+    hx_start(&d, HX_FLAGS("--max-work", "2e7"));
     post(&d, body, NULL, &r);
     cr_assert_eq(r.status, 200, "%.300s", r.body);
     br = hx_member(&r, "bridge");
