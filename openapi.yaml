@@ -400,7 +400,7 @@ paths:
       tags: [compute]
       summary: The midspan deflection of a span crossed after the irregularity, and its dynamic increment
       description: |
-        A simply supported Euler-Bernoulli span (docs/api.md, "Bridges";
+        A simply supported Euler-Bernoulli span (docs/api.md, "POST /bridges";
         MATH.md section 8) crossed by the vehicle after, or over, the
         irregularity: its midspan deflection (downward positive), the
         quasi-static deflection of the static loads, the dynamic increment
@@ -2332,7 +2332,7 @@ components:
     # ---- bridges -------------------------------------------------------------
     Bridge:
       description: |
-        A simply supported span (docs/api.md, "Bridges"; MATH.md section 8):
+        A simply supported span (docs/api.md, "POST /bridges"; MATH.md section 8):
         exactly one of `frequency_hz` and `flexural_rigidity`.
       type: object
       additionalProperties: false
@@ -2417,7 +2417,7 @@ components:
           $ref: '#/components/schemas/StartGrid'
     BridgeRequest:
       description: |
-        The body of `POST /bridges` (docs/api.md, "Bridges"): exactly one of
+        The body of `POST /bridges` (docs/api.md, "POST /bridges"): exactly one of
         `vehicle` and `vehicle_id` (`potholed bridge` takes `vehicle` only),
         the irregularity and speed as for `POST /coefficients`, and the
         span. `frequency_tolerance` groups the harmonics listed in

@@ -70,7 +70,7 @@ ph_status codec_decode_job(bool simulate, const char *buf, size_t len,
 
 /*
  * A bridge request document (POST /bridges, potholed bridge; docs/api.md,
- * "Bridges"): the compute request's "vehicle" (or "vehicle_id"),
+ * "POST /bridges"): the compute request's "vehicle" (or "vehicle_id"),
  * "irregularity", "speed" and "frequency_tolerance" in req, and the
  * "bridge" object, validated and completed by bridge_validate, with its
  * interaction, history flag and curves.  It owns req (codec_bridge_free).
@@ -129,7 +129,7 @@ void codec_bridge_answer_free(struct ph_bridge_answer *a);
 
 /*
  * The bridge response of vehicle id (decomposition md) for answer a: see
- * docs/api.md, "Bridges".  cache as codec_encode_response.  A new string,
+ * docs/api.md, "POST /bridges".  cache as codec_encode_response.  A new string,
  * *len its length.  codec_stream_bridge is the same text as a stream,
  * stealing *a (zeroed, also on failure) as codec_stream_response steals
  * its result.
