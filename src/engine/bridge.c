@@ -24,9 +24,15 @@
 #define DD_MAX   4
 #define DD_NORM  0.5
 #define DD_TERMS 18
+#define DD_SPLIT 0.05
 /* Distinct input terms (sigma, j) whose divided differences are kept for
  * the step length: a cosine's three, a profile's two. */
 #define DD_KEYS 6
+/* The peak alone (no history): samples in blocks of BLOCK, a block's
+ * samples computed only when a bound says one may exceed the largest of
+ * the blocks' ends. */
+#define BLOCK          8
+#define BLOCK_CONTACTS 64
 /* A step within this of the cached one reuses its exponentials. */
 #define STEP_SAME 1e-12
 /* The coupled integration: steps per shortest period, for the estimate. */
@@ -226,18 +232,29 @@ static void phi12(double complex z, double complex *p1, double complex *p2)
 
 /* integral_0^h e^{a (h - s)} e^{b s} ds, from the node of larger real part
  * (no overflow): h e^{b h} phi1((a - b) h). */
+/* (e^z - 1) / z, by Horner's rule on its series below PHI_SERIES. */
+static double complex phi1(double complex z)
+{
+    if (fabs(creal(z)) + fabs(cimag(z)) < PHI_SERIES) {
+        /* sum_{k < 16} z^k / (k + 1)!: 0.5^16 / 17! is 4e-20. */
+        double complex y = 1.0 / 17.0;
+
+        for (int k = 16; k >= 2; k--)
+            y = 1.0 + z * y / (double)k;
+        return y;
+    }
+    return (cexp(z) - 1.0) / z;
+}
+
 static double complex dd2(double complex a, double complex b, double h)
 {
-    double complex p1, p2;
-
     if (creal(a) > creal(b)) {
         double complex t = a;
 
         a = b;
         b = t;
     }
-    phi12((a - b) * h, &p1, &p2);
-    return h * cexp(b * h) * p1;
+    return h * cexp(b * h) * phi1((a - b) * h);
 }
 
 /*
@@ -311,6 +328,46 @@ static double complex dd_exp(const double complex *z, int n, double h)
                 E[i][j] = P[i][j];
     }
     return cexp(h * c) * E[0][n - 1];
+}
+
+/*
+ * The divided difference of e^{h z} at the n nodes z (n <= DD_MAX): by the
+ * recurrence g[Z] = (g[Z - z_j] - g[Z - z_i]) / (z_i - z_j) over the two
+ * nodes farthest apart while they are at least DD_SPLIT / h apart (which
+ * loses at most about 2 / DD_SPLIT ulps), and by dd_exp once every node is
+ * closer than that (where the series about their mean needs no squaring).
+ */
+static double complex dd_any(const double complex *z, int n, double h)
+{
+    double far = -1.0;
+    int a = 0, b = 0;
+
+    if (n == 2)
+        return dd2(z[0], z[1], h);
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++) {
+            double d = cabs(z[i] - z[j]);
+
+            if (d > far) {
+                far = d;
+                a = i;
+                b = j;
+            }
+        }
+    if (far * h < DD_SPLIT)
+        return dd_exp(z, n, h);
+    {
+        double complex za[DD_MAX], zb[DD_MAX];
+        int na = 0, nb = 0;
+
+        for (int i = 0; i < n; i++) {
+            if (i != b)
+                za[na++] = z[i];
+            if (i != a)
+                zb[nb++] = z[i];
+        }
+        return (dd_any(za, na, h) - dd_any(zb, nb, h)) / (z[a] - z[b]);
+    }
 }
 
 /* ---- what both interactions share ---------------------------------------- */
@@ -431,24 +488,71 @@ static bool walk(const struct setup *s, size_t N, advance_fn advance,
     return true;
 }
 
-/* The quasi-static midspan deflection at t: the static loads alone. */
-static double quasi_static(const struct setup *s, double t)
+/*
+ * The quasi-static midspan deflection (the static loads alone) at every
+ * sample, into out (when not NULL), its largest into *peak: sum over the odd
+ * modes of (2 / (mu L w_n^2)) sin(n pi / 2) sum_p F_static,p sin(n Omega_1
+ * (t - tau_p)), Omega_1 = pi v / L, each sine the imaginary part of
+ * e^{i n Omega_1 t} e^{-i n Omega_1 tau_p}.  False when out of memory.
+ */
+static bool quasi_static_all(const struct setup *s, size_t N, double *out,
+                             double *peak)
 {
-    double L = s->b->span, y = 0.0;
+    size_t m = s->m, nb = (s->N + 1) / 2;
+    double L = s->b->span, Om1 = M_PI * s->v / L;
+    double *cn = malloc(nb * sizeof(double));
+    double complex *ph = malloc(nb * m * sizeof(double complex));
+    double complex *sum = calloc(nb, sizeof(double complex));
+    bool *on = calloc(m, sizeof(bool)), *was = calloc(m, sizeof(bool));
+    bool ok = cn && ph && sum && on && was, have = false;
 
-    for (size_t n = 0; n < s->N; n += 2) {
-        double sgn = (n / 2) % 2 == 0 ? 1.0 : -1.0, f = 0.0;
+    *peak = -INFINITY;
+    for (size_t k = 0; ok && k < nb; k++) {
+        size_t n = 2 * k + 1;
 
-        for (size_t p = 0; p < s->m; p++) {
+        cn[k] =
+            (k % 2 == 0 ? 2.0 : -2.0) / (s->muL * s->w[n - 1] * s->w[n - 1]);
+        for (size_t p = 0; p < m; p++)
+            ph[k * m + p] =
+                s->md->static_forces[p] * expi(-(double)n * Om1 * s->tau[p]);
+    }
+    for (size_t i = 0; ok && i < N; i++) {
+        double t = s->t0 + (double)i / s->b->sample_rate, y = 0.0;
+        double complex e1, e2, e;
+
+        /* At either support the sine is 0: in or out is the same. */
+        for (size_t p = 0; p < m; p++) {
             double xi = s->v * (t - s->tau[p]);
 
-            if (xi > 0.0 && xi < L)
-                f += s->md->static_forces[p] *
-                     irregularity_sinpi((double)(n + 1) * xi / L);
+            on[p] = xi > 0.0 && xi < L;
         }
-        y += sgn * 2.0 * f / (s->muL * s->w[n] * s->w[n]);
+        if (!have || memcmp(on, was, m * sizeof(bool)) != 0) {
+            for (size_t k = 0; k < nb; k++) {
+                sum[k] = 0.0;
+                for (size_t p = 0; p < m; p++)
+                    if (on[p])
+                        sum[k] += ph[k * m + p];
+            }
+            memcpy(was, on, m * sizeof(bool));
+            have = true;
+        }
+        e1 = expi(Om1 * t);
+        e2 = e1 * e1;
+        e = e1;
+        for (size_t k = 0; k < nb; k++) {
+            y += cn[k] * cimag(e * sum[k]);
+            e *= e2;
+        }
+        if (out != NULL)
+            out[i] = y;
+        *peak = fmax(*peak, y);
     }
-    return y;
+    free(cn);
+    free(ph);
+    free(sum);
+    free(on);
+    free(was);
+    return ok;
 }
 
 /* ---- uncoupled: the closed form ------------------------------------------ */
@@ -476,6 +580,8 @@ struct unc_cache {
      * (sigma, j): DD_KEYS of them at a time, each nb x 2 x (2 K + 1)
      * values (the vehicle's modes, both branches, then the road's direct
      * term), NaN until computed. */
+    unsigned gen; /* bumped at every refill */
+    bool forced;  /* Es and Eh are of this h */
     size_t nkeys;
     double complex key_sigma[DD_KEYS];
     int key_j[DD_KEYS];
@@ -509,6 +615,7 @@ static bool cache_init(struct unc_cache *c, size_t K, size_t nb)
     c->h = NAN;
     c->W = NAN;
     c->nkeys = 0;
+    c->forced = false;
     return c->El && c->I0 && c->I1 && c->Jp && c->Jm && c->Ep && c->Es &&
            c->Eh && c->kv;
 }
@@ -528,12 +635,21 @@ struct unc {
      * sum_p ph_p gv_kp, sum_p ph_p conj(gv_kp), sum_p ph_p F_static,p, with
      * ph_p = e^{-i e Omega_n tau_p} (nb x 2 x m). */
     double complex *G, *Gc, *GF, *ph;
-    bool *on;  /* m: the set the sums are of          */
-    bool sums; /* whether they are of any set yet      */
+    bool *on;      /* m: the set the sums are of          */
+    bool sums;     /* whether they are of any set yet      */
+    unsigned sgen; /* bumped at every new set            */
+    /* From G x Eh[0] and Gc x Eh[1], the factors of Re q_k and Im q_k
+     * (nb x 2 x K x 2), of the cache mc at its generation mcg and of the
+     * sums at msg. */
+    double complex *M;
+    const struct unc_cache *mc;
+    unsigned mcg, msg;
     struct term *terms;
+    double complex **tslot; /* cap: each term's cached values (or NULL) */
     size_t cap;
     /* The samples' step length's, and any other's (an event's). */
-    struct unc_cache cc[2];
+    struct unc_cache cc[3]; /* the sample step's, the block's, others' */
+    bool saw_input;         /* an input term was active since it was cleared */
     struct unc_cache *c;
     double *out; /* the midspan samples, or NULL */
     double peak, peak_t, qs_peak;
@@ -553,8 +669,10 @@ static void unc_free(struct unc *u)
     free(u->GF);
     free(u->ph);
     free(u->on);
+    free(u->M);
     free(u->terms);
-    for (int i = 0; i < 2; i++)
+    free(u->tslot);
+    for (int i = 0; i < 3; i++)
         cache_free(&u->cc[i]);
 }
 
@@ -583,10 +701,13 @@ static bool unc_init(struct unc *u, const struct setup *s, bool dynamic)
     u->GF = calloc(nb * 2, sizeof(*u->GF));
     u->ph = calloc(nb * 2 * s->m, sizeof(*u->ph));
     u->on = calloc(s->m, sizeof(bool));
+    u->M = calloc(nb * 4 * (K + 1), sizeof(*u->M));
     u->terms = malloc(u->cap * sizeof(*u->terms));
-    ok = cache_init(&u->cc[0], K, nb) && cache_init(&u->cc[1], K, nb) && u->p &&
-         u->kappa && u->Om && u->eta && u->q && u->qn && u->b && u->G &&
-         u->Gc && u->GF && u->ph && u->on && u->terms;
+    u->tslot = malloc(u->cap * sizeof(*u->tslot));
+    ok = cache_init(&u->cc[0], K, nb) && cache_init(&u->cc[1], K, nb) &&
+         cache_init(&u->cc[2], K, nb) && u->p && u->kappa && u->Om && u->eta &&
+         u->q && u->qn && u->b && u->G && u->Gc && u->GF && u->ph && u->on &&
+         u->terms && u->M && u->tslot;
     u->c = &u->cc[0];
     for (size_t k = 0; ok && k < nb; k++) {
         size_t n = 2 * k; /* mode n + 1, odd */
@@ -616,12 +737,19 @@ static void unc_cache_at(struct unc *u, double h)
     size_t K = s->K;
 
     /* The samples' step in the first cache, any other in the second. */
-    u->c = c = &u->cc[fabs(h * s->b->sample_rate - 1.0) <= STEP_SAME ? 0 : 1];
+    {
+        double k = h * s->b->sample_rate;
+
+        u->c = c = &u->cc[fabs(k - 1.0) <= STEP_SAME                     ? 0
+                          : fabs(k - (double)BLOCK) <= STEP_SAME * BLOCK ? 1
+                                                                         : 2];
+    }
     if (fabs(h - c->h) <= STEP_SAME * h)
         return;
     c->h = h;
     c->W = NAN;
     c->nkeys = 0;
+    c->gen++;
     for (size_t k = 0; k < K; k++) {
         double complex l = s->dd->lambda[k], p1, p2;
 
@@ -630,10 +758,27 @@ static void unc_cache_at(struct unc *u, double h)
         c->I0[k] = h * p1;
         c->I1[k] = h * h * p2;
     }
+    for (size_t b = 0; b < u->nb; b++)
+        c->Ep[b] = cexp(u->p[b] * h);
+    c->forced = false;
+}
+
+/* The cache's divided differences of the forced bridge modes, once a step
+ * of its length has a contact on the span. */
+static void unc_cache_forced(struct unc *u)
+{
+    const struct setup *s = u->s;
+    struct unc_cache *c = u->c;
+    size_t K = s->K;
+    double h = c->h;
+
+    if (c->forced)
+        return;
+    c->forced = true;
+    c->gen++;
     for (size_t b = 0; b < u->nb; b++) {
         double complex p = u->p[b];
 
-        c->Ep[b] = cexp(p * h);
         for (int e = 0; e < 2; e++) {
             double complex iO = (e == 0 ? I : -I) * u->Om[b];
 
@@ -720,9 +865,7 @@ static double complex term_dd(double complex first, const double complex *mid,
         z[n++] = *mid;
     for (int r = 0; r <= j; r++)
         z[n++] = sigma;
-    if (n == 2)
-        return dd2(z[0], z[1], h);
-    return dd_exp(z, n, h);
+    return dd_any(z, n, h);
 }
 
 /* The sums over the contacts on the span, when that set is not the last
@@ -737,6 +880,7 @@ static void unc_sums(struct unc *u, const bool *on)
         return;
     memcpy(u->on, on, m * sizeof(bool));
     u->sums = true;
+    u->sgen++;
     for (size_t be = 0; be < u->nb * 2; be++) {
         u->GF[be] = 0.0;
         for (size_t k = 0; k < K; k++)
@@ -812,6 +956,7 @@ static bool unc_advance(void *ctx, double ta, double tb)
     unc_cache_at(u, h);
     if (u->dynamic) {
         nt = unc_terms(u, ta, mid);
+        u->saw_input |= nt > 0;
         for (size_t k = 0; k < K; k++)
             for (size_t t = 0; t < nt; t++) {
                 const struct term *tm = &u->terms[t];
@@ -820,8 +965,30 @@ static bool unc_advance(void *ctx, double ta, double tb)
                                        dd->wc[k * m + tm->s] * tm->cd;
             }
     }
-    if (any_on)
+    if (any_on) {
+        unc_cache_forced(u);
         unc_sums(u, onp);
+        for (size_t t = 0; t < nt; t++)
+            u->tslot[t] = term_values(u, &u->terms[t]);
+        if (u->dynamic &&
+            (u->mc != u->c || u->mcg != u->c->gen || u->msg != u->sgen)) {
+            for (size_t be = 0; be < u->nb * 2; be++)
+                for (size_t k = 0; k < K; k++) {
+                    const double complex *E = &u->c->Eh[(be * K + k) * 2];
+
+                    double complex m0 = u->G[be * K + k] * E[0];
+                    double complex m1 = u->Gc[be * K + k] * E[1];
+
+                    /* m0 q + m1 conj(q) = (m0 + m1) Re q + i (m0 - m1)
+                     * Im q, halved as the loads' Re is. */
+                    u->M[(be * K + k) * 2] = 0.5 * (m0 + m1);
+                    u->M[(be * K + k) * 2 + 1] = 0.5 * I * (m0 - m1);
+                }
+            u->mc = u->c;
+            u->mcg = u->c->gen;
+            u->msg = u->sgen;
+        }
+    }
     for (size_t bi = 0; any_on && bi < u->nb; bi++) {
         double complex pn = u->p[bi], acc = 0.0, rot = expi(u->Om[bi] * ta);
 
@@ -834,7 +1001,12 @@ static bool unc_advance(void *ctx, double ta, double tb)
             double complex part = u->GF[be] * u->c->Es[be];
             const double complex *G = u->G + be * K, *Gc = u->Gc + be * K;
 
-            for (size_t k = 0; u->dynamic && k < K; k++) {
+            for (size_t k = 0; u->dynamic && nt == 0 && k < K; k++) {
+                const double complex *Mk = &u->M[(be * K + k) * 2];
+
+                part -= Mk[0] * creal(u->q[k]) + Mk[1] * cimag(u->q[k]);
+            }
+            for (size_t k = 0; u->dynamic && nt > 0 && k < K; k++) {
                 const double complex *E = &u->c->Eh[(be * K + k) * 2];
                 double complex x = u->q[k] * E[0], xc = conj(u->q[k]) * E[1];
                 double complex l = dd->lambda[k];
@@ -848,7 +1020,7 @@ static bool unc_advance(void *ctx, double ta, double tb)
 
                     if (bk == 0.0)
                         continue;
-                    slot = term_values(u, tm);
+                    slot = u->tslot[t];
                     x += bk *
                          cached_dd(slot, at, pn, &lm, tm->sigma + iO, tm->j, h);
                     xc += conj(bk) * cached_dd(slot, at + 1, pn, &lc,
@@ -868,9 +1040,8 @@ static bool unc_advance(void *ctx, double ta, double tb)
 
                     if (d != 0.0)
                         part += u->ph[be * m + p] * d *
-                                cached_dd(term_values(u, tm),
-                                          be * (2 * K + 1) + 2 * K, pn, NULL,
-                                          tm->sigma + iO, tm->j, h);
+                                cached_dd(u->tslot[t], be * (2 * K + 1) + 2 * K,
+                                          pn, NULL, tm->sigma + iO, tm->j, h);
                 }
             }
             acc += R * part;
@@ -916,8 +1087,300 @@ static void unc_sample(void *ctx, size_t i, double t)
     }
 }
 
+/* ---- the peak alone: blocks of samples and a bound on each -------------- */
+
+/* The state at a block's first sample. */
+struct node {
+    size_t i;   /* the sample                                      */
+    double w;   /* the midspan deflection                          */
+    bool dirty; /* the block after it had an event or input inside */
+};
+
+/* The contacts on the span over the block from t (its middle mid). */
+static void block_on(const struct setup *s, double mid, bool *on)
+{
+    for (size_t p = 0; p < s->m; p++)
+        on[p] = on_span(s, p, mid);
+}
+
+/* The road's input over a block: per contact, bounds on |u|, |u'| and
+ * |u''| over it, and the pieces under the contact in it (first..last of
+ * its sorted pieces; none when first == last). */
+struct block_input {
+    double *U, *U1, *U2;  /* m */
+    size_t *first, *last; /* m */
+};
+
+/* The pieces under each contact in the block whose middle is mid; *from
+ * (m) the first piece of each not yet over, for blocks in time order. */
+static void block_pieces(const struct setup *s, double mid, size_t *from,
+                         struct block_input *in)
+{
+    for (size_t p = 0; p < s->m; p++) {
+        const struct contact_input *ci = &s->ci[p];
+        size_t i;
+
+        while (from[p] < ci->count && ci->p[from[p]].t1 <= mid)
+            from[p]++;
+        in->U[p] = in->U1[p] = in->U2[p] = 0.0;
+        in->first[p] = in->last[p] = from[p];
+        for (i = from[p]; i < ci->count && ci->p[i].t0 <= mid; i++) {
+            const struct piece *pc = &ci->p[i];
+
+            if (!(mid < pc->t1))
+                continue;
+            if (pc->kind == PIECE_LINEAR) {
+                in->U[p] += fmax(fabs(pc->u0),
+                                 fabs(pc->u0 + pc->g * (pc->t1 - pc->t0)));
+                in->U1[p] += fabs(pc->g);
+            } else {
+                double a = cabs(pc->A);
+
+                in->U[p] += fabs(pc->c0) + a;
+                in->U1[p] += pc->W * a;
+                in->U2[p] += pc->W * pc->W * a;
+            }
+        }
+        in->last[p] = i;
+    }
+}
+
+/*
+ * At t, the start or the end of a block of length H with no event inside,
+ * the midspan deflection's rate w'(t) (the tyre loads with the pieces of
+ * the block, in); and, from the state at the block's start, a bound W2 H^2
+ * / 8 past the slope over half the block, W2 >= |w''| over all of it.
+ * Over the block, with the input's bounds U, U', U'' (in): |q_k| <= Q_k =
+ * |q_k(t)| + H sum_s (|wk_ks| U_s + |wc_ks| U'_s) (Re lambda <= 0), |q_k'|
+ * <= |lambda_k| Q_k + sum_s (...), so the tyre loads |P_p| <= Pm_p =
+ * F_static,p + sum_k |gv_kp| Q_k + sum_s (|K_int| U + |C_int| U')_ps and
+ * |P_p'| <= sum_k |gv_kp| |q_k'| + sum_s (|K_int| U' + |C_int| U'')_ps;
+ * each mode's forcing |g_n| <= Gm_n = (2 / mu L) sum_p Pm_p and |g_n'| <=
+ * (2 / mu L) sum_p (|P_p'| + Omega_n Pm_p); |eta_n| <= |eta_n(t)| + H Gm_n
+ * / |Delta_n|, |eta_n'| <= |p_n| |eta_n| + Gm_n / |Delta_n|, |eta_n''| <=
+ * |p_n| |eta_n'| + |g_n'| / |Delta_n|; and w'' = sum 2 Re eta_n'' sin(n pi
+ * / 2).  Moduli are bounded by |Re| + |Im|.
+ */
+static void block_slope(const struct unc *u, double t, double H, const bool *on,
+                        const struct block_input *in, double *dw, double *bump)
+{
+    const struct setup *s = u->s;
+    const struct ph_damped *dd = s->dd;
+    const double *kint = s->md->kint;
+    size_t m = s->m, K = s->K;
+    double pm = 0.0, dpm = 0.0, w2 = 0.0, d = 0.0;
+    double P[BLOCK_CONTACTS], r[BLOCK_CONTACTS], dr[BLOCK_CONTACTS];
+
+#define MOD(z) (fabs(creal(z)) + fabs(cimag(z)))
+    for (size_t p = 0; p < m; p++) {
+        r[p] = dr[p] = 0.0;
+        for (size_t i = in->first[p]; i < in->last[p]; i++) {
+            double a, b;
+
+            piece_value(&s->ci[p].p[i], t, &a, &b);
+            r[p] += a;
+            dr[p] += b;
+        }
+    }
+    for (size_t p = 0; p < m; p++) {
+        double a = fabs(s->md->static_forces[p]), da = 0.0;
+
+        P[p] = s->md->static_forces[p];
+        for (size_t q = 0; q < m; q++)
+            P[p] += kint[p * m + q] * r[q] + dd->cint[p * m + q] * dr[q];
+        if (!on[p] || bump == NULL) {
+            for (size_t k = 0; u->dynamic && k < K; k++)
+                P[p] -= creal(dd->gv[k * m + p] * u->q[k]);
+            continue;
+        }
+        for (size_t k = 0; u->dynamic && k < K; k++) {
+            double complex gq = dd->gv[k * m + p] * u->q[k];
+            double g = MOD(dd->gv[k * m + p]), Q = MOD(u->q[k]), f = 0.0;
+
+            for (size_t q = 0; q < m; q++)
+                f += MOD(dd->wk[k * m + q]) * in->U[q] +
+                     MOD(dd->wc[k * m + q]) * in->U1[q];
+            Q += H * f;
+            P[p] -= creal(gq);
+            a += g * Q;
+            da += g * (MOD(dd->lambda[k]) * Q + f);
+        }
+        for (size_t q = 0; q < m; q++) {
+            a += fabs(kint[p * m + q]) * in->U[q] +
+                 fabs(dd->cint[p * m + q]) * in->U1[q];
+            da += fabs(kint[p * m + q]) * in->U1[q] +
+                  fabs(dd->cint[p * m + q]) * in->U2[q];
+        }
+        pm += a;
+        dpm += da;
+    }
+    for (size_t bi = 0; bi < u->nb; bi++) {
+        double complex pn = u->p[bi], g = 0.0, rot = expi(u->Om[bi] * t);
+        double delta = 2.0 * cimag(pn), Om = u->Om[bi];
+        double sg = bi % 2 == 0 ? 2.0 : -2.0;
+
+        /* sin(Omega (t - tau_p)) = Im e^{i Omega t} e^{-i Omega tau_p}. */
+        for (size_t p = 0; p < m; p++)
+            if (on[p])
+                g += P[p] * cimag(rot * u->ph[(bi * 2) * m + p]);
+        g *= 2.0 / s->muL;
+        /* eta' = p eta + g / Delta, Delta = 2 i w_d. */
+        d += sg * creal(pn * u->eta[bi] + g / (I * delta));
+        if (bump != NULL) {
+            double Gm = 2.0 / s->muL * pm, dG = 2.0 / s->muL * (dpm + Om * pm);
+            double eta = MOD(u->eta[bi]) + H * Gm / delta;
+            double d1 = MOD(pn) * eta + Gm / delta;
+
+            w2 += 2.0 * (MOD(pn) * d1 + dG / delta);
+        }
+    }
+#undef MOD
+    *dw = d;
+    if (bump != NULL)
+        *bump = w2 * H * H / 8.0;
+}
+
+static void best(double y, double t, double *peak, double *peak_t)
+{
+    if (y > *peak || (y == *peak && t < *peak_t)) {
+        *peak = y;
+        *peak_t = t;
+    }
+}
+
+/* Steps u from sample ia (state at tc, events from *e) to sample ib,
+ * sampling each into *peak; false when out of memory. */
+static bool fine_walk(struct unc *u, size_t ia, size_t ib, double tc, size_t *e,
+                      double *peak, double *peak_t)
+{
+    const struct setup *s = u->s;
+
+    for (size_t i = ia + 1; i <= ib; i++) {
+        double ti = s->t0 + (double)i / s->b->sample_rate;
+
+        for (; *e < s->nevents && s->events[*e] <= ti; (*e)++)
+            if (s->events[*e] > tc) {
+                if (!unc_advance(u, tc, s->events[*e]))
+                    return false;
+                tc = s->events[*e];
+            }
+        if (ti > tc) {
+            if (!unc_advance(u, tc, ti))
+                return false;
+            tc = ti;
+        }
+        best(unc_midspan(u), ti, peak, peak_t);
+    }
+    return true;
+}
+
+/* Whether the block (ta, tb) has no event inside; *e the first event not
+ * before ta, for blocks in time order. */
+static bool block_quiet(const struct setup *s, double ta, double tb, size_t *e)
+{
+    for (; *e < s->nevents && s->events[*e] <= ta; (*e)++)
+        ;
+    return !(*e < s->nevents && s->events[*e] < tb);
+}
+
+/*
+ * The uncoupled peak without the history.  The samples go in blocks of
+ * BLOCK: a block with an event inside is walked sample by sample; any
+ * other is crossed in one exact step (the closed form has no step length),
+ * and its ends kept.  Then a quiet block's inner samples
+ * are computed from its start only where its bound, max(w_a, w_b, w_a +
+ * w'_a H / 2 + W2 H^2 / 8, w_b - w'_b H / 2 + W2 H^2 / 8) (block_slope),
+ * reaches the largest sample so far.  The peak is the sample walking them
+ * all finds, and its first time.
+ */
+static bool uncoupled_peak(struct unc *u, size_t N, double *peak,
+                           double *peak_t)
+{
+    const struct setup *s = u->s;
+    size_t K = s->K, nb = u->nb, nn = (N - 1) / BLOCK + 1, e = 0, eq = 0;
+    size_t stride = K + nb;
+    double fs = s->b->sample_rate, tc = s->t0;
+    struct node *nd;
+    double complex *st;
+    bool *on = calloc(s->m + 1, sizeof(bool)), ok = true;
+    size_t *first = calloc(s->m + 1, sizeof(size_t));
+
+    if (N - 1 > (nn - 1) * BLOCK)
+        nn++;
+    struct block_input in;
+    double *ub = calloc(3 * (s->m + 1), sizeof(double));
+    size_t *pr = calloc(2 * (s->m + 1), sizeof(size_t));
+
+    in = (struct block_input){ub, ub + s->m + 1, ub + 2 * (s->m + 1), pr,
+                              pr + s->m + 1};
+    nd = calloc(nn, sizeof(*nd));
+    st = malloc(nn * stride * sizeof(double complex));
+    ok = nd && st && on && first && ub && pr;
+    *peak = -INFINITY;
+    *peak_t = s->t0;
+    for (size_t j = 0; ok && j < nn; j++) {
+        size_t i = j * BLOCK < N - 1 ? j * BLOCK : N - 1;
+        double ti = s->t0 + (double)i / fs;
+
+        if (j > 0) {
+            size_t ip = nd[j - 1].i;
+            double tp = s->t0 + (double)ip / fs;
+
+            nd[j - 1].dirty = !block_quiet(s, tp, ti, &eq);
+            if (nd[j - 1].dirty) {
+                ok = fine_walk(u, ip, i, tc, &e, peak, peak_t);
+            } else {
+                for (; e < s->nevents && s->events[e] <= ti; e++)
+                    ;
+                ok = unc_advance(u, tc, ti);
+                best(unc_midspan(u), ti, peak, peak_t);
+            }
+            tc = ti;
+        } else {
+            best(unc_midspan(u), ti, peak, peak_t);
+        }
+        nd[j].i = i;
+        nd[j].w = unc_midspan(u);
+        memcpy(st + j * stride, u->q, K * sizeof(double complex));
+        memcpy(st + j * stride + K, u->eta, nb * sizeof(double complex));
+    }
+    for (size_t j = 0; ok && j + 1 < nn; j++) {
+        size_t ia = nd[j].i, ib = nd[j + 1].i, ev = 0;
+        double ta = s->t0 + (double)ia / fs, tb = s->t0 + (double)ib / fs;
+        double H = tb - ta, dwa, dwb, ba, U;
+
+        if (nd[j].dirty || ib - ia < 2)
+            continue; /* walked already, or no sample inside */
+        block_on(s, 0.5 * (ta + tb), on);
+        block_pieces(s, 0.5 * (ta + tb), first, &in);
+        memcpy(u->q, st + (j + 1) * stride, K * sizeof(double complex));
+        memcpy(u->eta, st + (j + 1) * stride + K, nb * sizeof(double complex));
+        block_slope(u, tb, H, on, &in, &dwb, NULL);
+        memcpy(u->q, st + j * stride, K * sizeof(double complex));
+        memcpy(u->eta, st + j * stride + K, nb * sizeof(double complex));
+        block_slope(u, ta, H, on, &in, &dwa, &ba);
+        U = fmax(fmax(nd[j].w, nd[j + 1].w),
+                 fmax(nd[j].w + 0.5 * H * dwa + ba,
+                      nd[j + 1].w - 0.5 * H * dwb + ba));
+        /* Rounding's margin: what is within it is computed. */
+        if (U + 1e-12 * (fabs(U) + fabs(*peak)) < *peak)
+            continue;
+        while (ev < s->nevents && s->events[ev] <= ta)
+            ev++;
+        ok = fine_walk(u, ia, ib - 1, ta, &ev, peak, peak_t);
+    }
+    free(nd);
+    free(st);
+    free(on);
+    free(first);
+    free(ub);
+    free(pr);
+    return ok;
+}
+
 /* The uncoupled crossing: peak and time into *peak, *peak_t; the history
- * into out (NULL: none).  False when out of memory. */
+ * into out (NULL: none, and the peak by blocks).  False when out of
+ * memory. */
 static bool uncoupled(const struct setup *s, bool dynamic, size_t N,
                       double *out, double *peak, double *peak_t)
 {
@@ -926,6 +1389,12 @@ static bool uncoupled(const struct setup *s, bool dynamic, size_t N,
 
     if (!unc_init(&u, s, dynamic))
         return false;
+    /* block_slope's loads are on its stack: BLOCK_CONTACTS at most. */
+    if (out == NULL && s->m <= BLOCK_CONTACTS) {
+        ok = uncoupled_peak(&u, N, peak, peak_t);
+        unc_free(&u);
+        return ok;
+    }
     u.out = out;
     ok = walk(s, N, unc_advance, unc_sample, &u);
     *peak = u.peak;
@@ -1316,17 +1785,16 @@ ph_status bridge_run(const struct ph_modal *md, const struct ph_road *road,
         return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
     }
     {
-        double qs = -INFINITY;
+        double qs;
 
-        for (size_t i = 0; i < N; i++) {
-            double t = r.t_start + (double)i / b->sample_rate;
-            double y = quasi_static(&rough, t);
-
-            if (history) {
-                r.time[i] = t;
-                r.quasi_static[i] = y;
-            }
-            qs = fmax(qs, y);
+        if (history)
+            for (size_t i = 0; i < N; i++)
+                r.time[i] = r.t_start + (double)i / b->sample_rate;
+        if (!quasi_static_all(&rough, N, r.quasi_static, &qs)) {
+            setup_free(&rough);
+            setup_free(&smooth);
+            bridge_free(&r);
+            return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
         }
         for (int k = 0; k < 2; k++)
             r.resp[k].static_midspan_deflection = qs;
@@ -1397,9 +1865,10 @@ ph_status bridge_increment(const struct ph_modal *md,
                            "its gravity_dofs");
     if (!setup_init(&rough, md, road, b, speed))
         return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
-    for (size_t i = 0; i < N; i++)
-        qs = fmax(qs,
-                  quasi_static(&rough, rough.t0 + (double)i / b->sample_rate));
+    if (!quasi_static_all(&rough, N, NULL, &qs)) {
+        setup_free(&rough);
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    }
     if (which & PH_BRIDGE_UNCOUPLED) {
         double peak, t;
 

@@ -222,3 +222,64 @@ Test(bridge_engine, a_vehicle_without_static_loads_is_refused)
         PH_E_INVALID);
     cr_assert_eq(pb.items[0].field, PH_FIELD_VEHICLE_GRAVITY_DOFS);
 }
+
+/*
+ * Without a history the uncoupled peak is found by blocks of samples, most
+ * crossed in one step and bounded (bridge.c, uncoupled_peak): the same
+ * sample, at the same time, as walking every sample (to 1e-11: the sums
+ * of other steps round differently), over 60 speeds, for a
+ * pothole before the span and a bump on the deck, the vehicle damped.
+ */
+Test(bridge_engine, the_peak_by_blocks_is_the_peak_of_every_sample)
+{
+    struct ph_vehicle veh;
+    struct ph_modal md;
+    struct ph_road road = {0};
+    struct ph_problem pb;
+    size_t refined = 0;
+
+    fx_damped_half_car(&veh);
+    fx_decompose(&veh, &md);
+    road.count = 1;
+    road.items = calloc(1, sizeof(*road.items));
+    cr_assert_not_null(road.items);
+    road.items[0] = fx_shaped(PH_SHAPE_COSINE, 0.02, 0.6, 0.0);
+    error_problem_init(&pb);
+    cr_assert_eq(irregularity_validate(&road, &pb), PH_OK);
+    for (int geometry = 0; geometry < 2; geometry++)
+        for (int k = 0; k < 60; k++) {
+            struct ph_bridge b = valid_bridge();
+            struct ph_bridge_result all, blocks;
+            double v = 5.0 + 0.6 * k;
+
+            b.start = geometry == 0 ? 2.0 : -4.0;
+            cr_assert_eq(bridge_validate(&b, &pb), PH_OK);
+            cr_assert_eq(bridge_run(&md, &road, &b, v, PH_BRIDGE_UNCOUPLED,
+                                    true, 0, &all, &pb),
+                         PH_OK, "%s", pb.detail);
+            cr_assert_eq(bridge_run(&md, &road, &b, v, PH_BRIDGE_UNCOUPLED,
+                                    false, 0, &blocks, &pb),
+                         PH_OK, "%s", pb.detail);
+            cr_assert_float_eq(blocks.resp[0].midspan_deflection,
+                               all.resp[0].midspan_deflection,
+                               1e-11 * all.resp[0].midspan_deflection,
+                               "%g m/s: %.17g, not %.17g", v,
+                               blocks.resp[0].midspan_deflection,
+                               all.resp[0].midspan_deflection);
+            cr_assert_float_eq(blocks.resp[0].peak_time, all.resp[0].peak_time,
+                               1e-12, "%g m/s: at %.17g s, not %.17g", v,
+                               blocks.resp[0].peak_time, all.resp[0].peak_time);
+            cr_assert_float_eq(blocks.resp[0].smooth_midspan_deflection,
+                               all.resp[0].smooth_midspan_deflection,
+                               1e-11 * all.resp[0].smooth_midspan_deflection);
+            refined += blocks.resp[0].midspan_deflection ==
+                       all.resp[0].midspan_deflection;
+            bridge_free(&all);
+            bridge_free(&blocks);
+        }
+    cr_log_info("the blocks' peak is bit for bit the walk's in %zu of 120",
+                refined);
+    irregularity_road_free(&road);
+    modal_free(&md);
+    vehicle_free(&veh);
+}
