@@ -124,6 +124,12 @@ double bridge_cost(const struct ph_modal *md, const struct ph_road *road,
                    const struct ph_bridge *b, double speed,
                    enum ph_interaction which);
 
+/* bridge_cost of bridge_increment: one crossing, no smooth road. */
+double bridge_increment_cost(const struct ph_modal *md,
+                             const struct ph_road *road,
+                             const struct ph_bridge *b, double speed,
+                             enum ph_interaction which);
+
 /* The work of one step of the coupled integration, in the units of
  * --max-work: a caller's budget of steps is its work over this. */
 double bridge_step_cost(const struct ph_modal *md, const struct ph_bridge *b);

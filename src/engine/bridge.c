@@ -164,9 +164,12 @@ static double fastest(const struct ph_modal *md, const struct ph_bridge *b)
     return w;
 }
 
-double bridge_cost(const struct ph_modal *md, const struct ph_road *road,
-                   const struct ph_bridge *b, double speed,
-                   enum ph_interaction which)
+/* The work of `crossings` crossings (the road's, and the smooth road's
+ * when 2) of each interaction in which. */
+static double crossings_cost(const struct ph_modal *md,
+                             const struct ph_road *road,
+                             const struct ph_bridge *b, double speed,
+                             enum ph_interaction which, double crossings)
 {
     size_t N = bridge_samples(b, md->l_max, speed), m = md->m;
     double K = (double)vehicle_modes(md), nodd = (double)((b->modes + 1) / 2);
@@ -182,16 +185,31 @@ double bridge_cost(const struct ph_modal *md, const struct ph_road *road,
          * exponentials, and the input's terms their divided differences. */
         double per = nodd * 2.0 * ((double)m * (2.0 * K + 1.0) + 2.0 * K);
 
-        cost += 2.0 * ((double)N + 2.0 * events) * (per / 4.0 + K) +
-                2.0 * events * nodd * 2.0 * K * 8.0;
+        cost += crossings * (((double)N + 2.0 * events) * (per / 4.0 + K) +
+                             events * nodd * 2.0 * K * 8.0);
     }
     if (which & PH_BRIDGE_COUPLED) {
         double steps = fmax((double)N, STEPS_PER_PERIOD * (t1 - t0) *
                                            fastest(md, b) / (2.0 * M_PI));
 
-        cost += 2.0 * (steps + 4.0 * events) * bridge_step_cost(md, b);
+        cost += crossings * (steps + 4.0 * events) * bridge_step_cost(md, b);
     }
     return cost;
+}
+
+double bridge_cost(const struct ph_modal *md, const struct ph_road *road,
+                   const struct ph_bridge *b, double speed,
+                   enum ph_interaction which)
+{
+    return crossings_cost(md, road, b, speed, which, 2.0);
+}
+
+double bridge_increment_cost(const struct ph_modal *md,
+                             const struct ph_road *road,
+                             const struct ph_bridge *b, double speed,
+                             enum ph_interaction which)
+{
+    return crossings_cost(md, road, b, speed, which, 1.0);
 }
 
 double bridge_step_cost(const struct ph_modal *md, const struct ph_bridge *b)

@@ -54,7 +54,7 @@ static double crossings_cost(const struct ph_modal *md,
             double v;
 
             curve_point(r, speed_curve, k, &b, &v);
-            work += bridge_cost(md, &r->req.road, &b, v, r->which);
+            work += bridge_increment_cost(md, &r->req.road, &b, v, r->which);
         }
         *runs += n;
     }
