@@ -503,12 +503,12 @@ Test(bridges, curves_against_speed_and_start, .fini = hx_cleanup,
         cr_assert_eq(json_array_size(obj(st, which)), 3);
         /* The same crossing; a curve's point finds its peak without the
          * history (by blocks of samples), which rounds differently. */
-        cr_assert_float_eq(
-            json_number_value(json_array_get(obj(sp, which), 1)), di,
-            1e-10 * (1.0 + fabs(di)), "%s at the request's speed", which);
-        cr_assert_float_eq(
-            json_number_value(json_array_get(obj(st, which), 1)), di,
-            1e-10 * (1.0 + fabs(di)), "%s at the request's start", which);
+        cr_assert_float_eq(json_number_value(json_array_get(obj(sp, which), 1)),
+                           di, 1e-10 * (1.0 + fabs(di)),
+                           "%s at the request's speed", which);
+        cr_assert_float_eq(json_number_value(json_array_get(obj(st, which), 1)),
+                           di, 1e-10 * (1.0 + fabs(di)),
+                           "%s at the request's start", which);
     }
     cr_assert_eq(json_number_value(json_array_get(obj(sp, "values"), 0)), 10);
     cr_assert_eq(json_number_value(json_array_get(obj(st, "values"), 2)), 4);

@@ -221,25 +221,31 @@ Test(bridge, oracle_converges, .timeout = 120)
 
 /* ---- the engine against the oracle --------------------------------------- */
 
-enum road_kind { POTHOLE, BUMP, PROFILE };
+enum road_kind { POTHOLE, BUMP, PROFILE, SEQUENCE };
 
 static const double PX[] = {0.0, 0.2, 0.5, 0.8, 1.1, 1.4};
 static const double PR[] = {0.0, -0.01, -0.025, -0.02, -0.008, 0.0};
 #define NP (sizeof(PX) / sizeof(PX[0]))
 
-/* A validated one-item road and its oracle twin (borrowing its arrays). */
-static void build_road(enum road_kind k, struct ph_road *road,
-                       struct oracle_irregularity *orc)
+/* A validated road and its oracle twins (borrowing its arrays, orc[2]);
+ * the count of items. */
+static size_t build_road(enum road_kind k, struct ph_road *road,
+                         struct oracle_irregularity *orc)
 {
     struct ph_problem pb;
     struct ph_irregularity *it;
 
     memset(road, 0, sizeof(*road));
-    road->count = 1;
-    road->items = calloc(1, sizeof(*road->items));
+    road->count = k == SEQUENCE ? 2 : 1;
+    road->items = calloc(road->count, sizeof(*road->items));
     cr_assert_not_null(road->items);
     it = &road->items[0];
     switch (k) {
+    case SEQUENCE:
+        /* A pothole before the span, then a bump 6 m on, on the deck. */
+        road->items[0] = fx_shaped(PH_SHAPE_COSINE, 0.02, 0.6, 0.0);
+        road->items[1] = fx_shaped(PH_SHAPE_HALF_SINE, -0.015, 0.4, 6.0);
+        break;
     case POTHOLE:
         *it = fx_shaped(PH_SHAPE_COSINE, 0.02, 0.6, 0.0);
         break;
@@ -258,16 +264,20 @@ static void build_road(enum road_kind k, struct ph_road *road,
     }
     error_problem_init(&pb);
     cr_assert_eq(irregularity_validate(road, &pb), PH_OK, "%s", pb.detail);
-    memset(orc, 0, sizeof(*orc));
-    orc->shape = it->shape == PH_SHAPE_COSINE      ? ORACLE_COSINE
-                 : it->shape == PH_SHAPE_HALF_SINE ? ORACLE_HALF_SINE
-                                                   : ORACLE_PROFILE;
-    orc->depth = it->depth;
-    orc->width = it->width;
-    orc->offset = it->offset;
-    orc->npoints = it->npoints;
-    orc->x = it->x;
-    orc->r = it->r;
+    for (size_t i = 0; i < road->count; i++) {
+        it = &road->items[i];
+        memset(&orc[i], 0, sizeof(orc[i]));
+        orc[i].shape = it->shape == PH_SHAPE_COSINE      ? ORACLE_COSINE
+                       : it->shape == PH_SHAPE_HALF_SINE ? ORACLE_HALF_SINE
+                                                         : ORACLE_PROFILE;
+        orc[i].depth = it->depth;
+        orc[i].width = it->width;
+        orc[i].offset = it->offset;
+        orc[i].npoints = it->npoints;
+        orc[i].x = it->x;
+        orc[i].r = it->r;
+    }
+    return road->count;
 }
 
 /* The oracle's bridge for an engine bridge as the request gives it. */
@@ -363,16 +373,17 @@ static void compare(const char *name, struct ph_vehicle *v, enum road_kind rk,
 {
     struct ph_modal md;
     struct ph_road road;
-    struct oracle_irregularity orc;
+    struct oracle_irregularity orc[2];
     struct oracle_vehicle ov;
     struct oracle_bridge ob = oracle_bridge_of(&b);
     struct oracle_bridge_result ou, oc;
-    struct ph_bridge_result er;
+    struct ph_bridge_result er, eb;
     struct ph_problem pb;
+    size_t nirr;
 
     fx_decompose(v, &md);
     cr_assert_not_null(md.static_forces);
-    build_road(rk, &road, &orc);
+    nirr = build_road(rk, &road, orc);
     error_problem_init(&pb);
     cr_assert_eq(bridge_validate(&b, &pb), PH_OK, "%s", pb.detail);
     memset(&er, 0, sizeof(er));
@@ -380,10 +391,10 @@ static void compare(const char *name, struct ph_vehicle *v, enum road_kind rk,
         bridge_run(&md, &road, &b, speed, PH_BRIDGE_BOTH, true, 0, &er, &pb),
         PH_OK, "%s", pb.detail);
     ov = oracle_view(v);
-    cr_assert_eq(oracle_bridge_run(&ov, v->gravity, &orc, 1, &ob, speed,
+    cr_assert_eq(oracle_bridge_run(&ov, v->gravity, orc, nirr, &ob, speed,
                                    ORACLE_UNCOUPLED, 0.0, &ou),
                  0);
-    cr_assert_eq(oracle_bridge_run(&ov, v->gravity, &orc, 1, &ob, speed,
+    cr_assert_eq(oracle_bridge_run(&ov, v->gravity, orc, nirr, &ob, speed,
                                    ORACLE_COUPLED, 0.0, &oc),
                  0);
 
@@ -404,6 +415,23 @@ static void compare(const char *name, struct ph_vehicle *v, enum road_kind rk,
                 name, er.samples, er.resp[1].steps, oc.steps);
     expect_response(name, "uncoupled", &er.resp[0], &ou, 1e-8, b.sample_rate);
     expect_response(name, "coupled", &er.resp[1], &oc, 1e-6, b.sample_rate);
+    /* Without the history, the uncoupled peaks come by blocks of samples:
+     * the same against the oracle. */
+    memset(&eb, 0, sizeof(eb));
+    cr_assert_eq(bridge_run(&md, &road, &b, speed, PH_BRIDGE_UNCOUPLED, false,
+                            0, &eb, &pb),
+                 PH_OK, "%s", pb.detail);
+    cr_expect_lt(fx_rel(eb.resp[0].midspan_deflection, ou.midspan_deflection),
+                 1e-8, "%s: the peak by blocks", name);
+    cr_expect_lt(fx_rel(eb.resp[0].dynamic_increment, ou.dynamic_increment),
+                 1e-8, "%s: DI by blocks", name);
+    cr_expect_lt(fx_rel(eb.resp[0].smooth_midspan_deflection,
+                        ou.smooth_midspan_deflection),
+                 1e-8, "%s: the smooth road's peak by blocks", name);
+    cr_expect_eq(eb.resp[0].peak_time, er.resp[0].peak_time,
+                 "%s: the peak by blocks at %.9g s, not %.9g", name,
+                 eb.resp[0].peak_time, er.resp[0].peak_time);
+    bridge_free(&eb);
     /* The interactions differ on these cases (the vehicle is heavy). */
     cr_expect_gt(
         fabs(er.resp[0].dynamic_increment - er.resp[1].dynamic_increment), 1e-4,
@@ -458,6 +486,17 @@ Test(bridge, span_given_by_flexural_rigidity, .timeout = 120)
     fx_damped_quarter_car(&v);
     compare("damped quarter car, 16 m by EI", &v, POTHOLE,
             engine_bridge(16, 1.2e4, 0, 2e10, 0.01, 4, 1.0, 0.5, 1500), 12.0);
+}
+
+/* A pothole before the span and a bump on the deck, the damped half car:
+ * the road's input meets contacts on the span, both shapes. */
+Test(bridge, damped_half_car_over_a_sequence, .timeout = 120)
+{
+    struct ph_vehicle v;
+
+    fx_damped_half_car(&v);
+    compare("damped half car, pothole then a bump on the deck", &v, SEQUENCE,
+            engine_bridge(10, 1e4, 14, 0, 0.02, 5, 2.0, 0.2, 2000), 16.0);
 }
 
 /* bridge_validate fills the frequency from EI as MATH.md says. */
