@@ -115,7 +115,14 @@ const char *error_title(ph_status code);
     X(PH_FIELD_BRIDGE_START, 0)                                                \
     X(PH_FIELD_BRIDGE_AFTER, 0)                                                \
     X(PH_FIELD_BRIDGE_SAMPLE_RATE, 0)                                          \
-    X(PH_FIELD_BRIDGE_BAND, 0)
+    X(PH_FIELD_BRIDGE_BAND, 0)                                                 \
+    X(PH_FIELD_VEHICLE_TRACTOR_MASS, 0)                                        \
+    X(PH_FIELD_VEHICLE_TRACTOR_PITCH_INERTIA, 0)                               \
+    X(PH_FIELD_VEHICLE_TRAILER_MASS, 0)                                        \
+    X(PH_FIELD_VEHICLE_TRAILER_PITCH_INERTIA, 0)                               \
+    X(PH_FIELD_VEHICLE_KINGPIN_TRACTOR_POSITION, 0)                            \
+    X(PH_FIELD_VEHICLE_KINGPIN_TRAILER_POSITION, 0)                            \
+    X(PH_FIELD_AXLE_BODY, 1)
 
 enum ph_field {
 #define PH_FIELD_ENUM(field, nindex) field,

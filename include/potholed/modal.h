@@ -26,8 +26,8 @@
  * when dsygvd fails to converge (0 < info <= n), PH_E_INVALID when the
  * gravity DOFs are not a rigid vertical translation (Kbar e = 0, S_v e = 1
  * to 1e-9: PH_FIELD_VEHICLE_GRAVITY_DOFS) or a static load is below -1e-9
- * W (the vehicle cannot stand: at the axle's position for rigid_body, the
- * contact position for matrices), PH_E_NOMEM.  On failure
+ * W (the vehicle cannot stand: at the axle's position for rigid_body and
+ * articulated, the contact position for matrices), PH_E_NOMEM.  On failure
  * *out is left zeroed and nothing is allocated.  The vehicle is not changed.
  */
 ph_status modal_decompose(const struct ph_vehicle *v, struct ph_modal *out,

@@ -33,7 +33,12 @@
 enum ph_damping_method { PH_DAMPING_EXACT, PH_DAMPING_MODAL };
 
 /* The input models (docs/model.md section 1). */
-enum ph_model { PH_MODEL_MATRICES, PH_MODEL_QUARTER_CAR, PH_MODEL_RIGID_BODY };
+enum ph_model {
+    PH_MODEL_MATRICES,
+    PH_MODEL_QUARTER_CAR,
+    PH_MODEL_RIGID_BODY,
+    PH_MODEL_ARTICULATED
+};
 
 struct ph_vehicle {
     size_t n;               /* degrees of freedom                      */
@@ -61,8 +66,8 @@ struct ph_vehicle {
      */
     enum ph_model model;
     /* The axle farthest from its body's centre of mass and that distance,
-     * m (rigid_body; 0 for the other models), for the plausibility
-     * warning. */
+     * m (rigid_body and articulated; 0 for the other models), for the
+     * plausibility warning. */
     size_t far_axle;
     double far_axle_distance;
 };
@@ -78,6 +83,25 @@ struct ph_axle {
 struct ph_axle_damping {
     double suspension; /* in parallel with the suspension spring */
     double tire;       /* in parallel with the tyre              */
+};
+
+/* The body an axle of the articulated model hangs from. */
+enum ph_body { PH_BODY_TRACTOR, PH_BODY_TRAILER };
+
+/*
+ * The two bodies of the articulated model and their kingpin (docs/model.md
+ * section 1): masses in kg, pitch inertias about each body's centre of mass
+ * in kg m^2, and the kingpin at x = p_1 (tractor_position) from the
+ * tractor's centre of mass and x = p_2 (trailer_position, > 0: ahead of it)
+ * from the trailer's, in m, forward positive.
+ */
+struct ph_articulated {
+    double tractor_mass;
+    double tractor_pitch_inertia;
+    double trailer_mass;
+    double trailer_pitch_inertia;
+    double kingpin_tractor_position; /* p_1 */
+    double kingpin_trailer_position; /* p_2 */
 };
 
 /* Limits every vehicle must fit, checked before any work. */
@@ -152,6 +176,27 @@ ph_status vehicle_rigid_body_damped(double mass, double pitch_inertia,
                                     const struct ph_vehicle_limits *lim,
                                     struct ph_vehicle *out,
                                     struct ph_problem *pb);
+
+/*
+ * The articulated model: a tractor and a semitrailer joined by a pinned
+ * kingpin (no heave of the trailer of its own), DOFs [tractor heave,
+ * tractor pitch, trailer pitch, axle_1 .. axle_k].  Axle i hangs from
+ * bodies[i] and sits at axles[i].position from that body's centre of mass;
+ * damping (NULL: none) as in vehicle_rigid_body_damped.  Refuses, besides
+ * what vehicle_rigid_body refuses, a body that is neither (PH_FIELD_AXLE_BODY),
+ * a kingpin at or behind the trailer's centre of mass
+ * (PH_FIELD_VEHICLE_KINGPIN_TRAILER_POSITION), and no axle on either body
+ * (PH_FIELD_VEHICLE_AXLES); more than lim allows is PH_E_LIMIT.  body,
+ * axles, bodies, damping and lim are borrowed; *out is owned by the caller on
+ * success and left zeroed on failure.
+ */
+ph_status vehicle_articulated(const struct ph_articulated *body,
+                              const struct ph_axle *axles,
+                              const enum ph_body *bodies,
+                              const struct ph_axle_damping *damping,
+                              size_t naxles,
+                              const struct ph_vehicle_limits *lim,
+                              struct ph_vehicle *out, struct ph_problem *pb);
 
 /*
  * Checks a vehicle given as matrices (model "matrices") or built above:

@@ -196,6 +196,7 @@ static enum ph_field contact_field(const struct ph_vehicle *v)
 {
     switch (v->model) {
     case PH_MODEL_RIGID_BODY:
+    case PH_MODEL_ARTICULATED:
         return PH_FIELD_AXLE_POSITION;
     case PH_MODEL_QUARTER_CAR:
         return PH_FIELD_VEHICLE;

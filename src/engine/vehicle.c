@@ -280,6 +280,156 @@ ph_status vehicle_rigid_body_damped(double mass, double pitch_inertia,
     return PH_OK;
 }
 
+/*
+ * The articulated model of docs/model.md section 1 (MATH.md section 1).  The
+ * kingpin is a pin: the trailer's centre of mass rises by
+ * z_2 = z_1 + p_1 t_1 - p_2 t_2 = t^T z, t = e_z1 + p_1 e_t1 - p_2 e_t2, so
+ * the trailer's mass enters M as m_2 t t^T and a trailer axle's suspension
+ * joins the point t + x_i e_t2 to the axle.
+ */
+ph_status vehicle_articulated(const struct ph_articulated *body,
+                              const struct ph_axle *axles,
+                              const enum ph_body *bodies,
+                              const struct ph_axle_damping *damping,
+                              size_t naxles,
+                              const struct ph_vehicle_limits *lim,
+                              struct ph_vehicle *out, struct ph_problem *pb)
+{
+    bool ok = true, damped = false;
+    struct ph_vehicle v;
+    size_t n, k = naxles, on[2] = {0, 0};
+    double p1 = body->kingpin_tractor_position,
+           p2 = body->kingpin_trailer_position;
+    double xmax = -INFINITY;
+
+    memset(out, 0, sizeof(*out));
+    ok &= positive(pb, PH_FIELD_VEHICLE_TRACTOR_MASS, 0, body->tractor_mass);
+    ok &= positive(pb, PH_FIELD_VEHICLE_TRACTOR_PITCH_INERTIA, 0,
+                   body->tractor_pitch_inertia);
+    ok &= positive(pb, PH_FIELD_VEHICLE_TRAILER_MASS, 0, body->trailer_mass);
+    ok &= positive(pb, PH_FIELD_VEHICLE_TRAILER_PITCH_INERTIA, 0,
+                   body->trailer_pitch_inertia);
+    if (!(fabs(p1) <= PH_MAX_LENGTH)) {
+        error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_KINGPIN_TRACTOR_POSITION,
+                    0, 0, "must be a number of magnitude <= %g m",
+                    PH_MAX_LENGTH);
+        ok = false;
+    }
+    if (!(p2 > 0 && p2 <= PH_MAX_LENGTH)) {
+        error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_KINGPIN_TRAILER_POSITION,
+                    0, 0,
+                    "must be a distance > 0 and <= %g m: the kingpin lies "
+                    "ahead of the trailer's centre of mass",
+                    PH_MAX_LENGTH);
+        ok = false;
+    }
+    if (k > lim->max_contacts || k + 3 > lim->max_dofs)
+        return error_fault(pb, PH_E_LIMIT, PH_FIELD_VEHICLE_AXLES, 0, 0,
+                           "%zu axles exceed the limit of %zu contacts and "
+                           "%zu degrees of freedom",
+                           k, lim->max_contacts, lim->max_dofs);
+    for (size_t i = 0; i < k; i++) {
+        bool placed = fabs(axles[i].position) <= PH_MAX_LENGTH;
+
+        if (bodies[i] != PH_BODY_TRACTOR && bodies[i] != PH_BODY_TRAILER) {
+            error_fault(pb, PH_E_INVALID, PH_FIELD_AXLE_BODY, i, 0,
+                        "must be the tractor or the trailer");
+            ok = false;
+        } else {
+            on[bodies[i]]++;
+        }
+        if (!placed) {
+            error_fault(pb, PH_E_INVALID, PH_FIELD_AXLE_POSITION, i, 0,
+                        "must be a number of magnitude <= %g m", PH_MAX_LENGTH);
+            ok = false;
+        }
+        ok &= positive(pb, PH_FIELD_AXLE_UNSPRUNG_MASS, i,
+                       axles[i].unsprung_mass);
+        ok &= positive(pb, PH_FIELD_AXLE_SUSPENSION_STIFFNESS, i,
+                       axles[i].suspension_stiffness);
+        ok &= positive(pb, PH_FIELD_AXLE_TIRE_STIFFNESS, i,
+                       axles[i].tire_stiffness);
+        if (damping != NULL) {
+            ok &= non_negative(pb, PH_FIELD_AXLE_SUSPENSION_DAMPING, i,
+                               damping[i].suspension);
+            ok &= non_negative(pb, PH_FIELD_AXLE_TIRE_DAMPING, i,
+                               damping[i].tire);
+            damped |= damping[i].suspension != 0.0 || damping[i].tire != 0.0;
+        }
+    }
+    if (ok && on[PH_BODY_TRACTOR] == 0)
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_AXLES, 0, 0,
+                           "must have at least one axle on the tractor");
+    if (ok && on[PH_BODY_TRAILER] == 0)
+        return error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_AXLES, 0, 0,
+                           "must have at least one axle on the trailer");
+    if (!ok)
+        return pb->code;
+
+    /* Every axle in one frame, the tractor's centre of mass at 0. */
+    for (size_t i = 0; i < k; i++) {
+        double x =
+            axles[i].position + (bodies[i] == PH_BODY_TRAILER ? p1 - p2 : 0.0);
+
+        if (x > xmax)
+            xmax = x;
+    }
+    n = k + 3;
+    if (vehicle_alloc(&v, n, k, true) != PH_OK)
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    if (damped && vehicle_alloc_damping(&v) != PH_OK) {
+        vehicle_free(&v);
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    }
+    /* DOFs [z_1, t_1, t_2, axle_1 .. axle_k]; M = diag(m_1, I_1, I_2, m_u)
+     * + m_2 t t^T. */
+    {
+        double t[3] = {1.0, p1, -p2};
+
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++)
+                v.M[r * n + c] = body->trailer_mass * t[r] * t[c];
+        v.M[0] += body->tractor_mass;
+        v.M[n + 1] += body->tractor_pitch_inertia;
+        v.M[2 * n + 2] += body->trailer_pitch_inertia;
+    }
+    /* Gravity through e = e_z1 + sum e_axle: g M e is the weight, m_2
+     * included through t (t^T e = 1). */
+    v.gravity[0] = 1;
+    for (size_t i = 0; i < k; i++) {
+        size_t a = i + 3;
+        bool trailer = bodies[i] == PH_BODY_TRAILER;
+        double x = axles[i].position;
+        /* u = e_z1 + x e_t1 - e_axle (tractor) or t + x e_t2 - e_axle
+         * (trailer); the damper acts along the same u. */
+        double u[4] = {1.0, trailer ? p1 : x, trailer ? x - p2 : 0.0, -1.0};
+        size_t idx[4] = {0, 1, 2, a};
+        double ks = axles[i].suspension_stiffness;
+        double cs = damped ? damping[i].suspension : 0.0;
+
+        v.M[a * n + a] = axles[i].unsprung_mass;
+        v.gravity[a] = 1;
+        for (int r = 0; r < 4; r++)
+            for (int c = 0; c < 4; c++) {
+                v.Kbar[idx[r] * n + idx[c]] += ks * u[r] * u[c];
+                if (damped)
+                    v.Cbar[idx[r] * n + idx[c]] += cs * u[r] * u[c];
+            }
+        v.Sv[i * n + a] = 1.0;
+        v.Kint[i * k + i] = axles[i].tire_stiffness;
+        if (damped)
+            v.Cint[i * k + i] = damping[i].tire;
+        v.l[i] = xmax - (x + (trailer ? p1 - p2 : 0.0));
+        if (fabs(x) > v.far_axle_distance) {
+            v.far_axle = i;
+            v.far_axle_distance = fabs(x);
+        }
+    }
+    v.model = PH_MODEL_ARTICULATED;
+    *out = v;
+    return PH_OK;
+}
+
 /* Symmetric to SYMMETRY_TOL of the largest entry? Records the first pair. */
 static bool symmetric(struct ph_problem *pb, enum ph_field field,
                       const double *a, size_t n)

@@ -293,6 +293,16 @@ static const char *const AXLE[] = {"position",
                                    "suspension_damping",
                                    "tire_damping",
                                    NULL};
+static const char *const ARTICULATED[] = {
+    "model", "tractor", "trailer", "kingpin", "axles", "damping_method", NULL};
+static const char *const BODY[] = {"mass", "pitch_inertia", NULL};
+static const char *const KINGPIN[] = {"tractor_position", "trailer_position",
+                                      NULL};
+static const char *const ARTICULATED_AXLE[] = {
+    "body",           "position",
+    "unsprung_mass",  "suspension_stiffness",
+    "tire_stiffness", "suspension_damping",
+    "tire_damping",   NULL};
 static const char *const MATRICES[] = {"model",
                                        "mass",
                                        "free_stiffness",
@@ -423,6 +433,108 @@ static ph_status decode_rigid_body(struct dec *d, const struct jv *o,
     st = vehicle_rigid_body_damped(mass, inertia, ax, dm, k, &vl, out, d->pb);
     free(ax);
     free(dm);
+    return finish_damping(st, method, out);
+}
+
+/* The object member key of o at /vehicle/key, with two number members,
+ * both required, into *a and *b. */
+static void number_pair(struct dec *d, const struct jv *o, const char *key,
+                        const char *const *members, double *a, double *b)
+{
+    const struct jv *p = member(d, o, "/vehicle", key, true);
+    char base[PTR_LEN];
+
+    if (p == NULL)
+        return;
+    ptr_key(base, "/vehicle", key);
+    if (!jv_is_object(p)) {
+        fail(d, PH_E_INVALID, base, "must be an object");
+        return;
+    }
+    only_members(d, p, base, members);
+    number_member(d, p, base, members[0], true, a);
+    number_member(d, p, base, members[1], true, b);
+}
+
+static ph_status decode_articulated(struct dec *d, const struct jv *o,
+                                    struct ph_vehicle *out)
+{
+    const char *b = "/vehicle";
+    struct ph_articulated body = {0};
+    const struct jv *axles;
+    struct ph_axle *ax;
+    struct ph_axle_damping *dm;
+    enum ph_body *on;
+    size_t k;
+    struct ph_vehicle_limits vl = {d->lim->max_dofs, d->lim->max_contacts};
+    ph_status st;
+    enum ph_damping_method method;
+
+    memset(out, 0, sizeof(*out));
+    only_members(d, o, b, ARTICULATED);
+    method = damping_method(d, o);
+    number_pair(d, o, "tractor", BODY, &body.tractor_mass,
+                &body.tractor_pitch_inertia);
+    number_pair(d, o, "trailer", BODY, &body.trailer_mass,
+                &body.trailer_pitch_inertia);
+    number_pair(d, o, "kingpin", KINGPIN, &body.kingpin_tractor_position,
+                &body.kingpin_trailer_position);
+    axles = member(d, o, b, "axles", true);
+    if (axles == NULL)
+        return d->pb->code;
+    if (!jv_is_array(axles)) {
+        fail(d, PH_E_INVALID, "/vehicle/axles", "must be an array of axles");
+        return d->pb->code;
+    }
+    k = jv_size(axles);
+    if (k > d->lim->max_contacts || k + 3 > d->lim->max_dofs) {
+        /* vehicle_articulated says why; decode nothing first. */
+        return vehicle_articulated(&body, NULL, NULL, NULL, k, &vl, out, d->pb);
+    }
+    ax = calloc(k ? k : 1, sizeof(*ax));
+    dm = calloc(k ? k : 1, sizeof(*dm));
+    on = calloc(k ? k : 1, sizeof(*on));
+    if (ax == NULL || dm == NULL || on == NULL) {
+        free(ax);
+        free(dm);
+        free(on);
+        return error_fail(d->pb, PH_E_NOMEM, NULL, "out of memory");
+    }
+    for (size_t i = 0; i < k; i++) {
+        const struct jv *a = jv_at(axles, i), *jb;
+        char ab[PTR_LEN], p[PTR_LEN];
+
+        ptr_index(ab, "/vehicle/axles", i);
+        if (!jv_is_object(a)) {
+            fail(d, PH_E_INVALID, ab, "must be an object");
+            continue;
+        }
+        only_members(d, a, ab, ARTICULATED_AXLE);
+        if ((jb = member(d, a, ab, "body", true)) != NULL) {
+            const char *s = jv_is_string(jb) ? jv_string(jb) : "";
+
+            if (strcmp(s, "tractor") == 0) {
+                on[i] = PH_BODY_TRACTOR;
+            } else if (strcmp(s, "trailer") == 0) {
+                on[i] = PH_BODY_TRAILER;
+            } else {
+                ptr_key(p, ab, "body");
+                fail(d, PH_E_INVALID, p, "must be \"tractor\" or \"trailer\"");
+            }
+        }
+        number_member(d, a, ab, "position", true, &ax[i].position);
+        number_member(d, a, ab, "unsprung_mass", true, &ax[i].unsprung_mass);
+        number_member(d, a, ab, "suspension_stiffness", true,
+                      &ax[i].suspension_stiffness);
+        number_member(d, a, ab, "tire_stiffness", true, &ax[i].tire_stiffness);
+        optional_number(d, a, ab, "suspension_damping", &dm[i].suspension);
+        optional_number(d, a, ab, "tire_damping", &dm[i].tire);
+    }
+    st = failed(d) ? d->pb->code
+                   : vehicle_articulated(&body, ax, on, dm, k, &vl, out, d->pb);
+    free(ax);
+    free(dm);
+    free(on);
     return finish_damping(st, method, out);
 }
 
@@ -580,7 +692,8 @@ static ph_status decode_vehicle(struct dec *d, const struct jv *o,
         return d->pb->code;
     if (!jv_is_string(model)) {
         fail(d, PH_E_INVALID, "/vehicle/model",
-             "must be \"quarter_car\", \"rigid_body\" or \"matrices\"");
+             "must be \"quarter_car\", \"rigid_body\", \"articulated\" or "
+             "\"matrices\"");
         return d->pb->code;
     }
     name = jv_string(model);
@@ -588,10 +701,13 @@ static ph_status decode_vehicle(struct dec *d, const struct jv *o,
         return decode_quarter_car(d, o, out);
     if (strcmp(name, "rigid_body") == 0)
         return decode_rigid_body(d, o, out);
+    if (strcmp(name, "articulated") == 0)
+        return decode_articulated(d, o, out);
     if (strcmp(name, "matrices") == 0)
         return decode_matrices(d, o, out);
     fail(d, PH_E_INVALID, "/vehicle/model",
-         "must be \"quarter_car\", \"rigid_body\" or \"matrices\"");
+         "must be \"quarter_car\", \"rigid_body\", \"articulated\" or "
+         "\"matrices\"");
     return d->pb->code;
 }
 

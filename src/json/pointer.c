@@ -177,6 +177,28 @@ void pointer_field(enum ph_field field, const size_t index[2],
     case PH_FIELD_BRIDGE_BAND:
         fixed = "/bridge/band";
         break;
+    /* The articulated model's own members. */
+    case PH_FIELD_VEHICLE_TRACTOR_MASS:
+        fixed = "/vehicle/tractor/mass";
+        break;
+    case PH_FIELD_VEHICLE_TRACTOR_PITCH_INERTIA:
+        fixed = "/vehicle/tractor/pitch_inertia";
+        break;
+    case PH_FIELD_VEHICLE_TRAILER_MASS:
+        fixed = "/vehicle/trailer/mass";
+        break;
+    case PH_FIELD_VEHICLE_TRAILER_PITCH_INERTIA:
+        fixed = "/vehicle/trailer/pitch_inertia";
+        break;
+    case PH_FIELD_VEHICLE_KINGPIN_TRACTOR_POSITION:
+        fixed = "/vehicle/kingpin/tractor_position";
+        break;
+    case PH_FIELD_VEHICLE_KINGPIN_TRAILER_POSITION:
+        fixed = "/vehicle/kingpin/trailer_position";
+        break;
+    case PH_FIELD_AXLE_BODY:
+        snprintf(out, len, "/vehicle/axles/%zu/body", i);
+        return;
     }
     if (fixed != NULL)
         snprintf(out, len, "%s", fixed);

@@ -88,6 +88,17 @@ static const struct want WANTS[] = {
     SAME(PH_FIELD_BRIDGE_AFTER, 0, 0, "/bridge/after"),
     SAME(PH_FIELD_BRIDGE_SAMPLE_RATE, 0, 0, "/bridge/sample_rate"),
     SAME(PH_FIELD_BRIDGE_BAND, 0, 0, "/bridge/band"),
+    SAME(PH_FIELD_VEHICLE_TRACTOR_MASS, 0, 0, "/vehicle/tractor/mass"),
+    SAME(PH_FIELD_VEHICLE_TRACTOR_PITCH_INERTIA, 0, 0,
+         "/vehicle/tractor/pitch_inertia"),
+    SAME(PH_FIELD_VEHICLE_TRAILER_MASS, 0, 0, "/vehicle/trailer/mass"),
+    SAME(PH_FIELD_VEHICLE_TRAILER_PITCH_INERTIA, 0, 0,
+         "/vehicle/trailer/pitch_inertia"),
+    SAME(PH_FIELD_VEHICLE_KINGPIN_TRACTOR_POSITION, 0, 0,
+         "/vehicle/kingpin/tractor_position"),
+    SAME(PH_FIELD_VEHICLE_KINGPIN_TRAILER_POSITION, 0, 0,
+         "/vehicle/kingpin/trailer_position"),
+    SAME(PH_FIELD_AXLE_BODY, 3, 0, "/vehicle/axles/3/body"),
 };
 
 #define NWANTS (sizeof(WANTS) / sizeof(WANTS[0]))
