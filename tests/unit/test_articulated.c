@@ -185,8 +185,8 @@ static void run_doc(const char *doc, struct run *r)
     cr_assert_eq(
         codec_decode_request(doc, strlen(doc), &lim, false, &r->req, &pb),
         PH_OK, "%s", pb.detail);
-    cr_assert_eq(pipeline_decompose(&r->req.vehicle, r->id, &r->md, &pb),
-                 PH_OK, "%s", pb.detail);
+    cr_assert_eq(pipeline_decompose(&r->req.vehicle, r->id, &r->md, &pb), PH_OK,
+                 "%s", pb.detail);
     cr_assert_eq(engine_compute(&r->md, &r->req, &lim, &r->res, &pb), PH_OK,
                  "%s", pb.detail);
 }
@@ -251,8 +251,8 @@ static void same_vehicle(bool damped)
 
     cr_assert_eq(a.md.n, N);
     for (size_t j = 0; j < N; j++)
-        worst_f = fmax(worst_f, fx_rel(a.md.frequency_hz[j],
-                                       m.md.frequency_hz[j]));
+        worst_f =
+            fmax(worst_f, fx_rel(a.md.frequency_hz[j], m.md.frequency_hz[j]));
     cr_expect_lt(worst_f, 1e-12, "frequencies differ by %.3g", worst_f);
 
     cr_assert_eq(a.res.nharm, m.res.nharm);
@@ -267,15 +267,16 @@ static void same_vehicle(bool damped)
 
             worst_c = fmax(worst_c, d / top);
         }
-        worst_c = fmax(worst_c, fx_rel(a.res.peak_bound[p], m.res.peak_bound[p]));
+        worst_c =
+            fmax(worst_c, fx_rel(a.res.peak_bound[p], m.res.peak_bound[p]));
     }
     cr_expect_lt(worst_c, 1e-12, "coefficients differ by %.3g", worst_c);
 
     cr_assert_not_null(a.md.static_forces);
     cr_assert_not_null(m.md.static_forces);
     for (size_t p = 0; p < K; p++) {
-        worst_s = fmax(worst_s,
-                       fx_rel(a.md.static_forces[p], m.md.static_forces[p]));
+        worst_s =
+            fmax(worst_s, fx_rel(a.md.static_forces[p], m.md.static_forces[p]));
         weight += a.md.static_forces[p];
         cr_expect_gt(a.md.static_forces[p], 0);
     }
@@ -456,8 +457,8 @@ Test(articulated, the_example_is_this_truck)
 #define PINS    PIN("-2.15", "6.15")
 #define AXLES                                                                  \
     AXLEX("'tractor'", "0.5", "")                                              \
-    ", " AXLEX("'tractor'", "-2.5", "") ", " AXLEX("'trailer'", "-1.8", "")     \
-    ", " AXLEX("'trailer'", "-2.9", "")
+    ", " AXLEX("'tractor'", "-2.5", "") ", " AXLEX(                            \
+        "'trailer'", "-1.8", "") ", " AXLEX("'trailer'", "-2.9", "")
 #define TRUCK(AXLES_) TRUCKX(TRACTOR, TRAILER, PINS, AXLES_, "")
 
 /* ' for ", so the documents stay readable. */
@@ -566,11 +567,11 @@ Test(articulated, refusals)
                 AXLES, ""),
          PH_E_INVALID, "/vehicle/kingpin/height"},
         /* The axles. */
-        {TRUCK(AXLEX("'tractor'", "0.5", "") ", " AXLEX("'dolly'", "-2.5", "")
-                   ", " AXLEX("'trailer'", "-1.8", "")),
+        {TRUCK(AXLEX("'tractor'", "0.5", "") ", " AXLEX(
+             "'dolly'", "-2.5", "") ", " AXLEX("'trailer'", "-1.8", "")),
          PH_E_INVALID, "/vehicle/axles/1/body"},
-        {TRUCK(AXLEX("'tractor'", "0.5", "") ", " AXLEX("1", "-2.5", "")
-                   ", " AXLEX("'trailer'", "-1.8", "")),
+        {TRUCK(AXLEX("'tractor'", "0.5", "") ", " AXLEX(
+             "1", "-2.5", "") ", " AXLEX("'trailer'", "-1.8", "")),
          PH_E_INVALID, "/vehicle/axles/1/body"},
         {TRUCK("{'position': 0.5, 'unsprung_mass': 700, "
                "'suspension_stiffness': 4e5, 'tire_stiffness': 1.75e6}, " AXLEX(
@@ -579,8 +580,8 @@ Test(articulated, refusals)
         {TRUCK(AXLEX("'trailer'", "-1.8", "") ", " AXLEX("'trailer'", "-2.9",
                                                          "")),
          PH_E_INVALID, "/vehicle/axles"},
-        {TRUCK(AXLEX("'tractor'", "0.5", "") ", " AXLEX("'tractor'", "-2.5",
-                                                        "")),
+        {TRUCK(
+             AXLEX("'tractor'", "0.5", "") ", " AXLEX("'tractor'", "-2.5", "")),
          PH_E_INVALID, "/vehicle/axles"},
         {TRUCK(""), PH_E_INVALID, "/vehicle/axles"},
         {TRUCKX(TRACTOR, TRAILER, PINS, "", "") /* axles: [] */, PH_E_INVALID,
@@ -589,22 +590,22 @@ Test(articulated, refusals)
                      "0, 'suspension_stiffness': 7.5e5, 'tire_stiffness': "
                      "3.5e6}"),
          PH_E_INVALID, "/vehicle/axles/4/unsprung_mass"},
-        {TRUCK(AXLEX("'tractor'", "0.5", "") ", " AXLEX(
-            "'trailer'", "-1.8", ", 'colour': 'red'")),
+        {TRUCK(AXLEX("'tractor'", "0.5", "") ", " AXLEX("'trailer'", "-1.8",
+                                                        ", 'colour': 'red'")),
          PH_E_INVALID, "/vehicle/axles/1/colour"},
         {TRUCK(AXLEX("'tractor'", "0.5", "") ", 7"), PH_E_INVALID,
          "/vehicle/axles/1"},
         {TRUCK(AXLEX("'tractor'", "'front'", "") ", " AXLEX("'trailer'", "-1.8",
-                                                           "")),
+                                                            "")),
          PH_E_INVALID, "/vehicle/axles/0/position"},
-        {TRUCK(AXLEX("'tractor'", "2e6", "") ", " AXLEX("'trailer'", "-1.8",
-                                                       "")),
+        {TRUCK(
+             AXLEX("'tractor'", "2e6", "") ", " AXLEX("'trailer'", "-1.8", "")),
          PH_E_INVALID, "/vehicle/axles/0/position"},
         {TRUCK(AXLEX("'tractor'", "0.5", "") ", " AXLEX(
-            "'trailer'", "-1.8", ", 'suspension_damping': -1")),
+             "'trailer'", "-1.8", ", 'suspension_damping': -1")),
          PH_E_INVALID, "/vehicle/axles/1/suspension_damping"},
         {TRUCK(AXLEX("'tractor'", "0.5", ", 'tire_damping': -1") ", " AXLEX(
-            "'trailer'", "-1.8", "")),
+             "'trailer'", "-1.8", "")),
          PH_E_INVALID, "/vehicle/axles/0/tire_damping"},
         /* Members of the vehicle. */
         {TRUCKX(TRACTOR, TRAILER, PINS, AXLES, ", 'mass': 36000"), PH_E_INVALID,
@@ -617,13 +618,13 @@ Test(articulated, refusals)
          PH_E_INVALID, "/vehicle/damping_method"},
         /* One axle on each body: the tractor pitches freely about the
          * kingpin and its axle. */
-        {TRUCK(AXLEX("'tractor'", "0.5", "") ", " AXLEX("'trailer'", "-1.8",
-                                                       "")),
+        {TRUCK(
+             AXLEX("'tractor'", "0.5", "") ", " AXLEX("'trailer'", "-1.8", "")),
          PH_E_STIFFNESS_NOT_SPD, "/vehicle"},
         /* The tractor's axles both ahead of its centre of mass and the
          * kingpin: the front one would have to pull on the road. */
-        {TRUCK(AXLEX("'tractor'", "3.5", "") ", " AXLEX("'tractor'", "3", "")
-                   ", " AXLEX("'trailer'", "-1.8", "")),
+        {TRUCK(AXLEX("'tractor'", "3.5", "") ", " AXLEX(
+             "'tractor'", "3", "") ", " AXLEX("'trailer'", "-1.8", "")),
          PH_E_INVALID, "/vehicle/axles/0/position"},
     };
 
