@@ -822,6 +822,56 @@ Test(cli, example_matrices_same_vehicle_same_numbers)
     cli_free(&b);
 }
 
+/*
+ * examples/tractor-semitrailer.json: VBI-2D's 5-axle tractor and
+ * semitrailer as the articulated model (docs/model.md section 1).  Values
+ * computed once by the reference implementation; 1e-9 leaves room for
+ * another LAPACK's rounding.  What follows from the model itself is held
+ * tighter: the axle distances are VBI-2D's (0, 3, 10.6, 11.7, 12.8 m), the
+ * static loads carry the weight of its 40 t, and the pin adds no mode.
+ */
+Test(cli, example_tractor_semitrailer)
+{
+    json_t *res = compute_example("tractor-semitrailer.json", 20, false);
+    const double freq[8] = {1.410548735940336,  1.5890769411084167,
+                            5.23507674698728,   8.850827535858423,
+                            10.53530646941407,  11.980748870304886,
+                            11.981741052332945, 12.127094425523206};
+    const double loads[5] = {55143.369393259476, 105242.32754896361,
+                             78225.75511299307, 77293.43435259232,
+                             76361.11359219157};
+    const double l[5] = {0, 3, 10.6, 11.7, 12.8};
+    double sum = 0;
+
+    cr_assert_eq(json_integer_value(get(res, "dofs")), 8);
+    cr_assert_eq(json_integer_value(get(res, "contacts")), 5);
+    for (size_t p = 0; p < 5; p++) {
+        /* A sum and a difference of the given positions. */
+        cr_expect_lt(fabs(num_at(get(res, "contact_positions"), p) - l[p]),
+                     1e-12);
+        near(num_at(get(res, "static_contact_forces"), p), loads[p], 1e-9,
+             "static load");
+        sum += num_at(get(res, "static_contact_forces"), p);
+    }
+    /* The loads are K_int S_v K^-1 g M e: they carry g (m_1 + m_2 + the
+     * axles) to a few roundings. */
+    near(sum, G * (4500 + 31450 + 700 + 1100 + 3 * 750), 1e-12, "weight");
+    /* Five axles under three body DOFs: statically indeterminate. */
+    cr_assert(json_is_false(get(res, "statically_determinate")));
+    near(num_get(res, "lemma_residual"), 0.1296277606591179, 1e-9,
+         "lemma_residual");
+    for (size_t j = 0; j < 8; j++)
+        near(num_get(at(get(res, "modes"), j), "frequency_hz"), freq[j], 1e-9,
+             "mode frequency");
+    /* t_free = (b + l_max) / v = (0.6 + 12.8) / 20. */
+    near(num_get(res, "reference_time"), 0.67, 1e-14, "reference_time");
+    /* The trailer axles' two hop modes 0.001 Hz apart are one harmonic. */
+    array_len(get(res, "harmonics"), 7, "harmonics");
+    modes_are(res, 5, 5, 2);
+    cr_assert_eq(json_array_size(get(res, "warnings")), 0);
+    json_decref(res);
+}
+
 static const double HALF_COEF[3][2] = {{14506.442940643969, 14506.44294064411},
                                        {6876.542736154336, 6876.542736154314},
                                        {83915.66164833684, 81652.77735892143}};

@@ -6,7 +6,8 @@
  * used vehicle and the byte bound (--cache-bytes) keeps
  * potholed_cache_bytes under it, even for a vehicle larger than the bound;
  * and a vehicle_id request after its vehicle's eviction is 404
- * unknown-vehicle.
+ * unknown-vehicle.  The articulated example and its matrices are one entry
+ * too, and POST /coefficients with it answers what the engine computes.
  */
 #include <criterion/criterion.h>
 #include <math.h>
@@ -15,6 +16,8 @@
 #include <string.h>
 
 #include "harness.h"
+#include "potholed/engine.h"
+#include "json/codec.h"
 
 /* Distinct quarter cars: the paper's with a sprung mass of its own. */
 static json_t *car(int k)
@@ -184,6 +187,122 @@ Test(http_cache, quarter_car_and_its_matrices_share_one_id_and_entry,
     free(mdoc);
     free(qreq);
     free(mreq);
+    hx_stop(&d, 10.0);
+}
+
+/* A JSON array of rows of a row-major matrix (new reference). */
+static json_t *rows_of(const double *a, size_t rows, size_t cols)
+{
+    json_t *m = json_array();
+
+    cr_assert_not_null(m);
+    for (size_t r = 0; r < rows; r++) {
+        json_t *row = json_array();
+
+        cr_assert_not_null(row);
+        for (size_t c = 0; c < cols; c++)
+            cr_assert_eq(json_array_append_new(row, json_real(a[r * cols + c])),
+                         0);
+        cr_assert_eq(json_array_append_new(m, row), 0);
+    }
+    return m;
+}
+
+/* The vehicle of the articulated example as the engine builds it, written
+ * out as a matrices vehicle (new reference). */
+static json_t *articulated_as_matrices(const char *doc)
+{
+    struct ph_problem pb;
+    struct ph_limits lim;
+    struct ph_request req;
+    const struct ph_vehicle *v = &req.vehicle;
+    json_t *l, *g, *out;
+
+    error_problem_init(&pb);
+    engine_default_limits(&lim);
+    cr_assert_eq(codec_decode_request(doc, strlen(doc), &lim, false, &req, &pb),
+                 PH_OK, "%s", pb.detail);
+    cr_assert_not_null(v->gravity);
+    l = json_array();
+    g = json_array();
+    cr_assert(l && g);
+    for (size_t p = 0; p < v->m; p++)
+        cr_assert_eq(json_array_append_new(l, json_real(v->l[p])), 0);
+    for (size_t i = 0; i < v->n; i++)
+        cr_assert_eq(json_array_append_new(g, json_integer(v->gravity[i])), 0);
+    out = json_pack("{s:s, s:o, s:o, s:o, s:o, s:o, s:o}", "model", "matrices",
+                    "mass", rows_of(v->M, v->n, v->n), "free_stiffness",
+                    rows_of(v->Kbar, v->n, v->n), "sensor",
+                    rows_of(v->Sv, v->m, v->n), "contact_stiffness",
+                    rows_of(v->Kint, v->m, v->m), "contact_positions", l,
+                    "gravity_dofs", g);
+    cr_assert_not_null(out);
+    engine_request_free(&req);
+    return out;
+}
+
+/*
+ * examples/tractor-semitrailer.json, the articulated model: POST /vehicles
+ * caches it (201), the same vehicle as matrices is the cached one (200, the
+ * same id), and POST /coefficients with the example is a hit that answers
+ * what the engine computes in-process, as does the request by vehicle_id.
+ */
+Test(http_cache, articulated_example_and_its_matrices_share_one_entry,
+     .fini = hx_cleanup, .timeout = 30)
+{
+    struct hx_daemon d;
+    struct hx_resp av, mv, ac, ic;
+    struct cache_sample s;
+    struct hx_expect ex;
+    char *req = hx_read_file("examples/tractor-semitrailer.json", NULL);
+    json_t *doc = hx_parse(req);
+    char *adoc = hx_dump_free(
+        hx_vehicle_doc(json_incref(json_object_get(doc, "vehicle"))));
+    char *mdoc = hx_dump_free(hx_vehicle_doc(articulated_as_matrices(req)));
+    char *idreq, why[256];
+
+    hx_start(&d, NULL);
+    hx_expect_compute(req, &ex);
+    hx_post_json(&d, "/vehicles", adoc, &av);
+    cr_assert_eq(av.status, 201, "%ld %.300s", av.status, av.body);
+    cr_assert_str_eq(json_string_value(hx_member(&av, "vehicle_id")),
+                     ex.vehicle_id);
+    cr_assert_eq(json_integer_value(hx_member(&av, "dofs")), 8);
+    cr_assert_eq(json_integer_value(hx_member(&av, "contacts")), 5);
+    hx_post_json(&d, "/vehicles", mdoc, &mv);
+    cr_assert_eq(mv.status, 200,
+                 "the matrices form is the cached vehicle: "
+                 "%ld %.300s",
+                 mv.status, mv.body);
+    cr_assert_str_eq(json_string_value(hx_member(&mv, "vehicle_id")),
+                     ex.vehicle_id);
+    cr_assert(json_equal(av.json, mv.json));
+
+    hx_post_json(&d, "/coefficients", req, &ac);
+    cr_assert_eq(ac.status, 200, "%.300s", ac.body);
+    cr_assert_str_eq(json_string_value(hx_member(&ac, "cache")), "hit");
+    cr_assert(hx_expect_check(&ex, ac.json, 1e-12, why, sizeof(why)), "%s",
+              why);
+    idreq = by_id_request(ex.vehicle_id);
+    hx_post_json(&d, "/coefficients", idreq, &ic);
+    cr_assert_eq(ic.status, 200, "%.300s", ic.body);
+    cr_assert_str_eq(json_string_value(hx_member(&ic, "cache")), "hit");
+    cr_assert_eq(json_array_size(hx_member(&ic, "static_contact_forces")), 5);
+
+    sample(&d, &s);
+    cr_assert_eq(s.entries, 1);
+    cr_assert_eq(s.misses, 1);
+
+    hx_resp_free(&av);
+    hx_resp_free(&mv);
+    hx_resp_free(&ac);
+    hx_resp_free(&ic);
+    hx_expect_free(&ex);
+    json_decref(doc);
+    free(req);
+    free(adoc);
+    free(mdoc);
+    free(idreq);
     hx_stop(&d, 10.0);
 }
 

@@ -29,8 +29,8 @@
 /* The truck through the engine's builder, damped or not. */
 static void truck(bool damped, struct ph_vehicle *v)
 {
-    static const struct ph_articulated body = {4500, 4604, 31450, 16302, -2.15,
-                                               6.15};
+    static const struct ph_articulated body = {4500,  4604,  31450,
+                                               16302, -2.15, 6.15};
     static const struct ph_axle ax[NAXLES] = {{0.5, 700, 400e3, 1750e3},
                                               {-2.5, 1100, 1000e3, 3500e3},
                                               {-1.8, 750, 750e3, 3500e3},
@@ -131,15 +131,14 @@ ParameterizedTest(struct artic_case *tc, oracle_articulated, coefficients,
         coefficients_modal(&md, &road, speed, 0.0, e, &t_free);
     }
     {
-        struct oracle_vehicle ov = {v.n,    m,   v.M, Ks,
-                                    v.Sv,   v.Kint, v.l, Cs,
-                                    Cs ? v.Cint : NULL};
-        int rc = tc->damped
-                     ? oracle_fit_decaying(&ov, &orc, 1, speed,
-                                           md.damped->lambda, count,
-                                           t_free + shift, &opt, o, &resid)
-                     : oracle_fit(&ov, &orc, 1, speed, md.omega, md.n, t_free,
-                                  &opt, o, &resid);
+        struct oracle_vehicle ov = {
+            v.n, m, v.M, Ks, v.Sv, v.Kint, v.l, Cs, Cs ? v.Cint : NULL};
+        int rc =
+            tc->damped
+                ? oracle_fit_decaying(&ov, &orc, 1, speed, md.damped->lambda,
+                                      count, t_free + shift, &opt, o, &resid)
+                : oracle_fit(&ov, &orc, 1, speed, md.omega, md.n, t_free, &opt,
+                             o, &resid);
 
         cr_assert_eq(rc, 0, "%s: oracle failed", rname[tc->road]);
     }
