@@ -1303,7 +1303,7 @@ components:
     # ---- vehicles ------------------------------------------------------------
     Vehicle:
       description: |
-        A linear vehicle, one of three models. A vehicle that is not
+        A linear vehicle, one of four models. A vehicle that is not
         physical is refused, never repaired: a matrix that is not symmetric
         (relative tolerance 1e-9 of its largest entry: `not-symmetric`), M
         not positive definite (`mass-not-positive-definite`), K_int not
@@ -1316,12 +1316,14 @@ components:
       oneOf:
         - $ref: '#/components/schemas/QuarterCar'
         - $ref: '#/components/schemas/RigidBody'
+        - $ref: '#/components/schemas/Articulated'
         - $ref: '#/components/schemas/Matrices'
       discriminator:
         propertyName: model
         mapping:
           quarter_car: '#/components/schemas/QuarterCar'
           rigid_body: '#/components/schemas/RigidBody'
+          articulated: '#/components/schemas/Articulated'
           matrices: '#/components/schemas/Matrices'
     QuarterCar:
       description: 'A quarter car. The DOFs are [sprung, unsprung]; one contact, at l = 0; gravity acts on both DOFs.'
@@ -1456,6 +1458,100 @@ components:
           description: C_int, m x m, N s/m; the interaction (tyre) damping; symmetric positive semidefinite. Default 0.
         damping_method:
           $ref: '#/components/schemas/DampingMethod'
+    # ---- the articulated model ----------------------------------------------
+    Articulated:
+      description: |
+        A tractor and a semitrailer joined by a pinned kingpin (the usual
+        5-axle truck), in the pitch plane. The DOFs are [tractor heave at
+        its centre of mass, tractor pitch, trailer pitch, axle_1 heave, ...,
+        axle_k heave]: the pin gives the trailer no heave of its own, its
+        centre of mass rising by z_1 + p_1 t_1 - p_2 t_2. The contacts follow
+        the order of the axles; a trailer axle lies at p_1 - p_2 + position
+        from the tractor's centre of mass, and contact i lies at its
+        distance behind the foremost axle. Gravity acts on the tractor's
+        heave and every axle (the trailer's weight through the pin). At
+        least one axle on each body (`invalid-request` at `/vehicle/axles`);
+        a tractor or a trailer that can pitch freely is a mechanism (422
+        `stiffness-not-positive-definite`). At most `--max-contacts` axles
+        (default 64) and `--max-dofs` - 3 (default 197).
+      type: object
+      additionalProperties: false
+      required: [model, tractor, trailer, kingpin, axles]
+      properties:
+        model:
+          type: string
+          const: articulated
+        tractor:
+          $ref: '#/components/schemas/ArticulatedBody'
+        trailer:
+          $ref: '#/components/schemas/ArticulatedBody'
+        kingpin:
+          $ref: '#/components/schemas/Kingpin'
+        axles:
+          type: array
+          minItems: 2
+          items:
+            $ref: '#/components/schemas/ArticulatedAxle'
+        damping_method:
+          $ref: '#/components/schemas/DampingMethod'
+    ArticulatedBody:
+      description: One body of an articulated vehicle.
+      type: object
+      additionalProperties: false
+      required: [mass, pitch_inertia]
+      properties:
+        mass:
+          $ref: '#/components/schemas/Parameter'
+          description: Body mass, kg, > 0 and <= 1e30.
+        pitch_inertia:
+          $ref: '#/components/schemas/Parameter'
+          description: Pitch inertia about the body's centre of mass, kg m^2, > 0 and <= 1e30.
+    Kingpin:
+      description: Where the kingpin joins the two bodies, m, positive forward.
+      type: object
+      additionalProperties: false
+      required: [tractor_position, trailer_position]
+      properties:
+        tractor_position:
+          description: p_1, the kingpin's distance from the tractor's centre of mass, m, positive forward (usually negative, behind it); magnitude <= 1e6.
+          type: number
+          minimum: -1000000
+          maximum: 1000000
+        trailer_position:
+          description: p_2, the kingpin's distance ahead of the trailer's centre of mass, m; > 0 (a kingpin at or behind it is refused) and <= 1e6.
+          type: number
+          exclusiveMinimum: 0
+          maximum: 1000000
+    ArticulatedAxle:
+      type: object
+      additionalProperties: false
+      required: [body, position, unsprung_mass, suspension_stiffness, tire_stiffness]
+      properties:
+        body:
+          description: The body the axle's suspension hangs from.
+          type: string
+          enum: [tractor, trailer]
+        position:
+          description: Distance of the axle from the centre of mass of its body, m, positive forward; magnitude <= 1e6.
+          type: number
+          minimum: -1000000
+          maximum: 1000000
+        unsprung_mass:
+          $ref: '#/components/schemas/Parameter'
+          description: Unsprung mass of the axle, kg, > 0 and <= 1e30.
+        suspension_stiffness:
+          $ref: '#/components/schemas/Parameter'
+          description: Suspension stiffness between the body and the axle, N/m, > 0 and <= 1e30.
+        tire_stiffness:
+          $ref: '#/components/schemas/Parameter'
+          description: Tyre stiffness between the axle and the road, N/m, > 0 and <= 1e30.
+        suspension_damping:
+          $ref: '#/components/schemas/Damping'
+          description: Suspension damper, N s/m, acting along the suspension spring; >= 0, default 0.
+        tire_damping:
+          $ref: '#/components/schemas/Damping'
+          description: Tyre damper between the axle and the road, N s/m; >= 0, default 0.
+
     VehicleRequest:
       description: The body of `POST /vehicles`.
       type: object

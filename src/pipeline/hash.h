@@ -3,7 +3,7 @@
  *
  * The id is the SHA-256 (OpenSSL libcrypto EVP) of the built model in one
  * canonical binary form, so that the same vehicle written as quarter_car,
- * as rigid_body or as matrices has the same id:
+ * as rigid_body, as articulated or as matrices has the same id:
  *
  *   "potholed-vehicle-v1\0", n and m as 64-bit little-endian integers,
  *   M, Kbar, S_v, K_int (row-major) and l as IEEE-754 binary64

@@ -259,6 +259,26 @@ const CASES = {
 
   // An invalid vehicle: the API's message by the field its pointer names,
   // for a built-in field, an axle of the table and the matrices editor.
+  // The tractor with semitrailer: the articulated preset sends the vehicle of
+  // examples/tractor-semitrailer.json and plots the API's numbers.
+  async tractor_semitrailer(browser) {
+    const { ctx, page, w } = await open(browser);
+    await load(page);
+    const g = await generation(page);
+    await page.selectOption('[data-test="preset-A"]', 'tractor-semitrailer');
+    check(await settled(page, g) === 'done', await page.textContent('#status'));
+    const req = lastPost(w, '/coefficients');
+    const example = JSON.parse(readFileSync(join(SRC, 'examples/tractor-semitrailer.json'), 'utf8')).vehicle;
+    check(JSON.stringify(req.vehicle) === JSON.stringify(example),
+      `the preset sent ${JSON.stringify(req.vehicle)}, the example is ${JSON.stringify(example)}`);
+    const res = (await api('/coefficients', req)).json;
+    check(res.contacts === 5 && res.dofs === 8, `the API's answer: ${res.dofs} DOFs, ${res.contacts} contacts`);
+    const compared = await checkPlots(page, res, 'A');
+    check(w.errors.length === 0, w.errors.join('; '));
+    await ctx.close();
+    return `${compared} plotted values of the 5 contacts equal the API's`;
+  },
+
   async invalid_vehicle(browser) {
     const { ctx, page, w } = await open(browser, { expectStatus: [422] });
     await load(page);

@@ -395,8 +395,7 @@ Test(articulated, is_vbi2d_vehicle_2a3)
 /*
  * The pin is a constraint, not a stiff spring: 3 + k modes, every one a
  * vehicle's (body bounce and pitch near 1 to 5 Hz, axle hop near 9 to 12
- * Hz), none the 178 Hz of a fifth-wheel spring of 1e9 N/m between the
- * bodies.
+ * Hz), none of a stiff kingpin spring (such as 178 Hz).
  */
 Test(articulated, no_kingpin_spring_mode)
 {

@@ -1,5 +1,6 @@
-// presets: the paper's vehicles (tests/data/paper.json: the paper's published values)
-// and a 3-axle truck, each with the passage it is shown with.
+// presets: the paper's vehicles (tests/data/paper.json: the paper's published values),
+// a 3-axle truck and VBI-2D's tractor with semitrailer, each with the passage it is
+// shown with.
 
 const HALF_CAR_AXLE = { unsprung_mass: 2000, suspension_stiffness: 4e6, tire_stiffness: 1.2e7 };
 
@@ -48,6 +49,25 @@ export const PRESETS = {
     speed: 15,
     curves: { b_over_v: { min: 0.005, max: 1.0, points: 200 }, speed: { min: 2, max: 40, points: 200 } },
   },
+  'tractor-semitrailer': {
+    label: 'Tractor with semitrailer (5 axles): VBI-2D\'s truck (examples/tractor-semitrailer.json)',
+    vehicle: {
+      model: 'articulated',
+      tractor: { mass: 4500, pitch_inertia: 4604 },
+      trailer: { mass: 31450, pitch_inertia: 16302 },
+      kingpin: { tractor_position: -2.15, trailer_position: 6.15 },
+      axles: [
+        { body: 'tractor', position: 0.5, unsprung_mass: 700, suspension_stiffness: 4e5, tire_stiffness: 1.75e6 },
+        { body: 'tractor', position: -2.5, unsprung_mass: 1100, suspension_stiffness: 1e6, tire_stiffness: 3.5e6 },
+        { body: 'trailer', position: -1.8, unsprung_mass: 750, suspension_stiffness: 7.5e5, tire_stiffness: 3.5e6 },
+        { body: 'trailer', position: -2.9, unsprung_mass: 750, suspension_stiffness: 7.5e5, tire_stiffness: 3.5e6 },
+        { body: 'trailer', position: -4.0, unsprung_mass: 750, suspension_stiffness: 7.5e5, tire_stiffness: 3.5e6 },
+      ],
+    },
+    road: [{ shape: 'cosine', depth: 0.01, width: 0.6, offset: 0 }],
+    speed: 20,
+    curves: { b_over_v: { min: 0.005, max: 1.0, points: 200 }, speed: { min: 2, max: 40, points: 200 } },
+  },
 };
 
 // The quarter car of examples/matrices-quarter-car.json, for the editor.
@@ -61,14 +81,14 @@ export const MATRICES_EXAMPLE = {
   gravity_dofs: [1, 1],
 };
 
-// The matrices as the editor shows them: one row of a matrix a line.
+// A vehicle as the editor shows it: one row of a matrix, or one axle, a line.
 export function formatMatrices(v) {
   const lines = ['{'];
   const keys = Object.keys(v);
   keys.forEach((k, i) => {
     const val = v[k];
     let text;
-    if (Array.isArray(val) && val.length > 0 && Array.isArray(val[0])) {
+    if (Array.isArray(val) && val.length > 0 && val[0] !== null && typeof val[0] === 'object') {
       text = `[\n    ${val.map((row) => JSON.stringify(row)).join(',\n    ')}\n  ]`;
     } else {
       text = JSON.stringify(val);

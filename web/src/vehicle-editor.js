@@ -1,6 +1,6 @@
 // vehicle-editor: the form of one vehicle: a preset, the model, the fields
 // of quarter_car and rigid_body (an axle table), the JSON editor of
-// matrices, and the damping fields when the API has them (issue 6).
+// matrices and of articulated, and the damping fields when the API has them.
 
 import { h, field, select, textarea, newId } from './dom.js';
 import { numberOf, ptr } from './request.js';
@@ -43,9 +43,17 @@ export class VehicleEditor {
     this.model = select('Model', [
       ['quarter_car', 'quarter_car: sprung and unsprung mass'],
       ['rigid_body', 'rigid_body: pitch-plane body on axles'],
+      ['articulated', 'articulated: tractor and semitrailer on a kingpin (JSON)'],
       ['matrices', 'matrices: M, Kbar, S_v, K_int, l'],
     ], 'quarter_car');
-    this.model.input.addEventListener('change', () => this.showModel());
+    this.model.input.addEventListener('change', () => {
+      // The JSON editor serves both; switching fills it with that model's example.
+      const m = this.model.input.value;
+      if (m === 'articulated' || m === 'matrices') {
+        this.matrices.input.value = formatMatrices(m === 'articulated' ? PRESETS['tractor-semitrailer'].vehicle : MATRICES_EXAMPLE);
+      }
+      this.showModel();
+    });
 
     this.vehicleError = h('span', { class: 'error', 'data-role': 'error', id: newId('verr') });
 
@@ -71,9 +79,9 @@ export class VehicleEditor {
         h('thead', {}, this.axleHead), this.axleBody),
       this.addAxle);
 
-    this.matrices = textarea('Vehicle as JSON (model "matrices")', {
+    this.matrices = textarea('Vehicle as JSON (model "matrices" or "articulated")', {
       rows: 12,
-      help: 'mass M, free_stiffness Kbar, sensor S_v, contact_stiffness K_int (rows of arrays), contact_positions l, gravity_dofs (optional).',
+      help: 'matrices: mass M, free_stiffness Kbar, sensor S_v, contact_stiffness K_int (rows of arrays), contact_positions l, gravity_dofs (optional). articulated: tractor and trailer {mass, pitch_inertia}, kingpin {tractor_position, trailer_position}, axles with their body.',
     });
     this.matrices.input.value = formatMatrices(MATRICES_EXAMPLE);
     this.matricesBox = h('div', { class: 'model-fields', dataset: { model: 'matrices' } }, this.matrices.wrap);
@@ -143,7 +151,8 @@ export class VehicleEditor {
 
   showModel() {
     const m = this.model.input.value;
-    for (const box of [this.quarterBox, this.rigidBox, this.matricesBox]) box.hidden = box.dataset.model !== m;
+    const shown = m === 'articulated' ? 'matrices' : m;
+    for (const box of [this.quarterBox, this.rigidBox, this.matricesBox]) box.hidden = box.dataset.model !== shown;
   }
 
   // Damping fields are shown and sent only when the API takes them.
