@@ -139,6 +139,43 @@ Test(hash, rigid_body_and_matrices_are_the_same_vehicle)
     vehicle_free(&w);
 }
 
+/* The articulated truck and its matrices (test_articulated.c builds them
+ * independently and checks the numbers too). */
+Test(hash, articulated_and_matrices_are_the_same_vehicle)
+{
+    static const struct ph_articulated body = {4500,  4604,  31450,
+                                               16302, -2.15, 6.15};
+    static const struct ph_axle ax[3] = {{0.5, 700, 4e5, 1.75e6},
+                                         {-2.5, 1100, 1e6, 3.5e6},
+                                         {-1.8, 750, 7.5e5, 3.5e6}};
+    static const enum ph_body on[3] = {PH_BODY_TRACTOR, PH_BODY_TRACTOR,
+                                       PH_BODY_TRAILER};
+    const struct ph_vehicle_limits lim = {200, 64};
+    struct ph_vehicle v, w;
+    struct ph_problem pb;
+    char a[65], b[65];
+
+    error_problem_init(&pb);
+    cr_assert_eq(vehicle_articulated(&body, ax, on, NULL, 3, &lim, &v, &pb),
+                 PH_OK, "%s", pb.detail);
+    cr_assert_eq(vehicle_alloc(&w, v.n, v.m, true), PH_OK);
+    memcpy(w.M, v.M, v.n * v.n * sizeof(double));
+    memcpy(w.Kbar, v.Kbar, v.n * v.n * sizeof(double));
+    memcpy(w.Sv, v.Sv, v.m * v.n * sizeof(double));
+    memcpy(w.Kint, v.Kint, v.m * v.m * sizeof(double));
+    memcpy(w.l, v.l, v.m * sizeof(double));
+    memcpy(w.gravity, v.gravity, v.n);
+    cr_assert_eq(hash_vehicle(&v, a), PH_OK);
+    cr_assert_eq(hash_vehicle(&w, b), PH_OK);
+    cr_expect_str_eq(a, b);
+    /* The trailer's axle moved by 1 mm is another vehicle. */
+    w.l[2] += 1e-3;
+    cr_assert_eq(hash_vehicle(&w, b), PH_OK);
+    cr_expect_str_neq(a, b);
+    vehicle_free(&v);
+    vehicle_free(&w);
+}
+
 Test(hash, any_change_changes_the_id)
 {
     struct ph_vehicle v;

@@ -396,6 +396,75 @@ Test(vehicle, rigid_body_limits)
 }
 
 /* ------------------------------------------------------------------ */
+/* articulated (its matrices: test_articulated.c)                       */
+
+static const struct ph_articulated TRUCK = {4500,  4604,  31450,
+                                            16302, -2.15, 6.15};
+
+static void truck_axles(struct ph_axle *ax, enum ph_body *on, size_t k)
+{
+    for (size_t i = 0; i < k; i++) {
+        ax[i] = (struct ph_axle){i < 2 ? 0.5 - 3.0 * (double)i : -1.8, 750,
+                                 7.5e5, 3.5e6};
+        on[i] = i < 2 ? PH_BODY_TRACTOR : PH_BODY_TRAILER;
+    }
+}
+
+/* The engine's own refusal (the decoder never passes a body that is
+ * neither), and the limits counted as 3 + k DOFs. */
+Test(vehicle, articulated_body_and_limits)
+{
+    struct ph_axle ax[5];
+    enum ph_body on[5];
+    const struct ph_vehicle_limits few_dofs = {7, 64};
+    const struct ph_vehicle_limits few_contacts = {200, 4};
+    struct ph_vehicle v;
+    struct ph_problem pb;
+    const struct ph_axle_damping none[4] = {{0, 0}, {0, 0}, {0, 0}, {0, 0}};
+    char ptr[64];
+
+    truck_axles(ax, on, 5);
+    on[3] = (enum ph_body)7;
+    error_problem_init(&pb);
+    cr_assert_eq(vehicle_articulated(&TRUCK, ax, on, NULL, 5, &LIM, &v, &pb),
+                 PH_E_INVALID);
+    cr_assert_eq(pb.items[0].field, PH_FIELD_AXLE_BODY);
+    cr_assert_eq(pb.items[0].index[0], 3);
+    cr_assert(v.M == NULL && v.n == 0, "*out not left zeroed");
+    pointer_field(PH_FIELD_AXLE_BODY, pb.items[0].index, false, ptr,
+                  sizeof(ptr));
+    cr_expect_str_eq(ptr, "/vehicle/axles/3/body");
+    on[3] = PH_BODY_TRAILER;
+
+    /* 5 + 3 DOFs > 7; 5 contacts > 4; 4 + 3 = 7 is allowed. */
+    error_problem_init(&pb);
+    cr_assert_eq(
+        vehicle_articulated(&TRUCK, ax, on, NULL, 5, &few_dofs, &v, &pb),
+        PH_E_LIMIT);
+    cr_assert_eq(pb.items[0].field, PH_FIELD_VEHICLE_AXLES);
+    error_problem_init(&pb);
+    cr_assert_eq(
+        vehicle_articulated(&TRUCK, ax, on, NULL, 5, &few_contacts, &v, &pb),
+        PH_E_LIMIT);
+    error_problem_init(&pb);
+    cr_assert_eq(
+        vehicle_articulated(&TRUCK, ax, on, none, 4, &few_dofs, &v, &pb), PH_OK,
+        "%s", pb.detail);
+    cr_expect_eq(v.n, 7);
+    cr_expect_eq(v.m, 4);
+    cr_expect_eq(v.model, PH_MODEL_ARTICULATED);
+    /* Gravity on the tractor's heave and the axles, not the pitches. */
+    cr_expect_eq(v.gravity[0], 1);
+    cr_expect_eq(v.gravity[1], 0);
+    cr_expect_eq(v.gravity[2], 0);
+    for (size_t i = 3; i < 7; i++)
+        cr_expect_eq(v.gravity[i], 1);
+    /* Zero dampers are the undamped vehicle. */
+    cr_expect(!vehicle_is_damped(&v));
+    vehicle_free(&v);
+}
+
+/* ------------------------------------------------------------------ */
 /* vehicle_validate                                                     */
 
 static void expect_valid(const struct ph_vehicle *v)
