@@ -17,6 +17,7 @@
 #include "potholed/error.h"
 #include "potholed/irregularity.h"
 #include "potholed/modal.h"
+#include "potholed/reduction.h"
 #include "potholed/warning.h"
 
 #define PH_DEFAULT_TOLERANCE 0.01
@@ -99,6 +100,11 @@ struct ph_result {
     struct ph_warnings warnings;
     bool has_b_over_v, has_speed;
     struct ph_curves curves;
+    /* The reduction for a bridge (reduction.h), when the request asked for
+     * one (has_reduction); engine_compute fills it, coefficients_free
+     * releases it. */
+    bool has_reduction;
+    struct ph_reduction reduction;
     void *block; /* the one allocation behind harmonics, peak_bound, rms,
                     warnings and the harmonics' arrays */
 };

@@ -26,6 +26,7 @@
 #include "potholed/error.h"
 #include "potholed/irregularity.h"
 #include "potholed/modal.h"
+#include "potholed/reduction.h"
 #include "potholed/simulate.h"
 #include "potholed/vehicle.h"
 
@@ -57,6 +58,8 @@ struct ph_request {
     struct ph_road road;
     struct ph_query query;
     struct ph_sim_query sim; /* a simulate request's (speed too) */
+    /* "reduction" of a compute request (want false when absent). */
+    struct ph_reduction_query reduction;
 };
 
 /* Frees the vehicle and road *req owns and zeroes it; safe on a zeroed
@@ -97,9 +100,11 @@ ph_status engine_check_vehicle(const struct ph_vehicle *v,
 
 /*
  * engine_check_cost, then coefficients_compute on md (borrowed, not
- * changed: a cached decomposition is shared).  Returns PH_OK with *out
- * filled (owned by the caller: coefficients_free), or the failure's code
- * (PH_E_LIMIT also when the result overflows) with *out zeroed.
+ * changed: a cached decomposition is shared), and when req asks for one
+ * the reduction for its bridge (reduction_compute, into out->reduction).
+ * Returns PH_OK with *out filled (owned by the caller: coefficients_free), or
+ * the failure's code (PH_E_LIMIT also when the result overflows) with *out
+ * zeroed.
  */
 ph_status engine_compute(const struct ph_modal *md,
                          const struct ph_request *req,

@@ -233,6 +233,7 @@ void coefficients_free(struct ph_result *r)
     free(r->curves.speed);
     free(r->curves.alpha);
     free(r->curves.coef_speed);
+    reduction_free(&r->reduction);
     memset(r, 0, sizeof(*r));
 }
 

@@ -289,6 +289,32 @@ ph_status engine_simulate(const struct ph_modal *md,
     return st;
 }
 
+/* The reduction of req into out->reduction (docs/model.md, "Equivalent
+ * oscillators"); on failure out is freed. */
+static ph_status compute_reduction(const struct ph_modal *md,
+                                   const struct ph_request *req,
+                                   struct ph_result *out, struct ph_problem *pb)
+{
+    const struct ph_reduction *r = &out->reduction;
+    const struct ph_equivalents *e = &r->equivalents;
+    ph_status st = reduction_compute(md, &req->road, req->query.speed,
+                                     &req->reduction, &out->reduction, pb);
+
+    if (st != PH_OK) {
+        coefficients_free(out);
+        return st;
+    }
+    out->has_reduction = true;
+    if (!all_finite(r->peak_share, r->m) ||
+        !all_finite(r->mean_square_share, r->m) ||
+        !all_finite(e->mass, e->count * e->m) ||
+        !all_finite(e->stiffness, e->count * e->m)) {
+        coefficients_free(out);
+        return overflow(pb);
+    }
+    return PH_OK;
+}
+
 ph_status engine_compute(const struct ph_modal *md,
                          const struct ph_request *req,
                          const struct ph_limits *lim, struct ph_result *out,
@@ -310,5 +336,7 @@ ph_status engine_compute(const struct ph_modal *md,
         coefficients_free(out);
         return overflow(pb);
     }
+    if (st == PH_OK && req->reduction.want)
+        st = compute_reduction(md, req, out, pb);
     return st;
 }

@@ -786,12 +786,12 @@ static const struct jv *parse(struct dec *d, const char *buf, size_t len)
 /* One scenario document feeds both commands: each takes the other's
  * members too (checked as the other checks them, then ignored). */
 static const char *const REQUEST[] = {
-    "vehicle", "irregularity", "speed",       "frequency_tolerance",
-    "curves",  "duration",     "sample_rate", "loads",
-    NULL};
+    "vehicle",  "irregularity", "speed", "frequency_tolerance", "curves",
+    "duration", "sample_rate",  "loads", "reduction",           NULL};
 static const char *const REQUEST_ID[] = {
     "vehicle", "vehicle_id", "irregularity", "speed", "frequency_tolerance",
-    "curves",  "duration",   "sample_rate",  "loads", NULL};
+    "curves",  "duration",   "sample_rate",  "loads", "reduction",
+    NULL};
 
 /* "vehicle" or "vehicle_id" of a request document into req. */
 static void decode_vehicle_or_id(struct dec *d, const struct jv *root,
@@ -835,15 +835,16 @@ static void decode_road_and_speed(struct dec *d, const struct jv *root,
                    PH_MAX_SPEED);
 }
 
-static const char *const SIMULATE[] = {
-    "vehicle",  "irregularity",        "speed",
-    "duration", "sample_rate",         "loads",
-    "curves",   "frequency_tolerance", NULL};
+static const char *const SIMULATE[] = {"vehicle",     "irregularity",
+                                       "speed",       "duration",
+                                       "sample_rate", "loads",
+                                       "curves",      "frequency_tolerance",
+                                       "reduction",   NULL};
 static const char *const SIMULATE_ID[] = {
-    "vehicle", "vehicle_id", "irregularity",
-    "speed",   "duration",   "sample_rate",
-    "loads",   "curves",     "frequency_tolerance",
-    NULL};
+    "vehicle",   "vehicle_id", "irregularity",
+    "speed",     "duration",   "sample_rate",
+    "loads",     "curves",     "frequency_tolerance",
+    "reduction", NULL};
 
 /* A number member that must lie in (0, hi]. */
 static void positive_member(struct dec *d, const struct jv *root,
@@ -905,6 +906,66 @@ static void decode_tolerance_and_curves(struct dec *d, const struct jv *root,
         decode_curves(d, j, q);
 }
 
+/* ---- the reduction for a bridge ("reduction", docs/api.md) ---------- */
+
+static const char *const REDUCTION[] = {"bridge_frequency_hz", "band",
+                                        "threshold", NULL};
+
+/*
+ * The reduction object o at base ("/reduction" in a compute request) into
+ * *q (want set when it decodes): "bridge_frequency_hz" (required, > 0 and
+ * at most PH_MAX_BRIDGE_FREQUENCY), "band" (default 0.1, in [0, 1)) and
+ * "threshold" (default 0.05, in [0, 1]), every fault at its pointer.  For
+ * any document that carries a reduction.
+ */
+static void decode_reduction(struct dec *d, const struct jv *o,
+                             const char *base, struct ph_reduction_query *q)
+{
+    char ptr[PTR_LEN];
+    bool ok = true;
+
+    memset(q, 0, sizeof(*q));
+    q->band = PH_DEFAULT_REDUCTION_BAND;
+    q->threshold = PH_DEFAULT_REDUCTION_THRESHOLD;
+    if (!jv_is_object(o)) {
+        fail(d, PH_E_INVALID, base,
+             "must be an object {\"bridge_frequency_hz\", \"band\", "
+             "\"threshold\"}");
+        return;
+    }
+    only_members(d, o, base, REDUCTION);
+    if (!number_member(d, o, base, "bridge_frequency_hz", true,
+                       &q->bridge_frequency_hz)) {
+        ok = false;
+    } else if (!(q->bridge_frequency_hz > 0 &&
+                 q->bridge_frequency_hz <= PH_MAX_BRIDGE_FREQUENCY)) {
+        ptr_key(ptr, base, "bridge_frequency_hz");
+        error_fail(d->pb, PH_E_INVALID, ptr,
+                   "must be a frequency > 0 and <= %g Hz",
+                   PH_MAX_BRIDGE_FREQUENCY);
+        ok = false;
+    }
+    if (jv_get(o, "band") != NULL) {
+        if (!number_member(d, o, base, "band", false, &q->band)) {
+            ok = false;
+        } else if (!(q->band >= 0 && q->band < 1)) {
+            ptr_key(ptr, base, "band");
+            fail(d, PH_E_INVALID, ptr, "must be >= 0 and < 1");
+            ok = false;
+        }
+    }
+    if (jv_get(o, "threshold") != NULL) {
+        if (!number_member(d, o, base, "threshold", false, &q->threshold)) {
+            ok = false;
+        } else if (!(q->threshold >= 0 && q->threshold <= 1)) {
+            ptr_key(ptr, base, "threshold");
+            fail(d, PH_E_INVALID, ptr, "must be >= 0 and <= 1");
+            ok = false;
+        }
+    }
+    q->want = ok && !failed(d);
+}
+
 /* The compute request (simulate false) or the simulate request. */
 static ph_status decode_job(bool simulate, const char *buf, size_t len,
                             const struct ph_limits *lim, bool allow_vehicle_id,
@@ -915,7 +976,7 @@ static ph_status decode_job(bool simulate, const char *buf, size_t len,
     struct ph_request req;
     struct ph_query ignored_query;
     struct ph_sim_query ignored_sim;
-    const struct jv *root;
+    const struct jv *root, *j;
 
     memset(out, 0, sizeof(*out));
     memset(&req, 0, sizeof(req));
@@ -939,8 +1000,15 @@ static ph_status decode_job(bool simulate, const char *buf, size_t len,
         /* The compute members: checked, then the defaults kept. */
         decode_tolerance_and_curves(&d, root, &ignored_query);
         req.query.tolerance = PH_DEFAULT_TOLERANCE;
+        if ((j = jv_get(root, "reduction")) != NULL) {
+            struct ph_reduction_query ignored_reduction;
+
+            decode_reduction(&d, j, "/reduction", &ignored_reduction);
+        }
     } else {
         decode_tolerance_and_curves(&d, root, &req.query);
+        if ((j = jv_get(root, "reduction")) != NULL)
+            decode_reduction(&d, j, "/reduction", &req.reduction);
         if (!failed(&d) && req.query.want_b_over_v && req.road.count > 1)
             fail(&d, PH_E_INVALID, "/curves/b_over_v",
                  "curves against b/v are defined for a single irregularity; "

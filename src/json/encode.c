@@ -310,6 +310,8 @@ size_t codec_response_size_hint(const struct ph_result *res)
         n += c->nbv * (1 + res->nharm + hm);
     if (res->has_speed)
         n += c->nspeed * (1 + 2 * hm);
+    if (res->has_reduction)
+        n += res->reduction.kept * (res->m * 8 + 4) + 2 * res->m;
     return 4096 + res->nharm * (res->m + 1) * 8 * NUMBER_BYTES +
            n * NUMBER_BYTES + DTOA_BUFSIZE;
 }
@@ -336,6 +338,117 @@ char *codec_encode_modal(const char *id, const struct ph_modal *md, size_t *len)
     return write_finish(&w, len);
 }
 
+/* ---- equivalent oscillators and the reduction for a bridge ----------- */
+
+/* [first, first + 1, .., first + count - 1] */
+static void put_index_run(struct write *w, size_t first, size_t count)
+{
+    write_char(w, '[');
+    for (size_t j = 0; j < count; j++) {
+        if (j > 0)
+            write_char(w, ',');
+        write_uint(w, first + j);
+    }
+    write_char(w, ']');
+}
+
+/* ,"equivalent_oscillators":[{"modes", "frequency_hz", "mass": [m],
+ * "stiffness": [m]}] of the vehicle document, one per group of
+ * numerically equal frequencies.  False when out of memory. */
+static bool put_equivalents(struct write *w, const struct ph_modal *md)
+{
+    struct ph_equivalents e;
+
+    if (reduction_equivalents(md, &e) != PH_OK)
+        return false;
+    WRITE_LIT(w, ",\"equivalent_oscillators\":[");
+    for (size_t g = 0; g < e.count && w->status == WRITE_OK; g++) {
+        if (g > 0)
+            write_char(w, ',');
+        WRITE_LIT(w, "{\"modes\":");
+        put_index_run(w, e.first[g], e.nmodes[g]);
+        WRITE_LIT(w, ",\"frequency_hz\":");
+        write_real(w, e.frequency_hz[g]);
+        WRITE_LIT(w, ",\"mass\":");
+        write_reals(w, e.mass + g * e.m, e.m);
+        WRITE_LIT(w, ",\"stiffness\":");
+        write_reals(w, e.stiffness + g * e.m, e.m);
+        write_char(w, '}');
+    }
+    write_char(w, ']');
+    reduction_equivalents_free(&e);
+    return true;
+}
+
+/* ,"reduction":{...} of the compute response (docs/api.md). */
+static void put_reduction(struct write *w, const struct ph_reduction *r)
+{
+    const struct ph_equivalents *e = &r->equivalents;
+    bool first = true;
+
+    WRITE_LIT(w, ",\"reduction\":{\"bridge_frequency_hz\":");
+    write_real(w, r->query.bridge_frequency_hz);
+    WRITE_LIT(w, ",\"band\":");
+    write_real(w, r->query.band);
+    WRITE_LIT(w, ",\"threshold\":");
+    write_real(w, r->query.threshold);
+    WRITE_LIT(w, ",\"modes\":[");
+    for (size_t k = 0; k < r->kept; k++)
+        for (size_t j = 0; j < r->groups_kept[k].nmodes; j++) {
+            if (!first)
+                write_char(w, ',');
+            write_uint(w, r->groups_kept[k].mode + j);
+            first = false;
+        }
+    WRITE_LIT(w, "],\"groups\":[");
+    for (size_t k = 0; k < r->kept && w->status == WRITE_OK; k++) {
+        const struct ph_kept_group *g = &r->groups_kept[k];
+
+        if (k > 0)
+            write_char(w, ',');
+        WRITE_LIT(w, "{\"modes\":");
+        put_index_run(w, g->mode, g->nmodes);
+        WRITE_LIT(w, ",\"frequency_hz\":");
+        write_real(w, g->frequency_hz);
+        WRITE_LIT(w, ",\"share\":");
+        write_real(w, g->share);
+        if (g->band)
+            WRITE_LIT(w, ",\"in_band\":true}");
+        else
+            WRITE_LIT(w, ",\"in_band\":false}");
+    }
+    WRITE_LIT(w, "],\"equivalent\":[");
+    first = true;
+    for (size_t k = 0; k < r->kept && w->status == WRITE_OK; k++) {
+        const struct ph_kept_group *g = &r->groups_kept[k];
+        size_t q = g->equivalent;
+
+        for (size_t p = 0; p < r->m; p++) {
+            if (!first)
+                write_char(w, ',');
+            first = false;
+            WRITE_LIT(w, "{\"mode\":");
+            write_uint(w, g->mode);
+            WRITE_LIT(w, ",\"modes\":");
+            put_index_run(w, e->first[q], e->nmodes[q]);
+            WRITE_LIT(w, ",\"contact\":");
+            write_uint(w, p);
+            WRITE_LIT(w, ",\"frequency_hz\":");
+            write_real(w, e->frequency_hz[q]);
+            WRITE_LIT(w, ",\"mass\":");
+            write_real(w, e->mass[q * r->m + p]);
+            WRITE_LIT(w, ",\"stiffness\":");
+            write_real(w, e->stiffness[q * r->m + p]);
+            write_char(w, '}');
+        }
+    }
+    WRITE_LIT(w, "],\"peak_share\":");
+    write_reals(w, r->peak_share, r->m);
+    WRITE_LIT(w, ",\"mean_square_share\":");
+    write_reals(w, r->mean_square_share, r->m);
+    write_char(w, '}');
+}
+
 /* The compute response through k (codec_encode_response). */
 static void put_response(struct ph_sink *k, const char *id,
                          const struct ph_modal *md, const char *modal_text,
@@ -360,6 +473,8 @@ static void put_response(struct ph_sink *k, const char *id,
     sink_reals(k, res->peak_bound, res->m);
     WRITE_LIT(w, ",\"rms\":");
     sink_reals(k, res->rms, res->m);
+    if (res->has_reduction)
+        put_reduction(w, &res->reduction);
     put_warnings(w, &res->warnings, road_is_array);
     if (res->has_b_over_v || res->has_speed) {
         WRITE_LIT(w, ",\"curves\":");
@@ -508,6 +623,10 @@ char *codec_encode_vehicle(const char *id, const struct ph_modal *md,
         return NULL;
     write_char(&w, '{');
     put_modal_or_text(&k, id, md, modal_text, modal_len);
+    if (!put_equivalents(&w, md)) {
+        write_free(&w);
+        return NULL;
+    }
     write_char(&w, '}');
     return write_finish(&w, len);
 }
