@@ -560,7 +560,7 @@ paths:
               examples:
                 quarter-car:
                   summary: The paper's quarter car
-                  value: {"vehicle_id":"9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987","dofs":2,"contacts":1,"contact_positions":[0.0],"modes":[{"frequency_hz":2.0474349837805916,"modal_mass":34042.199708009415,"modal_stiffness":5633750.2607058855,"scaling":[1.0537142561516399],"shape":[0.96892659209833554,0.24734845688765872]},{"frequency_hz":14.285633759783408,"modal_mass":4025.7248202924761,"modal_stiffness":32434174.267595991,"scaling":[0.73966277220166476],"shape":[-0.028353141521529936,0.99959796886841457]}],"lemma_residual":1.5522042910257976e-16,"statically_determinate":true,"static_contact_forces":[392266.0]}
+                  value: {"vehicle_id":"9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987","dofs":2,"contacts":1,"contact_positions":[0.0],"modes":[{"frequency_hz":2.0474349837805916,"modal_mass":34042.199708009415,"modal_stiffness":5633750.2607058855,"scaling":[1.0537142561516399],"shape":[0.96892659209833554,0.24734845688765872]},{"frequency_hz":14.285633759783408,"modal_mass":4025.7248202924761,"modal_stiffness":32434174.267595991,"scaling":[0.73966277220166476],"shape":[-0.028353141521529936,0.99959796886841457]}],"lemma_residual":1.5522042910257976e-16,"statically_determinate":true,"static_contact_forces":[392266.0],"equivalent_oscillators":[{"modes":[0],"frequency_hz":2.0474349837805916,"mass":[37797.52185834242],"stiffness":[6255230.286231247]},{"modes":[1],"frequency_hz":14.285633759783408,"mass":[2202.478141657586],"stiffness":[17744769.713768758]}]}
         '400':
           $ref: '#/components/responses/BadRequest'
         '401':
@@ -1628,6 +1628,39 @@ components:
           maximum: 1000000000
         loads:
           $ref: '#/components/schemas/Loads'
+        reduction:
+          $ref: '#/components/schemas/ReductionRequest'
+
+    ReductionRequest:
+      description: |
+        Asks which of the vehicle's equivalent oscillators a bridge of
+        frequency `bridge_frequency_hz` needs (docs/model.md, "Equivalent
+        oscillators"; the paper's section 5.3): the answer's `reduction`
+        keeps the groups of numerically equal frequencies within `band` of
+        the bridge's frequency and those whose share sum_p abs(c_gp)
+        reaches `threshold` of the largest. A value outside its range is
+        422 at its member (`/reduction/band`, say).
+      type: object
+      additionalProperties: false
+      required: [bridge_frequency_hz]
+      properties:
+        bridge_frequency_hz:
+          description: f_b, Hz, the bridge's natural frequency; > 0 and <= 1e6.
+          type: number
+          exclusiveMinimum: 0
+          maximum: 1000000
+        band:
+          description: Keep the groups with abs(f_g - f_b) <= band f_b; >= 0 and < 1, default 0.1.
+          type: number
+          minimum: 0
+          exclusiveMaximum: 1
+          default: 0.1
+        threshold:
+          description: Keep the groups whose share sum_p abs(c_gp) is at least this fraction of the largest share; 0 keeps all, 1 the largest. From 0 to 1, default 0.05.
+          type: number
+          minimum: 0
+          maximum: 1
+          default: 0.05
 
     Loads:
       description: What `contact_forces` of `POST /simulate` holds, the dynamic tyre load (`dynamic`, the default) or the total one, static + dynamic (`total`); anything else is 422 at `/loads`. `POST /coefficients` takes it and ignores it.
@@ -1724,6 +1757,10 @@ components:
         curves:
           allOf:
             - $ref: '#/components/schemas/CurveRequest'
+          description: Taken so that one scenario document feeds both routes; checked as `POST /coefficients` checks it, then ignored.
+        reduction:
+          allOf:
+            - $ref: '#/components/schemas/ReductionRequest'
           description: Taken so that one scenario document feeds both routes; checked as `POST /coefficients` checks it, then ignored.
 
     # ---- responses -----------------------------------------------------------
@@ -2089,10 +2126,159 @@ components:
             $ref: '#/components/schemas/Warning'
         curves:
           $ref: '#/components/schemas/Curves'
+        reduction:
+          $ref: '#/components/schemas/Reduction'
         cache:
           description: Whether the vehicle's decomposition was found in the cache (`hit`, no eigensolver run) or computed and cached (`miss`).
           type: string
           enum: [hit, miss]
+    Reduction:
+      description: |
+        Present when the request asked for a `reduction`: the groups of
+        modes a bridge of frequency `bridge_frequency_hz` needs, their
+        equivalent oscillators, and per contact the part of `peak_bound`
+        and of the mean square they carry (docs/model.md, "Equivalent
+        oscillators"). A group is a set of numerically equal frequencies
+        (relative 1e-9), one mode unless a frequency repeats. For a damped
+        vehicle a group is a decaying mode (an index of `damped_modes`),
+        c_gp its amplitude d_kp, and its equivalent oscillator the
+        undamped group nearest its natural frequency abs(lambda) / (2 pi).
+      type: object
+      additionalProperties: false
+      required: [bridge_frequency_hz, band, threshold, modes, groups, equivalent, peak_share, mean_square_share]
+      properties:
+        bridge_frequency_hz:
+          description: The request's f_b, Hz.
+          type: number
+          exclusiveMinimum: 0
+        band:
+          description: The band used (the request's or the default 0.1).
+          type: number
+          minimum: 0
+        threshold:
+          description: The threshold used (the request's or the default 0.05).
+          type: number
+          minimum: 0
+        modes:
+          description: The kept modes, 0-based indices of `modes` (damped, of `damped_modes`), ascending; every mode of a kept group.
+          type: array
+          items:
+            type: integer
+            minimum: 0
+        groups:
+          description: The kept groups, by ascending frequency.
+          type: array
+          items:
+            $ref: '#/components/schemas/ReductionGroup'
+        equivalent:
+          description: For each kept group and each contact, its equivalent oscillator.
+          type: array
+          items:
+            $ref: '#/components/schemas/EquivalentAtContact'
+        peak_share:
+          description: Per contact, sum over the kept groups of abs(c_gp) / peak_bound[p], from 0 to 1 (1 where peak_bound is 0).
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+            maximum: 1
+        mean_square_share:
+          description: Per contact, sum over the kept groups of abs(c_gp)^2 / sum over all groups of abs(c_gp)^2, from 0 to 1 (1 where all are 0).
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+            maximum: 1
+    ReductionGroup:
+      description: One kept group of modes.
+      type: object
+      additionalProperties: false
+      required: [modes, frequency_hz, share, in_band]
+      properties:
+        modes:
+          description: Its modes, 0-based (damped, the one decaying mode).
+          type: array
+          minItems: 1
+          items:
+            type: integer
+            minimum: 0
+        frequency_hz:
+          description: Its frequency, Hz (damped, Im(lambda) / (2 pi)).
+          type: number
+          minimum: 0
+        share:
+          description: sum_p abs(c_gp), N, which the threshold is applied to.
+          type: number
+          minimum: 0
+        in_band:
+          description: Whether abs(f_g - f_b) <= band f_b (else it is kept by the threshold).
+          type: boolean
+    EquivalentAtContact:
+      description: The equivalent oscillator of a kept group seen from one contact, a mass on a spring standing on the road.
+      type: object
+      additionalProperties: false
+      required: [mode, modes, contact, frequency_hz, mass, stiffness]
+      properties:
+        mode:
+          description: The kept group's first mode (damped, its decaying mode), 0-based.
+          type: integer
+          minimum: 0
+        modes:
+          description: The undamped modes the oscillator sums, 0-based (one unless a frequency repeats).
+          type: array
+          minItems: 1
+          items:
+            type: integer
+            minimum: 0
+        contact:
+          description: The contact, 0-based.
+          type: integer
+          minimum: 0
+        frequency_hz:
+          description: The oscillator's undamped frequency f_j, Hz.
+          type: number
+          exclusiveMinimum: 0
+        mass:
+          description: sum over its modes of m~_j a_jp^2, kg.
+          type: number
+          minimum: 0
+        stiffness:
+          description: sum over its modes of k~_j a_jp^2, N/m.
+          type: number
+          minimum: 0
+    EquivalentOscillator:
+      description: One group of numerically equal undamped frequencies as equivalent oscillators, one per contact (docs/model.md, "Equivalent oscillators"); for a damped vehicle too, from its undamped decomposition.
+      type: object
+      additionalProperties: false
+      required: [modes, frequency_hz, mass, stiffness]
+      properties:
+        modes:
+          description: Its modes, 0-based indices of `modes` (one unless a frequency repeats).
+          type: array
+          minItems: 1
+          items:
+            type: integer
+            minimum: 0
+        frequency_hz:
+          description: The group's frequency, Hz.
+          type: number
+          exclusiveMinimum: 0
+        mass:
+          description: Per contact p, sum over its modes of m~_j a_jp^2, kg.
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
+        stiffness:
+          description: Per contact p, sum over its modes of k~_j a_jp^2, N/m.
+          type: array
+          minItems: 1
+          items:
+            type: number
+            minimum: 0
     SimulateResponse:
       description: |
         The response of `POST /simulate`; `potholed simulate` prints the
@@ -2208,7 +2394,7 @@ components:
     VehicleDocument:
       allOf:
         - $ref: '#/components/schemas/DampedMembers'
-      description: A cached vehicle, as `POST /vehicles` and `GET /vehicles/{id}` return it; the modal members of the compute response. A damped vehicle adds `damping_method`, `nonproportionality` and `damped_modes`.
+      description: A cached vehicle, as `POST /vehicles` and `GET /vehicles/{id}` return it; the modal members of the compute response, then `equivalent_oscillators`. A damped vehicle adds `damping_method`, `nonproportionality` and `damped_modes`.
       type: object
       additionalProperties: false
       required:
@@ -2219,7 +2405,14 @@ components:
         - modes
         - lemma_residual
         - statically_determinate
+        - equivalent_oscillators
       properties:
+        equivalent_oscillators:
+          description: Every group of numerically equal undamped frequencies, by ascending frequency, as an oscillator at every contact.
+          type: array
+          minItems: 1
+          items:
+            $ref: '#/components/schemas/EquivalentOscillator'
         vehicle_id:
           $ref: '#/components/schemas/VehicleId'
         dofs:
