@@ -1,6 +1,6 @@
 /*
  * reduction: the vehicle as a set of equivalent oscillators, and which of
- * them a bridge needs (docs/model.md section 7a; the paper's section 5.3).
+ * them a bridge needs (docs/model.md section 8; the paper's section 5.3).
  *
  * Oscillator j of the modal decomposition, seen from contact p, is a mass
  * m~_j a_jp^2 on a spring k~_j a_jp^2 standing on the road, of frequency

@@ -289,8 +289,8 @@ ph_status engine_simulate(const struct ph_modal *md,
     return st;
 }
 
-/* The reduction of req into out->reduction (docs/model.md, "Equivalent
- * oscillators"); on failure out is freed. */
+/* The reduction of req into out->reduction (docs/model.md section 8); on
+ * failure out is freed. */
 static ph_status compute_reduction(const struct ph_modal *md,
                                    const struct ph_request *req,
                                    struct ph_result *out, struct ph_problem *pb)

@@ -1,7 +1,7 @@
 /*
  * reduction: the equivalent oscillators of a vehicle and the groups of them
- * a bridge of frequency f_b needs (reduction.h; docs/model.md, "Equivalent
- * oscillators"; the paper's section 5.3).
+ * a bridge of frequency f_b needs (reduction.h; docs/model.md section 8;
+ * the paper's section 5.3).
  *
  * With q_j = eta_j / a_jp for a vehicle of one contact, eq. (15) reads
  * m~_j a_j^2 q_j'' + k~_j a_j^2 q_j = k~_j a_j^2 r: oscillator j is a mass

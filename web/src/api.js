@@ -45,6 +45,23 @@ export async function call(path, body, { accept, method } = {}) {
   return r.text();
 }
 
+// POST /coefficients: body is a request document; a `reduction` member
+// ({bridge_frequency_hz, band, threshold}) goes to the daemon as it is,
+// and the answer's `reduction` (the kept modes, their equivalent
+// oscillators, the shares of peak_bound and of the mean square) comes back
+// in the parsed document (docs/api.md, "Reduction for a bridge").  With
+// { accept: 'text/csv' } the answer is the CSV table's text, which has no
+// reduction.
+export function coefficients(body, { accept } = {}) {
+  return call('/coefficients', body, { accept });
+}
+
+// GET /vehicles/{id}: the vehicle document, its equivalent_oscillators
+// included.
+export function vehicle(id) {
+  return call(`/vehicles/${encodeURIComponent(id)}`);
+}
+
 // POST /bridges: a span crossed after the irregularity (docs/api.md,
 // "Bridges"). body is a bridge request document; with { accept:
 // 'text/csv' } the answer is the CSV table's text.
@@ -60,5 +77,6 @@ export function featuresOf(spec) {
     bridges: /^ {2}\/bridges:\s*$/m.test(spec),
     damping: /\bsuspension_damping\b/.test(spec),
     csv: /text\/csv/.test(spec),
+    reduction: /\bbridge_frequency_hz\b/.test(spec),
   };
 }

@@ -10,7 +10,7 @@ import { FieldMap, numberOf } from './request.js';
 import { VehicleEditor } from './vehicle-editor.js';
 import { RoadEditor } from './road-editor.js';
 import { PRESETS } from './presets.js';
-import { call, ApiError, setToken, featuresOf } from './api.js';
+import { call, coefficients, ApiError, setToken, featuresOf } from './api.js';
 import { plot, noPlot, clearPlots, plotted } from './plots.js';
 import { modesTable, harmonicsTable, summary } from './tables.js';
 
@@ -316,7 +316,7 @@ async function compute() {
   $('status').textContent = 'Computing...';
   const t0 = performance.now();
   const wantHistory = state.features.simulate && historyOn.checked;
-  const answers = await Promise.allSettled(runs.map((r) => call('/coefficients', r.body)));
+  const answers = await Promise.allSettled(runs.map((r) => coefficients(r.body)));
   const sims = wantHistory
     ? await Promise.allSettled(runs.map((r) => call('/simulate', simulateRequest(r.body, r.map))))
     : [];
@@ -363,7 +363,7 @@ async function downloadCsv() {
     return;
   }
   try {
-    const text = await call('/coefficients', r.body, { accept: 'text/csv' });
+    const text = await coefficients(r.body, { accept: 'text/csv' });
     const url = URL.createObjectURL(new Blob([text], { type: 'text/csv' }));
     const a = h('a', { href: url, download: 'potholed-vehicle-A.csv' });
     document.body.append(a);
