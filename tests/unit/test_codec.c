@@ -2349,6 +2349,55 @@ static json_t *ref_warning(struct ref_enc *e, const struct ph_warning *x,
     return o;
 }
 
+/* The reduction's members from the engine's struct, in the contract's
+ * order (its numbers are checked in test_reduction.c). */
+static json_t *ref_reduction(struct ref_enc *e, const struct ph_reduction *r)
+{
+    const struct ph_equivalents *q = &r->equivalents;
+    json_t *o = json_object(), *modes = json_array(), *groups = json_array();
+    json_t *eq = json_array();
+
+    ref_set(e, o, "bridge_frequency_hz",
+            ref_num(e, r->query.bridge_frequency_hz));
+    ref_set(e, o, "band", ref_num(e, r->query.band));
+    ref_set(e, o, "threshold", ref_num(e, r->query.threshold));
+    for (size_t k = 0; k < r->kept; k++) {
+        const struct ph_kept_group *g = &r->groups_kept[k];
+        json_t *go = json_object(), *gm = json_array();
+
+        for (size_t j = 0; j < g->nmodes; j++) {
+            ref_push(e, modes, json_integer((json_int_t)(g->mode + j)));
+            ref_push(e, gm, json_integer((json_int_t)(g->mode + j)));
+        }
+        ref_set(e, go, "modes", gm);
+        ref_set(e, go, "frequency_hz", ref_num(e, g->frequency_hz));
+        ref_set(e, go, "share", ref_num(e, g->share));
+        ref_set(e, go, "in_band", json_boolean(g->band));
+        ref_push(e, groups, go);
+        for (size_t p = 0; p < r->m; p++) {
+            json_t *x = json_object(), *xm = json_array();
+            size_t i = g->equivalent;
+
+            for (size_t j = 0; j < q->nmodes[i]; j++)
+                ref_push(e, xm, json_integer((json_int_t)(q->first[i] + j)));
+            ref_set(e, x, "mode", json_integer((json_int_t)g->mode));
+            ref_set(e, x, "modes", xm);
+            ref_set(e, x, "contact", json_integer((json_int_t)p));
+            ref_set(e, x, "frequency_hz", ref_num(e, q->frequency_hz[i]));
+            ref_set(e, x, "mass", ref_num(e, q->mass[i * r->m + p]));
+            ref_set(e, x, "stiffness", ref_num(e, q->stiffness[i * r->m + p]));
+            ref_push(e, eq, x);
+        }
+    }
+    ref_set(e, o, "modes", modes);
+    ref_set(e, o, "groups", groups);
+    ref_set(e, o, "equivalent", eq);
+    ref_set(e, o, "peak_share", ref_reals(e, r->peak_share, r->m));
+    ref_set(e, o, "mean_square_share",
+            ref_reals(e, r->mean_square_share, r->m));
+    return o;
+}
+
 static json_t *ref_response(const char *id, const struct ph_modal *md,
                             const struct ph_result *res, const char *cache)
 {
@@ -2363,6 +2412,8 @@ static json_t *ref_response(const char *id, const struct ph_modal *md,
     ref_set(&e, o, "harmonics", harm);
     ref_set(&e, o, "peak_bound", ref_reals(&e, res->peak_bound, res->m));
     ref_set(&e, o, "rms", ref_reals(&e, res->rms, res->m));
+    if (res->has_reduction)
+        ref_set(&e, o, "reduction", ref_reduction(&e, &res->reduction));
     for (size_t w = 0; w < res->warnings.count; w++)
         ref_push(&e, warn, ref_warning(&e, &res->warnings.items[w], false));
     ref_set(&e, o, "warnings", warn);
@@ -2374,12 +2425,51 @@ static json_t *ref_response(const char *id, const struct ph_modal *md,
     return o;
 }
 
+/* The equivalent oscillators, written out here: the modes in runs of
+ * frequencies within 1e-9 of the run's first, each run's mean frequency
+ * and its sums of m~_j a_jp^2 and k~_j a_jp^2 per contact. */
+static json_t *ref_equivalents(struct ref_enc *e, const struct ph_modal *md)
+{
+    json_t *arr = json_array();
+    size_t m = md->m;
+
+    for (size_t j0 = 0, j1; j0 < md->n && e->ok; j0 = j1) {
+        json_t *o = json_object(), *modes = json_array();
+        double *mass = calloc(m, sizeof(double));
+        double *k = calloc(m, sizeof(double)), f = 0.0;
+
+        cr_assert(mass && k);
+        for (j1 = j0;
+             j1 < md->n && md->frequency_hz[j1] - md->frequency_hz[j0] <=
+                               1e-9 * md->frequency_hz[j0];
+             j1++) {
+            ref_push(e, modes, json_integer((json_int_t)j1));
+            f += md->frequency_hz[j1];
+            for (size_t p = 0; p < m; p++) {
+                double a = md->scaling[j1 * m + p];
+
+                mass[p] += md->modal_mass[j1] * a * a;
+                k[p] += md->modal_stiffness[j1] * a * a;
+            }
+        }
+        ref_set(e, o, "modes", modes);
+        ref_set(e, o, "frequency_hz", ref_num(e, f / (double)(j1 - j0)));
+        ref_set(e, o, "mass", ref_reals(e, mass, m));
+        ref_set(e, o, "stiffness", ref_reals(e, k, m));
+        ref_push(e, arr, o);
+        free(mass);
+        free(k);
+    }
+    return arr;
+}
+
 static json_t *ref_vehicle(const char *id, const struct ph_modal *md)
 {
     struct ref_enc e = {true};
     json_t *o = json_object();
 
     ref_modal(&e, o, id, md);
+    ref_set(&e, o, "equivalent_oscillators", ref_equivalents(&e, md));
     cr_assert(e.ok, "the reference encoder failed");
     return o;
 }
@@ -2488,6 +2578,12 @@ Test(codec, encode_other_documents_as_the_jansson_encoder)
                 ", 'curves': {'speed': " GRID("10", "30", "3") "}"),
             &c);
     cr_assert_null(c.res.harmonics[0].alpha);
+    expect_response_as_reference(&c, &c.res, "miss");
+    computed_free(&c);
+
+    /* A reduction, with its defaults. */
+    compute(REQ(HALF, COS, ", 'reduction': {'bridge_frequency_hz': 14}"), &c);
+    cr_assert(c.res.has_reduction);
     expect_response_as_reference(&c, &c.res, "miss");
     computed_free(&c);
 
