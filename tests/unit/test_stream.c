@@ -81,6 +81,10 @@ static const struct doc DOCS[] = {
      "{" HALF "," SEQUENCE ",\"speed\":15," SPEED_CURVE(300) "}"},
     {"quarter car, no curves", PH_JOB_COEFFICIENTS,
      "{" QUARTER "," POTHOLE ",\"speed\":20}"},
+    {"damped half car, a reduction and speed curves", PH_JOB_COEFFICIENTS,
+     "{" HALF_DAMPED "," POTHOLE
+     ",\"speed\":10," SPEED_CURVE(200) ",\"reduction\":{\"bridge_frequency_"
+                                       "hz\":14,\"threshold\":0.02}}"},
     {"half car, dynamic loads", PH_JOB_SIMULATE,
      "{" HALF "," POTHOLE ",\"speed\":10,\"duration\":2,"
      "\"sample_rate\":200}"},
