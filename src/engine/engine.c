@@ -190,6 +190,13 @@ static ph_status check_cost(size_t modes, size_t m, double decompose,
                            "for fewer points",
                            values, modes, m, lim->max_curve_values);
     work = coefficients_cost(modes, m, &req->road, q) + decompose;
+    if (req->reduction.want) {
+        /* The reduction evaluates the coefficients at the request's point
+         * once more (reduction_compute). */
+        struct ph_query point = {.speed = q->speed};
+
+        work += coefficients_cost(modes, m, &req->road, &point);
+    }
     if (passage > 0)
         work += simulate_cost(modes, m, &req->road, passage);
     if (work > lim->max_work)
