@@ -464,7 +464,8 @@ Test(http_routes, vehicles_post_201_then_200_with_location_and_get,
                                           "modes",
                                           "lemma_residual",
                                           "statically_determinate",
-                                          "static_contact_forces"};
+                                          "static_contact_forces",
+                                          "equivalent_oscillators"};
     struct hx_daemon d;
     struct hx_resp r1, r2, g;
     struct hx_expect ex;
