@@ -130,4 +130,14 @@ ph_status engine_simulate(const struct ph_modal *md,
                           const struct ph_limits *lim,
                           struct ph_sim_result *out, struct ph_problem *pb);
 
+/*
+ * The work engine_check_cost weighs for a request carrying its vehicle
+ * (req->has_vehicle) of n DOFs and m contacts, in --max-work's unit: the
+ * coefficients, the passage's lift-off check, the decomposition of a
+ * damped vehicle, plus n^3 for the undamped decomposition (dsygv), which a
+ * single request leaves out (its vehicle is often cached) and a parameter
+ * study, which decomposes one vehicle per value, must count.  Pure.
+ */
+double engine_request_work(size_t n, size_t m, const struct ph_request *req);
+
 #endif

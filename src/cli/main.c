@@ -2,9 +2,10 @@
  * main: the command line.  `potholed compute [FILE|-]` reads one request
  * document and prints the response document, `potholed simulate [FILE|-]`
  * the same for a time history, `potholed bridge [FILE|-]` for a span
- * crossed after the irregularity; the daemon (`serve`) serves the same
- * documents.  Exit status: 0 done, 2 the request or the command
- * line was refused (the problem document is on stderr), 1 internal failure.
+ * crossed after the irregularity, `potholed study [FILE|-]` for a parameter
+ * study (one vehicle member varied over values); the daemon (`serve`) serves
+ * the same documents.  Exit status: 0 done, 2 the request or the command line
+ * was refused (the problem document is on stderr), 1 internal failure.
  */
 #include <dlfcn.h>
 #include <stdbool.h>
@@ -47,6 +48,10 @@ static void usage(FILE *out)
             "document, print the\n"
             "                                        midspan deflection "
             "of the span\n"
+            "  potholed study [OPTIONS] [FILE|-]     read a study "
+            "document, print the\n"
+            "                                        modes and loads at "
+            "each value\n"
             "  potholed serve [OPTIONS]              run the HTTP daemon "
             "(see docs/operations.md)\n"
             "  potholed --help | --version\n\n"
@@ -190,9 +195,10 @@ static char *read_document(const char *cmd, int argc, char **argv,
 }
 
 /*
- * compute, simulate and bridge: one request document through the pipeline (no
- * cache), the answer on stdout (a JSON document with a newline after it; a
- * CSV table ends with its last row's CRLF already), a problem on stderr.
+ * compute, simulate, bridge and study: one request document through the
+ * pipeline (no cache), the answer on stdout (a JSON document with a newline
+ * after it; a CSV table ends with its last row's CRLF already), a problem on
+ * stderr.
  */
 static int cmd_document(const char *cmd, enum ph_job job, int argc, char **argv)
 {
@@ -262,7 +268,8 @@ int main(int argc, char **argv)
         return 0;
     }
     if ((strcmp(argv[1], "compute") == 0 || strcmp(argv[1], "simulate") == 0 ||
-         strcmp(argv[1], "bridge") == 0 || strcmp(argv[1], "serve") == 0) &&
+         strcmp(argv[1], "bridge") == 0 || strcmp(argv[1], "study") == 0 ||
+         strcmp(argv[1], "serve") == 0) &&
         asks_help(argc - 2, argv + 2)) {
         usage(stdout);
         return 0;
@@ -273,6 +280,8 @@ int main(int argc, char **argv)
         return cmd_document("simulate", PH_JOB_SIMULATE, argc - 2, argv + 2);
     if (strcmp(argv[1], "bridge") == 0)
         return cmd_document("bridge", PH_JOB_BRIDGE, argc - 2, argv + 2);
+    if (strcmp(argv[1], "study") == 0)
+        return cmd_document("study", PH_JOB_STUDY, argc - 2, argv + 2);
     if (strcmp(argv[1], "serve") == 0)
         return cmd_serve(argc - 2, argv + 2);
     fprintf(stderr, "potholed: unknown command '%s' (see --help)\n", argv[1]);

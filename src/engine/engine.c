@@ -222,6 +222,25 @@ ph_status engine_check_cost(size_t n, size_t m, const struct ph_request *req,
     return check_cost(modes, m, decompose, passage, req, lim, pb);
 }
 
+double engine_request_work(size_t n, size_t m, const struct ph_request *req)
+{
+    double decompose, work, rate = 0.0;
+    size_t modes = request_modes(n, req, &decompose), passage = 0;
+
+    work = coefficients_cost(modes, m, &req->road, &req->query) + decompose +
+           (double)n * (double)n * (double)n;
+    if (req->has_vehicle && req->vehicle.gravity != NULL) {
+        for (size_t k = 0; k < req->road.count; k++)
+            rate =
+                fmax(rate, 200.0 * req->query.speed / req->road.items[k].width);
+        passage = passage_samples(&req->road, req->query.speed,
+                                  vehicle_max_position(&req->vehicle), rate);
+    }
+    if (passage > 0)
+        work += simulate_cost(modes, m, &req->road, passage);
+    return work;
+}
+
 /* The decaying modes of a decomposition (n for an undamped vehicle). */
 static size_t modes_of(const struct ph_modal *md)
 {

@@ -225,4 +225,87 @@ char *codec_encode_problem(const struct ph_problem *pb, size_t *len);
  * followed by a NUL. */
 bool codec_is_vehicle_id(const char *s);
 
+/* ---- parameter studies (POST /studies, potholed study) --------------- */
+
+/* Pointers one study may vary together. */
+#define PH_STUDY_MAX_POINTERS 16
+
+/*
+ * A study request document (docs/api.md, "POST /studies"): the compute
+ * request's "vehicle", "irregularity", "speed" and "frequency_tolerance"
+ * in req (no vehicle there: req.has_vehicle is false), and "study": the
+ * members varied (JSON Pointers into the request, each naming a number
+ * inside "/vehicle") and the values they take together, each value's
+ * vehicle already built.  It owns everything (codec_study_free).
+ */
+struct ph_study_request {
+    struct ph_request req; /* road and query (no curves)            */
+    size_t npointers;
+    char pointers[PH_STUDY_MAX_POINTERS][PH_PROBLEM_POINTER_LEN];
+    size_t count;                /* values, 1 to --max-points            */
+    double *values;              /* count                                */
+    struct ph_vehicle *vehicles; /* count: the vehicle at each value     */
+    bool road_is_array;
+};
+
+/* Frees what *r owns and zeroes it; safe on a zeroed struct. */
+void codec_study_free(struct ph_study_request *r);
+
+/*
+ * The study request document into *out (owned by the caller:
+ * codec_study_free).  The values are substituted without touching the
+ * reader's tree: for each value a copy of the path from "/vehicle" down to
+ * each pointed-at number (the rest of the tree shared) is decoded by the
+ * vehicle decoder every other request uses.  Refuses unknown members,
+ * "vehicle_id", "curves", a pointer that names nothing, nothing inside
+ * "/vehicle" or no number (422 at /study/pointers/N), and a value that
+ * makes the vehicle invalid (422 at the member's pointer, the detail
+ * naming the value's index and value).  On failure *out is zeroed.
+ */
+ph_status codec_decode_study(const char *buf, size_t len,
+                             const struct ph_limits *lim,
+                             struct ph_study_request *out,
+                             struct ph_problem *pb);
+
+/*
+ * Prefixes pb's detail (its pointers resolved first) with the study value
+ * it failed at: "study value K (X): ...".  For the faults the pipeline
+ * finds when it validates and decomposes a value's vehicle.
+ */
+void codec_study_fault(struct ph_problem *pb, size_t k, double x,
+                       bool road_is_array);
+
+/* The answer at one study value: the result of the coefficients (its
+ * warnings, peak_bound and rms), and per mode (ascending frequency) the
+ * frequency, the group (the first mode of its group of numerically equal
+ * frequencies) and the coefficient of each contact, abs(c_jp) for a
+ * simple mode, abs(c_gp) in the group's first row and 0 in its others. */
+struct ph_study_value {
+    char vehicle_id[PH_VEHICLE_ID_LEN + 1];
+    const char *cache; /* "hit", "miss", or NULL without a cache     */
+    size_t modes;
+    double *frequency_hz;  /* modes                                  */
+    size_t *group;         /* modes                                  */
+    double *coefficients;  /* modes x m: [j * m + p]                 */
+    double *static_forces; /* m, or NULL when gravity is unknown     */
+    struct ph_result res;  /* peak_bound, rms, warnings              */
+};
+
+/* What a study answer is written from.  Owns every array
+ * (codec_study_answer_free); req is borrowed. */
+struct ph_study_answer {
+    const struct ph_study_request *req;
+    size_t m;
+    struct ph_study_value *at; /* req->count                         */
+};
+
+/* Frees what *a owns and zeroes it; safe on a zeroed struct. */
+void codec_study_answer_free(struct ph_study_answer *a);
+
+/*
+ * The study response (docs/api.md, "POST /studies"): a new string, *len
+ * its length, or NULL when out of memory.  csv_encode_study is its table.
+ */
+char *codec_encode_study(const struct ph_study_answer *a, size_t *len);
+
 #endif

@@ -502,3 +502,49 @@ struct ph_stream *csv_stream_bridge(struct ph_bridge_answer *a)
     put_bridge(&k, stream_own_bridge(s, a));
     return stream_end(&k);
 }
+
+/* ---- the study table (POST /studies, potholed study) ----------------- */
+
+char *csv_encode_study(const struct ph_study_answer *a, size_t *len)
+{
+    const struct ph_study_request *r = a->req;
+    size_t n = r->count > 0 ? a->at[0].modes : 0, m = a->m;
+    size_t nc = 1 + n + 2 * m, c = 0;
+    struct ph_csv_column *cols = calloc(nc, sizeof(*cols));
+    struct ph_csv_cells *cells = calloc(nc, sizeof(*cells));
+    double *row = malloc(nc * sizeof(double));
+    struct ph_csv *t = NULL;
+    char *text = NULL;
+
+    if (cols != NULL && cells != NULL && row != NULL) {
+        cols[c++] = (struct ph_csv_column){"value", 0, 0, "SI"};
+        for (size_t j = 0; j < n; j++)
+            cols[c++] = (struct ph_csv_column){"frequency", j + 1, 0, "Hz"};
+        for (size_t p = 0; p < m; p++)
+            cols[c++] = (struct ph_csv_column){"peak_bound", 0, p + 1, "N"};
+        for (size_t p = 0; p < m; p++)
+            cols[c++] = (struct ph_csv_column){"rms", 0, p + 1, "N"};
+        t = csv_new(NULL, cols, nc, 64 + r->count * nc * 25);
+    }
+    for (size_t k = 0; t != NULL && k < r->count; k++) {
+        const struct ph_study_value *x = &a->at[k];
+
+        c = 0;
+        row[c++] = r->values[k];
+        for (size_t j = 0; j < n; j++)
+            row[c++] = x->frequency_hz[j];
+        for (size_t p = 0; p < m; p++)
+            row[c++] = x->res.peak_bound[p];
+        for (size_t p = 0; p < m; p++)
+            row[c++] = x->res.rms[p];
+        for (size_t i = 0; i < nc; i++)
+            cells[i] = (struct ph_csv_cells){&row[i], 0};
+        csv_block(t, NULL, cells, 1);
+    }
+    if (t != NULL)
+        text = csv_finish(t, len);
+    free(cols);
+    free(cells);
+    free(row);
+    return text;
+}

@@ -129,4 +129,16 @@ size_t csv_coefficients_size_hint(const struct ph_result *res);
 size_t csv_simulate_size_hint(const struct ph_sim_result *res);
 size_t csv_bridge_size_hint(const struct ph_bridge_answer *a);
 
+/*
+ * The study answer (POST /studies, potholed study --format csv): one row a
+ * study value,
+ *
+ *   value [SI], frequency hJ [Hz] (each mode, ascending), peak_bound cP [N],
+ *   rms cP [N] (each contact)
+ *
+ * "hJ" counts the modes of the value from 1 (the JSON's frequencies_hz
+ * index + 1).  A new string (*len its length), or NULL when out of memory.
+ */
+char *csv_encode_study(const struct ph_study_answer *a, size_t *len);
+
 #endif

@@ -1240,3 +1240,404 @@ bool codec_is_vehicle_id(const char *s)
             return false;
     return s[i] == '\0';
 }
+
+/* ---- the study request (POST /studies, potholed study) --------------- */
+
+static const char *const STUDY_REQUEST[] = {
+    "vehicle", "irregularity", "speed", "frequency_tolerance", "study", NULL};
+static const char *const STUDY[] = {"pointers", "values", "min", "max",
+                                    "points",   "scale",  NULL};
+
+/* Blocks of one value's substitution: at most a copy of every level of
+ * every pointer (a pointer of PTR_LEN bytes has fewer than PTR_LEN / 2
+ * tokens), and the number. */
+#define SUBST_BLOCKS (PH_STUDY_MAX_POINTERS * (PTR_LEN / 2 + 1))
+
+struct subst {
+    void *blocks[SUBST_BLOCKS];
+    size_t n;
+};
+
+static void *subst_alloc(struct subst *s, size_t bytes)
+{
+    void *p;
+
+    if (s->n >= SUBST_BLOCKS || (p = malloc(bytes)) == NULL)
+        return NULL;
+    s->blocks[s->n++] = p;
+    return p;
+}
+
+static void subst_release(struct subst *s)
+{
+    for (size_t i = 0; i < s->n; i++)
+        free(s->blocks[i]);
+    s->n = 0;
+}
+
+/* The next reference token of the pointer at *p (RFC 6901: after its '/',
+ * "~1" is '/' and "~0" '~') into tok; *p moves past it.  False when the
+ * token is malformed or does not fit. */
+static bool next_token(const char **p, char *tok, size_t len)
+{
+    const char *s = *p;
+    size_t o = 0;
+
+    if (*s != '/')
+        return false;
+    for (s++; *s != '\0' && *s != '/'; s++) {
+        char c = *s;
+
+        if (c == '~') {
+            if (s[1] != '0' && s[1] != '1')
+                return false;
+            c = *++s == '0' ? '~' : '/';
+        }
+        if (o + 1 >= len)
+            return false;
+        tok[o++] = c;
+    }
+    tok[o] = '\0';
+    *p = s;
+    return true;
+}
+
+/* The member or element of v that token tok names, its position in *at;
+ * NULL when there is none (an array index is digits without a leading
+ * zero, "-" names nothing). */
+static const struct jv *token_child(const struct jv *v, const char *tok,
+                                    size_t *at)
+{
+    size_t i = 0;
+
+    if (jv_is_object(v)) {
+        for (i = 0; i < v->n; i++)
+            if (strcmp(v->u.members[i].key, tok) == 0) {
+                *at = i;
+                return v->u.members[i].value;
+            }
+        return NULL;
+    }
+    if (!jv_is_array(v) || tok[0] == '\0' || (tok[0] == '0' && tok[1] != '\0'))
+        return NULL;
+    for (const char *c = tok; *c != '\0'; c++) {
+        if (*c < '0' || *c > '9' || i > v->n)
+            return NULL;
+        i = i * 10 + (size_t)(*c - '0');
+    }
+    if (i >= v->n)
+        return NULL;
+    *at = i;
+    return v->u.items[i];
+}
+
+/* The value pointer p names in v, or NULL. */
+static const struct jv *resolve(const struct jv *v, const char *p)
+{
+    char tok[PTR_LEN];
+    size_t at;
+
+    while (v != NULL && *p != '\0')
+        v = next_token(&p, tok, sizeof(tok)) ? token_child(v, tok, &at) : NULL;
+    return v;
+}
+
+/*
+ * v with the number pointer p names replaced by x: new nodes for that
+ * number and each of its ancestors (from s), the rest shared with v, so
+ * the reader's tree stays as it was.  The number stays an integer when it
+ * was one and x is integral.  NULL when out of blocks or memory (p was
+ * resolved before).
+ */
+static const struct jv *substitute(const struct jv *v, const char *p, double x,
+                                   struct subst *s)
+{
+    char tok[PTR_LEN];
+    const struct jv *c, *nc;
+    struct jv *copy;
+    size_t at = 0;
+
+    if (*p == '\0') {
+        if ((copy = subst_alloc(s, sizeof(*copy))) == NULL)
+            return NULL;
+        copy->n = 0;
+        if (v->type == JV_INTEGER && x == nearbyint(x) && fabs(x) < 9e15) {
+            copy->type = JV_INTEGER;
+            copy->u.i = (long long)x;
+        } else {
+            copy->type = JV_REAL;
+            copy->u.r = x;
+        }
+        return copy;
+    }
+    if (!next_token(&p, tok, sizeof(tok)) ||
+        (c = token_child(v, tok, &at)) == NULL ||
+        (nc = substitute(c, p, x, s)) == NULL)
+        return NULL;
+    if (v->type == JV_OBJECT) {
+        struct jv_member *mem;
+
+        copy = subst_alloc(s, sizeof(*copy) + v->n * sizeof(*mem));
+        if (copy == NULL)
+            return NULL;
+        mem = (struct jv_member *)(copy + 1);
+        memcpy(mem, v->u.members, v->n * sizeof(*mem));
+        mem[at].value = nc;
+        *copy = *v;
+        copy->u.members = mem;
+    } else {
+        const struct jv **items;
+
+        copy = subst_alloc(s, sizeof(*copy) + v->n * sizeof(*items));
+        if (copy == NULL)
+            return NULL;
+        items = (const struct jv **)(copy + 1);
+        memcpy(items, v->u.items, v->n * sizeof(*items));
+        items[at] = nc;
+        *copy = *v;
+        copy->u.items = items;
+    }
+    return copy;
+}
+
+/* "pointers": 1 to PH_STUDY_MAX_POINTERS strings, each naming a number
+ * inside "/vehicle" of root. */
+static void decode_study_pointers(struct dec *d, const struct jv *root,
+                                  const struct jv *j,
+                                  struct ph_study_request *r)
+{
+    char ptr[PTR_LEN];
+    size_t n;
+
+    if (j == NULL)
+        return;
+    if (!sized_array(d, j, "/study/pointers", "JSON Pointers", "pointers", 0,
+                     PH_STUDY_MAX_POINTERS, &n))
+        return;
+    for (size_t i = 0; i < n; i++) {
+        const char *p = jv_string(jv_at(j, i));
+        const struct jv *v;
+
+        ptr_index(ptr, "/study/pointers", i);
+        if (p == NULL) {
+            fail(d, PH_E_INVALID, ptr, "must be a JSON Pointer (a string)");
+            continue;
+        }
+        if (strncmp(p, "/vehicle/", 9) != 0 || strlen(p) >= PTR_LEN) {
+            fail(d, PH_E_INVALID, ptr,
+                 "must point at a number inside \"/vehicle\" (such as "
+                 "\"/vehicle/suspension_stiffness\")");
+            continue;
+        }
+        v = resolve(root, p);
+        if (v == NULL)
+            fail(d, PH_E_INVALID, ptr, "names nothing in the request");
+        else if (!jv_is_number(v))
+            fail(d, PH_E_INVALID, ptr, "must name a number of the vehicle");
+        else
+            snprintf(r->pointers[i], sizeof(r->pointers[i]), "%s", p);
+    }
+    r->npointers = n;
+}
+
+/* The values of a grid: "min", "max" (> min), "points" (2 to
+ * --max-points) and "scale" ("linear", the default, or "log": min > 0);
+ * both ends exact. */
+static void decode_study_grid(struct dec *d, const struct jv *o,
+                              struct ph_study_request *r)
+{
+    const struct jv *jp = member(d, o, "/study", "points", true);
+    const struct jv *js = jv_get(o, "scale");
+    double lo = 0, hi = 0;
+    bool log_scale = false, ok = true;
+    long long p = 0;
+
+    ok &= number_member(d, o, "/study", "min", true, &lo);
+    ok &= number_member(d, o, "/study", "max", true, &hi);
+    if (js != NULL) {
+        log_scale = jv_is_string(js) && strcmp(jv_string(js), "log") == 0;
+        if (!log_scale &&
+            !(jv_is_string(js) && strcmp(jv_string(js), "linear") == 0)) {
+            fail(d, PH_E_INVALID, "/study/scale",
+                 "must be \"linear\" or \"log\"");
+            ok = false;
+        }
+    }
+    if (jp != NULL && !jv_is_integer(jp)) {
+        fail(d, PH_E_INVALID, "/study/points", "must be an integer");
+        ok = false;
+    } else if (jp != NULL) {
+        p = jv_integer(jp);
+        if (p < 2 || (unsigned long long)p > d->lim->max_points) {
+            error_fail(d->pb, p < 2 ? PH_E_INVALID : PH_E_LIMIT,
+                       "/study/points", "must be from 2 to %zu",
+                       d->lim->max_points);
+            ok = false;
+        }
+    } else {
+        ok = false;
+    }
+    if (ok && !(hi > lo)) {
+        fail(d, PH_E_INVALID, "/study/max", "must be > min");
+        ok = false;
+    }
+    if (ok && log_scale && !(lo > 0)) {
+        fail(d, PH_E_INVALID, "/study/min", "must be > 0 on a log scale");
+        ok = false;
+    }
+    if (!ok)
+        return;
+    r->values = malloc((size_t)p * sizeof(double));
+    if (r->values == NULL) {
+        fail(d, PH_E_NOMEM, NULL, "out of memory");
+        return;
+    }
+    r->count = (size_t)p;
+    for (size_t k = 0; k < r->count; k++) {
+        double t = (double)k / (double)(r->count - 1);
+
+        r->values[k] = log_scale ? exp(log(lo) + t * (log(hi) - log(lo)))
+                                 : lo + t * (hi - lo);
+    }
+    r->values[0] = lo;
+    r->values[r->count - 1] = hi;
+}
+
+/* "study": {"pointers", "values"} or {"pointers", "min", "max", "points",
+ * "scale"}. */
+static void decode_study_object(struct dec *d, const struct jv *root,
+                                const struct jv *o, struct ph_study_request *r)
+{
+    const struct jv *jv;
+
+    if (!jv_is_object(o)) {
+        fail(d, PH_E_INVALID, "/study",
+             "must be an object {\"pointers\", \"values\"} or "
+             "{\"pointers\", \"min\", \"max\", \"points\", \"scale\"}");
+        return;
+    }
+    only_members(d, o, "/study", STUDY);
+    decode_study_pointers(d, root, member(d, o, "/study", "pointers", true), r);
+    jv = jv_get(o, "values");
+    if (jv != NULL &&
+        (jv_get(o, "min") != NULL || jv_get(o, "max") != NULL ||
+         jv_get(o, "points") != NULL || jv_get(o, "scale") != NULL)) {
+        fail(d, PH_E_INVALID, "/study/values",
+             "give either \"values\" or a grid (\"min\", \"max\", "
+             "\"points\", \"scale\"), not both");
+        return;
+    }
+    if (jv != NULL)
+        vector_of(d, jv, "/study/values", 0, d->lim->max_points, &r->values,
+                  &r->count);
+    else
+        decode_study_grid(d, o, r);
+}
+
+void codec_study_fault(struct ph_problem *pb, size_t k, double x,
+                       bool road_is_array)
+{
+    char detail[PH_PROBLEM_DETAIL_LEN];
+
+    pointer_resolve(pb, road_is_array);
+    snprintf(detail, sizeof(detail), "%s", pb->detail);
+    error_detail(pb, "study value %zu (%.17g): %s", k, x, detail);
+}
+
+/* The vehicle at each value into r->vehicles: the path to each pointer
+ * substituted (substitute), then decoded as any vehicle is. */
+static void decode_study_vehicles(struct dec *d, const struct jv *vehicle,
+                                  struct ph_study_request *r)
+{
+    struct subst *s = calloc(1, sizeof(*s));
+
+    r->vehicles = calloc(r->count, sizeof(*r->vehicles));
+    if (s == NULL || r->vehicles == NULL) {
+        free(s);
+        fail(d, PH_E_NOMEM, NULL, "out of memory");
+        return;
+    }
+    for (size_t k = 0; k < r->count && !failed(d); k++) {
+        const struct jv *v = vehicle;
+
+        for (size_t i = 0; i < r->npointers && v != NULL; i++)
+            v = substitute(v, r->pointers[i] + strlen("/vehicle"), r->values[k],
+                           s);
+        if (v == NULL)
+            fail(d, PH_E_NOMEM, NULL, "out of memory");
+        else if (decode_vehicle(d, v, &r->vehicles[k]) != PH_OK)
+            codec_study_fault(d->pb, k, r->values[k], false);
+        else if (vehicle_is_damped(&r->vehicles[k])) {
+            fail(d, PH_E_INVALID, r->pointers[0],
+                 "a parameter study is of undamped vehicles: no dampers");
+            codec_study_fault(d->pb, k, r->values[k], false);
+        }
+        subst_release(s);
+    }
+    free(s);
+}
+
+void codec_study_free(struct ph_study_request *r)
+{
+    for (size_t k = 0; r->vehicles != NULL && k < r->count; k++)
+        vehicle_free(&r->vehicles[k]);
+    free(r->vehicles);
+    free(r->values);
+    engine_request_free(&r->req);
+    memset(r, 0, sizeof(*r));
+}
+
+ph_status codec_decode_study(const char *buf, size_t len,
+                             const struct ph_limits *lim,
+                             struct ph_study_request *out,
+                             struct ph_problem *pb)
+{
+    struct dec d = {lim, pb, false};
+    struct ph_study_request *r = calloc(1, sizeof(*r));
+    struct ph_vehicle base;
+    const struct jv *root, *jv;
+
+    memset(out, 0, sizeof(*out));
+    if (r == NULL)
+        return error_fail(pb, PH_E_NOMEM, NULL, "out of memory");
+    root = parse(&d, buf, len);
+    if (root == NULL) {
+        free(r);
+        return pb->code;
+    }
+    if (jv_get(root, "vehicle_id") != NULL)
+        fail(&d, PH_E_INVALID, "/vehicle_id",
+             "a study rebuilds the vehicle at every value: send the vehicle "
+             "itself");
+    if (jv_get(root, "curves") != NULL)
+        fail(&d, PH_E_INVALID, "/curves", "a study gives no curves");
+    only_members(&d, root, "", STUDY_REQUEST);
+    jv = member(&d, root, "", "vehicle", true);
+    /* The vehicle as given, so that its own faults are not a value's. */
+    if (jv != NULL && decode_vehicle(&d, jv, &base) == PH_OK) {
+        /* Per-mode outputs are of undamped modes (MATH.md section 9). */
+        if (vehicle_is_damped(&base))
+            fail(&d, PH_E_INVALID, "/vehicle",
+                 "a parameter study is of undamped vehicles: drop the "
+                 "dampers");
+        vehicle_free(&base);
+    }
+    decode_road_and_speed(&d, root, &r->req);
+    decode_tolerance_and_curves(&d, root, &r->req.query);
+    if (jv_get(root, "study") == NULL)
+        fail(&d, PH_E_INVALID, "/study", "is required");
+    else
+        decode_study_object(&d, root, jv_get(root, "study"), r);
+    r->road_is_array = d.road_is_array;
+    if (!failed(&d))
+        decode_study_vehicles(&d, jv, r);
+    jsonread_release(root);
+    if (failed(&d)) {
+        codec_study_free(r);
+        free(r);
+        return pb->code;
+    }
+    *out = *r;
+    free(r);
+    return PH_OK;
+}

@@ -764,3 +764,127 @@ struct ph_stream *codec_stream_bridge(const char *id, const struct ph_modal *md,
     put_bridge(&k, id, md, stream_own_bridge(s, a), road_is_array, cache);
     return stream_end(&k);
 }
+
+/* ---- the study answer (POST /studies, potholed study) ---------------- */
+
+void codec_study_answer_free(struct ph_study_answer *a)
+{
+    for (size_t k = 0; a->at != NULL && a->req != NULL && k < a->req->count;
+         k++) {
+        struct ph_study_value *x = &a->at[k];
+
+        free(x->frequency_hz);
+        free(x->group);
+        free(x->coefficients);
+        free(x->static_forces);
+        coefficients_free(&x->res);
+    }
+    free(a->at);
+    memset(a, 0, sizeof(*a));
+}
+
+/* ,"key":[f(value 0), f(value 1), ...] for the member of each value that
+ * which (0 ...) names. */
+static void put_study_member(struct write *w, const char *key,
+                             const struct ph_study_answer *a, int which)
+{
+    const size_t m = a->m;
+
+    write_char(w, ',');
+    write_cstring(w, key);
+    WRITE_LIT(w, ":[");
+    for (size_t k = 0; k < a->req->count && w->status == WRITE_OK; k++) {
+        const struct ph_study_value *x = &a->at[k];
+
+        if (k > 0)
+            write_char(w, ',');
+        switch (which) {
+        case 0:
+            write_reals(w, x->frequency_hz, x->modes);
+            break;
+        case 1:
+            write_char(w, '[');
+            for (size_t j = 0; j < x->modes; j++) {
+                if (j > 0)
+                    write_char(w, ',');
+                write_uint(w, x->group[j]);
+            }
+            write_char(w, ']');
+            break;
+        case 2:
+            write_char(w, '[');
+            for (size_t j = 0; j < x->modes; j++) {
+                if (j > 0)
+                    write_char(w, ',');
+                write_reals(w, x->coefficients + j * m, m);
+            }
+            write_char(w, ']');
+            break;
+        case 3:
+            write_reals(w, x->res.peak_bound, m);
+            break;
+        case 4:
+            write_reals(w, x->res.rms, m);
+            break;
+        case 5:
+            if (x->static_forces != NULL)
+                write_reals(w, x->static_forces, m);
+            else
+                WRITE_LIT(w, "null");
+            break;
+        case 6:
+            write_cstring(w, x->vehicle_id);
+            break;
+        case 7:
+            WRITE_LIT(w, "[");
+            for (size_t i = 0; i < x->res.warnings.count; i++) {
+                if (i > 0)
+                    write_char(w, ',');
+                put_warning(w, &x->res.warnings.items[i],
+                            a->req->road_is_array);
+            }
+            write_char(w, ']');
+            break;
+        default:
+            write_cstring(w, x->cache != NULL ? x->cache : "");
+            break;
+        }
+    }
+    write_char(w, ']');
+}
+
+char *codec_encode_study(const struct ph_study_answer *a, size_t *len)
+{
+    const struct ph_study_request *r = a->req;
+    size_t modes = r->count > 0 ? a->at[0].modes : 0;
+    struct write w;
+
+    write_init(&w, 0, WRITE_UNBOUNDED);
+    if (!write_room(&w,
+                    4096 + r->count * (modes + 4) * (a->m + 1) * NUMBER_BYTES))
+        return NULL;
+    WRITE_LIT(&w, "{\"pointers\":[");
+    for (size_t i = 0; i < r->npointers; i++) {
+        if (i > 0)
+            write_char(&w, ',');
+        write_cstring(&w, r->pointers[i]);
+    }
+    WRITE_LIT(&w, "],\"values\":");
+    write_reals(&w, r->values, r->count);
+    WRITE_LIT(&w, ",\"contacts\":");
+    write_uint(&w, a->m);
+    WRITE_LIT(&w, ",\"speed\":");
+    write_real(&w, r->req.query.speed);
+    put_study_member(&w, "vehicle_ids", a, 6);
+    put_study_member(&w, "frequencies_hz", a, 0);
+    put_study_member(&w, "groups", a, 1);
+    put_study_member(&w, "mode_coefficients", a, 2);
+    put_study_member(&w, "peak_bound", a, 3);
+    put_study_member(&w, "rms", a, 4);
+    put_study_member(&w, "static_contact_forces", a, 5);
+    put_study_member(&w, "warnings", a, 7);
+    if (r->count > 0 && a->at[0].cache != NULL)
+        put_study_member(&w, "cache", a, 8);
+    write_char(&w, '}');
+    return write_finish(&w, len);
+}

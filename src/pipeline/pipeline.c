@@ -197,8 +197,8 @@ bool pipeline_cheap(const struct ph_pipeline_in *in, double max_work,
     size_t n = 0, m = 0;
     bool road_is_array, cheap = false;
 
-    if (in->job == PH_JOB_BRIDGE)
-        return false; /* its cost needs the decomposition (pipeline.h) */
+    if (in->job == PH_JOB_BRIDGE || in->job == PH_JOB_STUDY)
+        return false; /* see pipeline.h */
     error_problem_init(&pb);
     if (decode(in, &rq, &road_is_array, &pb) != PH_OK)
         return false;
@@ -229,6 +229,8 @@ ph_status pipeline_run(const struct ph_pipeline_in *in,
 
     if (in->job == PH_JOB_BRIDGE)
         return pipeline_run_bridge(in, out, pb);
+    if (in->job == PH_JOB_STUDY)
+        return pipeline_run_study(in, out, pb);
     memset(out, 0, sizeof(*out));
     st = decode(in, &rq, &road_is_array, pb);
     if (st != PH_OK)

@@ -33,7 +33,8 @@
 enum ph_job {
     PH_JOB_COEFFICIENTS, /* POST /coefficients, potholed compute  */
     PH_JOB_SIMULATE,     /* POST /simulate, potholed simulate     */
-    PH_JOB_BRIDGE        /* POST /bridges, potholed bridge        */
+    PH_JOB_BRIDGE,       /* POST /bridges, potholed bridge        */
+    PH_JOB_STUDY         /* POST /studies, potholed study         */
 };
 
 struct ph_pipeline_in {
@@ -140,5 +141,22 @@ ph_status pipeline_run_bridge(const struct ph_pipeline_in *in,
  */
 size_t pipeline_bridge_steps(const struct ph_modal *md,
                              const struct ph_bridge *b, double max_work);
+
+/*
+ * The parameter-study job of pipeline_run (study.c; MATH.md section 9):
+ * decode (one vehicle a value, codec_decode_study), the work of every
+ * value (engine_request_work, the decomposition included) summed and
+ * checked against --max-work before any is computed, then at each value
+ * the decomposition through pipeline_decomposition (the cache serves a
+ * repeated vehicle) and the coefficients, encode (never a stream: the
+ * answer is bounded by --max-points values of the vehicle's modes).  A
+ * value's fault has the detail "study value K (X): ..." and the
+ * member's pointer.  out->vehicle_id stays "" (a study has many);
+ * out->cache is "hit" when every value was cached.  A study is never
+ * cheap (pipeline_cheap).
+ */
+ph_status pipeline_run_study(const struct ph_pipeline_in *in,
+                             struct ph_pipeline_out *out,
+                             struct ph_problem *pb);
 
 #endif

@@ -36,7 +36,8 @@
     X(DASHBOARD,    GET,  "/",             "",       handle_dashboard,     OPEN)      \
     X(ASSET,        GET,  "/assets/",      "{name}", handle_asset,         OPEN)      \
     X(SIMULATE,     POST, "/simulate",     "",       handle_simulate,      PROTECTED) \
-    X(BRIDGES,      POST, "/bridges",      "",       handle_bridges,       PROTECTED)
+    X(BRIDGES,      POST, "/bridges",      "",       handle_bridges,       PROTECTED) \
+    X(STUDIES,      POST, "/studies",      "",       handle_studies,       PROTECTED)
 /* clang-format on */
 
 /* The routes, for labels; PH_ROUTE_NONE is an unknown path. */

@@ -1,5 +1,6 @@
 /*
- * POST /coefficients, POST /simulate and POST /bridges: a request document
+ * POST /coefficients, POST /simulate, POST /bridges and POST /studies: a
+ * request document
  * through the pipeline, answered as JSON or CSV; the vehicle may instead
  * be named by the vehicle_id of a cached one.
  */
@@ -80,4 +81,10 @@ void handle_bridges(struct ph_service *svc, const struct ph_http_request *req,
                     struct ph_http_reply *reply)
 {
     run(svc, req, reply, PH_JOB_BRIDGE);
+}
+
+void handle_studies(struct ph_service *svc, const struct ph_http_request *req,
+                    struct ph_http_reply *reply)
+{
+    run(svc, req, reply, PH_JOB_STUDY);
 }
