@@ -55,8 +55,8 @@ static ph_status check_study(const struct ph_pipeline_in *in,
 /* The per-mode members of value x from its decomposition md and result:
  * each harmonic is a group (value_request), its coefficient in its first
  * mode's row, 0 in its others. */
-static ph_status fill_modes(const struct ph_modal *md,
-                            struct ph_study_value *x, struct ph_problem *pb)
+static ph_status fill_modes(const struct ph_modal *md, struct ph_study_value *x,
+                            struct ph_problem *pb)
 {
     size_t n = md->n, m = md->m;
 
@@ -108,8 +108,7 @@ static ph_status run_value(const struct ph_pipeline_in *in,
 }
 
 ph_status pipeline_run_study(const struct ph_pipeline_in *in,
-                             struct ph_pipeline_out *out,
-                             struct ph_problem *pb)
+                             struct ph_pipeline_out *out, struct ph_problem *pb)
 {
     struct ph_study_request r;
     struct ph_study_answer a;
@@ -131,7 +130,8 @@ ph_status pipeline_run_study(const struct ph_pipeline_in *in,
         if (st != PH_OK && pb->code != PH_E_NOMEM)
             codec_study_fault(pb, k, r.values[k], r.road_is_array);
         else if (st == PH_OK)
-            all_hits &= a.at[k].cache != NULL && strcmp(a.at[k].cache, "hit") == 0;
+            all_hits &=
+                a.at[k].cache != NULL && strcmp(a.at[k].cache, "hit") == 0;
     }
     if (in->cache != NULL)
         out->cache = all_hits ? "hit" : "miss";
