@@ -112,11 +112,14 @@ Test(shed, every_post_route_sheds_while_unsent_answers_hold_the_bound,
     hx_post_json(&d, "/bridges", SIM_DOC, &r);
     assert_shed(&r, "/bridges");
     hx_resp_free(&r);
+    hx_post_json(&d, "/studies", SIM_DOC, &r);
+    assert_shed(&r, "/studies");
+    hx_resp_free(&r);
     /* What computes nothing is still answered. */
     hx_get(&d, "/livez", &r);
     cr_assert_eq(r.status, 200);
     hx_resp_free(&r);
-    cr_assert(gauge(&d, "potholed_shed_total{reason=\"memory\"}") >= 4);
+    cr_assert(gauge(&d, "potholed_shed_total{reason=\"memory\"}") >= 5);
 
     /* The reader goes: the bytes are let go, and work is taken again. */
     close(fd);

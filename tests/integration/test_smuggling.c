@@ -289,6 +289,8 @@ Test(http_smuggling, every_route_refuses_bad_framing, .fini = hx_cleanup,
         {"OPTIONS", "/simulate"},
         {"POST", "/bridges"},
         {"OPTIONS", "/bridges"},
+        {"POST", "/studies"},
+        {"OPTIONS", "/studies"},
     };
     struct hx_daemon d;
 

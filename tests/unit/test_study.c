@@ -17,13 +17,14 @@
 #include "pipeline/pipeline.h"
 #include "json/codec.h"
 
-#define MS   36000.0
-#define MU   4000.0
-#define KT   2.4e7
-#define A    0.01 /* depth, m */
-#define B    1.2  /* width, m */
-#define V    20.0 /* speed, m/s */
-#define ROAD "\"irregularity\":{\"shape\":\"cosine\",\"depth\":0.01,\"width\":1.2}"
+#define MS 36000.0
+#define MU 4000.0
+#define KT 2.4e7
+#define A  0.01 /* depth, m */
+#define B  1.2  /* width, m */
+#define V  20.0 /* speed, m/s */
+#define ROAD                                                                   \
+    "\"irregularity\":{\"shape\":\"cosine\",\"depth\":0.01,\"width\":1.2}"
 #define QUARTER                                                                \
     "\"vehicle\":{\"model\":\"quarter_car\",\"sprung_mass\":36000,"            \
     "\"unsprung_mass\":4000,\"suspension_stiffness\":8e6,"                     \
@@ -214,9 +215,10 @@ Test(study, a_repeated_frequency_is_reported_per_group)
 
 Test(study, a_log_grid_and_the_csv_table)
 {
-    const char *doc = "{" QUARTER "," ROAD ",\"speed\":20,\"study\":{"
-                      "\"pointers\":[\"/vehicle/tire_stiffness\"],"
-                      "\"min\":1e6,\"max\":1e8,\"points\":3,\"scale\":\"log\"}}";
+    const char *doc =
+        "{" QUARTER "," ROAD ",\"speed\":20,\"study\":{"
+        "\"pointers\":[\"/vehicle/tire_stiffness\"],"
+        "\"min\":1e6,\"max\":1e8,\"points\":3,\"scale\":\"log\"}}";
     struct ph_problem pb;
     json_t *j = answer(doc), *vals = json_object_get(j, "values");
     char *csv;
@@ -265,8 +267,7 @@ Test(study, each_refusal_points_at_its_member)
         {"a value not a number",
          "{\"pointers\":[\"/vehicle/sprung_mass\"],\"values\":[1,\"x\"]}",
          "/study/values/1", NULL, NULL, PH_E_INVALID},
-        {"no values",
-         "{\"pointers\":[\"/vehicle/sprung_mass\"],\"values\":[]}",
+        {"no values", "{\"pointers\":[\"/vehicle/sprung_mass\"],\"values\":[]}",
          "/study/values", NULL, NULL, PH_E_INVALID},
         {"values and a grid",
          "{\"pointers\":[\"/vehicle/sprung_mass\"],\"values\":[1],\"min\":1}",
@@ -301,8 +302,8 @@ Test(study, each_refusal_points_at_its_member)
          "{\"pointers\":[\"/vehicle/sprung_mass\"],\"values\":[1]}",
          "/duration", NULL, ",\"duration\":2", PH_E_INVALID},
         {"a damped vehicle given a damper",
-         "{\"pointers\":[\"/vehicle/sprung_mass\"],\"values\":[1]}",
-         "/vehicle", "undamped", NULL, PH_E_INVALID},
+         "{\"pointers\":[\"/vehicle/sprung_mass\"],\"values\":[1]}", "/vehicle",
+         "undamped", NULL, PH_E_INVALID},
     };
 
     for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
@@ -317,13 +318,13 @@ Test(study, each_refusal_points_at_its_member)
                   "36000,\"unsprung_mass\":4000,\"suspension_stiffness\":8e6,"
                   "\"tire_stiffness\":2.4e7,\"suspension_damping\":1e4}";
         if (c->study != NULL)
-            cr_assert_geq(asprintf(&doc, "{%s," ROAD ",\"speed\":20%s,"
-                                         "\"study\":%s}",
+            cr_assert_geq(asprintf(&doc,
+                                   "{%s," ROAD ",\"speed\":20%s,"
+                                   "\"study\":%s}",
                                    veh, c->extra ? c->extra : "", c->study),
                           0);
         else
-            cr_assert_geq(asprintf(&doc, "{%s," ROAD ",\"speed\":20}", veh),
-                          0);
+            cr_assert_geq(asprintf(&doc, "{%s," ROAD ",\"speed\":20}", veh), 0);
         cr_assert_eq(run(doc, NULL, false, &text, &pb), c->code, "%s: %s",
                      c->what, pb.detail);
         for (size_t k = 0; k < pb.nerrors; k++)
@@ -355,8 +356,8 @@ Test(study, a_value_the_decomposition_refuses)
                  pb.detail);
     cr_expect(strstr(pb.detail, "study value 1 (-4000)") != NULL, "%s",
               pb.detail);
-    cr_expect(pb.nerrors >= 1 && strncmp(pb.items[0].pointer, "/vehicle/mass",
-                                         13) == 0,
+    cr_expect(pb.nerrors >= 1 &&
+                  strncmp(pb.items[0].pointer, "/vehicle/mass", 13) == 0,
               "%s", pb.nerrors ? pb.items[0].pointer : "");
 }
 
