@@ -501,6 +501,109 @@ paths:
         '204':
           $ref: '#/components/responses/Preflight'
 
+  /studies:
+    post:
+      operationId: runStudy
+      security:
+        - bearerAuth: []
+      tags: [compute]
+      summary: A parameter study, the modes and loads of the vehicle at each value of one or more of its members
+      description: |
+        The paper's section 4 and Fig. 12 (docs/api.md, "POST /studies";
+        MATH.md section 9): a request as for `POST /coefficients` plus
+        `study`, JSON Pointers to numbers inside `/vehicle` varied
+        together over a list or a grid of values. At every value the
+        vehicle is rebuilt, validated and decomposed (the cache serves a
+        vehicle it holds, and keeps the ones it makes, as for `POST
+        /coefficients`), and the answer holds, per value, the mode
+        frequencies in ascending order, per mode and contact abs(c_jp)
+        (per group where frequencies repeat: `groups`), `peak_bound`,
+        `rms`, the static loads and the warnings, each equal to what
+        `POST /coefficients` answers for that vehicle. The vehicle must be
+        given (not `vehicle_id`) and undamped. The work of every value
+        (its decomposition included) is summed against `--max-work`
+        before any is computed, and the values are at most `--max-points`
+        (422 `limit-exceeded`). A value that makes the vehicle invalid is
+        422 at the member's pointer, the detail naming the value (`study
+        value K (X): ...`); a pointer that names nothing, or no number,
+        is 422 at `/study/pointers/N`. A study is always computed in the
+        compute pool.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/StudyRequest'
+            examples:
+              air-steel:
+                summary: Fig. 12, the quarter car's suspension from 2e6 to 8e6 N/m (examples/study-air-steel.json)
+                value:
+                  vehicle:
+                    model: quarter_car
+                    sprung_mass: 36000
+                    unsprung_mass: 4000
+                    suspension_stiffness: 8.0e+6
+                    tire_stiffness: 2.4e+7
+                  irregularity:
+                    shape: cosine
+                    depth: 0.01
+                    width: 1.2
+                  speed: 20
+                  study:
+                    pointers: [/vehicle/suspension_stiffness]
+                    min: 2.0e+6
+                    max: 8.0e+6
+                    points: 7
+      responses:
+        '200':
+          description: The study, as JSON or, when `Accept` prefers it, as CSV (one row a value, `value [SI],frequency hJ [Hz]` for each mode, `peak_bound cP [N]`, `rms cP [N]` for each contact).
+          headers:
+            Vary:
+              $ref: '#/components/headers/VaryAccept'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/StudyResponse'
+              examples:
+                air-steel:
+                  summary: The response to the example
+                  value: {"pointers":["/vehicle/suspension_stiffness"],"values":[2000000.0,3000000.0,4000000.0,5000000.0,6000000.0,7000000.0,8000000.0],"contacts":1,"speed":20.0,"vehicle_ids":["a83c89745c404e8ba2a2e3d4dd2a9d6b387e82aa625ee3db93fa6ff8f0245b42","28a7c4dda20d4b9ba1add38266cbb704d4b625c336f10cd4b55a1954bb1a732b","0c84c204ad36d3689eb775e0efa6bf38a2c06e03bbfc89066de9e5c0f296af11","2f1ed2ceec892d750fcc77ee95cb4faf8935403401a352ee0a3bd405a24a9322","a86e76c32938c78836812dc44a8d44c9297a781b3ed378990e30b649883d3fd5","709470be5cf1ee4258db5fdeadd06b03cf5e8928157e3461ccc0012ca1cf9c21","9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987"],"frequencies_hz":[[1.1393547649587017,12.835732655367357],[1.3688387329369338,13.084977489938808],[1.5514110546520867,13.33115420498138],[1.703464097939626,13.574275379297998],[1.8336195438784968,13.814368414183383],[1.9471160341824671,14.051472085600354],[2.0474349837805916,14.285633759783408]],"groups":[[0,1],[0,1],[0,1],[0,1],[0,1],[0,1],[0,1]],"mode_coefficients":[[[4015.9818592761567],[359410.1629848985]],[[7003.199785194348],[346599.06372875336]],[[10246.379140922487],[334322.55635937664]],[[13623.866683634176],[322564.04803504545]],[[17058.201649921837],[311304.481503918]],[[20497.651076585316],[300523.3523061477]],[[23906.916346424234],[290199.4597743157]]],"peak_bound":[[363426.1448441746],[353602.2635139477],[344568.93550029915],[336187.9147186796],[328362.68315383984],[321021.003382733],[314106.37612073997]],"rms":[[254157.2282732928],[245132.57207568295],[236512.74804560546],[228290.57670890464],[220455.73529390502],[212995.82035920612],[205897.143135231]],"static_contact_forces":[[392266.0],[392266.0],[392266.0],[392266.0],[392266.0],[392266.0],[392266.0]],"warnings":[[],[],[],[],[],[],[]],"cache":["miss","miss","miss","miss","miss","miss","miss"]}
+            text/csv; charset=utf-8; header=present:
+              schema:
+                type: string
+                description: An RFC 4180 table, the numbers as in the JSON answer.
+              examples:
+                air-steel:
+                  summary: The first rows of the example's table
+                  value: "value [SI],frequency h1 [Hz],frequency h2 [Hz],peak_bound c1 [N],rms c1 [N]\r\n2000000.0,1.1393547649587017,12.835732655367357,363426.1448441746,254157.2282732928\r\n"
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '406':
+          $ref: '#/components/responses/NotAcceptable'
+        '413':
+          $ref: '#/components/responses/BodyTooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Unprocessable'
+        '500':
+          $ref: '#/components/responses/InternalError'
+        '503':
+          $ref: '#/components/responses/Overloaded'
+    options:
+      operationId: preflightStudies
+      tags: [compute]
+      summary: CORS preflight of /studies
+      responses:
+        '400':
+          $ref: '#/components/responses/FramingError'
+        '204':
+          $ref: '#/components/responses/Preflight'
+
   /vehicles:
     post:
       operationId: cacheVehicle
@@ -2636,3 +2739,166 @@ components:
           description: Whether the decomposition came from the cache.
           type: string
           enum: [hit, miss]
+    StudyRequest:
+      description: |
+        The body of `POST /studies` (docs/api.md, "POST /studies"): the
+        undamped `vehicle` (not `vehicle_id`), the irregularity, speed and
+        `frequency_tolerance` (checked, without effect: the per-mode
+        outputs group numerically equal frequencies only) as for `POST
+        /coefficients`, and the study. No `curves`.
+      type: object
+      additionalProperties: false
+      required: [vehicle, irregularity, speed, study]
+      properties:
+        vehicle:
+          $ref: '#/components/schemas/Vehicle'
+        irregularity:
+          description: One irregularity, or an array of them (as for `POST /coefficients`).
+          oneOf:
+            - $ref: '#/components/schemas/Irregularity'
+            - type: array
+              minItems: 1
+              items:
+                $ref: '#/components/schemas/Irregularity'
+        speed:
+          description: Speed v, m/s, from 1e-3 to 1e4.
+          type: number
+          minimum: 0.001
+          maximum: 10000
+        frequency_tolerance:
+          description: Checked as for `POST /coefficients`; no effect on the answer.
+          type: number
+          minimum: 0
+        study:
+          $ref: '#/components/schemas/Study'
+    Study:
+      description: |
+        The members varied and their values: `values` as given, or a grid
+        from `min` to `max` (both included) of `points` values, evenly
+        spaced (`linear`, the default) or evenly spaced in the logarithm
+        (`log`, min > 0). Every pointer takes each value at once.
+      type: object
+      additionalProperties: false
+      required: [pointers]
+      oneOf:
+        - required: [values]
+        - required: [min, max, points]
+      properties:
+        pointers:
+          description: JSON Pointers (RFC 6901) into the request, each naming a number inside `/vehicle` ("/vehicle/axles/1/suspension_stiffness", "/vehicle/mass/0/0"); at most 16.
+          type: array
+          minItems: 1
+          maxItems: 16
+          items:
+            type: string
+            pattern: '^/vehicle/'
+        values:
+          description: The values, 1 to --max-points.
+          type: array
+          minItems: 1
+          items:
+            type: number
+        min:
+          type: number
+        max:
+          description: Greater than min.
+          type: number
+        points:
+          description: 2 to --max-points.
+          type: integer
+          minimum: 2
+        scale:
+          type: string
+          enum: [linear, log]
+          default: linear
+    StudyResponse:
+      description: |
+        Per value (the outer index of every array but `pointers`), the
+        vehicle at that value: its id, its mode frequencies in ascending
+        order (index j is the j-th lowest mode, not a tracked one), for each
+        mode its group (the index of the first mode of its group of
+        numerically equal frequencies, relative 1e-9: j itself for a simple
+        frequency), per mode and contact the load coefficient abs(c_jp),
+        N (a repeated frequency: abs(c_gp) of its group in the group's
+        first row, 0 in its other rows, since a single mode's share depends
+        on the basis), per contact `peak_bound` and `rms`, N, the static
+        loads, N (null for a `matrices` vehicle without `gravity_dofs`),
+        and the warnings of `POST /coefficients` for that vehicle. `cache`
+        (the daemon only) says for each value whether its decomposition
+        came from the cache.
+      type: object
+      additionalProperties: false
+      required: [pointers, values, contacts, speed, vehicle_ids, frequencies_hz, groups, mode_coefficients, peak_bound, rms, static_contact_forces, warnings]
+      properties:
+        pointers:
+          type: array
+          items:
+            type: string
+        values:
+          type: array
+          items:
+            type: number
+        contacts:
+          description: Number of contacts m.
+          type: integer
+          minimum: 1
+        speed:
+          description: Speed v, m/s.
+          type: number
+        vehicle_ids:
+          type: array
+          items:
+            $ref: '#/components/schemas/VehicleId'
+        frequencies_hz:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+        groups:
+          type: array
+          items:
+            type: array
+            items:
+              type: integer
+              minimum: 0
+        mode_coefficients:
+          type: array
+          items:
+            type: array
+            items:
+              type: array
+              items:
+                type: number
+                minimum: 0
+        peak_bound:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+        rms:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+        static_contact_forces:
+          type: array
+          items:
+            oneOf:
+              - type: array
+                items:
+                  type: number
+              - type: 'null'
+        warnings:
+          type: array
+          items:
+            type: array
+            items:
+              $ref: '#/components/schemas/Warning'
+        cache:
+          type: array
+          items:
+            type: string
+            enum: [hit, miss]
