@@ -96,8 +96,8 @@ Test(cli_study, the_table_as_csv, .timeout = 60)
                       "peak_bound c1 [N],rms c1 [N]\r\n2000000.0,",
                       84) == 0,
               "%.200s", csv);
-    cr_expect(strstr(csv, "\r\n8000000.0,2.0474349837805916,") != NULL,
-              "%s", csv);
+    cr_expect(strstr(csv, "\r\n8000000.0,2.0474349837805916,") != NULL, "%s",
+              csv);
     free(csv);
 }
 

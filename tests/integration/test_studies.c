@@ -82,8 +82,8 @@ Test(studies, each_value_is_a_coefficients_request, .fini = hx_cleanup,
 
         cr_expect_eq(num(json_array_get(vals, k)), 2e6 + 1e6 * (double)k);
         cr_expect_str_eq(json_string_value(json_array_get(cache, k)), "miss");
-        cr_assert_eq(json_array_size(json_array_get(
-                         hx_member(&s, "mode_coefficients"), k)),
+        cr_assert_eq(json_array_size(
+                         json_array_get(hx_member(&s, "mode_coefficients"), k)),
                      2);
         json_object_del(q, "study");
         json_object_set_new(json_object_get(q, "vehicle"),
@@ -104,13 +104,13 @@ Test(studies, each_value_is_a_coefficients_request, .fini = hx_cleanup,
         cr_assert_eq(json_array_size(harm), 2);
         for (size_t j = 0; j < 2; j++) {
             /* The same doubles: one code path, one machine. */
-            cr_expect_eq(num(json_object_get(json_array_get(modes, j),
-                                             "frequency_hz")),
-                         cell(s.json, "frequencies_hz", k, j, -1));
             cr_expect_eq(
-                num(json_array_get(json_object_get(json_array_get(harm, j),
-                                                   "coefficients"),
-                                   0)),
+                num(json_object_get(json_array_get(modes, j), "frequency_hz")),
+                cell(s.json, "frequencies_hz", k, j, -1));
+            cr_expect_eq(
+                num(json_array_get(
+                    json_object_get(json_array_get(harm, j), "coefficients"),
+                    0)),
                 cell(s.json, "mode_coefficients", k, j, 0));
         }
         cr_expect_eq(num(json_array_get(json_object_get(res, "peak_bound"), 0)),
@@ -164,9 +164,9 @@ Test(studies, the_csv_table, .fini = hx_cleanup, .timeout = 60)
     while ((line = strtok_r(NULL, "\n", &save)) != NULL) {
         double v, f1, f2, pk, rms;
 
-        cr_assert_eq(sscanf(line, "%lf,%lf,%lf,%lf,%lf", &v, &f1, &f2, &pk,
-                            &rms),
-                     5, "%s", line);
+        cr_assert_eq(
+            sscanf(line, "%lf,%lf,%lf,%lf,%lf", &v, &f1, &f2, &pk, &rms), 5,
+            "%s", line);
         /* The JSON's numbers, written the same way. */
         cr_expect_eq(v, num(json_array_get(hx_member(&j, "values"), rows)));
         cr_expect_eq(f2, cell(j.json, "frequencies_hz", rows, 1, -1));
@@ -200,10 +200,9 @@ Test(studies, refusals_and_max_work, .fini = hx_cleanup, .timeout = 60)
     json_object_set_new(study, "min", json_real(-2e6));
     bad_val = hx_dump(doc);
     json_object_del(doc, "vehicle");
-    json_object_set_new(
-        doc, "vehicle_id",
-        json_string("00000000000000000000000000000000"
-                    "00000000000000000000000000000000"));
+    json_object_set_new(doc, "vehicle_id",
+                        json_string("00000000000000000000000000000000"
+                                    "00000000000000000000000000000000"));
     by_id = hx_dump_free(doc);
     hx_start(&d, NULL);
     post(&d, bad_ptr, NULL, &r);
@@ -212,11 +211,10 @@ Test(studies, refusals_and_max_work, .fini = hx_cleanup, .timeout = 60)
     hx_resp_free(&r);
     post(&d, bad_val, NULL, &r);
     hx_assert_problem(&r, 422, "invalid-request");
-    cr_expect(strstr(r.body, "\"/vehicle/suspension_stiffness\"") != NULL,
-              "%s", r.body);
+    cr_expect(strstr(r.body, "\"/vehicle/suspension_stiffness\"") != NULL, "%s",
+              r.body);
     detail = json_string_value(hx_member(&r, "detail"));
-    cr_expect(strstr(detail, "study value 0 (-2000000)") != NULL, "%s",
-              detail);
+    cr_expect(strstr(detail, "study value 0 (-2000000)") != NULL, "%s", detail);
     hx_resp_free(&r);
     post(&d, by_id, NULL, &r);
     hx_assert_problem(&r, 422, "invalid-request");

@@ -52,6 +52,14 @@ export function bridge(body, { accept } = {}) {
   return call('/bridges', body, { accept });
 }
 
+// POST /studies: a parameter study, the vehicle's modes and loads at each
+// value of the members it varies (docs/api.md, "POST /studies"). body is a
+// study request document; with { accept: 'text/csv' } the answer is the
+// CSV table's text.
+export function study(body, { accept } = {}) {
+  return call('/studies', body, { accept });
+}
+
 // What this daemon offers beyond the coefficients, read from its own
 // openapi.yaml: CSV, POST /simulate and the damping members (issue 6).
 export function featuresOf(spec) {
