@@ -50,6 +50,7 @@
 
 #include "../tests/oracle/bridge_oracle.h"
 #include "../tests/oracle/oracle.h"
+#include "pipeline/pipeline.h"
 #include "potholed/bridge.h"
 #include "potholed/coefficients.h"
 #include "potholed/damping.h"
@@ -488,6 +489,114 @@ static void bench_bridge(void)
     vehicle_free(&v);
 }
 
+/* ---- parameter studies ----------------------------------------------- */
+
+#define STUDY_VALUES 100
+
+/* The quarter car, or a 5-axle rigid body (a tractor-semitrailer's axle
+ * layout on one frame: 7 DOFs, 5 contacts), with the first axle's
+ * suspension stiffness at ks (NULL: the study's member). */
+static void study_vehicle(char *out, size_t len, bool five, const char *ks)
+{
+    if (!five) {
+        snprintf(out, len,
+                 "\"vehicle\":{\"model\":\"quarter_car\",\"sprung_mass\":"
+                 "36000,\"unsprung_mass\":4000,\"suspension_stiffness\":%s,"
+                 "\"tire_stiffness\":2.4e7}",
+                 ks);
+        return;
+    }
+    snprintf(out, len,
+             "\"vehicle\":{\"model\":\"rigid_body\",\"mass\":30000,"
+             "\"pitch_inertia\":400000,\"axles\":["
+             "{\"position\":6,\"unsprung_mass\":700,\"suspension_stiffness\":"
+             "%s,\"tire_stiffness\":1.75e6},"
+             "{\"position\":2.5,\"unsprung_mass\":1000,"
+             "\"suspension_stiffness\":1e6,\"tire_stiffness\":3.5e6},"
+             "{\"position\":1.2,\"unsprung_mass\":1000,"
+             "\"suspension_stiffness\":1e6,\"tire_stiffness\":3.5e6},"
+             "{\"position\":-5,\"unsprung_mass\":1000,"
+             "\"suspension_stiffness\":1e6,\"tire_stiffness\":3.5e6},"
+             "{\"position\":-6.3,\"unsprung_mass\":1000,"
+             "\"suspension_stiffness\":1e6,\"tire_stiffness\":3.5e6}]}",
+             ks);
+}
+
+/* Seconds of one pipeline_run of body (job), no cache. */
+static double run_once(enum ph_job job, const char *body,
+                       const struct ph_limits *lim)
+{
+    struct ph_pipeline_in in = {
+        .job = job, .body = body, .len = strlen(body), .limits = lim};
+    struct ph_pipeline_out out;
+    struct ph_problem pb;
+    double t0 = now(), t;
+
+    error_problem_init(&pb);
+    if (pipeline_run(&in, &out, &pb) != PH_OK)
+        die(pb.detail);
+    t = now() - t0;
+    free(out.body);
+    return t;
+}
+
+/* A 100-value study against 100 /coefficients requests, in process and
+ * without a cache (each value decomposed either way); least of 5. */
+static void bench_study(void)
+{
+    struct ph_limits lim;
+    static char docs[STUDY_VALUES][4096];
+    char veh[2048], study[8192], vals[2048];
+    size_t o = 0;
+
+    engine_default_limits(&lim);
+    lim.max_work = 1e12;
+    printf("\nA parameter study of %d values against %d POST /coefficients "
+           "requests, in process (pipeline_run, no cache: every value "
+           "decomposed; least of 5):\n\n",
+           STUDY_VALUES, STUDY_VALUES);
+    printf(
+        "| vehicle | one study | %d requests | ratio |\n|---|---:|---:|---:|\n",
+        STUDY_VALUES);
+    for (int five = 0; five < 2; five++) {
+        double ts = 1e30, tc = 1e30;
+
+        o = 0;
+        for (int k = 0; k < STUDY_VALUES; k++) {
+            char ks[32];
+
+            snprintf(ks, sizeof(ks), "%.0f", 2e6 + 6e4 * k);
+            o += (size_t)snprintf(vals + o, sizeof(vals) - o, "%s%s",
+                                  k ? "," : "", ks);
+            study_vehicle(veh, sizeof(veh), five, ks);
+            snprintf(docs[k], sizeof(docs[k]),
+                     "{%s,\"irregularity\":{\"shape\":\"cosine\",\"depth\":"
+                     "0.01,\"width\":1.2},\"speed\":20}",
+                     veh);
+        }
+        study_vehicle(veh, sizeof(veh), five, "8e6");
+        snprintf(study, sizeof(study),
+                 "{%s,\"irregularity\":{\"shape\":\"cosine\",\"depth\":0.01,"
+                 "\"width\":1.2},\"speed\":20,\"study\":{\"pointers\":[\"%s\"],"
+                 "\"values\":[%s]}}",
+                 veh,
+                 five ? "/vehicle/axles/0/suspension_stiffness"
+                      : "/vehicle/suspension_stiffness",
+                 vals);
+        for (int r = 0; r < 5; r++) {
+            double t = run_once(PH_JOB_STUDY, study, &lim), c = 0.0;
+
+            ts = t < ts ? t : ts;
+            for (int k = 0; k < STUDY_VALUES; k++)
+                c += run_once(PH_JOB_COEFFICIENTS, docs[k], &lim);
+            tc = c < tc ? c : tc;
+        }
+        printf("| %s | %.3f ms | %.3f ms | %.2f |\n",
+               five ? "5-axle rigid body (7 DOFs, 5 contacts)" : "quarter car",
+               ts * 1e3, tc * 1e3, tc / ts);
+    }
+}
+
 int main(void)
 {
     const struct ph_axle ax[2] = {{1.5, 2000, 4e6, 1.2e7},
@@ -735,6 +844,7 @@ int main(void)
     printf("\n(checksum %.6g)\n", sink);
     bench_bridge();
     bench_requests();
+    bench_study();
     coefficients_grouping_free(&g);
     modal_free(&md);
     vehicle_free(&v);

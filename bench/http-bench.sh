@@ -13,6 +13,9 @@
 #   (c)   a 50-DOF `matrices` chain, a different vehicle on every request,
 #         so every one misses the cache (decomposed by LAPACK)
 #   (b1)  (b) again over one connection: its latency without queueing
+#   (s)   a 100-value study of the quarter car (one POST /studies) against
+#         100 POST /coefficients of the same vehicles over one keep-alive
+#         connection, cold (every vehicle new) and hot (all cached)
 #
 # It prints a markdown table (requests/s, latency p50/p90/p99, non-2xx and
 # socket errors, and the server's and wrk's CPU time per request from
@@ -272,6 +275,77 @@ run c "$DUR" "$D/coefficients" matrices.lua "$TMP/c.template.json" 0
 hits_c=$(($(count '"cache":"hit"') - hits0))
 miss_c=$(($(count '"cache":"miss"') - miss0))
 
+# --- (s) a 100-value study against 100 /coefficients requests --------------
+# The quarter car's suspension stiffness at 100 values: one POST /studies,
+# and 100 POST /coefficients of the same vehicles over one keep-alive
+# connection (one curl, --next between the requests; the times are
+# curl's own, so no process start is counted), each timed cold
+# (every vehicle new to the cache: two disjoint sets of values) and hot
+# (the same requests again, every value a hit; best of 5).
+study_doc() { # FIRST: the study document of values FIRST + 6e4 k
+    awk -v f="$1" 'BEGIN {
+        printf "{\"vehicle\":{\"model\":\"quarter_car\",\"sprung_mass\":36000,"
+        printf "\"unsprung_mass\":4000,\"suspension_stiffness\":8e6,"
+        printf "\"tire_stiffness\":2.4e7},\"irregularity\":{\"shape\":\"cosine\","
+        printf "\"depth\":0.01,\"width\":1.2},\"speed\":20,\"study\":{"
+        printf "\"pointers\":[\"/vehicle/suspension_stiffness\"],\"values\":["
+        for (k = 0; k < 100; k++) printf "%s%.0f", k ? "," : "", f + 6e4 * k
+        printf "]}}\n" }'
+}
+coefficient_docs() { # FIRST DIR: DIR/k.json, the 100 compute documents
+    mkdir -p "$2"
+    k=0
+    while [ "$k" -lt 100 ]; do
+        awk -v ks="$(awk -v f="$1" -v k="$k" 'BEGIN { printf "%.0f", f + 6e4 * k }')" 'BEGIN {
+            printf "{\"vehicle\":{\"model\":\"quarter_car\",\"sprung_mass\":36000,"
+            printf "\"unsprung_mass\":4000,\"suspension_stiffness\":%s,", ks
+            printf "\"tire_stiffness\":2.4e7},\"irregularity\":{\"shape\":\"cosine\","
+            printf "\"depth\":0.01,\"width\":1.2},\"speed\":20}\n" }' >"$2/$k.json"
+        k=$((k + 1))
+    done
+}
+# keepalive: the 100 POSTs over one connection; prints the sum of their
+# times (curl's time_total, us: no process start counted); fails unless
+# all are 200.
+keepalive() {
+    set --
+    k=0
+    while [ "$k" -lt 100 ]; do
+        [ "$k" -gt 0 ] && set -- "$@" --next
+        set -- "$@" -s -m 30 -o /dev/null -w '%{http_code} %{time_total}\n' \
+            -X POST -H 'Content-Type: application/json' \
+            --data-binary "@$TMP/cs/$k.json" "$D/coefficients"
+        k=$((k + 1))
+    done
+    curl "$@" >"$TMP/cs.times"
+    [ "$(grep -c '^200 ' "$TMP/cs.times")" -eq 100 ] ||
+        die "(s): a /coefficients request was not answered 200"
+    awk '{ t += $2 } END { printf "%.0f\n", t * 1e6 }' "$TMP/cs.times"
+}
+# one_study: the study's time (curl's time_total, us).
+one_study() {
+    out=$(curl -s -m 30 -o "$TMP/s.answer" -w '%{http_code} %{time_total}' \
+        -X POST -H 'Content-Type: application/json' \
+        --data-binary "@$TMP/s.json" "$D/studies")
+    [ "${out%% *}" = 200 ] ||
+        die "(s): POST /studies: $(head -c 600 "$TMP/s.answer")"
+    echo "${out#* }" | awk '{ printf "%.0f\n", $1 * 1e6 }'
+}
+study_doc 2000000 >"$TMP/s.json"
+coefficient_docs 2030000 "$TMP/cs"
+s_cold=$(one_study)
+c_cold=$(keepalive)
+s_hot=999999999 c_hot=999999999
+r=0
+while [ "$r" -lt 5 ]; do
+    t=$(one_study)
+    [ "$t" -lt "$s_hot" ] && s_hot=$t
+    t=$(keepalive)
+    [ "$t" -lt "$c_hot" ] && c_hot=$t
+    r=$((r + 1))
+done
+grep -q '"cache":\["hit"' "$TMP/s.answer" || die "(s): the repeated study missed the cache"
+
 # --- report ------------------------------------------------------------------
 ms() { awk -v u="$1" 'BEGIN { printf "%.2f ms", u / 1000 }'; }
 hz=$(getconf CLK_TCK)
@@ -337,6 +411,13 @@ echo "- (b) p50: $(ms "$(get b p50_us)") (target <= 10 ms): $pb;" \
     "the daemon and wrk together: $(floor_ms b)"
 echo "- (c) cache, from the daemon's access log: $miss_c misses, $hits_c hits" \
     "for $(get c requests) requests"
+echo
+echo "| (s) 100 values of the quarter car | one POST /studies | 100 POST /coefficients, one keep-alive connection | ratio |"
+echo "|---|---:|---:|---:|"
+printf '| cold (every vehicle decomposed) | %s | %s | %.1f |\n' "$(ms "$s_cold")" \
+    "$(ms "$c_cold")" "$(awk -v a="$c_cold" -v b="$s_cold" 'BEGIN { print a / b }')"
+printf '| hot (every vehicle cached; best of 5) | %s | %s | %.1f |\n' "$(ms "$s_hot")" \
+    "$(ms "$c_hot")" "$(awk -v a="$c_hot" -v b="$s_hot" 'BEGIN { print a / b }')"
 if [ "$hits_c" -ne 0 ] || [ "$miss_c" -lt "$(get c requests)" ]; then
     echo "http-bench: (c) did not miss the cache on every request" >&2
     broken=1
