@@ -29,7 +29,8 @@ static const struct option OPTIONS[] = {
     {"--max-contacts", SIZE, OFF(limits.max_contacts), 1, 1000,
      "largest number of contacts (axles) of a vehicle"},
     {"--max-points", SIZE, OFF(limits.max_points), 2, 10000000,
-     "largest number of points of one curve grid"},
+     "largest number of points of one curve grid, and of values of one "
+     "study"},
     {"--max-profile-points", SIZE, OFF(limits.max_profile_points), 2, 10000000,
      "largest number of samples of one profile"},
     {"--max-irregularities", SIZE, OFF(limits.max_irregularities), 1, 1000000,
