@@ -98,18 +98,25 @@ static double phi_cosine(double g)
  * for one contact (MATH.md section 4): kt^2 / k~_j |A| Phi(f_j b / v).
  * f[0], c[0]: body bounce; f[1], c[1]: axle hop.
  */
-static void closed_form(double ks, double f[2], double c[2])
+static void closed_form_of(double ms, double mu, double kt, double ks,
+                           double f[2], double c[2])
 {
-    double qa = MS * MU, qb = -(ks * MU + (ks + KT) * MS), qc = ks * KT;
+    double qa = ms * mu, qb = -(ks * mu + (ks + kt) * ms), qc = ks * kt;
     double disc = sqrt(qb * qb - 4.0 * qa * qc);
     double w2[2] = {2.0 * qc / (-qb + disc), (-qb + disc) / (2.0 * qa)};
 
     for (int j = 0; j < 2; j++) {
-        double x = ks / (ks - w2[j] * MS), kk = ks * (x - 1) * (x - 1) + KT;
+        double x = ks / (ks - w2[j] * ms), kk = ks * (x - 1) * (x - 1) + kt;
 
         f[j] = sqrt(w2[j]) / (2.0 * M_PI);
-        c[j] = KT * KT / kk * A * phi_cosine(f[j] * B / V);
+        c[j] = kt * kt / kk * A * phi_cosine(f[j] * B / V);
     }
+}
+
+/* The paper's quarter car. */
+static void closed_form(double ks, double f[2], double c[2])
+{
+    closed_form_of(MS, MU, KT, ks, f, c);
 }
 
 Test(study, fig12_soft_suspension_raises_axle_hop_and_lowers_bounce)
@@ -209,6 +216,54 @@ Test(study, a_repeated_frequency_is_reported_per_group)
         cr_expect_float_eq(at(j, "frequencies_hz", k, 0, 0),
                            at(j, "frequencies_hz", k, 1, 0),
                            1e-9 * at(j, "frequencies_hz", k, 0, 0));
+    }
+    json_decref(j);
+}
+
+/*
+ * A symmetric rigid body whose pitch inertia is m a^2 (36000 kg at +-1.5 m:
+ * 81000 kg m^2) is two independent quarter cars of 18000 kg on its axles:
+ * bounce and pitch share a frequency, and so do the two axle hops.  Both
+ * axles' suspensions varied together; every value reports per group, and
+ * each group's load at each contact is that quarter car's (the contact's
+ * own oscillator, whatever the basis LAPACK chose in the eigenspace).
+ */
+Test(study, a_symmetric_vehicle_reports_per_group)
+{
+    const char *doc =
+        "{\"vehicle\":{\"model\":\"rigid_body\",\"mass\":36000,"
+        "\"pitch_inertia\":81000,\"axles\":["
+        "{\"position\":1.5,\"unsprung_mass\":2000,"
+        "\"suspension_stiffness\":4e6,\"tire_stiffness\":1.2e7},"
+        "{\"position\":-1.5,\"unsprung_mass\":2000,"
+        "\"suspension_stiffness\":4e6,\"tire_stiffness\":1.2e7}]}," ROAD
+        ",\"speed\":20,\"study\":{\"pointers\":["
+        "\"/vehicle/axles/0/suspension_stiffness\","
+        "\"/vehicle/axles/1/suspension_stiffness\"],"
+        "\"min\":1e6,\"max\":4e6,\"points\":4}}";
+    json_t *j = answer(doc);
+
+    for (size_t k = 0; k < 4; k++) {
+        json_t *g = json_array_get(json_object_get(j, "groups"), k);
+        double f[2], c[2];
+
+        closed_form_of(18000, 2000, 1.2e7, 1e6 * (double)(k + 1), f, c);
+        cr_assert_eq(json_array_size(g), 4);
+        cr_expect_eq(json_integer_value(json_array_get(g, 1)), 0, "value %zu",
+                     k);
+        cr_expect_eq(json_integer_value(json_array_get(g, 3)), 2, "value %zu",
+                     k);
+        for (size_t p = 0; p < 2; p++) {
+            cr_expect_eq(at(j, "mode_coefficients", k, 1, p), 0.0);
+            cr_expect_eq(at(j, "mode_coefficients", k, 3, p), 0.0);
+            /* 1e-8: a repeated eigenvalue's vectors, and their sum. */
+            cr_expect_float_eq(at(j, "mode_coefficients", k, 0, p), c[0],
+                               1e-8 * c[0], "value %zu contact %zu", k, p);
+            cr_expect_float_eq(at(j, "mode_coefficients", k, 2, p), c[1],
+                               1e-8 * c[1], "value %zu contact %zu", k, p);
+        }
+        cr_expect_float_eq(at(j, "frequencies_hz", k, 0, 0), f[0], 1e-9 * f[0]);
+        cr_expect_float_eq(at(j, "frequencies_hz", k, 2, 0), f[1], 1e-9 * f[1]);
     }
     json_decref(j);
 }
