@@ -1423,7 +1423,12 @@ static void decode_study_pointers(struct dec *d, const struct jv *root,
             fail(d, PH_E_INVALID, ptr, "must be a JSON Pointer (a string)");
             continue;
         }
-        if (strncmp(p, "/vehicle/", 9) != 0 || strlen(p) >= PTR_LEN) {
+        if (strlen(p) >= PTR_LEN) {
+            error_fail(d->pb, PH_E_LIMIT, ptr, "is longer than %d bytes",
+                       PTR_LEN - 1);
+            continue;
+        }
+        if (strncmp(p, "/vehicle/", 9) != 0) {
             fail(d, PH_E_INVALID, ptr,
                  "must point at a number inside \"/vehicle\" (such as "
                  "\"/vehicle/suspension_stiffness\")");

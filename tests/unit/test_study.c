@@ -316,6 +316,12 @@ Test(study, each_refusal_points_at_its_member)
         {"a pointer outside the vehicle",
          "{\"pointers\":[\"/speed\"],\"values\":[1]}", "/study/pointers/0",
          "inside", NULL, PH_E_INVALID},
+        {"a pointer too long",
+         "{\"pointers\":[\"/vehicle/"
+         "aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa"
+         "aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa"
+         "\"],\"values\":[1]}",
+         "/study/pointers/0", "longer", NULL, PH_E_LIMIT},
         {"a malformed escape",
          "{\"pointers\":[\"/vehicle/a~2b\"],\"values\":[1]}",
          "/study/pointers/0", "names nothing", NULL, PH_E_INVALID},
