@@ -144,6 +144,37 @@ Test(studies, each_value_is_a_coefficients_request, .fini = hx_cleanup,
     hx_stop(&d, 10.0);
 }
 
+/* A value repeated within one study is decomposed once: its second
+ * occurrence is a hit of the entry its first made. */
+Test(studies, a_repeated_value_hits_the_cache, .fini = hx_cleanup,
+     .timeout = 60)
+{
+    struct hx_daemon d;
+    struct hx_resp r;
+    json_t *doc = example(), *study = json_object_get(doc, "study"), *c;
+    char *body;
+
+    json_object_del(study, "min");
+    json_object_del(study, "max");
+    json_object_del(study, "points");
+    json_object_set_new(study, "values", json_pack("[f,f,f]", 3e6, 5e6, 3e6));
+    body = hx_dump_free(doc);
+    hx_start(&d, NULL);
+    post(&d, body, NULL, &r);
+    cr_assert_eq(r.status, 200, "%.300s", r.body);
+    c = hx_member(&r, "cache");
+    cr_expect_str_eq(json_string_value(json_array_get(c, 0)), "miss");
+    cr_expect_str_eq(json_string_value(json_array_get(c, 1)), "miss");
+    cr_expect_str_eq(json_string_value(json_array_get(c, 2)), "hit");
+    cr_expect(
+        json_equal(json_array_get(hx_member(&r, "mode_coefficients"), 0),
+                   json_array_get(hx_member(&r, "mode_coefficients"), 2)));
+    cr_expect_eq(hx_scrape(&d, "potholed_cache_misses_total"), 2);
+    hx_resp_free(&r);
+    free(body);
+    hx_stop(&d, 10.0);
+}
+
 Test(studies, the_csv_table, .fini = hx_cleanup, .timeout = 60)
 {
     struct hx_daemon d;
