@@ -3060,6 +3060,8 @@ components:
           minimum: 0
         study:
           $ref: '#/components/schemas/Study'
+        reduction:
+          $ref: '#/components/schemas/ReductionRequest'
     Study:
       description: |
         The members varied and their values: `values` as given, or a grid
@@ -3112,9 +3114,10 @@ components:
         first row, 0 in its other rows, since a single mode's share depends
         on the basis), per contact `peak_bound` and `rms`, N, the static
         loads, N (null for a `matrices` vehicle without `gravity_dofs`),
-        and the warnings of `POST /coefficients` for that vehicle. `cache`
-        (the daemon only) says for each value whether its decomposition
-        came from the cache.
+        and the warnings of `POST /coefficients` for that vehicle; with a
+        `reduction` in the request, each value's reduction for the bridge,
+        as `POST /coefficients` answers it. `cache` (the daemon only) says
+        for each value whether its decomposition came from the cache.
       type: object
       additionalProperties: false
       required: [pointers, values, contacts, speed, vehicle_ids, frequencies_hz, groups, mode_coefficients, peak_bound, rms, static_contact_forces, warnings]
@@ -3186,6 +3189,10 @@ components:
             type: array
             items:
               $ref: '#/components/schemas/Warning'
+        reduction:
+          type: array
+          items:
+            $ref: '#/components/schemas/Reduction'
         cache:
           type: array
           items:

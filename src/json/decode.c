@@ -1428,7 +1428,8 @@ bool codec_is_vehicle_id(const char *s)
 /* ---- the study request (POST /studies, potholed study) --------------- */
 
 static const char *const STUDY_REQUEST[] = {
-    "vehicle", "irregularity", "speed", "frequency_tolerance", "study", NULL};
+    "vehicle", "irregularity", "speed", "frequency_tolerance",
+    "study",   "reduction",    NULL};
 static const char *const STUDY[] = {"pointers", "values", "min", "max",
                                     "points",   "scale",  NULL};
 
@@ -1813,6 +1814,9 @@ ph_status codec_decode_study(const char *buf, size_t len,
     }
     decode_road_and_speed(&d, root, &r->req);
     decode_tolerance_and_curves(&d, root, &r->req.query);
+    if (jv_get(root, "reduction") != NULL)
+        decode_reduction(&d, jv_get(root, "reduction"), "/reduction",
+                         &r->req.reduction);
     if (jv_get(root, "study") == NULL)
         fail(&d, PH_E_INVALID, "/study", "is required");
     else

@@ -380,13 +380,14 @@ static bool put_equivalents(struct write *w, const struct ph_modal *md)
     return true;
 }
 
-/* ,"reduction":{...} of the compute response (docs/api.md). */
-static void put_reduction(struct write *w, const struct ph_reduction *r)
+/* The reduction's object {...} (docs/api.md): the compute response's
+ * "reduction", and each value's of a study. */
+static void put_reduction_object(struct write *w, const struct ph_reduction *r)
 {
     const struct ph_equivalents *e = &r->equivalents;
     bool first = true;
 
-    WRITE_LIT(w, ",\"reduction\":{\"bridge_frequency_hz\":");
+    WRITE_LIT(w, "{\"bridge_frequency_hz\":");
     write_real(w, r->query.bridge_frequency_hz);
     WRITE_LIT(w, ",\"band\":");
     write_real(w, r->query.band);
@@ -447,6 +448,13 @@ static void put_reduction(struct write *w, const struct ph_reduction *r)
     WRITE_LIT(w, ",\"mean_square_share\":");
     write_reals(w, r->mean_square_share, r->m);
     write_char(w, '}');
+}
+
+/* ,"reduction":{...} of the compute response (docs/api.md). */
+static void put_reduction(struct write *w, const struct ph_reduction *r)
+{
+    WRITE_LIT(w, ",\"reduction\":");
+    put_reduction_object(w, r);
 }
 
 /* The compute response through k (codec_encode_response). */
@@ -964,6 +972,12 @@ static void put_study_member(struct write *w, const char *key,
             }
             write_char(w, ']');
             break;
+        case 9:
+            if (x->res.has_reduction)
+                put_reduction_object(w, &x->res.reduction);
+            else
+                WRITE_LIT(w, "null");
+            break;
         default:
             write_cstring(w, x->cache != NULL ? x->cache : "");
             break;
@@ -1002,6 +1016,8 @@ char *codec_encode_study(const struct ph_study_answer *a, size_t *len)
     put_study_member(&w, "rms", a, 4);
     put_study_member(&w, "static_contact_forces", a, 5);
     put_study_member(&w, "warnings", a, 7);
+    if (r->req.reduction.want)
+        put_study_member(&w, "reduction", a, 9);
     if (r->count > 0 && a->at[0].cache != NULL)
         put_study_member(&w, "cache", a, 8);
     write_char(&w, '}');

@@ -144,6 +144,63 @@ Test(studies, each_value_is_a_coefficients_request, .fini = hx_cleanup,
     hx_stop(&d, 10.0);
 }
 
+/* A study's base may carry a reduction for a bridge: every value's is the
+ * one /coefficients gives for it (the same JSON, member for member). */
+Test(studies, each_value_carries_the_reduction_of_its_request,
+     .fini = hx_cleanup, .timeout = 120)
+{
+    struct hx_daemon d;
+    struct hx_resp s, c;
+    json_t *doc = example(), *vals, *red;
+    char *body;
+
+    json_object_set_new(doc, "reduction",
+                        json_pack("{s:f}", "bridge_frequency_hz", 12.0));
+    body = hx_dump(doc);
+    hx_start(&d, NULL);
+    post(&d, body, NULL, &s);
+    cr_assert_eq(s.status, 200, "%.400s", s.body);
+    vals = hx_member(&s, "values");
+    red = hx_member(&s, "reduction");
+    cr_assert_eq(json_array_size(red), json_array_size(vals));
+    for (size_t k = 0; k < json_array_size(vals); k++) {
+        json_t *q = json_deep_copy(doc), *mine;
+        char *qbody;
+
+        json_object_del(q, "study");
+        json_object_set_new(json_object_get(q, "vehicle"),
+                            "suspension_stiffness",
+                            json_real(num(json_array_get(vals, k))));
+        json_object_set_new(q, "frequency_tolerance", json_real(0));
+        qbody = hx_dump_free(q);
+        hx_post_json(&d, "/coefficients", qbody, &c);
+        cr_assert_eq(c.status, 200, "%.300s", c.body);
+        mine = json_object_get(c.json, "reduction");
+        cr_assert_not_null(mine);
+        cr_assert(json_array_size(json_object_get(mine, "modes")) > 0);
+        cr_expect(json_equal(json_array_get(red, k), mine),
+                  "value %zu: the study's reduction is not the request's", k);
+        hx_resp_free(&c);
+        free(qbody);
+    }
+    hx_resp_free(&s);
+    /* A bad reduction is refused at its own pointer. */
+    json_object_set_new(doc, "reduction",
+                        json_pack("{s:f}", "bridge_frequency_hz", -1.0));
+    free(body);
+    body = hx_dump(doc);
+    post(&d, body, NULL, &s);
+    hx_assert_problem(&s, 422, "invalid-request");
+    cr_expect_str_eq(
+        json_string_value(json_object_get(
+            json_array_get(hx_member(&s, "errors"), 0), "pointer")),
+        "/reduction/bridge_frequency_hz");
+    hx_resp_free(&s);
+    json_decref(doc);
+    free(body);
+    hx_stop(&d, 10.0);
+}
+
 /* A value repeated within one study is decomposed once: its second
  * occurrence is a hit of the entry its first made. */
 Test(studies, a_repeated_value_hits_the_cache, .fini = hx_cleanup,
