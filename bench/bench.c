@@ -493,9 +493,9 @@ static void bench_bridge(void)
 
 #define STUDY_VALUES 100
 
-/* The quarter car, or a 5-axle rigid body (a tractor-semitrailer's axle
- * layout on one frame: 7 DOFs, 5 contacts), with the first axle's
- * suspension stiffness at ks (NULL: the study's member). */
+/* The quarter car, or the tractor-semitrailer of
+ * examples/tractor-semitrailer.json (`articulated`: 8 DOFs, 5 contacts),
+ * with the (first axle's) suspension stiffness at ks. */
 static void study_vehicle(char *out, size_t len, bool five, const char *ks)
 {
     if (!five) {
@@ -507,18 +507,20 @@ static void study_vehicle(char *out, size_t len, bool five, const char *ks)
         return;
     }
     snprintf(out, len,
-             "\"vehicle\":{\"model\":\"rigid_body\",\"mass\":30000,"
-             "\"pitch_inertia\":400000,\"axles\":["
-             "{\"position\":6,\"unsprung_mass\":700,\"suspension_stiffness\":"
-             "%s,\"tire_stiffness\":1.75e6},"
-             "{\"position\":2.5,\"unsprung_mass\":1000,"
-             "\"suspension_stiffness\":1e6,\"tire_stiffness\":3.5e6},"
-             "{\"position\":1.2,\"unsprung_mass\":1000,"
-             "\"suspension_stiffness\":1e6,\"tire_stiffness\":3.5e6},"
-             "{\"position\":-5,\"unsprung_mass\":1000,"
-             "\"suspension_stiffness\":1e6,\"tire_stiffness\":3.5e6},"
-             "{\"position\":-6.3,\"unsprung_mass\":1000,"
-             "\"suspension_stiffness\":1e6,\"tire_stiffness\":3.5e6}]}",
+             "\"vehicle\":{\"model\":\"articulated\",\"tractor\":{\"mass\":"
+             "4500,\"pitch_inertia\":4604},\"trailer\":{\"mass\":31450,"
+             "\"pitch_inertia\":16302},\"kingpin\":{\"tractor_position\":"
+             "-2.15,\"trailer_position\":6.15},\"axles\":["
+             "{\"body\":\"tractor\",\"position\":0.5,\"unsprung_mass\":700,"
+             "\"suspension_stiffness\":%s,\"tire_stiffness\":1.75e6},"
+             "{\"body\":\"tractor\",\"position\":-2.5,\"unsprung_mass\":"
+             "1100,\"suspension_stiffness\":1e6,\"tire_stiffness\":3.5e6},"
+             "{\"body\":\"trailer\",\"position\":-1.8,\"unsprung_mass\":750,"
+             "\"suspension_stiffness\":7.5e5,\"tire_stiffness\":3.5e6},"
+             "{\"body\":\"trailer\",\"position\":-2.9,\"unsprung_mass\":750,"
+             "\"suspension_stiffness\":7.5e5,\"tire_stiffness\":3.5e6},"
+             "{\"body\":\"trailer\",\"position\":-4.0,\"unsprung_mass\":750,"
+             "\"suspension_stiffness\":7.5e5,\"tire_stiffness\":3.5e6}]}",
              ks);
 }
 
@@ -565,7 +567,8 @@ static void bench_study(void)
         for (int k = 0; k < STUDY_VALUES; k++) {
             char ks[32];
 
-            snprintf(ks, sizeof(ks), "%.0f", 2e6 + 6e4 * k);
+            snprintf(ks, sizeof(ks), "%.0f",
+                     five ? 2e5 + 6e3 * k : 2e6 + 6e4 * k);
             o += (size_t)snprintf(vals + o, sizeof(vals) - o, "%s%s",
                                   k ? "," : "", ks);
             study_vehicle(veh, sizeof(veh), five, ks);
@@ -592,7 +595,8 @@ static void bench_study(void)
             tc = c < tc ? c : tc;
         }
         printf("| %s | %.3f ms | %.3f ms | %.2f |\n",
-               five ? "5-axle rigid body (7 DOFs, 5 contacts)" : "quarter car",
+               five ? "tractor-semitrailer (articulated, 8 DOFs, 5 contacts)"
+                    : "quarter car",
                ts * 1e3, tc * 1e3, tc / ts);
     }
 }

@@ -13,7 +13,7 @@
 #   (c)   a 50-DOF `matrices` chain, a different vehicle on every request,
 #         so every one misses the cache (decomposed by LAPACK)
 #   (b1)  (b) again over one connection: its latency without queueing
-#   (s)   a 100-value study of the quarter car (one POST /studies) against
+#   (s)   a 100-value study of the tractor-semitrailer (one POST /studies) against
 #         100 POST /coefficients of the same vehicles over one keep-alive
 #         connection, cold (every vehicle new) and hot (all cached)
 #
@@ -102,7 +102,10 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT TERM HUP
 
-"$DAEMON" serve --port 0 --threads "$THREADS" 2>"$TMP/daemon.log" &
+# --max-work 1e8: the study (s) of 100 trucks costs about 3.6e7, past the
+# default 5e6 (every /coefficients of it is far under).
+"$DAEMON" serve --port 0 --threads "$THREADS" --max-work 1e8 \
+    2>"$TMP/daemon.log" &
 DPID=$!
 "$BARE" --threads "$THREADS" 0 >"$TMP/bare.out" 2>"$TMP/bare.log" &
 BPID=$!
@@ -276,31 +279,41 @@ hits_c=$(($(count '"cache":"hit"') - hits0))
 miss_c=$(($(count '"cache":"miss"') - miss0))
 
 # --- (s) a 100-value study against 100 /coefficients requests --------------
-# The quarter car's suspension stiffness at 100 values: one POST /studies,
-# and 100 POST /coefficients of the same vehicles over one keep-alive
-# connection (one curl, --next between the requests; the times are
-# curl's own, so no process start is counted), each timed cold
-# (every vehicle new to the cache: two disjoint sets of values) and hot
-# (the same requests again, every value a hit; best of 5).
-study_doc() { # FIRST: the study document of values FIRST + 6e4 k
-    awk -v f="$1" 'BEGIN {
-        printf "{\"vehicle\":{\"model\":\"quarter_car\",\"sprung_mass\":36000,"
-        printf "\"unsprung_mass\":4000,\"suspension_stiffness\":8e6,"
-        printf "\"tire_stiffness\":2.4e7},\"irregularity\":{\"shape\":\"cosine\","
-        printf "\"depth\":0.01,\"width\":1.2},\"speed\":20,\"study\":{"
-        printf "\"pointers\":[\"/vehicle/suspension_stiffness\"],\"values\":["
-        for (k = 0; k < 100; k++) printf "%s%.0f", k ? "," : "", f + 6e4 * k
-        printf "]}}\n" }'
+# The tractor-semitrailer's (examples/tractor-semitrailer.json) steer
+# suspension stiffness at 100 values: one POST /studies, and 100 POST
+# /coefficients of the same vehicles over one keep-alive connection (one
+# curl, --next between the requests; the times are curl's own, so no
+# process start is counted), each timed cold (every vehicle new to the
+# cache: two disjoint sets of values) and hot (the same requests again,
+# every value a hit; best of 5).
+truck() { # KS: the articulated vehicle member with its steer axle at KS
+    printf '"vehicle":{"model":"articulated","tractor":{"mass":4500,'
+    printf '"pitch_inertia":4604},"trailer":{"mass":31450,"pitch_inertia":16302},'
+    printf '"kingpin":{"tractor_position":-2.15,"trailer_position":6.15},"axles":['
+    printf '{"body":"tractor","position":0.5,"unsprung_mass":700,'
+    printf '"suspension_stiffness":%s,"tire_stiffness":1.75e6},' "$1"
+    printf '{"body":"tractor","position":-2.5,"unsprung_mass":1100,'
+    printf '"suspension_stiffness":1e6,"tire_stiffness":3.5e6},'
+    for x in -1.8 -2.9 -4.0; do
+        printf '{"body":"trailer","position":%s,"unsprung_mass":750,' "$x"
+        printf '"suspension_stiffness":7.5e5,"tire_stiffness":3.5e6}'
+        [ "$x" = -4.0 ] || printf ','
+    done
+    printf ']}'
+}
+ROAD='"irregularity":{"shape":"cosine","depth":0.01,"width":0.6},"speed":20'
+study_doc() { # FIRST: the study document of values FIRST + 6e3 k
+    printf '{%s,%s,"study":{"pointers":["/vehicle/axles/0/suspension_stiffness"],"values":[' \
+        "$(truck 4e5)" "$ROAD"
+    awk -v f="$1" 'BEGIN { for (k = 0; k < 100; k++) printf "%s%.0f", k ? "," : "", f + 6e3 * k }'
+    printf ']}}\n'
 }
 coefficient_docs() { # FIRST DIR: DIR/k.json, the 100 compute documents
     mkdir -p "$2"
     k=0
     while [ "$k" -lt 100 ]; do
-        awk -v ks="$(awk -v f="$1" -v k="$k" 'BEGIN { printf "%.0f", f + 6e4 * k }')" 'BEGIN {
-            printf "{\"vehicle\":{\"model\":\"quarter_car\",\"sprung_mass\":36000,"
-            printf "\"unsprung_mass\":4000,\"suspension_stiffness\":%s,", ks
-            printf "\"tire_stiffness\":2.4e7},\"irregularity\":{\"shape\":\"cosine\","
-            printf "\"depth\":0.01,\"width\":1.2},\"speed\":20}\n" }' >"$2/$k.json"
+        ks=$(awk -v f="$1" -v k="$k" 'BEGIN { printf "%.0f", f + 6e3 * k }')
+        printf '{%s,%s}\n' "$(truck "$ks")" "$ROAD" >"$2/$k.json"
         k=$((k + 1))
     done
 }
@@ -331,8 +344,8 @@ one_study() {
         die "(s): POST /studies: $(head -c 600 "$TMP/s.answer")"
     echo "${out#* }" | awk '{ printf "%.0f\n", $1 * 1e6 }'
 }
-study_doc 2000000 >"$TMP/s.json"
-coefficient_docs 2030000 "$TMP/cs"
+study_doc 200000 >"$TMP/s.json"
+coefficient_docs 203000 "$TMP/cs"
 s_cold=$(one_study)
 c_cold=$(keepalive)
 s_hot=999999999 c_hot=999999999
@@ -412,7 +425,7 @@ echo "- (b) p50: $(ms "$(get b p50_us)") (target <= 10 ms): $pb;" \
 echo "- (c) cache, from the daemon's access log: $miss_c misses, $hits_c hits" \
     "for $(get c requests) requests"
 echo
-echo "| (s) 100 values of the quarter car | one POST /studies | 100 POST /coefficients, one keep-alive connection | ratio |"
+echo "| (s) 100 values of the tractor-semitrailer | one POST /studies | 100 POST /coefficients, one keep-alive connection | ratio |"
 echo "|---|---:|---:|---:|"
 printf '| cold (every vehicle decomposed) | %s | %s | %.1f |\n' "$(ms "$s_cold")" \
     "$(ms "$c_cold")" "$(awk -v a="$c_cold" -v b="$s_cold" 'BEGIN { print a / b }')"
