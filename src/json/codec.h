@@ -244,6 +244,7 @@ struct ph_study_request {
     char pointers[PH_STUDY_MAX_POINTERS][PH_PROBLEM_POINTER_LEN];
     size_t count;                /* values, 1 to --max-points            */
     double *values;              /* count                                */
+    bool grid;                   /* the values are a grid's, not given   */
     struct ph_vehicle *vehicles; /* count: the vehicle at each value     */
     bool road_is_array;
 };
@@ -269,11 +270,12 @@ ph_status codec_decode_study(const char *buf, size_t len,
 
 /*
  * Prefixes pb's detail (its pointers resolved first) with the study value
- * it failed at: "study value K (X): ...".  For the faults the pipeline
+ * it failed at, "study value K (X): ...", and adds an item at the value
+ * (/study/values/K, or /study for a grid's).  For the faults the pipeline
  * finds when it validates and decomposes a value's vehicle.
  */
-void codec_study_fault(struct ph_problem *pb, size_t k, double x,
-                       bool road_is_array);
+void codec_study_fault(struct ph_problem *pb, const struct ph_study_request *r,
+                       size_t k);
 
 /* The answer at one study value: the result of the coefficients (its
  * warnings, peak_bound and rms), and per mode (ascending frequency) the

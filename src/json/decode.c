@@ -1720,18 +1720,28 @@ static void decode_study_object(struct dec *d, const struct jv *root,
     if (jv != NULL)
         vector_of(d, jv, "/study/values", 0, d->lim->max_points, &r->values,
                   &r->count);
-    else
+    else {
+        r->grid = true;
         decode_study_grid(d, o, r);
+    }
 }
 
-void codec_study_fault(struct ph_problem *pb, size_t k, double x,
-                       bool road_is_array)
+void codec_study_fault(struct ph_problem *pb, const struct ph_study_request *r,
+                       size_t k)
 {
-    char detail[PH_PROBLEM_DETAIL_LEN];
+    char detail[PH_PROBLEM_DETAIL_LEN], at[PH_PROBLEM_POINTER_LEN];
+    double x = r->values[k];
 
-    pointer_resolve(pb, road_is_array);
+    pointer_resolve(pb, r->road_is_array);
     snprintf(detail, sizeof(detail), "%s", pb->detail);
     error_detail(pb, "study value %zu (%.17g): %s", k, x, detail);
+    /* The value too, beside the member it breaks. */
+    if (r->grid)
+        snprintf(at, sizeof(at), "/study");
+    else
+        snprintf(at, sizeof(at), "/study/values/%zu", k);
+    (void)error_fail(pb, pb->code, at,
+                     "study value %zu (%.17g) makes the vehicle invalid", k, x);
 }
 
 /* The vehicle at each value into r->vehicles: the path to each pointer
@@ -1756,11 +1766,11 @@ static void decode_study_vehicles(struct dec *d, const struct jv *vehicle,
         if (v == NULL)
             fail(d, PH_E_NOMEM, NULL, "out of memory");
         else if (decode_vehicle(d, v, &r->vehicles[k]) != PH_OK)
-            codec_study_fault(d->pb, k, r->values[k], false);
+            codec_study_fault(d->pb, r, k);
         else if (vehicle_is_damped(&r->vehicles[k])) {
             fail(d, PH_E_INVALID, r->pointers[0],
                  "a parameter study is of undamped vehicles: no dampers");
-            codec_study_fault(d->pb, k, r->values[k], false);
+            codec_study_fault(d->pb, r, k);
         }
         subst_release(s);
     }

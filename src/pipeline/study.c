@@ -128,7 +128,7 @@ ph_status pipeline_run_study(const struct ph_pipeline_in *in,
     for (size_t k = 0; st == PH_OK && k < r.count; k++) {
         st = run_value(in, &r, k, &a, pb);
         if (st != PH_OK && pb->code != PH_E_NOMEM)
-            codec_study_fault(pb, k, r.values[k], r.road_is_array);
+            codec_study_fault(pb, &r, k);
         else if (st == PH_OK)
             all_hits &=
                 a.at[k].cache != NULL && strcmp(a.at[k].cache, "hit") == 0;

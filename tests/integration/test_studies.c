@@ -303,6 +303,9 @@ Test(studies, refusals_and_max_work, .fini = hx_cleanup, .timeout = 60)
               r.body);
     detail = json_string_value(hx_member(&r, "detail"));
     cr_expect(strstr(detail, "study value 0 (-2000000)") != NULL, "%s", detail);
+    /* And the value itself, beside the member it breaks: a grid's value
+     * at /study (a given one's at /study/values/K: test_study.c). */
+    cr_expect(strstr(r.body, "\"/study\"") != NULL, "%s", r.body);
     hx_resp_free(&r);
     post(&d, by_id, NULL, &r);
     hx_assert_problem(&r, 422, "invalid-request");

@@ -357,6 +357,10 @@ Test(study, each_refusal_points_at_its_member)
          "\"values\":[8e6,4e6,-1]}",
          "/vehicle/suspension_stiffness", "study value 2 (-1)", NULL,
          PH_E_INVALID},
+        {"a value that makes the vehicle invalid, at the value",
+         "{\"pointers\":[\"/vehicle/suspension_stiffness\"],"
+         "\"values\":[8e6,4e6,-1]}",
+         "/study/values/2", "study value 2 (-1)", NULL, PH_E_INVALID},
         {"curves", "{\"pointers\":[\"/vehicle/sprung_mass\"],\"values\":[1]}",
          "/curves", NULL, ",\"curves\":{}", PH_E_INVALID},
         {"an unknown member",
@@ -420,6 +424,10 @@ Test(study, a_value_the_decomposition_refuses)
     cr_expect(pb.nerrors >= 1 &&
                   strncmp(pb.items[0].pointer, "/vehicle/mass", 13) == 0,
               "%s", pb.nerrors ? pb.items[0].pointer : "");
+    /* The value too, beside the member. */
+    cr_expect(pb.nerrors >= 2 && strcmp(pb.items[pb.nerrors - 1].pointer,
+                                        "/study/values/1") == 0,
+              "%s", pb.nerrors ? pb.items[pb.nerrors - 1].pointer : "");
 }
 
 /* --max-work weighs the sum of the values' work before any is computed;
