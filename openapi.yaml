@@ -230,6 +230,51 @@ paths:
                     depth: 0.01
                     width: 1.2
                   speed: 20
+              tractor-semitrailer:
+                summary: VBI-2D's 5-axle tractor and semitrailer (articulated) over a 1 cm, 0.6 m cosine pothole at 20 m/s
+                value:
+                  vehicle:
+                    model: "articulated"
+                    tractor:
+                      mass: 4500
+                      pitch_inertia: 4604
+                    trailer:
+                      mass: 31450
+                      pitch_inertia: 16302
+                    kingpin:
+                      tractor_position: -2.15
+                      trailer_position: 6.15
+                    axles:
+                      - body: "tractor"
+                        position: 0.5
+                        unsprung_mass: 700
+                        suspension_stiffness: 400000.0
+                        tire_stiffness: 1750000.0
+                      - body: "tractor"
+                        position: -2.5
+                        unsprung_mass: 1100
+                        suspension_stiffness: 1000000.0
+                        tire_stiffness: 3500000.0
+                      - body: "trailer"
+                        position: -1.8
+                        unsprung_mass: 750
+                        suspension_stiffness: 750000.0
+                        tire_stiffness: 3500000.0
+                      - body: "trailer"
+                        position: -2.9
+                        unsprung_mass: 750
+                        suspension_stiffness: 750000.0
+                        tire_stiffness: 3500000.0
+                      - body: "trailer"
+                        position: -4.0
+                        unsprung_mass: 750
+                        suspension_stiffness: 750000.0
+                        tire_stiffness: 3500000.0
+                  irregularity:
+                    shape: "cosine"
+                    depth: 0.01
+                    width: 0.6
+                  speed: 20
               cached-vehicle:
                 summary: The same passage, naming the cached vehicle
                 value:
