@@ -116,6 +116,34 @@ static bool non_negative(struct ph_problem *pb, enum ph_field field, size_t i,
     return false;
 }
 
+/* Checks axle i of a built-in model (its position, masses and springs, and
+ * dampers when given), its faults into pb; *damped is set when it has a
+ * damper.  Whether it is valid. */
+static bool axle_valid(struct ph_problem *pb, const struct ph_axle *axles,
+                       const struct ph_axle_damping *damping, size_t i,
+                       bool *damped)
+{
+    bool ok = true;
+
+    if (!(fabs(axles[i].position) <= PH_MAX_LENGTH)) {
+        error_fault(pb, PH_E_INVALID, PH_FIELD_AXLE_POSITION, i, 0,
+                    "must be a number of magnitude <= %g m", PH_MAX_LENGTH);
+        ok = false;
+    }
+    ok &= positive(pb, PH_FIELD_AXLE_UNSPRUNG_MASS, i, axles[i].unsprung_mass);
+    ok &= positive(pb, PH_FIELD_AXLE_SUSPENSION_STIFFNESS, i,
+                   axles[i].suspension_stiffness);
+    ok &=
+        positive(pb, PH_FIELD_AXLE_TIRE_STIFFNESS, i, axles[i].tire_stiffness);
+    if (damping != NULL) {
+        ok &= non_negative(pb, PH_FIELD_AXLE_SUSPENSION_DAMPING, i,
+                           damping[i].suspension);
+        ok &= non_negative(pb, PH_FIELD_AXLE_TIRE_DAMPING, i, damping[i].tire);
+        *damped |= damping[i].suspension != 0.0 || damping[i].tire != 0.0;
+    }
+    return ok;
+}
+
 ph_status vehicle_quarter_car(double sprung_mass, double unsprung_mass,
                               double suspension_stiffness,
                               double tire_stiffness, struct ph_vehicle *out,
@@ -212,24 +240,7 @@ ph_status vehicle_rigid_body_damped(double mass, double pitch_inertia,
                            "%zu degrees of freedom",
                            k, lim->max_contacts, lim->max_dofs);
     for (size_t i = 0; i < k; i++) {
-        if (!(fabs(axles[i].position) <= PH_MAX_LENGTH)) {
-            error_fault(pb, PH_E_INVALID, PH_FIELD_AXLE_POSITION, i, 0,
-                        "must be a number of magnitude <= %g m", PH_MAX_LENGTH);
-            ok = false;
-        }
-        ok &= positive(pb, PH_FIELD_AXLE_UNSPRUNG_MASS, i,
-                       axles[i].unsprung_mass);
-        ok &= positive(pb, PH_FIELD_AXLE_SUSPENSION_STIFFNESS, i,
-                       axles[i].suspension_stiffness);
-        ok &= positive(pb, PH_FIELD_AXLE_TIRE_STIFFNESS, i,
-                       axles[i].tire_stiffness);
-        if (damping != NULL) {
-            ok &= non_negative(pb, PH_FIELD_AXLE_SUSPENSION_DAMPING, i,
-                               damping[i].suspension);
-            ok &= non_negative(pb, PH_FIELD_AXLE_TIRE_DAMPING, i,
-                               damping[i].tire);
-            damped |= damping[i].suspension != 0.0 || damping[i].tire != 0.0;
-        }
+        ok &= axle_valid(pb, axles, damping, i, &damped);
         if (fabs(axles[i].position) <= PH_MAX_LENGTH &&
             axles[i].position > xmax)
             xmax = axles[i].position;
@@ -329,8 +340,6 @@ ph_status vehicle_articulated(const struct ph_articulated *body,
                            "%zu degrees of freedom",
                            k, lim->max_contacts, lim->max_dofs);
     for (size_t i = 0; i < k; i++) {
-        bool placed = fabs(axles[i].position) <= PH_MAX_LENGTH;
-
         if (bodies[i] != PH_BODY_TRACTOR && bodies[i] != PH_BODY_TRAILER) {
             error_fault(pb, PH_E_INVALID, PH_FIELD_AXLE_BODY, i, 0,
                         "must be the tractor or the trailer");
@@ -338,24 +347,7 @@ ph_status vehicle_articulated(const struct ph_articulated *body,
         } else {
             on[bodies[i]]++;
         }
-        if (!placed) {
-            error_fault(pb, PH_E_INVALID, PH_FIELD_AXLE_POSITION, i, 0,
-                        "must be a number of magnitude <= %g m", PH_MAX_LENGTH);
-            ok = false;
-        }
-        ok &= positive(pb, PH_FIELD_AXLE_UNSPRUNG_MASS, i,
-                       axles[i].unsprung_mass);
-        ok &= positive(pb, PH_FIELD_AXLE_SUSPENSION_STIFFNESS, i,
-                       axles[i].suspension_stiffness);
-        ok &= positive(pb, PH_FIELD_AXLE_TIRE_STIFFNESS, i,
-                       axles[i].tire_stiffness);
-        if (damping != NULL) {
-            ok &= non_negative(pb, PH_FIELD_AXLE_SUSPENSION_DAMPING, i,
-                               damping[i].suspension);
-            ok &= non_negative(pb, PH_FIELD_AXLE_TIRE_DAMPING, i,
-                               damping[i].tire);
-            damped |= damping[i].suspension != 0.0 || damping[i].tire != 0.0;
-        }
+        ok &= axle_valid(pb, axles, damping, i, &damped);
     }
     if (ok && on[PH_BODY_TRACTOR] == 0)
         return error_fault(pb, PH_E_INVALID, PH_FIELD_VEHICLE_AXLES, 0, 0,
