@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 
 #include "potholed/modal.h"
 #include "potholed/vehicle.h"
@@ -302,4 +303,38 @@ void fx_road(struct ph_road *road, enum ph_shape shape, double depth,
     road->items[0] = fx_shaped(shape, depth, width, 0.0);
     error_problem_init(&pb);
     cr_assert_eq(irregularity_validate(road, &pb), PH_OK);
+}
+
+char *fx_run(const char *cmd, int *status)
+{
+    char line[2048];
+    size_t cap = 1 << 16, len = 0, n;
+    char *out = malloc(cap);
+    FILE *p;
+    int st;
+
+    cr_assert_not_null(out);
+    snprintf(line, sizeof(line), "cd '%s' && %s", POTHOLED_SRCDIR, cmd);
+    p = popen(line, "r");
+    cr_assert_not_null(p);
+    while ((n = fread(out + len, 1, cap - len - 1, p)) > 0) {
+        len += n;
+        if (len + 1 == cap) {
+            out = realloc(out, cap *= 2);
+            cr_assert_not_null(out);
+        }
+    }
+    out[len] = '\0';
+    st = pclose(p);
+    *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return out;
+}
+
+json_t *fx_parse(const char *s)
+{
+    json_error_t e;
+    json_t *j = json_loads(s, JSON_REJECT_DUPLICATES, &e);
+
+    cr_assert_not_null(j, "not JSON: line %d: %s\n%.300s", e.line, e.text, s);
+    return j;
 }

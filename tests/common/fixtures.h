@@ -64,6 +64,14 @@ char *fx_read(const char *relpath, size_t *len);
 /* tests/data/paper.json, parsed (new reference). */
 json_t *fx_paper(void);
 
+/* Runs a shell command in the source tree (the e2e suites' way to call
+ * the binary): its standard output (new, NUL-terminated) and its exit
+ * status into *status (-1 when it did not exit). */
+char *fx_run(const char *cmd, int *status);
+
+/* s parsed as JSON (duplicate keys refused), or the test fails. */
+json_t *fx_parse(const char *s);
+
 /* Relative difference |a - b| / max(|b|, tiny). */
 double fx_rel(double a, double b);
 

@@ -12,42 +12,11 @@
 #include <string.h>
 #include <sys/wait.h>
 
+#include "fixtures.h"
+
 #ifndef POTHOLED_BIN
 #error "POTHOLED_BIN must name the potholed binary under test"
 #endif
-
-/* Runs a shell command in the source tree: its stdout (new) and status;
- * stderr goes to err_path when it is not NULL. */
-static char *run(const char *cmd, int *status)
-{
-    char line[2048];
-    size_t cap = 1 << 16, len = 0, n;
-    char *out = malloc(cap);
-    FILE *p;
-    int st;
-
-    snprintf(line, sizeof(line), "cd '%s' && %s", POTHOLED_SRCDIR, cmd);
-    p = popen(line, "r");
-    cr_assert_not_null(p);
-    while ((n = fread(out + len, 1, cap - len - 1, p)) > 0) {
-        len += n;
-        if (len + 1 == cap)
-            out = realloc(out, cap *= 2);
-    }
-    out[len] = '\0';
-    st = pclose(p);
-    *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return out;
-}
-
-static json_t *parse(const char *s)
-{
-    json_error_t e;
-    json_t *j = json_loads(s, JSON_REJECT_DUPLICATES, &e);
-
-    cr_assert_not_null(j, "not JSON: line %d: %s\n%.300s", e.line, e.text, s);
-    return j;
-}
 
 static double di(const json_t *doc, const char *which, bool smooth)
 {
@@ -62,15 +31,16 @@ static double di(const json_t *doc, const char *which, bool smooth)
 Test(cli_bridge, the_example_from_a_file_and_from_stdin, .timeout = 300)
 {
     int st;
-    char *file = run(POTHOLED_BIN " bridge examples/bridge-half-car.json", &st);
+    char *file =
+        fx_run(POTHOLED_BIN " bridge examples/bridge-half-car.json", &st);
     json_t *a, *b;
     char *in;
 
     cr_assert_eq(st, 0, "%.300s", file);
-    in = run(POTHOLED_BIN " bridge - < examples/bridge-half-car.json", &st);
+    in = fx_run(POTHOLED_BIN " bridge - < examples/bridge-half-car.json", &st);
     cr_assert_eq(st, 0);
-    a = parse(file);
-    b = parse(in);
+    a = fx_parse(file);
+    b = fx_parse(in);
     cr_assert(json_equal(a, b), "a file and stdin give one answer");
     cr_assert_null(json_object_get(a, "cache"), "the command line has none");
     /* MATH.md section 8, row 1: the independent integration's DIs, to the
@@ -90,11 +60,11 @@ Test(cli_bridge, the_example_from_a_file_and_from_stdin, .timeout = 300)
 Test(cli_bridge, the_history_as_csv, .timeout = 120)
 {
     int st;
-    char *csv = run("sed 's/\"start\": 2/\"start\": 2, \"interaction\": "
-                    "\"uncoupled\", \"sample_rate\": 400/' "
-                    "examples/bridge-half-car.json | " POTHOLED_BIN
-                    " bridge --format csv -",
-                    &st);
+    char *csv = fx_run("sed 's/\"start\": 2/\"start\": 2, \"interaction\": "
+                       "\"uncoupled\", \"sample_rate\": 400/' "
+                       "examples/bridge-half-car.json | " POTHOLED_BIN
+                       " bridge --format csv -",
+                       &st);
 
     cr_assert_eq(st, 0, "%.300s", csv);
     cr_assert_eq(
@@ -107,15 +77,15 @@ Test(cli_bridge, the_history_as_csv, .timeout = 120)
 Test(cli_bridge, a_bad_document_is_exit_2_with_its_problem, .timeout = 60)
 {
     int st;
-    char *out = run("sed 's/\"span\": 10/\"span\": -10/' "
-                    "examples/bridge-half-car.json | " POTHOLED_BIN
-                    " bridge - 2>&1 >/dev/null",
-                    &st);
+    char *out = fx_run("sed 's/\"span\": 10/\"span\": -10/' "
+                       "examples/bridge-half-car.json | " POTHOLED_BIN
+                       " bridge - 2>&1 >/dev/null",
+                       &st);
     json_t *pb, *errs;
     bool seen = false;
 
     cr_assert_eq(st, 2, "%s", out);
-    pb = parse(out);
+    pb = fx_parse(out);
     cr_expect_str_eq(json_string_value(json_object_get(pb, "type")),
                      "/problems/invalid-request");
     cr_expect_eq(json_integer_value(json_object_get(pb, "status")), 422);
@@ -129,10 +99,11 @@ Test(cli_bridge, a_bad_document_is_exit_2_with_its_problem, .timeout = 60)
     free(out);
 
     /* vehicle_id needs the daemon's cache. */
-    out = run("echo '{\"vehicle_id\":\"" /* 64 hex digits */
-              "0000000000000000000000000000000000000000000000000000000000000000"
-              "\"}' | " POTHOLED_BIN " bridge 2>&1 >/dev/null",
-              &st);
+    out = fx_run(
+        "echo '{\"vehicle_id\":\"" /* 64 hex digits */
+        "0000000000000000000000000000000000000000000000000000000000000000"
+        "\"}' | " POTHOLED_BIN " bridge 2>&1 >/dev/null",
+        &st);
     cr_assert_eq(st, 2, "%s", out);
     cr_expect(strstr(out, "\"/vehicle_id\"") != NULL, "%s", out);
     free(out);

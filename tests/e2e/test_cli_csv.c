@@ -11,32 +11,11 @@
 #include <string.h>
 #include <sys/wait.h>
 
+#include "fixtures.h"
+
 #ifndef POTHOLED_BIN
 #error "POTHOLED_BIN must name the potholed binary under test"
 #endif
-
-/* Runs a shell command in the source tree; its stdout (new) and status. */
-static char *run(const char *cmd, int *status)
-{
-    char line[1024];
-    size_t cap = 1 << 16, len = 0, n;
-    char *out = malloc(cap);
-    FILE *p;
-    int st;
-
-    snprintf(line, sizeof(line), "cd '%s' && %s", POTHOLED_SRCDIR, cmd);
-    p = popen(line, "r");
-    cr_assert_not_null(p);
-    while ((n = fread(out + len, 1, cap - len - 1, p)) > 0) {
-        len += n;
-        if (len + 1 == cap)
-            out = realloc(out, cap *= 2);
-    }
-    out[len] = '\0';
-    st = pclose(p);
-    *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return out;
-}
 
 static size_t lines(const char *s)
 {
@@ -50,9 +29,9 @@ static size_t lines(const char *s)
 Test(cli_csv, the_half_car_as_a_table, .timeout = 60)
 {
     int st;
-    char *csv =
-        run(POTHOLED_BIN " compute --format csv examples/half-car.json", &st);
-    char *js = run(POTHOLED_BIN " compute examples/half-car.json", &st);
+    char *csv = fx_run(
+        POTHOLED_BIN " compute --format csv examples/half-car.json", &st);
+    char *js = fx_run(POTHOLED_BIN " compute examples/half-car.json", &st);
     json_error_t err;
     json_t *doc = json_loads(js, 0, &err);
     json_t *curves = json_object_get(doc, "curves");
@@ -93,17 +72,17 @@ Test(cli_csv, the_half_car_as_a_table, .timeout = 60)
 Test(cli_csv, the_variable_and_a_bad_value)
 {
     int st;
-    char *out = run("POTHOLED_FORMAT=csv " POTHOLED_BIN
-                    " compute examples/quarter-car.json",
-                    &st);
+    char *out = fx_run("POTHOLED_FORMAT=csv " POTHOLED_BIN
+                       " compute examples/quarter-car.json",
+                       &st);
 
     cr_assert_eq(st, 0);
     cr_assert_eq(lines(out), 2);
     cr_assert(strncmp(out, "sweep,", 6) == 0, "%s", out);
     free(out);
-    out = run(POTHOLED_BIN " compute --format xml examples/quarter-car.json "
-                           "2>&1",
-              &st);
+    out = fx_run(POTHOLED_BIN " compute --format xml examples/quarter-car.json "
+                              "2>&1",
+                 &st);
     cr_assert_eq(st, 2);
     cr_assert_not_null(strstr(out, "--format"), "%s", out);
     free(out);
@@ -112,9 +91,9 @@ Test(cli_csv, the_variable_and_a_bad_value)
 Test(cli_csv, a_refused_request_is_still_a_problem_document)
 {
     int st;
-    char *out = run("echo '{\"speed\": 1}' | " POTHOLED_BIN
-                    " compute --format csv - 2>&1 >/dev/null",
-                    &st);
+    char *out = fx_run("echo '{\"speed\": 1}' | " POTHOLED_BIN
+                       " compute --format csv - 2>&1 >/dev/null",
+                       &st);
 
     cr_assert_eq(st, 2);
     cr_assert_not_null(strstr(out, "\"type\":\"/problems/invalid-request\""),
@@ -125,11 +104,11 @@ Test(cli_csv, a_refused_request_is_still_a_problem_document)
 Test(cli_csv, a_time_history_as_a_table, .timeout = 60)
 {
     int st, st2;
-    char *csv = run(POTHOLED_BIN
-                    " simulate --format csv examples/simulate-half-car.json",
-                    &st);
+    char *csv = fx_run(POTHOLED_BIN
+                       " simulate --format csv examples/simulate-half-car.json",
+                       &st);
     char *js =
-        run(POTHOLED_BIN " simulate examples/simulate-half-car.json", &st2);
+        fx_run(POTHOLED_BIN " simulate examples/simulate-half-car.json", &st2);
     json_error_t err;
     json_t *doc = json_loads(js, 0, &err);
     json_t *time = json_object_get(doc, "time");

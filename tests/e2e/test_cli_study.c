@@ -11,41 +11,11 @@
 #include <string.h>
 #include <sys/wait.h>
 
+#include "fixtures.h"
+
 #ifndef POTHOLED_BIN
 #error "POTHOLED_BIN must name the potholed binary under test"
 #endif
-
-/* Runs a shell command in the source tree: its stdout (new) and status. */
-static char *run(const char *cmd, int *status)
-{
-    char line[2048];
-    size_t cap = 1 << 16, len = 0, n;
-    char *out = malloc(cap);
-    FILE *p;
-    int st;
-
-    snprintf(line, sizeof(line), "cd '%s' && %s", POTHOLED_SRCDIR, cmd);
-    p = popen(line, "r");
-    cr_assert_not_null(p);
-    while ((n = fread(out + len, 1, cap - len - 1, p)) > 0) {
-        len += n;
-        if (len + 1 == cap)
-            out = realloc(out, cap *= 2);
-    }
-    out[len] = '\0';
-    st = pclose(p);
-    *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return out;
-}
-
-static json_t *parse(const char *s)
-{
-    json_error_t e;
-    json_t *j = json_loads(s, JSON_REJECT_DUPLICATES, &e);
-
-    cr_assert_not_null(j, "not JSON: line %d: %s\n%.300s", e.line, e.text, s);
-    return j;
-}
 
 /* mode_coefficients[k][j][0] */
 static double coef(const json_t *doc, size_t k, size_t j)
@@ -59,15 +29,16 @@ static double coef(const json_t *doc, size_t k, size_t j)
 Test(cli_study, the_example_from_a_file_and_from_stdin, .timeout = 60)
 {
     int st;
-    char *file = run(POTHOLED_BIN " study examples/study-air-steel.json", &st);
+    char *file =
+        fx_run(POTHOLED_BIN " study examples/study-air-steel.json", &st);
     json_t *a, *b;
     char *in;
 
     cr_assert_eq(st, 0, "%.300s", file);
-    in = run(POTHOLED_BIN " study - < examples/study-air-steel.json", &st);
+    in = fx_run(POTHOLED_BIN " study - < examples/study-air-steel.json", &st);
     cr_assert_eq(st, 0);
-    a = parse(file);
-    b = parse(in);
+    a = fx_parse(file);
+    b = fx_parse(in);
     cr_assert(json_equal(a, b), "a file and stdin give one answer");
     cr_assert_null(json_object_get(a, "cache"), "the command line has none");
     cr_assert_eq(json_array_size(json_object_get(a, "values")), 7);
@@ -86,9 +57,9 @@ Test(cli_study, the_example_from_a_file_and_from_stdin, .timeout = 60)
 Test(cli_study, the_table_as_csv, .timeout = 60)
 {
     int st;
-    char *csv = run(POTHOLED_BIN " study --format csv - < "
-                                 "examples/study-air-steel.json",
-                    &st);
+    char *csv = fx_run(POTHOLED_BIN " study --format csv - < "
+                                    "examples/study-air-steel.json",
+                       &st);
 
     cr_assert_eq(st, 0, "%.300s", csv);
     cr_assert(strncmp(csv,
@@ -104,19 +75,20 @@ Test(cli_study, the_table_as_csv, .timeout = 60)
 Test(cli_study, a_bad_document_is_exit_2_with_its_problem, .timeout = 60)
 {
     int st;
-    char *out = run("sed 's/suspension_stiffness\"]/suspension_stifness\"]/' "
-                    "examples/study-air-steel.json | " POTHOLED_BIN
-                    " study - 2>&1 >/dev/null",
-                    &st);
+    char *out =
+        fx_run("sed 's/suspension_stiffness\"]/suspension_stifness\"]/' "
+               "examples/study-air-steel.json | " POTHOLED_BIN
+               " study - 2>&1 >/dev/null",
+               &st);
     json_t *pb;
 
     cr_assert_eq(st, 2, "%s", out);
-    pb = parse(out);
+    pb = fx_parse(out);
     cr_expect_eq(json_integer_value(json_object_get(pb, "status")), 422);
     cr_expect(strstr(out, "\"/study/pointers/0\"") != NULL, "%s", out);
     json_decref(pb);
     free(out);
-    out = run("echo '{' | " POTHOLED_BIN " study 2>&1 >/dev/null", &st);
+    out = fx_run("echo '{' | " POTHOLED_BIN " study 2>&1 >/dev/null", &st);
     cr_assert_eq(st, 2, "%s", out);
     cr_expect(strstr(out, "malformed-json") != NULL, "%s", out);
     free(out);
