@@ -174,6 +174,9 @@ static void registry_done(pid_t pid)
             registry[i].running = false;
 }
 
+/* hx_token_file's file, "" when none. */
+static char token_path[64];
+
 void hx_cleanup(void)
 {
     for (size_t i = 0; i < HX_MAX_DAEMONS; i++) {
@@ -202,6 +205,27 @@ void hx_cleanup(void)
         unlink(registry[i].log_path);
         memset(&registry[i], 0, sizeof(registry[i]));
     }
+    if (token_path[0] != '\0') {
+        unlink(token_path);
+        token_path[0] = '\0';
+    }
+}
+
+const char *hx_token_file(const char *token)
+{
+    FILE *f;
+    int fd;
+
+    if (token_path[0] != '\0')
+        unlink(token_path);
+    snprintf(token_path, sizeof(token_path), "/tmp/potholed-token-XXXXXX");
+    fd = mkstemp(token_path);
+    cr_assert_geq(fd, 0, "mkstemp: %s", strerror(errno));
+    f = fdopen(fd, "w");
+    cr_assert_not_null(f);
+    cr_assert_geq(fprintf(f, "%s\n", token), 0);
+    cr_assert_eq(fclose(f), 0);
+    return token_path;
 }
 
 /* The test's environment without POTHOLED_* (borrowed strings). */

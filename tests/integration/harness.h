@@ -86,8 +86,14 @@ bool hx_wait_exit(struct hx_daemon *d, double timeout_s);
  */
 void hx_stop(struct hx_daemon *d, double timeout_s);
 
-/* .fini of every test: stops and reaps the daemons still running. */
+/* .fini of every test: stops and reaps the daemons still running, and
+ * removes the token file of hx_token_file. */
 void hx_cleanup(void);
+
+/* A token file of mode 0600 (as SECURITY.md asks) holding token and a
+ * newline, for --auth-token-file: its path (the harness's, until
+ * hx_cleanup removes the file). */
+const char *hx_token_file(const char *token);
 
 /* What the daemon has written on stderr so far (new, NUL-terminated). */
 char *hx_log(const struct hx_daemon *d);

@@ -314,16 +314,7 @@ Test(bridges, a_vehicle_without_static_loads_is_refused, .fini = hx_cleanup,
     hx_stop(&d, 10.0);
 }
 
-static char token_path[64];
-
-static void cleanup_token(void)
-{
-    hx_cleanup();
-    if (token_path[0])
-        unlink(token_path);
-}
-
-Test(bridges, needs_the_token_when_the_daemon_has_one, .fini = cleanup_token,
+Test(bridges, needs_the_token_when_the_daemon_has_one, .fini = hx_cleanup,
      .timeout = 60)
 {
     struct hx_daemon d;
@@ -336,17 +327,8 @@ Test(bridges, needs_the_token_when_the_daemon_has_one, .fini = cleanup_token,
                         .headers = hdrs,
                         .body = body,
                         .len = strlen(body)};
-    FILE *f;
-    int fd;
 
-    snprintf(token_path, sizeof(token_path), "/tmp/potholed-token-XXXXXX");
-    fd = mkstemp(token_path);
-    cr_assert_geq(fd, 0);
-    f = fdopen(fd, "w");
-    cr_assert_not_null(f);
-    fprintf(f, "%s\n", TOKEN);
-    cr_assert_eq(fclose(f), 0);
-    hx_start(&d, HX_FLAGS("--auth-token-file", token_path));
+    hx_start(&d, HX_FLAGS("--auth-token-file", hx_token_file(TOKEN)));
     hx_post_json(&d, "/bridges", body, &r);
     hx_assert_problem(&r, 401, "unauthorized");
     cr_assert_not_null(hx_header(&r, "WWW-Authenticate"));

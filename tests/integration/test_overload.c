@@ -1253,22 +1253,13 @@ static char *metrics_shape(const char *text)
     return shape;
 }
 
-static char token_path[64];
-
-static void cleanup_token(void)
-{
-    hx_cleanup();
-    if (token_path[0])
-        unlink(token_path);
-}
-
 /*
  * --admin-port with --auth-token-file: the probes and /metrics answer 200
  * there without the token, every other route is a 404 problem, and the
  * metrics it gives have the main port's shape, with the new series.
  */
 Test(overload, the_admin_port_answers_probes_and_metrics_only,
-     .fini = cleanup_token, .timeout = 60)
+     .fini = hx_cleanup, .timeout = 60)
 {
     static const char *const SERIES[] = {
         "potholed_pending_bytes",
@@ -1289,19 +1280,11 @@ Test(overload, the_admin_port_answers_probes_and_metrics_only,
     struct hx_resp r, main_metrics;
     char admin_port[16], *qc = quarter_car_request(), *out, *a, *b;
     unsigned admin = hx_free_port();
-    FILE *f;
-    int fd;
+    const char *token = hx_token_file("overload-admin-token-0123456789");
 
-    snprintf(token_path, sizeof(token_path), "/tmp/potholed-token-XXXXXX");
-    fd = mkstemp(token_path);
-    cr_assert_geq(fd, 0);
-    f = fdopen(fd, "w");
-    cr_assert_not_null(f);
-    cr_assert_geq(fprintf(f, "overload-admin-token-0123456789\n"), 0);
-    cr_assert_eq(fclose(f), 0);
     snprintf(admin_port, sizeof(admin_port), "%u", admin);
-    hx_start(&d, HX_FLAGS("--admin-port", admin_port, "--auth-token-file",
-                          token_path));
+    hx_start(&d,
+             HX_FLAGS("--admin-port", admin_port, "--auth-token-file", token));
 
     {
         struct hx_req rq = {.method = "GET", .path = "/livez"};

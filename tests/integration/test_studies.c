@@ -330,16 +330,7 @@ Test(studies, refusals_and_max_work, .fini = hx_cleanup, .timeout = 60)
     free(by_id);
 }
 
-static char token_path[64];
-
-static void cleanup_token(void)
-{
-    hx_cleanup();
-    if (token_path[0])
-        unlink(token_path);
-}
-
-Test(studies, needs_the_token_when_the_daemon_has_one, .fini = cleanup_token,
+Test(studies, needs_the_token_when_the_daemon_has_one, .fini = hx_cleanup,
      .timeout = 60)
 {
     struct hx_daemon d;
@@ -352,17 +343,8 @@ Test(studies, needs_the_token_when_the_daemon_has_one, .fini = cleanup_token,
                         .headers = hdrs,
                         .body = body,
                         .len = strlen(body)};
-    FILE *f;
-    int fd;
 
-    snprintf(token_path, sizeof(token_path), "/tmp/potholed-token-XXXXXX");
-    fd = mkstemp(token_path);
-    cr_assert_geq(fd, 0);
-    f = fdopen(fd, "w");
-    cr_assert_not_null(f);
-    fprintf(f, "%s\n", TOKEN);
-    cr_assert_eq(fclose(f), 0);
-    hx_start(&d, HX_FLAGS("--auth-token-file", token_path));
+    hx_start(&d, HX_FLAGS("--auth-token-file", hx_token_file(TOKEN)));
     hx_post_json(&d, "/studies", body, &r);
     hx_assert_problem(&r, 401, "unauthorized");
     cr_assert_not_null(hx_header(&r, "WWW-Authenticate"));
