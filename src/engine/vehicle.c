@@ -116,6 +116,39 @@ static bool non_negative(struct ph_problem *pb, enum ph_field field, size_t i,
     return false;
 }
 
+/*
+ * Axle i of a built-in model into v, its heave the DOF a: its mass and
+ * gravity, its suspension along u (len entries at the DOFs idx: Kbar +=
+ * k_s u u^T, and Cbar += c_s u u^T for the damper beside it when damping
+ * is given), its tyre as contact i, and whether it is the farthest from
+ * its body's centre yet.
+ */
+static void add_axle(struct ph_vehicle *v, size_t i, size_t a, const double *u,
+                     const size_t *idx, int len, const struct ph_axle *axles,
+                     const struct ph_axle_damping *damping)
+{
+    size_t n = v->n, k = v->m;
+    double ks = axles[i].suspension_stiffness;
+
+    v->M[a * n + a] = axles[i].unsprung_mass;
+    v->gravity[a] = 1;
+    for (int r = 0; r < len; r++)
+        for (int c = 0; c < len; c++) {
+            v->Kbar[idx[r] * n + idx[c]] += ks * u[r] * u[c];
+            if (damping != NULL)
+                v->Cbar[idx[r] * n + idx[c]] +=
+                    damping[i].suspension * u[r] * u[c];
+        }
+    v->Sv[i * n + a] = 1.0;
+    v->Kint[i * k + i] = axles[i].tire_stiffness;
+    if (damping != NULL)
+        v->Cint[i * k + i] = damping[i].tire;
+    if (fabs(axles[i].position) > v->far_axle_distance) {
+        v->far_axle = i;
+        v->far_axle_distance = fabs(axles[i].position);
+    }
+}
+
 /* Checks axle i of a built-in model (its position, masses and springs, and
  * dampers when given), its faults into pb; *damped is set when it has a
  * damper.  Whether it is valid. */
@@ -263,28 +296,10 @@ ph_status vehicle_rigid_body_damped(double mass, double pitch_inertia,
         size_t a = i + 2;
         double u[3] = {1.0, axles[i].position, -1.0};
         size_t idx[3] = {0, 1, a};
-        double ks = axles[i].suspension_stiffness;
-        double cs = damped ? damping[i].suspension : 0.0;
 
-        v.M[a * n + a] = axles[i].unsprung_mass;
-        v.gravity[a] = 1;
-        /* Kbar += k_s u u^T, u = e_heave + x_i e_pitch - e_axle_i; the
-         * damper acts along the same u, so Cbar += c_s u u^T. */
-        for (int r = 0; r < 3; r++)
-            for (int c = 0; c < 3; c++) {
-                v.Kbar[idx[r] * n + idx[c]] += ks * u[r] * u[c];
-                if (damped)
-                    v.Cbar[idx[r] * n + idx[c]] += cs * u[r] * u[c];
-            }
-        v.Sv[i * n + a] = 1.0;
-        v.Kint[i * k + i] = axles[i].tire_stiffness;
-        if (damped)
-            v.Cint[i * k + i] = damping[i].tire;
+        /* u = e_heave + x_i e_pitch - e_axle_i. */
+        add_axle(&v, i, a, u, idx, 3, axles, damped ? damping : NULL);
         v.l[i] = xmax - axles[i].position;
-        if (fabs(axles[i].position) > v.far_axle_distance) {
-            v.far_axle = i;
-            v.far_axle_distance = fabs(axles[i].position);
-        }
     }
     v.model = PH_MODEL_RIGID_BODY;
     *out = v;
@@ -396,26 +411,9 @@ ph_status vehicle_articulated(const struct ph_articulated *body,
          * (trailer); the damper acts along the same u. */
         double u[4] = {1.0, trailer ? p1 : x, trailer ? x - p2 : 0.0, -1.0};
         size_t idx[4] = {0, 1, 2, a};
-        double ks = axles[i].suspension_stiffness;
-        double cs = damped ? damping[i].suspension : 0.0;
 
-        v.M[a * n + a] = axles[i].unsprung_mass;
-        v.gravity[a] = 1;
-        for (int r = 0; r < 4; r++)
-            for (int c = 0; c < 4; c++) {
-                v.Kbar[idx[r] * n + idx[c]] += ks * u[r] * u[c];
-                if (damped)
-                    v.Cbar[idx[r] * n + idx[c]] += cs * u[r] * u[c];
-            }
-        v.Sv[i * n + a] = 1.0;
-        v.Kint[i * k + i] = axles[i].tire_stiffness;
-        if (damped)
-            v.Cint[i * k + i] = damping[i].tire;
+        add_axle(&v, i, a, u, idx, 4, axles, damped ? damping : NULL);
         v.l[i] = xmax - (x + (trailer ? p1 - p2 : 0.0));
-        if (fabs(x) > v.far_axle_distance) {
-            v.far_axle = i;
-            v.far_axle_distance = fabs(x);
-        }
     }
     v.model = PH_MODEL_ARTICULATED;
     *out = v;
