@@ -46,6 +46,11 @@ struct ph_pipeline_in {
     /* The daemon's cache (borrowed), or NULL: then the document must
      * carry its vehicle, and the answer has no "cache" member. */
     struct ph_cache *cache;
+    /* With a cache: use it for decompositions only, as the command line's
+     * batches do.  A vehicle_id is then refused as without a cache, and the
+     * answer has no "cache" member: the answer is byte for byte the one
+     * without a cache. */
+    bool cache_private;
     /* Answers whose size estimate (codec_response_size_hint and its
      * kin) passes this many bytes come back as out->stream; 0: never. */
     size_t stream_above;
