@@ -78,6 +78,12 @@ static const struct option OPTIONS[] = {
     {"--min-send-rate", SIZE, OFF(min_send_rate), 0, 1073741824,
      "serve: bytes per second a client must take of an answer, over "
      "5 s windows;\n      a slower reader is cut off (0: no floor)"},
+    {"--max-batch-lines", SIZE, OFF(max_batch_lines), 1, 1e9,
+     "serve: most lines of one NDJSON batch (Content-Type: "
+     "application/x-ndjson);\n      --max-body-bytes bounds each line"},
+    {"--max-batches", SIZE, OFF(max_batches), 1, 1024,
+     "serve: NDJSON batches computed at once, each on its own thread; "
+     "past it, 503\n      with Retry-After"},
     {"--admin-port", SIZE, OFF(admin_port), 0, 65535,
      "serve: TCP port of a second listener for /livez, /readyz and "
      "/metrics alone\n      (never behind the token nor the compute "
@@ -108,6 +114,8 @@ void config_defaults(struct ph_config *cfg)
     cfg->timeout = 30;
     cfg->drain_seconds = 10;
     cfg->connection_limit = 1024;
+    cfg->max_batch_lines = 1000000;
+    cfg->max_batches = 8;
     cfg->per_ip_limit = 64;
     cfg->listen_backlog = 1024;
     cfg->workers = cfg->threads;

@@ -39,6 +39,8 @@ struct ph_config {
     size_t queue_limit;       /* computations waiting for it, default 64    */
     size_t max_pending_bytes; /* answers and bodies held, default 64 MiB   */
     size_t min_send_rate;     /* bytes/s a reader must take, default 64 kB */
+    size_t max_batch_lines;   /* lines of one NDJSON batch, default 1e6    */
+    size_t max_batches;       /* NDJSON batches at once, default 8         */
     size_t admin_port;        /* probes and metrics listener, 0 for none   */
     char cors_origin[1024];   /* "" none, "*", or comma-separated origins  */
     enum ph_log_format log_format; /* json (default) or text              */

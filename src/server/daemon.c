@@ -6,6 +6,7 @@
  */
 #include "server/daemon.h"
 #include "server/http_internal.h"
+#include "server/batch.h"
 
 #include <arpa/inet.h>
 #include <errno.h>
@@ -163,7 +164,9 @@ void http_stop(struct ph_http *h)
     h->acceptor = NULL;
     admin_stop(h->admin);
     /* Before libmicrohttpd stops: the running jobs finish and the waiting
-     * ones are answered, and each resumes its connection. */
+     * ones are answered, and each resumes its connection; so do the
+     * batches, cut. */
+    batch_stop_all(h);
     pool_stop(h->pool);
     h->pool = NULL;
     reaper_stop(h);

@@ -38,6 +38,15 @@
 bool handlers_cheap(struct ph_service *svc, const struct ph_http_request *req);
 
 /*
+ * Whether the Content-Type ct is the media type type (lower case, e.g.
+ * "application/json") with parameters that RFC 9110 section 8.3.1 parses
+ * (OWS ";" OWS name=value, the value a token or a quoted string) and a
+ * charset, if one is given, of utf-8 (RFC 8259 section 8.1: JSON exchanged
+ * between systems is UTF-8).  False for NULL.
+ */
+bool handlers_media_type(const char *ct, const char *type);
+
+/*
  * Shared by the POST handlers: refuses (415) a body that is not JSON.
  * Returns true when the request may go on.
  */

@@ -15,6 +15,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "server/batch.h"
 #include "server/handlers.h"
 #include "server/log.h"
 #include "server/pool.h"
@@ -425,6 +426,43 @@ static enum MHD_Result compute(struct ph_http *h, struct MHD_Connection *c,
     return MHD_YES;
 }
 
+/*
+ * The first call of an NDJSON batch (server/batch.h): the token, the held
+ * bytes' bound, then the batch and its thread.  The body's size is the
+ * batch's, not bounded by --max-body-bytes (each line is); --timeout's
+ * rule on a request's arrival does not apply to it (it arrives as it is
+ * answered), libmicrohttpd's idle timeout does.
+ */
+static enum MHD_Result start_batch(struct ph_http *h, struct MHD_Connection *c,
+                                   const char *method, const char *url,
+                                   const char *version,
+                                   struct request_state *st,
+                                   enum ph_route route)
+{
+    struct ph_service *svc = h->svc;
+    struct ph_http_request req = request_of(svc, c, st, method, url);
+    struct ph_http_reply rep = {0};
+
+    if (svc->cfg.auth && !routes_authorize(svc, &req, &rep)) {
+        conn_linger(c);
+        return answer(h, c, method, url, st, &rep, true);
+    }
+    if (over_pending(h)) {
+        conn_linger(c);
+        return shed(h, c, method, url, st, PH_SHED_MEMORY, true);
+    }
+    st->batch = batch_start(
+        h, c, route, method, url, version, req.accept,
+        MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Accept-Encoding"),
+        &rep);
+    if (st->batch == NULL) {
+        conn_linger(c);
+        return answer(h, c, method, url, st, &rep, true);
+    }
+    conn_mark(c, true);
+    return MHD_YES;
+}
+
 enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
                            const char *method, const char *version,
                            const char *upload_data, size_t *upload_data_size,
@@ -439,6 +477,7 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
         const char *why = NULL;
         long long declared;
         ph_status code;
+        enum ph_route route;
 
         st = calloc(1, sizeof(*st));
         if (st == NULL)
@@ -490,6 +529,11 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
                           "the body has a Content-Encoding: this server "
                           "decodes none (send the body as it is, without "
                           "Content-Encoding, or with identity)");
+        if (batch_wanted(method, url,
+                         MHD_lookup_connection_value(c, MHD_HEADER_KIND,
+                                                     "Content-Type"),
+                         &route))
+            return start_batch(h, c, method, url, version, st, route);
         if (declared > (long long)st->max) {
             char msg[128];
 
@@ -506,6 +550,20 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
             return shed(h, c, method, url, st, PH_SHED_MEMORY, true);
         }
         return MHD_YES; /* the body, if any, comes in the next calls */
+    }
+    if (st->batch != NULL) {
+        /* Its thread answers it; libmicrohttpd only reads it. */
+        bool go = *upload_data_size > 0
+                      ? batch_piece(st->batch, upload_data, *upload_data_size)
+                      : !batch_end(st->batch);
+
+        *upload_data_size = 0;
+        if (go)
+            return MHD_YES;
+        if (batch_left_body(st->batch))
+            conn_linger(c);
+        log_mhd_quiet_close();
+        return MHD_NO; /* answered: the connection closes */
     }
     if (*upload_data_size > 0) {
         size_t n = *upload_data_size;
@@ -620,6 +678,7 @@ void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
     metrics_inflight(svc->metrics, -1);
     metrics_pending(svc->metrics, -(long long)st->cap);
     job_free(st->job);
+    batch_free(st->batch);
     free(st->body);
     free(st->accept);
     free(st);

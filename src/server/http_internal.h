@@ -129,6 +129,11 @@ struct ph_http {
     size_t refused;           /* refusals since then                  */
     struct pool *pool;        /* the compute pool (pool.h)            */
     struct MHD_Daemon *admin; /* --admin-port's, or NULL (admin.c) */
+    /* The NDJSON batches running (server/batch.h), under the lock;
+     * batches_closed once batch_stop_all has run. */
+    struct batch *batches;
+    size_t nbatches;
+    bool batches_closed;
 };
 
 /* How often the reaper looks, in ms. */
@@ -148,6 +153,7 @@ struct request_state {
     size_t discarded; /* bytes dropped after the limit was crossed */
     char *accept;     /* several Accept headers joined, or NULL     */
     struct job *job;  /* its computation in the pool, or NULL      */
+    struct batch *batch; /* an NDJSON batch (server/batch.h), or NULL */
     /* A streamed answer's access-log line, written at the completion with
      * the bytes sent (unknown before), or NULL. */
     struct end_log *end_log;

@@ -69,12 +69,27 @@ void log_message(const char *level, const char *fmt, ...)
 static const char OWN_ANSWER[] =
     "Error processing request (HTTP response code is %u";
 
+/* The message libmicrohttpd 0.9.75 logs when the access handler returns
+ * MHD_NO, and log_mhd_quiet_close's flag, of this thread. */
+static const char HANDLER_CLOSE[] = "Application reported internal error";
+static _Thread_local bool quiet_close;
+
+void log_mhd_quiet_close(void)
+{
+    quiet_close = true;
+}
+
 void log_mhd(void *cls, const char *fmt, va_list ap)
 {
     struct ph_service *svc = cls;
     char msg[512];
     size_t n;
 
+    if (quiet_close) {
+        quiet_close = false;
+        if (strncmp(fmt, HANDLER_CLOSE, sizeof(HANDLER_CLOSE) - 1) == 0)
+            return;
+    }
     if (strncmp(fmt, OWN_ANSWER, sizeof(OWN_ANSWER) - 1) == 0) {
         /* Its answer is counted and logged like the daemon's own: no
          * callback of potholed's sees it otherwise. */

@@ -38,6 +38,11 @@ void log_message(const char *level, const char *fmt, ...)
  * client byte (logline_message).  cls is unused. */
 void log_mhd(void *cls, const char *fmt, va_list ap);
 
+/* The access handler is about to return MHD_NO on purpose (a connection
+ * whose answer went out by other means, server/batch.h): the message
+ * libmicrohttpd logs for it next on this thread is dropped. */
+void log_mhd_quiet_close(void);
+
 /* One access-log line (logline_access), buffered.  vehicle_id
  * and cache may be NULL. */
 void log_access(const char *method, const char *path, int status, size_t len,

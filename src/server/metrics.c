@@ -33,6 +33,11 @@ struct ph_metrics {
     atomic_llong pending;
     atomic_long queued, connections;
     atomic_uint_fast64_t shed[PH_SHED_COUNT];
+    /* NDJSON batches by route: begun, and their lines answered with a
+     * result and with a problem; batches now running. */
+    atomic_uint_fast64_t batches[PH_ROUTE_COUNT];
+    atomic_uint_fast64_t lines[PH_ROUTE_COUNT][2];
+    atomic_long batches_now;
 };
 
 struct ph_metrics *metrics_new(void)
@@ -55,6 +60,12 @@ struct ph_metrics *metrics_new(void)
     atomic_init(&m->connections, 0);
     for (size_t i = 0; i < PH_SHED_COUNT; i++)
         atomic_init(&m->shed[i], 0);
+    for (size_t r = 0; r < PH_ROUTE_COUNT; r++) {
+        atomic_init(&m->batches[r], 0);
+        atomic_init(&m->lines[r][0], 0);
+        atomic_init(&m->lines[r][1], 0);
+    }
+    atomic_init(&m->batches_now, 0);
     return m;
 }
 
@@ -170,6 +181,24 @@ void metrics_connections(struct ph_metrics *m, int delta)
     atomic_fetch_add_explicit(&m->connections, delta, memory_order_relaxed);
 }
 
+long metrics_batch(struct ph_metrics *m, enum ph_route r, int delta)
+{
+    if ((unsigned)r >= PH_ROUTE_COUNT)
+        r = PH_ROUTE_NONE;
+    if (delta > 0)
+        atomic_fetch_add_explicit(&m->batches[r], 1, memory_order_relaxed);
+    return atomic_fetch_add(&m->batches_now, delta) + delta;
+}
+
+void metrics_batch_lines(struct ph_metrics *m, enum ph_route r, size_t results,
+                         size_t problems)
+{
+    if ((unsigned)r >= PH_ROUTE_COUNT)
+        r = PH_ROUTE_NONE;
+    atomic_fetch_add_explicit(&m->lines[r][0], results, memory_order_relaxed);
+    atomic_fetch_add_explicit(&m->lines[r][1], problems, memory_order_relaxed);
+}
+
 static uint64_t load(atomic_uint_fast64_t *a)
 {
     return (uint64_t)atomic_load_explicit(a, memory_order_relaxed);
@@ -259,6 +288,30 @@ char *metrics_render(struct ph_metrics *m, struct ph_cache *cache, int draining,
         (unsigned long long)load(&m->shed[PH_SHED_CONNECTIONS]),
         (unsigned long long)load(&m->shed[PH_SHED_QUEUE]),
         (unsigned long long)load(&m->shed[PH_SHED_MEMORY]));
+    put(&t, "# HELP potholed_batches_total NDJSON batches begun, by route."
+            "\n# TYPE potholed_batches_total counter\n");
+    for (size_t r = 0; r < PH_ROUTE_COUNT; r++)
+        if (routes_batch((enum ph_route)r))
+            put(&t, "potholed_batches_total{route=\"%s\"} %llu\n",
+                routes_label((enum ph_route)r),
+                (unsigned long long)load(&m->batches[r]));
+    put(&t, "# HELP potholed_batch_lines_total Lines of NDJSON batches "
+            "answered, by route and\n# outcome (a result, or a problem "
+            "document).\n# TYPE potholed_batch_lines_total counter\n");
+    for (size_t r = 0; r < PH_ROUTE_COUNT; r++)
+        if (routes_batch((enum ph_route)r))
+            put(&t,
+                "potholed_batch_lines_total{route=\"%s\",outcome=\"result\"}"
+                " %llu\npotholed_batch_lines_total{route=\"%s\",outcome="
+                "\"problem\"} %llu\n",
+                routes_label((enum ph_route)r),
+                (unsigned long long)load(&m->lines[r][0]),
+                routes_label((enum ph_route)r),
+                (unsigned long long)load(&m->lines[r][1]));
+    put(&t,
+        "# HELP potholed_batches NDJSON batches running (--max-batches).\n"
+        "# TYPE potholed_batches gauge\npotholed_batches %ld\n",
+        atomic_load(&m->batches_now));
     if (cache != NULL) {
         struct ph_cache_stats st;
 

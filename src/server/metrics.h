@@ -43,6 +43,12 @@ long long metrics_pending_now(struct ph_metrics *m);
 void metrics_queued(struct ph_metrics *m, int delta);
 /* Connections libmicrohttpd holds (admitted and not yet closed). */
 void metrics_connections(struct ph_metrics *m, int delta);
+/* An NDJSON batch on route r begins (delta 1, counted) or ends (-1);
+ * returns the batches running after the change. */
+long metrics_batch(struct ph_metrics *m, enum ph_route r, int delta);
+/* Lines of a batch on route r answered: results and problems. */
+void metrics_batch_lines(struct ph_metrics *m, enum ph_route r, size_t results,
+                         size_t problems);
 
 /*
  * The exposition text: new, NUL-terminated, caller frees; NULL when out of

@@ -65,6 +65,12 @@ const char *routes_label(enum ph_route r)
     return NAMES[r].label;
 }
 
+bool routes_batch(enum ph_route r)
+{
+    return r == PH_ROUTE_COEFFICIENTS || r == PH_ROUTE_SIMULATE ||
+           r == PH_ROUTE_BRIDGES || r == PH_ROUTE_STUDIES;
+}
+
 const char *routes_path(enum ph_route r)
 {
     if ((unsigned)r >= PH_ROUTE_COUNT || NAMES[r].path == NULL)

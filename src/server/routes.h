@@ -71,6 +71,10 @@ const char *routes_label(enum ph_route r);
  * a static string, or "" for PH_ROUTE_NONE. */
 const char *routes_path(enum ph_route r);
 
+/* Whether route r takes NDJSON batches (Content-Type: application/x-ndjson,
+ * server/batch.h): the four POST routes of a request document. */
+bool routes_batch(enum ph_route r);
+
 /*
  * Routes a request (STYLE.md: a table, not an if-chain): an unknown path is
  * 404, a known path with another method 405 with Allow, OPTIONS 204 with

@@ -25,23 +25,17 @@ static bool tchar(char ch)
            (ch != '\0' && strchr("!#$%&'*+-.^_`|~", ch) != NULL);
 }
 
-/*
- * Whether ct is application/json with parameters that RFC 9110 section
- * 8.3.1 parses (OWS ";" OWS name=value, the value a token or a quoted
- * string) and a charset, if one is given, of utf-8 (RFC 8259 section
- * 8.1: JSON exchanged between systems is UTF-8).
- */
-static bool json_media_type(const char *ct)
+bool handlers_media_type(const char *ct, const char *type)
 {
-    static const char TYPE[] = "application/json";
+    size_t tlen = strlen(type);
     const char *p;
 
     if (ct == NULL)
         return false;
     p = skip_ows(ct);
-    if (strncasecmp(p, TYPE, sizeof(TYPE) - 1) != 0)
+    if (strncasecmp(p, type, tlen) != 0)
         return false;
-    p = skip_ows(p + sizeof(TYPE) - 1);
+    p = skip_ows(p + tlen);
     while (*p == ';') {
         const char *name, *value;
         size_t nlen, vlen;
@@ -93,7 +87,7 @@ static bool json_media_type(const char *ct)
 bool handlers_json_body(const struct ph_http_request *req,
                         struct ph_http_reply *reply)
 {
-    if (json_media_type(req->content_type))
+    if (handlers_media_type(req->content_type, "application/json"))
         return true;
     service_refuse(reply, PH_E_MEDIA_TYPE,
                    "the body must be JSON in UTF-8: send Content-Type: "

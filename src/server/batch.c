@@ -1,0 +1,697 @@
+/*
+ * server/batch: NDJSON batches over HTTP, answered by a thread of their own
+ * on a duplicate of the connection's socket while libmicrohttpd reads the
+ * body (batch.h says why).
+ *
+ * The threads' shared state is under the batch's lock: the inbox (body
+ * bytes not yet taken by the thread), and the flags ended (the body has
+ * arrived), suspended (the connection is, by this file), stopped (end now:
+ * the completion callback or the daemon's stop) and done (the thread has
+ * finished).  Whoever clears suspended under the lock resumes the
+ * connection, once, after unlocking; the access handler suspends it under
+ * the lock, so a resume always follows its suspend.
+ */
+#include "server/batch.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/socket.h>
+#include <sys/uio.h>
+#include <time.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include "pipeline/batch.h"
+#include "server/handlers.h"
+#include "server/log.h"
+#include "server/metrics.h"
+#include "json/codec.h"
+#include "server/negotiate.h"
+#include "json/stream.h"
+
+/* The answer bytes gathered before they are written as one chunk. */
+#define OUT_CAP   ((size_t)64 * 1024)
+#define OUT_FLUSH ((size_t)32 * 1024)
+/* A line that takes longer than this to compute flushes what came
+ * before it: the client sees answers while a slow one is computed. */
+#define FLUSH_AFTER_S 0.05
+
+struct batch {
+    struct batch *prev, *next; /* h->batches, under h->lock */
+    struct ph_http *h;
+    struct MHD_Connection *c;
+    enum ph_route route;
+    struct ph_pipeline_in in;
+    size_t max_line, max_lines;
+    int fd; /* the duplicate the thread writes on */
+    bool chunked, gzip;
+    char head[1024]; /* the status line and headers */
+    size_t head_len;
+    char method[8], path[32];
+    double start;
+    pthread_t thread;
+    pthread_mutex_t lock;
+    pthread_cond_t cond;
+    /* Under the lock. */
+    char *inbox;
+    size_t inlen, incap;
+    bool ended, suspended, stopped, done;
+    /* The thread's own. */
+    char *work;
+    size_t workcap;
+    struct ph_lines *lines;
+    char out[OUT_CAP];
+    size_t olen;
+    z_stream z;
+    bool zinit;
+    unsigned char zout[OUT_CAP];
+    bool head_sent, cut, left_body;
+    size_t results, problems;
+    size_t sent;
+    double flushed;
+};
+
+bool batch_wanted(const char *method, const char *url, const char *content_type,
+                  enum ph_route *route)
+{
+    static const enum ph_route R[] = {PH_ROUTE_COEFFICIENTS, PH_ROUTE_SIMULATE,
+                                      PH_ROUTE_BRIDGES, PH_ROUTE_STUDIES};
+
+    if (strcmp(method, "POST") != 0 ||
+        !handlers_media_type(content_type, PH_NDJSON_MEDIA_TYPE))
+        return false;
+    for (size_t i = 0; i < sizeof(R) / sizeof(R[0]); i++)
+        if (strcmp(url, routes_path(R[i])) == 0) {
+            *route = R[i];
+            return true;
+        }
+    return false;
+}
+
+static enum ph_job job_of(enum ph_route r)
+{
+    switch (r) {
+    case PH_ROUTE_SIMULATE:
+        return PH_JOB_SIMULATE;
+    case PH_ROUTE_BRIDGES:
+        return PH_JOB_BRIDGE;
+    case PH_ROUTE_STUDIES:
+        return PH_JOB_STUDY;
+    default:
+        return PH_JOB_COEFFICIENTS;
+    }
+}
+
+/* Whether the thread is to stop (read without the lock: a hint; the
+ * thread checks it again under the lock before it waits). */
+static bool stopping(struct batch *b)
+{
+    bool s;
+
+    pthread_mutex_lock(&b->lock);
+    s = b->stopped;
+    pthread_mutex_unlock(&b->lock);
+    return s;
+}
+
+/*
+ * Writes every byte of the iovs on the socket, waiting for room; false
+ * when the connection failed, the batch was stopped, or no byte could be
+ * written for --timeout seconds (a client that stopped reading: cut).
+ */
+static bool send_all(struct batch *b, struct iovec *iov, int n)
+{
+    double idle_since = now();
+    double limit = (double)b->h->svc->cfg.timeout;
+
+    while (n > 0) {
+        struct msghdr msg = {.msg_iov = iov, .msg_iovlen = (size_t)n};
+        ssize_t w = sendmsg(b->fd, &msg, MSG_NOSIGNAL);
+
+        if (w < 0) {
+            struct pollfd p = {.fd = b->fd, .events = POLLOUT};
+
+            if (errno == EINTR)
+                continue;
+            if (errno != EAGAIN && errno != EWOULDBLOCK)
+                return false;
+            if (stopping(b))
+                return false;
+            if (now() - idle_since > limit) {
+                log_message("warning",
+                            "cut an NDJSON answer whose client took nothing "
+                            "for --timeout (%zu s)",
+                            b->h->svc->cfg.timeout);
+                return false;
+            }
+            (void)poll(&p, 1, 100);
+            continue;
+        }
+        idle_since = now();
+        b->sent += (size_t)w;
+        while (n > 0 && (size_t)w >= iov->iov_len) {
+            w -= (ssize_t)iov->iov_len;
+            iov++;
+            n--;
+        }
+        if (n > 0) {
+            iov->iov_base = (char *)iov->iov_base + w;
+            iov->iov_len -= (size_t)w;
+        }
+    }
+    return true;
+}
+
+/* Writes n bytes of answer as one chunk (as they are over HTTP/1.0),
+ * after the head if it has not gone yet.  Marks the batch cut on
+ * failure. */
+static bool send_chunk(struct batch *b, const void *data, size_t n)
+{
+    struct iovec iov[4];
+    char size[24];
+    int k = 0;
+
+    if (b->cut)
+        return false;
+    if (!b->head_sent) {
+        iov[k++] = (struct iovec){b->head, b->head_len};
+        b->head_sent = true;
+    }
+    if (n > 0 && b->chunked) {
+        int len = snprintf(size, sizeof(size), "%zx\r\n", n);
+
+        iov[k++] = (struct iovec){size, (size_t)len};
+    }
+    if (n > 0)
+        iov[k++] = (struct iovec){(void *)data, n};
+    if (n > 0 && b->chunked)
+        iov[k++] = (struct iovec){"\r\n", 2};
+    if (k > 0 && !send_all(b, iov, k))
+        b->cut = true;
+    return !b->cut;
+}
+
+/* Compresses what the deflate stream holds with flush (Z_NO_FLUSH,
+ * Z_SYNC_FLUSH or Z_FINISH) and writes what it gives. */
+static bool deflate_out(struct batch *b, int flush)
+{
+    int rc;
+
+    do {
+        b->z.next_out = b->zout;
+        b->z.avail_out = sizeof(b->zout);
+        rc = deflate(&b->z, flush);
+        if (rc == Z_STREAM_ERROR)
+            return b->cut = true, false;
+        if (!send_chunk(b, b->zout, sizeof(b->zout) - b->z.avail_out))
+            return false;
+    } while (b->z.avail_out == 0 || (flush == Z_FINISH && rc != Z_STREAM_END));
+    return true;
+}
+
+/* Writes the gathered answer bytes; sync: so that the client can read
+ * them now (a gzip answer is flushed to a byte boundary). */
+static bool flush_out(struct batch *b, bool sync)
+{
+    bool ok = true;
+
+    if (b->olen == 0 && !(sync && b->gzip && b->z.total_in > 0))
+        return !b->cut;
+    if (b->gzip) {
+        b->z.next_in = (unsigned char *)b->out;
+        b->z.avail_in = (unsigned)b->olen;
+        ok = deflate_out(b, sync ? Z_SYNC_FLUSH : Z_NO_FLUSH);
+    } else
+        ok = send_chunk(b, b->out, b->olen);
+    b->olen = 0;
+    b->flushed = now();
+    return ok;
+}
+
+static bool out_put(struct batch *b, const char *data, size_t n)
+{
+    while (n > 0) {
+        size_t k = OUT_CAP - b->olen < n ? OUT_CAP - b->olen : n;
+
+        memcpy(b->out + b->olen, data, k);
+        b->olen += k;
+        data += k;
+        n -= k;
+        if (b->olen == OUT_CAP && !flush_out(b, false))
+            return false;
+    }
+    return !b->cut;
+}
+
+/* An answer line into the output; false when the connection failed. */
+static bool put_answer(struct batch *b, struct ph_batch_answer *a)
+{
+    bool ok = out_put(b, a->text, a->len);
+
+    if (ok && a->stream != NULL) {
+        for (;;) {
+            size_t n;
+
+            if (b->olen == OUT_CAP && !flush_out(b, false)) {
+                ok = false;
+                break;
+            }
+            n = stream_read(a->stream, b->out + b->olen, OUT_CAP - b->olen);
+            if (n == 0)
+                break;
+            b->olen += n;
+        }
+        /* A stream that fails has lost its line's end: the answer is cut
+         * rather than given a broken line. */
+        if (stream_failed(a->stream)) {
+            b->cut = true;
+            ok = false;
+        }
+        if (ok)
+            ok = out_put(b, "\n", 1);
+    }
+    if (a->ok)
+        b->results++;
+    else
+        b->problems++;
+    batch_answer_free(a);
+    return ok;
+}
+
+/* The problem line of the line past --max-batch-lines. */
+static bool too_many_lines(struct batch *b, size_t lineno)
+{
+    char detail[160];
+    struct ph_problem pb;
+    struct ph_batch_answer a;
+    char *doc;
+    size_t len = 0;
+
+    snprintf(detail, sizeof(detail),
+             "the batch has more than %zu lines (--max-batch-lines): "
+             "it ends here, unread",
+             b->max_lines);
+    error_problem_init(&pb);
+    error_fail(&pb, PH_E_TOO_LARGE, NULL, "%s", detail);
+    doc = codec_encode_problem(&pb, &len);
+    b->left_body = true;
+    if (doc == NULL || len < 2)
+        return free(doc), b->cut = true, false;
+    memset(&a, 0, sizeof(a));
+    a.len = (size_t)snprintf(NULL, 0, "{\"line\":%zu,", lineno) + len;
+    a.text = malloc(a.len + 1);
+    if (a.text == NULL)
+        return free(doc), b->cut = true, false;
+    snprintf(a.text, a.len + 1, "{\"line\":%zu,%s", lineno, doc + 1);
+    a.text[a.len - 1] = '\n';
+    free(doc);
+    (void)put_answer(b, &a);
+    return false; /* the batch ends here */
+}
+
+/* The splitter's callback: one line computed and put out. */
+static bool on_line(void *cls, size_t lineno, const char *text, size_t len,
+                    bool too_long)
+{
+    struct batch *b = cls;
+    struct ph_batch_answer a;
+    double t0 = now();
+
+    if (lineno > b->max_lines)
+        return too_many_lines(b, b->max_lines + 1);
+    if (stopping(b))
+        return b->cut = true, false;
+    if (batch_answer(&b->in, lineno, text, len, too_long, b->max_line, &a) !=
+        PH_OK)
+        return b->cut = true, false;
+    if (!put_answer(b, &a))
+        return false;
+    /* After a slow line, or when enough has gathered. */
+    if (b->olen >= OUT_FLUSH || now() - t0 > FLUSH_AFTER_S)
+        return flush_out(b, now() - t0 > FLUSH_AFTER_S);
+    return true;
+}
+
+/* Resumes the connection if this file suspended it; under the lock, and
+ * the caller resumes after unlocking when it returns true. */
+static bool take_suspended(struct batch *b)
+{
+    bool was = b->suspended;
+
+    b->suspended = false;
+    return was;
+}
+
+static void *batch_main(void *arg)
+{
+    struct batch *b = arg;
+    bool go = true;
+
+    pthread_mutex_lock(&b->lock);
+    while (go) {
+        char *work;
+        size_t n;
+        bool resume, last;
+
+        while (b->inlen == 0 && !b->ended && !b->stopped)
+            pthread_cond_wait(&b->cond, &b->lock);
+        if (b->stopped) {
+            b->cut = true;
+            break;
+        }
+        last = b->ended;
+        /* Take the inbox whole; the handler fills the other buffer. */
+        work = b->inbox;
+        n = b->inlen;
+        b->inbox = b->work;
+        b->incap = b->workcap;
+        b->inlen = 0;
+        b->work = work;
+        b->workcap = n > b->workcap ? n : b->workcap;
+        resume = !last && take_suspended(b);
+        pthread_mutex_unlock(&b->lock);
+        if (resume)
+            MHD_resume_connection(b->c);
+        if (n > 0) {
+            size_t used = lines_feed(b->lines, work, n, on_line, b);
+
+            if (used != n || b->cut)
+                go = false;
+            else if (lines_count(b->lines) > b->max_lines) {
+                /* Blank lines past the bound (no callback for them). */
+                (void)too_many_lines(b, b->max_lines + 1);
+                go = false;
+            }
+        }
+        if (go && last)
+            go = false, (void)lines_finish(b->lines, on_line, b);
+        else if (go)
+            (void)flush_out(b, true);
+        pthread_mutex_lock(&b->lock);
+    }
+    if (!b->ended)
+        b->left_body = true; /* stopped before the body's end */
+    pthread_mutex_unlock(&b->lock);
+    if (!b->cut && !stopping(b)) {
+        (void)flush_out(b, false);
+        if (b->gzip && !b->cut)
+            (void)deflate_out(b, Z_FINISH);
+        if (!b->cut)
+            (void)send_chunk(b, NULL, 0); /* the head, if nothing else went */
+        if (b->chunked && !b->cut) {
+            struct iovec last = {"0\r\n\r\n", 5};
+
+            b->cut = !send_all(b, &last, 1);
+        }
+    }
+    {
+        double dt = now() - b->start;
+        struct ph_service *svc = b->h->svc;
+
+        metrics_batch_lines(svc->metrics, b->route, b->results, b->problems);
+        metrics_observe(svc->metrics, b->route, 200, dt);
+        log_access(b->method, b->path, 200, b->sent, dt, NULL, NULL);
+    }
+    close(b->fd);
+    b->fd = -1;
+    pthread_mutex_lock(&b->lock);
+    b->done = true;
+    {
+        bool resume = take_suspended(b);
+
+        pthread_mutex_unlock(&b->lock);
+        if (resume)
+            MHD_resume_connection(b->c);
+    }
+    return NULL;
+}
+
+/* The head of the answer: status line and headers. */
+static bool make_head(struct batch *b, struct ph_service *svc,
+                      struct MHD_Connection *c, const char *version)
+{
+    const char *origin =
+        MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Origin");
+    char date[64], cors[1400] = "";
+    struct tm tm;
+    time_t t = time(NULL);
+    bool vary_origin = false;
+    int n;
+
+    b->chunked = strcmp(version, MHD_HTTP_VERSION_1_0) != 0;
+    gmtime_r(&t, &tm);
+    strftime(date, sizeof(date), "%a, %d %b %Y %H:%M:%S GMT", &tm);
+    if (config_cors_allows(&svc->cfg, origin)) {
+        /* As cors_add words it for the other answers. */
+        bool any = strcmp(svc->cfg.cors_origin, "*") == 0;
+
+        n = snprintf(cors, sizeof(cors),
+                     "Access-Control-Allow-Origin: %s\r\n"
+                     "Access-Control-Expose-Headers: Location, "
+                     "WWW-Authenticate\r\n",
+                     any ? "*" : origin);
+        if (n < 0 || (size_t)n >= sizeof(cors))
+            return false;
+        vary_origin = !any;
+    }
+    n = snprintf(b->head, sizeof(b->head),
+                 "HTTP/1.%c 200 OK\r\nDate: %s\r\nContent-Type: %s\r\n"
+                 "Vary: Accept, Accept-Encoding%s\r\n%s%s%s"
+                 "Connection: close\r\n\r\n",
+                 b->chunked ? '1' : '0', date, PH_NDJSON_MEDIA_TYPE,
+                 vary_origin ? ", Origin" : "",
+                 b->gzip ? "Content-Encoding: gzip\r\n" : "",
+                 b->chunked ? "Transfer-Encoding: chunked\r\n" : "", cors);
+    if (n < 0 || (size_t)n >= sizeof(b->head))
+        return false;
+    b->head_len = (size_t)n;
+    return true;
+}
+
+static void batch_destroy(struct batch *b)
+{
+    if (b->fd >= 0)
+        close(b->fd);
+    if (b->zinit)
+        deflateEnd(&b->z);
+    lines_free(b->lines);
+    free(b->inbox);
+    free(b->work);
+    pthread_mutex_destroy(&b->lock);
+    pthread_cond_destroy(&b->cond);
+    free(b);
+}
+
+struct batch *batch_start(struct ph_http *h, struct MHD_Connection *c,
+                          enum ph_route route, const char *method,
+                          const char *url, const char *version,
+                          const char *accept, const char *accept_encoding,
+                          struct ph_http_reply *rep)
+{
+    static const char *const OFFER[] = {PH_NDJSON_MEDIA_TYPE};
+    struct ph_service *svc = h->svc;
+    const union MHD_ConnectionInfo *info =
+        MHD_get_connection_info(c, MHD_CONNECTION_INFO_CONNECTION_FD);
+    struct batch *b;
+    size_t chosen;
+    bool full, closed;
+
+    rep->route = route;
+    if (!negotiate_media(accept, OFFER, 1, &chosen)) {
+        service_refuse(rep, PH_E_NOT_ACCEPTABLE,
+                       "a batch (Content-Type: application/x-ndjson) is "
+                       "answered application/x-ndjson: send an Accept that "
+                       "takes it");
+        return NULL;
+    }
+    b = calloc(1, sizeof(*b));
+    if (b == NULL || info == NULL) {
+        free(b);
+        service_refuse(rep, PH_E_NOMEM, "out of memory");
+        return NULL;
+    }
+    b->fd = -1;
+    pthread_mutex_init(&b->lock, NULL);
+    pthread_cond_init(&b->cond, NULL);
+    b->h = h;
+    b->c = c;
+    b->route = route;
+    b->start = now();
+    b->in = (struct ph_pipeline_in){.job = job_of(route),
+                                    .limits = &svc->cfg.limits,
+                                    .cache = svc->cache,
+                                    .stream_above = PH_STREAM_ABOVE};
+    b->max_line = svc->cfg.max_body_bytes;
+    b->max_lines = svc->cfg.max_batch_lines;
+    snprintf(b->method, sizeof(b->method), "%s", method);
+    snprintf(b->path, sizeof(b->path), "%s", url);
+    (void)accept_encoding;
+    b->lines = lines_new(b->max_line);
+    b->incap = b->workcap = 65536;
+    b->inbox = malloc(b->incap);
+    b->work = malloc(b->workcap);
+    b->fd = fcntl(info->connect_fd, F_DUPFD_CLOEXEC, 0);
+    if (b->lines == NULL || b->inbox == NULL || b->work == NULL ||
+        b->fd < 0 || !make_head(b, svc, c, version)) {
+        batch_destroy(b);
+        service_refuse(rep, PH_E_NOMEM, "out of memory");
+        return NULL;
+    }
+    pthread_mutex_lock(&h->lock);
+    closed = h->batches_closed;
+    full = h->nbatches >= svc->cfg.max_batches;
+    if (!closed && !full) {
+        b->next = h->batches;
+        if (h->batches != NULL)
+            h->batches->prev = b;
+        h->batches = b;
+        h->nbatches++;
+    }
+    pthread_mutex_unlock(&h->lock);
+    if (closed || full) {
+        char detail[160];
+
+        batch_destroy(b);
+        if (closed) {
+            service_refuse(rep, PH_E_DRAINING,
+                           "the server is stopping: send the batch again "
+                           "elsewhere");
+            return NULL;
+        }
+        snprintf(detail, sizeof(detail),
+                 "%zu NDJSON batches are running (--max-batches): retry "
+                 "later",
+                 svc->cfg.max_batches);
+        service_refuse(rep, PH_E_OVERLOADED, detail);
+        service_add_header(rep, "Retry-After", "1");
+        metrics_shed(svc->metrics, PH_SHED_QUEUE);
+        return NULL;
+    }
+    if (pthread_create(&b->thread, NULL, batch_main, b) != 0) {
+        pthread_mutex_lock(&h->lock);
+        if (b->prev != NULL)
+            b->prev->next = b->next;
+        else
+            h->batches = b->next;
+        if (b->next != NULL)
+            b->next->prev = b->prev;
+        h->nbatches--;
+        pthread_mutex_unlock(&h->lock);
+        batch_destroy(b);
+        service_refuse(rep, PH_E_NOMEM, "no thread for the batch");
+        return NULL;
+    }
+    metrics_batch(svc->metrics, route, 1);
+    return b;
+}
+
+bool batch_piece(struct batch *b, const char *data, size_t n)
+{
+    pthread_mutex_lock(&b->lock);
+    if (b->done || b->stopped) {
+        pthread_mutex_unlock(&b->lock);
+        return false;
+    }
+    if (b->inlen + n > b->incap) {
+        /* Bounded: past BATCH_INBOX the connection is suspended, and
+         * libmicrohttpd hands on at most its read buffer meanwhile. */
+        size_t cap = b->incap * 2 > b->inlen + n ? b->incap * 2 : b->inlen + n;
+        char *nb = realloc(b->inbox, cap);
+
+        if (nb == NULL) {
+            b->stopped = true;
+            pthread_cond_signal(&b->cond);
+            pthread_mutex_unlock(&b->lock);
+            return false;
+        }
+        b->inbox = nb;
+        b->incap = cap;
+    }
+    memcpy(b->inbox + b->inlen, data, n);
+    b->inlen += n;
+    if (b->inlen >= BATCH_INBOX && !b->suspended) {
+        b->suspended = true;
+        MHD_suspend_connection(b->c);
+    }
+    pthread_cond_signal(&b->cond);
+    pthread_mutex_unlock(&b->lock);
+    return true;
+}
+
+bool batch_end(struct batch *b)
+{
+    bool over;
+
+    pthread_mutex_lock(&b->lock);
+    over = b->done || b->stopped;
+    if (!over) {
+        b->ended = true;
+        if (!b->suspended) {
+            b->suspended = true;
+            MHD_suspend_connection(b->c);
+        }
+        pthread_cond_signal(&b->cond);
+    }
+    pthread_mutex_unlock(&b->lock);
+    return over;
+}
+
+bool batch_left_body(const struct batch *b)
+{
+    return b->left_body;
+}
+
+void batch_free(struct batch *b)
+{
+    struct ph_http *h;
+
+    if (b == NULL)
+        return;
+    h = b->h;
+    pthread_mutex_lock(&b->lock);
+    b->stopped = true;
+    pthread_cond_signal(&b->cond);
+    pthread_mutex_unlock(&b->lock);
+    pthread_join(b->thread, NULL);
+    pthread_mutex_lock(&h->lock);
+    if (b->prev != NULL)
+        b->prev->next = b->next;
+    else
+        h->batches = b->next;
+    if (b->next != NULL)
+        b->next->prev = b->prev;
+    h->nbatches--;
+    pthread_mutex_unlock(&h->lock);
+    metrics_batch(h->svc->metrics, b->route, -1);
+    batch_destroy(b);
+}
+
+void batch_stop_all(struct ph_http *h)
+{
+    struct MHD_Connection **resume = NULL;
+    size_t n = 0;
+
+    pthread_mutex_lock(&h->lock);
+    h->batches_closed = true;
+    if (h->nbatches > 0)
+        resume = calloc(h->nbatches, sizeof(*resume));
+    for (struct batch *b = h->batches; b != NULL; b = b->next) {
+        pthread_mutex_lock(&b->lock);
+        b->stopped = true;
+        /* A suspended connection cannot complete, so b outlives this. */
+        if (take_suspended(b) && resume != NULL)
+            resume[n++] = b->c;
+        pthread_cond_signal(&b->cond);
+        pthread_mutex_unlock(&b->lock);
+    }
+    pthread_mutex_unlock(&h->lock);
+    /* After the lock: libmicrohttpd's close notices take it. */
+    for (size_t i = 0; i < n; i++)
+        MHD_resume_connection(resume[i]);
+    free(resume);
+}
