@@ -239,8 +239,8 @@ ph_status pipeline_run_bridge(const struct ph_pipeline_in *in,
     ph_status st;
 
     memset(out, 0, sizeof(*out));
-    st = codec_decode_bridge(in->body, in->len, in->limits, in->cache != NULL,
-                             &r, &road_is_array, pb);
+    st = codec_decode_bridge(in->body, in->len, in->limits,
+                             pipeline_shared_cache(in), &r, &road_is_array, pb);
     if (st != PH_OK)
         return st;
     if (r.req.has_vehicle) {
@@ -270,7 +270,7 @@ ph_status pipeline_run_bridge(const struct ph_pipeline_in *in,
         return pb->code;
     }
     memcpy(out->vehicle_id, cache_entry_id(e), sizeof(out->vehicle_id));
-    if (in->cache != NULL)
+    if (pipeline_shared_cache(in))
         out->cache = hit ? "hit" : "miss";
     md = cache_entry_modal(e);
     if (md->static_forces == NULL)

@@ -70,8 +70,8 @@ static ph_status decode(const struct ph_pipeline_in *in, struct ph_request *rq,
                         bool *road_is_array, struct ph_problem *pb)
 {
     return codec_decode_job(in->job == PH_JOB_SIMULATE, in->body, in->len,
-                            in->limits, in->cache != NULL, rq, road_is_array,
-                            pb);
+                            in->limits, pipeline_shared_cache(in), rq,
+                            road_is_array, pb);
 }
 
 static ph_status check(const struct ph_pipeline_in *in,
@@ -253,7 +253,7 @@ ph_status pipeline_run(const struct ph_pipeline_in *in,
         return pb->code;
     }
     memcpy(out->vehicle_id, cache_entry_id(e), sizeof(out->vehicle_id));
-    if (in->cache != NULL)
+    if (pipeline_shared_cache(in))
         out->cache = hit ? "hit" : "miss";
     st = compute_encode(in, &rq, road_is_array, &e, out, pb);
     cache_unref(e); /* NULL when a stream took it */

@@ -7,7 +7,9 @@
  *
  * The server and the command line are two thin doors onto it: the daemon
  * passes its cache and asks for the "cache" member of the answers; the
- * command line passes no cache.  Nothing here knows HTTP.
+ * command line passes no cache for one document, and a private one
+ * (cache_private) for a batch, whose answers are then the same bytes as
+ * without a cache.  Nothing here knows HTTP.
  *
  * A large answer can come back as a stream (json/stream.h) instead of a
  * text: the result itself, formatted as it is read, so that a client
@@ -87,6 +89,17 @@ struct ph_pipeline_out {
  */
 ph_status pipeline_run(const struct ph_pipeline_in *in,
                        struct ph_pipeline_out *out, struct ph_problem *pb);
+
+/*
+ * Whether in's cache is the daemon's shared one: a vehicle_id is accepted
+ * (looked up in it) and the answers carry the "cache" member.  False
+ * without a cache and with a private one (in->cache_private), where the
+ * cache only spares decompositions.  Pure.
+ */
+static inline bool pipeline_shared_cache(const struct ph_pipeline_in *in)
+{
+    return in->cache != NULL && !in->cache_private;
+}
 
 /*
  * Whether the document in->body is cheap: it decodes, its vehicle is

@@ -98,7 +98,7 @@ static ph_status run_value(const struct ph_pipeline_in *in,
     if (e == NULL)
         return pb->code;
     memcpy(x->vehicle_id, cache_entry_id(e), sizeof(x->vehicle_id));
-    if (in->cache != NULL)
+    if (pipeline_shared_cache(in))
         x->cache = hit ? "hit" : "miss";
     st = engine_compute(cache_entry_modal(e), &q, in->limits, &x->res, pb);
     if (st == PH_OK)
@@ -133,7 +133,7 @@ ph_status pipeline_run_study(const struct ph_pipeline_in *in,
             all_hits &=
                 a.at[k].cache != NULL && strcmp(a.at[k].cache, "hit") == 0;
     }
-    if (in->cache != NULL)
+    if (pipeline_shared_cache(in))
         out->cache = all_hits ? "hit" : "miss";
     if (st == PH_OK) {
         out->body = in->csv ? csv_encode_study(&a, &out->len)
