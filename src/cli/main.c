@@ -6,6 +6,11 @@
  * study (one vehicle member varied over values); the daemon (`serve`) serves
  * the same documents.  Exit status: 0 done, 2 the request or the command line
  * was refused (the problem document is on stderr), 1 internal failure.
+ *
+ * With --ndjson the four document commands read one document a line and
+ * answer each on its own line (cli/ndjson.c); the batch options are parsed
+ * here, before config_parse, which serve shares and which does not know
+ * them.
  */
 #include <dlfcn.h>
 #include <stdbool.h>
@@ -15,6 +20,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "cli/ndjson.h"
 #include "pipeline/pipeline.h"
 #include "potholed/engine.h"
 #include "server/config.h"
@@ -56,7 +62,33 @@ static void usage(FILE *out)
             "(see docs/operations.md)\n"
             "  potholed --help | --version\n\n"
             "Exit status: 0 done; 2 invalid request or command line (an "
-            "RFC 9457 problem\ndocument on stderr); 1 internal failure.\n\n",
+            "RFC 9457 problem\ndocument on stderr); 1 internal failure.\n\n"
+            "Batches (compute, simulate, bridge and study only; before "
+            "FILE):\n"
+            "  --ndjson        one request document a line in, one answer "
+            "a line out on\n"
+            "                  stdout, in order, as computed: the answer "
+            "document (or the\n"
+            "                  problem document of a refused line) with "
+            "\"line\": N first;\n"
+            "                  blank lines are counted and skipped; JSON "
+            "only (no --format\n"
+            "                  csv); a line is at most --max-body-bytes; "
+            "repeated vehicles\n"
+            "                  are decomposed once (--cache-entries, "
+            "--cache-bytes)\n"
+            "  --shard I/N     answer only the lines whose number - 1, "
+            "modulo N, is I\n"
+            "                  (0 <= I < N <= 1000000)\n"
+            "  --progress      lines done and lines/s on stderr, and a "
+            "summary at the end\n"
+            "                  (the default when stderr is a terminal)\n"
+            "  --no-progress   none of that\n"
+            "  Exit status: 0 every line answered with a result; 3 some "
+            "with a problem\n"
+            "  document; 2 invalid command line; 1 the input or stdout "
+            "failed (a closed\n"
+            "  stdout too, quietly).\n\n",
             POTHOLED_VERSION);
     config_usage(out);
 }
@@ -153,32 +185,119 @@ static char *slurp(FILE *f, size_t max, size_t *len, struct ph_problem *pb)
     return NULL;
 }
 
-/*
- * The options and the one FILE (or stdin) of a command that reads a
- * request document: returns the document (new) and its length, or NULL
- * with *status the exit status (the problem printed).
- */
-static char *read_document(const char *cmd, int argc, char **argv,
-                           struct ph_config *cfg, size_t *len, int *status)
+/* Whether arg is the flag name, alone or as "name=VALUE". */
+static bool is_flag(const char *arg, const char *name, const char **val)
 {
-    struct ph_problem pb;
-    const char *path = "-";
-    FILE *in = stdin;
-    char *buf;
+    size_t n = strlen(name);
+
+    if (strncmp(arg, name, n) != 0 || (arg[n] != '\0' && arg[n] != '='))
+        return false;
+    *val = arg[n] == '=' ? arg + n + 1 : NULL;
+    return true;
+}
+
+/*
+ * Takes the batch options (--ndjson, --shard I/N, --progress,
+ * --no-progress) out of the options of a document command into *b, and
+ * copies the rest, in order, into kept (argc + 1 pointers).  The options
+ * end at "--" or at the first argument that is not a flag; every flag of
+ * config_parse takes a value, so an argument after one without "=" is its
+ * value.  Returns the count kept, or -1 after printing why.
+ */
+static int batch_options(int argc, char **argv, char **kept,
+                         struct cli_batch *b)
+{
+    int n = 0, i;
+
+    memset(b, 0, sizeof(*b));
+    b->progress = -1;
+    for (i = 0; i < argc; i++) {
+        const char *arg = argv[i], *val;
+
+        if (strncmp(arg, "--", 2) != 0 || strcmp(arg, "--") == 0)
+            break;
+        if (is_flag(arg, "--ndjson", &val) ||
+            is_flag(arg, "--progress", &val) ||
+            is_flag(arg, "--no-progress", &val)) {
+            if (val != NULL) {
+                fprintf(stderr, "potholed: %.*s takes no value (see --help)\n",
+                        (int)strcspn(arg, "="), arg);
+                return -1;
+            }
+            if (arg[2] == 'n' && arg[3] == 'd')
+                b->ndjson = true;
+            else
+                b->progress = arg[2] == 'p';
+            continue;
+        }
+        if (is_flag(arg, "--shard", &val)) {
+            if (val == NULL && i + 1 < argc)
+                val = argv[++i];
+            if (val == NULL ||
+                !cli_shard_parse(val, &b->shard_i, &b->shard_n)) {
+                fprintf(stderr,
+                        "potholed: bad value '%s' for --shard: I/N with "
+                        "0 <= I < N <= %d, such as 0/4\n",
+                        val != NULL ? val : "", CLI_SHARD_MAX);
+                return -1;
+            }
+            b->sharded = true;
+            continue;
+        }
+        kept[n++] = argv[i];
+        if (strchr(arg, '=') == NULL && i + 1 < argc)
+            kept[n++] = argv[++i];
+    }
+    for (; i < argc; i++)
+        kept[n++] = argv[i];
+    kept[n] = NULL;
+    if (!b->ndjson && (b->sharded || b->progress >= 0)) {
+        fprintf(stderr, "potholed: --%s needs --ndjson (see --help)\n",
+                b->sharded    ? "shard"
+                : b->progress ? "progress"
+                              : "no-progress");
+        return -1;
+    }
+    return n;
+}
+
+/*
+ * The options and the one FILE (or stdin, "-") of a command that reads
+ * request documents: true with *path set (borrowed from argv), or false
+ * after printing why (exit status 2).
+ */
+static bool parse_command(const char *cmd, int argc, char **argv,
+                          struct ph_config *cfg, const char **path)
+{
     int first;
 
-    error_problem_init(&pb);
+    *path = "-";
     config_defaults(cfg);
     first = config_parse(cfg, argc, argv, stderr);
-    *status = 2;
     if (first < 0)
-        return NULL;
+        return false;
     if (first < argc)
-        path = argv[first++];
+        *path = argv[first++];
     if (first < argc) {
         fprintf(stderr, "potholed: %s takes one FILE (see --help)\n", cmd);
-        return NULL;
+        return false;
     }
+    return true;
+}
+
+/*
+ * The one document of path: returns it (new) and its length, or NULL with
+ * *status the exit status (the problem printed).
+ */
+static char *read_document(const char *path, const struct ph_config *cfg,
+                           size_t *len, int *status)
+{
+    struct ph_problem pb;
+    FILE *in = stdin;
+    char *buf;
+
+    error_problem_init(&pb);
+    *status = 2;
     if (strcmp(path, "-") != 0) {
         in = fopen(path, "rb");
         if (in == NULL) {
@@ -194,11 +313,25 @@ static char *read_document(const char *cmd, int argc, char **argv,
     return buf;
 }
 
+/* A document followed by more input may be the first line of a batch:
+ * say so, when the detail has room for it. */
+static void hint_ndjson(struct ph_problem *pb)
+{
+    static const char HINT[] =
+        " (one document per request; for one document a line, use --ndjson)";
+    size_t used = strlen(pb->detail);
+
+    if (pb->code == PH_E_JSON_SYNTAX &&
+        strstr(pb->detail, "end of input expected") != NULL &&
+        used + sizeof(HINT) <= sizeof(pb->detail))
+        memcpy(pb->detail + used, HINT, sizeof(HINT));
+}
+
 /*
  * compute, simulate, bridge and study: one request document through the
  * pipeline (no cache), the answer on stdout (a JSON document with a newline
  * after it; a CSV table ends with its last row's CRLF already), a problem on
- * stderr.
+ * stderr; or, with --ndjson, a batch (cli/ndjson.c).
  */
 static int cmd_document(const char *cmd, enum ph_job job, int argc, char **argv)
 {
@@ -206,12 +339,33 @@ static int cmd_document(const char *cmd, enum ph_job job, int argc, char **argv)
     struct ph_problem pb;
     struct ph_pipeline_out out;
     struct ph_pipeline_in in = {.job = job};
+    struct cli_batch batch;
+    const char *path;
+    char **args = calloc((size_t)argc + 1, sizeof(*args));
     char *buf;
     size_t len = 0;
-    int status;
+    int status, nargs;
 
+    if (args == NULL) {
+        fprintf(stderr, "potholed: out of memory\n");
+        return 1;
+    }
+    nargs = batch_options(argc, argv, args, &batch);
+    if (nargs < 0 || !parse_command(cmd, nargs, args, &cfg, &path)) {
+        free(args);
+        return 2;
+    }
+    free(args);
+    if (batch.ndjson) {
+        if (cfg.format == PH_FORMAT_CSV) {
+            fprintf(stderr, "potholed: --ndjson answers JSON lines only: "
+                            "--format csv cannot go with it\n");
+            return 2;
+        }
+        return cli_batch_run(job, &cfg, &batch, path);
+    }
     error_problem_init(&pb);
-    buf = read_document(cmd, argc, argv, &cfg, &len, &status);
+    buf = read_document(path, &cfg, &len, &status);
     if (buf == NULL)
         return status;
     in.body = buf;
@@ -220,8 +374,10 @@ static int cmd_document(const char *cmd, enum ph_job job, int argc, char **argv)
     in.limits = &cfg.limits;
     status = pipeline_run(&in, &out, &pb);
     free(buf);
-    if (status != PH_OK)
+    if (status != PH_OK) {
+        hint_ndjson(&pb);
         return refuse(&pb);
+    }
     status = fwrite(out.body, 1, out.len, stdout) == out.len &&
                      (in.csv || fputc('\n', stdout) != EOF) &&
                      fflush(stdout) == 0
@@ -239,6 +395,20 @@ static int cmd_serve(int argc, char **argv)
     int first;
 
     config_defaults(&cfg);
+    for (int i = 0; i < argc && strcmp(argv[i], "--") != 0; i++) {
+        const char *val;
+
+        if (is_flag(argv[i], "--ndjson", &val) ||
+            is_flag(argv[i], "--shard", &val) ||
+            is_flag(argv[i], "--progress", &val) ||
+            is_flag(argv[i], "--no-progress", &val)) {
+            fprintf(stderr,
+                    "potholed: %.*s is for compute, simulate, bridge and "
+                    "study, not serve (see --help)\n",
+                    (int)strcspn(argv[i], "="), argv[i]);
+            return 2;
+        }
+    }
     first = config_parse(&cfg, argc, argv, stderr);
     if (first < 0)
         return 2;

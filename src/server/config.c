@@ -41,7 +41,7 @@ static const struct option OPTIONS[] = {
      "largest cost of one request, in complex exponentials (the "
      "default keeps one request under 1 s of one core)"},
     {"--max-body-bytes", SIZE, OFF(max_body_bytes), 2, 1073741824,
-     "largest request body, in bytes"},
+     "largest request body, in bytes (and line of an --ndjson batch)"},
     {"--format", OUTFMT, OFF(format), 0, 0,
      "compute: the response as json (default) or csv (one row per point)"},
     {"--bind", TEXT, OFF(bind), 0, 0,
@@ -51,9 +51,11 @@ static const struct option OPTIONS[] = {
     {"--threads", SIZE, OFF(threads), 1, 256,
      "serve: worker threads (default: the CPUs online)"},
     {"--cache-entries", SIZE, OFF(cache_entries), 1, 10000000,
-     "serve: most vehicle decompositions kept in the cache"},
+     "serve and --ndjson batches: most vehicle decompositions kept in the "
+     "cache"},
     {"--cache-bytes", SIZE, OFF(cache_bytes), 1024, 68719476736.0,
-     "serve: most bytes of matrices kept in the cache"},
+     "serve and --ndjson batches: most bytes of matrices kept in the "
+     "cache"},
     {"--timeout", SIZE, OFF(timeout), 1, 86400,
      "serve: seconds an idle connection is kept, and the most a request "
      "may take to arrive"},
