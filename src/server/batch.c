@@ -507,6 +507,8 @@ struct batch *batch_start(struct ph_http *h, struct MHD_Connection *c,
                        "a batch (Content-Type: application/x-ndjson) is "
                        "answered application/x-ndjson: send an Accept that "
                        "takes it");
+        /* As every other answer of these routes: it depends on Accept. */
+        service_add_header(rep, "Vary", "Accept");
         return NULL;
     }
     b = calloc(1, sizeof(*b));
