@@ -85,10 +85,10 @@ info:
     | 401 | `/problems/unauthorized` | Unauthorized (a protected operation without the right bearer token, when the daemon has one) |
     | 404 | `/problems/not-found` | Not found (no such path) |
     | 404 | `/problems/unknown-vehicle` | Vehicle not in the cache |
-    | 406 | `/problems/not-acceptable` | Not acceptable (an `Accept` that takes neither `application/json` nor `text/csv`, on `POST /coefficients`) |
+    | 406 | `/problems/not-acceptable` | Not acceptable (an `Accept` that takes neither `application/json` nor `text/csv`, on `POST /coefficients`; for a batch, one that does not take `application/x-ndjson`) |
     | 413 | `/problems/body-too-large` | Request body too large |
     | 405 | `/problems/method-not-allowed` | Method not allowed (with `Allow`; also `CONNECT` on any target) |
-    | 415 | `/problems/unsupported-media-type` | Unsupported media type (a POST body must be `application/json`, with no charset or `charset=utf-8`; a body with a `Content-Encoding` other than `identity` is refused on any route) |
+    | 415 | `/problems/unsupported-media-type` | Unsupported media type (a POST body must be `application/json`, with no charset or `charset=utf-8`, or a batch of `application/x-ndjson` on the four compute routes; a body with a `Content-Encoding` other than `identity` is refused on any route) |
     | 422 | `/problems/invalid-request` | Invalid request (wrong type, unknown or missing member, non-finite or out-of-range number) |
     | 422 | `/problems/not-symmetric` | Matrix is not symmetric |
     | 422 | `/problems/mass-not-positive-definite` | Mass matrix is not positive definite |
@@ -97,7 +97,7 @@ info:
     | 422 | `/problems/limit-exceeded` | Request exceeds a limit (also: a result that would overflow double precision) |
     | 422 | `/problems/ill-conditioned` | Damped modes are ill-conditioned (a mode damped so near critically that its eigenvectors are nearly parallel; condition number above 1e5) |
     | 503 | `/problems/draining` | Service is shutting down |
-    | 503 | `/problems/overloaded` | Service is overloaded (with `Retry-After: 1`: every compute worker busy and `--queue-limit` waiting, `--max-pending-bytes` of answers held, or, on a new connection of any path, `--connection-limit` or `--per-ip-connection-limit` reached; retry later or elsewhere) |
+    | 503 | `/problems/overloaded` | Service is overloaded (with `Retry-After: 1`: every compute worker busy and `--queue-limit` waiting, `--max-pending-bytes` of answers held, or, on a new connection of any path, `--connection-limit` or `--per-ip-connection-limit` reached, or a batch past `--max-batches`; retry later or elsewhere) |
     | 500 | `/problems/no-convergence` | Eigensolver did not converge |
     | 500 | `/problems/out-of-memory` | Out of memory |
     | 500 | `/problems/internal-error` | Internal error |
@@ -121,6 +121,23 @@ info:
     type it can parse is better told than handed another. Errors are
     `application/problem+json` whatever `Accept` says. The other routes
     have one representation each and do not read `Accept`.
+
+    **Batches.** `POST /coefficients`, `/simulate`, `/bridges` and
+    `/studies` also take `Content-Type: application/x-ndjson`: one request
+    document a line (schema `NdjsonBatch`). The answer is 200
+    `application/x-ndjson` (schema `NdjsonAnswers`), chunked over HTTP/1.1
+    (until the close over HTTP/1.0), with `Connection: close`: one line a
+    request line in input order, each the document its single request gets,
+    or its problem document, with `"line": N` first. A bad line is a problem
+    line, never an error of the whole answer. `--max-body-bytes` bounds
+    each line (a longer one is a 413 line and the batch goes on);
+    `--max-batch-lines` (default 1000000) the lines (the line past it is a
+    413 line and the batch ends there); `--max-batches` (default 8) the
+    batches running at once (past it, 503 `overloaded` with `Retry-After`).
+    Refusals of the whole batch (401, 406, 415, 503) come before any line.
+    A client that takes nothing of its answer for `--timeout` seconds is
+    cut off: an answer without its final chunk failed after its last
+    complete line.
 
     **CSV** (`text/csv; charset=utf-8; header=present`, RFC 4180, CRLF
     line ends) is one table, a row per point. The header names each column
@@ -212,6 +229,9 @@ paths:
       requestBody:
         required: true
         content:
+          application/x-ndjson:
+            schema:
+              $ref: '#/components/schemas/NdjsonBatch'
           application/json:
             schema:
               $ref: '#/components/schemas/ComputeRequest'
@@ -303,6 +323,13 @@ paths:
                 quarter-car:
                   summary: The response to the quarter-car example
                   value: {"vehicle_id":"9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987","dofs":2,"contacts":1,"contact_positions":[0.0],"modes":[{"frequency_hz":2.0474349837805916,"modal_mass":34042.199708009415,"modal_stiffness":5633750.2607058855,"scaling":[1.0537142561516399],"shape":[0.96892659209833554,0.24734845688765872]},{"frequency_hz":14.285633759783408,"modal_mass":4025.7248202924761,"modal_stiffness":32434174.267595991,"scaling":[0.73966277220166476],"shape":[-0.028353141521529936,0.99959796886841457]}],"lemma_residual":1.5522042910257976e-16,"statically_determinate":true,"static_contact_forces":[392266.0],"speed":20.0,"reference_time":0.059999999999999998,"harmonics":[{"frequency_hz":2.0474349837805916,"modes":[0],"gamma":0.12284609902683549,"phi":0.38219082675576543,"alpha":[62552.30286231247],"coefficients":[23906.916346424234],"phase":[1.9567287290197672],"envelope":[23906.916346424234]},{"frequency_hz":14.285633759783408,"modes":[1],"gamma":0.85713802558700447,"phi":1.6354084299507154,"alpha":[177447.69713768759],"coefficients":[290199.45977431571],"phase":[-2.0196104560880968],"envelope":[290199.45977431571]}],"peak_bound":[314106.37612073997],"rms":[205897.14313523099],"warnings":[],"cache":"miss"}
+            application/x-ndjson:
+              schema:
+                $ref: '#/components/schemas/NdjsonAnswers'
+              x-ndjson-line-schema:
+                oneOf:
+                  - $ref: '#/components/schemas/ComputeResponse'
+                  - $ref: '#/components/schemas/Problem'
             text/csv; charset=utf-8; header=present:
               schema:
                 type: string
@@ -363,6 +390,9 @@ paths:
       requestBody:
         required: true
         content:
+          application/x-ndjson:
+            schema:
+              $ref: '#/components/schemas/NdjsonBatch'
           application/json:
             schema:
               $ref: '#/components/schemas/SimulateRequest'
@@ -399,6 +429,13 @@ paths:
                 damped-quarter-car:
                   summary: The response to the example
                   value: {"vehicle_id":"4131783d10dc4b412bf210e826873ca5aa1a356b6ef1ff08e0a81ae191645bd1","contacts":1,"speed":20.0,"duration":0.05,"sample_rate":100.0,"reference_time":0.06,"time":[0.0,0.01,0.02,0.03,0.04,0.05],"loads":"dynamic","contact_forces":[[0.0,64575.38569880579,149694.9427467596,126850.02308145302,-11394.485865521798,-138472.23721223354]],"peak_force":[149694.9427467596],"peak_time":[0.02],"warnings":[],"cache":"miss"}
+            application/x-ndjson:
+              schema:
+                $ref: '#/components/schemas/NdjsonAnswers'
+              x-ndjson-line-schema:
+                oneOf:
+                  - $ref: '#/components/schemas/SimulateResponse'
+                  - $ref: '#/components/schemas/Problem'
             text/csv; charset=utf-8; header=present:
               schema:
                 type: string
@@ -467,6 +504,9 @@ paths:
       requestBody:
         required: true
         content:
+          application/x-ndjson:
+            schema:
+              $ref: '#/components/schemas/NdjsonBatch'
           application/json:
             schema:
               $ref: '#/components/schemas/BridgeRequest'
@@ -508,6 +548,13 @@ paths:
                 half-car-pothole-span:
                   summary: The response to the example
                   value: {"vehicle_id":"bf3a47e3c41b6e83b4eaafaa926b637a7b36e3d58e7c7cf9c25fb2f058978e35","contacts":2,"speed":20.0,"static_contact_forces":[196133.0,196133.0],"warnings":[{"code":"bridge-resonance","message":"bridge mode 1 (14 Hz) lies within the band of the vehicle's 14.23 Hz harmonic, and the vehicle is 40 % of the span's mass: the uncoupled answer can overstate the response (by 18 to 33 % at resonance); the coupled one holds","pointer":"/bridge","value":14.0},{"code":"lift-off-after-passage","message":"contact 1: the peak bound of the dynamic load after the passage (219089 N) exceeds the static load (196133 N): the tyre can leave the road, where the linear model stops holding","contact":0,"value":219089.40129275073},{"code":"lift-off-after-passage","message":"contact 2: the peak bound of the dynamic load after the passage (219089 N) exceeds the static load (196133 N): the tyre can leave the road, where the linear model stops holding","contact":1,"value":219089.40129276743},{"code":"lift-off-during-passage","message":"contact 1: during the passage the total tyre load falls below 0 at t = 0.012 s (its smallest is -6504.68 N, the static load 196133 N): the tyre leaves the road, where the linear model stops holding","contact":0,"time":0.012,"value":-6504.675662962283},{"code":"lift-off-during-passage","message":"contact 2: during the passage the total tyre load falls below 0 at t = 0.16215 s (its smallest is -5742.28 N, the static load 196133 N): the tyre leaves the road, where the linear model stops holding","contact":1,"time":0.16215,"value":-5742.282515997766}],"bridge":{"flexural_rigidity":7943580797.559281,"frequencies_hz":[14.0,56.0,126.0,224.0,350.0],"t_start":0.0,"t_end":0.75,"samples":1501,"uncoupled":{"midspan_deflection":0.0024796439351992177,"static_midspan_deflection":0.000904201993449586,"dynamic_increment":1.7423561916062849,"peak_time":0.478,"smooth_road":{"midspan_deflection":0.0009471451563594479,"dynamic_increment":0.047492886789633204}},"coupled":{"midspan_deflection":0.0018642004895047092,"static_midspan_deflection":0.000904201993449586,"dynamic_increment":1.0617080066287734,"peak_time":0.4055,"smooth_road":{"midspan_deflection":0.0009161269886612443,"dynamic_increment":0.013188419510295132},"steps":3818},"resonances":[{"mode":1,"frequency_hz":14.0,"harmonics":[{"harmonic":2,"frequency_hz":14.234447481603068,"decay_rate":5.387749605159431,"damping_ratio":0.06013126547997296,"coefficients":[76872.7867463144,76872.78674631087]},{"harmonic":3,"frequency_hz":14.253175587731226,"decay_rate":5.497701940317402,"damping_ratio":0.06127352779300283,"coefficients":[129715.31473697978,129715.31473699998]}]},{"mode":2,"frequency_hz":56.0,"harmonics":[]},{"mode":3,"frequency_hz":126.0,"harmonics":[]},{"mode":4,"frequency_hz":224.0,"harmonics":[]},{"mode":5,"frequency_hz":350.0,"harmonics":[]}]},"cache":"miss"}
+            application/x-ndjson:
+              schema:
+                $ref: '#/components/schemas/NdjsonAnswers'
+              x-ndjson-line-schema:
+                oneOf:
+                  - $ref: '#/components/schemas/BridgeResponse'
+                  - $ref: '#/components/schemas/Problem'
             text/csv; charset=utf-8; header=present:
               schema:
                 type: string
@@ -576,6 +623,9 @@ paths:
       requestBody:
         required: true
         content:
+          application/x-ndjson:
+            schema:
+              $ref: '#/components/schemas/NdjsonBatch'
           application/json:
             schema:
               $ref: '#/components/schemas/StudyRequest'
@@ -613,6 +663,13 @@ paths:
                 air-steel:
                   summary: The response to the example
                   value: {"pointers":["/vehicle/suspension_stiffness"],"values":[2000000.0,3000000.0,4000000.0,5000000.0,6000000.0,7000000.0,8000000.0],"contacts":1,"speed":20.0,"vehicle_ids":["a83c89745c404e8ba2a2e3d4dd2a9d6b387e82aa625ee3db93fa6ff8f0245b42","28a7c4dda20d4b9ba1add38266cbb704d4b625c336f10cd4b55a1954bb1a732b","0c84c204ad36d3689eb775e0efa6bf38a2c06e03bbfc89066de9e5c0f296af11","2f1ed2ceec892d750fcc77ee95cb4faf8935403401a352ee0a3bd405a24a9322","a86e76c32938c78836812dc44a8d44c9297a781b3ed378990e30b649883d3fd5","709470be5cf1ee4258db5fdeadd06b03cf5e8928157e3461ccc0012ca1cf9c21","9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f32987"],"frequencies_hz":[[1.1393547649587017,12.835732655367357],[1.3688387329369338,13.084977489938808],[1.5514110546520867,13.33115420498138],[1.703464097939626,13.574275379297998],[1.8336195438784968,13.814368414183383],[1.9471160341824671,14.051472085600354],[2.0474349837805916,14.285633759783408]],"groups":[[0,1],[0,1],[0,1],[0,1],[0,1],[0,1],[0,1]],"mode_coefficients":[[[4015.9818592761567],[359410.1629848985]],[[7003.199785194348],[346599.06372875336]],[[10246.379140922487],[334322.55635937664]],[[13623.866683634176],[322564.04803504545]],[[17058.201649921837],[311304.481503918]],[[20497.651076585316],[300523.3523061477]],[[23906.916346424234],[290199.4597743157]]],"peak_bound":[[363426.1448441746],[353602.2635139477],[344568.93550029915],[336187.9147186796],[328362.68315383984],[321021.003382733],[314106.37612073997]],"rms":[[254157.2282732928],[245132.57207568295],[236512.74804560546],[228290.57670890464],[220455.73529390502],[212995.82035920612],[205897.143135231]],"static_contact_forces":[[392266.0],[392266.0],[392266.0],[392266.0],[392266.0],[392266.0],[392266.0]],"warnings":[[],[],[],[],[],[],[]],"cache":["miss","miss","miss","miss","miss","miss","miss"]}
+            application/x-ndjson:
+              schema:
+                $ref: '#/components/schemas/NdjsonAnswers'
+              x-ndjson-line-schema:
+                oneOf:
+                  - $ref: '#/components/schemas/StudyResponse'
+                  - $ref: '#/components/schemas/Problem'
             text/csv; charset=utf-8; header=present:
               schema:
                 type: string
@@ -1141,7 +1198,7 @@ components:
         ETag:
           $ref: '#/components/headers/ETag'
     NotAcceptable:
-      description: The `Accept` of the request takes neither `application/json` nor `text/csv`.
+      description: 'The `Accept` of the request takes neither `application/json` nor `text/csv`; for a batch (`Content-Type: application/x-ndjson`), it does not take `application/x-ndjson`.'
       headers:
         Vary:
           $ref: '#/components/headers/VaryAccept'
@@ -1267,7 +1324,7 @@ components:
                   status:
                     const: 413
     UnsupportedMediaType:
-      description: The body is not `application/json` (a `charset` other than `utf-8`, or anything but parameters after the type, is refused too), or it has a `Content-Encoding` other than `identity`, which the server does not decode.
+      description: The body is not `application/json` (nor, on `POST /coefficients`, `/simulate`, `/bridges` and `/studies`, an `application/x-ndjson` batch) (a `charset` other than `utf-8`, or anything but parameters after the type, is refused too), or it has a `Content-Encoding` other than `identity`, which the server does not decode.
       content:
         application/problem+json:
           schema:
@@ -1365,7 +1422,9 @@ components:
         again after `Retry-After` seconds (or to another replica). A new
         connection past `--connection-limit` or
         `--per-ip-connection-limit` gets the same answer on any path, and
-        is then closed.
+        is then closed. A batch (`Content-Type: application/x-ndjson`)
+        past `--max-batches` batches running is refused the same way,
+        before any line is read.
       headers:
         Retry-After:
           description: Seconds to wait before retrying (RFC 9110 section 10.2.3, delay-seconds).
@@ -2703,6 +2762,30 @@ components:
         status:
           type: string
           const: ready
+
+    # ---- batches -------------------------------------------------------------
+    NdjsonBatch:
+      description: |
+        A batch (`Content-Type: application/x-ndjson`): one request
+        document of the route a line, each line ending in LF (a final CR is
+        dropped, so CRLF works; the last line may lack its newline). Lines
+        are numbered from 1 as they come, blank ones (only spaces, tabs and
+        a CR) counted but not answered. `--max-body-bytes` bounds each line,
+        `--max-batch-lines` the number of lines; the body as a whole is not
+        bounded, and may be sent chunked as it is produced.
+      type: string
+    NdjsonAnswers:
+      description: |
+        The answers of a batch, one a line in input order, each ending in
+        LF: the document a single request (`application/json`) of that
+        line gets, or its problem document, with `"line": N` (the request
+        line's number) inserted as its first member. Each line is
+        described by `x-ndjson-line-schema` on its media type: the
+        document without `line` is one of the route's 200 document and a
+        `Problem` (whose `status` is the one the single request would have
+        had). A body without the final chunk (HTTP/1.1) was cut: the batch
+        failed after its last complete line.
+      type: string
 
     # ---- problems ------------------------------------------------------------
     Problem:

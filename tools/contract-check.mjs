@@ -16,8 +16,9 @@
 // must be one the response lists (same type/subtype, and every parameter the
 // spec names present with the same value); a text/csv body must be RFC 4180
 // (CRLF records, each as wide as the header); a JSON body is validated with Ajv
-// (JSON Schema 2020-12, as OpenAPI 3.1 uses); every required response header
-// must be present and match its schema.  An undocumented path, method or
+// (JSON Schema 2020-12, as OpenAPI 3.1 uses); an application/x-ndjson body is
+// checked line by line (below); every required response header must be
+// present and match its schema.  An undocumented path, method or
 // status is a failure.  Three conventions of the daemon are honoured:
 //   - a method a known path does not answer, with status 405, is checked
 //     against the 405 response its other operations document;
@@ -25,6 +26,14 @@
 //     the GET's responses, without a body;
 //   - a path under no `paths` entry is checked against the root extension
 //     `x-unknown-path-responses` (a Responses object), when present.
+//
+// An application/x-ndjson body (a batch's answer) is one JSON document a
+// line, each ending in "\n": every line must parse, be an object whose
+// member `line` is an integer >= 1 greater than the line before's, and, when
+// the media type object has the extension `x-ndjson-line-schema` (a Schema
+// object), the rest of the line without `line` must validate against it (the
+// daemon inserts `line` into documents whose schemas allow no other
+// members).
 //
 // --coverage lists the documented (path, method, status) triples never seen;
 // --require-coverage also exits 2 when one was not seen, except for the
@@ -312,6 +321,50 @@ function csvProblems(text) {
   return problems;
 }
 
+function isNdjsonMedia(text) {
+  const { type, subtype } = parseMediaType(text);
+  return type === 'application' && subtype === 'x-ndjson';
+}
+
+// The problems of an NDJSON body (see the header), at most a few; validate
+// is the line schema's validator, or null.
+function ndjsonProblems(text, validate) {
+  const problems = [];
+  const add = (msg) => {
+    if (problems.length < MAX_ERRORS_PER_RESPONSE) problems.push(msg);
+  };
+  if (text.length > 0 && !text.endsWith('\n')) add('NDJSON: the last line does not end in a newline');
+  const lines = text.split('\n');
+  if (lines[lines.length - 1] === '') lines.pop();
+  let last = 0;
+  for (let i = 0; i < lines.length; i++) {
+    const where = `NDJSON line ${i + 1}`;
+    let doc;
+    try {
+      doc = JSON.parse(lines[i]);
+    } catch (e) {
+      add(`${where} is not JSON: ${describe(lines[i])}`);
+      continue;
+    }
+    if (doc === null || typeof doc !== 'object' || Array.isArray(doc)) {
+      add(`${where} is not an object: ${describe(doc)}`);
+      continue;
+    }
+    if (Object.keys(doc)[0] !== 'line') add(`${where}: its first member is not "line"`);
+    if (!Number.isInteger(doc.line) || doc.line < 1) {
+      add(`${where}: "line" is not an integer >= 1: ${describe(doc.line)}`);
+    } else {
+      if (doc.line <= last) add(`${where}: "line" ${doc.line} does not increase (after ${last})`);
+      last = doc.line;
+    }
+    if (validate) {
+      const { line: _line, ...rest } = doc;
+      if (!validate(rest)) for (const m of ajvMessages(validate.errors)) add(`${where} (line ${describe(doc.line)}): ${m}`);
+    }
+  }
+  return problems;
+}
+
 function isJsonMedia(text) {
   const { type, subtype } = parseMediaType(text);
   return type === 'application' && (subtype === 'json' || subtype.endsWith('+json'));
@@ -445,6 +498,15 @@ function checkEntry(spec, entry) {
     return { problems, seen };
   }
   if (isCsvMedia(mediaKey) && typeof instance === 'string') problems.push(...csvProblems(instance));
+  if (isNdjsonMedia(mediaKey)) {
+    if (typeof instance !== 'string') {
+      problems.push(`an NDJSON body must be recorded as text: ${describe(instance)}`);
+    } else {
+      const lineSchema = media['x-ndjson-line-schema'];
+      const v = lineSchema ? validatorFor(spec, `${loc}:ndjson-line:${mediaKey}`, lineSchema) : null;
+      problems.push(...ndjsonProblems(instance, v));
+    }
+  }
   if (media.schema) {
     const v = validatorFor(spec, `${loc}:body:${mediaKey}`, media.schema);
     if (!v(instance)) {

@@ -872,6 +872,8 @@ Test(ndjson_http, an_accept_without_ndjson_is_406, .fini = hx_cleanup,
         post_batch(&d, PATHS[i], body, len,
                    HX_FLAGS(NDJSON_CT, "Accept: application/json"), &r);
         hx_assert_problem(&r, 406, "not-acceptable");
+        cr_assert_not_null(hx_header(&r, "vary"), "a 406 varies by Accept");
+        cr_assert_not_null(strstr(hx_header(&r, "vary"), "Accept"));
         hx_resp_free(&r);
     }
     /* application/x-ndjson;q=0 refuses it too; a wildcard takes it. */
