@@ -34,9 +34,10 @@
 
 #include "harness.h"
 
-#define NDJSON     "application/x-ndjson"
-#define NDJSON_CT  "Content-Type: " NDJSON
-#define UNKNOWN_ID "0000000000000000000000000000000000000000000000000000000000000000"
+#define NDJSON    "application/x-ndjson"
+#define NDJSON_CT "Content-Type: " NDJSON
+#define UNKNOWN_ID                                                             \
+    "0000000000000000000000000000000000000000000000000000000000000000"
 
 /* ---- documents ---------------------------------------------------------- */
 
@@ -98,8 +99,8 @@ static char *post_vehicle_of(const struct hx_daemon *d, const char *line)
 
 /* POST of an NDJSON body; asserts that a response came. */
 static void post_batch(const struct hx_daemon *d, const char *path,
-                       const char *body, size_t len,
-                       const char *const *headers, struct hx_resp *r)
+                       const char *body, size_t len, const char *const *headers,
+                       struct hx_resp *r)
 {
     struct hx_req rq = {.method = "POST",
                         .path = path,
@@ -148,8 +149,8 @@ static void lines_free_all(struct lines *l)
 static char *unline(const char *answer, size_t lineno)
 {
     char prefix[48];
-    size_t n = (size_t)snprintf(prefix, sizeof(prefix), "{\"line\":%zu,",
-                                lineno);
+    size_t n =
+        (size_t)snprintf(prefix, sizeof(prefix), "{\"line\":%zu,", lineno);
     char *doc;
 
     cr_assert(strncmp(answer, prefix, n) == 0,
@@ -202,8 +203,8 @@ static void assert_ndjson(const struct hx_resp *r, struct lines *out)
 
 /* The problem document of answer line text (new reference), asserting its
  * line, status and type slug. */
-static json_t *assert_problem_line(const char *text, size_t lineno,
-                                   long status, const char *slug)
+static json_t *assert_problem_line(const char *text, size_t lineno, long status,
+                                   const char *slug)
 {
     json_t *doc = hx_parse(text);
     char type[96];
@@ -250,7 +251,8 @@ static size_t assert_singles(const struct hx_daemon *d, const char *path,
             continue;
         cr_assert_lt(k, got->n, "%s: line %zu has no answer (%zu answers)",
                      path, i + 1, got->n);
-        single_doc = strndup(line, ll > 0 && line[ll - 1] == '\r' ? ll - 1 : ll);
+        single_doc =
+            strndup(line, ll > 0 && line[ll - 1] == '\r' ? ll - 1 : ll);
         cr_assert_not_null(single_doc);
         hx_post_json(d, path, single_doc, &s);
         doc = unline(got->v[k], i + 1);
@@ -315,7 +317,8 @@ static size_t assert_batch_is_singles(const struct hx_daemon *d,
 /* The bad lines every route shares, after its good ones: blank lines,
  * malformed JSON (CRLF), no members, an invalid value, an unknown
  * vehicle_id, a document that is not an object. */
-#define BAD_LINES "", "  \t\r", "{\"speed\":\r", "{}\r", bad_value, unknown, "[1,2]"
+#define BAD_LINES                                                              \
+    "", "  \t\r", "{\"speed\":\r", "{}\r", bad_value, unknown, "[1,2]"
 
 Test(ndjson_http, coefficients_lines_are_single_requests, .fini = hx_cleanup,
      .timeout = 120)
@@ -401,10 +404,10 @@ Test(ndjson_http, studies_lines_are_single_requests, .fini = hx_cleanup,
     /* A study takes no vehicle_id, known or not: a problem either way. */
     id = post_vehicle_of(&d, good);
     by_id = with_vehicle_id(good, id);
-    cr_assert_eq(assert_batch_is_singles(
-                     &d, "/studies",
-                     HX_FLAGS(good, BAD_LINES, by_id, no_study, good)),
-                 2);
+    cr_assert_eq(
+        assert_batch_is_singles(
+            &d, "/studies", HX_FLAGS(good, BAD_LINES, by_id, no_study, good)),
+        2);
     free(good), free(bad_value), free(unknown), free(no_study), free(id);
     free(by_id);
     hx_stop(&d, 10.0);
@@ -571,8 +574,8 @@ struct count {
 static void count_line_end(struct count *c)
 {
     char want[48];
-    size_t n = (size_t)snprintf(want, sizeof(want),
-                                "{\"line\":%zu,\"vehicle_id\":\"", c->lines + 1);
+    size_t n = (size_t)snprintf(
+        want, sizeof(want), "{\"line\":%zu,\"vehicle_id\":\"", c->lines + 1);
 
     if ((c->plen < n || memcmp(c->pre, want, n) != 0) && c->bad++ == 0)
         snprintf(c->why, sizeof(c->why), "answer %zu starts %.*s, not %s",
@@ -589,8 +592,8 @@ static size_t count_write(char *p, size_t size, size_t n, void *ud)
     while (left > 0) {
         char *nl = memchr(p, '\n', left);
         size_t k = nl != NULL ? (size_t)(nl - p) : left;
-        size_t take = sizeof(c->pre) - c->plen < k ? sizeof(c->pre) - c->plen
-                                                   : k;
+        size_t take =
+            sizeof(c->pre) - c->plen < k ? sizeof(c->pre) - c->plen : k;
 
         memcpy(c->pre + c->plen, p, take);
         c->plen += take;
@@ -653,7 +656,8 @@ Test(ndjson_http, a_large_batch_answers_every_line_in_bounded_memory,
     struct count warm = {0}, c = {0};
     size_t len;
     char *text = hx_read_file("bench/request-a.json", &len);
-    char *doc = hx_dump_free(hx_parse(text)), *line, *cached, *want, *have;
+    char *body_doc = hx_dump_free(hx_parse(text)), *line, *cached, *want;
+    char *have, *doc;
     const char *id, *asan = getenv("ASAN_OPTIONS");
     char asan_options[512];
     long before, after;
@@ -669,10 +673,10 @@ Test(ndjson_http, a_large_batch_answers_every_line_in_bounded_memory,
     cr_assert_eq(setenv("ASAN_OPTIONS", asan_options, 1), 0);
     hx_start(&d, NULL);
     /* The vehicle is cached by a first request. */
-    hx_post_json(&d, "/coefficients", doc, &single);
+    hx_post_json(&d, "/coefficients", body_doc, &single);
     cr_assert_eq(single.status, 200);
     id = json_string_value(hx_member(&single, "vehicle_id"));
-    cached = with_vehicle_id(doc, id);
+    cached = with_vehicle_id(body_doc, id);
     line = malloc(strlen(cached) + 2);
     cr_assert_not_null(line);
     sprintf(line, "%s\n", cached);
@@ -697,21 +701,18 @@ Test(ndjson_http, a_large_batch_answers_every_line_in_bounded_memory,
                  (int)LINES);
     cr_assert_eq(c.bad, 0, "%zu answers out of order or problems: %s", c.bad,
                  c.why);
-    /* Every answer is the single request's; the first is compared whole. */
-    have = unline(c.first, 1);
-    {
-        char *u = uncache(have), *w;
-
-        want = uncache(single.body);
-        w = want;
-        cr_assert_str_eq(u, w);
-        free(u);
-    }
+    /* Every answer is a result of the right line; the first is compared
+     * whole with the single request's. */
+    doc = unline(c.first, 1);
+    have = uncache(doc);
+    want = uncache(single.body);
+    cr_assert_str_eq(have, want);
+    free(doc);
     cr_assert_lt(after - before, 64 * 1024,
                  "a batch of %d lines grew the peak RSS by %ld KiB", (int)LINES,
                  after - before);
     free(have), free(want), free(c.first), free(warm.first);
-    free(line), free(cached), free(doc), free(text);
+    free(line), free(cached), free(body_doc), free(text);
     hx_resp_free(&single);
     hx_stop(&d, 30.0);
 }
@@ -821,7 +822,8 @@ Test(ndjson_http, max_batch_lines_ends_the_batch_with_a_413_line,
     hx_stop(&d, 10.0);
 }
 
-Test(ndjson_http, a_line_past_max_body_bytes_is_a_413_line_and_the_batch_goes_on,
+Test(ndjson_http,
+     a_line_past_max_body_bytes_is_a_413_line_and_the_batch_goes_on,
      .fini = hx_cleanup, .timeout = 60)
 {
     struct hx_daemon d;
@@ -1018,9 +1020,9 @@ Test(ndjson_http, an_http_1_0_batch_is_answered_unchunked_and_closed,
     cr_assert_str_eq(hx_header(&r, "connection"), "close");
     hx_contract_log("POST", "/coefficients", &r);
     assert_ndjson(&r, &got);
-    cr_assert_eq(assert_singles(&d, "/coefficients",
-                                HX_FLAGS(good, "{}", good), &got),
-                 2);
+    cr_assert_eq(
+        assert_singles(&d, "/coefficients", HX_FLAGS(good, "{}", good), &got),
+        2);
     lines_free_all(&got);
     hx_resp_free(&r);
     close(fd);
@@ -1037,7 +1039,8 @@ Test(ndjson_http, a_batch_without_the_token_is_401, .fini = hx_cleanup,
     char *good = example_line("examples/quarter-car.json"), *body;
     size_t len;
 
-    hx_start(&d, HX_FLAGS("--auth-token-file", hx_token_file("batch-token-0123456789abcdef")));
+    hx_start(&d, HX_FLAGS("--auth-token-file",
+                          hx_token_file("batch-token-0123456789abcdef")));
     body = join_lines(HX_FLAGS(good), &len);
     post_batch(&d, "/coefficients", body, len, NULL, &r);
     hx_assert_problem(&r, 401, "unauthorized");
@@ -1047,7 +1050,9 @@ Test(ndjson_http, a_batch_without_the_token_is_401, .fini = hx_cleanup,
     hx_assert_problem(&r, 401, "unauthorized");
     hx_resp_free(&r);
     post_batch(&d, "/coefficients", body, len,
-               HX_FLAGS(NDJSON_CT, "Authorization: Bearer batch-token-0123456789abcdef"), &r);
+               HX_FLAGS(NDJSON_CT,
+                        "Authorization: Bearer batch-token-0123456789abcdef"),
+               &r);
     assert_ndjson(&r, &got);
     cr_assert_eq(got.n, 1);
     free(unline(got.v[0], 1));
@@ -1057,8 +1062,8 @@ Test(ndjson_http, a_batch_without_the_token_is_401, .fini = hx_cleanup,
     hx_stop(&d, 10.0);
 }
 
-Test(ndjson_http, metrics_and_the_access_log_count_a_batch,
-     .fini = hx_cleanup, .timeout = 60)
+Test(ndjson_http, metrics_and_the_access_log_count_a_batch, .fini = hx_cleanup,
+     .timeout = 60)
 {
     struct hx_daemon d;
     struct hx_resp r, m;
@@ -1073,9 +1078,8 @@ Test(ndjson_http, metrics_and_the_access_log_count_a_batch,
     known = with_vehicle_id(good, ex.vehicle_id);
     hx_start(&d, NULL);
     /* 3 results, 3 problems, a blank line. */
-    body = join_lines(HX_FLAGS(good, "{\"speed\":", "", known, "{}", known,
-                               "[]"),
-                      &len);
+    body = join_lines(
+        HX_FLAGS(good, "{\"speed\":", "", known, "{}", known, "[]"), &len);
     post_batch(&d, "/coefficients", body, len, NULL, &r);
     assert_ndjson(&r, &got);
     cr_assert_eq(got.n, 6);
@@ -1105,8 +1109,8 @@ Test(ndjson_http, metrics_and_the_access_log_count_a_batch,
     cr_assert_eq(hx_metric(m.body, "potholed_batch_lines_total{route=\"/"
                                    "coefficients\",outcome=\"problem\"}"),
                  3);
-    cr_assert_eq(hx_metric(m.body, "potholed_batches_total{route=\"/simulate\"}"),
-                 0);
+    cr_assert_eq(
+        hx_metric(m.body, "potholed_batches_total{route=\"/simulate\"}"), 0);
     cr_assert_eq(hx_metric_sum(m.body, "potholed_batch_lines_total",
                                "route=\"/studies\""),
                  0);
