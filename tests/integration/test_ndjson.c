@@ -26,6 +26,7 @@
 #include <errno.h>
 #include <math.h>
 #include <poll.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -785,6 +786,152 @@ Test(ndjson_http, a_client_that_stops_reading_is_cut_off, .fini = hx_cleanup,
     assert_others_served(&d, good);
     free(good), free(big), free(body);
     hx_stop(&d, 10.0);
+}
+
+/* The largest buffer TCP gives a socket of the given sysctl
+ * (/proc/sys/net/ipv4/tcp_rmem or tcp_wmem, its third field), or dflt. */
+static size_t tcp_buffer_max(const char *path, size_t dflt)
+{
+    unsigned long lo, mid, hi;
+    FILE *f = fopen(path, "r");
+    bool ok;
+
+    if (f == NULL)
+        return dflt;
+    ok = fscanf(f, "%lu %lu %lu", &lo, &mid, &hi) == 3;
+    fclose(f);
+    return ok ? (size_t)hi : dflt;
+}
+
+/*
+ * A client that sends a large batch as fast as it can and never reads: the
+ * daemon stops reading the body once its inbox is full and the answers
+ * cannot leave, so the client's sends stall far short of the body (the
+ * kernels' socket buffers and the inbox are all that it fills), and after
+ * --timeout without progress the daemon cuts it off.
+ */
+Test(ndjson_http, a_client_that_never_reads_is_not_read_past_a_bound,
+     .fini = hx_cleanup, .timeout = 120)
+{
+    struct hx_daemon d;
+    struct hx_expect ex;
+    char *good = example_line("examples/quarter-car.json"), *known, *line;
+    char head[256], piece[65536];
+    size_t ll, total, bound, sent = 0, fill = 0;
+    double idle_since, limit = 10.0 * hx_slow();
+    bool failed = false;
+    int fd;
+
+    hx_expect_compute(good, &ex);
+    known = with_vehicle_id(good, ex.vehicle_id);
+    line = malloc(strlen(known) + 2);
+    cr_assert_not_null(line);
+    sprintf(line, "%s\n", known);
+    ll = strlen(line);
+    /* What may be taken of the body that the daemon does not hold: the
+     * daemon's receive buffer and the client's send buffer, both at their
+     * kernel maximum, and a few MiB for the inbox (256 KiB), its
+     * libmicrohttpd read buffer and the lines answered while the answers
+     * still fitted the daemon's send buffer (the client's receive buffer
+     * is 4 KiB).  The body is three times that, and at least 150 MB. */
+    bound = tcp_buffer_max("/proc/sys/net/ipv4/tcp_rmem", 32u << 20) +
+            tcp_buffer_max("/proc/sys/net/ipv4/tcp_wmem", 4u << 20) +
+            (8u << 20);
+    total = ll * ((3 * bound > 150000000 ? 3 * bound : 150000000) / ll);
+    hx_start(&d, HX_FLAGS("--timeout", "2"));
+    assert_others_served(&d, good); /* the vehicle is cached */
+    fd = hx_connect_rcvbuf(d.port, NULL, 4096);
+    cr_assert_geq(fd, 0);
+    snprintf(head, sizeof(head),
+             RAW_HEAD("/coefficients", "HTTP/1.1", "Content-Length: %zu\r\n"),
+             total);
+    hx_send_str(fd, head);
+    while (fill + ll <= sizeof(piece)) {
+        memcpy(piece + fill, line, ll);
+        fill += ll;
+    }
+    /* Send whole lines without waiting, until the daemon takes nothing
+     * for `limit` seconds or closes the connection. */
+    idle_since = hx_now();
+    while (sent < total && hx_now() - idle_since < limit) {
+        struct pollfd p = {.fd = fd, .events = POLLOUT};
+        ssize_t w;
+
+        if (poll(&p, 1, 100) <= 0)
+            continue;
+        w = send(fd, piece, fill < total - sent ? fill : total - sent,
+                 MSG_NOSIGNAL | MSG_DONTWAIT);
+        if (w < 0 && (errno == EAGAIN || errno == EINTR))
+            continue;
+        if (w <= 0) {
+            failed = true; /* cut off: EPIPE or ECONNRESET */
+            break;
+        }
+        sent += (size_t)w;
+        idle_since = hx_now();
+    }
+    cr_log_info("sent %zu of %zu bytes of body before the daemon stopped "
+                "taking them",
+                sent, total);
+    cr_assert_lt(sent, bound,
+                 "the daemon took %zu of %zu bytes of a batch whose answers "
+                 "nobody read (at most %zu expected)",
+                 sent, total, bound);
+    cr_assert(hx_log_wait(&d, "cut an NDJSON answer", 30.0 * hx_slow()),
+              "the daemon never cut the answer of the client that never "
+              "reads");
+    if (!failed) {
+        size_t len;
+        enum hx_end end;
+        char *rest = hx_raw_read_end(fd, HX_HTTP_TIMEOUT_S, 0, &len, &end);
+
+        cr_assert(end == HX_END_EOF || end == HX_END_RESET,
+                  "the connection is still open (%s)", hx_end_name(end));
+        free(rest);
+    }
+    close(fd);
+    assert_others_served(&d, good);
+    hx_expect_free(&ex);
+    free(good), free(known), free(line);
+    hx_stop(&d, 10.0);
+}
+
+/* SIGTERM while a batch waits for the rest of its body: its answer is cut
+ * (no final chunk) and the daemon exits 0 without waiting for the client. */
+Test(ndjson_http, sigterm_cuts_a_running_batch_and_the_daemon_exits,
+     .fini = hx_cleanup, .timeout = 60)
+{
+    struct hx_daemon d;
+    struct hx_stream s;
+    char *good = example_line("examples/quarter-car.json"), *first;
+    double deadline;
+    int fd;
+
+    hx_start(&d, HX_FLAGS("--drain-seconds", "1"));
+    fd = hx_connect(d.port);
+    cr_assert_geq(fd, 0);
+    hx_send_str(fd, RAW_HEAD("/coefficients", "HTTP/1.1",
+                             "Transfer-Encoding: chunked\r\n"));
+    first = malloc(strlen(good) + 2);
+    cr_assert_not_null(first);
+    sprintf(first, "%s\n", good);
+    send_chunk(fd, first);
+    hx_stream_init(&s, fd);
+    deadline = hx_now() + HX_HTTP_TIMEOUT_S;
+    while (!answer_in(&s, 1) && s.end == HX_END_TIMEOUT && hx_now() < deadline)
+        (void)hx_stream_read(&s, (size_t)1 << 20, 0.2);
+    cr_assert(answer_in(&s, 1), "the batch does not run");
+    hx_signal(&d, SIGTERM);
+    cr_assert(hx_wait_exit(&d, 15.0 * hx_slow()),
+              "the daemon does not exit while a batch runs");
+    cr_assert_eq(d.exit_status, 0);
+    read_whole(&s);
+    cr_assert(!s.complete, "a cut batch ended with its final chunk");
+    cr_assert(s.end == HX_END_EOF || s.end == HX_END_RESET, "%s",
+              hx_end_name(s.end));
+    hx_stream_free(&s);
+    close(fd);
+    free(good), free(first);
 }
 
 /* ---- limits -------------------------------------------------------------- */
