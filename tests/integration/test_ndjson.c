@@ -14,13 +14,16 @@
  *   - memory bounded by the line, not the batch: 100 000 lines grow the
  *     daemon's peak RSS by less than 64 MiB;
  *   - a client that stops reading is cut off after --timeout, and others
- *     are served meanwhile and afterwards;
+ *     are served meanwhile and afterwards; one that sends without reading
+ *     is not read past the sockets' buffers and the inbox;
+ *   - SIGTERM cuts a running batch (no final chunk), and the daemon exits;
  *   - the limits (--max-batch-lines, --max-body-bytes per line,
  *     --max-batches), 406 for an Accept without application/x-ndjson, an
  *     empty batch, HTTP/1.0, the bearer token, /metrics and the access
  *     log.
- * Every answer read here goes to the contract log (tests/contract checks
- * NDJSON bodies line by line).
+ * Every complete answer read here goes to the contract log (tests/contract
+ * checks NDJSON bodies line by line) but the 100,000 lines', which are
+ * counted as they arrive and never kept.
  */
 #include <criterion/criterion.h>
 #include <errno.h>
