@@ -311,7 +311,7 @@ paths:
                       points: 3
       responses:
         '200':
-          description: The coefficients of the passage, as JSON or, when `Accept` prefers it, as CSV (see **CSV** above).
+          description: The coefficients of the passage, as JSON or, when `Accept` prefers it, as CSV (see **CSV** above). A batch (a body of `application/x-ndjson`) is answered `application/x-ndjson`, one such document (or problem document) a line (see **Batches** above).
           headers:
             Vary:
               $ref: '#/components/headers/VaryAccept'
@@ -417,7 +417,7 @@ paths:
                   sample_rate: 100
       responses:
         '200':
-          description: The time history, as JSON or, when `Accept` prefers it, as CSV (a header row `time [s],dynamic load c1 [N],..`, or `total load c1 [N]` with `loads` `total`, then one row a sample).
+          description: The time history, as JSON or, when `Accept` prefers it, as CSV (a header row `time [s],dynamic load c1 [N],..`, or `total load c1 [N]` with `loads` `total`, then one row a sample). A batch (a body of `application/x-ndjson`) is answered `application/x-ndjson`, one such document (or problem document) a line (see **Batches** above).
           headers:
             Vary:
               $ref: '#/components/headers/VaryAccept'
@@ -536,7 +536,7 @@ paths:
                     start: 2
       responses:
         '200':
-          description: The crossing, as JSON or, when `Accept` prefers it, as CSV (with `curves`, a table of the dynamic increments `sweep,speed [m/s],start [m],uncoupled [1],coupled [1]`; without, the midspan history `time [s],quasi_static [m],uncoupled [m],coupled [m]`, the interactions as computed).
+          description: The crossing, as JSON or, when `Accept` prefers it, as CSV (with `curves`, a table of the dynamic increments `sweep,speed [m/s],start [m],uncoupled [1],coupled [1]`; without, the midspan history `time [s],quasi_static [m],uncoupled [m],coupled [m]`, the interactions as computed). A batch (a body of `application/x-ndjson`) is answered `application/x-ndjson`, one such document (or problem document) a line (see **Batches** above).
           headers:
             Vary:
               $ref: '#/components/headers/VaryAccept'
@@ -651,7 +651,7 @@ paths:
                     points: 7
       responses:
         '200':
-          description: The study, as JSON or, when `Accept` prefers it, as CSV (one row a value, `value [SI],frequency hJ [Hz]` for each mode, `peak_bound cP [N]`, `rms cP [N]` for each contact).
+          description: The study, as JSON or, when `Accept` prefers it, as CSV (one row a value, `value [SI],frequency hJ [Hz]` for each mode, `peak_bound cP [N]`, `rms cP [N]` for each contact). A batch (a body of `application/x-ndjson`) is answered `application/x-ndjson`, one such document (or problem document) a line (see **Batches** above).
           headers:
             Vary:
               $ref: '#/components/headers/VaryAccept'
