@@ -37,9 +37,31 @@
 /* The answer bytes gathered before they are written as one chunk. */
 #define OUT_CAP   ((size_t)64 * 1024)
 #define OUT_FLUSH ((size_t)32 * 1024)
-/* A line that takes longer than this to compute flushes what came
- * before it: the client sees answers while a slow one is computed. */
+/* Answers put out this long after the last flush are flushed: the
+ * client sees answers while a slow line is computed. */
 #define FLUSH_AFTER_S 0.05
+/* Lines in flight at once (read, computed or waiting to be put out), and
+ * the most bytes of answers computed ahead of the one being put out: past
+ * it only the oldest line is computed.  So a batch holds at most RING
+ * lines of --max-body-bytes, AHEAD_MAX bytes of answers and one answer a
+ * computing thread. */
+#define RING      64
+#define AHEAD_MAX ((size_t)8 << 20)
+/* Threads of one batch that compute its lines, the batch's own included:
+ * --workers, at most this. */
+#define LANES_MAX 8
+
+/* A line in flight: [head, claim) of the ring are being computed or done,
+ * [claim, tail) wait for a thread. */
+struct slot {
+    size_t lineno;
+    char *text; /* the line's copy, cap bytes */
+    size_t len, cap;
+    bool too_long;
+    bool done, failed; /* computed; batch_answer ran out of memory */
+    size_t held;       /* the answer's bytes, counted in ahead */
+    struct ph_batch_answer a;
+};
 
 struct batch {
     struct batch *prev, *next; /* h->batches, under h->lock */
@@ -50,8 +72,8 @@ struct batch {
     size_t max_line, max_lines;
     int fd; /* the duplicate the thread writes on */
     bool chunked, gzip;
-    char head[1024]; /* the status line and headers */
-    size_t head_len;
+    char headers[1024]; /* the status line and headers */
+    size_t headers_len;
     char method[8], path[32];
     double start;
     pthread_t thread;
@@ -74,6 +96,15 @@ struct batch {
     size_t results, problems;
     size_t sent;
     double flushed;
+    /* The ring, under rlock; head, claim and tail count lines. */
+    pthread_mutex_t rlock;
+    pthread_cond_t rwork; /* a line to compute, or rstop */
+    pthread_cond_t rdone; /* a line computed */
+    struct slot ring[RING];
+    size_t head, claim, tail, ahead;
+    bool rstop;
+    pthread_t lanes[LANES_MAX - 1];
+    size_t nlanes;
 };
 
 bool batch_wanted(const char *method, const char *url, const char *content_type,
@@ -179,7 +210,7 @@ static bool send_chunk(struct batch *b, const void *data, size_t n)
     if (b->cut)
         return false;
     if (!b->head_sent) {
-        iov[k++] = (struct iovec){b->head, b->head_len};
+        iov[k++] = (struct iovec){b->headers, b->headers_len};
         b->head_sent = true;
     }
     if (n > 0 && b->chunked) {
@@ -314,27 +345,156 @@ static bool too_many_lines(struct batch *b, size_t lineno)
     return false; /* the batch ends here */
 }
 
-/* The splitter's callback: one line computed and put out. */
+/* Computes the line of slot k (claimed): its answer, and done. */
+static void compute(struct batch *b, struct slot *k)
+{
+    bool failed = batch_answer(&b->in, k->lineno, k->text, k->len,
+                               k->too_long, b->max_line, &k->a) != PH_OK;
+    size_t held = k->a.len + (k->a.stream != NULL
+                                  ? stream_held_bytes(k->a.stream)
+                                  : 0);
+
+    pthread_mutex_lock(&b->rlock);
+    k->done = true;
+    k->failed = failed;
+    k->held = held;
+    b->ahead += held;
+    pthread_cond_broadcast(&b->rdone);
+    pthread_mutex_unlock(&b->rlock);
+}
+
+/* A computing thread of the batch besides its own: takes the oldest line
+ * waiting while the answers computed ahead are under AHEAD_MAX. */
+static void *lane_main(void *arg)
+{
+    struct batch *b = arg;
+
+    pthread_mutex_lock(&b->rlock);
+    for (;;) {
+        struct slot *k;
+
+        while (!b->rstop && !(b->claim < b->tail && b->ahead < AHEAD_MAX))
+            pthread_cond_wait(&b->rwork, &b->rlock);
+        if (b->rstop)
+            break;
+        k = &b->ring[b->claim++ % RING];
+        pthread_mutex_unlock(&b->rlock);
+        compute(b, k);
+        pthread_mutex_lock(&b->rlock);
+    }
+    pthread_mutex_unlock(&b->rlock);
+    return NULL;
+}
+
+/*
+ * One step of the batch's own thread, under rlock: puts out the oldest line
+ * if it is computed, else computes the oldest line waiting, else waits for
+ * a line to be computed.  Returns false when the connection failed (the
+ * line is then dropped).
+ */
+static bool step(struct batch *b)
+{
+    struct slot *k = &b->ring[b->head % RING];
+    bool ok = true;
+
+    if (k->done) {
+        pthread_mutex_unlock(&b->rlock);
+        if (k->failed)
+            b->cut = true, ok = false;
+        else
+            ok = put_answer(b, &k->a);
+        batch_answer_free(&k->a);
+        if (ok && (b->olen >= OUT_FLUSH || now() - b->flushed > FLUSH_AFTER_S))
+            ok = flush_out(b, now() - b->flushed > FLUSH_AFTER_S);
+        pthread_mutex_lock(&b->rlock);
+        b->ahead -= k->held;
+        k->done = false;
+        b->head++;
+        pthread_cond_broadcast(&b->rwork); /* room ahead */
+    } else if (b->claim < b->tail) {
+        struct slot *c = &b->ring[b->claim++ % RING];
+
+        pthread_mutex_unlock(&b->rlock);
+        compute(b, c);
+        pthread_mutex_lock(&b->rlock);
+    } else
+        pthread_cond_wait(&b->rdone, &b->rlock);
+    return ok;
+}
+
+/* Puts out every line in flight, in order.  False when the connection
+ * failed. */
+static bool drain(struct batch *b)
+{
+    bool ok = true;
+
+    pthread_mutex_lock(&b->rlock);
+    while (ok && b->head < b->tail)
+        ok = step(b);
+    pthread_mutex_unlock(&b->rlock);
+    return ok && !b->cut;
+}
+
+/* The splitter's callback: the line into the ring (its answer is put out
+ * in order as it is computed).  False ends the batch. */
 static bool on_line(void *cls, size_t lineno, const char *text, size_t len,
                     bool too_long)
 {
     struct batch *b = cls;
-    struct ph_batch_answer a;
-    double t0 = now();
+    struct slot *k;
+    bool ok = true;
 
     if (lineno > b->max_lines)
-        return too_many_lines(b, b->max_lines + 1);
+        return drain(b) && too_many_lines(b, b->max_lines + 1);
     if (stopping(b))
         return b->cut = true, false;
-    if (batch_answer(&b->in, lineno, text, len, too_long, b->max_line, &a) !=
-        PH_OK)
-        return b->cut = true, false;
-    if (!put_answer(b, &a))
+    pthread_mutex_lock(&b->rlock);
+    while (ok && b->tail - b->head == RING)
+        ok = step(b);
+    pthread_mutex_unlock(&b->rlock);
+    if (!ok || b->cut)
         return false;
-    /* After a slow line, or when enough has gathered. */
-    if (b->olen >= OUT_FLUSH || now() - t0 > FLUSH_AFTER_S)
-        return flush_out(b, now() - t0 > FLUSH_AFTER_S);
-    return true;
+    /* Past tail: no other thread looks at it. */
+    k = &b->ring[b->tail % RING];
+    if (!too_long && len > k->cap) {
+        char *t = realloc(k->text, len);
+
+        if (t == NULL)
+            return b->cut = true, false;
+        k->text = t;
+        k->cap = len;
+    }
+    if (!too_long)
+        memcpy(k->text, text, len);
+    k->lineno = lineno;
+    k->len = len;
+    k->too_long = too_long;
+    pthread_mutex_lock(&b->rlock);
+    b->tail++;
+    pthread_cond_signal(&b->rwork);
+    /* What is computed already goes out. */
+    while (ok && b->head < b->claim && b->ring[b->head % RING].done)
+        ok = step(b);
+    pthread_mutex_unlock(&b->rlock);
+    return ok && !b->cut;
+}
+
+/* Stops the computing threads and frees what the ring holds. */
+static void lanes_stop(struct batch *b)
+{
+    pthread_mutex_lock(&b->rlock);
+    b->rstop = true;
+    pthread_cond_broadcast(&b->rwork);
+    pthread_mutex_unlock(&b->rlock);
+    for (size_t i = 0; i < b->nlanes; i++)
+        pthread_join(b->lanes[i], NULL);
+    b->nlanes = 0;
+    /* Claimed lines are computed by now (the lanes finish theirs). */
+    for (size_t i = 0; i < RING; i++) {
+        batch_answer_free(&b->ring[i].a);
+        free(b->ring[i].text);
+        b->ring[i] = (struct slot){0};
+    }
 }
 
 /* Resumes the connection if this file suspended it; under the lock, and
@@ -347,19 +507,60 @@ static bool take_suspended(struct batch *b)
     return was;
 }
 
+/* The monotonic time ms from now, for a timed wait. */
+static struct timespec deadline_in(long ms)
+{
+    struct timespec t;
+
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    t.tv_nsec += ms * 1000000L;
+    if (t.tv_nsec >= 1000000000L) {
+        t.tv_sec++;
+        t.tv_nsec -= 1000000000L;
+    }
+    return t;
+}
+
+/* How long the batch's thread waits for more body, with lines in flight,
+ * before it puts them all out: a batch that arrives steadily keeps its
+ * computing threads busy, one that pauses gets its answers. */
+#define IDLE_DRAIN_MS 2
+
 static void *batch_main(void *arg)
 {
     struct batch *b = arg;
+    size_t want = b->h->svc->cfg.workers;
     bool go = true;
 
+    /* Its computing threads; with fewer (no thread), it computes alone. */
+    want = want > LANES_MAX ? LANES_MAX : want;
+    while (b->nlanes + 1 < want &&
+           pthread_create(&b->lanes[b->nlanes], NULL, lane_main, b) == 0)
+        b->nlanes++;
     pthread_mutex_lock(&b->lock);
     while (go) {
         char *work;
         size_t n;
         bool resume, last;
 
-        while (b->inlen == 0 && !b->ended && !b->stopped)
-            pthread_cond_wait(&b->cond, &b->lock);
+        while (go && b->inlen == 0 && !b->ended && !b->stopped) {
+            struct timespec until;
+
+            if (b->head == b->tail && b->olen == 0) {
+                pthread_cond_wait(&b->cond, &b->lock);
+                continue;
+            }
+            until = deadline_in(IDLE_DRAIN_MS);
+            if (pthread_cond_timedwait(&b->cond, &b->lock, &until) !=
+                    ETIMEDOUT ||
+                b->inlen > 0 || b->ended || b->stopped)
+                continue;
+            pthread_mutex_unlock(&b->lock);
+            go = drain(b) && flush_out(b, true);
+            pthread_mutex_lock(&b->lock);
+        }
+        if (!go)
+            break;
         if (b->stopped) {
             b->cut = true;
             break;
@@ -384,19 +585,22 @@ static void *batch_main(void *arg)
                 go = false;
             else if (lines_count(b->lines) > b->max_lines) {
                 /* Blank lines past the bound (no callback for them). */
-                (void)too_many_lines(b, b->max_lines + 1);
+                if (drain(b))
+                    (void)too_many_lines(b, b->max_lines + 1);
                 go = false;
             }
         }
-        if (go && last)
-            go = false, (void)lines_finish(b->lines, on_line, b);
-        else if (go)
-            (void)flush_out(b, true);
+        if (go && last) {
+            go = false;
+            if (lines_finish(b->lines, on_line, b))
+                (void)drain(b);
+        }
         pthread_mutex_lock(&b->lock);
     }
     if (!b->ended)
         b->left_body = true; /* stopped before the body's end */
     pthread_mutex_unlock(&b->lock);
+    lanes_stop(b);
     if (!b->cut && !stopping(b)) {
         (void)flush_out(b, false);
         if (b->gzip && !b->cut)
@@ -417,6 +621,10 @@ static void *batch_main(void *arg)
         metrics_observe(svc->metrics, b->route, 200, dt);
         log_access(b->method, b->path, 200, b->sent, dt, NULL, NULL);
     }
+    /* A cut answer: libmicrohttpd sees the connection end at once rather
+     * than wait for the client's next bytes or its idle timeout. */
+    if (b->cut)
+        shutdown(b->fd, SHUT_RDWR);
     close(b->fd);
     b->fd = -1;
     pthread_mutex_lock(&b->lock);
@@ -459,7 +667,7 @@ static bool make_head(struct batch *b, struct ph_service *svc,
             return false;
         vary_origin = !any;
     }
-    n = snprintf(b->head, sizeof(b->head),
+    n = snprintf(b->headers, sizeof(b->headers),
                  "HTTP/1.%c 200 OK\r\nDate: %s\r\nContent-Type: %s\r\n"
                  "Vary: Accept, Accept-Encoding%s\r\n%s%s%s"
                  "Connection: close\r\n\r\n",
@@ -467,9 +675,9 @@ static bool make_head(struct batch *b, struct ph_service *svc,
                  vary_origin ? ", Origin" : "",
                  b->gzip ? "Content-Encoding: gzip\r\n" : "",
                  b->chunked ? "Transfer-Encoding: chunked\r\n" : "", cors);
-    if (n < 0 || (size_t)n >= sizeof(b->head))
+    if (n < 0 || (size_t)n >= sizeof(b->headers))
         return false;
-    b->head_len = (size_t)n;
+    b->headers_len = (size_t)n;
     return true;
 }
 
@@ -480,6 +688,9 @@ static void batch_destroy(struct batch *b)
     if (b->zinit)
         deflateEnd(&b->z);
     lines_free(b->lines);
+    pthread_mutex_destroy(&b->rlock);
+    pthread_cond_destroy(&b->rwork);
+    pthread_cond_destroy(&b->rdone);
     free(b->inbox);
     free(b->work);
     pthread_mutex_destroy(&b->lock);
@@ -517,7 +728,18 @@ struct batch *batch_start(struct ph_http *h, struct MHD_Connection *c,
     }
     b->fd = -1;
     pthread_mutex_init(&b->lock, NULL);
-    pthread_cond_init(&b->cond, NULL);
+    {
+        pthread_condattr_t ca;
+
+        /* Timed waits on the monotonic clock (deadline_in). */
+        pthread_condattr_init(&ca);
+        pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
+        pthread_cond_init(&b->cond, &ca);
+        pthread_condattr_destroy(&ca);
+    }
+    pthread_mutex_init(&b->rlock, NULL);
+    pthread_cond_init(&b->rwork, NULL);
+    pthread_cond_init(&b->rdone, NULL);
     b->h = h;
     b->c = c;
     b->route = route;

@@ -85,11 +85,9 @@ void log_mhd(void *cls, const char *fmt, va_list ap)
     char msg[512];
     size_t n;
 
-    if (quiet_close) {
-        quiet_close = false;
-        if (strncmp(fmt, HANDLER_CLOSE, sizeof(HANDLER_CLOSE) - 1) == 0)
-            return;
-    }
+    bool quiet = quiet_close;
+
+    quiet_close = false;
     if (strncmp(fmt, OWN_ANSWER, sizeof(OWN_ANSWER) - 1) == 0) {
         /* Its answer is counted and logged like the daemon's own: no
          * callback of potholed's sees it otherwise. */
@@ -104,6 +102,9 @@ void log_mhd(void *cls, const char *fmt, va_list ap)
         emit(logline_access(json(), "-", "-", (int)status, 0, 0.0, NULL, NULL));
     }
     vsnprintf(msg, sizeof(msg), fmt, ap);
+    /* It words that message through "%s". */
+    if (quiet && strncmp(msg, HANDLER_CLOSE, sizeof(HANDLER_CLOSE) - 1) == 0)
+        return;
     /* Its own line ends are dropped; any other newline is a client's and
      * is escaped with the rest by logline_message. */
     n = strlen(msg);
