@@ -237,14 +237,15 @@ image-test: deps
 	bash scripts/image.sh test
 
 # `make deploy-check`: yamllint, then deploy/ rendered with kustomize and
-# validated against the Kubernetes schemas and the deployment's
-# requirements (tools/deploy-check.mjs), all offline.
+# validated against the Kubernetes schemas and the deployment's and the
+# batch Job's requirements (tools/deploy-check.mjs), all offline; the Job's
+# shards are run with the binary.
 deploy-check: deps
 	@sh scripts/install-deps.sh deploy
 	@$(MAKE) --no-print-directory $(BIN) $(NODE_TOOLS)
 	yamllint --strict deploy/
 	node tools/deploy-check.mjs --selftest --potholed $(BIN) \
-	    deploy/base deploy/overlays/example
+	    deploy/base deploy/overlays/example deploy/jobs/batch
 
 # `make fuzz`: the libFuzzer targets of tests/fuzz/ (docs/testing.md, "Fuzzing"),
 # built with clang-14 and ASan+UBSan in build/fuzz/ by a sub-make, then

@@ -4,7 +4,8 @@
 //
 //   node tools/deploy-check.mjs [--selftest] --potholed BIN KUSTOMIZATION_DIR...
 //
-// For each kustomization (deploy/base, deploy/overlays/example):
+// For each kustomization with a Deployment (deploy/base,
+// deploy/overlays/example):
 //   1. renders it with the real kustomize: `kustomize build DIR`, or
 //      `kubectl kustomize DIR` (kubectl's built-in kustomize);
 //   2. validates every object against the Kubernetes OpenAPI schemas of
@@ -38,21 +39,48 @@
 //      that the main port answers POST /coefficients of the example with
 //      what `compute` printed, and that SIGTERM stops it with status 0.
 //      The runs are made once per distinct environment.
+// A kustomization holding a Job (deploy/jobs/batch) is the batch: steps 1
+// and 2 as above, then
+//   3'. one Indexed Job whose container runs the image's entrypoint as
+//      `potholed compute --ndjson --shard $(JOB_COMPLETION_INDEX)/N FILE`,
+//      N being completions, parallelism at most N; a retry limit, an
+//      activeDeadlineSeconds and a ttlSecondsAfterFinished; restartPolicy
+//      Never with a pod failure policy; FILE a key of a ConfigMap of the
+//      kustomization mounted read-only; the shards written under a
+//      writable mount of a PersistentVolumeClaim of the kustomization;
+//      exit 3 matched by no pod failure rule and exit 2 failing the Job;
+//      the Deployment's requests, limits and securityContext;
+//   4'. runs each index 0..N-1 here as its pod would, with
+//      JOB_COMPLETION_INDEX set and $(...) expanded as the kubelet does, and
+//      each mountPath replaced by a temporary directory (the ConfigMap's
+//      files in the input's): potholed alone with the container's
+//      arguments (BIN for the entrypoint) must exit 0, or 3 exactly when
+//      some answer is a problem document, every answer a JSON object with
+//      "line" first, the lines of its index in input order; the whole
+//      command line (the shell) must exit 0 and leave that output in
+//      shard-I.ndjson under the output mount.  Then the shards must answer
+//      every non-blank input line exactly once, the example must give
+//      both exit 0 and exit 3, and docs/operations.md's merge
+//      (`cat shard-*.ndjson | sort -t: -k2,2n`) must give input order.
+//      BIN must know --ndjson and --shard: without them this fails.
 // Not validated: anything a cluster decides (admission, quotas, whether the
-// image exists in the registry, the ingress controller's annotations).
+// image exists in the registry, the ingress controller's annotations,
+// whether the StorageClass offers ReadWriteMany).
 //
-// --selftest also breaks the rendered base in known ways, one at a time,
-// and fails unless each break is caught.
+// --selftest also breaks the first rendered kustomization with a
+// Deployment, and the first with a Job, in known ways, one at a time, and
+// fails unless each break is caught.
 //
 // Output: one "ok" or "FAIL" line per check, then
 // "deploy-check: N passed, M failed".  Exit status 1 when any failed, 3 on
 // bad usage or a tool that cannot run.
 
 import { spawn, spawnSync } from 'node:child_process';
-import { readFileSync } from 'node:fs';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { createServer } from 'node:net';
 import { isDeepStrictEqual } from 'node:util';
-import { dirname, resolve } from 'node:path';
+import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import YAML from 'yaml';
 
@@ -326,8 +354,39 @@ async function runDaemon(bin, env) {
   return res;
 }
 
-// Returns [what, error or null] pairs for one rendered kustomization.
+// What the Deployment's and the Job's pods share: requests and limits of
+// CPU and memory, and the securityContext (non-root, read-only root, no
+// privilege escalation, no capability, not privileged).
+function containerLimits(req, pod, c) {
+  const r = c.resources ?? {};
+  for (const k of ['cpu', 'memory']) {
+    const conv = k === 'cpu' ? cores : bytes;
+    const rq = conv(r.requests?.[k]);
+    const lm = conv(r.limits?.[k]);
+    req(`container: ${k} request and limit, request <= limit`, rq > 0 && lm > 0 && rq <= lm,
+        `requests ${r.requests?.[k]} limits ${r.limits?.[k]}`);
+  }
+  const psc = pod.securityContext ?? {};
+  const csc = c.securityContext ?? {};
+  req('runAsNonRoot', csc.runAsNonRoot === true || (csc.runAsNonRoot === undefined && psc.runAsNonRoot === true));
+  const uid = csc.runAsUser ?? psc.runAsUser;
+  req('runAsUser, when set, is not 0', uid === undefined || uid !== 0, `runAsUser ${uid}`);
+  req('readOnlyRootFilesystem', csc.readOnlyRootFilesystem === true);
+  req('allowPrivilegeEscalation false', csc.allowPrivilegeEscalation === false);
+  req('capabilities drop ALL', (csc.capabilities?.drop ?? []).includes('ALL'),
+      JSON.stringify(csc.capabilities));
+  req('no capability added', (csc.capabilities?.add ?? []).length === 0);
+  req('not privileged', csc.privileged !== true);
+}
+
+// Returns [what, error or null] pairs for one rendered kustomization: the
+// Job's requirements when it holds a Job, else the Deployment's.
 async function requirements(objs, bin, vars) {
+  if (objs.some((o) => o.kind === 'Job')) return jobRequirements(objs, bin);
+  return deploymentRequirements(objs, bin, vars);
+}
+
+async function deploymentRequirements(objs, bin, vars) {
   const res = [];
   const req = (what, ok, detail) => res.push([what, ok ? null : detail || 'not so']);
   const of = (kind) => objs.filter((o) => o.kind === kind);
@@ -362,29 +421,12 @@ async function requirements(objs, bin, vars) {
     (p === pt.containerPort || (pt.name !== undefined && p === pt.name));
 
   const r = c.resources ?? {};
-  for (const k of ['cpu', 'memory']) {
-    const conv = k === 'cpu' ? cores : bytes;
-    const rq = conv(r.requests?.[k]);
-    const lm = conv(r.limits?.[k]);
-    req(`container: ${k} request and limit, request <= limit`, rq > 0 && lm > 0 && rq <= lm,
-        `requests ${r.requests?.[k]} limits ${r.limits?.[k]}`);
-  }
+  containerLimits(req, pod, c);
   for (const [probe, path] of [['livenessProbe', '/livez'], ['readinessProbe', '/readyz']]) {
     const g = c[probe]?.httpGet;
     req(`container: ${probe} GET ${path} on the admin port`, g?.path === path && is(admin, g?.port) &&
         !is(http, g?.port), JSON.stringify(c[probe]));
   }
-  const psc = pod.securityContext ?? {};
-  const csc = c.securityContext ?? {};
-  req('runAsNonRoot', csc.runAsNonRoot === true || (csc.runAsNonRoot === undefined && psc.runAsNonRoot === true));
-  const uid = csc.runAsUser ?? psc.runAsUser;
-  req('runAsUser, when set, is not 0', uid === undefined || uid !== 0, `runAsUser ${uid}`);
-  req('readOnlyRootFilesystem', csc.readOnlyRootFilesystem === true);
-  req('allowPrivilegeEscalation false', csc.allowPrivilegeEscalation === false);
-  req('capabilities drop ALL', (csc.capabilities?.drop ?? []).includes('ALL'),
-      JSON.stringify(csc.capabilities));
-  req('no capability added', (csc.capabilities?.add ?? []).length === 0);
-  req('not privileged', csc.privileged !== true);
 
   // The ConfigMap the container reads its settings from.
   const refs = (c.envFrom ?? []).map((e) => e.configMapRef?.name).filter(Boolean);
@@ -472,6 +514,263 @@ async function requirements(objs, bin, vars) {
   return res;
 }
 
+// ---- the batch Job ----------------------------------------------------------------
+
+// The image's entrypoint (Dockerfile ENTRYPOINT): the path of potholed in
+// the container, which the Job's command line names.
+function entrypoint() {
+  const m = /^ENTRYPOINT\s+\[\s*"([^"]+)"/m.exec(readFileSync(resolve(SRCDIR, 'Dockerfile'), 'utf8'));
+  if (!m) die('Dockerfile: no ENTRYPOINT ["..."]');
+  return m[1];
+}
+
+// $(VAR) in a container's command and args, as the kubelet expands it: a
+// variable of env is replaced, another is left as written, $$ is $.
+const expand = (s, env) =>
+  String(s).replace(/\$\$|\$\(([A-Za-z_][A-Za-z0-9_.-]*)\)/g, (m, v) =>
+    (m === '$$' ? '$' : Object.hasOwn(env, v) ? env[v] : m));
+
+const isProblem = (d) => typeof d?.type === 'string' && typeof d?.title === 'string' &&
+  typeof d?.status === 'number';
+
+// Does a pod failure policy rule's onExitCodes match exit status code?
+function matchesExit(rule, code, container) {
+  const e = rule.onExitCodes;
+  if (!e || (e.containerName !== undefined && e.containerName !== container)) return false;
+  const inside = (e.values ?? []).includes(code);
+  return e.operator === 'NotIn' ? !inside : inside;
+}
+
+// What the Job's pod runs, read off the rendered Job: the argv of the
+// container ([...command, ...args], or the image's entrypoint and args),
+// potholed's own argv within it (what follows the entrypoint's path), the
+// --shard value, and the volumes mounted, each with its volume.
+function jobShape(objs) {
+  const job = objs.find((o) => o.kind === 'Job');
+  const pod = job?.spec?.template?.spec ?? {};
+  const c = (pod.containers ?? []).find((x) => x.name === CONTAINER);
+  const ep = entrypoint();
+  const argv = c ? [...(c.command ?? [ep]), ...(c.args ?? [])] : [];
+  const at = argv.indexOf(ep);
+  const pargs = at < 0 ? [] : argv.slice(at + 1);
+  let shard;
+  pargs.forEach((a, i) => {
+    if (a === '--shard') shard = pargs[i + 1];
+    else if (String(a).startsWith('--shard=')) shard = String(a).slice(8);
+  });
+  const vols = new Map((pod.volumes ?? []).map((v) => [v.name, v]));
+  const mounts = (c?.volumeMounts ?? []).map((m) => ({ ...m, volume: vols.get(m.name) }));
+  return { job, pod, c, ep, argv, at, pargs, shard, mounts };
+}
+
+// The mount holding path p (the longest mountPath that is p or a parent).
+const mountOf = (mounts, p) => mounts.filter((m) => typeof m.mountPath === 'string' &&
+  (p === m.mountPath || String(p).startsWith(m.mountPath.replace(/\/$/, '') + '/')))
+  .sort((a, b) => b.mountPath.length - a.mountPath.length)[0];
+
+// The files a configMap volume shows: key (or item path) -> contents.
+function configMapFiles(objs, vol) {
+  const cm = objs.find((o) => o.kind === 'ConfigMap' && o.metadata?.name === vol?.configMap?.name);
+  if (!cm) return undefined;
+  const data = cm.data ?? {};
+  const items = vol.configMap.items;
+  return new Map(items ? items.filter((it) => it.key in data).map((it) => [it.path, data[it.key]])
+    : Object.entries(data));
+}
+
+async function jobRequirements(objs, bin) {
+  const res = [];
+  const req = (what, ok, detail) => res.push([what, ok ? null : detail || 'not so']);
+  const jobs = objs.filter((o) => o.kind === 'Job');
+  req('exactly one Job', jobs.length === 1, `${jobs.length} found`);
+  const { job, pod, c, ep, at, pargs, shard, mounts } = jobShape(objs);
+  if (!job) return res;
+  req(`Job has a container named ${CONTAINER}, the only one`, c !== undefined &&
+      (pod.containers ?? []).length === 1, JSON.stringify((pod.containers ?? []).map((x) => x.name)));
+  if (!c) return res;
+  const sp = job.spec ?? {};
+  req('Job: completionMode Indexed', sp.completionMode === 'Indexed', `completionMode ${sp.completionMode}`);
+  const n = sp.completions;
+  req('Job: completions set, at least 1', Number.isInteger(n) && n >= 1, `completions ${n}`);
+  req('Job: parallelism from 1 to completions', Number.isInteger(sp.parallelism) &&
+      sp.parallelism >= 1 && sp.parallelism <= n, `parallelism ${sp.parallelism}, completions ${n}`);
+  req('Job: a retry limit set (backoffLimitPerIndex or backoffLimit)',
+      Number.isInteger(sp.backoffLimitPerIndex ?? sp.backoffLimit), JSON.stringify(sp.backoffLimitPerIndex));
+  req('Job: activeDeadlineSeconds set', sp.activeDeadlineSeconds > 0, `${sp.activeDeadlineSeconds}`);
+  req('Job: ttlSecondsAfterFinished set', sp.ttlSecondsAfterFinished >= 0, `${sp.ttlSecondsAfterFinished}`);
+  const rp = pod.restartPolicy;
+  req('Job: restartPolicy Never (a pod failure policy needs it), or OnFailure without one',
+      rp === 'Never' || (rp === 'OnFailure' && sp.podFailurePolicy === undefined), `restartPolicy ${rp}`);
+  const image = String(c.image ?? '').replace(/@.*$/, '').replace(/:[^/:]*$/, '');
+  req('container: the image of potholed (the base\'s name)', image === 'potholed' || image.endsWith('/potholed'),
+      `image ${c.image}`);
+
+  // The command line: potholed compute --ndjson --shard $(JOB_COMPLETION_INDEX)/N FILE.
+  req(`container: runs the image's ${ep}`, at >= 0, JSON.stringify([...(c.command ?? []), ...(c.args ?? [])]));
+  req('container: potholed compute --ndjson', pargs[0] === 'compute' && pargs.includes('--ndjson'),
+      JSON.stringify(pargs));
+  const m = /^\$\(JOB_COMPLETION_INDEX\)\/(\d+)$/.exec(shard ?? '');
+  req('container: --shard $(JOB_COMPLETION_INDEX)/N', m !== null, `--shard ${shard}`);
+  const sn = m ? Number(m[1]) : Number(/\/(\d+)$/.exec(shard ?? '')?.[1]);
+  req('container: the N of --shard is completions', sn === n, `--shard ${shard}, completions ${n}`);
+
+  // The input: the last argument, a file of a ConfigMap of this
+  // kustomization mounted read-only.
+  const input = pargs.length > 1 ? pargs[pargs.length - 1] : undefined;
+  const inMount = input && !String(input).startsWith('-') ? mountOf(mounts, input) : undefined;
+  const files = inMount ? configMapFiles(objs, inMount.volume) : undefined;
+  const rel = inMount ? String(input).slice(inMount.mountPath.replace(/\/$/, '').length + 1) : '';
+  req('container: the input file is on a mounted volume', inMount !== undefined,
+      `input ${input}, mounts ${JSON.stringify(mounts.map((x) => x.mountPath))}`);
+  req('input: a ConfigMap of this kustomization, mounted read-only, holding the file',
+      files !== undefined && files.has(rel) && inMount.readOnly === true,
+      `volume ${JSON.stringify(inMount?.volume)}, readOnly ${inMount?.readOnly}, ` +
+      `ConfigMaps ${objs.filter((o) => o.kind === 'ConfigMap').map((o) => o.metadata?.name)}`);
+  const text = files?.get(rel) ?? '';
+  req('input: request documents on some lines', text.split('\n').some((l) => l.trim() !== ''));
+
+  // The output: a PersistentVolumeClaim of this kustomization, mounted
+  // writable, the shards written under it.
+  const script = (c.command ?? []).join('\n');
+  const outMount = mounts.find((x) => x.volume?.persistentVolumeClaim && !x.readOnly &&
+    script.includes(`${x.mountPath.replace(/\/$/, '')}/shard-`));
+  req('output: the shards written under a writable mount of a PersistentVolumeClaim',
+      outMount !== undefined, JSON.stringify(mounts));
+  req('output: the claim is a PersistentVolumeClaim of this kustomization',
+      outMount !== undefined && objs.some((o) => o.kind === 'PersistentVolumeClaim' &&
+        o.metadata?.name === outMount.volume.persistentVolumeClaim.claimName),
+      JSON.stringify(outMount?.volume));
+  req('container: every volume mounted exists', mounts.every((x) => x.volume !== undefined),
+      JSON.stringify(mounts.filter((x) => !x.volume).map((x) => x.name)));
+
+  // Exit 3 (some lines are problem documents) is a batch answered: it must
+  // neither fail the Job or the index nor rerun the pod (Ignore would, for
+  // ever).  Exit 2 (usage) is the same on every index: fail the Job.
+  const rules = sp.podFailurePolicy?.rules ?? [];
+  const first = (code) => rules.find((rl) => matchesExit(rl, code, CONTAINER));
+  req('podFailurePolicy: no rule on exit 3 (the pod succeeds: problems are answers)',
+      first(3) === undefined, JSON.stringify(first(3)));
+  req('podFailurePolicy: exit 2 (a usage error, the same on every index) fails the Job',
+      first(2)?.action === 'FailJob', JSON.stringify(first(2)));
+  containerLimits(req, pod, c);
+
+  const nss = new Set(objs.map((o) => o.metadata?.namespace ?? ''));
+  req('every object in one namespace', nss.size === 1, [...nss].join(', '));
+  if (inMount && files && outMount && Number.isInteger(n) && n >= 1 && n <= 64)
+    res.push(...jobRuns(bin, { c, n, mounts, files, outMount, input, text, ep }));
+  else req('run: each index run as its pod would', false, 'the Job is not runnable as written');
+  return res;
+}
+
+// Runs the Job's pods here, one index after the other, each twice: potholed
+// alone with the container's arguments (its exit status and its answers),
+// and the container's whole command line (its shell included), which is
+// what the kubelet runs.  JOB_COMPLETION_INDEX is set and $(...) expanded
+// as the kubelet does; each mountPath is replaced by a directory of a
+// temporary tree (the ConfigMap's files in the input's, the output's
+// shared by every index, as the claim is) and the entrypoint by BIN.
+// Once per distinct Job.
+const jobRunCache = new Map();
+function jobRuns(bin, shape) {
+  const { c, n, mounts } = shape;
+  const key = JSON.stringify([bin, c, n, mounts, [...shape.files]]);
+  if (!jobRunCache.has(key)) jobRunCache.set(key, runJob(bin, shape));
+  return jobRunCache.get(key);
+}
+
+function runJob(bin, { c, n, mounts, files, outMount, input, text, ep }) {
+  const res = [];
+  const req = (what, ok, detail) => res.push([what, ok ? null : detail || 'not so']);
+  const root = mkdtempSync(join(tmpdir(), 'deploy-check-job-'));
+  try {
+    const dirs = mounts.map((x, i) => ({ from: x.mountPath.replace(/\/$/, ''), to: join(root, `v${i}`) }))
+      .sort((a, b) => b.from.length - a.from.length);
+    dirs.forEach((d) => mkdirSync(d.to));
+    const inDir = dirs.find((d) => d.from === mounts.find((x) => x === mountOf(mounts, input)).mountPath.replace(/\/$/, ''));
+    for (const [f, body] of files) writeFileSync(join(inDir.to, f), body);
+    const outDir = dirs.find((d) => d.from === outMount.mountPath.replace(/\/$/, '')).to;
+    const local = (s) => dirs.reduce((acc, d) => acc.split(`${d.from}/`).join(`${d.to}/`)
+      .replace(new RegExp(`^${d.from.replace(/[.*+?^${}()|[\]\\]/g, '\\$&')}$`), d.to), s);
+    const cmdEnv = {};
+    for (const e of c.env ?? []) if (e.value !== undefined) cmdEnv[e.name] = e.value;
+
+    // Without the options, every check below would fail for that one reason.
+    const probe = spawnSync(bin, ['compute', '--ndjson', '--shard', '0/1', '-'],
+      { input: '', encoding: 'utf8', timeout: 10000, env: { PATH: process.env.PATH ?? '/usr/bin:/bin' } });
+    req('run: potholed compute knows --ndjson and --shard (an empty batch is no usage error)',
+        probe.status === 0 || probe.status === 3, `exit ${probe.status}: ${(probe.stderr ?? '').trim().slice(0, 200)}`);
+    if (probe.status !== 0 && probe.status !== 3) return res;
+
+    const lines = text.split('\n');
+    if (lines[lines.length - 1] === '') lines.pop();
+    const wanted = lines.map((l, i) => (l.trim() === '' ? 0 : i + 1)).filter(Boolean);
+    const answered = [];
+    const problemLines = [];
+    const statuses = [];
+    for (let i = 0; i < n; i++) {
+      const env = { ...cmdEnv, JOB_COMPLETION_INDEX: String(i) };
+      const procEnv = { PATH: process.env.PATH ?? '/usr/bin:/bin', ...env };
+      const argv = [...(c.command ?? [ep]), ...(c.args ?? [])].map((a) => local(expand(a, env)));
+      const at = argv.indexOf(ep);
+      const alone = spawnSync(bin, argv.slice(at + 1), { cwd: root, env: procEnv, encoding: 'utf8', timeout: 60000 });
+      const out = alone.stdout ?? '';
+      const err = (alone.stderr ?? '').trim().slice(0, 300);
+      const docs = out.split('\n').filter((l) => l !== '').map((l) => {
+        try { return { raw: l, doc: JSON.parse(l) }; } catch { return { raw: l, doc: undefined }; }
+      });
+      statuses.push(alone.status);
+      req(`run: index ${i}: potholed exits 0 or 3 (it must know --ndjson and --shard)`,
+          alone.status === 0 || alone.status === 3, `exit ${alone.status}: ${err}`);
+      const problems = docs.filter((d) => isProblem(d.doc)).length;
+      req(`run: index ${i}: exit 3 exactly when some answer is a problem document`,
+          (alone.status === 3) === (problems > 0) && (alone.status === 0 || alone.status === 3),
+          `exit ${alone.status}, ${problems} problem documents`);
+      req(`run: index ${i}: every answer one JSON object a line, "line" its first member`,
+          docs.length > 0 && docs.every((d) => d.doc !== undefined && d.raw.startsWith('{"line":') &&
+            Number.isInteger(d.doc.line)), docs.find((d) => !d.raw.startsWith('{"line":'))?.raw.slice(0, 80) ?? 'no answer');
+      const nums = docs.map((d) => d.doc?.line);
+      req(`run: index ${i}: the lines whose index mod ${n} is ${i}, in input order`,
+          isDeepStrictEqual(nums, wanted.filter((l) => (l - 1) % n === i)), `lines ${nums.join(',')}`);
+      answered.push(...nums);
+      problemLines.push(...docs.filter((d) => isProblem(d.doc)).map((d) => d.doc.line));
+
+      // The pod: the container's command line as the kubelet starts it.
+      const podArgv = argv.map((a, j) => (j === at ? bin : a));
+      const run = spawnSync(podArgv[0], podArgv.slice(1), { cwd: root, env: procEnv, encoding: 'utf8', timeout: 60000 });
+      req(`run: index ${i}: the pod succeeds (exit 0) when potholed exits ${alone.status}`, run.status === 0,
+          `exit ${run.status}: ${(run.stderr ?? '').trim().slice(0, 300)}`);
+      const shardFile = join(outDir, `shard-${i}.ndjson`);
+      req(`run: index ${i}: the pod writes its answers to ${outMount.mountPath.replace(/\/$/, '')}/shard-${i}.ndjson`,
+          existsSync(shardFile) && readFileSync(shardFile, 'utf8') === out,
+          existsSync(shardFile) ? 'not what potholed printed' : `no such file; ${readdirSync(outDir).join(' ')}`);
+    }
+    req('run: the example exercises exit 3 (a shard with problem lines) and exit 0', statuses.includes(3) &&
+        statuses.includes(0), `exits ${statuses.join(',')}`);
+    const counts = new Map();
+    for (const l of answered) counts.set(l, (counts.get(l) ?? 0) + 1);
+    req('run: the shards answer every non-blank input line exactly once',
+        isDeepStrictEqual([...counts.keys()].sort((a, b) => a - b), wanted) &&
+        [...counts.values()].every((k) => k === 1),
+        `answered ${[...counts].map(([l, k]) => (k === 1 ? l : `${l}x${k}`)).join(',')}; wanted ${wanted.join(',')}`);
+    // docs/operations.md's merge, run on the shards the pods wrote.
+    const merge = spawnSync('sh', ['-c', 'cat shard-*.ndjson | sort -t: -k2,2n'],
+      { cwd: outDir, encoding: 'utf8', env: { PATH: process.env.PATH ?? '/usr/bin:/bin', LC_ALL: 'C' } });
+    const lineOf = (l) => { try { return JSON.parse(l).line; } catch { return undefined; } };
+    const merged = (merge.stdout ?? '').split('\n').filter((l) => l !== '').map(lineOf);
+    req('run: `cat shard-*.ndjson | sort -t: -k2,2n` gives the answers in input order',
+        merge.status === 0 && isDeepStrictEqual(merged, wanted), `lines ${merged.join(',')}`);
+    // And its grep of the problem documents.
+    const grep = spawnSync('grep', ['^{"line":[0-9]*,"type":'], { input: merge.stdout ?? '', encoding: 'utf8' });
+    const found = (grep.stdout ?? '').split('\n').filter((l) => l !== '').map(lineOf);
+    req('run: `grep \'^{"line":[0-9]*,"type":\'` finds exactly the problem documents',
+        isDeepStrictEqual(found, problemLines.sort((a, b) => a - b)),
+        `found ${found.join(',')}, problems ${problemLines.join(',')}`);
+  } finally {
+    rmSync(root, { recursive: true, force: true });
+  }
+  return res;
+}
+
 async function checkSet(name, objs, bin, vars) {
   const out = [];
   for (const o of objs) {
@@ -530,6 +829,52 @@ const BREAKS = [
   ['workers unset (one per CPU of the node)', (o) => { delete kind(o, 'ConfigMap').data.POTHOLED_WORKERS; }],
   ['no PodDisruptionBudget', (o) => { o.splice(o.indexOf(kind(o, 'PodDisruptionBudget')), 1); }],
 ];
+// The batch Job's breaks, on the first kustomization holding a Job.
+const jct = (o) => kind(o, 'Job').spec.template.spec.containers.find((c) => c.name === CONTAINER);
+const jpod = (o) => kind(o, 'Job').spec.template.spec;
+const jargs = (o, f) => { const c = jct(o); c.args = f(c.args); };
+const jscript = (o, f) => { const c = jct(o); c.command = c.command.map((a, i) => (i === 2 ? f(a) : a)); };
+const JOB_BREAKS = [
+  ['a misspelt Job field', (o) => { const s = kind(o, 'Job').spec; s.completionsMode = s.completionMode; delete s.completionMode; }],
+  ['a misspelt container field', (o) => { const c = jct(o); c.volumeMount = c.volumeMounts; delete c.volumeMounts; }],
+  ['completions differing from the N of --shard', (o) => { kind(o, 'Job').spec.completions = 5; }],
+  ['the N of --shard differing from completions', (o) => { jargs(o, (a) => a.map((x) => x.replace(/\/\d+$/, '/3'))); }],
+  ['NonIndexed mode', (o) => { kind(o, 'Job').spec.completionMode = 'NonIndexed'; }],
+  ['no completionMode (NonIndexed)', (o) => { delete kind(o, 'Job').spec.completionMode; }],
+  ['parallelism over completions', (o) => { kind(o, 'Job').spec.parallelism = 8; }],
+  ['a fixed shard, not JOB_COMPLETION_INDEX', (o) => { jargs(o, (a) => a.map((x) => x.replace('$(JOB_COMPLETION_INDEX)', '0'))); }],
+  ['the index as a shell variable the kubelet does not expand', (o) => { jargs(o, (a) => a.map((x) => x.replace('$(JOB_COMPLETION_INDEX)', '$JOB_COMPLETION_INDEX'))); }],
+  ['no --shard (every pod answers every line)', (o) => { jargs(o, (a) => a.filter((x, i) => x !== '--shard' && a[i - 1] !== '--shard')); }],
+  ['no --ndjson', (o) => { jargs(o, (a) => a.filter((x) => x !== '--ndjson')); }],
+  ['another program than the entrypoint', (o) => { jargs(o, (a) => a.map((x) => x.replace('/usr/local/bin/potholed', '/usr/bin/potholed'))); }],
+  ['the input file not in the ConfigMap', (o) => { jargs(o, (a) => a.map((x) => x.replace(/\/[^/]+\.ndjson$/, '/other.ndjson'))); }],
+  ['no input ConfigMap', (o) => { o.splice(o.indexOf(kind(o, 'ConfigMap')), 1); }],
+  ['no input mount', (o) => { const c = jct(o); c.volumeMounts = c.volumeMounts.filter((m) => m.readOnly !== true); }],
+  ['a writable input mount', (o) => { jct(o).volumeMounts.find((m) => m.readOnly === true).readOnly = false; }],
+  ['no output volume', (o) => { const p = jpod(o); p.volumes = p.volumes.filter((v) => !v.persistentVolumeClaim); }],
+  ['no output mount', (o) => { const c = jct(o); c.volumeMounts = c.volumeMounts.filter((m) => m.readOnly === true); }],
+  ['a read-only output mount', (o) => { jct(o).volumeMounts.find((m) => m.readOnly !== true).readOnly = true; }],
+  ['the output on an emptyDir (nothing to collect)', (o) => { const v = jpod(o).volumes.find((x) => x.persistentVolumeClaim); delete v.persistentVolumeClaim; v.emptyDir = {}; }],
+  ['no PersistentVolumeClaim', (o) => { o.splice(o.indexOf(kind(o, 'PersistentVolumeClaim')), 1); }],
+  ['the shards written under another name', (o) => { jscript(o, (s) => s.replace('/shard-$i', '/part-$i')); }],
+  ['exit 3 failing the pod (the shell passes it on)', (o) => { jscript(o, (s) => s.replace('case $status in', 'case $status in\n  3) exit 3 ;;')); }],
+  ['exit 3 ignored by the pod failure policy (the index reruns for ever)', (o) => { kind(o, 'Job').spec.podFailurePolicy.rules.unshift({ action: 'Ignore', onExitCodes: { operator: 'In', values: [3] } }); }],
+  ['exit 3 failing the Job', (o) => { kind(o, 'Job').spec.podFailurePolicy.rules[0].onExitCodes.values.push(3); }],
+  ['exit 2 retried', (o) => { kind(o, 'Job').spec.podFailurePolicy.rules.shift(); }],
+  ['restartPolicy OnFailure with a pod failure policy', (o) => { jpod(o).restartPolicy = 'OnFailure'; }],
+  ['no retry limit', (o) => { delete kind(o, 'Job').spec.backoffLimitPerIndex; delete kind(o, 'Job').spec.backoffLimit; }],
+  ['no activeDeadlineSeconds', (o) => { delete kind(o, 'Job').spec.activeDeadlineSeconds; }],
+  ['no ttlSecondsAfterFinished', (o) => { delete kind(o, 'Job').spec.ttlSecondsAfterFinished; }],
+  ['another image', (o) => { jct(o).image = 'localhost/busybox:latest'; }],
+  ['privileged', (o) => { jct(o).securityContext.privileged = true; }],
+  ['privilege escalation', (o) => { jct(o).securityContext.allowPrivilegeEscalation = true; }],
+  ['a writable root', (o) => { jct(o).securityContext.readOnlyRootFilesystem = false; }],
+  ['capabilities kept', (o) => { jct(o).securityContext.capabilities.drop = ['NET_RAW']; }],
+  ['root allowed', (o) => { delete jct(o).securityContext.runAsNonRoot; delete jpod(o).securityContext.runAsNonRoot; }],
+  ['running as uid 0', (o) => { jpod(o).securityContext.runAsUser = 0; }],
+  ['no memory limit', (o) => { delete jct(o).resources.limits.memory; }],
+  ['a second Job', (o) => { o.push({ ...structuredClone(kind(o, 'Job')), metadata: { name: 'other' } }); }],
+];
 function kind(objs, k) { return objs.find((o) => o.kind === k); }
 function ct(objs) { return kind(objs, 'Deployment').spec.template.spec.containers.find((c) => c.name === CONTAINER); }
 
@@ -569,23 +914,32 @@ const group = (name, results, extra = '') => {
   console.log(`${bad ? 'FAIL' : 'ok  '} - ${name}: ${results.length - bad} of ${results.length} checks${extra}`);
 };
 
-let first;
+// The self-test breaks the first kustomization with a Deployment (BREAKS)
+// and the first with a Job (JOB_BREAKS).
+const firsts = new Map();
 for (const dir of dirs) {
   const objs = render(dir);
-  first ??= objs;
+  for (const k of ['Deployment', 'Job'])
+    if (!firsts.has(k) && objs.some((o) => o.kind === k)) firsts.set(k, [dir, objs]);
   group(dir, await checkSet(dir, objs, bin, vars),
     ` (${objs.map((o) => o.kind).join(', ')})`);
 }
 if (selftest) {
-  const results = [];
-  for (const [name, brk] of BREAKS) {
-    const objs = structuredClone(first);
-    brk(objs);
-    const caught = (await checkSet('', objs, bin, vars)).filter(([, e]) => e !== null);
-    const by = caught.length ? ` (by ${caught[0][0].slice(2)}: ${String(caught[0][1]).slice(0, 100)})` : '';
-    results.push([`selftest: ${name} is caught${by}`, caught.length ? null : 'every check passed']);
+  if (firsts.size === 0)
+    report('selftest: a kustomization with a Deployment or a Job to break', `none among ${dirs.join(' ')}`);
+  for (const [k, breaks] of [['Deployment', BREAKS], ['Job', JOB_BREAKS]]) {
+    if (!firsts.has(k)) continue;
+    const [dir, first] = firsts.get(k);
+    const results = [];
+    for (const [name, brk] of breaks) {
+      const objs = structuredClone(first);
+      brk(objs);
+      const caught = (await checkSet('', objs, bin, vars)).filter(([, e]) => e !== null);
+      const by = caught.length ? ` (by ${caught[0][0].slice(2)}: ${String(caught[0][1]).slice(0, 100)})` : '';
+      results.push([`selftest: ${name} is caught${by}`, caught.length ? null : 'every check passed']);
+    }
+    group(`selftest on ${dir}: each of ${breaks.length} breaks caught`, results);
   }
-  group(`selftest on ${dirs[0]}: each of ${BREAKS.length} breaks caught`, results);
 }
 console.log(`deploy-check: ${passed} passed, ${failed} failed`);
 process.exit(failed ? 1 : 0);

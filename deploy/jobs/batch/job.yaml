@@ -39,6 +39,7 @@ spec:
       - action: Ignore
         onPodConditions:
           - type: DisruptionTarget
+            status: "True"
   template:
     spec:
       # Required by a pod failure policy: a failed pod is replaced, not
