@@ -726,8 +726,8 @@ function runJob(bin, { c, n, mounts, files, outMount, input, text, ep }) {
           (alone.status === 3) === (problems > 0) && (alone.status === 0 || alone.status === 3),
           `exit ${alone.status}, ${problems} problem documents`);
       req(`run: index ${i}: every answer one JSON object a line, "line" its first member`,
-          docs.length > 0 && docs.every((d) => d.doc !== undefined && d.raw.startsWith('{"line":') &&
-            Number.isInteger(d.doc.line)), docs.find((d) => !d.raw.startsWith('{"line":'))?.raw.slice(0, 80) ?? 'no answer');
+          docs.every((d) => d.doc !== undefined && d.raw.startsWith('{"line":') && Number.isInteger(d.doc.line)),
+          docs.find((d) => !d.raw.startsWith('{"line":'))?.raw.slice(0, 80) ?? 'not JSON');
       const nums = docs.map((d) => d.doc?.line);
       req(`run: index ${i}: the lines whose index mod ${n} is ${i}, in input order`,
           isDeepStrictEqual(nums, wanted.filter((l) => (l - 1) % n === i)), `lines ${nums.join(',')}`);

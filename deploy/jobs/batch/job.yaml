@@ -90,9 +90,11 @@ spec:
             - --shard
             - $(JOB_COMPLETION_INDEX)/4
             - /in/lines.ndjson
-          # One process computing one line at a time: one core.  Memory as
-          # the daemon's request; one computation at the default limits
-          # peaks at 36 MiB (docs/operations.md, "Resources").
+          # One process computing one line at a time: one core.  Memory:
+          # the batch's cache of decompositions (--cache-bytes, 64 MiB by
+          # default), one computation (36 MiB at its peak at the default
+          # limits) and the process (11 MiB), about 111 MiB, within the
+          # request (docs/operations.md, "Resources").
           resources:
             requests:
               cpu: "1"
