@@ -26,9 +26,9 @@ spec:
   # problem documents: answers, in the shard), 2 (usage error) or 1 (I/O
   # or internal failure).  The container's shell turns 3 into 0, so those
   # pods succeed: a pod failure policy cannot do it (its Ignore would run
-  # the index again, forever).  2 is the same on every index: fail the Job
-  # at once.  1 is retried, within backoffLimitPerIndex.  A pod evicted or
-  # preempted is not counted.
+  # the index again and again, until activeDeadlineSeconds).  2 is the
+  # same on every index: fail the Job at once.  1 is retried, within
+  # backoffLimitPerIndex.  A pod evicted or preempted is not counted.
   podFailurePolicy:
     rules:
       - action: FailJob
