@@ -656,9 +656,11 @@ async function jobRequirements(objs, bin) {
 
   const nss = new Set(objs.map((o) => o.metadata?.namespace ?? ''));
   req('every object in one namespace', nss.size === 1, [...nss].join(', '));
-  if (inMount && files && outMount && Number.isInteger(n) && n >= 1 && n <= 64)
+  // At most 1000 indexes are run here (two processes each).
+  if (at >= 0 && inMount && files && outMount && Number.isInteger(n) && n >= 1 && n <= 1000)
     res.push(...jobRuns(bin, { c, n, mounts, files, outMount, input, text, ep }));
-  else req('run: each index run as its pod would', false, 'the Job is not runnable as written');
+  else req('run: each index run as its pod would', false,
+    n > 1000 ? `completions ${n}: more than 1000 indexes to run here` : 'the Job is not runnable as written');
   return res;
 }
 
