@@ -345,15 +345,44 @@ static bool too_many_lines(struct batch *b, size_t lineno)
     return false; /* the batch ends here */
 }
 
+/* Whether a line before slot k (claimed, so in [head, claim)) is still
+ * being computed; under rlock. */
+static bool earlier_pending(const struct batch *b, const struct slot *k)
+{
+    for (size_t i = b->head; &b->ring[i % RING] != k; i++)
+        if (!b->ring[i % RING].done)
+            return true;
+    return false;
+}
+
 /* Computes the line of slot k (claimed): its answer, and done. */
 static void compute(struct batch *b, struct slot *k)
 {
     bool failed = batch_answer(&b->in, k->lineno, k->text, k->len,
                                k->too_long, b->max_line, &k->a) != PH_OK;
-    size_t held = k->a.len + (k->a.stream != NULL
-                                  ? stream_held_bytes(k->a.stream)
-                                  : 0);
+    size_t held;
 
+    /* A vehicle_id not in the cache may be one an earlier line, computed
+     * by another thread meanwhile, is caching: the line is answered again
+     * once every earlier line is, as if the lines ran one by one (only
+     * the lines before it are waited for, so this never waits in a
+     * circle). */
+    if (!failed && !k->a.ok && k->a.status == 404) {
+        bool again;
+
+        pthread_mutex_lock(&b->rlock);
+        again = earlier_pending(b, k);
+        while (earlier_pending(b, k))
+            pthread_cond_wait(&b->rdone, &b->rlock);
+        pthread_mutex_unlock(&b->rlock);
+        if (again) {
+            batch_answer_free(&k->a);
+            failed = batch_answer(&b->in, k->lineno, k->text, k->len,
+                                  k->too_long, b->max_line, &k->a) != PH_OK;
+        }
+    }
+    held =
+        k->a.len + (k->a.stream != NULL ? stream_held_bytes(k->a.stream) : 0);
     pthread_mutex_lock(&b->rlock);
     k->done = true;
     k->failed = failed;
