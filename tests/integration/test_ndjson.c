@@ -417,6 +417,58 @@ Test(ndjson_http, studies_lines_are_single_requests, .fini = hx_cleanup,
     hx_stop(&d, 10.0);
 }
 
+/*
+ * The lines of a batch are computed by several threads at once, yet a line
+ * naming the vehicle_id of a vehicle that an earlier line of the same
+ * batch carries is answered as if the lines ran one by one: a hit.  The
+ * earlier line is a 200-DOF chain, whose decomposition takes long enough
+ * for the later lines to be computed meanwhile.
+ */
+Test(ndjson_http, lines_naming_a_vehicle_an_earlier_line_carries_are_hits,
+     .fini = hx_cleanup, .timeout = 120)
+{
+    enum { NAMED = 16 };
+    struct hx_daemon d;
+    struct hx_expect ex;
+    struct hx_resp r;
+    struct lines got;
+    char *costly = hx_costly_cpu_request(200, 2);
+    char *cosine = with_member(costly, "irregularity",
+                               json_pack("{s:s,s:f,s:f}", "shape", "cosine",
+                                         "depth", 0.01, "width", 1.2));
+    char *chain = with_member(cosine, "speed", json_real(20)), *named, *body;
+    const char *lines[NAMED + 2];
+    size_t len;
+
+    hx_expect_compute(chain, &ex);
+    named = with_vehicle_id(chain, ex.vehicle_id);
+    lines[0] = chain;
+    for (size_t i = 1; i <= NAMED; i++)
+        lines[i] = named;
+    lines[NAMED + 1] = NULL;
+    body = join_lines(lines, &len);
+    hx_start(&d, HX_FLAGS("--workers", "4"));
+    post_batch(&d, "/coefficients", body, len, NULL, &r);
+    assert_ndjson(&r, &got);
+    cr_assert_eq(got.n, NAMED + 1);
+    cr_assert(strstr(got.v[0], "\"cache\":\"miss\"") != NULL, "%.200s",
+              got.v[0]);
+    for (size_t i = 1; i <= NAMED; i++) {
+        char *doc = unline(got.v[i], i + 1);
+
+        cr_assert(strstr(doc, "\"cache\":\"hit\"") != NULL,
+                  "line %zu, naming the vehicle of line 1: %.300s", i + 1, doc);
+        free(doc);
+    }
+    /* And each is the single request's answer. */
+    cr_assert_eq(assert_singles(&d, "/coefficients", lines, &got), NAMED + 1);
+    lines_free_all(&got);
+    hx_resp_free(&r);
+    hx_expect_free(&ex);
+    free(costly), free(cosine), free(chain), free(named), free(body);
+    hx_stop(&d, 10.0);
+}
+
 /* ---- raw TCP ------------------------------------------------------------ */
 
 #define RAW_HEAD(path, version, framing)                                       \
