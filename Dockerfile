@@ -54,10 +54,11 @@ FROM docker.io/library/debian:bookworm-slim
 
 # The shared libraries build/potholed links (Makefile LIBS): libmicrohttpd,
 # LAPACKE (which brings the reference LAPACK and BLAS, the ones the
-# tests ran against), libcrypto and GSL (the coupled bridge integration).
+# tests ran against), libcrypto, GSL (the coupled bridge integration) and
+# zlib (gzip bodies and answers).
 RUN apt-get update \
     && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-        libmicrohttpd12 liblapacke libssl3 libgsl27 \
+        libmicrohttpd12 liblapacke libssl3 libgsl27 zlib1g \
     && rm -rf /var/lib/apt/lists/* /var/cache/apt/* /var/log/apt /var/log/dpkg.log
 
 # A fixed, numeric, non-root UID and GID: Kubernetes' runAsNonRoot can only

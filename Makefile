@@ -13,7 +13,7 @@ CSTD    := -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L
 OPT     ?= -O2 -g
 CFLAGS  ?=
 LDFLAGS ?=
-LIBS    := -lmicrohttpd -lgsl -llapacke -llapack -lblas -lcrypto -lm \
+LIBS    := -lmicrohttpd -lgsl -llapacke -llapack -lblas -lcrypto -lz -lm \
            -ldl -lpthread
 
 ifdef SANITIZE

@@ -32,6 +32,7 @@ libcriterion-dev
 libmicrohttpd-dev
 libgsl-dev
 libcurl4-openssl-dev
+zlib1g-dev
 prometheus
 python3
 valgrind
