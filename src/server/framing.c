@@ -7,6 +7,8 @@
  */
 #include "server/http_internal.h"
 
+#include "server/encoding.h"
+
 #include <ctype.h>
 #include <stdlib.h>
 #include <string.h>
@@ -206,39 +208,23 @@ long long declared_length(struct MHD_Connection *c)
     return (long long)n;
 }
 
-/* Clears *cls when a Content-Encoding lists a coding other than
- * identity (the list's empty elements aside, RFC 9110 section 5.6.1). */
-static enum MHD_Result only_identity(void *cls, enum MHD_ValueKind kind,
-                                     const char *key, const char *value)
+/* Adds the codings of every Content-Encoding line to *cls: several lines
+ * make one list (RFC 9110 section 5.3). */
+static enum MHD_Result add_codings(void *cls, enum MHD_ValueKind kind,
+                                   const char *key, const char *value)
 {
-    bool *ok = cls;
-    const char *p = value != NULL ? value : "";
-
     (void)kind;
-    if (strcasecmp(key, "Content-Encoding") != 0)
-        return MHD_YES;
-    while (*p != '\0') {
-        const char *start;
-        size_t n;
-
-        while (*p == ' ' || *p == '\t' || *p == ',')
-            p++;
-        start = p;
-        while (*p != '\0' && *p != ',')
-            p++;
-        n = (size_t)(p - start);
-        while (n > 0 && (start[n - 1] == ' ' || start[n - 1] == '\t'))
-            n--;
-        if (n > 0 && !(n == 8 && strncasecmp(start, "identity", 8) == 0))
-            *ok = false;
-    }
+    if (strcasecmp(key, "Content-Encoding") == 0)
+        encoding_count_codings(value, cls);
     return MHD_YES;
 }
 
-bool identity_encoded(struct MHD_Connection *c)
+enum body_coding body_coding(struct MHD_Connection *c)
 {
-    bool ok = true;
+    struct encoding_codings n = {0, 0};
 
-    MHD_get_connection_values(c, MHD_HEADER_KIND, only_identity, &ok);
-    return ok;
+    MHD_get_connection_values(c, MHD_HEADER_KIND, add_codings, &n);
+    if (n.other > 0 || n.gzip > 1)
+        return BODY_UNSUPPORTED;
+    return n.gzip == 1 ? BODY_GZIP : BODY_IDENTITY;
 }

@@ -15,6 +15,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "server/encoding.h"
 #include "server/handlers.h"
 #include "server/log.h"
 #include "server/pool.h"
@@ -22,10 +23,29 @@
 #include "json/stream.h"
 
 /*
+ * Compression of answers (docs/api.md, "Compression"): an answer of at
+ * least GZIP_ABOVE bytes, and every streamed one, goes out in gzip to a
+ * client whose Accept-Encoding takes gzip, and a smaller one too when it
+ * refuses identity.  Never a 304 or a 204, never an answer to HEAD (it
+ * keeps the identity's headers: simple, and no Content-Length can be
+ * wrong), never an answer with an ETag (its validator names the identity
+ * bytes; a gzip representation would need a tag and a 304 of its own, and
+ * those answers, the dashboard's files, /openapi.yaml and the vehicle
+ * documents, are cached by their clients anyway).  zlib's fastest level:
+ * on the answers' numbers it compresses nearly as well as its default, at
+ * a fraction of the CPU.
+ */
+#define GZIP_ABOVE 8192
+#define GZIP_LEVEL 1
+
+/*
  * An owned answer, a body or a stream, counted in --max-pending-bytes from
  * the time it is computed until libmicrohttpd lets go of it, and read out
  * through a callback so that the bytes a client takes are known
- * (--min-send-rate, connections.c).
+ * (--min-send-rate, connections.c).  Compressed, its encoder reads the
+ * body or stream as libmicrohttpd asks for gzip bytes, so no compressed
+ * copy exists beyond the buffer libmicrohttpd hands the callback; the
+ * encoder's memory counts in held, and sent counts the gzip bytes.
  */
 struct held {
     struct ph_metrics *metrics;
@@ -33,14 +53,42 @@ struct held {
     char *body;     /* len bytes, or NULL for the stream */
     struct ph_stream *stream;
     size_t len, held;
+    struct encoding_gzip *z; /* the gzip encoder, or NULL: identity */
+    size_t src_pos;          /* the body's bytes the encoder has read */
 };
+
+/* The encoder's source (encoding.h): the body or the stream. */
+static long held_source(void *cls, char *buf, size_t max)
+{
+    struct held *a = cls;
+    size_t n;
+
+    if (a->stream != NULL) {
+        n = stream_read(a->stream, buf, max);
+        if (n == 0)
+            return stream_failed(a->stream) ? -1 : 0;
+        return (long)n;
+    }
+    n = a->len - a->src_pos < max ? a->len - a->src_pos : max;
+    memcpy(buf, a->body + a->src_pos, n);
+    a->src_pos += n;
+    return (long)n;
+}
 
 static ssize_t held_read(void *cls, uint64_t pos, char *buf, size_t max)
 {
     struct held *a = cls;
     size_t n;
 
-    if (a->stream != NULL) {
+    if (a->z != NULL) {
+        long got = encoding_gzip_read(a->z, held_source, a, buf, max);
+
+        if (got <= 0)
+            /* As below: a failed stream cuts the connection. */
+            return got < 0 ? MHD_CONTENT_READER_END_WITH_ERROR
+                           : MHD_CONTENT_READER_END_OF_STREAM;
+        n = (size_t)got;
+    } else if (a->stream != NULL) {
         n = stream_read(a->stream, buf, max);
         if (n == 0)
             /* A failure after the status line: the connection is cut,
@@ -65,18 +113,22 @@ static void held_free(void *cls)
     metrics_pending(a->metrics, -(long long)a->held);
     free(a->body);
     stream_free(a->stream);
+    encoding_gzip_free(a->z);
     free(a);
 }
 
 /* The response of rep's owned body or stream, which it takes from rep
- * (NULL: out of memory, and they are freed). */
+ * (NULL: out of memory, and they are freed), compressed when *gzip; when
+ * the encoder cannot be had, *gzip is cleared and the answer goes out as
+ * it is. */
 static struct MHD_Response *held_response(struct ph_service *svc,
                                           struct MHD_Connection *c,
-                                          struct ph_http_reply *rep)
+                                          struct ph_http_reply *rep, bool *gzip)
 {
     struct held *a = malloc(sizeof(*a));
     struct MHD_Response *r;
     size_t held = rep->stream != NULL ? rep->held : rep->len;
+    struct encoding_gzip *z = NULL;
 
     if (a == NULL) {
         if (rep->counted)
@@ -84,16 +136,25 @@ static struct MHD_Response *held_response(struct ph_service *svc,
         rep->counted = false;
         return NULL; /* the reply, freed by the caller, frees them */
     }
+    if (*gzip && (z = encoding_gzip_new(GZIP_LEVEL)) == NULL)
+        *gzip = false;
     *a = (struct held){svc->metrics, conn_of(c), rep->body,
-                       rep->stream,  rep->len,   held};
+                       rep->stream,  rep->len,   held,
+                       z,            0};
     rep->body = NULL;
     rep->stream = NULL;
     if (!rep->counted)
         metrics_pending(svc->metrics, (long long)held);
     rep->counted = false;
-    r = MHD_create_response_from_callback(a->stream != NULL ? MHD_SIZE_UNKNOWN
-                                                            : a->len,
-                                          64 * 1024, held_read, a, held_free);
+    if (z != NULL) {
+        size_t extra = encoding_gzip_held_bytes(GZIP_LEVEL);
+
+        metrics_pending(svc->metrics, (long long)extra);
+        a->held += extra;
+    }
+    r = MHD_create_response_from_callback(
+        a->stream != NULL || z != NULL ? MHD_SIZE_UNKNOWN : a->len, 64 * 1024,
+        held_read, a, held_free);
     if (r == NULL)
         held_free(a);
     return r;
@@ -111,15 +172,17 @@ static enum MHD_Result count_authorization(void *cls, enum MHD_ValueKind kind,
     return MHD_YES;
 }
 
-/* Joins the values of every Accept header: RFC 9110 section 5.3 makes
- * several field lines one comma list. */
+/* Joins the values of every header of one name (Accept,
+ * Accept-Encoding): RFC 9110 section 5.3 makes several field lines one
+ * comma list. */
 struct joined {
+    const char *name;
     char *text;
     size_t len, count;
     bool failed;
 };
 
-static enum MHD_Result join_accept(void *cls, enum MHD_ValueKind kind,
+static enum MHD_Result join_header(void *cls, enum MHD_ValueKind kind,
                                    const char *key, const char *value)
 {
     struct joined *j = cls;
@@ -127,7 +190,7 @@ static enum MHD_Result join_accept(void *cls, enum MHD_ValueKind kind,
     char *t;
 
     (void)kind;
-    if (strcasecmp(key, "Accept") != 0 || j->failed)
+    if (strcasecmp(key, j->name) != 0 || j->failed)
         return MHD_YES;
     /* Bounded: the headers fit in the connection's memory pool. */
     t = realloc(j->text, j->len + n + 3);
@@ -146,21 +209,55 @@ static enum MHD_Result join_accept(void *cls, enum MHD_ValueKind kind,
     return MHD_YES;
 }
 
-/* The Accept of a request: the header itself when there is one, the
- * joined list (kept in st until the request completes) when several. */
-static const char *accept_of(struct MHD_Connection *c, struct request_state *st)
+/* The header name of a request: the header itself when there is one,
+ * the joined list (kept in *kept until the request completes) when
+ * several. */
+static const char *joined_of(struct MHD_Connection *c, const char *name,
+                             char **kept)
 {
-    struct joined j = {NULL, 0, 0, false};
+    struct joined j = {name, NULL, 0, 0, false};
 
-    if (st->accept != NULL)
-        return st->accept;
-    MHD_get_connection_values(c, MHD_HEADER_KIND, join_accept, &j);
+    if (*kept != NULL)
+        return *kept;
+    MHD_get_connection_values(c, MHD_HEADER_KIND, join_header, &j);
     if (j.count <= 1 || j.failed) {
         free(j.text);
-        return MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Accept");
+        return MHD_lookup_connection_value(c, MHD_HEADER_KIND, name);
     }
-    st->accept = j.text;
-    return st->accept;
+    *kept = j.text;
+    return *kept;
+}
+
+static const char *accept_of(struct MHD_Connection *c, struct request_state *st)
+{
+    return joined_of(c, "Accept", &st->accept);
+}
+
+/* Whether the answer rep goes out in gzip (*gzip), and whether that was
+ * the request's Accept-Encoding's to decide (*varies: Vary names it). */
+static void choose_coding(struct MHD_Connection *c, struct request_state *st,
+                          const char *method, const struct ph_http_reply *rep,
+                          bool *gzip, bool *varies)
+{
+    struct encoding_accept acc;
+
+    *gzip = *varies = false;
+    if ((rep->body == NULL && rep->stream == NULL) ||
+        (rep->stream == NULL && rep->len == 0) || rep->status == 304 ||
+        rep->status == 204 || strcmp(method, "HEAD") == 0)
+        return;
+    for (size_t i = 0; i < rep->nheaders; i++)
+        if (strcasecmp(rep->headers[i].name, "ETag") == 0 ||
+            strcasecmp(rep->headers[i].name, "Content-Encoding") == 0)
+            return;
+    acc = encoding_parse_accept(
+        joined_of(c, "Accept-Encoding", &st->accept_encoding));
+    if (rep->stream == NULL && rep->len < GZIP_ABOVE && !acc.identity_refused)
+        return;
+    /* RFC 9110 section 12.5.3 lets identity go out when the client
+     * refuses it but takes no coding this server has. */
+    *varies = true;
+    *gzip = acc.gzip;
 }
 
 /* The request as the handlers see it, without its body. */
@@ -197,13 +294,15 @@ static enum MHD_Result answer(struct ph_http *h, struct MHD_Connection *c,
     struct MHD_Response *r;
     enum MHD_Result ok;
     bool preflight = strcmp(method, "OPTIONS") == 0 && rep->status == 204;
-    bool tracked = false, streamed = false;
+    bool tracked = false, streamed = false, gzip, varies, vary_added = false;
+    char vary[96];
 
     /* A 304 holds the body its 200 would have: libmicrohttpd 0.9.75 then
      * writes that body's Content-Length (RFC 9110 section 8.6 allows no
      * other) and never sends the body of a 304; an empty one would get
      * "Content-Length: 0". */
 
+    choose_coding(c, st, method, rep, &gzip, &varies);
     if (rep->static_body != NULL)
         r = MHD_create_response_from_buffer(rep->len, (void *)rep->static_body,
                                             MHD_RESPMEM_PERSISTENT);
@@ -211,7 +310,9 @@ static enum MHD_Result answer(struct ph_http *h, struct MHD_Connection *c,
         streamed = rep->stream != NULL;
         tracked = (rep->len > 0 || streamed) && rep->status != 304 &&
                   strcmp(method, "HEAD") != 0;
-        r = held_response(svc, c, rep);
+        r = held_response(svc, c, rep, &gzip);
+        /* Compressed, its length is known only once it is sent. */
+        streamed = streamed || gzip;
     } else
         r = MHD_create_response_from_buffer(0, (void *)"",
                                             MHD_RESPMEM_PERSISTENT);
@@ -227,8 +328,22 @@ static enum MHD_Result answer(struct ph_http *h, struct MHD_Connection *c,
         MHD_add_response_header(r, "Allow", rep->allow);
     if (rep->www_authenticate != NULL)
         MHD_add_response_header(r, "WWW-Authenticate", rep->www_authenticate);
-    for (size_t i = 0; i < rep->nheaders; i++)
-        MHD_add_response_header(r, rep->headers[i].name, rep->headers[i].value);
+    for (size_t i = 0; i < rep->nheaders; i++) {
+        const char *value = rep->headers[i].value;
+
+        /* One Vary: Accept-Encoding joins the reply's own. */
+        if (varies && !vary_added &&
+            strcasecmp(rep->headers[i].name, "Vary") == 0) {
+            snprintf(vary, sizeof(vary), "%s, Accept-Encoding", value);
+            value = vary;
+            vary_added = true;
+        }
+        MHD_add_response_header(r, rep->headers[i].name, value);
+    }
+    if (varies && !vary_added)
+        MHD_add_response_header(r, "Vary", "Accept-Encoding");
+    if (gzip)
+        MHD_add_response_header(r, "Content-Encoding", "gzip");
     cors_add(svc, c, r, rep, preflight);
     if (close || atomic_load(&svc->draining))
         MHD_add_response_header(r, "Connection", "close");
@@ -317,6 +432,27 @@ static bool over_pending(const struct ph_http *h)
            (long long)h->svc->cfg.max_pending_bytes;
 }
 
+/* The 415 of a body in a content coding this server does not decode,
+ * with the Accept-Encoding that says which it does (RFC 9110 section
+ * 15.5.16). */
+static enum MHD_Result refuse_coding(struct ph_http *h,
+                                     struct MHD_Connection *c,
+                                     const char *method, const char *url,
+                                     struct request_state *st)
+{
+    struct ph_http_reply rep = {0};
+
+    rep.route = PH_ROUTE_NONE;
+    service_refuse(&rep, PH_E_MEDIA_TYPE,
+                   "the body's Content-Encoding is not one this server "
+                   "decodes: it accepts a body in gzip (or x-gzip), or as it "
+                   "is (no Content-Encoding, or identity), and no other "
+                   "coding nor more than one");
+    service_add_header(&rep, "Accept-Encoding", "gzip");
+    conn_linger(c); /* the body may be on its way */
+    return answer(h, c, method, url, st, &rep, true);
+}
+
 static enum MHD_Result too_large(struct ph_http *h, struct MHD_Connection *c,
                                  const char *method, const char *url,
                                  struct request_state *st)
@@ -324,10 +460,143 @@ static enum MHD_Result too_large(struct ph_http *h, struct MHD_Connection *c,
     char msg[128];
 
     snprintf(msg, sizeof(msg),
-             "the body is larger than the limit of %zu bytes "
+             "the body%s is larger than the limit of %zu bytes "
              "(--max-body-bytes)",
-             st->max);
+             st->gzip ? ", decoded," : "", st->max);
     return refuse(h, c, method, url, st, PH_E_TOO_LARGE, msg);
+}
+
+/* The body's bytes are dropped as they come (it will be refused). */
+static bool dropping(const struct request_state *st)
+{
+    return st->too_large || st->shed || st->corrupt;
+}
+
+/* Frees the body buffer, uncounted from --max-pending-bytes: a body that
+ * will be refused keeps nothing. */
+static void drop_body(struct ph_http *h, struct request_state *st)
+{
+    metrics_pending(h->svc->metrics, -(long long)st->cap);
+    free(st->body);
+    st->body = NULL;
+    st->len = st->cap = 0;
+}
+
+/* Frees a gzip body's decoder (at the end of the body, or of the
+ * request), uncounted from --max-pending-bytes. */
+static void drop_decoder(struct ph_http *h, struct request_state *st)
+{
+    encoding_gunzip_free(st->gunzip);
+    st->gunzip = NULL;
+    metrics_pending(h->svc->metrics, -(long long)st->gunzip_held);
+    st->gunzip_held = 0;
+}
+
+/*
+ * The one way into the body buffer: n bytes of the body as the handlers
+ * will read it (decoded, for a gzip body), appended into a buffer bounded
+ * at --max-body-bytes, that grows geometrically and counts in
+ * --max-pending-bytes.  Past the limit the body is dropped and st->too_large
+ * set (a 413 at its end: libmicrohttpd 0.9.75 cannot queue an answer in the
+ * middle of an upload); past --max-pending-bytes it is dropped and st->shed
+ * set (a 503).  Does nothing once either is set.  MHD_NO when memory runs
+ * out (the connection closes).
+ */
+static enum MHD_Result body_piece(struct ph_http *h, struct MHD_Connection *c,
+                                  struct request_state *st, const char *data,
+                                  size_t n)
+{
+    struct ph_service *svc = h->svc;
+
+    (void)c;
+    if (dropping(st))
+        return MHD_YES;
+    if (st->len + n > st->max) {
+        /* Never buffer past the limit. */
+        st->too_large = true;
+        drop_body(h, st);
+        return MHD_YES;
+    }
+    if (st->len + n > st->cap) {
+        /* Grow geometrically, never past the limit (checked above). */
+        size_t cap = st->cap ? st->cap : 16384;
+        char *nb;
+
+        while (cap < st->len + n)
+            cap *= 2;
+        if (cap > st->max)
+            cap = st->max;
+        /* The body's buffer counts in --max-pending-bytes. */
+        if (metrics_pending(svc->metrics, (long long)(cap - st->cap)) >
+            (long long)svc->cfg.max_pending_bytes) {
+            metrics_pending(svc->metrics, -(long long)(cap - st->cap));
+            st->shed = true;
+            drop_body(h, st);
+            return MHD_YES;
+        }
+        nb = realloc(st->body, cap);
+        if (nb == NULL) {
+            metrics_pending(svc->metrics, -(long long)(cap - st->cap));
+            return MHD_NO;
+        }
+        st->body = nb;
+        st->cap = cap;
+    }
+    memcpy(st->body + st->len, data, n);
+    st->len += n;
+    return MHD_YES;
+}
+
+/* The decoder's sink (encoding.h): each decoded piece into body_piece,
+ * stopping the decoder once the body is dropped or memory ran out. */
+struct decoded {
+    struct ph_http *h;
+    struct MHD_Connection *c;
+    struct request_state *st;
+    enum MHD_Result ok;
+};
+
+static bool decoded_piece(void *cls, const char *data, size_t n)
+{
+    struct decoded *d = cls;
+
+    d->ok = body_piece(d->h, d->c, d->st, data, n);
+    return d->ok == MHD_YES && !dropping(d->st);
+}
+
+/* n bytes of the body as they came: decoded when it is gzip, and into
+ * body_piece.  MHD_NO when memory runs out. */
+static enum MHD_Result upload_piece(struct ph_http *h, struct MHD_Connection *c,
+                                    struct request_state *st, const char *data,
+                                    size_t n)
+{
+    struct decoded d = {h, c, st, MHD_YES};
+
+    if (st->gunzip == NULL)
+        return body_piece(h, c, st, data, n);
+    if (st->raw > st->max) {
+        /* The body as sent is bounded too: gzip is never more than a
+         * few bytes larger than what it decodes to. */
+        st->too_large = true;
+        drop_body(h, st);
+        return MHD_YES;
+    }
+    switch (encoding_gunzip_feed(st->gunzip, data, n, decoded_piece, &d)) {
+    case ENCODING_OK:
+    case ENCODING_STOPPED: /* body_piece has said why */
+        break;
+    case ENCODING_TOO_LARGE:
+        st->too_large = true;
+        drop_body(h, st);
+        break;
+    case ENCODING_CORRUPT:
+        st->corrupt = true;
+        drop_body(h, st);
+        break;
+    case ENCODING_NO_MEMORY:
+        return MHD_NO;
+    }
+    return d.ok;
 }
 
 /*
@@ -481,15 +750,17 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
                 return answer(h, c, method, url, st, &rep, true);
             }
         }
-        if ((declared > 0 || MHD_lookup_connection_value(
-                                 c, MHD_HEADER_KIND, "Transfer-Encoding")) &&
-            !identity_encoded(c))
-            /* A gzip body read as it is would be a 400 and a plain one
-             * labelled gzip a 200: refused before the body is read. */
-            return refuse(h, c, method, url, st, PH_E_MEDIA_TYPE,
-                          "the body has a Content-Encoding: this server "
-                          "decodes none (send the body as it is, without "
-                          "Content-Encoding, or with identity)");
+        if (declared > 0 || MHD_lookup_connection_value(
+                                c, MHD_HEADER_KIND, "Transfer-Encoding")) {
+            enum body_coding coding = body_coding(c);
+
+            if (coding == BODY_UNSUPPORTED)
+                /* A body in a coding read as it is would be a 400, or a
+                 * 200 of the wrong document: refused before it is
+                 * read. */
+                return refuse_coding(h, c, method, url, st);
+            st->gzip = coding == BODY_GZIP;
+        }
         if (declared > (long long)st->max) {
             char msg[128];
 
@@ -505,60 +776,31 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
             conn_linger(c);
             return shed(h, c, method, url, st, PH_SHED_MEMORY, true);
         }
+        if (st->gzip) {
+            /* Decoded as it comes, bounded at the same limit. */
+            st->gunzip = encoding_gunzip_new(st->max);
+            if (st->gunzip == NULL)
+                return MHD_NO;
+            st->gunzip_held = encoding_gunzip_held_bytes();
+            metrics_pending(svc->metrics, (long long)st->gunzip_held);
+        }
         return MHD_YES; /* the body, if any, comes in the next calls */
     }
     if (*upload_data_size > 0) {
         size_t n = *upload_data_size;
 
-        if (!st->too_large && st->len + n > st->max) {
-            /* Never buffer past the limit: drop what came and what comes,
-             * and refuse at the end of the body (libmicrohttpd 0.9.75
-             * cannot queue an answer in the middle of an upload). */
-            st->too_large = true;
-            free(st->body);
-            st->body = NULL;
-            st->len = st->cap = 0;
-        }
-        if (st->too_large || st->shed) {
+        *upload_data_size = 0;
+        st->raw += n;
+        if (!dropping(st) && upload_piece(h, c, st, upload_data, n) == MHD_NO)
+            return MHD_NO;
+        if (dropping(st)) {
+            /* Raw bytes: what the client makes the daemon read. */
             st->discarded += n;
-            *upload_data_size = 0;
             /* A body that goes on and on is cut off without an answer. */
             return st->discarded > DISCARD_FACTOR * st->max + (1u << 20)
                        ? MHD_NO
                        : MHD_YES;
         }
-        if (st->len + n > st->cap) {
-            /* Grow geometrically, never past the limit (checked above). */
-            size_t cap = st->cap ? st->cap : 16384;
-            char *nb;
-
-            while (cap < st->len + n)
-                cap *= 2;
-            if (cap > st->max)
-                cap = st->max;
-            /* The body's buffer counts in --max-pending-bytes. */
-            if (metrics_pending(svc->metrics, (long long)(cap - st->cap)) >
-                (long long)svc->cfg.max_pending_bytes) {
-                metrics_pending(svc->metrics, -(long long)cap);
-                st->shed = true;
-                free(st->body);
-                st->body = NULL;
-                st->len = st->cap = 0;
-                st->discarded += n;
-                *upload_data_size = 0;
-                return MHD_YES;
-            }
-            nb = realloc(st->body, cap);
-            if (nb == NULL) {
-                metrics_pending(svc->metrics, -(long long)(cap - st->cap));
-                return MHD_NO;
-            }
-            st->body = nb;
-            st->cap = cap;
-        }
-        memcpy(st->body + st->len, upload_data, n);
-        st->len += n;
-        *upload_data_size = 0;
         return MHD_YES;
     }
     /* The request has arrived: --timeout no longer runs while it is
@@ -567,10 +809,19 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
     if (st->job != NULL)
         /* Resumed: the pool has computed it (a resume comes only then). */
         return answer(h, c, method, url, st, &st->job->rep, false);
+    if (st->gunzip != NULL && !dropping(st) &&
+        encoding_gunzip_finish(st->gunzip) != ENCODING_OK)
+        st->corrupt = true; /* it stopped in a member, or none came */
+    drop_decoder(h, st);
     if (st->too_large)
         return too_large(h, c, method, url, st);
     if (st->shed)
         return shed(h, c, method, url, st, PH_SHED_MEMORY, true);
+    if (st->corrupt)
+        return refuse(h, c, method, url, st, PH_E_BAD_REQUEST,
+                      "the body is labelled gzip (Content-Encoding) but is "
+                      "not whole gzip: corrupt, truncated, or followed by "
+                      "bytes that are not another gzip member");
     {
         struct ph_http_request req = request_of(svc, c, st, method, url);
         struct ph_http_reply rep = {0};
@@ -619,9 +870,11 @@ void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
         return;
     metrics_inflight(svc->metrics, -1);
     metrics_pending(svc->metrics, -(long long)st->cap);
+    drop_decoder(h, st);
     job_free(st->job);
     free(st->body);
     free(st->accept);
+    free(st->accept_encoding);
     free(st);
     *con_cls = NULL;
 }

@@ -147,6 +147,14 @@ struct request_state {
     bool shed;
     size_t discarded; /* bytes dropped after the limit was crossed */
     char *accept;     /* several Accept headers joined, or NULL     */
+    char *accept_encoding; /* several Accept-Encoding joined, or NULL */
+    /* A gzip body's decoder, or NULL; gunzip_held is what it counts in
+     * --max-pending-bytes while it lives. */
+    struct encoding_gunzip *gunzip;
+    size_t gunzip_held;
+    bool gzip;    /* the body is labelled gzip (Content-Encoding) */
+    size_t raw;   /* the body's bytes as they came, before decoding */
+    bool corrupt; /* a gzip body that does not decode: 400 at its end */
     struct job *job;  /* its computation in the pool, or NULL      */
     /* A streamed answer's access-log line, written at the completion with
      * the bytes sent (unknown before), or NULL. */
@@ -238,9 +246,12 @@ const char *origin_form(const char *url);
 /* framing.c: the declared body size, or -1 when absent or unreadable. */
 long long declared_length(struct MHD_Connection *c);
 
-/* Whether every Content-Encoding of the request is identity (or there is
- * none): the daemon decodes no content coding (RFC 9110 section 8.4). */
-bool identity_encoded(struct MHD_Connection *c);
+/* framing.c: the content coding of a request's body, from every
+ * Content-Encoding line (identity elements aside): none, gzip alone
+ * (x-gzip is its alias, RFC 9110 section 8.4.1.3), or anything else
+ * (another coding, or gzip twice), which the daemon does not decode. */
+enum body_coding { BODY_IDENTITY, BODY_GZIP, BODY_UNSUPPORTED };
+enum body_coding body_coding(struct MHD_Connection *c);
 
 /* cors.c: the CORS headers of an answer to an allowed Origin. */
 void cors_add(const struct ph_service *svc, struct MHD_Connection *c,
