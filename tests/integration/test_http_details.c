@@ -1,7 +1,8 @@
 /*
  * test_http_details: the HTTP details RFC 9110 and RFC 9112 fix and that
  * a client or a proxy relies on: a 304 carries no Content-Length but its
- * 200's, a body in a Content-Encoding the daemon does not decode is 415,
+ * 200's, a body in a Content-Encoding the daemon does not decode is 415
+ * (and plain JSON labelled gzip is not read as it is),
  * so is a JSON body in another charset or with garbage after its type,
  * OPTIONS * answers for the server, and CONNECT is 405 with a problem.
  */
@@ -114,8 +115,8 @@ static void post_vehicle(const struct hx_daemon *d, const char *const *headers,
 Test(http_details, a_body_in_a_content_encoding_is_415, .fini = hx_cleanup,
      .timeout = 60)
 {
-    static const char *const ENCODINGS[] = {"gzip", "deflate", "br",
-                                            "gzip, identity", "x-unknown"};
+    static const char *const ENCODINGS[] = {"deflate", "br", "gzip, gzip",
+                                            "gzip, br", "x-unknown"};
     struct hx_daemon d;
     struct hx_resp r;
     char ce[64];
@@ -134,6 +135,16 @@ Test(http_details, a_body_in_a_content_encoding_is_415, .fini = hx_cleanup,
                       "%s", r.body);
             hx_resp_free(&r);
         }
+    /* gzip is decoded (test_gzip.c): plain JSON labelled gzip does not
+     * decode. */
+    for (int chunked = 0; chunked < 2; chunked++) {
+        post_vehicle(&d,
+                     HX_FLAGS("Content-Type: application/json",
+                              "Content-Encoding: gzip"),
+                     chunked, &r);
+        hx_assert_problem(&r, 400, "bad-request");
+        hx_resp_free(&r);
+    }
     post_vehicle(&d,
                  HX_FLAGS("Content-Type: application/json",
                           "Content-Encoding: identity"),
