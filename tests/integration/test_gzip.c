@@ -374,12 +374,14 @@ Test(gzip, head_and_etag_answers_go_out_as_they_are, .fini = hx_cleanup,
         struct hx_resp r;
 
         head.method = "HEAD";
-        hx_do(&d, &head, &r);
+        /* Unlogged, as every answer here: gzip is no text for the
+         * contract log. */
+        cr_assert(hx_http_unlogged(NULL, d.port, NULL, &head, &r));
         cr_assert_eq(r.status, 200, "HEAD %s", PATHS[i]);
         cr_assert_null(hx_header(&r, "Content-Encoding"), "HEAD %s",
                        PATHS[i]);
         hx_resp_free(&r);
-        hx_do(&d, &get, &r);
+        cr_assert(hx_http_unlogged(NULL, d.port, NULL, &get, &r));
         cr_assert_eq(r.status, 200, "GET %s", PATHS[i]);
         if (hx_header(&r, "ETag") != NULL) {
             /* The validator names these bytes. */
