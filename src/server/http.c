@@ -111,6 +111,9 @@ static void held_free(void *cls)
     struct held *a = cls;
 
     metrics_pending(a->metrics, -(long long)a->held);
+    if (a->z != NULL)
+        metrics_gzip(a->metrics, encoding_gzip_total_in(a->z),
+                     encoding_gzip_total_out(a->z));
     free(a->body);
     stream_free(a->stream);
     encoding_gzip_free(a->z);

@@ -33,6 +33,7 @@ struct ph_metrics {
     atomic_llong pending;
     atomic_long queued, connections;
     atomic_uint_fast64_t shed[PH_SHED_COUNT];
+    atomic_uint_fast64_t gzip_answers, gzip_in, gzip_out;
 };
 
 struct ph_metrics *metrics_new(void)
@@ -55,6 +56,9 @@ struct ph_metrics *metrics_new(void)
     atomic_init(&m->connections, 0);
     for (size_t i = 0; i < PH_SHED_COUNT; i++)
         atomic_init(&m->shed[i], 0);
+    atomic_init(&m->gzip_answers, 0);
+    atomic_init(&m->gzip_in, 0);
+    atomic_init(&m->gzip_out, 0);
     return m;
 }
 
@@ -148,6 +152,13 @@ static void put(struct text *t, const char *fmt, ...)
 void metrics_shed(struct ph_metrics *m, enum ph_shed why)
 {
     atomic_fetch_add_explicit(&m->shed[why], 1, memory_order_relaxed);
+}
+
+void metrics_gzip(struct ph_metrics *m, size_t in, size_t out)
+{
+    atomic_fetch_add_explicit(&m->gzip_answers, 1, memory_order_relaxed);
+    atomic_fetch_add_explicit(&m->gzip_in, in, memory_order_relaxed);
+    atomic_fetch_add_explicit(&m->gzip_out, out, memory_order_relaxed);
 }
 
 long long metrics_pending(struct ph_metrics *m, long long delta)
@@ -259,6 +270,19 @@ char *metrics_render(struct ph_metrics *m, struct ph_cache *cache, int draining,
         (unsigned long long)load(&m->shed[PH_SHED_CONNECTIONS]),
         (unsigned long long)load(&m->shed[PH_SHED_QUEUE]),
         (unsigned long long)load(&m->shed[PH_SHED_MEMORY]));
+    put(&t,
+        "# HELP potholed_gzip_answers_total Answers sent in gzip "
+        "(Accept-Encoding).\n# TYPE potholed_gzip_answers_total counter\n"
+        "potholed_gzip_answers_total %llu\n"
+        "# HELP potholed_gzip_in_bytes_total Bytes of those answers before "
+        "compression.\n# TYPE potholed_gzip_in_bytes_total counter\n"
+        "potholed_gzip_in_bytes_total %llu\n"
+        "# HELP potholed_gzip_out_bytes_total Bytes of gzip they were sent "
+        "as.\n# TYPE potholed_gzip_out_bytes_total counter\n"
+        "potholed_gzip_out_bytes_total %llu\n",
+        (unsigned long long)load(&m->gzip_answers),
+        (unsigned long long)load(&m->gzip_in),
+        (unsigned long long)load(&m->gzip_out));
     if (cache != NULL) {
         struct ph_cache_stats st;
 

@@ -34,6 +34,10 @@ enum ph_shed {
 };
 void metrics_shed(struct ph_metrics *m, enum ph_shed why);
 
+/* An answer sent in gzip: in bytes of it compressed into out bytes (as
+ * far as it went: a client that left early counts what was sent). */
+void metrics_gzip(struct ph_metrics *m, size_t in, size_t out);
+
 /* The bytes of answers not yet taken by their clients and of bodies being
  * received: add (delta > 0) or release (delta < 0).  Returns the total
  * after the change. */

@@ -329,6 +329,19 @@ Test(gzip, a_large_answer_goes_out_in_gzip, .fini = hx_cleanup, .timeout = 120)
         hx_resp_free(&plain);
         free(doc);
     }
+    {
+        /* Counted once each is done; the input is what was compressed. */
+        double answers = 0;
+
+        for (int i = 0; i < 50 && answers < 2; i++) {
+            answers = hx_scrape(&d, "potholed_gzip_answers_total");
+            if (answers < 2)
+                hx_sleep_ms(100);
+        }
+        cr_assert_eq(answers, 2);
+        cr_assert_gt(hx_scrape(&d, "potholed_gzip_in_bytes_total"),
+                     2 * hx_scrape(&d, "potholed_gzip_out_bytes_total"));
+    }
     hx_stop(&d, 10.0);
 }
 
