@@ -81,14 +81,14 @@ info:
     | status | type | title |
     |---|---|---|
     | 400 | `/problems/malformed-json` | Malformed JSON (the detail gives line and column; duplicate keys, invalid UTF-8, nesting too deep) |
-    | 400 | `/problems/bad-request` | Bad request (the body could not be read) |
+    | 400 | `/problems/bad-request` | Bad request (the body could not be read, or a gzip body is corrupt or truncated) |
     | 401 | `/problems/unauthorized` | Unauthorized (a protected operation without the right bearer token, when the daemon has one) |
     | 404 | `/problems/not-found` | Not found (no such path) |
     | 404 | `/problems/unknown-vehicle` | Vehicle not in the cache |
     | 406 | `/problems/not-acceptable` | Not acceptable (an `Accept` that takes neither `application/json` nor `text/csv`, on `POST /coefficients`) |
-    | 413 | `/problems/body-too-large` | Request body too large |
+    | 413 | `/problems/body-too-large` | Request body too large (as sent, or decoded from gzip) |
     | 405 | `/problems/method-not-allowed` | Method not allowed (with `Allow`; also `CONNECT` on any target) |
-    | 415 | `/problems/unsupported-media-type` | Unsupported media type (a POST body must be `application/json`, with no charset or `charset=utf-8`; a body with a `Content-Encoding` other than `identity` is refused on any route) |
+    | 415 | `/problems/unsupported-media-type` | Unsupported media type (a POST body must be `application/json`, with no charset or `charset=utf-8`; a body with a `Content-Encoding` other than `gzip` or `identity` is refused on any route, with `Accept-Encoding: gzip`) |
     | 422 | `/problems/invalid-request` | Invalid request (wrong type, unknown or missing member, non-finite or out-of-range number) |
     | 422 | `/problems/not-symmetric` | Matrix is not symmetric |
     | 422 | `/problems/mass-not-positive-definite` | Mass matrix is not positive definite |
@@ -209,6 +209,9 @@ paths:
         irregularity, with optional curves against b/v and against speed.
         The decomposition is cached under the vehicle's `vehicle_id`;
         `cache` says whether it was found there.
+      parameters:
+        - $ref: '#/components/parameters/ContentEncoding'
+        - $ref: '#/components/parameters/AcceptEncoding'
       requestBody:
         required: true
         content:
@@ -295,6 +298,8 @@ paths:
           headers:
             Vary:
               $ref: '#/components/headers/VaryAccept'
+            Content-Encoding:
+              $ref: '#/components/headers/ContentEncoding'
           content:
             application/json:
               schema:
@@ -360,6 +365,9 @@ paths:
         422 `limit-exceeded` beyond). The vehicle may be named by the
         `vehicle_id` of a cached one; its decomposition is cached as for
         `POST /coefficients`.
+      parameters:
+        - $ref: '#/components/parameters/ContentEncoding'
+        - $ref: '#/components/parameters/AcceptEncoding'
       requestBody:
         required: true
         content:
@@ -391,6 +399,8 @@ paths:
           headers:
             Vary:
               $ref: '#/components/headers/VaryAccept'
+            Content-Encoding:
+              $ref: '#/components/headers/ContentEncoding'
           content:
             application/json:
               schema:
@@ -464,6 +474,9 @@ paths:
         be named by the `vehicle_id` of a cached one; its decomposition is
         cached as for `POST /coefficients`. A bridge is always computed in
         the compute pool.
+      parameters:
+        - $ref: '#/components/parameters/ContentEncoding'
+        - $ref: '#/components/parameters/AcceptEncoding'
       requestBody:
         required: true
         content:
@@ -500,6 +513,8 @@ paths:
           headers:
             Vary:
               $ref: '#/components/headers/VaryAccept'
+            Content-Encoding:
+              $ref: '#/components/headers/ContentEncoding'
           content:
             application/json:
               schema:
@@ -573,6 +588,9 @@ paths:
         value K (X): ...`); a pointer that names nothing, or no number,
         is 422 at `/study/pointers/N`. A study is always computed in the
         compute pool.
+      parameters:
+        - $ref: '#/components/parameters/ContentEncoding'
+        - $ref: '#/components/parameters/AcceptEncoding'
       requestBody:
         required: true
         content:
@@ -605,6 +623,8 @@ paths:
           headers:
             Vary:
               $ref: '#/components/headers/VaryAccept'
+            Content-Encoding:
+              $ref: '#/components/headers/ContentEncoding'
           content:
             application/json:
               schema:
@@ -663,6 +683,9 @@ paths:
         one id). 201 when it was newly cached, 200 when it already was.
         The cache is bounded: an entry may later be evicted, after which
         `vehicle_id` gives 404 `unknown-vehicle` until it is posted again.
+      parameters:
+        - $ref: '#/components/parameters/ContentEncoding'
+        - $ref: '#/components/parameters/AcceptEncoding'
       requestBody:
         required: true
         content:
@@ -1061,7 +1084,44 @@ components:
       schema:
         $ref: '#/components/schemas/VehicleId'
 
+    ContentEncoding:
+      name: Content-Encoding
+      in: header
+      required: false
+      description: |
+        The body's content coding: `gzip` (or its alias `x-gzip`) is decoded
+        as it arrives, and `--max-body-bytes` bounds the decoded bytes (a
+        gzip bomb is 413 as soon as they pass it; gzip that is corrupt or
+        truncated is 400). No header, or `identity`, is the body as it is.
+        Any other coding, or more than one, is 415 before the body is read.
+      schema:
+        type: string
+        examples: [gzip]
+    AcceptEncoding:
+      name: Accept-Encoding
+      in: header
+      required: false
+      description: |
+        Taking `gzip` (q above 0, or `*`), the answer goes out in gzip when
+        it is 8 KiB or more, or streamed, or when identity is refused
+        (`identity;q=0`). See `Content-Encoding` in the answer.
+      schema:
+        type: string
+        examples: ['gzip, deflate, br']
+
   headers:
+    ContentEncoding:
+      description: Present, and `gzip`, when the answer is compressed (the request's `Accept-Encoding` takes gzip and the answer is 8 KiB or more or streamed); the answer then has no `Content-Length`. `Vary` then names `Accept-Encoding` too.
+      required: false
+      schema:
+        type: string
+        enum: [gzip]
+    AcceptEncodingGzip:
+      description: The content codings a request body may be sent in.
+      required: false
+      schema:
+        type: string
+        const: gzip
     ETag:
       description: A strong entity-tag of the content (RFC 9110 section 8.8.3).
       required: true
@@ -1081,7 +1141,7 @@ components:
         type: string
         const: public, max-age=31536000, immutable
     VaryAccept:
-      description: The answer depends on `Accept` (JSON or CSV); `Origin` joins it when CORS allows a list of origins.
+      description: The answer depends on `Accept` (JSON or CSV); `Accept-Encoding` joins it when the answer could go out in gzip, and `Origin` when CORS allows a list of origins.
       required: true
       schema:
         type: string
@@ -1267,7 +1327,10 @@ components:
                   status:
                     const: 413
     UnsupportedMediaType:
-      description: The body is not `application/json` (a `charset` other than `utf-8`, or anything but parameters after the type, is refused too), or it has a `Content-Encoding` other than `identity`, which the server does not decode.
+      description: The body is not `application/json` (a `charset` other than `utf-8`, or anything but parameters after the type, is refused too), or it has a `Content-Encoding` other than `gzip` or `identity`, or more than one coding; then `Accept-Encoding` says which coding the server decodes.
+      headers:
+        Accept-Encoding:
+          $ref: '#/components/headers/AcceptEncodingGzip'
       content:
         application/problem+json:
           schema:
