@@ -18,7 +18,7 @@
 /* zlib counts in uInt: larger pieces go in several calls. */
 #define ZLIB_CHUNK ((size_t)1 << 30)
 
-/* ---- the gunzip decoder --------------------------------------------------- */
+/* ---- the gunzip decoder -------------------------------------------------- */
 
 struct encoding_gunzip {
     z_stream zs;
@@ -146,7 +146,7 @@ void encoding_gunzip_free(struct encoding_gunzip *d)
     free(d);
 }
 
-/* ---- header values ---------------------------------------------------------- */
+/* ---- header values ------------------------------------------------------- */
 
 /* RFC 9110 tchar. */
 static bool tchar(char c)
@@ -289,7 +289,7 @@ void encoding_count_codings(const char *value, struct encoding_codings *c)
     }
 }
 
-/* ---- the gzip encoder -------------------------------------------------------- */
+/* ---- the gzip encoder ---------------------------------------------------- */
 
 struct encoding_gzip {
     z_stream zs;
@@ -376,8 +376,8 @@ enum encoding_result encoding_gzip_end(struct encoding_gzip *z,
     return z->failed;
 }
 
-long encoding_gzip_read(struct encoding_gzip *z, encoding_source src,
-                        void *cls, char *out, size_t max)
+long encoding_gzip_read(struct encoding_gzip *z, encoding_source src, void *cls,
+                        char *out, size_t max)
 {
     size_t produced;
 

@@ -45,7 +45,7 @@ enum encoding_result {
  * stop the call that feeds it. */
 typedef bool (*encoding_sink)(void *cls, const char *data, size_t n);
 
-/* ---- the gunzip decoder --------------------------------------------------- */
+/* ---- the gunzip decoder -------------------------------------------------- */
 
 struct encoding_gunzip;
 
@@ -78,7 +78,7 @@ size_t encoding_gunzip_held_bytes(void);
 /* Frees d (NULL: a no-op). */
 void encoding_gunzip_free(struct encoding_gunzip *d);
 
-/* ---- header values ---------------------------------------------------------- */
+/* ---- header values ------------------------------------------------------- */
 
 /* What an Accept-Encoding value allows. */
 struct encoding_accept {
@@ -104,7 +104,7 @@ struct encoding_codings {
 };
 void encoding_count_codings(const char *value, struct encoding_codings *c);
 
-/* ---- the gzip encoder -------------------------------------------------------- */
+/* ---- the gzip encoder ---------------------------------------------------- */
 
 struct encoding_gzip;
 
@@ -140,8 +140,8 @@ typedef long (*encoding_source)(void *cls, char *buf, size_t max);
  * once the whole stream has been returned, or -1 when the source failed
  * (or zlib did); then every later call returns -1.
  */
-long encoding_gzip_read(struct encoding_gzip *z, encoding_source src,
-                        void *cls, char *out, size_t max);
+long encoding_gzip_read(struct encoding_gzip *z, encoding_source src, void *cls,
+                        char *out, size_t max);
 
 /* The bytes compressed so far, and the bytes of gzip produced. */
 size_t encoding_gzip_total_in(const struct encoding_gzip *z);

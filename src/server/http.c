@@ -141,9 +141,8 @@ static struct MHD_Response *held_response(struct ph_service *svc,
     }
     if (*gzip && (z = encoding_gzip_new(GZIP_LEVEL)) == NULL)
         *gzip = false;
-    *a = (struct held){svc->metrics, conn_of(c), rep->body,
-                       rep->stream,  rep->len,   held,
-                       z,            0};
+    *a = (struct held){svc->metrics, conn_of(c), rep->body, rep->stream,
+                       rep->len,     held,       z,         0};
     rep->body = NULL;
     rep->stream = NULL;
     if (!rep->counted)
@@ -753,8 +752,8 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
                 return answer(h, c, method, url, st, &rep, true);
             }
         }
-        if (declared > 0 || MHD_lookup_connection_value(
-                                c, MHD_HEADER_KIND, "Transfer-Encoding")) {
+        if (declared > 0 || MHD_lookup_connection_value(c, MHD_HEADER_KIND,
+                                                        "Transfer-Encoding")) {
             enum body_coding coding = body_coding(c);
 
             if (coding == BODY_UNSUPPORTED)

@@ -145,17 +145,17 @@ struct request_state {
     /* Its body would have passed --max-pending-bytes: dropped as it
      * comes, and the request answered 503 at its end. */
     bool shed;
-    size_t discarded; /* bytes dropped after the limit was crossed */
-    char *accept;     /* several Accept headers joined, or NULL     */
+    size_t discarded;      /* bytes dropped after the limit was crossed */
+    char *accept;          /* several Accept headers joined, or NULL     */
     char *accept_encoding; /* several Accept-Encoding joined, or NULL */
     /* A gzip body's decoder, or NULL; gunzip_held is what it counts in
      * --max-pending-bytes while it lives. */
     struct encoding_gunzip *gunzip;
     size_t gunzip_held;
-    bool gzip;    /* the body is labelled gzip (Content-Encoding) */
-    size_t raw;   /* the body's bytes as they came, before decoding */
-    bool corrupt; /* a gzip body that does not decode: 400 at its end */
-    struct job *job;  /* its computation in the pool, or NULL      */
+    bool gzip;       /* the body is labelled gzip (Content-Encoding) */
+    size_t raw;      /* the body's bytes as they came, before decoding */
+    bool corrupt;    /* a gzip body that does not decode: 400 at its end */
+    struct job *job; /* its computation in the pool, or NULL      */
     /* A streamed answer's access-log line, written at the completion with
      * the bytes sent (unknown before), or NULL. */
     struct end_log *end_log;

@@ -26,9 +26,9 @@ static char *gzip_of(const char *in, size_t n, size_t *out_len)
     size_t cap;
     char *out;
 
-    cr_assert_eq(deflateInit2(&zs, 9, Z_DEFLATED, 16 + MAX_WBITS, 8,
-                              Z_DEFAULT_STRATEGY),
-                 Z_OK);
+    cr_assert_eq(
+        deflateInit2(&zs, 9, Z_DEFLATED, 16 + MAX_WBITS, 8, Z_DEFAULT_STRATEGY),
+        Z_OK);
     cap = deflateBound(&zs, n) + 64;
     out = malloc(cap);
     cr_assert_not_null(out);
@@ -98,9 +98,8 @@ static char *half_car(long points)
 
     free(text);
     cr_assert_not_null(curves);
-    json_integer_set(json_object_get(json_object_get(curves, "b_over_v"),
-                                     "points"),
-                     points);
+    json_integer_set(
+        json_object_get(json_object_get(curves, "b_over_v"), "points"), points);
     json_integer_set(
         json_object_get(json_object_get(curves, "speed"), "points"), points);
     return hx_dump_free(doc);
@@ -228,8 +227,8 @@ Test(gzip, a_corrupt_or_truncated_gzip_body_is_400, .fini = hx_cleanup,
                       "Content-Encoding: gzip"),
              i % 2 == 1, &r);
         hx_assert_problem(&r, 400, "bad-request");
-        cr_assert(strstr(json_string_value(hx_member(&r, "detail")),
-                         "gzip") != NULL,
+        cr_assert(strstr(json_string_value(hx_member(&r, "detail")), "gzip") !=
+                      NULL,
                   "%s: %s", cases[i].what, r.body);
         hx_resp_free(&r);
     }
@@ -255,8 +254,8 @@ Test(gzip, other_codings_are_415_with_accept_encoding, .fini = hx_cleanup,
         post(&d, "/coefficients", doc, strlen(doc),
              HX_FLAGS("Content-Type: application/json", ce), false, &r);
         hx_assert_problem(&r, 415, "unsupported-media-type");
-        cr_assert(strstr(json_string_value(hx_member(&r, "detail")),
-                         "gzip") != NULL,
+        cr_assert(strstr(json_string_value(hx_member(&r, "detail")), "gzip") !=
+                      NULL,
                   "%s: %s", ce, r.body);
         cr_assert_not_null(hx_header(&r, "Accept-Encoding"), "%s", ce);
         cr_assert_str_eq(hx_header(&r, "Accept-Encoding"), "gzip");
@@ -311,8 +310,7 @@ Test(gzip, a_large_answer_goes_out_in_gzip, .fini = hx_cleanup, .timeout = 120)
                      plain.len);
         back = gunzip_of(r.body, r.len, &len);
         cr_assert_eq(len, plain.len, "%ld points", POINTS[i]);
-        cr_assert(memcmp(back, plain.body, len) == 0, "%ld points",
-                  POINTS[i]);
+        cr_assert(memcmp(back, plain.body, len) == 0, "%ld points", POINTS[i]);
         free(back);
         hx_resp_free(&r);
         /* q=0 refuses gzip: identity, still varying. */
@@ -345,12 +343,11 @@ Test(gzip, a_large_answer_goes_out_in_gzip, .fini = hx_cleanup, .timeout = 120)
     hx_stop(&d, 10.0);
 }
 
-Test(gzip, a_small_answer_goes_out_as_it_is, .fini = hx_cleanup,
-     .timeout = 60)
+Test(gzip, a_small_answer_goes_out_as_it_is, .fini = hx_cleanup, .timeout = 60)
 {
     struct hx_daemon d;
-    char *doc = hx_dump_free(hx_request(hx_quarter_car(36000, 4000, 8e6, 2.4e7),
-                                        0.01, 1.2, 20));
+    char *doc = hx_dump_free(
+        hx_request(hx_quarter_car(36000, 4000, 8e6, 2.4e7), 0.01, 1.2, 20));
     struct hx_resp r;
     size_t len;
     char *back;
@@ -391,8 +388,7 @@ Test(gzip, head_and_etag_answers_go_out_as_they_are, .fini = hx_cleanup,
          * contract log. */
         cr_assert(hx_http_unlogged(NULL, d.port, NULL, &head, &r));
         cr_assert_eq(r.status, 200, "HEAD %s", PATHS[i]);
-        cr_assert_null(hx_header(&r, "Content-Encoding"), "HEAD %s",
-                       PATHS[i]);
+        cr_assert_null(hx_header(&r, "Content-Encoding"), "HEAD %s", PATHS[i]);
         hx_resp_free(&r);
         cr_assert(hx_http_unlogged(NULL, d.port, NULL, &get, &r));
         cr_assert_eq(r.status, 200, "GET %s", PATHS[i]);

@@ -17,7 +17,7 @@
 
 #include "server/encoding.h"
 
-/* ---- helpers -------------------------------------------------------------- */
+/* ---- helpers ------------------------------------------------------------- */
 
 struct buf {
     char *data;
@@ -111,8 +111,7 @@ static char *sample_text(size_t n, unsigned seed)
 
 /* Decodes in (n bytes, fed as pieces split at cut) with the limit. */
 static enum encoding_result decode(const char *in, size_t n, size_t cut,
-                                   size_t limit, struct buf *out,
-                                   size_t *total)
+                                   size_t limit, struct buf *out, size_t *total)
 {
     struct encoding_gunzip *d = encoding_gunzip_new(limit);
     enum encoding_result r;
@@ -129,7 +128,7 @@ static enum encoding_result decode(const char *in, size_t n, size_t cut,
     return r;
 }
 
-/* ---- the decoder ---------------------------------------------------------- */
+/* ---- the decoder --------------------------------------------------------- */
 
 Test(encoding, decodes_what_it_is_fed_split_at_every_position)
 {
@@ -281,8 +280,7 @@ Test(encoding, corrupt_truncated_and_trailing_input_is_corrupt)
     out.len = 0;
     cr_assert_eq(decode(bad, zlen, 0, 10000, &out, NULL), ENCODING_CORRUPT);
     /* Garbage after the member, even one byte of it, even zeros. */
-    static const char *const TRAILERS[] = {"x", "garbage!", "\0\0\0\0",
-                                           "\x1f"};
+    static const char *const TRAILERS[] = {"x", "garbage!", "\0\0\0\0", "\x1f"};
     static const size_t TLEN[] = {1, 8, 4, 1};
     for (size_t i = 0; i < 4; i++) {
         memcpy(bad, gz, zlen);
@@ -297,7 +295,7 @@ Test(encoding, corrupt_truncated_and_trailing_input_is_corrupt)
     free(text);
 }
 
-/* ---- header values ---------------------------------------------------------- */
+/* ---- header values ------------------------------------------------------- */
 
 struct accept_case {
     const char *value;
@@ -327,11 +325,11 @@ static const struct accept_case ACCEPTS[] = {
     {"*;q=0, identity", false, false},
     {"gzip;q=0, gzip;q=0.8", true, false}, /* twice: the larger q */
     {" gzip ; q=0.5 , identity ; q=0 ", true, true},
-    {"gzip, br", true, false},         /* several lines, joined */
-    {"gzip;level=9", true, false},     /* other parameters ignored */
-    {",,gzip,,", true, false},         /* empty elements */
-    {"gzip;q", false, false},          /* no value: ignored */
-    {"gzip q=0", false, false},        /* no ';': ignored */
+    {"gzip, br", true, false},     /* several lines, joined */
+    {"gzip;level=9", true, false}, /* other parameters ignored */
+    {",,gzip,,", true, false},     /* empty elements */
+    {"gzip;q", false, false},      /* no value: ignored */
+    {"gzip q=0", false, false},    /* no ';': ignored */
 };
 
 Test(encoding, accept_encoding_as_rfc_9110_reads_it)
@@ -353,10 +351,10 @@ struct coding_case {
 };
 
 static const struct coding_case CODINGS[] = {
-    {"", 0, 0},          {"identity", 0, 0},       {"IDENTITY, ,", 0, 0},
-    {"gzip", 1, 0},      {"x-gzip", 1, 0},         {" GZIP ", 1, 0},
+    {"", 0, 0},           {"identity", 0, 0},       {"IDENTITY, ,", 0, 0},
+    {"gzip", 1, 0},       {"x-gzip", 1, 0},         {" GZIP ", 1, 0},
     {"gzip, gzip", 2, 0}, {"gzip, identity", 1, 0}, {"br", 0, 1},
-    {"deflate", 0, 1},   {"compress", 0, 1},       {"gzip, br", 1, 1},
+    {"deflate", 0, 1},    {"compress", 0, 1},       {"gzip, br", 1, 1},
     {"gzip;q=1", 0, 1},
 };
 
@@ -379,7 +377,7 @@ Test(encoding, content_encoding_counts_its_codings)
     cr_assert_eq(c.gzip, 2);
 }
 
-/* ---- the encoder ------------------------------------------------------------ */
+/* ---- the encoder --------------------------------------------------------- */
 
 Test(encoding, what_the_encoder_writes_gunzips_to_its_input)
 {
@@ -517,16 +515,16 @@ Test(encoding, pulled_gzip_fills_each_buffer_and_gunzips_to_the_source)
         char *out = malloc(OUTS[o]);
         long got, last = -2;
 
-        while ((got = encoding_gzip_read(z, source_read, &src, out,
-                                         OUTS[o])) > 0) {
+        while ((got = encoding_gzip_read(z, source_read, &src, out, OUTS[o])) >
+               0) {
             /* Only the last piece may be short. */
             cr_assert(last == -2 || (size_t)last == OUTS[o]);
             append(&gz, out, (size_t)got);
             last = got;
         }
         cr_assert_eq(got, 0);
-        cr_assert_eq(encoding_gzip_read(z, source_read, &src, out, OUTS[o]),
-                     0, "the end stays the end");
+        cr_assert_eq(encoding_gzip_read(z, source_read, &src, out, OUTS[o]), 0,
+                     "the end stays the end");
         cr_assert(gunzip_by_zlib(gz.data, gz.len, false, &back));
         cr_assert_eq(back.len, n);
         cr_assert(memcmp(back.data, text, n) == 0);
@@ -546,8 +544,8 @@ Test(encoding, a_failing_source_fails_the_pull)
     char out[1024];
     long got;
 
-    while ((got = encoding_gzip_read(z, source_read, &src, out,
-                                     sizeof(out))) > 0)
+    while ((got = encoding_gzip_read(z, source_read, &src, out, sizeof(out))) >
+           0)
         ;
     cr_assert_eq(got, -1);
     cr_assert_eq(encoding_gzip_read(z, source_read, &src, out, sizeof(out)),
