@@ -65,6 +65,11 @@ bool batch_piece(struct batch *b, const char *data, size_t n);
  * then suspended until it is done). */
 bool batch_end(struct batch *b);
 
+/* Ends the batch because its body's framing is broken (why, a static
+ * phrase, is logged): its answer is cut, the chunked body never ended, so
+ * that the client sees a failed answer, not a whole one. */
+void batch_cut(struct batch *b, const char *why);
+
 /* Whether the batch stopped before reading all of its body (the rest then
  * lingers at the close: connections.c). */
 bool batch_left_body(const struct batch *b);

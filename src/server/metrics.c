@@ -38,6 +38,7 @@ struct ph_metrics {
     atomic_uint_fast64_t batches[PH_ROUTE_COUNT];
     atomic_uint_fast64_t lines[PH_ROUTE_COUNT][2];
     atomic_long batches_now;
+    atomic_uint_fast64_t gzip_answers, gzip_in, gzip_out;
 };
 
 struct ph_metrics *metrics_new(void)
@@ -66,6 +67,9 @@ struct ph_metrics *metrics_new(void)
         atomic_init(&m->lines[r][1], 0);
     }
     atomic_init(&m->batches_now, 0);
+    atomic_init(&m->gzip_answers, 0);
+    atomic_init(&m->gzip_in, 0);
+    atomic_init(&m->gzip_out, 0);
     return m;
 }
 
@@ -159,6 +163,13 @@ static void put(struct text *t, const char *fmt, ...)
 void metrics_shed(struct ph_metrics *m, enum ph_shed why)
 {
     atomic_fetch_add_explicit(&m->shed[why], 1, memory_order_relaxed);
+}
+
+void metrics_gzip(struct ph_metrics *m, size_t in, size_t out)
+{
+    atomic_fetch_add_explicit(&m->gzip_answers, 1, memory_order_relaxed);
+    atomic_fetch_add_explicit(&m->gzip_in, in, memory_order_relaxed);
+    atomic_fetch_add_explicit(&m->gzip_out, out, memory_order_relaxed);
 }
 
 long long metrics_pending(struct ph_metrics *m, long long delta)
@@ -312,6 +323,19 @@ char *metrics_render(struct ph_metrics *m, struct ph_cache *cache, int draining,
         "# HELP potholed_batches NDJSON batches running (--max-batches).\n"
         "# TYPE potholed_batches gauge\npotholed_batches %ld\n",
         atomic_load(&m->batches_now));
+    put(&t,
+        "# HELP potholed_gzip_answers_total Answers sent in gzip "
+        "(Accept-Encoding).\n# TYPE potholed_gzip_answers_total counter\n"
+        "potholed_gzip_answers_total %llu\n"
+        "# HELP potholed_gzip_in_bytes_total Bytes of those answers before "
+        "compression.\n# TYPE potholed_gzip_in_bytes_total counter\n"
+        "potholed_gzip_in_bytes_total %llu\n"
+        "# HELP potholed_gzip_out_bytes_total Bytes of gzip they were sent "
+        "as.\n# TYPE potholed_gzip_out_bytes_total counter\n"
+        "potholed_gzip_out_bytes_total %llu\n",
+        (unsigned long long)load(&m->gzip_answers),
+        (unsigned long long)load(&m->gzip_in),
+        (unsigned long long)load(&m->gzip_out));
     if (cache != NULL) {
         struct ph_cache_stats st;
 
