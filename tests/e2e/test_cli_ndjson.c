@@ -1057,3 +1057,45 @@ Test(cli_ndjson, the_fleet_csv_pipeline_gives_the_single_runs_numbers,
     free(bad);
     free(fleet);
 }
+
+/* An answer of megabytes (a long time history) is written as it is
+ * formatted, and is still the single run's bytes. */
+Test(cli_ndjson, a_large_answer_streams_with_the_single_runs_bytes,
+     .init = make_dir, .fini = remove_dir)
+{
+    char *doc = example_line("examples/simulate-half-car.json"), *big, *in;
+    char *out, *err, *want, **ans;
+    const char *rest;
+    size_t len, n;
+    bool ok;
+    json_t *j = fx_parse(doc);
+
+    /* 20 s at 5 kHz: 100,001 samples of two forces, some 4.7 MB. */
+    json_object_set_new(j, "duration", json_integer(20));
+    json_object_set_new(j, "sample_rate", json_integer(5000));
+    big = json_dumps(j, JSON_COMPACT);
+    cr_assert_not_null(big);
+    json_decref(j);
+    cr_assert(asprintf(&in, "%s\n%s\n", big, big) > 0);
+    write_file(path_of("in.ndjson"), in, strlen(in));
+    cr_assert_eq(run(path_of("in.ndjson"), ARGS("simulate", "--ndjson", "-"),
+                     &out, &len, &err),
+                 0, "%s", err);
+    ans = split_lines(out, len, &n);
+    cr_assert_eq(n, 2);
+    want = single("simulate", big, &ok);
+    cr_assert(ok);
+    cr_assert_gt(strlen(want), (size_t)4 << 20);
+    for (size_t k = 0; k < 2; k++) {
+        cr_assert_eq(answer_line(ans[k], &rest), k + 1);
+        cr_assert_eq(strlen(rest) + 2, strlen(want));
+        cr_assert_eq(memcmp(rest, want + 1, strlen(rest)), 0);
+    }
+    free(want);
+    free(ans);
+    free(out);
+    free(err);
+    free(in);
+    free(big);
+    free(doc);
+}
