@@ -224,10 +224,10 @@ static int batch_options(int argc, char **argv, char **kept,
                         (int)strcspn(arg, "="), arg);
                 return -1;
             }
-            if (arg[2] == 'n' && arg[3] == 'd')
+            if (is_flag(arg, "--ndjson", &val))
                 b->ndjson = true;
             else
-                b->progress = arg[2] == 'p';
+                b->progress = is_flag(arg, "--progress", &val);
             continue;
         }
         if (is_flag(arg, "--shard", &val)) {
