@@ -24,9 +24,9 @@
 #include <sys/uio.h>
 #include <time.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include "pipeline/batch.h"
+#include "server/encoding.h"
 #include "server/handlers.h"
 #include "server/log.h"
 #include "server/metrics.h"
@@ -89,9 +89,9 @@ struct batch {
     struct ph_lines *lines;
     char out[OUT_CAP];
     size_t olen;
-    z_stream z;
-    bool zinit;
-    unsigned char zout[OUT_CAP];
+    struct encoding_gzip *gz; /* when gzip */
+    size_t gz_held;           /* its bytes, in --max-pending-bytes */
+    const char *cut_why;      /* a framing fault that cut it, or NULL */
     bool head_sent, cut, left_body;
     size_t results, problems;
     size_t sent;
@@ -227,40 +227,30 @@ static bool send_chunk(struct batch *b, const void *data, size_t n)
     return !b->cut;
 }
 
-/* Compresses what the deflate stream holds with flush (Z_NO_FLUSH,
- * Z_SYNC_FLUSH or Z_FINISH) and writes what it gives. */
-static bool deflate_out(struct batch *b, int flush)
+/* The gzip encoder's sink: its bytes as chunks. */
+static bool gzip_sink(void *cls, const char *data, size_t n)
 {
-    int rc;
-
-    do {
-        b->z.next_out = b->zout;
-        b->z.avail_out = sizeof(b->zout);
-        rc = deflate(&b->z, flush);
-        if (rc == Z_STREAM_ERROR)
-            return b->cut = true, false;
-        if (!send_chunk(b, b->zout, sizeof(b->zout) - b->z.avail_out))
-            return false;
-    } while (b->z.avail_out == 0 || (flush == Z_FINISH && rc != Z_STREAM_END));
-    return true;
+    return send_chunk(cls, data, n);
 }
 
-/* Writes the gathered answer bytes; sync: so that the client can read
- * them now (a gzip answer is flushed to a byte boundary). */
+/* Writes the gathered answer bytes (compressed when gzip); sync: so that
+ * the client can read them now (a gzip answer is flushed to a byte
+ * boundary). */
 static bool flush_out(struct batch *b, bool sync)
 {
-    bool ok = true;
+    bool ok = !b->cut;
 
-    if (b->olen == 0 && !(sync && b->gzip && b->z.total_in > 0))
-        return !b->cut;
-    if (b->gzip) {
-        b->z.next_in = (unsigned char *)b->out;
-        b->z.avail_in = (unsigned)b->olen;
-        ok = deflate_out(b, sync ? Z_SYNC_FLUSH : Z_NO_FLUSH);
-    } else
+    if (ok && b->gz != NULL) {
+        ok = encoding_gzip_write(b->gz, b->out, b->olen, gzip_sink, b) ==
+                 ENCODING_OK &&
+             (!sync ||
+              encoding_gzip_flush(b->gz, gzip_sink, b) == ENCODING_OK);
+    } else if (ok && b->olen > 0)
         ok = send_chunk(b, b->out, b->olen);
     b->olen = 0;
     b->flushed = now();
+    if (!ok)
+        b->cut = true;
     return ok;
 }
 
@@ -536,6 +526,51 @@ static bool take_suspended(struct batch *b)
     return was;
 }
 
+/* The Date header's value, now (RFC 9110 section 5.6.7). */
+static void http_date(char *buf, size_t len)
+{
+    struct tm tm;
+    time_t t = time(NULL);
+
+    gmtime_r(&t, &tm);
+    strftime(buf, len, "%a, %d %b %Y %H:%M:%S GMT", &tm);
+}
+
+/*
+ * The answer of a batch whose body's framing broke before any line went
+ * out: a whole 400 problem instead of the 200.  Returns the status sent.
+ */
+static int send_problem(struct batch *b, const char *why)
+{
+    struct ph_problem pb;
+    char head[320], date[64], *doc;
+    size_t len = 0;
+    int n;
+
+    error_problem_init(&pb);
+    error_fail(&pb, PH_E_BAD_REQUEST, NULL,
+               "the batch's body is labelled gzip (Content-Encoding) but %s: "
+               "send whole gzip",
+               why);
+    doc = codec_encode_problem(&pb, &len);
+    if (doc == NULL)
+        return 500;
+    http_date(date, sizeof(date));
+    n = snprintf(head, sizeof(head),
+                 "HTTP/1.%c 400 Bad Request\r\nDate: %s\r\nContent-Type: "
+                 "application/problem+json\r\nContent-Length: %zu\r\n"
+                 "Vary: Accept, Accept-Encoding\r\nConnection: close\r\n\r\n",
+                 b->chunked ? '1' : '0', date, len);
+    {
+        struct iovec iov[2] = {{head, (size_t)n}, {doc, len}};
+
+        b->head_sent = true;
+        (void)send_all(b, iov, 2);
+    }
+    free(doc);
+    return 400;
+}
+
 /* The monotonic time ms from now, for a timed wait. */
 static struct timespec deadline_in(long ms)
 {
@@ -560,6 +595,8 @@ static void *batch_main(void *arg)
     struct batch *b = arg;
     size_t want = b->h->svc->cfg.workers;
     bool go = true;
+    const char *why;
+    int status = 200;
 
     /* Its computing threads; with fewer (no thread), it computes alone. */
     want = want > LANES_MAX ? LANES_MAX : want;
@@ -632,8 +669,9 @@ static void *batch_main(void *arg)
     lanes_stop(b);
     if (!b->cut && !stopping(b)) {
         (void)flush_out(b, false);
-        if (b->gzip && !b->cut)
-            (void)deflate_out(b, Z_FINISH);
+        if (b->gz != NULL && !b->cut &&
+            encoding_gzip_end(b->gz, gzip_sink, b) != ENCODING_OK)
+            b->cut = true;
         if (!b->cut)
             (void)send_chunk(b, NULL, 0); /* the head, if nothing else went */
         if (b->chunked && !b->cut) {
@@ -642,13 +680,22 @@ static void *batch_main(void *arg)
             b->cut = !send_all(b, &last, 1);
         }
     }
+    pthread_mutex_lock(&b->lock);
+    why = b->cut_why;
+    pthread_mutex_unlock(&b->lock);
+    if (why != NULL && !b->head_sent)
+        /* Nothing went yet: the whole answer is the problem. */
+        status = send_problem(b, why);
+    else if (why != NULL)
+        log_message("warning", "cut an NDJSON answer whose gzip body %s",
+                    why);
     {
         double dt = now() - b->start;
         struct ph_service *svc = b->h->svc;
 
         metrics_batch_lines(svc->metrics, b->route, b->results, b->problems);
-        metrics_observe(svc->metrics, b->route, 200, dt);
-        log_access(b->method, b->path, 200, b->sent, dt, NULL, NULL);
+        metrics_observe(svc->metrics, b->route, status, dt);
+        log_access(b->method, b->path, status, b->sent, dt, NULL, NULL);
     }
     /* A cut answer: libmicrohttpd sees the connection end at once rather
      * than wait for the client's next bytes or its idle timeout. */
@@ -675,14 +722,11 @@ static bool make_head(struct batch *b, struct ph_service *svc,
     const char *origin =
         MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Origin");
     char date[64], cors[1400] = "";
-    struct tm tm;
-    time_t t = time(NULL);
     bool vary_origin = false;
     int n;
 
     b->chunked = strcmp(version, MHD_HTTP_VERSION_1_0) != 0;
-    gmtime_r(&t, &tm);
-    strftime(date, sizeof(date), "%a, %d %b %Y %H:%M:%S GMT", &tm);
+    http_date(date, sizeof(date));
     if (config_cors_allows(&svc->cfg, origin)) {
         /* As cors_add words it for the other answers. */
         bool any = strcmp(svc->cfg.cors_origin, "*") == 0;
@@ -714,8 +758,12 @@ static void batch_destroy(struct batch *b)
 {
     if (b->fd >= 0)
         close(b->fd);
-    if (b->zinit)
-        deflateEnd(&b->z);
+    if (b->gz != NULL) {
+        metrics_gzip(b->h->svc->metrics, encoding_gzip_total_in(b->gz),
+                     encoding_gzip_total_out(b->gz));
+        metrics_pending(b->h->svc->metrics, -(long long)b->gz_held);
+        encoding_gzip_free(b->gz);
+    }
     lines_free(b->lines);
     pthread_mutex_destroy(&b->rlock);
     pthread_cond_destroy(&b->rwork);
@@ -783,14 +831,25 @@ struct batch *batch_start(struct ph_http *h, struct MHD_Connection *c,
     b->max_lines = svc->cfg.max_batch_lines;
     snprintf(b->method, sizeof(b->method), "%s", method);
     snprintf(b->path, sizeof(b->path), "%s", url);
-    (void)accept_encoding;
+    if (encoding_parse_accept(accept_encoding).gzip) {
+        /* An answer of a line a request compresses well, and fast at
+         * level 1 (http.c's GZIP_LEVEL too). */
+        b->gz = encoding_gzip_new(1);
+        b->gzip = true;
+        b->gz_held = encoding_gzip_held_bytes(1);
+        if (b->gz != NULL)
+            metrics_pending(svc->metrics, (long long)b->gz_held);
+        else
+            b->gz_held = 0;
+    }
     b->lines = lines_new(b->max_line);
     b->incap = b->workcap = 65536;
     b->inbox = malloc(b->incap);
     b->work = malloc(b->workcap);
     b->fd = fcntl(info->connect_fd, F_DUPFD_CLOEXEC, 0);
     if (b->lines == NULL || b->inbox == NULL || b->work == NULL ||
-        b->fd < 0 || !make_head(b, svc, c, version)) {
+        b->fd < 0 || (b->gzip && b->gz == NULL) ||
+        !make_head(b, svc, c, version)) {
         batch_destroy(b);
         service_refuse(rep, PH_E_NOMEM, "out of memory");
         return NULL;
@@ -892,6 +951,17 @@ bool batch_end(struct batch *b)
     }
     pthread_mutex_unlock(&b->lock);
     return over;
+}
+
+void batch_cut(struct batch *b, const char *why)
+{
+    pthread_mutex_lock(&b->lock);
+    if (!b->done && !b->stopped) {
+        b->cut_why = why;
+        b->stopped = true;
+        pthread_cond_signal(&b->cond);
+    }
+    pthread_mutex_unlock(&b->lock);
 }
 
 bool batch_left_body(const struct batch *b)
