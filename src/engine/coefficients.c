@@ -434,9 +434,9 @@ static ph_status add_warnings(const struct ph_modal *md,
     if (min_total == NULL)
         return PH_E_NOMEM;
     first = min_total + m;
-    ok = simulate_lift_off(md, road, speed, r->reference_time,
-                           simulate_passage_rate(md, road, speed), min_total,
-                           first);
+    ok = simulate_passage_lift_off(md, road, speed, r->reference_time,
+                                   simulate_passage_rate(md, road, speed),
+                                   min_total, first);
     for (size_t p = 0; ok && p < m; p++)
         if (first[p] >= 0.0) {
             struct ph_warning w = {.code = PH_W_LIFT_OFF_DURING,

@@ -80,6 +80,20 @@ bool simulate_lift_off(const struct ph_modal *md, const struct ph_road *road,
                        double speed, double t_end, double rate,
                        double *min_total, double *first);
 
+/*
+ * What the passage's lift-off check reports (docs/model.md section 5): the
+ * same first instants as simulate_lift_off over the same samples, but
+ * computed only when a bound does not prove every total load positive
+ * (simulate.c says how): first[p] is -1 where no sample is negative, and
+ * then min_total[p] is only a lower bound on the smallest total (positive);
+ * where a sample is negative both are those of the samples.  False when out
+ * of memory.
+ */
+bool simulate_passage_lift_off(const struct ph_modal *md,
+                               const struct ph_road *road, double speed,
+                               double t_end, double rate, double *min_total,
+                               double *first);
+
 /* ---- a contact's road input, piece by piece (simulate.c) ---------------- */
 
 enum piece_kind { PIECE_LINEAR, PIECE_SINUSOID };

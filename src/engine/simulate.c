@@ -514,6 +514,299 @@ bool simulate_lift_off(const struct ph_modal *md, const struct ph_road *road,
     return history(md, road, speed, N, rate, lift_off_sink, &lo);
 }
 
+/* ---- the passage's lift-off, proved where it can be ------------------- */
+
+/*
+ * Why a bound can stand in for the samples.  With q_k' = lambda_k q_k +
+ * sum_s (wk_ks u_s + wc_ks u_s'), q_k(0) = 0, the history's dynamic load
+ * is F_p = -sum_k Re(gv_kp q_k) + sum_s (kint_ps u_s + cint_ps u_s').
+ * Every contact's input u_s is continuous, piecewise smooth and 0 at t = 0
+ * (every shape starts and ends at 0, a profile's first and last elevations
+ * are 0: docs/model.md section 3), and lambda_k != 0 (K is positive
+ * definite), so integrating by parts,
+ *
+ *   q_k(t) = sum_s [ -(wk_ks / lambda_k) u_s(t) + B_ks J_ks(t) ],
+ *   B_ks = wk_ks / lambda_k + wc_ks,
+ *   J_ks(t) = integral_0^t e^{lambda_k (t - tau)} u_s'(tau) dtau,
+ *
+ * and |J_ks(t)| <= e_k V, with V the total variation of the road (any
+ * contact's u_s runs through the same road; a sum over the irregularities
+ * bounds it when they overlap) and e_k = exp(max(0, Re lambda_k) t) (1 for
+ * every passive vehicle; kept so that rounding cannot break the proof).
+ * Hence, with D_ps = sum_k Re(-gv_kp wk_ks / lambda_k) - kint_ps (the
+ * quasi-static part, 0 to rounding for a statically determinate vehicle:
+ * the whole vehicle follows a slow road), for every t of the passage
+ *
+ *   |F_p(t)| <= S_p = sum_s |D_ps| U + sum_s |cint_ps| U'
+ *                     + V sum_k e_k |gv_kp| sum_s |B_ks|,
+ *
+ * U and U' the largest |u| and |u'| (sums over the irregularities).  When
+ * S_p is below the static load no sample of contact p can be negative.
+ *
+ * Without tyre dampers (cint = 0, so wc = 0 and B = wk / lambda) F_p is
+ * continuous and its derivative is, from the same form (lambda_k q_k +
+ * sum_s wk_ks u_s = sum_s wk_ks J_ks),
+ *
+ *   F_p'(t) = sum_s kint_ps u_s'(t) - Re sum_k gv_kp sum_s wk_ks J_ks(t),
+ *   |F_p'| <= L_p = sum_s |kint_ps| U' + V sum_k e_k |gv_kp| sum_s |wk_ks|.
+ *
+ * Then the exact loads at a few evenly spaced knots t_0 < ... < t_K
+ * bound every instant between them: on [t_i, t_i+1] of length h,
+ * F_p(t) >= max(F_i - L_p (t - t_i), F_i+1 - L_p (t_i+1 - t)) >= (F_i +
+ * F_i+1 - L_p h) / 2.  When that is positive (with a margin for rounding)
+ * on every block, no sample is negative either.  Only when neither proves
+ * it is the passage sampled, so the warning and its first instant are
+ * always those of the samples.
+ */
+
+/* The margin a proof keeps, relative to the static load: far above the
+ * rounding of the history (1e-12 of its terms) and of the bounds. */
+#define PROOF_MARGIN 1e-6
+/* Knots per proof attempt: the first tries for a slack of half the
+ * static load; each retry has four times as many, while that stays below
+ * a quarter of the samples. */
+#define KNOT_SLACK 0.5
+#define KNOT_RETRY 4
+
+/* The road's bounds: the largest |u|, |u'| and its total variation. */
+static void road_bounds(const struct ph_road *road, double v, double *U,
+                        double *dU, double *V)
+{
+    *U = *dU = *V = 0.0;
+    for (size_t k = 0; k < road->count; k++) {
+        const struct ph_irregularity *irr = &road->items[k];
+
+        if (irr->shape == PH_SHAPE_PROFILE) {
+            double mx = 0.0, slope = 0.0, tv = 0.0;
+
+            for (size_t i = 0; i + 1 < irr->npoints; i++) {
+                double d = irr->r[i + 1] - irr->r[i];
+
+                mx = fmax(mx, fabs(irr->r[i + 1]));
+                slope = fmax(slope, fabs(d) / (irr->x[i + 1] - irr->x[i]));
+                tv += fabs(d);
+            }
+            *U += mx;
+            *dU += slope * v;
+            *V += tv;
+        } else {
+            double a = fabs(irr->depth);
+
+            /* Both shapes reach |a| once, slope pi a / b, there and back. */
+            *U += a;
+            *dU += M_PI * a * v / irr->width;
+            *V += 2.0 * a;
+        }
+    }
+}
+
+/* Mode k's lambda, gv_kp, wk_ks and wc_ks, from the damped part or, for an
+ * undamped vehicle, the closed forms of damping_undamped (no allocation). */
+struct mode_view {
+    const struct ph_modal *md;
+    const struct ph_damped *dd;
+};
+
+static size_t view_count(const struct mode_view *mv)
+{
+    return mv->dd != NULL ? mv->dd->count : mv->md->n;
+}
+
+static double complex view_lambda(const struct mode_view *mv, size_t k)
+{
+    return mv->dd != NULL ? mv->dd->lambda[k] : I * mv->md->omega[k];
+}
+
+static double complex view_gv(const struct mode_view *mv, size_t k, size_t p)
+{
+    const struct ph_modal *md = mv->md;
+
+    if (mv->dd != NULL)
+        return mv->dd->gv[k * md->m + p];
+    return 2.0 * md->ak[k * md->m + p] / sqrt(md->modal_mass[k]);
+}
+
+static double complex view_wk(const struct mode_view *mv, size_t k, size_t s)
+{
+    const struct ph_modal *md = mv->md;
+
+    if (mv->dd != NULL)
+        return mv->dd->wk[k * md->m + s];
+    return md->ak[k * md->m + s] / sqrt(md->modal_mass[k]) /
+           (2.0 * I * md->omega[k]);
+}
+
+static double complex view_wc(const struct mode_view *mv, size_t k, size_t s)
+{
+    return mv->dd != NULL ? mv->dd->wc[k * mv->md->m + s] : 0.0;
+}
+
+static bool tyre_damped(const struct ph_modal *md)
+{
+    const struct ph_damped *dd = md->damped;
+
+    for (size_t i = 0; dd != NULL && i < md->m * md->m; i++)
+        if (dd->cint[i] != 0.0)
+            return true;
+    return false;
+}
+
+/*
+ * S (m) and, without tyre dampers, L (m) of the comment above, for the
+ * passage of t_end seconds.
+ */
+static void passage_bounds(const struct ph_modal *md,
+                           const struct ph_road *road, double speed,
+                           double t_end, bool damped_tyres, double *S,
+                           double *L)
+{
+    struct mode_view mv = {md, md->damped};
+    size_t m = md->m, K = view_count(&mv);
+    double U, dU, V;
+
+    road_bounds(road, speed, &U, &dU, &V);
+    for (size_t p = 0; p < m; p++) {
+        double direct = 0.0, osc = 0.0, slope = 0.0;
+
+        for (size_t s = 0; s < m; s++) {
+            double d = -md->kint[p * m + s];
+
+            for (size_t k = 0; k < K; k++)
+                d += creal(-view_gv(&mv, k, p) * view_wk(&mv, k, s) /
+                           view_lambda(&mv, k));
+            direct += fabs(d) * U;
+            slope += fabs(md->kint[p * m + s]) * dU;
+            if (damped_tyres)
+                direct += fabs(md->damped->cint[p * m + s]) * dU;
+        }
+        for (size_t k = 0; k < K; k++) {
+            double complex l = view_lambda(&mv, k);
+            double g = cabs(view_gv(&mv, k, p)), e = 1.0, sb = 0.0, sw = 0.0;
+
+            if (creal(l) > 0.0)
+                e = exp(creal(l) * t_end);
+            for (size_t s = 0; s < m; s++) {
+                double complex w = view_wk(&mv, k, s);
+
+                sb += cabs(w / l + view_wc(&mv, k, s));
+                sw += cabs(w);
+            }
+            osc += e * g * sb * V;
+            slope += e * g * sw * V;
+        }
+        S[p] = direct + osc;
+        L[p] = slope;
+    }
+}
+
+/* The loads at the knots, kept: f[i * m + p]. */
+struct knots {
+    size_t m;
+    double *f;
+};
+
+static void knot_sink(void *ctx, size_t i, double t, const double *f)
+{
+    struct knots *kn = ctx;
+
+    (void)t;
+    memcpy(kn->f + i * kn->m, f, kn->m * sizeof(double));
+}
+
+/*
+ * Whether K + 1 evenly spaced knots on [0, t_last] prove every total load
+ * positive: 1 when they do, each contact's least lower bound into low (m);
+ * 2 when a knot's total is itself negative (more knots cannot prove it),
+ * 0 otherwise, -1 when out of memory.
+ */
+static int knots_prove(const struct ph_modal *md, const struct ph_road *road,
+                       double speed, double t_last, size_t K, const double *L,
+                       double *low)
+{
+    size_t m = md->m;
+    struct knots kn = {m, malloc((K + 1) * m * sizeof(double))};
+    double rate = (double)K / t_last, h = t_last / (double)K;
+    bool proved = true, negative = false;
+
+    if (kn.f == NULL ||
+        !history(md, road, speed, K + 1, rate, knot_sink, &kn)) {
+        free(kn.f);
+        return -1;
+    }
+    /* The knots are at i / rate, within rounding of i h: the blocks are
+     * taken a part in 1e-9 longer, and the last reaches past t_last. */
+    h *= 1.0 + 1e-9;
+    for (size_t p = 0; p < m; p++) {
+        double st = md->static_forces[p];
+
+        low[p] = INFINITY;
+        for (size_t i = 0; i < K; i++) {
+            double a = st + kn.f[i * m + p], b = st + kn.f[(i + 1) * m + p];
+
+            low[p] = fmin(low[p], 0.5 * (a + b - L[p] * h));
+            negative = negative || a < 0.0;
+        }
+        low[p] = fmin(low[p], st + kn.f[K * m + p] - L[p] * 1e-9 * t_last);
+        if (!(low[p] > PROOF_MARGIN * st))
+            proved = false;
+    }
+    free(kn.f);
+    return proved ? 1 : negative ? 2 : 0;
+}
+
+bool simulate_passage_lift_off(const struct ph_modal *md,
+                               const struct ph_road *road, double speed,
+                               double t_end, double rate, double *min_total,
+                               double *first)
+{
+    size_t m = md->m, N = simulate_samples(t_end, rate);
+    double t_last = N > 0 ? (double)(N - 1) / rate : 0.0, need = 0.0;
+    bool damped_tyres = tyre_damped(md), proved = true;
+    double *S = malloc(2 * m * sizeof(double)), *L = S + m;
+
+    if (S == NULL)
+        return false;
+    passage_bounds(md, road, speed, fmax(t_end, t_last), damped_tyres, S, L);
+    for (size_t p = 0; p < m; p++) {
+        double st = md->static_forces[p];
+
+        if (!(S[p] < (1.0 - PROOF_MARGIN) * st))
+            proved = false;
+        /* Knots for a slack L h / 2 of KNOT_SLACK of the static load. */
+        need = fmax(need, L[p] * t_last / (2.0 * KNOT_SLACK * st));
+    }
+    if (proved) {
+        for (size_t p = 0; p < m; p++) {
+            min_total[p] = md->static_forces[p] - S[p]; /* a lower bound */
+            first[p] = -1.0;
+        }
+        free(S);
+        return true;
+    }
+    if (!damped_tyres && t_last > 0.0 && isfinite(need)) {
+        for (double K = fmax(2.0, ceil(need)); 4.0 * K <= (double)N;
+             K *= KNOT_RETRY) {
+            int r = knots_prove(md, road, speed, t_last, (size_t)K, L,
+                                min_total);
+
+            if (r < 0) {
+                free(S);
+                return false;
+            }
+            if (r == 2)
+                break;
+            if (r == 1) {
+                for (size_t p = 0; p < m; p++)
+                    first[p] = -1.0;
+                free(S);
+                return true;
+            }
+        }
+    }
+    free(S);
+    return simulate_lift_off(md, road, speed, t_end, rate, min_total, first);
+}
+
 double simulate_passage_rate(const struct ph_modal *md,
                              const struct ph_road *road, double speed)
 {
