@@ -533,6 +533,18 @@ bool simulate_lift_off(const struct ph_modal *md, const struct ph_road *road,
  * contact's u_s runs through the same road; a sum over the irregularities
  * bounds it when they overlap) and e_k = exp(max(0, Re lambda_k) t) (1 for
  * every passive vehicle; kept so that rounding cannot break the proof).
+ * Where Re lambda_k <= 0 a sharper bound J_k holds, piece by piece (J is
+ * linear in u', and a piece's share after it ends is its value at the end
+ * times e^{lambda_k (t - t_1)}, no larger): on a piece of duration T where
+ * u' = Re[B e^{i W tau}] (a cosine, B = i W A; a half sine), the share is
+ * (B P(W) + conj(B) P(-W)) / 2 with P(nu) = (e^{i nu tau} - e^{lambda
+ * tau}) / (i nu - lambda), a divided difference of exponentials whose
+ * exponents have Re <= 0, so |P| <= min(tau, 2 / |i nu - lambda|); for an
+ * undamped mode |P| = 2 |sin((nu - w) tau / 2)| / |nu - w| exactly, whose
+ * largest value over tau <= T is taken.  On a profile segment u' = g and
+ * the share is g (e^{lambda tau} - 1) / lambda, |.| <= |g| min(T, 2 /
+ * |lambda|).  J_k is the smaller of V and the sum of these over the pieces;
+ * below, V stands for it.
  * Hence, with D_ps = sum_k Re(-gv_kp wk_ks / lambda_k) - kint_ps (the
  * quasi-static part, 0 to rounding for a statically determinate vehicle:
  * the whole vehicle follows a slow road), for every t of the passage
@@ -598,6 +610,50 @@ static void road_bounds(const struct ph_road *road, double v, double *U,
             *V += 2.0 * a;
         }
     }
+}
+
+/* The largest |P(nu)| over 0 <= tau <= T (see above) for lambda. */
+static double divided_bound(double complex l, double nu, double T)
+{
+    if (creal(l) == 0.0) {
+        double d = fabs(nu - cimag(l));
+
+        if (d * T <= 1e-300)
+            return T;
+        return d * T >= M_PI ? 2.0 / d : 2.0 * sin(0.5 * d * T) / d;
+    }
+    return fmin(T, 2.0 / cabs(I * nu - l));
+}
+
+/* J_k of the comment above: the bound on |J_ks(t)| of a mode with
+ * eigenvalue l (Re l <= 0) over the road at speed v; V when smaller. */
+static double mode_input_bound(const struct ph_road *road, double v,
+                               double complex l, double V)
+{
+    double J = 0.0;
+
+    for (size_t k = 0; k < road->count; k++) {
+        const struct ph_irregularity *irr = &road->items[k];
+        double T = irr->width / v, a = fabs(irr->depth);
+
+        if (irr->shape == PH_SHAPE_PROFILE) {
+            double cap = 2.0 / cabs(l);
+
+            for (size_t i = 0; i + 1 < irr->npoints; i++) {
+                double dt = (irr->x[i + 1] - irr->x[i]) / v;
+
+                J += fabs(irr->r[i + 1] - irr->r[i]) / dt * fmin(dt, cap);
+            }
+        } else {
+            /* |B| = W a / 2 for the cosine (W = 2 pi / T), W a for the
+             * half sine (W = pi / T): pi a / T either way. */
+            double W = (irr->shape == PH_SHAPE_COSINE ? 2.0 : 1.0) * M_PI / T;
+            double B = M_PI * a / T;
+
+            J += 0.5 * B * (divided_bound(l, W, T) + divided_bound(l, -W, T));
+        }
+    }
+    return fmin(J, V);
 }
 
 /* Mode k's lambda, gv_kp, wk_ks and wc_ks, from the damped part or, for an
@@ -682,17 +738,20 @@ static void passage_bounds(const struct ph_modal *md,
         for (size_t k = 0; k < K; k++) {
             double complex l = view_lambda(&mv, k);
             double g = cabs(view_gv(&mv, k, p)), e = 1.0, sb = 0.0, sw = 0.0;
+            double J = V;
 
             if (creal(l) > 0.0)
                 e = exp(creal(l) * t_end);
+            else
+                J = mode_input_bound(road, speed, l, V);
             for (size_t s = 0; s < m; s++) {
                 double complex w = view_wk(&mv, k, s);
 
                 sb += cabs(w / l + view_wc(&mv, k, s));
                 sw += cabs(w);
             }
-            osc += e * g * sb * V;
-            slope += e * g * sw * V;
+            osc += e * g * sb * J;
+            slope += e * g * sw * J;
         }
         S[p] = direct + osc;
         L[p] = slope;
