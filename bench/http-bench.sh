@@ -6,9 +6,12 @@
 # fixed 1.2 kB JSON body) on free ports of 127.0.0.1, with the same number
 # of threads, and drives both with wrk in this one run:
 #
-#   bare  the bare server, POSTed the body of (a); run again after (a),
-#         and (a) is compared with the mean of the two
-#   (a)   POST /coefficients, the quarter car at one point, cache hit
+#   bare  the bare server, POSTed the body of (a)
+#   (a)   POST /coefficients, the quarter car at one point, cache hit;
+#         bare and (a) alternate, bare first and last (bare, a, bare, a,
+#         ..., bare: HTTP_BENCH_PAIRS runs of (a)), and each (a) run is
+#         compared with the mean of the bare runs on either side of it, so
+#         that a change of the machine's load biases no pair one way
 #   (b)   the paper's half car with both curves at 1000 points, cache hit
 #   (c)   a 50-DOF `matrices` chain, a different vehicle on every request,
 #         so every one misses the cache (decomposed by LAPACK)
@@ -20,8 +23,9 @@
 # It prints a markdown table (requests/s, latency p50/p90/p99, non-2xx and
 # socket errors, and the server's and wrk's CPU time per request from
 # /proc, which a busy shared machine disturbs less than requests/s), the
-# ratio (a)/bare and the targets of the issue:
-# (a) >= 0.8 x bare requests/s, (b) p50 <= 10 ms.  For (b) it also prints
+# ratio (a)/bare of every pair, the least of them, and the targets:
+# (a) >= 0.9 x bare requests/s in every pair, (b) p50 <= 10 ms.  For (b)
+# it also prints
 # the least p50 the load allows: with 16 requests always in flight on N
 # CPUs that also run wrk, a request waits for 16 x (server + wrk CPU per
 # request) / N whatever the code does between its CPU-bound steps.  A missed target is
@@ -31,6 +35,8 @@
 #
 # Everything is bounded in time.  Knobs (environment):
 #   HTTP_BENCH_DURATION    wrk -d of each measured run   (default 10s)
+#   HTTP_BENCH_PAIRS       runs of (a) between bare runs (default 3)
+#   HTTP_BENCH_PAIR_DURATION  wrk -d of each of those runs (default 5s)
 #   HTTP_BENCH_WARMUP      wrk -d of each warm-up run    (default 2s)
 #   HTTP_BENCH_WRK_THREADS wrk -t                        (default 2)
 #   HTTP_BENCH_CONNECTIONS wrk -c                        (default 16)
@@ -41,6 +47,8 @@ set -eu
 BUILD=${1:?usage: sh bench/http-bench.sh BUILD_DIR}
 HERE=$(cd "$(dirname "$0")" && pwd)
 DUR=${HTTP_BENCH_DURATION:-10s}
+PAIRS=${HTTP_BENCH_PAIRS:-3}
+PDUR=${HTTP_BENCH_PAIR_DURATION:-5s}
 WARM=${HTTP_BENCH_WARMUP:-2s}
 WT=${HTTP_BENCH_WRK_THREADS:-2}
 WC=${HTTP_BENCH_CONNECTIONS:-16}
@@ -56,6 +64,8 @@ die() {
 [ -x "$DAEMON" ] || die "$DAEMON is missing (make $DAEMON)"
 [ -x "$BARE" ] || die "$BARE is missing (make $BARE)"
 [ "$WT" -le 64 ] || die "HTTP_BENCH_WRK_THREADS must be at most 64"
+[ "$PAIRS" -ge 1 ] && [ "$PAIRS" -le 10 ] ||
+    die "HTTP_BENCH_PAIRS must be 1 to 10"
 
 # --- wrk and curl, from Debian when missing ---------------------------------
 apt_install() {
@@ -263,10 +273,15 @@ run warm-a "$WARM" "$D/coefficients" post.lua "$TMP/a.json"
 run warm-b "$WARM" "$D/coefficients" post.lua "$TMP/b.json"
 run warm-c "$WARM" "$D/coefficients" matrices.lua "$TMP/c.template.json" 500000000
 
-echo "http-bench: measuring ($DUR each)" >&2
-run bare "$DUR" "$B/coefficients" post.lua "$TMP/a.json"
-run a "$DUR" "$D/coefficients" post.lua "$TMP/a.json"
-run bare2 "$DUR" "$B/coefficients" post.lua "$TMP/a.json"
+echo "http-bench: measuring bare and (a) alternately ($PAIRS pairs of $PDUR)," \
+    "then the rest ($DUR each)" >&2
+pr=1
+run bare1 "$PDUR" "$B/coefficients" post.lua "$TMP/a.json"
+while [ "$pr" -le "$PAIRS" ]; do
+    run "a$pr" "$PDUR" "$D/coefficients" post.lua "$TMP/a.json"
+    run "bare$((pr + 1))" "$PDUR" "$B/coefficients" post.lua "$TMP/a.json"
+    pr=$((pr + 1))
+done
 run b "$DUR" "$D/coefficients" post.lua "$TMP/b.json"
 WC_SAVED=$WC WT_SAVED=$WT
 WC=1 WT=1
@@ -390,11 +405,16 @@ echo "Machine: ${cpu:-unknown CPU}, $(nproc) CPUs online, $mem, ${os:-unknown OS
 echo
 echo "| scenario | requests/s | p50 | p90 | p99 | non-2xx | socket errors | server CPU/request | wrk CPU/request |"
 echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|"
-for s in bare a bare2 b b1 c; do
+runs=bare1
+pr=1
+while [ "$pr" -le "$PAIRS" ]; do
+    runs="$runs a$pr bare$((pr + 1))"
+    pr=$((pr + 1))
+done
+for s in $runs b b1 c; do
     case $s in
-    bare) label="bare libmicrohttpd, fixed 1.2 kB JSON" ;;
-    bare2) label="bare again, after (a)" ;;
-    a) label="(a) quarter car, one point, cache hit" ;;
+    bare*) label="bare libmicrohttpd, fixed 1.2 kB JSON, run ${s#bare}" ;;
+    a[0-9]*) label="(a) quarter car, one point, cache hit, run ${s#a}" ;;
     b) label="(b) half car, both curves at 1000 points" ;;
     c) label="(c) 50-DOF matrices, cache miss" ;;
     b1) label="(b1) = (b) over 1 connection (-t1 -c1)" ;;
@@ -408,16 +428,29 @@ for s in bare a bare2 b b1 c; do
         "$(cpu_per_request $s client)"
 done
 echo
-# (a) against the mean of the bare runs before and after it, so that a
-# change of the machine's load during the run biases neither way.
-ratio=$(awk -v a="$(get a rps)" -v b1="$(get bare rps)" -v b2="$(get bare2 rps)" \
-    'BEGIN { printf "%.3f", 2 * a / (b1 + b2) }')
-spread=$(awk -v b1="$(get bare rps)" -v b2="$(get bare2 rps)" \
-    'BEGIN { d = b1 - b2; if (d < 0) d = -d; printf "%.0f", 200 * d / (b1 + b2) }')
-pa=$(awk -v r="$ratio" 'BEGIN { print (r >= 0.8) ? "PASS" : "FAIL" }')
+# Each (a) run against the mean of the bare runs before and after it, so
+# that a change of the machine's load during the pair biases neither way;
+# the target holds only if it holds in every pair.
+ratios= least=
+spread=0
+pr=1
+while [ "$pr" -le "$PAIRS" ]; do
+    b1=$(get "bare$pr" rps) b2=$(get "bare$((pr + 1))" rps)
+    r=$(awk -v a="$(get "a$pr" rps)" -v b1="$b1" -v b2="$b2" \
+        'BEGIN { printf "%.3f", 2 * a / (b1 + b2) }')
+    d=$(awk -v b1="$b1" -v b2="$b2" \
+        'BEGIN { d = b1 - b2; if (d < 0) d = -d; printf "%.0f", 200 * d / (b1 + b2) }')
+    [ "$d" -gt "$spread" ] && spread=$d
+    ratios="$ratios${ratios:+, }$r"
+    least=$(awk -v r="$r" -v l="${least:-9}" 'BEGIN { print (r < l) ? r : l }')
+    pr=$((pr + 1))
+done
+pa=$(awk -v r="$least" 'BEGIN { print (r >= 0.9) ? "PASS" : "FAIL" }')
 pb=$(awk -v u="$(get b p50_us)" 'BEGIN { print (u <= 10000) ? "PASS" : "FAIL" }')
-echo "- (a)/bare requests/s: $ratio (target >= 0.8): $pa; the two bare runs" \
-    "differ by $spread %$([ "$spread" -gt 20 ] && echo ": the machine's load changed, run it again")"
+echo "- (a)/bare requests/s, pair by pair (each (a) run against the mean of" \
+    "the bare runs on either side): $ratios; the least: $least (target >= 0.9" \
+    "in every pair): $pa; neighbouring bare runs differ by up to $spread %$(
+        [ "$spread" -gt 20 ] && echo ": the machine's load changed, run it again")"
 echo "- (b) p50: $(ms "$(get b p50_us)") (target <= 10 ms): $pb;" \
     "over one connection: $(ms "$(get b1 p50_us)"); the least p50 that" \
     "$WC connections on $(nproc) CPUs allow, given the CPU per request of" \
