@@ -179,14 +179,17 @@ static void string(struct write *w, const char *s, size_t n, bool ascii)
 
     write_char(w, '"');
     while (i < n && w->status == WRITE_OK) {
-        unsigned char c = u[i];
+        unsigned char c;
         char esc[6] = {'\\', 'u', '0', '0', 0, 0};
 
-        /* Plain ASCII, the common case, without a call a byte. */
-        if (c >= 0x20 && c < 0x80 && c != '"' && c != '\\') {
+        /* Plain ASCII, the common case: one tight scan over the run, with
+         * no call and no status check a byte. */
+        while (i < n && (unsigned char)(u[i] - 0x20) < 0x60 && u[i] != '"' &&
+               u[i] != '\\')
             i++;
-            continue;
-        }
+        if (i == n)
+            break;
+        c = u[i];
         if (c >= 0x80) {
             size_t len = utf8_seq(u + i, u + n);
 
