@@ -806,7 +806,7 @@ static int knots_prove(const struct ph_modal *md, const struct ph_road *road,
             negative = negative || a < 0.0;
         }
         low[p] = fmin(low[p], st + kn.f[K * m + p] - L[p] * 1e-9 * t_last);
-        if (!(low[p] > PROOF_MARGIN * st))
+        if (!(st > 0.0 && low[p] > PROOF_MARGIN * st))
             proved = false;
     }
     free(kn.f);
@@ -829,7 +829,7 @@ bool simulate_passage_lift_off(const struct ph_modal *md,
     for (size_t p = 0; p < m; p++) {
         double st = md->static_forces[p];
 
-        if (!(S[p] < (1.0 - PROOF_MARGIN) * st))
+        if (!(st > 0.0 && S[p] < (1.0 - PROOF_MARGIN) * st))
             proved = false;
         /* Knots for a slack L h / 2 of KNOT_SLACK of the static load. */
         need = fmax(need, L[p] * t_last / (2.0 * KNOT_SLACK * st));
