@@ -344,8 +344,7 @@ static char *string_raw(struct rd *r, size_t *len)
     char *out, *o;
 
     /* Fast scan: the end of a string without escapes or control bytes. */
-    while (q < r->end && *q != '"' && *q != '\\' && *q >= 0x20 && *q < 0x80)
-        q++;
+    q += utf8_plain_run(q, r->end);
     if (q < r->end && *q == '"') {
         out = arena_alloc(r->a, (size_t)(q - s) + 1);
         if (out == NULL) {

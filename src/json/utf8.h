@@ -7,6 +7,39 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
+
+/*
+ * The length of the run of plain bytes at p (before end): printable ASCII,
+ * 0x20 <= c < 0x80, neither '"' nor '\\', the bytes a JSON string holds as
+ * they are.  Eight at a time while it can (a word has a byte below 0x20,
+ * at or above 0x80, or equal to one of the two exactly when the usual
+ * borrow tests below say so), then one at a time up to the first byte
+ * that is not plain.
+ */
+static inline size_t utf8_plain_run(const unsigned char *p,
+                                    const unsigned char *end)
+{
+    const uint64_t ones = 0x0101010101010101ULL, high = ones * 0x80;
+    const unsigned char *q = p;
+
+    while (end - q >= 8) {
+        uint64_t x, quote, slash;
+
+        memcpy(&x, q, 8);
+        quote = x ^ (ones * '"');
+        slash = x ^ (ones * '\\');
+        if (((x | ((x - ones * 0x20) & ~x) | ((quote - ones) & ~quote) |
+              ((slash - ones) & ~slash)) &
+             high) != 0)
+            break;
+        q += 8;
+    }
+    while (q < end && (unsigned char)(*q - 0x20) < 0x60 && *q != '"' &&
+           *q != '\\')
+        q++;
+    return (size_t)(q - p);
+}
 
 /* Bytes in the UTF-8 sequence that starts with lead (1 for ASCII), by the
  * lead byte alone: for walking text already validated, or for cutting it. */

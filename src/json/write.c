@@ -182,11 +182,9 @@ static void string(struct write *w, const char *s, size_t n, bool ascii)
         unsigned char c;
         char esc[6] = {'\\', 'u', '0', '0', 0, 0};
 
-        /* Plain ASCII, the common case: one tight scan over the run, with
-         * no call and no status check a byte. */
-        while (i < n && (unsigned char)(u[i] - 0x20) < 0x60 && u[i] != '"' &&
-               u[i] != '\\')
-            i++;
+        /* Plain ASCII, the common case: one scan over the run, eight
+         * bytes at a time, with no status check a byte. */
+        i += utf8_plain_run(u + i, u + n);
         if (i == n)
             break;
         c = u[i];

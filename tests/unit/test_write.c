@@ -6,9 +6,11 @@
  */
 #include <criterion/criterion.h>
 #include <math.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "json/utf8.h"
 #include "json/write.h"
 
 /* The text so far, for assertions (the buffer stays readable). */
@@ -197,4 +199,29 @@ Test(write, an_array_in_pieces_fails_at_a_non_finite_number)
     cr_expect_leq(at, 61);
     cr_expect(w.len > 0 && w.len < 61 * 5);
     write_free(&w);
+}
+
+/* The plain-run scan (eight bytes at a time) stops at the first byte a
+ * JSON string cannot hold as it is, wherever it sits in a word, for every
+ * byte value: the same answer as the byte-by-byte rule. */
+Test(write, the_plain_run_stops_at_every_byte_that_is_not_plain)
+{
+    unsigned char buf[24];
+
+    for (int c = 0; c < 256; c++) {
+        bool plain = c >= 0x20 && c < 0x80 && c != '"' && c != '\\';
+
+        for (size_t at = 0; at < sizeof(buf); at++) {
+            size_t run;
+
+            memset(buf, 'a', sizeof(buf));
+            buf[at] = (unsigned char)c;
+            run = utf8_plain_run(buf, buf + sizeof(buf));
+            cr_assert_eq(run, plain ? sizeof(buf) : at, "byte 0x%02x at %zu: %zu",
+                         c, at, run);
+            /* And with the end inside the word. */
+            run = utf8_plain_run(buf, buf + at);
+            cr_assert_eq(run, at, "end at %zu: %zu", at, run);
+        }
+    }
 }
