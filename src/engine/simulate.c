@@ -575,10 +575,11 @@ bool simulate_lift_off(const struct ph_modal *md, const struct ph_road *road,
  * rounding of the history (1e-12 of its terms) and of the bounds. */
 #define PROOF_MARGIN 1e-6
 /* Knots per proof attempt: the first tries for a slack of half the
- * static load; each retry has four times as many, while that stays below
- * a quarter of the samples. */
+ * static load; a retry for half the least total its knots saw, and at
+ * least twice as many, while all the attempts together stay below a
+ * third of the samples. */
 #define KNOT_SLACK 0.5
-#define KNOT_RETRY 4
+#define KNOT_RETRY 2
 
 /* The road's bounds: the largest |u|, |u'| and its total variation. */
 static void road_bounds(const struct ph_road *road, double v, double *U,
@@ -776,11 +777,12 @@ static void knot_sink(void *ctx, size_t i, double t, const double *f)
  * Whether K + 1 evenly spaced knots on [0, t_last] prove every total load
  * positive: 1 when they do, each contact's least lower bound into low (m);
  * 2 when a knot's total is itself negative (more knots cannot prove it),
- * 0 otherwise, -1 when out of memory.
+ * 0 otherwise, with *next the knots that would leave a slack of
+ * KNOT_SLACK of the least total seen at a knot; -1 when out of memory.
  */
 static int knots_prove(const struct ph_modal *md, const struct ph_road *road,
                        double speed, double t_last, size_t K, const double *L,
-                       double *low)
+                       double *low, double *next)
 {
     size_t m = md->m;
     struct knots kn = {m, malloc((K + 1) * m * sizeof(double))};
@@ -795,16 +797,19 @@ static int knots_prove(const struct ph_modal *md, const struct ph_road *road,
     /* The knots are at i / rate, within rounding of i h: the blocks are
      * taken a part in 1e-9 longer, and the last reaches past t_last. */
     h *= 1.0 + 1e-9;
+    *next = 0.0;
     for (size_t p = 0; p < m; p++) {
-        double st = md->static_forces[p];
+        double st = md->static_forces[p], least = INFINITY;
 
         low[p] = INFINITY;
         for (size_t i = 0; i < K; i++) {
             double a = st + kn.f[i * m + p], b = st + kn.f[(i + 1) * m + p];
 
             low[p] = fmin(low[p], 0.5 * (a + b - L[p] * h));
+            least = fmin(least, a);
             negative = negative || a < 0.0;
         }
+        *next = fmax(*next, L[p] * t_last / (2.0 * KNOT_SLACK * least));
         low[p] = fmin(low[p], st + kn.f[K * m + p] - L[p] * 1e-9 * t_last);
         if (!(st > 0.0 && low[p] > PROOF_MARGIN * st))
             proved = false;
@@ -843,11 +848,19 @@ bool simulate_passage_lift_off(const struct ph_modal *md,
         return true;
     }
     if (!damped_tyres && t_last > 0.0 && isfinite(need)) {
-        for (double K = fmax(2.0, ceil(need)); 4.0 * K <= (double)N;
-             K *= KNOT_RETRY) {
-            int r = knots_prove(md, road, speed, t_last, (size_t)K, L,
-                                min_total);
+        /* All the attempts together sample at most a third of what the
+         * full check would, so a failed proof costs little. */
+        double spent = 0.0;
 
+        double next = 0.0;
+
+        for (double K = fmax(2.0, ceil(need));
+             3.0 * (spent + K + 1.0) <= (double)N;
+             K = fmax(KNOT_RETRY * K, ceil(next))) {
+            int r = knots_prove(md, road, speed, t_last, (size_t)K, L,
+                                min_total, &next);
+
+            spent += K + 1.0;
             if (r < 0) {
                 free(S);
                 return false;
