@@ -179,14 +179,15 @@ static void string(struct write *w, const char *s, size_t n, bool ascii)
 
     write_char(w, '"');
     while (i < n && w->status == WRITE_OK) {
-        unsigned char c = u[i];
+        unsigned char c;
         char esc[6] = {'\\', 'u', '0', '0', 0, 0};
 
-        /* Plain ASCII, the common case, without a call a byte. */
-        if (c >= 0x20 && c < 0x80 && c != '"' && c != '\\') {
-            i++;
-            continue;
-        }
+        /* Plain ASCII, the common case: one scan over the run, eight
+         * bytes at a time, with no status check a byte. */
+        i += utf8_plain_run(u + i, u + n);
+        if (i == n)
+            break;
+        c = u[i];
         if (c >= 0x80) {
             size_t len = utf8_seq(u + i, u + n);
 
