@@ -606,7 +606,7 @@ static void *batch_main(void *arg)
     pthread_mutex_lock(&b->lock);
     while (go) {
         char *work;
-        size_t n;
+        size_t n, wcap;
         bool resume, last;
 
         while (go && b->inlen == 0 && !b->ended && !b->stopped) {
@@ -635,11 +635,12 @@ static void *batch_main(void *arg)
         /* Take the inbox whole; the handler fills the other buffer. */
         work = b->inbox;
         n = b->inlen;
+        wcap = b->incap;
         b->inbox = b->work;
         b->incap = b->workcap;
         b->inlen = 0;
         b->work = work;
-        b->workcap = n > b->workcap ? n : b->workcap;
+        b->workcap = wcap;
         resume = !last && take_suspended(b);
         pthread_mutex_unlock(&b->lock);
         if (resume)

@@ -121,6 +121,19 @@ static void held_free(void *cls)
     free(a);
 }
 
+/*
+ * Whether an answer goes out from its buffer rather than through
+ * held_read: a body (not a stream, not compressed) small enough to fit in
+ * the socket's send buffer at once, so that --min-send-rate, which counts
+ * the bytes held_read hands over, has nothing to watch.
+ */
+#define HELD_SMALL ((size_t)64 * 1024)
+
+static bool held_small(bool stream, size_t len, bool gzip)
+{
+    return !stream && !gzip && len <= HELD_SMALL;
+}
+
 /* The response of rep's owned body or stream, which it takes from rep
  * (NULL: out of memory, and they are freed), compressed when *gzip; when
  * the encoder cannot be had, *gzip is cleared and the answer goes out as
@@ -155,9 +168,15 @@ static struct MHD_Response *held_response(struct ph_service *svc,
         metrics_pending(svc->metrics, (long long)extra);
         a->held += extra;
     }
-    r = MHD_create_response_from_callback(
-        a->stream != NULL || z != NULL ? MHD_SIZE_UNKNOWN : a->len, 64 * 1024,
-        held_read, a, held_free);
+    if (held_small(a->stream != NULL, a->len, z != NULL))
+        /* Sent from the buffer itself, head and body in one write, with
+         * no callback block for libmicrohttpd to clear. */
+        r = MHD_create_response_from_buffer_with_free_callback_cls(
+            a->len, a->body, held_free, a);
+    else
+        r = MHD_create_response_from_callback(
+            a->stream != NULL || z != NULL ? MHD_SIZE_UNKNOWN : a->len,
+            64 * 1024, held_read, a, held_free);
     if (r == NULL)
         held_free(a);
     return r;
@@ -298,6 +317,7 @@ static enum MHD_Result answer(struct ph_http *h, struct MHD_Connection *c,
     enum MHD_Result ok;
     bool preflight = strcmp(method, "OPTIONS") == 0 && rep->status == 204;
     bool tracked = false, streamed = false, gzip, varies, vary_added = false;
+    bool was_stream = false;
     char vary[96];
 
     /* A 304 holds the body its 200 would have: libmicrohttpd 0.9.75 then
@@ -311,11 +331,13 @@ static enum MHD_Result answer(struct ph_http *h, struct MHD_Connection *c,
                                             MHD_RESPMEM_PERSISTENT);
     else if (rep->body != NULL || rep->stream != NULL) {
         streamed = rep->stream != NULL;
+        was_stream = streamed;
         tracked = (rep->len > 0 || streamed) && rep->status != 304 &&
                   strcmp(method, "HEAD") != 0;
         r = held_response(svc, c, rep, &gzip);
         /* Compressed, its length is known only once it is sent. */
         streamed = streamed || gzip;
+        tracked = tracked && !held_small(was_stream, rep->len, gzip);
     } else
         r = MHD_create_response_from_buffer(0, (void *)"",
                                             MHD_RESPMEM_PERSISTENT);

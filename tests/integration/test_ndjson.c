@@ -773,6 +773,90 @@ Test(ndjson_http, a_large_batch_answers_every_line_in_bounded_memory,
     hx_stop(&d, 30.0);
 }
 
+/*
+ * A batch sent whole and at once, faster than its lines are computed: the
+ * inbox grows past its first buffer while the first line (a 200-DOF chain,
+ * slow to decompose) holds the others back, and then the two buffers
+ * trade places many times, some full and some nearly empty (their
+ * capacities must follow them).  Three batches in a row, each answered
+ * line for line in order.
+ */
+Test(ndjson_http, batches_sent_faster_than_computed_are_answered_whole,
+     .fini = hx_cleanup, .timeout = 300)
+{
+    enum { LINES = 100000 };
+    struct hx_daemon d;
+    struct hx_resp single;
+    char *line = example_line("bench/request-a.json"), *cached, *body;
+    const char *id;
+    size_t ll;
+    char *costly = hx_costly_cpu_request(200, 2);
+    char *cosine = with_member(costly, "irregularity",
+                               json_pack("{s:s,s:f,s:f}", "shape", "cosine",
+                                         "depth", 0.01, "width", 1.2));
+
+    hx_start(&d, NULL);
+    hx_post_json(&d, "/coefficients", line, &single);
+    cr_assert_eq(single.status, 200);
+    id = json_string_value(hx_member(&single, "vehicle_id"));
+    cached = with_vehicle_id(line, id);
+    ll = strlen(cached);
+    body = malloc(LINES * (ll + 1) + 1);
+    cr_assert_not_null(body);
+    for (size_t i = 0; i < LINES; i++) {
+        memcpy(body + i * (ll + 1), cached, ll);
+        body[i * (ll + 1) + ll] = '\n';
+    }
+    for (int round = 0; round < 3; round++) {
+        /* Each round's first line: the chain at another speed, so that
+         * it is decomposed (the first round) or computed anew. */
+        char *chain = with_member(cosine, "speed", json_real(20 + round));
+        size_t cl = strlen(chain), skip = 0;
+
+        /* It takes the place of the first lines (as many as it needs). */
+        while (skip * (ll + 1) < cl + 1)
+            skip++;
+        memcpy(body, chain, cl);
+        memset(body + cl, ' ', skip * (ll + 1) - cl - 1);
+        body[skip * (ll + 1) - 1] = '\n';
+        static const char *const H[] = {NDJSON_CT, NULL};
+        struct hx_req rq = {.method = "POST",
+                            .path = "/coefficients",
+                            .headers = H,
+                            .body = body,
+                            .len = LINES * (ll + 1)};
+        struct hx_resp r;
+        size_t n = 0, at = 0;
+
+        free(chain);
+        cr_assert(hx_http_unlogged(NULL, d.port, NULL, &rq, &r), "%s",
+                  r.error);
+        cr_assert_eq(r.status, 200, "round %d: %ld", round, r.status);
+        /* Each answer is its line's result, in order, and ends with
+         * "\n". */
+        while (at < r.len) {
+            const char *nl = memchr(r.body + at, '\n', r.len - at);
+            char want[48];
+
+            cr_assert_not_null(nl, "round %d: answer %zu has no newline",
+                               round, n + 1);
+            snprintf(want, sizeof(want), "{\"line\":%zu,\"vehicle_id\"",
+                     n + 1);
+            cr_assert(strncmp(r.body + at, want, strlen(want)) == 0,
+                      "round %d, answer %zu: %.80s", round, n + 1,
+                      r.body + at);
+            n++;
+            at = (size_t)(nl - r.body) + 1;
+        }
+        cr_assert_eq(n, LINES - skip + 1, "round %d: %zu answer lines", round,
+                     n);
+        hx_resp_free(&r);
+    }
+    free(body), free(cached), free(line), free(costly), free(cosine);
+    hx_resp_free(&single);
+    hx_stop(&d, 30.0);
+}
+
 /* ---- a client that stops reading ---------------------------------------- */
 
 /* A single request and a batch of two lines are answered. */
