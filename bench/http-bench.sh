@@ -19,6 +19,9 @@
 #   (s)   a 100-value study of the tractor-semitrailer (one POST /studies) against
 #         100 POST /coefficients of the same vehicles over one keep-alive
 #         connection, cold (every vehicle new) and hot (all cached)
+#   (n)   an NDJSON batch of 100,000 cached quarter-car lines over one
+#         connection against (a), the daemon's peak RSS around it, and
+#         `potholed compute --ndjson` on the same lines (vehicle inline)
 #
 # It prints a markdown table (requests/s, latency p50/p90/p99, non-2xx and
 # socket errors, and the server's and wrk's CPU time per request from
@@ -374,6 +377,65 @@ while [ "$r" -lt 5 ]; do
 done
 grep -q '"cache":\["hit"' "$TMP/s.answer" || die "(s): the repeated study missed the cache"
 
+# --- (n) NDJSON batches: 100,000 cached quarter-car lines ------------------
+# One POST /coefficients of Content-Type application/x-ndjson over one
+# connection (curl), each line bench/request-a.json with its vehicle named
+# by the vehicle_id of the cached quarter car: its lines/s against (a)'s
+# requests/s of this run, and the daemon's peak RSS (VmHWM) before and
+# after it.  Then `potholed compute --ndjson` on the same lines with the
+# vehicle inline (the command line has no shared cache: its batch
+# decomposes the vehicle once, in a cache of its own), at 10,000 and at
+# 100,000 lines: lines/s and its peak RSS, which must not grow with the
+# input.
+NLINES=${HTTP_BENCH_NDJSON_LINES:-100000}
+# (c) has filled the cache with other vehicles since: the quarter car is
+# put back first.
+probe a3 "$D/coefficients" "$TMP/a.json"
+vid=$(sed -n 's/.*"vehicle_id":"\([0-9a-f]*\)".*/\1/p' "$TMP/a3.answer")
+[ -n "$vid" ] || die "(n): no vehicle_id in the quarter car's answer"
+rest=$(sed 's/^{"vehicle":{[^}]*},//' "$TMP/a.json")
+awk -v n="$NLINES" -v l="{\"vehicle_id\":\"$vid\",$rest" \
+    'BEGIN { for (i = 0; i < n; i++) print l }' >"$TMP/n.ndjson"
+awk -v n="$NLINES" -v l="$(cat "$TMP/a.json")" \
+    'BEGIN { for (i = 0; i < n; i++) print l }' >"$TMP/n-inline.ndjson"
+hwm() { sed -n 's/^VmHWM:[[:space:]]*\([0-9]*\) kB$/\1/p' "/proc/$1/status"; }
+# nbatch: one batch; its seconds (curl's time_total)
+nbatch() {
+    out=$(curl -s -m 300 -o "$TMP/n.answer" -w '%{http_code} %{time_total}' \
+        -X POST -H 'Content-Type: application/x-ndjson' \
+        --data-binary "@$TMP/n.ndjson" "$D/coefficients")
+    [ "${out%% *}" = 200 ] || die "(n): the batch answered ${out%% *}"
+    [ "$(wc -l <"$TMP/n.answer")" -eq "$NLINES" ] ||
+        die "(n): $(wc -l <"$TMP/n.answer") answer lines for $NLINES"
+    ! grep -q '"status":' "$TMP/n.answer" ||
+        die "(n): a line was a problem: $(grep -m1 '"status":' "$TMP/n.answer" | head -c 400)"
+    echo "${out#* }"
+}
+settle
+hwm0=$(hwm "$DPID")
+n_best=999999
+r=0
+while [ "$r" -lt 3 ]; do
+    t=$(nbatch)
+    n_best=$(awk -v a="$n_best" -v b="$t" 'BEGIN { print (b < a) ? b : a }')
+    r=$((r + 1))
+done
+hwm1=$(hwm "$DPID")
+rm -f "$TMP/n.answer"
+# cli N: `compute --ndjson` on the first N inline lines: "seconds KiB"
+cli() {
+    head -n "$1" "$TMP/n-inline.ndjson" >"$TMP/cli.in"
+    /usr/bin/time -f '%e %M' -o "$TMP/cli.time" \
+        "$DAEMON" compute --ndjson --no-progress "$TMP/cli.in" >"$TMP/cli.out" ||
+        die "(n): compute --ndjson exited $?"
+    [ "$(wc -l <"$TMP/cli.out")" -eq "$1" ] || die "(n): compute --ndjson lost lines"
+    cat "$TMP/cli.time"
+}
+[ -x /usr/bin/time ] || apt_install time
+cli_small=$(cli $((NLINES / 10)))
+cli_big=$(cli "$NLINES")
+rm -f "$TMP/cli.in" "$TMP/cli.out"
+
 # --- report ------------------------------------------------------------------
 ms() { awk -v u="$1" 'BEGIN { printf "%.2f ms", u / 1000 }'; }
 hz=$(getconf CLK_TCK)
@@ -464,6 +526,27 @@ printf '| cold (every vehicle decomposed) | %s | %s | %.1f |\n' "$(ms "$s_cold")
     "$(ms "$c_cold")" "$(awk -v a="$c_cold" -v b="$s_cold" 'BEGIN { print a / b }')"
 printf '| hot (every vehicle cached; best of 5) | %s | %s | %.1f |\n' "$(ms "$s_hot")" \
     "$(ms "$c_hot")" "$(awk -v a="$c_hot" -v b="$s_hot" 'BEGIN { print a / b }')"
+# (n): against the mean of (a)'s requests/s over its runs.
+a_mean=$(pr=1 sum=0
+    while [ "$pr" -le "$PAIRS" ]; do
+        sum=$(awk -v s="$sum" -v r="$(get "a$pr" rps)" 'BEGIN { print s + r }')
+        pr=$((pr + 1))
+    done
+    awk -v s="$sum" -v n="$PAIRS" 'BEGIN { print s / n }')
+n_rate=$(awk -v n="$NLINES" -v t="$n_best" 'BEGIN { printf "%.0f", n / t }')
+n_ratio=$(awk -v r="$n_rate" -v a="$a_mean" 'BEGIN { printf "%.1f", r / a }')
+pn1=$(awk -v x="$n_ratio" 'BEGIN { print (x >= 5) ? "PASS" : "FAIL" }')
+pn2=$(awk -v r="$n_rate" 'BEGIN { print (r >= 150000) ? "PASS" : "FAIL" }')
+kib_mib() { awk -v k="$1" 'BEGIN { printf "%.1f MiB", k / 1024 }'; }
+echo
+echo "| (n) NDJSON batches of $NLINES quarter-car lines | figure | target |"
+echo "|---|---:|---|"
+echo "| one POST /coefficients (application/x-ndjson), cached by vehicle_id, one connection: lines/s (best of 3) | $n_rate | >= 150000: $pn2 |"
+printf '| the same against (a)'"'"'s requests/s over 16 connections (mean of its runs, %.0f) | %s x | >= 5 x: %s |\n' \
+    "$a_mean" "$n_ratio" "$pn1"
+echo "| the daemon's peak RSS (VmHWM) before the batches; after them | $(kib_mib "$hwm0"); $(kib_mib "$hwm1") | bounded |"
+echo "| \`compute --ndjson\`, vehicle inline, $((NLINES / 10)) lines: lines/s; peak RSS | $(awk -v n="$((NLINES / 10))" -v t="${cli_small% *}" 'BEGIN { printf "%.0f", n / t }'); $(kib_mib "${cli_small#* }") | |"
+echo "| \`compute --ndjson\`, vehicle inline, $NLINES lines: lines/s; peak RSS | $(awk -v n="$NLINES" -v t="${cli_big% *}" 'BEGIN { printf "%.0f", n / t }'); $(kib_mib "${cli_big#* }") | bounded |"
 if [ "$hits_c" -ne 0 ] || [ "$miss_c" -lt "$(get c requests)" ]; then
     echo "http-bench: (c) did not miss the cache on every request" >&2
     broken=1

@@ -565,10 +565,10 @@ bool simulate_lift_off(const struct ph_modal *md, const struct ph_road *road,
  * Then the exact total loads T_i (static plus dynamic) at a few evenly
  * spaced knots t_0 < ... < t_K bound every instant between them: on
  * [t_i, t_i+1] of length h the total is at least max(T_i - L_p (t - t_i),
- * T_i+1 - L_p (t_i+1 - t)) >= (T_i + T_i+1 - L_p h) / 2.  When that is positive (with a margin for rounding)
- * on every block, no sample is negative either.  Only when neither proves
- * it is the passage sampled, so the warning and its first instant are
- * always those of the samples.
+ * T_i+1 - L_p (t_i+1 - t)) >= (T_i + T_i+1 - L_p h) / 2.  When that is positive
+ * (with a margin for rounding) on every block, no sample is negative either.
+ * Only when neither proves it is the passage sampled, so the warning and its
+ * first instant are always those of the samples.
  */
 
 /* The margin a proof keeps, relative to the static load: far above the

@@ -30,8 +30,8 @@
 #include "server/handlers.h"
 #include "server/log.h"
 #include "server/metrics.h"
-#include "json/codec.h"
 #include "server/negotiate.h"
+#include "json/codec.h"
 #include "json/stream.h"
 
 /* The answer bytes gathered before they are written as one chunk. */
@@ -243,8 +243,7 @@ static bool flush_out(struct batch *b, bool sync)
     if (ok && b->gz != NULL) {
         ok = encoding_gzip_write(b->gz, b->out, b->olen, gzip_sink, b) ==
                  ENCODING_OK &&
-             (!sync ||
-              encoding_gzip_flush(b->gz, gzip_sink, b) == ENCODING_OK);
+             (!sync || encoding_gzip_flush(b->gz, gzip_sink, b) == ENCODING_OK);
     } else if (ok && b->olen > 0)
         ok = send_chunk(b, b->out, b->olen);
     b->olen = 0;
@@ -348,8 +347,8 @@ static bool earlier_pending(const struct batch *b, const struct slot *k)
 /* Computes the line of slot k (claimed): its answer, and done. */
 static void compute(struct batch *b, struct slot *k)
 {
-    bool failed = batch_answer(&b->in, k->lineno, k->text, k->len,
-                               k->too_long, b->max_line, &k->a) != PH_OK;
+    bool failed = batch_answer(&b->in, k->lineno, k->text, k->len, k->too_long,
+                               b->max_line, &k->a) != PH_OK;
     size_t held;
 
     /* A vehicle_id not in the cache may be one an earlier line, computed
@@ -688,8 +687,7 @@ static void *batch_main(void *arg)
         /* Nothing went yet: the whole answer is the problem. */
         status = send_problem(b, why);
     else if (why != NULL)
-        log_message("warning", "cut an NDJSON answer whose gzip body %s",
-                    why);
+        log_message("warning", "cut an NDJSON answer whose gzip body %s", why);
     {
         double dt = now() - b->start;
         struct ph_service *svc = b->h->svc;
@@ -848,9 +846,8 @@ struct batch *batch_start(struct ph_http *h, struct MHD_Connection *c,
     b->inbox = malloc(b->incap);
     b->work = malloc(b->workcap);
     b->fd = fcntl(info->connect_fd, F_DUPFD_CLOEXEC, 0);
-    if (b->lines == NULL || b->inbox == NULL || b->work == NULL ||
-        b->fd < 0 || (b->gzip && b->gz == NULL) ||
-        !make_head(b, svc, c, version)) {
+    if (b->lines == NULL || b->inbox == NULL || b->work == NULL || b->fd < 0 ||
+        (b->gzip && b->gz == NULL) || !make_head(b, svc, c, version)) {
         batch_destroy(b);
         service_refuse(rep, PH_E_NOMEM, "out of memory");
         return NULL;

@@ -5,8 +5,8 @@
  * and stops.
  */
 #include "server/daemon.h"
-#include "server/http_internal.h"
 #include "server/batch.h"
+#include "server/http_internal.h"
 
 #include <arpa/inet.h>
 #include <errno.h>

@@ -874,10 +874,10 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
                 return refuse_coding(h, c, method, url, st);
             st->gzip = coding == BODY_GZIP;
         }
-        if (batch_wanted(method, url,
-                         MHD_lookup_connection_value(c, MHD_HEADER_KIND,
-                                                     "Content-Type"),
-                         &route))
+        if (batch_wanted(
+                method, url,
+                MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Content-Type"),
+                &route))
             return start_batch(h, c, method, url, version, st, route);
         if (declared > (long long)st->max) {
             char msg[128];

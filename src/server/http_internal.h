@@ -150,7 +150,7 @@ struct request_state {
     /* Its body would have passed --max-pending-bytes: dropped as it
      * comes, and the request answered 503 at its end. */
     bool shed;
-    struct batch *batch; /* an NDJSON batch (server/batch.h), or NULL */
+    struct batch *batch;   /* an NDJSON batch (server/batch.h), or NULL */
     size_t discarded;      /* bytes dropped after the limit was crossed */
     char *accept;          /* several Accept headers joined, or NULL     */
     char *accept_encoding; /* several Accept-Encoding joined, or NULL */

@@ -829,8 +829,7 @@ Test(ndjson_http, batches_sent_faster_than_computed_are_answered_whole,
         size_t n = 0, at = 0;
 
         free(chain);
-        cr_assert(hx_http_unlogged(NULL, d.port, NULL, &rq, &r), "%s",
-                  r.error);
+        cr_assert(hx_http_unlogged(NULL, d.port, NULL, &rq, &r), "%s", r.error);
         cr_assert_eq(r.status, 200, "round %d: %ld", round, r.status);
         /* Each answer is its line's result, in order, and ends with
          * "\n". */
@@ -838,13 +837,11 @@ Test(ndjson_http, batches_sent_faster_than_computed_are_answered_whole,
             const char *nl = memchr(r.body + at, '\n', r.len - at);
             char want[48];
 
-            cr_assert_not_null(nl, "round %d: answer %zu has no newline",
-                               round, n + 1);
-            snprintf(want, sizeof(want), "{\"line\":%zu,\"vehicle_id\"",
-                     n + 1);
+            cr_assert_not_null(nl, "round %d: answer %zu has no newline", round,
+                               n + 1);
+            snprintf(want, sizeof(want), "{\"line\":%zu,\"vehicle_id\"", n + 1);
             cr_assert(strncmp(r.body + at, want, strlen(want)) == 0,
-                      "round %d, answer %zu: %.80s", round, n + 1,
-                      r.body + at);
+                      "round %d, answer %zu: %.80s", round, n + 1, r.body + at);
             n++;
             at = (size_t)(nl - r.body) + 1;
         }

@@ -77,8 +77,8 @@ static void agree(const struct ph_modal *md, const struct ph_road *road,
             t->quiet++;
             /* A lower bound of the sampled minimum, and positive. */
             cr_assert_gt(ms[p], 0.0, "%s: %g", what, ms[p]);
-            cr_assert_leq(ms[p], mf[p] * (1.0 + 1e-12), "%s: %g above %g",
-                          what, ms[p], mf[p]);
+            cr_assert_leq(ms[p], mf[p] * (1.0 + 1e-12), "%s: %g above %g", what,
+                          ms[p], mf[p]);
         }
     }
     free(mf);
@@ -86,8 +86,7 @@ static void agree(const struct ph_modal *md, const struct ph_road *road,
 
 /* Depths from a millimetre to 20 cm, widths from 5 cm to 3 m, speeds from
  * 5 to 40 m/s, for both shapes and a profile, potholes and bumps. */
-static void sweep(const struct ph_modal *md, const char *name,
-                  struct tally *t)
+static void sweep(const struct ph_modal *md, const char *name, struct tally *t)
 {
     static const double depths[] = {0.001, 0.004, 0.01, 0.02, 0.05, 0.2};
     static const double widths[] = {0.05, 0.1, 0.3, 1.0, 3.0};
@@ -158,9 +157,9 @@ Test(passage, the_short_cut_agrees_with_the_samples_damped)
     /* Suspension dampers only: the knots' bound applies to a damped
      * vehicle too. */
     error_problem_init(&pb);
-    cr_assert_eq(vehicle_quarter_car_damped(36000, 4000, 8e6, 2.4e7, 3e5, 0.0,
-                                            &v, &pb),
-                 PH_OK, "%s", pb.detail);
+    cr_assert_eq(
+        vehicle_quarter_car_damped(36000, 4000, 8e6, 2.4e7, 3e5, 0.0, &v, &pb),
+        PH_OK, "%s", pb.detail);
     sweep_vehicle(&v, "quarter car, suspension damper only");
 }
 

@@ -217,8 +217,8 @@ Test(write, the_plain_run_stops_at_every_byte_that_is_not_plain)
             memset(buf, 'a', sizeof(buf));
             buf[at] = (unsigned char)c;
             run = utf8_plain_run(buf, buf + sizeof(buf));
-            cr_assert_eq(run, plain ? sizeof(buf) : at, "byte 0x%02x at %zu: %zu",
-                         c, at, run);
+            cr_assert_eq(run, plain ? sizeof(buf) : at,
+                         "byte 0x%02x at %zu: %zu", c, at, run);
             /* And with the end inside the word. */
             run = utf8_plain_run(buf, buf + at);
             cr_assert_eq(run, at, "end at %zu: %zu", at, run);
