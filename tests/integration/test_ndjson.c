@@ -711,7 +711,7 @@ Test(ndjson_http, a_large_batch_answers_every_line_in_bounded_memory,
     struct hx_resp single;
     struct count warm = {0}, c = {0};
     size_t len;
-    char *text = hx_read_file("bench/request-a.json", &len);
+    char *text = hx_read_file("examples/quarter-car.json", &len);
     char *body_doc = hx_dump_free(hx_parse(text)), *line, *cached, *want;
     char *have, *doc;
     const char *id, *asan = getenv("ASAN_OPTIONS");
@@ -787,7 +787,7 @@ Test(ndjson_http, batches_sent_faster_than_computed_are_answered_whole,
     enum { LINES = 100000 };
     struct hx_daemon d;
     struct hx_resp single;
-    char *line = example_line("bench/request-a.json"), *cached, *body;
+    char *line = example_line("examples/quarter-car.json"), *cached, *body;
     const char *id;
     size_t ll;
     char *costly = hx_costly_cpu_request(200, 2);
