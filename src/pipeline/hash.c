@@ -7,6 +7,7 @@
 
 #include <openssl/evp.h>
 #include <pthread.h>
+#include <stdbool.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -16,16 +17,52 @@ static const char TAG[] = "potholed-vehicle-v1"; /* hashed with its NUL */
  * time: one EVP_DigestUpdate per number cost more than the hashing. */
 struct sink {
     EVP_MD_CTX *md;
+    bool started; /* the digest has been initialised (and fed) */
     size_t len;
     unsigned char buf[1024];
 };
 
+static EVP_MD *sha256;
+
 static int sink_flush(struct sink *ctx)
 {
-    int ok = ctx->len == 0 || EVP_DigestUpdate(ctx->md, ctx->buf, ctx->len);
+    int ok = (ctx->started || EVP_DigestInit_ex(ctx->md, sha256, NULL)) &&
+             (ctx->len == 0 || EVP_DigestUpdate(ctx->md, ctx->buf, ctx->len));
 
+    ctx->started = true;
     ctx->len = 0;
     return ok;
+}
+
+/*
+ * The ids of the last vehicles this thread hashed whose canonical form fits
+ * in one sink buffer (a quarter car's is 135 bytes), by those bytes: the
+ * same bytes have the same SHA-256, and a client that sends the same
+ * vehicle request after request pays a comparison instead of the digest.
+ */
+#define MEMO_SLOTS 8
+static _Thread_local struct memo {
+    size_t len; /* 0: empty */
+    unsigned char bytes[1024];
+    char id[PH_VEHICLE_ID_LEN + 1];
+} memo[MEMO_SLOTS];
+static _Thread_local unsigned memo_next;
+
+static const struct memo *memo_find(const unsigned char *b, size_t len)
+{
+    for (size_t i = 0; i < MEMO_SLOTS; i++)
+        if (memo[i].len == len && memcmp(memo[i].bytes, b, len) == 0)
+            return &memo[i];
+    return NULL;
+}
+
+static void memo_put(const unsigned char *b, size_t len, const char *id)
+{
+    struct memo *m = &memo[memo_next++ % MEMO_SLOTS];
+
+    m->len = len;
+    memcpy(m->bytes, b, len);
+    memcpy(m->id, id, sizeof(m->id));
 }
 
 static int put_bytes(struct sink *ctx, const void *p, size_t n)
@@ -99,7 +136,6 @@ static int put_damping(struct sink *ctx, const struct ph_vehicle *v)
  * fetched once, and each thread keeps one context for its life (freed by
  * the key's destructor when the thread ends).
  */
-static EVP_MD *sha256;
 static pthread_key_t ctx_key;
 static bool ctx_key_ok;
 static pthread_once_t sha256_once = PTHREAD_ONCE_INIT;
@@ -166,24 +202,41 @@ ph_status hash_vehicle(const struct ph_vehicle *v,
 {
     struct sink sink, *ctx = &sink;
     unsigned char md[EVP_MAX_MD_SIZE], flag = v->gravity != NULL;
+    unsigned char small[sizeof(sink.buf)];
     unsigned int len = 0;
-    size_t n = v->n, m = v->m;
+    size_t n = v->n, m = v->m, small_len = 0;
     int ok;
 
     sink.md = thread_ctx();
+    sink.started = false;
     sink.len = 0;
     if (sink.md == NULL)
         return PH_E_INTERNAL;
-    ok = EVP_DigestInit_ex(sink.md, sha256, NULL) &&
-         put_bytes(ctx, TAG, sizeof(TAG)) && put_u64(ctx, n) &&
+    ok = put_bytes(ctx, TAG, sizeof(TAG)) && put_u64(ctx, n) &&
          put_u64(ctx, m) && put_doubles(ctx, v->M, n * n) &&
          put_doubles(ctx, v->Kbar, n * n) && put_doubles(ctx, v->Sv, m * n) &&
          put_doubles(ctx, v->Kint, m * m) && put_doubles(ctx, v->l, m) &&
          put_bytes(ctx, &flag, 1) && (!flag || put_bytes(ctx, v->gravity, n)) &&
-         (!vehicle_is_damped(v) || put_damping(ctx, v)) && sink_flush(ctx) &&
-         EVP_DigestFinal_ex(sink.md, md, &len);
+         (!vehicle_is_damped(v) || put_damping(ctx, v));
+    if (!ok)
+        return PH_E_INTERNAL;
+    if (!sink.started) {
+        /* The whole form is in the buffer: perhaps hashed already. */
+        const struct memo *hit = memo_find(sink.buf, sink.len);
+        size_t bytes = sink.len;
+
+        if (hit != NULL) {
+            memcpy(id, hit->id, PH_VEHICLE_ID_LEN + 1);
+            return PH_OK;
+        }
+        memcpy(small, sink.buf, bytes);
+        small_len = bytes;
+    }
+    ok = sink_flush(ctx) && EVP_DigestFinal_ex(sink.md, md, &len);
     if (!ok || len != PH_VEHICLE_ID_LEN / 2)
         return PH_E_INTERNAL;
     to_hex(md, len, id);
+    if (small_len > 0)
+        memo_put(small, small_len, id);
     return PH_OK;
 }

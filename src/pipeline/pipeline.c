@@ -188,8 +188,16 @@ static ph_status compute_encode(const struct ph_pipeline_in *in,
     return PH_OK;
 }
 
+void pipeline_prepared_free(struct ph_prepared *p)
+{
+    if (p != NULL && p->ready) {
+        engine_request_free(&p->rq);
+        p->ready = false;
+    }
+}
+
 bool pipeline_cheap(const struct ph_pipeline_in *in, double max_work,
-                    size_t max_dofs)
+                    size_t max_dofs, struct ph_prepared *keep)
 {
     struct ph_limits lim = *in->limits;
     struct ph_request rq;
@@ -215,7 +223,15 @@ bool pipeline_cheap(const struct ph_pipeline_in *in, double max_work,
                      ? engine_check_simulate(n, m, &rq, &lim, &pb)
                      : engine_check_cost(n, m, &rq, &lim, &pb)) == PH_OK;
     }
-    engine_request_free(&rq);
+    if (cheap && keep != NULL) {
+        /* The limits only refuse: what decoded under the lowered ones is
+         * what pipeline_run would decode. */
+        pipeline_prepared_free(keep);
+        keep->rq = rq;
+        keep->road_is_array = road_is_array;
+        keep->ready = true;
+    } else
+        engine_request_free(&rq);
     return cheap;
 }
 
@@ -232,9 +248,15 @@ ph_status pipeline_run(const struct ph_pipeline_in *in,
     if (in->job == PH_JOB_STUDY)
         return pipeline_run_study(in, out, pb);
     memset(out, 0, sizeof(*out));
-    st = decode(in, &rq, &road_is_array, pb);
-    if (st != PH_OK)
-        return st;
+    if (in->prepared != NULL && in->prepared->ready) {
+        rq = in->prepared->rq;
+        road_is_array = in->prepared->road_is_array;
+        in->prepared->ready = false;
+    } else {
+        st = decode(in, &rq, &road_is_array, pb);
+        if (st != PH_OK)
+            return st;
+    }
     if (rq.has_vehicle) {
         /* Refuse an excessive request before decomposing anything. */
         if (check(in, &rq, pb) == PH_OK)

@@ -39,6 +39,22 @@ enum ph_job {
     PH_JOB_STUDY         /* POST /studies, potholed study         */
 };
 
+/*
+ * A request document decoded by pipeline_cheap for pipeline_run to take,
+ * so that the daemon's inline path decodes a body once.  ready: rq holds
+ * the decoded request (pipeline_run takes it and clears ready;
+ * pipeline_prepared_free frees it otherwise).  Used on the thread that
+ * decoded it.
+ */
+struct ph_prepared {
+    bool ready;
+    bool road_is_array;
+    struct ph_request rq;
+};
+
+/* Frees what p holds, if anything (p may be NULL). */
+void pipeline_prepared_free(struct ph_prepared *p);
+
 struct ph_pipeline_in {
     enum ph_job job;
     const char *body; /* the request document (borrowed)            */
@@ -53,6 +69,9 @@ struct ph_pipeline_in {
      * answer has no "cache" member: the answer is byte for byte the one
      * without a cache. */
     bool cache_private;
+    /* A request pipeline_cheap decoded from this body, or NULL (borrowed;
+     * pipeline_run takes it when it is ready instead of decoding body). */
+    struct ph_prepared *prepared;
     /* Answers whose size estimate (codec_response_size_hint and its
      * kin) passes this many bytes come back as out->stream; 0: never. */
     size_t stream_above;
@@ -107,11 +126,12 @@ static inline bool pipeline_shared_cache(const struct ph_pipeline_in *in)
  * passes with --max-work lowered to max_work.  For the daemon, which
  * computes a cheap request where it read it rather than hand it to its
  * pool.  A document that fails to decode, or is refused, is not cheap
- * (the pipeline refuses it properly later).  Allocates nothing that
- * outlives the call.
+ * (the pipeline refuses it properly later).  When it is cheap and keep
+ * is not NULL, the decoded request is kept there (keep->ready) for
+ * pipeline_run; else nothing allocated outlives the call.
  */
 bool pipeline_cheap(const struct ph_pipeline_in *in, double max_work,
-                    size_t max_dofs);
+                    size_t max_dofs, struct ph_prepared *keep);
 
 /*
  * The decomposition of a decoded vehicle as a referenced entry (cache_unref

@@ -15,6 +15,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "pipeline/pipeline.h"
 #include "server/batch.h"
 #include "server/encoding.h"
 #include "server/handlers.h"
@@ -950,6 +951,7 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
     {
         struct ph_http_request req = request_of(svc, c, st, method, url);
         struct ph_http_reply rep = {0};
+        struct ph_prepared prep = {0};
 
         if (st->body != NULL) {
             req.body = st->body;
@@ -960,10 +962,16 @@ enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
              * computed hold the bytes. */
             if (over_pending(h))
                 return shed(h, c, method, url, st, PH_SHED_MEMORY, false);
-            if (!handlers_cheap(svc, &req))
+            /* A cheap body is decoded once: the handler takes what
+             * handlers_cheap decoded. */
+            req.prepared = &prep;
+            if (!handlers_cheap(svc, &req)) {
+                req.prepared = NULL; /* decoded again on a worker */
                 return compute(h, c, method, url, st, &req);
+            }
         }
         routes_dispatch(svc, &req, &rep);
+        pipeline_prepared_free(&prep); /* a refusal before the handler */
         return answer(h, c, method, url, st, &rep, false);
     }
 }

@@ -24,6 +24,9 @@ struct ph_http_request {
     size_t authorizations;     /* how many Authorization headers came */
     const char *accept;        /* every Accept, comma-joined, or NULL */
     const char *if_none_match; /* the first If-None-Match, or NULL    */
+    /* Where handlers_cheap keeps the body it decoded, for the handler
+     * that runs on the same thread (pipeline.h), or NULL. */
+    struct ph_prepared *prepared;
 };
 
 /* Headers a reply adds beside the ones it has members for. */

@@ -240,3 +240,31 @@ Test(hash, id_syntax)
     cr_expect(!codec_is_vehicle_id(
         "9b1a103ab388ce75d749d308c74202f2d40769e4f8088313b883bdf029f3298g"));
 }
+
+/* The ids of the last vehicles hashed are remembered by their canonical
+ * bytes: 12 quarter cars (more than are remembered) hashed in turn, again,
+ * and backwards, each time with its first id, and all 12 different. */
+Test(hash, remembered_ids_are_the_digests)
+{
+    enum { N = 12 };
+    char first[N][65], id[65];
+    struct ph_problem pb;
+
+    error_problem_init(&pb);
+    for (int pass = 0; pass < 3; pass++)
+        for (int k = 0; k < N; k++) {
+            int i = pass == 2 ? N - 1 - k : k;
+            struct ph_vehicle v;
+
+            cr_assert_eq(
+                vehicle_quarter_car(36000 + 100 * i, 4000, 8e6, 2.4e7, &v, &pb),
+                PH_OK);
+            cr_assert_eq(hash_vehicle(&v, pass == 0 ? first[i] : id), PH_OK);
+            if (pass > 0)
+                cr_expect_str_eq(id, first[i], "vehicle %d, pass %d", i, pass);
+            vehicle_free(&v);
+        }
+    for (int i = 0; i < N; i++)
+        for (int j = i + 1; j < N; j++)
+            cr_expect_str_neq(first[i], first[j]);
+}

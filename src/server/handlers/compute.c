@@ -19,6 +19,7 @@ static void run(struct ph_service *svc, const struct ph_http_request *req,
                                 .len = req->body_len,
                                 .limits = &svc->cfg.limits,
                                 .cache = svc->cache,
+                                .prepared = req->prepared,
                                 .stream_above = PH_STREAM_ABOVE};
     struct ph_pipeline_out out;
     struct ph_problem pb;
@@ -61,7 +62,7 @@ bool handlers_cheap(struct ph_service *svc, const struct ph_http_request *req)
         return false; /* a bridge too: its cost needs the decomposition */
     if (lim.max_curve_values > PH_INLINE_VALUES)
         lim.max_curve_values = PH_INLINE_VALUES;
-    return pipeline_cheap(&in, PH_INLINE_WORK, PH_INLINE_DOFS);
+    return pipeline_cheap(&in, PH_INLINE_WORK, PH_INLINE_DOFS, req->prepared);
 }
 
 void handle_coefficients(struct ph_service *svc,
