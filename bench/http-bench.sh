@@ -399,25 +399,52 @@ awk -v n="$NLINES" -v l="{\"vehicle_id\":\"$vid\",$rest" \
 awk -v n="$NLINES" -v l="$(cat "$TMP/a.json")" \
     'BEGIN { for (i = 0; i < n; i++) print l }' >"$TMP/n-inline.ndjson"
 hwm() { sed -n 's/^VmHWM:[[:space:]]*\([0-9]*\) kB$/\1/p' "/proc/$1/status"; }
-# nbatch: one batch; its seconds (curl's time_total)
+# lines_metric OUTCOME: the daemon's count of batch lines of /coefficients
+# answered with a result or a problem.
+lines_metric() {
+    curl -s -m 5 "$D/metrics" | sed -n \
+        "s/^potholed_batch_lines_total{route=\"\/coefficients\",outcome=\"$1\"} \([0-9]*\)$/\1/p"
+}
+# nbatch OUT: one batch, its answer into OUT; prints its seconds (curl's
+# time_total) and checks, from the daemon's counts, that every line was
+# answered with a result.
 nbatch() {
-    out=$(curl -s -m 300 -o "$TMP/n.answer" -w '%{http_code} %{time_total}' \
+    r0=$(lines_metric result) p0=$(lines_metric problem)
+    out=$(curl -s -m 300 -o "$1" -w '%{http_code} %{time_total} %{size_download}' \
         -X POST -H 'Content-Type: application/x-ndjson' \
         --data-binary "@$TMP/n.ndjson" "$D/coefficients")
-    [ "${out%% *}" = 200 ] || die "(n): the batch answered ${out%% *}"
-    [ "$(wc -l <"$TMP/n.answer")" -eq "$NLINES" ] ||
-        die "(n): $(wc -l <"$TMP/n.answer") answer lines for $NLINES"
-    ! grep -q '"status":' "$TMP/n.answer" ||
-        die "(n): a line was a problem: $(grep -m1 '"status":' "$TMP/n.answer" | head -c 400)"
-    echo "${out#* }"
+    set -- $out
+    [ "$1" = 200 ] || die "(n): the batch answered $1"
+    # Written after the last chunk: wait for the counts to move (5 s).
+    i=0
+    while [ "$(lines_metric result)" -lt $((r0 + NLINES)) ] && [ "$i" -lt 50 ]; do
+        sleep 0.1
+        i=$((i + 1))
+    done
+    [ "$(lines_metric result)" -eq $((r0 + NLINES)) ] &&
+        [ "$(lines_metric problem)" -eq "$p0" ] ||
+        die "(n): the daemon did not answer all $NLINES lines with a result"
+    echo "$2 $3"
 }
 settle
 hwm0=$(hwm "$DPID")
-n_best=999999
+# The first batch's answer is kept and read: every line a result, in
+# order; the next two go to /dev/null (what a client does with them is
+# not the daemon's cost), each checked by the daemon's counts and by its
+# size, which must be the first's.
+set -- $(nbatch "$TMP/n.answer")
+n_best=$1 n_size=$2
+[ "$(wc -l <"$TMP/n.answer")" -eq "$NLINES" ] ||
+    die "(n): $(wc -l <"$TMP/n.answer") answer lines for $NLINES"
+! grep -q '"status":' "$TMP/n.answer" ||
+    die "(n): a line was a problem: $(grep -m1 '"status":' "$TMP/n.answer" | head -c 400)"
+awk -F'[:,]' '$2 != NR { exit 1 }' "$TMP/n.answer" ||
+    die "(n): the answers are not in input order"
 r=0
-while [ "$r" -lt 3 ]; do
-    t=$(nbatch)
-    n_best=$(awk -v a="$n_best" -v b="$t" 'BEGIN { print (b < a) ? b : a }')
+while [ "$r" -lt 2 ]; do
+    set -- $(nbatch /dev/null)
+    [ "$2" = "$n_size" ] || die "(n): a batch answered $2 bytes, the first $n_size"
+    n_best=$(awk -v a="$n_best" -v b="$1" 'BEGIN { print (b < a) ? b : a }')
     r=$((r + 1))
 done
 hwm1=$(hwm "$DPID")

@@ -204,24 +204,69 @@ static const char NOMEM_PROBLEM[] =
  * with '{') after its '{', then "\n".  With doc NULL only the start (the
  * stream form).  NULL when out of memory.
  */
+/* The start of an answer line, "{\"line\":N" and a comma unless empty
+ * (no member follows), into head (at least 48 bytes); its length.  Every
+ * line of a batch has one: written by hand, not by snprintf. */
+static size_t line_head(char *head, size_t lineno, bool empty)
+{
+    char digits[24];
+    size_t nd = 0, n = 0;
+
+    do {
+        digits[nd++] = (char)('0' + lineno % 10);
+        lineno /= 10;
+    } while (lineno > 0);
+    memcpy(head, "{\"line\":", 8);
+    n = 8;
+    while (nd > 0)
+        head[n++] = digits[--nd];
+    if (!empty)
+        head[n++] = ',';
+    return n;
+}
+
+/*
+ * The answer doc (owned, doc_len bytes, starting with '{') as line lineno,
+ * in doc's own buffer, grown (realloc): the line's start, doc after its
+ * '{', then "\n" and a NUL.  NULL when out of memory (doc then freed).
+ */
+static char *line_in_place(size_t lineno, char *doc, size_t doc_len,
+                           size_t *len)
+{
+    char head[48];
+    size_t hn = line_head(head, lineno, doc_len >= 2 && doc[1] == '}');
+    size_t total = hn + (doc_len - 1) + 1;
+    char *t = realloc(doc, total + 1);
+
+    if (t == NULL) {
+        free(doc);
+        return NULL;
+    }
+    memmove(t + hn, t + 1, doc_len - 1);
+    memcpy(t, head, hn);
+    t[total - 1] = '\n';
+    t[total] = '\0';
+    *len = total;
+    return t;
+}
+
 static char *with_line(size_t lineno, const char *doc, size_t doc_len,
                        size_t *len)
 {
     char head[48];
-    int hn;
+    size_t hn;
     size_t rest, total;
     char *t;
     bool empty;
 
     /* An empty object would take no comma; no encoder writes one. */
     empty = doc != NULL && doc_len >= 2 && doc[1] == '}';
-    hn = snprintf(head, sizeof(head), "{\"line\":%zu%s", lineno,
-                  empty ? "" : ",");
+    hn = line_head(head, lineno, empty);
     rest = doc != NULL ? doc_len - 1 : 0;
-    total = (size_t)hn + rest + (doc != NULL ? 1 : 0);
+    total = hn + rest + (doc != NULL ? 1 : 0);
     if ((t = malloc(total + 1)) == NULL)
         return NULL;
-    memcpy(t, head, (size_t)hn);
+    memcpy(t, head, hn);
     if (doc != NULL) {
         memcpy(t + hn, doc + 1, rest);
         t[total - 1] = '\n';
@@ -301,7 +346,10 @@ ph_status batch_answer(const struct ph_pipeline_in *in, size_t lineno,
         return PH_OK;
     }
     if (out.len < 2 || out.body[0] != '{' ||
-        (a->text = with_line(lineno, out.body, out.len, &a->len)) == NULL) {
+        (a->text = line_in_place(lineno, out.body, out.len, &a->len)) ==
+            NULL) {
+        if (a->text == NULL && out.len >= 2 && out.body[0] == '{')
+            out.body = NULL; /* line_in_place freed it */
         free(out.body);
         error_problem_init(&pb);
         error_fail(&pb, PH_E_NOMEM, NULL,
@@ -309,7 +357,6 @@ ph_status batch_answer(const struct ph_pipeline_in *in, size_t lineno,
         a->ok = false;
         return problem_line(&pb, lineno, a);
     }
-    free(out.body);
     return PH_OK;
 }
 
