@@ -346,8 +346,7 @@ ph_status batch_answer(const struct ph_pipeline_in *in, size_t lineno,
         return PH_OK;
     }
     if (out.len < 2 || out.body[0] != '{' ||
-        (a->text = line_in_place(lineno, out.body, out.len, &a->len)) ==
-            NULL) {
+        (a->text = line_in_place(lineno, out.body, out.len, &a->len)) == NULL) {
         if (a->text == NULL && out.len >= 2 && out.body[0] == '{')
             out.body = NULL; /* line_in_place freed it */
         free(out.body);
