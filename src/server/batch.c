@@ -774,6 +774,20 @@ static void batch_destroy(struct batch *b)
     free(b);
 }
 
+/* Takes b out of the daemon's running batches. */
+static void batch_unlink(struct ph_http *h, struct batch *b)
+{
+    pthread_mutex_lock(&h->lock);
+    if (b->prev != NULL)
+        b->prev->next = b->next;
+    else
+        h->batches = b->next;
+    if (b->next != NULL)
+        b->next->prev = b->prev;
+    h->nbatches--;
+    pthread_mutex_unlock(&h->lock);
+}
+
 struct batch *batch_start(struct ph_http *h, struct MHD_Connection *c,
                           enum ph_route route, const char *method,
                           const char *url, const char *version,
@@ -883,15 +897,7 @@ struct batch *batch_start(struct ph_http *h, struct MHD_Connection *c,
         return NULL;
     }
     if (pthread_create(&b->thread, NULL, batch_main, b) != 0) {
-        pthread_mutex_lock(&h->lock);
-        if (b->prev != NULL)
-            b->prev->next = b->next;
-        else
-            h->batches = b->next;
-        if (b->next != NULL)
-            b->next->prev = b->prev;
-        h->nbatches--;
-        pthread_mutex_unlock(&h->lock);
+        batch_unlink(h, b);
         batch_destroy(b);
         service_refuse(rep, PH_E_NOMEM, "no thread for the batch");
         return NULL;
@@ -979,15 +985,7 @@ void batch_free(struct batch *b)
     pthread_cond_signal(&b->cond);
     pthread_mutex_unlock(&b->lock);
     pthread_join(b->thread, NULL);
-    pthread_mutex_lock(&h->lock);
-    if (b->prev != NULL)
-        b->prev->next = b->next;
-    else
-        h->batches = b->next;
-    if (b->next != NULL)
-        b->next->prev = b->prev;
-    h->nbatches--;
-    pthread_mutex_unlock(&h->lock);
+    batch_unlink(h, b);
     metrics_batch(h->svc->metrics, b->route, -1);
     batch_destroy(b);
 }
