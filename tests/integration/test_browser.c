@@ -71,14 +71,15 @@ static void run_cases(const struct hx_daemon *d, const char *tag,
                          detail ? detail : "(no detail)");
         n++;
     }
-    /* Every case asked for ran (a comma list of n names has n-1 commas). */
+    /* Every case asked for ran: the report says how many were asked for
+     * (an "@module" stands for all the cases of tests/browser/cases/). */
     {
-        size_t want = 1;
+        json_int_t want =
+            json_integer_value(json_object_get(rep, "expected"));
 
-        for (const char *p = cases; *p; p++)
-            want += *p == ',';
-        cr_assert_eq(n, want, "%zu of %zu cases reported: see %s", n, want,
-                     log);
+        cr_assert_gt(want, 0, "the report names no case: see %s", log);
+        cr_assert_eq((json_int_t)n, want, "%zu of %lld cases reported: see %s",
+                     n, (long long)want, log);
     }
     cr_expect_eq(WIFEXITED(st) ? WEXITSTATUS(st) : -1, 0, "see %s", log);
     json_decref(rep);

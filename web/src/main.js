@@ -1,60 +1,123 @@
-// main: the dashboard.  Builds the form, reads the daemon's contract to
-// learn what it offers, sends the requests, and draws the answers: tables,
-// the curves of the paper's Figs. 6 to 11 per contact, the time history
-// of POST /simulate when the daemon has it, and an overlay of a second
-// vehicle.  Every number shown is the API's.
+// main: the dashboard.  Builds the scenario panel (a fleet of up to five
+// vehicles, the road, the passage), reads the daemon's contract to learn
+// what it offers, sends the requests, and hands the answers to the result
+// panels: the overview, the loads in time, the spectrum, the curves of the
+// paper's Figs. 6 to 11, the bridge and the study.  Every number shown is
+// the API's.  The whole scenario lives in the page's URL fragment.
 
 import './style.css';
-import { h, field, fmt } from './dom.js';
-import { FieldMap, numberOf } from './request.js';
+import { h, field } from './dom.js';
+import { FieldMap } from './request.js';
+import { numberOf } from './request.js';
 import { VehicleEditor } from './vehicle-editor.js';
 import { RoadEditor } from './road-editor.js';
 import { PRESETS } from './presets.js';
 import { call, coefficients, ApiError, setToken, featuresOf } from './api.js';
-import { plot, noPlot, clearPlots, plotted } from './plots.js';
-import { modesTable, harmonicsTable, summary } from './tables.js';
+import { plotted } from './plots.js';
+import { ctx } from './context.js';
+import { units, speedField, unitSwitch } from './units.js';
+import { makeTabs, showTab, currentTab } from './tabs.js';
+import { drawOverview, drawLoads, drawSpectrum, drawCurves, clearViews, viewOptions } from './views.js';
+import { readFragment, writeFragment } from './share.js';
+import { mount as mountBridge } from './bridge-panel.js';
+import { mount as mountStudy } from './study-panel.js';
 
 const $ = (id) => document.getElementById(id);
+
+const MAX_VEHICLES = 5;
+const NAMES = ['A', 'B', 'C', 'D', 'E'];
+// The preset a new vehicle starts with, by its place in the fleet.
+const NEXT_PRESET = ['quarter-steel', 'quarter-air', 'half-car', 'truck-3', 'tractor-semitrailer'];
 
 const state = {
   features: { simulate: false, damping: false, csv: false },
   generation: 0,
-  requests: {},  // the last request documents sent, by name
+  requests: {}, // the last request documents sent, by vehicle name
   responses: {}, // and their answers
+  simulations: {},
 };
 // For a reader of the page (and the browser tests): what was sent, what
 // came back, and what each plot holds.
-window.potholed = { state, plotted };
+window.potholed = { state, plotted, ctx, units };
 
 function setState(s) {
   document.body.dataset.state = s;
 }
 
-// ---- the form ------------------------------------------------------------
+// ---- the fleet -----------------------------------------------------------
 
-const vehicles = $('vehicles');
-const editorA = new VehicleEditor('A', { defaultPreset: 'quarter-steel', onPreset: (key) => presetChosen(key) });
-const editorB = new VehicleEditor('B', { defaultPreset: 'quarter-air', onPreset: () => { if (overlay.checked) compute(); } });
-const overlay = h('input', { type: 'checkbox', id: 'overlay' });
-const overlayBox = h('div', { class: 'overlay-choice' }, overlay,
-  h('label', { for: 'overlay' }, 'Overlay vehicle B on the same plots (dashed), over the same road at the same speed'));
-vehicles.append(editorA.root, overlayBox, editorB.root);
-editorB.root.hidden = true;
-overlay.addEventListener('change', () => {
-  editorB.root.hidden = !overlay.checked;
+const fleet = [];
+const vehiclesBox = $('vehicles');
+const fleetList = h('div', { class: 'fleet' });
+const addVehicle = h('button', { type: 'button', id: 'add-vehicle' }, 'Add a vehicle to compare');
+vehiclesBox.append(fleetList, addVehicle);
+
+function presetLabel(key) {
+  return key ? PRESETS[key].label : 'custom';
+}
+
+// Adds vehicle (a preset key, or a vehicle document) to the fleet.
+function addToFleet({ preset, vehicle } = {}) {
+  const name = NAMES.find((n) => !fleet.some((v) => v.name === n));
+  const editor = new VehicleEditor(name, { defaultPreset: preset ?? '', onPreset: (key) => presetChosen(name, key) });
+  editor.setDamping(state.features.damping);
+  if (!preset && vehicle) editor.setVehicle(vehicle);
+  const summary = h('summary', {}, h('span', { class: 'vehicle-name' }, `Vehicle ${name}`), ' ', h('span', { class: 'vehicle-preset' }, presetLabel(preset)));
+  const remove = h('button', {
+    type: 'button', class: 'remove', 'aria-label': `Remove vehicle ${name}`,
+    onclick: () => removeFromFleet(name),
+  }, 'Remove this vehicle');
+  const box = h('details', { class: 'vehicle-box', id: `vehicle-box-${name}`, open: fleet.length === 0 },
+    summary, editor.root, name === 'A' ? null : remove);
+  editor.root.addEventListener('input', () => {
+    summary.querySelector('.vehicle-preset').textContent = presetLabel(editor.preset.input.value);
+  });
+  const entry = { name, editor, box, summary };
+  fleet.push(entry);
+  fleet.sort((a, b) => a.name.localeCompare(b.name));
+  fleetList.replaceChildren(...fleet.map((v) => v.box));
+  addVehicle.hidden = fleet.length >= MAX_VEHICLES;
+  return entry;
+}
+
+function removeFromFleet(name) {
+  const i = fleet.findIndex((v) => v.name === name);
+  if (i <= 0) return;
+  fleet.splice(i, 1);
+  fleetList.replaceChildren(...fleet.map((v) => v.box));
+  addVehicle.hidden = false;
+  addVehicle.focus();
+  compute();
+}
+
+function setFleet(list) {
+  fleet.splice(0);
+  fleetList.replaceChildren();
+  for (const v of list.slice(0, MAX_VEHICLES)) addToFleet(v);
+}
+
+addVehicle.addEventListener('click', () => {
+  const used = new Set(fleet.map((v) => v.editor.preset.input.value));
+  const e = addToFleet({ preset: NEXT_PRESET.find((k) => !used.has(k)) ?? 'quarter-steel' });
+  e.box.open = true;
+  e.editor.preset.input.focus();
   compute();
 });
 
+// ---- the road and the passage --------------------------------------------
+
 const road = new RoadEditor($('irregularities'), $('add-irregularity'), $('road-err'));
 
+$('units').append(unitSwitch());
+
 const passage = {
-  speed: field('Speed v', { unit: 'm/s' }),
+  speed: speedField('Speed v'),
   tolerance: field('Frequency tolerance', { value: '0.01', help: 'modes this close (relative) form one harmonic' }),
   bvMin: field('b/v curves: from', { unit: 's' }),
   bvMax: field('b/v curves: to', { unit: 's' }),
   bvPoints: field('b/v curves: points', { inputmode: 'numeric' }),
-  spMin: field('Speed curves: from', { unit: 'm/s' }),
-  spMax: field('Speed curves: to', { unit: 'm/s' }),
+  spMin: speedField('Speed curves: from'),
+  spMax: speedField('Speed curves: to'),
   spPoints: field('Speed curves: points', { inputmode: 'numeric' }),
 };
 const passageError = h('span', { class: 'error', 'data-role': 'error' });
@@ -66,24 +129,28 @@ const history = {
   duration: field('Duration, from the leading contact reaching the road', { unit: 's', value: '2' }),
   rate: field('Sample rate', { unit: 'Hz', value: '1000' }),
 };
-$('history-grid').append(h('div', { class: 'field' }, historyOn, h('label', { for: 'history-on' }, 'Compute the time history')),
+$('history-grid').append(h('div', { class: 'field' }, h('span', {}, historyOn, h('label', { for: 'history-on' }, ' Compute the tyre loads in time'))),
   history.duration.wrap, history.rate.wrap);
 
 function setPassage(p) {
   road.set(p.road);
-  passage.speed.input.value = p.speed;
+  passage.speed.set(p.speed);
   passage.bvMin.input.value = p.curves.b_over_v.min;
   passage.bvMax.input.value = p.curves.b_over_v.max;
   passage.bvPoints.input.value = p.curves.b_over_v.points;
-  passage.spMin.input.value = p.curves.speed.min;
-  passage.spMax.input.value = p.curves.speed.max;
+  passage.spMin.set(p.curves.speed.min);
+  passage.spMax.set(p.curves.speed.max);
   passage.spPoints.input.value = p.curves.speed.points;
 }
 
-function presetChosen(key) {
-  setPassage(PRESETS[key]);
+function presetChosen(name, key) {
+  // The first vehicle's preset brings its road and passage.
+  if (name === 'A') setPassage(PRESETS[key]);
   compute();
 }
+
+// A speed field's value for the request: m/s, or the text as typed.
+const speedOf = (f) => f.read();
 
 // One request document (for vehicle editor ed), with its pointer map.
 function buildRequest(ed) {
@@ -94,12 +161,12 @@ function buildRequest(ed) {
   const r = road.read(map);
   if (r.error) return { error: r.error, map };
   const body = { vehicle: v.vehicle, irregularity: r.irregularity };
-  const add = (key, f, pointer, target = body) => {
-    const val = numberOf(f.input.value);
+  const add = (key, f, pointer, target = body, read = (x) => numberOf(x.input.value)) => {
+    const val = read(f);
     map.add(pointer, f);
     if (val !== undefined) target[key] = val;
   };
-  add('speed', passage.speed, '/speed');
+  add('speed', passage.speed, '/speed', body, speedOf);
   add('frequency_tolerance', passage.tolerance, '/frequency_tolerance');
   map.add('/curves', { input: null, error: passageError });
   const curves = {};
@@ -113,8 +180,8 @@ function buildRequest(ed) {
   }
   curves.speed = {};
   map.add('/curves/speed', passage.spMin);
-  add('min', passage.spMin, '/curves/speed/min', curves.speed);
-  add('max', passage.spMax, '/curves/speed/max', curves.speed);
+  add('min', passage.spMin, '/curves/speed/min', curves.speed, speedOf);
+  add('max', passage.spMax, '/curves/speed/max', curves.speed, speedOf);
   add('points', passage.spPoints, '/curves/speed/points', curves.speed);
   body.curves = curves;
   return { body, map };
@@ -133,16 +200,19 @@ function simulateRequest(req, map) {
 // ---- errors by their fields ----------------------------------------------
 
 function clearErrors() {
-  for (const el of document.querySelectorAll('[data-role="error"]')) el.textContent = '';
-  for (const el of document.querySelectorAll('[aria-invalid="true"]')) el.removeAttribute('aria-invalid');
+  for (const el of document.querySelectorAll('#request [data-role="error"]')) el.textContent = '';
+  for (const el of document.querySelectorAll('#request [aria-invalid="true"]')) el.removeAttribute('aria-invalid');
   const box = $('problem');
   box.hidden = true;
   box.replaceChildren();
 }
 
+// Adds message to slot's error text, once: the same refusal can come
+// from two routes (/coefficients and /simulate) or two vehicles.
 function markError(slot, message) {
   if (slot.error) {
-    slot.error.textContent = slot.error.textContent ? `${slot.error.textContent}; ${message}` : message;
+    const have = slot.error.textContent ? slot.error.textContent.split('; ') : [];
+    if (!have.includes(message)) slot.error.textContent = [...have, message].join('; ');
   }
   slot.input?.setAttribute('aria-invalid', 'true');
 }
@@ -153,7 +223,7 @@ function showProblem(label, problem, map, status) {
   const box = $('problem');
   const loose = [];
   for (const item of problem?.errors ?? []) {
-    const found = map.locate(item.pointer);
+    const found = map?.locate(item.pointer);
     // A field that stands for a whole subtree (the matrices editor, the
     // vehicle) is told which member is at fault.
     if (found?.slot.error) markError(found.slot, found.exact ? item.message : `${item.pointer}: ${item.message}`);
@@ -164,135 +234,16 @@ function showProblem(label, problem, map, status) {
   box.hidden = false;
   if (status === 401) $('auth').hidden = false;
 }
+ctx.showProblem = showProblem;
+ctx.setStatus = (text) => {
+  $('status').textContent = text;
+};
 
 function focusFirstInvalid() {
   const el = document.querySelector('#request [aria-invalid="true"]');
-  if (el && !el.closest('[hidden]')) el.focus();
-}
-
-// ---- the answers -----------------------------------------------------------
-
-function harmonicLabel(name, res, k) {
-  return `${name} h${k + 1} ${fmt(res.harmonics[k].frequency_hz, 4)} Hz`;
-}
-
-// The curves of one quantity of every vehicle at contact p.
-function curvesOf(runs, get, marker) {
-  const out = [];
-  for (const { name, res } of runs) {
-    res.harmonics.forEach((hm, k) => {
-      const y = get(res, k);
-      if (!y) return;
-      out.push({ label: harmonicLabel(name, res, k), y, marker: marker(hm), color: k, dash: name === 'B', vehicle: name, harmonic: k });
-    });
-  }
-  return out;
-}
-
-function drawCurves(runs, req) {
-  const box = $('curves');
-  box.replaceChildren(h('h2', {}, 'Curves against b/v and against speed (Figs. 6 to 11)'));
-  const m = Math.max(...runs.map((r) => r.res.contacts));
-  const first = runs[0].res;
-  const single = !Array.isArray(req.irregularity);
-  const bv = single ? (req.irregularity.width ?? (req.irregularity.x ? req.irregularity.x.at(-1) - req.irregularity.x[0] : null)) / req.speed : null;
-  for (let p = 0; p < m; p++) {
-    const at = runs.filter((r) => p < r.res.contacts);
-    const sec = h('section', { class: 'contact', dataset: { contact: p + 1 } },
-      h('h3', {}, `Contact ${p + 1} (l = ${fmt(first.contact_positions[p] ?? runs.find((r) => p < r.res.contacts).res.contact_positions[p])} m)`));
-    const grid = h('div', { class: 'plots' });
-    sec.append(grid);
-    box.append(sec);
-    const c = (r) => r.curves ?? {};
-    const bvx = c(at[0].res).b_over_v;
-    const spx = c(at[0].res).speed;
-    const tag = `c${p + 1}`;
-    const phi = bvx ? curvesOf(at, (r, k) => c(r).phi?.[k], (hm) => hm.phi) : [];
-    if (!bvx) noPlot(grid, 'Phi_j against b/v', 'The API draws b/v curves for a single irregularity only.');
-    else if (!phi.length) noPlot(grid, 'Phi_j against b/v', 'Phi is not defined for a damped vehicle.');
-    else plot(grid, { name: `${tag}-phi`, title: `Phi_j against b/v (the same at every contact), marker at b/v = ${fmt(bv)} s`, xLabel: 'b/v (s)', yLabel: 'Phi_j', x: bvx, curves: phi, markerX: bv });
-    const cbv = bvx ? curvesOf(at, (r, k) => c(r).coefficients_vs_b_over_v?.[k]?.[p], (hm) => hm.coefficients[p]) : [];
-    if (!bvx) noPlot(grid, `Coefficients against b/v, contact ${p + 1}`, 'The API draws b/v curves for a single irregularity only.');
-    else plot(grid, { name: `${tag}-coef-bv`, title: `Coefficients C_j against b/v at v = ${fmt(req.speed)} m/s, contact ${p + 1}`, xLabel: 'b/v (s)', yLabel: 'C_j (N)', x: bvx, curves: cbv, markerX: bv });
-    const alpha = spx ? curvesOf(at, (r, k) => c(r).alpha?.[k]?.[p], (hm) => hm.alpha?.[p] ?? null) : [];
-    if (!spx) noPlot(grid, `alpha_j against speed, contact ${p + 1}`, 'No speed curves were asked for.');
-    else if (!alpha.length) noPlot(grid, `alpha_j against speed, contact ${p + 1}`, 'alpha is defined for one undamped irregularity only.');
-    else plot(grid, { name: `${tag}-alpha`, title: `alpha_j against speed, contact ${p + 1}, marker at v = ${fmt(req.speed)} m/s`, xLabel: 'v (m/s)', yLabel: 'alpha_j (N)', x: spx, curves: alpha, markerX: req.speed });
-    const csp = spx ? curvesOf(at, (r, k) => c(r).coefficients_vs_speed?.[k]?.[p], (hm) => hm.coefficients[p]) : [];
-    if (spx) plot(grid, { name: `${tag}-coef-speed`, title: `Coefficients C_j against speed${single ? ` at b = ${fmt(bv * req.speed)} m` : ''}, contact ${p + 1}`, xLabel: 'v (m/s)', yLabel: 'C_j (N)', x: spx, curves: csp, markerX: req.speed });
-  }
-}
-
-function drawTables(runs) {
-  const box = $('tables');
-  box.replaceChildren();
-  for (const { name, res } of runs) {
-    box.append(h('section', { class: 'vehicle-results', dataset: { vehicle: name } },
-      h('h3', {}, `Vehicle ${name}`), summary(name, res),
-      h('div', { class: 'scroll' }, modesTable(name, res)),
-      h('div', { class: 'scroll' }, harmonicsTable(name, res))));
-  }
-}
-
-// The static load of contact p of one vehicle: the /simulate answer's,
-// else that of its /coefficients answer (the same vehicle), else null (a
-// `matrices` vehicle without gravity DOFs).
-function staticLoad(s, p) {
-  return s.sim.static_contact_forces?.[p] ?? s.res?.static_contact_forces?.[p] ?? null;
-}
-
-// Total tyre loads: static + dynamic, sample by sample (the dynamic load
-// is positive in compression, so it adds to the static load).
-function totals(s, p) {
-  const st = staticLoad(s, p);
-  if (st === null) return null;
-  const dyn = s.sim.contact_forces[p];
-  return s.sim.loads === 'total' ? dyn.slice() : dyn.map((f) => st + f);
-}
-
-function drawHistory(sims) {
-  const box = $('history');
-  box.replaceChildren();
-  if (!sims.length) return;
-  box.append(h('h2', {}, 'Tyre loads in time (POST /simulate)'));
-  const m = Math.max(...sims.map((s) => s.sim.contact_forces.length));
-  const rows = [];
-  for (const s of sims) {
-    s.sim.peak_force.forEach((f, p) => {
-      const tot = totals(s, p);
-      const least = tot ? Math.min(...tot) : null;
-      rows.push(h('tr', {}, h('th', { scope: 'row' }, `${s.name}, contact ${p + 1}`), h('td', {}, fmt(f)), h('td', {}, fmt(s.sim.peak_time[p])),
-        h('td', {}, fmt(staticLoad(s, p))), h('td', { class: least !== null && least < 0 ? 'lift-off' : '' }, fmt(least)),
-        h('td', {}, fmt(s.sim.dynamic_load_coefficient?.[p] ?? null))));
-    });
-  }
-  box.append(h('table', { class: 'data', dataset: { table: 'peaks' } }, h('caption', {}, 'Dynamic and total tyre loads over the history (compression positive)'),
-    h('thead', {}, h('tr', {}, ['Vehicle, contact', 'Largest |dynamic load| (N)', 'At t (s)', 'Static load (N)', 'Least total load (N)', 'Dynamic load coefficient'].map((c) => h('th', { scope: 'col' }, c)))),
-    h('tbody', {}, rows)));
-  const grid = h('div', { class: 'plots' });
-  box.append(grid);
-  for (let p = 0; p < m; p++) {
-    const here = sims.filter((s) => p < s.sim.contact_forces.length);
-    const curves = here.map((s, k) => ({
-      label: `${s.name} contact ${p + 1}`, y: s.sim.contact_forces[p], color: k, dash: s.name === 'B', vehicle: s.name,
-    }));
-    plot(grid, { name: `c${p + 1}-history`, title: `Dynamic tyre load at contact ${p + 1} against time (compression positive)`, xLabel: 't (s)', yLabel: 'F (N)', x: sims[0].sim.time, curves, markerX: null });
-    const withTotals = here.map((s, k) => ({ s, k, tot: totals(s, p) })).filter((c) => c.tot);
-    if (!withTotals.length) {
-      noPlot(grid, `Total tyre load at contact ${p + 1}`, 'The vehicle gives no gravity DOFs, so its static loads are not known.');
-      continue;
-    }
-    const tcurves = withTotals.flatMap(({ s, k, tot }) => [
-      { label: `${s.name} total, contact ${p + 1}`, y: tot, color: k, dash: s.name === 'B', vehicle: s.name },
-      { label: `${s.name} static, contact ${p + 1}`, y: tot.map(() => staticLoad(s, p)), color: 7, dash: true, vehicle: s.name },
-    ]);
-    plot(grid, {
-      name: `c${p + 1}-total`,
-      title: `Total tyre load at contact ${p + 1} against time: static + dynamic; shaded where the tyre would leave the road`,
-      xLabel: 't (s)', yLabel: 'total load (N)', x: sims[0].sim.time, curves: tcurves, markerX: null,
-      shade: tcurves.map((c, i) => (c.label.includes(' total,') ? i : -1)).filter((i) => i >= 0),
-    });
-  }
+  if (!el) return;
+  el.closest('details')?.setAttribute('open', '');
+  if (!el.closest('[hidden]')) el.focus();
 }
 
 // ---- computing -------------------------------------------------------------
@@ -300,8 +251,7 @@ function drawHistory(sims) {
 async function compute() {
   const gen = ++state.generation;
   clearErrors();
-  const runs = [{ name: 'A', ed: editorA }];
-  if (overlay.checked) runs.push({ name: 'B', ed: editorB });
+  const runs = fleet.map((v) => ({ name: v.name, ed: v.editor }));
   for (const r of runs) {
     Object.assign(r, buildRequest(r.ed));
     if (r.error) {
@@ -309,6 +259,7 @@ async function compute() {
       $('status').textContent = `Vehicle ${r.name}: ${r.error[1]}`;
       setState('error');
       focusFirstInvalid();
+      document.getElementById('results').dataset.generation = String(gen);
       return;
     }
   }
@@ -316,65 +267,128 @@ async function compute() {
   $('status').textContent = 'Computing...';
   const t0 = performance.now();
   const wantHistory = state.features.simulate && historyOn.checked;
-  const answers = await Promise.allSettled(runs.map((r) => coefficients(r.body)));
-  const sims = wantHistory
-    ? await Promise.allSettled(runs.map((r) => call('/simulate', simulateRequest(r.body, r.map))))
-    : [];
+  const [answers, sims] = await Promise.all([
+    Promise.allSettled(runs.map((r) => coefficients(r.body))),
+    wantHistory ? Promise.allSettled(runs.map((r) => call('/simulate', simulateRequest(r.body, r.map)))) : [],
+  ]);
   if (gen !== state.generation) return; // a newer request is on its way
   state.requests = Object.fromEntries(runs.map((r) => [r.name, r.body]));
   state.responses = {};
+  state.simulations = {};
   let failed = false;
   answers.forEach((a, i) => {
-    if (a.status === 'fulfilled') state.responses[runs[i].name] = a.value;
+    const r = runs[i];
+    if (a.status === 'fulfilled') r.res = state.responses[r.name] = a.value;
     else {
       failed = true;
-      showProblem(`Vehicle ${runs[i].name}`, a.reason instanceof ApiError ? a.reason.problem : null, runs[i].map, a.reason.status);
+      showProblem(`Vehicle ${r.name}`, a.reason instanceof ApiError ? a.reason.problem : null, r.map, a.reason.status);
     }
   });
   sims.forEach((s, i) => {
-    if (s.status === 'rejected') {
+    const r = runs[i];
+    if (s.status === 'fulfilled') r.sim = state.simulations[r.name] = s.value;
+    // The same refusal as the coefficients' is shown once, by theirs.
+    else if (answers[i].status === 'fulfilled') {
       failed = true;
-      showProblem(`Time history of vehicle ${runs[i].name}`, s.reason instanceof ApiError ? s.reason.problem : null, runs[i].map, s.reason.status);
+      showProblem(`Tyre loads in time of vehicle ${r.name}`, s.reason instanceof ApiError ? s.reason.problem : null, r.map, s.reason.status);
     }
   });
-  clearPlots();
-  const ok = runs.filter((r) => state.responses[r.name]).map((r) => ({ name: r.name, res: state.responses[r.name] }));
-  if (ok.length && !failed) {
-    drawTables(ok);
-    drawCurves(ok, runs[0].body);
-    drawHistory(sims.map((s, i) => ({ name: runs[i].name, sim: s.value, res: state.responses[runs[i].name] })).filter((s) => s.sim));
-    $('status').textContent = `Computed ${ok.map((r) => `vehicle ${r.name} (${r.res.harmonics.length} harmonics, cache ${r.res.cache})`).join(' and ')} in ${Math.round(performance.now() - t0)} ms.`;
+  if (!failed) {
+    ctx.last = { runs: runs.map(({ name, body, map, res, sim }) => ({ name, body, map, res, sim: sim ?? null })) };
+    drawAll();
+    $('status').textContent = `${runs.length === 1 ? 'Vehicle A' : `${runs.length} vehicles`} computed in ${Math.round(performance.now() - t0)} ms: ` +
+      runs.map((r) => `${r.name} ${r.res.harmonics.length} harmonics`).join(', ') + '.';
+    ctx.emit('computed', ctx.last);
+    ctx.share.update();
   } else {
-    $('tables').replaceChildren();
-    $('curves').replaceChildren();
-    $('history').replaceChildren();
-    $('status').textContent = 'The API refused the request: see the messages by the fields.';
+    ctx.last = null;
+    clearViews();
+    $('status').textContent = 'The server refused the request: see the messages by the fields.';
     focusFirstInvalid();
   }
   document.getElementById('results').dataset.generation = String(gen);
   setState(failed ? 'error' : 'done');
 }
 
-async function downloadCsv() {
-  const r = buildRequest(editorA);
-  clearErrors();
-  if (r.error) {
-    markError(r.error[0], r.error[1]);
-    return;
-  }
-  try {
-    const text = await coefficients(r.body, { accept: 'text/csv' });
-    const url = URL.createObjectURL(new Blob([text], { type: 'text/csv' }));
-    const a = h('a', { href: url, download: 'potholed-vehicle-A.csv' });
-    document.body.append(a);
-    a.click();
-    a.remove();
-    setTimeout(() => URL.revokeObjectURL(url), 10000);
-    $('status').textContent = 'CSV of vehicle A downloaded.';
-  } catch (e) {
-    showProblem('CSV of vehicle A', e.problem, r.map, e.status);
-  }
+function drawAll() {
+  if (!ctx.last) return;
+  const runs = ctx.last.runs;
+  drawOverview($('panel-overview'), runs);
+  drawLoads($('panel-loads'), runs, state.features.simulate && historyOn.checked);
+  drawSpectrum($('panel-spectrum'), runs, ctx.bridge);
+  drawCurves($('panel-curves'), runs);
 }
+ctx.on('bridge', () => {
+  if (ctx.last) drawSpectrum($('panel-spectrum'), ctx.last.runs, ctx.bridge);
+});
+units.onChange(() => {
+  drawAll();
+  ctx.share.update();
+});
+viewOptions.onChange = () => {
+  drawAll();
+  ctx.share.update();
+};
+
+// ---- the scenario in the URL ------------------------------------------------
+
+ctx.share.register('scenario', {
+  get() {
+    return {
+      units: units.speed,
+      vehicles: fleet.map((v) => {
+        const preset = v.editor.preset.input.value;
+        if (preset) return { preset };
+        const read = v.editor.read(new FieldMap());
+        return read.vehicle ? { vehicle: read.vehicle } : { preset: 'quarter-steel' };
+      }),
+      road: (() => {
+        const r = road.read(new FieldMap());
+        return r.irregularity ?? null;
+      })(),
+      speed: passage.speed.read(),
+      tolerance: passage.tolerance.input.value,
+      bv: [passage.bvMin.input.value, passage.bvMax.input.value, passage.bvPoints.input.value],
+      sp: [passage.spMin.read(), passage.spMax.read(), passage.spPoints.input.value],
+      history: state.features.simulate ? [historyOn.checked, history.duration.input.value, history.rate.input.value] : undefined,
+      views: { ...viewOptions.state },
+      tab: currentTab(),
+    };
+  },
+  set(s) {
+    if (s.units) units.set(s.units);
+    if (Array.isArray(s.vehicles) && s.vehicles.length) {
+      setFleet(s.vehicles.map((v) => (v.preset && PRESETS[v.preset] ? { preset: v.preset } : { vehicle: v.vehicle })));
+    }
+    if (s.road) road.set(Array.isArray(s.road) ? s.road : [s.road]);
+    if (s.speed !== undefined) passage.speed.set(s.speed);
+    if (s.tolerance !== undefined) passage.tolerance.input.value = s.tolerance;
+    if (Array.isArray(s.bv)) [passage.bvMin.input.value, passage.bvMax.input.value, passage.bvPoints.input.value] = s.bv;
+    if (Array.isArray(s.sp)) {
+      passage.spMin.set(s.sp[0]);
+      passage.spMax.set(s.sp[1]);
+      passage.spPoints.input.value = s.sp[2];
+    }
+    if (Array.isArray(s.history)) [historyOn.checked, history.duration.input.value, history.rate.input.value] = s.history;
+    if (s.views) Object.assign(viewOptions.state, s.views);
+    if (s.tab) state.tab = s.tab;
+  },
+});
+let restoring = false;
+ctx.share.update = () => {
+  if (!restoring) writeFragment(ctx.share.collect());
+};
+
+$('share').addEventListener('click', async () => {
+  ctx.share.update();
+  const url = window.location.href;
+  try {
+    await navigator.clipboard.writeText(url);
+    $('share-status').textContent = 'The link is on the clipboard; it is also in the address bar.';
+  } catch {
+    $('share-status').textContent = 'The address bar holds the link to this scenario: copy it from there.';
+  }
+});
 
 // ---- start -----------------------------------------------------------------
 
@@ -386,19 +400,14 @@ async function detect() {
   } catch (e) {
     if (e.status === 401) {
       $('auth').hidden = false;
-      $('features').textContent = 'The daemon needs a bearer token: enter it above.';
+      $('status').textContent = 'This server needs a bearer token: enter it above.';
       return false;
     }
     state.features = { simulate: false, damping: false, csv: false };
   }
   const f = state.features;
-  editorA.setDamping(f.damping);
-  editorB.setDamping(f.damping);
+  for (const v of fleet) v.editor.setDamping(f.damping);
   $('history-fields').hidden = !f.simulate;
-  $('download-csv').hidden = !f.csv;
-  $('features').textContent = `This daemon offers POST /coefficients${f.csv ? ' (JSON and CSV)' : ''}; ` +
-    `time histories (POST /simulate): ${f.simulate ? 'yes' : 'not offered by this daemon'}; ` +
-    `damped vehicles: ${f.damping ? 'yes' : 'not offered by this daemon'}.`;
   document.body.dataset.simulate = String(f.simulate);
   document.body.dataset.damping = String(f.damping);
   return true;
@@ -408,13 +417,9 @@ $('request').addEventListener('submit', (ev) => {
   ev.preventDefault();
   compute();
 });
-$('download-csv').addEventListener('click', downloadCsv);
 $('compare-steel-air').addEventListener('click', () => {
-  editorA.applyPreset('quarter-steel', false);
-  editorB.applyPreset('quarter-air', false);
+  setFleet([{ preset: 'quarter-steel' }, { preset: 'quarter-air' }]);
   setPassage(PRESETS['quarter-steel']);
-  overlay.checked = true;
-  editorB.root.hidden = false;
   compute();
 });
 $('auth').addEventListener('submit', async (ev) => {
@@ -422,6 +427,42 @@ $('auth').addEventListener('submit', async (ev) => {
   setToken($('token').value.trim());
   if (await detect()) compute();
 });
+$('toggle-scenario').addEventListener('click', () => {
+  const app = $('app');
+  const hide = !app.classList.contains('scenario-hidden');
+  app.classList.toggle('scenario-hidden', hide);
+  $('request').hidden = hide;
+  $('toggle-scenario').textContent = hide ? 'Show' : 'Hide';
+  $('toggle-scenario').setAttribute('aria-expanded', String(!hide));
+  for (const p of document.querySelectorAll('.panel:not([hidden])')) window.requestAnimationFrame(() => showTab(p.dataset.panel));
+});
 
-setPassage(PRESETS['quarter-steel']);
-detect().then((ok) => (ok ? compute() : setState('error')));
+makeTabs($('tabs'), [
+  ['overview', 'Overview', $('panel-overview')],
+  ['loads', 'Loads in time', $('panel-loads')],
+  ['spectrum', 'Spectrum', $('panel-spectrum')],
+  ['curves', 'Curves (Figs. 6-11)', $('panel-curves')],
+  ['bridge', 'Bridge', $('panel-bridge')],
+  ['study', 'Study', $('panel-study')],
+]);
+mountBridge($('panel-bridge'));
+mountStudy($('panel-study'));
+
+async function start() {
+  const saved = readFragment();
+  addToFleet({ preset: 'quarter-steel' });
+  setPassage(PRESETS['quarter-steel']);
+  const ok = await detect();
+  if (saved) {
+    restoring = true;
+    try {
+      ctx.share.restore(saved);
+    } finally {
+      restoring = false;
+    }
+  }
+  showTab(state.tab ?? 'overview');
+  if (ok) await compute();
+  else setState('error');
+}
+start();

@@ -1,13 +1,19 @@
 // plots: every chart is uPlot's (pinned in tools/package-lock.json, built
-// into the binary): one series a harmonic, the legend as hover read-out,
-// linear or log axes, and a point on each curve at the current (b, v).
-// What is here is only uPlot's configuration and its keyboard cursor.
+// into the binary): one series a curve, the legend as hover read-out,
+// linear or log axes, a point on each curve at the current (b, v), bands
+// (the peak bound), stems (a spectrum), vertical marks (the bridge's
+// frequencies), shaded stretches (lift-off), and the PNG, SVG and CSV
+// export of each (export.js).  What is here is only uPlot's configuration
+// and its keyboard cursor.
 
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
 import { h, fmt, newId } from './dom.js';
+import { exportPlot } from './export.js';
 
-const COLORS = ['#1b5e8a', '#c0392b', '#2e7d32', '#8e44ad', '#d35400', '#00838f', '#6d4c41', '#455a64'];
+export const COLORS = ['#1b5e8a', '#c0392b', '#2e7d32', '#8e44ad', '#d35400', '#00838f', '#6d4c41', '#455a64'];
+// The dash of vehicle k of a fleet (A solid, B dashed, ...).
+export const DASHES = [null, [6, 4], [2, 3], [10, 3, 2, 3], [1, 5]];
 
 // name -> {u, spec, markerIndex, x}: what the page plots, for a reader
 // (and the browser tests) to check against the API's numbers.
@@ -60,10 +66,63 @@ function shadeHook(intervals) {
   };
 }
 
+// A uPlot hook that draws a dashed vertical line at each mark's x, with
+// its label at the top.
+function vlineHook(marks) {
+  return (u) => {
+    const { ctx, bbox } = u;
+    ctx.save();
+    ctx.strokeStyle = '#7b1fa2';
+    ctx.fillStyle = '#7b1fa2';
+    ctx.setLineDash([4, 3]);
+    ctx.lineWidth = devicePixelRatio;
+    ctx.font = `${11 * devicePixelRatio}px sans-serif`;
+    for (const m of marks) {
+      const x = u.valToPos(m.x, 'x', true);
+      if (x < bbox.left || x > bbox.left + bbox.width) continue;
+      ctx.beginPath();
+      ctx.moveTo(x, bbox.top);
+      ctx.lineTo(x, bbox.top + bbox.height);
+      ctx.stroke();
+      ctx.fillText(m.label, x + 3 * devicePixelRatio, bbox.top + 12 * devicePixelRatio);
+    }
+    ctx.restore();
+  };
+}
+
+// Stems: a vertical line from the axis (0, or the bottom of a log axis)
+// to each value, and the value's point.
+function stemPaths(u, si, i0, i1) {
+  const stroke = new Path2D();
+  const ys = u.data[si];
+  const min = u.scales.y.min;
+  const base = u.valToPos(u.scales.y.distr === 3 ? min : Math.max(min, Math.min(0, u.scales.y.max)), 'y', true);
+  for (let i = i0; i <= i1; i++) {
+    if (ys[i] === null || ys[i] === undefined) continue;
+    const x = u.valToPos(u.data[0][i], 'x', true);
+    stroke.moveTo(x, base);
+    stroke.lineTo(x, u.valToPos(ys[i], 'y', true));
+  }
+  return { stroke, fill: null, clip: null, flags: 0 };
+}
+
 function options(spec, width, markerIndex, shaded) {
   const log = (on) => (on ? { distr: 3 } : { distr: 1 });
+  const draw = [];
+  if (shaded.length) draw.push(shadeHook(shaded));
+  if (spec.vlines?.length) draw.push(vlineHook(spec.vlines));
+  // A band: curves with band: 'hi' and band: 'lo' (in that order) enclose
+  // a filled region.
+  const bands = [];
+  spec.curves.forEach((c, k) => {
+    if (c.band === 'hi') {
+      const lo = spec.curves.findIndex((d, j) => j > k && d.band === 'lo');
+      if (lo > k) bands.push({ series: [k + 1, lo + 1], fill: 'rgba(27, 94, 138, 0.12)' });
+    }
+  });
   return {
-    hooks: shaded.length ? { drawAxes: [shadeHook(shaded)] } : {},
+    hooks: draw.length ? { drawAxes: draw } : {},
+    bands,
     width,
     height: 260,
     scales: { x: { time: false, ...log(spec.logX) }, y: log(spec.logY) },
@@ -77,12 +136,13 @@ function options(spec, width, markerIndex, shaded) {
       { label: spec.xLabel, value: (u, v) => fmt(v) },
       ...spec.curves.map((c, k) => ({
         label: c.label,
-        stroke: COLORS[(c.color ?? k) % COLORS.length],
-        width: 1.5,
-        dash: c.dash ? [6, 4] : undefined,
-        spanGaps: true,
+        stroke: c.band ? 'rgba(27, 94, 138, 0.45)' : COLORS[(c.color ?? k) % COLORS.length],
+        width: c.band ? 1 : 1.5,
+        dash: Array.isArray(c.dash) ? c.dash : c.dash ? [6, 4] : undefined,
+        spanGaps: !spec.stems,
         value: (u, v) => fmt(v),
-        points: {
+        ...(spec.stems ? { paths: stemPaths } : {}),
+        points: spec.stems ? { show: true, size: 7, fill: COLORS[(c.color ?? k) % COLORS.length] } : {
           show: false,
           size: 9,
           fill: COLORS[(c.color ?? k) % COLORS.length],
@@ -93,13 +153,20 @@ function options(spec, width, markerIndex, shaded) {
   };
 }
 
+// The chart's width: its figure's, less the padding; 520 px while the
+// figure is hidden (it is drawn again when it is shown).
+function plotWidth(root) {
+  const w = root.clientWidth ? root.clientWidth - 18 : 520;
+  return Math.max(240, Math.min(900, w));
+}
+
 function draw(entry) {
   const { spec, root } = entry;
   const { xs, ys, markerIndex } = withMarker(spec.x, spec.curves, spec.markerX);
   // A log axis has no place for zero or negative values: they are gaps.
   const data = [xs, ...ys.map((y) => (spec.logY ? y.map((v) => (v > 0 ? v : null)) : y))];
   entry.u?.destroy();
-  const width = Math.max(320, Math.min(600, root.clientWidth || 520));
+  const width = plotWidth(root);
   // spec.shade: the curves whose stretches below zero are shaded.
   entry.shaded = (spec.shade ?? []).flatMap((k) => belowZero(xs, ys[k]));
   entry.u = new uPlot(options(spec, width, markerIndex, entry.shaded), data, entry.chart);
@@ -152,7 +219,12 @@ export function plot(container, spec) {
   };
   const root = h('figure', { class: 'plot', dataset: { plot: spec.name } },
     h('figcaption', { id: `${id}-cap` }, spec.title, spec.note ? h('span', { class: 'note' }, ` ${spec.note}`) : null),
-    h('div', { class: 'toggles' }, toggle('logX', 'log x axis'), toggle('logY', 'log y axis')),
+    h('div', { class: 'toggles' }, spec.noLog ? null : [toggle('logX', 'log x'), toggle('logY', 'log y')],
+      h('span', { class: 'exports' }, ['png', 'svg', 'csv'].map((kind) => h('button', {
+        type: 'button', class: 'small', dataset: { export: kind },
+        'aria-label': `Download this plot (${spec.title}) as ${kind.toUpperCase()}`,
+        onclick: () => exportPlot(entry, kind),
+      }, kind.toUpperCase())))),
     chart);
   entry.root = root;
   container.append(root);
@@ -167,9 +239,20 @@ export function noPlot(container, title, why) {
   container.append(h('figure', { class: 'plot empty' }, h('figcaption', {}, title), h('p', { class: 'note' }, why)));
 }
 
-export function clearPlots() {
+// Draws again, at its width now, every plot inside container (a panel
+// that was hidden when its plots were made).
+export function redrawIn(container) {
+  for (const e of Object.values(plotted)) {
+    if (container.contains(e.root) && e.u && Math.abs(e.u.width - plotWidth(e.root)) > 2) draw(e);
+  }
+}
+
+// Removes the plots inside container (all plots without one).
+export function clearPlots(container) {
   for (const k of Object.keys(plotted)) {
+    if (container && !container.contains(plotted[k].root)) continue;
     plotted[k].u?.destroy();
     delete plotted[k];
   }
 }
+
