@@ -29,6 +29,11 @@ export const ctx = {
   showProblem: () => {},
   // Set by main.js: the status line under the results' title.
   setStatus: () => {},
+  // Set by main.js: replaces the scenario panel's content with scenario
+  // ({units, vehicles: [{preset} | {vehicle}], road, speed (m/s), ...}:
+  // what main.js registers under "scenario") and computes it; returns the
+  // promise of that computation.
+  loadScenario: async () => {},
 
   // The scenario in the URL: each panel registers what it keeps
   // ({get: () => JSON-able, set: (state) => void}); update() rewrites the

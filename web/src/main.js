@@ -375,6 +375,18 @@ ctx.share.register('scenario', {
   },
 });
 let restoring = false;
+
+// Replaces the scenario (the state a fragment holds under "scenario") and
+// computes it: the panels' example buttons use this.
+ctx.loadScenario = (scenario) => {
+  restoring = true;
+  try {
+    ctx.share.restore({ scenario });
+  } finally {
+    restoring = false;
+  }
+  return compute();
+};
 ctx.share.update = () => {
   if (!restoring) writeFragment(ctx.share.collect());
 };
