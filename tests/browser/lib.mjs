@@ -105,6 +105,7 @@ export const plotData = (page, name) => page.evaluate((n) => {
   return {
     x: e.u.data[0], ys: e.u.data.slice(1), markerIndex: e.markerIndex,
     labels: e.u.series.slice(1).map((s) => s.label), dash: e.u.series.slice(1).map((s) => !!s.dash),
+    xLabel: e.spec.xLabel, yLabel: e.spec.yLabel, title: e.spec.title, vlines: e.spec.vlines ?? [], shaded: e.shaded ?? [],
     drawn: !!e.root.querySelector('canvas') && e.root.querySelector('canvas').width > 0,
   };
 }, name);
@@ -115,10 +116,15 @@ export function at(pd, apiX, k) {
   return i;
 }
 
-// The four plots of each contact against the API's curves of response res
-// (vehicle name), at sampled grid points and at the marker.
-export async function checkPlots(page, res, name, { bv = true } = {}) {
+// The curves of the Curves tab against the API's curves of response res
+// (vehicle name) for request req: Phi_j once ("phi"), and per contact the
+// coefficients against the width, alpha_j and the coefficients against
+// speed, at sampled grid points and at the marker.  The page draws the
+// width axis as b = (b/v) v (width "b", its default) or b/v ("bv"), and
+// speeds in its unit (speedFactor 3.6 for km/h).
+export async function checkPlots(page, res, name, { bv = true, width = 'b', speedFactor = 1, speed = res.speed } = {}) {
   const c = res.curves;
+  const toX = { b_over_v: (x) => (width === 'b' ? x * speed : x), speed: (x) => (speedFactor === 1 ? x : x * speedFactor) };
   const kinds = [
     ['phi', 'b_over_v', (h) => c.phi[h], (hm) => hm.phi],
     ['coef-bv', 'b_over_v', (h, p) => c.coefficients_vs_b_over_v[h][p], (hm, p) => hm.coefficients[p]],
@@ -128,7 +134,9 @@ export async function checkPlots(page, res, name, { bv = true } = {}) {
   let compared = 0;
   for (let p = 0; p < res.contacts; p++) {
     for (const [kind, grid, curve, marker] of kinds) {
-      const pname = `c${p + 1}-${kind}`;
+      // Phi_j is the same at every contact: drawn once.
+      if (kind === 'phi' && p > 0) continue;
+      const pname = kind === 'phi' ? 'phi' : `c${p + 1}-${kind}`;
       const pd = await plotData(page, pname);
       check(pd, `plot ${pname} is missing`);
       check(pd.drawn, `plot ${pname} has no canvas`);
@@ -139,7 +147,7 @@ export async function checkPlots(page, res, name, { bv = true } = {}) {
         check(s >= 0, `${pname}: no series for ${name} h${h + 1} (series: ${pd.labels.join('; ')})`);
         for (const k of samples) {
           const i = at(pd, apiX, k);
-          check(pd.x[i] === apiX[k], `${pname}: x[${i}] = ${pd.x[i]}, the API's ${grid}[${k}] = ${apiX[k]}`);
+          check(pd.x[i] === toX[grid](apiX[k]), `${pname}: x[${i}] = ${pd.x[i]}, the API's ${grid}[${k}] = ${apiX[k]} (${toX[grid](apiX[k])} on this axis)`);
           check(pd.ys[s][i] === curve(h, p)[k], `${pname} ${name} h${h + 1} at ${grid} ${apiX[k]}: plotted ${pd.ys[s][i]}, the API says ${curve(h, p)[k]}`);
           compared++;
         }
@@ -152,6 +160,30 @@ export async function checkPlots(page, res, name, { bv = true } = {}) {
   }
   return compared;
 }
+
+// Shows the result tab name (overview, loads, spectrum, curves, bridge,
+// study) by a click, as a person would.
+export async function showTab(page, name) {
+  await page.click(`[data-tab="${name}"]`);
+  await page.waitForFunction((n) => !document.querySelector(`[data-panel="${n}"]`).hidden, name);
+}
+
+// The document is no wider than the window, and no table or figure sticks
+// out of its panel: [] when all is well, else what overflows.
+export const overflow = (page) => page.evaluate(() => {
+  const out = [];
+  const de = document.documentElement;
+  if (de.scrollWidth > window.innerWidth) out.push(`the document is ${de.scrollWidth} px wide in ${window.innerWidth}`);
+  for (const panel of document.querySelectorAll('.panel:not([hidden]), #scenario')) {
+    const right = panel.getBoundingClientRect().right + 1;
+    for (const el of panel.querySelectorAll('table, figure, .table-box, fieldset')) {
+      if (el.closest('[hidden]') || el.closest('.scroll, .axles-box')) continue;
+      const r = el.getBoundingClientRect();
+      if (r.width > 0 && r.right > right) out.push(`${el.tagName.toLowerCase()}${el.dataset.table ? `[${el.dataset.table}]` : ''}${el.dataset.plot ? `[${el.dataset.plot}]` : ''} in ${panel.id} ends at ${Math.round(r.right)} px, its panel at ${Math.round(right)}`);
+    }
+  }
+  return out;
+});
 
 // The read-out of series s (1-based, uPlot's legend) of plot name.
 export const readout = (page, name, s) => page.evaluate(([n, i]) => {

@@ -106,7 +106,7 @@ Test(browser, the_dashboard, .fini = hx_cleanup, .timeout = 300)
              "--auth-base http://127.0.0.1:%u --token " TOKEN, da.port);
     run_cases(&d, "dashboard",
               "load,half_car,tractor_semitrailer,invalid_vehicle,overlay,"
-              "keyboard,road,csv,token,mocked_issue6_views",
+              "keyboard,road,csv,token,stand_in_api",
               extra);
     hx_stop(&da, 10.0);
     hx_stop(&d, 10.0);

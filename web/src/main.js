@@ -269,7 +269,7 @@ async function compute() {
   const wantHistory = state.features.simulate && historyOn.checked;
   const [answers, sims] = await Promise.all([
     Promise.allSettled(runs.map((r) => coefficients(r.body))),
-    wantHistory ? Promise.allSettled(runs.map((r) => call('/simulate', simulateRequest(r.body, r.map)))) : [],
+    wantHistory ? Promise.allSettled(runs.map((r) => call('/simulate', (r.simBody = simulateRequest(r.body, r.map))))) : [],
   ]);
   if (gen !== state.generation) return; // a newer request is on its way
   state.requests = Object.fromEntries(runs.map((r) => [r.name, r.body]));
@@ -294,7 +294,7 @@ async function compute() {
     }
   });
   if (!failed) {
-    ctx.last = { runs: runs.map(({ name, body, map, res, sim }) => ({ name, body, map, res, sim: sim ?? null })) };
+    ctx.last = { runs: runs.map(({ name, body, map, res, sim, simBody }) => ({ name, body, map, res, sim: sim ?? null, simBody: simBody ?? null })) };
     drawAll();
     $('status').textContent = `${runs.length === 1 ? 'Vehicle A' : `${runs.length} vehicles`} computed in ${Math.round(performance.now() - t0)} ms: ` +
       runs.map((r) => `${r.name} ${r.res.harmonics.length} harmonics`).join(', ') + '.';
@@ -439,15 +439,16 @@ $('auth').addEventListener('submit', async (ev) => {
   setToken($('token').value.trim());
   if (await detect()) compute();
 });
-$('toggle-scenario').addEventListener('click', () => {
+function showScenario(show) {
   const app = $('app');
-  const hide = !app.classList.contains('scenario-hidden');
+  const hide = !show;
   app.classList.toggle('scenario-hidden', hide);
   $('request').hidden = hide;
   $('toggle-scenario').textContent = hide ? 'Show' : 'Hide';
   $('toggle-scenario').setAttribute('aria-expanded', String(!hide));
   for (const p of document.querySelectorAll('.panel:not([hidden])')) window.requestAnimationFrame(() => showTab(p.dataset.panel));
-});
+}
+$('toggle-scenario').addEventListener('click', () => showScenario($('app').classList.contains('scenario-hidden')));
 
 makeTabs($('tabs'), [
   ['overview', 'Overview', $('panel-overview')],
@@ -462,6 +463,8 @@ mountStudy($('panel-study'));
 
 async function start() {
   const saved = readFragment();
+  // On a narrow screen the results come first: the scenario starts folded.
+  if (window.matchMedia('(max-width: 900px)').matches) showScenario(false);
   addToFleet({ preset: 'quarter-steel' });
   setPassage(PRESETS['quarter-steel']);
   const ok = await detect();

@@ -125,7 +125,12 @@ function options(spec, width, markerIndex, shaded) {
     bands,
     width,
     height: 260,
-    scales: { x: { time: false, ...log(spec.logX) }, y: log(spec.logY) },
+    // spec.fromZero: the x axis starts at 0 (a spectrum), with room after
+    // the last stem.
+    scales: {
+      x: { time: false, ...log(spec.logX), ...(spec.fromZero && !spec.logX ? { range: (u, min, max) => [0, max * 1.06 || 1] } : {}) },
+      y: log(spec.logY),
+    },
     axes: [
       { label: spec.xLabel, values: (u, vals) => vals.map((v) => fmt(v, 3)) },
       { label: spec.yLabel, size: 64, values: (u, vals) => vals.map((v) => fmt(v, 3)) },
@@ -137,7 +142,7 @@ function options(spec, width, markerIndex, shaded) {
       ...spec.curves.map((c, k) => ({
         label: c.label,
         stroke: c.band ? 'rgba(27, 94, 138, 0.45)' : COLORS[(c.color ?? k) % COLORS.length],
-        width: c.band ? 1 : 1.5,
+        width: c.band || c.thin ? 1 : 1.5,
         dash: Array.isArray(c.dash) ? c.dash : c.dash ? [6, 4] : undefined,
         spanGaps: !spec.stems,
         value: (u, v) => fmt(v),

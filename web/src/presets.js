@@ -36,7 +36,7 @@ export const PRESETS = {
     curves: { b_over_v: { min: 0.005, max: 1.0, points: 200 }, speed: { min: 2, max: 40, points: 200 } },
   },
   'truck-3': {
-    label: '3-axle rigid truck: steer axle and tandem (the tridem of the oracle tests)',
+    label: '3-axle rigid truck: a steer axle and a tandem',
     vehicle: {
       model: 'rigid_body', mass: 20000, pitch_inertia: 8e4,
       axles: [

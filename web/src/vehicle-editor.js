@@ -74,9 +74,9 @@ export class VehicleEditor {
     this.addAxle = h('button', { type: 'button', onclick: () => { this.addAxleRow(); this.axles.at(-1).cells.position.input.focus(); } }, 'Add an axle');
     this.rigidBox = h('div', { class: 'model-fields', dataset: { model: 'rigid_body' } },
       h('div', { class: 'grid' }, this.rigid.mass.wrap, this.rigid.pitch_inertia.wrap),
-      h('table', { class: 'axles' },
+      h('div', { class: 'axles-box' }, h('table', { class: 'axles' },
         h('caption', {}, `Axles of vehicle ${name}, front to back`),
-        h('thead', {}, this.axleHead), this.axleBody),
+        h('thead', {}, this.axleHead), this.axleBody)),
       this.addAxle);
 
     this.matrices = textarea('Vehicle as JSON (model "matrices" or "articulated")', {

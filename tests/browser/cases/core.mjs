@@ -5,7 +5,7 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import {
   SRC, opt, target, Failure, check, near, api, open, settled, generation, load,
-  plotData, at, checkPlots, readout, fieldError, lastPost, paperCase,
+  plotData, at, checkPlots, readout, fieldError, lastPost, paperCase, showTab,
 } from '../lib.mjs';
 
 export const CASES = {
@@ -48,6 +48,7 @@ export const CASES = {
     const compared = await checkPlots(page, res, 'A');
     // Hover over the coefficient curve at a grid point: the legend reads
     // the API's value (6 significant digits).
+    await showTab(page, 'curves');
     const pd = await plotData(page, 'c1-coef-bv');
     const k = 60;
     const box = await page.evaluate(() => {
@@ -66,6 +67,12 @@ export const CASES = {
     // The tables hold the API's modes.
     const modeRows = await page.locator('[data-table="modes-A"] tbody tr').count();
     check(modeRows === res.modes.length, `modes table: ${modeRows} rows, the API has ${res.modes.length} modes`);
+    // The modes are named by what moves most: the half car pitches, bounces
+    // and hops its axles opposed, then in phase.
+    const named = await page.$$eval('[data-table="modes-A"] tbody tr', (rows) => rows.map((r) => [r.children[0].textContent, r.children[1].textContent, r.children[2].textContent]));
+    const wantNames = ['body pitch', 'body bounce', 'axle hop, axles 1 and 2, opposed', 'axle hop, axles 1 and 2, in phase'];
+    check(JSON.stringify(named.map((r) => r[1])) === JSON.stringify(wantNames), `mode names: ${JSON.stringify(named)}`);
+    named.forEach((r, j) => check(r[0] === String(j + 1) && near(Number(r[2]), res.modes[j].frequency_hz, 1e-5), `mode row ${j}: ${r}`));
     await page.mouse.move(0, 0);
     await page.screenshot({ path: join(opt.out, 'dashboard-half-car.png'), fullPage: true });
     check(w.errors.length === 0, w.errors.join('; '));
@@ -134,6 +141,8 @@ export const CASES = {
       const { text, invalid } = await fieldError(page, scope, c.label);
       const want = c.prefixed ? `${item.pointer}: ${item.message}` : item.message;
       check(text.includes(want), `by "${c.label}": "${text}", the API says "${want}"`);
+      // Once, though /coefficients and /simulate both refused it.
+      check(text.split(want).length === 2, `by "${c.label}" the message shows more than once: "${text}"`);
       check(invalid === 'true', `"${c.label}" is not marked aria-invalid`);
       const alert = await page.textContent('#problem');
       check(alert.includes(pb.title), `the alert says "${alert}", the problem's title is ${pb.title}`);
@@ -171,39 +180,50 @@ export const CASES = {
     return `${n} plotted values of both vehicles equal the API's; series: ${pd.labels.join(', ')}`;
   },
 
-  // Keyboard only: Tab reaches a chart, the arrow keys move its read-out.
+  // Keyboard only: the arrow keys move along the result tabs, Tab goes
+  // into the panel and reaches its charts, the arrow keys move a chart's
+  // read-out, Space switches its axis.
   async keyboard(browser) {
     const { ctx, page, w } = await open(browser);
     const { st } = await load(page);
     check(st === 'done', 'not computed');
     const res = (await api('/coefficients', lastPost(w, '/coefficients'))).json;
-    let reached = null;
-    for (let i = 0; i < 300 && !reached; i++) {
-      await page.keyboard.press('Tab');
-      reached = await page.evaluate(() => (document.activeElement?.matches('.chart') ? document.activeElement.closest('figure.plot').dataset.plot : null));
-    }
-    check(reached === 'c1-phi', `Tab reached ${reached}, want the first chart c1-phi`);
-    await page.keyboard.press('Tab');
-    await page.keyboard.press('Tab');
-    await page.keyboard.press('Tab');
-    const name = await page.evaluate(() => document.activeElement?.closest('figure.plot')?.dataset.plot);
-    check(name === 'c1-coef-bv', `three more Tabs (past two axis switches) reach ${name}, want c1-coef-bv`);
+    await page.focus('[data-tab="overview"]');
+    for (let i = 0; i < 3; i++) await page.keyboard.press('ArrowRight');
+    const tab = await page.evaluate(() => document.activeElement?.dataset.tab);
+    const shown = await page.evaluate(() => !document.querySelector('[data-panel="curves"]').hidden);
+    check(tab === 'curves' && shown, `three ArrowRights from Overview reach ${tab} (its panel shown: ${shown})`);
+    const chartAfterTabs = async (want) => {
+      for (let i = 0; i < 40; i++) {
+        await page.keyboard.press('Tab');
+        const at = await page.evaluate(() => (document.activeElement?.matches('.chart') ? document.activeElement.closest('figure.plot').dataset.plot : null));
+        if (at) return at;
+      }
+      return null;
+    };
+    const first = await chartAfterTabs();
+    check(first === 'phi', `Tab reached ${first}, want the first chart, phi`);
+    const name = await chartAfterTabs();
+    check(name === 'c1-coef-bv', `more Tabs reach ${name}, want c1-coef-bv`);
     await page.keyboard.press('End');
-    const x = res.curves.b_over_v.at(-1);
+    const x = res.curves.b_over_v.at(-1) * res.speed;
     const shownX = await readout(page, name, 0);
-    check(near(Number(shownX), x, 1e-5), `End: the read-out says b/v ${shownX}, the last grid point is ${x}`);
+    check(near(Number(shownX), x, 1e-5), `End: the read-out says b ${shownX} m, the last grid point is ${x} m`);
     await page.keyboard.press('m');
-    const shown = await readout(page, name, 2);
+    const shownC = await readout(page, name, 2);
     const want = res.harmonics[1].coefficients[0];
-    check(near(Number(shown), want, 1e-5), `M: the read-out says ${shown}, the API's h2 coefficient is ${want}`);
-    // The log switch is a keyboard control too.
-    await page.keyboard.press('Shift+Tab');
+    check(near(Number(shownC), want, 1e-5), `M: the read-out says ${shownC}, the API's h2 coefficient is ${want}`);
+    // The log switch is a keyboard control too: back to it with Shift+Tab.
+    for (let i = 0; i < 8; i++) {
+      await page.keyboard.press('Shift+Tab');
+      if (await page.evaluate(() => document.activeElement?.labels?.[0]?.textContent === 'log y')) break;
+    }
     await page.keyboard.press('Space');
     const logY = await page.evaluate(() => window.potholed.plotted['c1-coef-bv'].u.scales.y.distr);
-    check(logY === 3, `Space on "log y axis" left distr ${logY}`);
+    check(logY === 3, `Space on "log y" left distr ${logY}`);
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
-    return `Tab to ${name}; End and M read ${shownX} s and ${shown} N; log y by Space`;
+    return `ArrowRight to the Curves tab; Tab to ${first} and ${name}; End and M read ${shownX} m and ${shownC} N; log y by Space`;
   },
 
   // The road: a profile pasted as two columns, then a second irregularity.
@@ -233,9 +253,11 @@ export const CASES = {
     const h = 0;
     const k = 50;
     check(pd.ys[h][at(pd, res.curves.speed, k)] === res.curves.coefficients_vs_speed[h][0][k], 'the sequence\'s speed curve differs from the API\'s');
-    check(!(await plotData(page, 'c1-phi')), 'a Phi plot was drawn for a sequence');
-    const notes = await page.locator('#curves figure.empty').count();
-    check(notes >= 3, `${notes} plots say why they are missing, want 3 (Phi, C vs b/v, alpha)`);
+    check(!(await plotData(page, 'phi')), 'a Phi plot was drawn for a sequence');
+    check(!(await plotData(page, 'c1-coef-bv')) && !(await plotData(page, 'c1-alpha')), 'a curve against the width or alpha was drawn for a sequence');
+    const note = await page.textContent('#panel-curves .note');
+    check(/single irregularity/.test(note), `the Curves tab does not say why the width curves are missing: "${note}"`);
+    check(await page.locator('#panel-curves figure.empty').count() === 0, 'an empty placeholder figure');
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
     return 'profile parsed from mixed separators with a header; a sequence draws the speed curves only';
@@ -245,7 +267,7 @@ export const CASES = {
   async csv(browser) {
     const { ctx, page, w } = await open(browser);
     await load(page);
-    const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#download-csv')]);
+    const [dl] = await Promise.all([page.waitForEvent('download'), page.click('[data-vehicle="A"] button:text("All curves (CSV)")')]);
     const text = readFileSync(await dl.path(), 'utf8');
     const post = w.posts.filter((p) => p.path === '/coefficients').at(-1);
     check(/text\/csv/.test(post.accept ?? ''), `the download asked for ${post.accept}`);
@@ -254,16 +276,18 @@ export const CASES = {
     const want = 1 + 1 + res.curves.b_over_v.length + res.curves.speed.length;
     check(lines.length === want, `${lines.length} lines, want ${want}`);
     check(lines[0].startsWith('sweep,b_over_v [s],speed [m/s],phi h1 [1]'), `header ${lines[0]}`);
+    const apiCsv = (await api('/coefficients', post.body, 'text/csv')).text;
+    check(text === apiCsv, 'the download differs from the API\'s CSV');
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
     return `${lines.length} lines downloaded`;
   },
 
-  // The views of issue 6 against this page's own stand-in for the API
-  // (route mocking in the browser): the damping fields appear and are
-  // sent when the contract names them, and a /simulate answer is drawn.
+  // The page against a stand-in for the API (route mocking in the
+  // browser): the damping fields appear and are sent when the contract
+  // names them, and a /simulate answer is drawn.
   // The real API's side is checked by damping_api and history_api.
-  async mocked_issue6_views(browser) {
+  async stand_in_api(browser) {
     const { ctx, page, w } = await open(browser, { expectStatus: [422] });
     const spec = await (await fetch(`${target.origin}/openapi.yaml`)).text();
     await page.route('**/openapi.yaml', (r) => r.fulfill({ status: 200, contentType: 'application/yaml', body: `${spec}\n# stand-in\n  /simulate:\n# suspension_damping\n` }));
@@ -280,9 +304,11 @@ export const CASES = {
     const simReq = lastPost(w, '/simulate');
     check(simReq && simReq.duration === 2 && simReq.sample_rate === 1000 && simReq.vehicle && simReq.irregularity && simReq.speed === 20,
       `the /simulate request: ${JSON.stringify(simReq)}`);
-    const pd = await plotData(page, 'c1-history');
+    const pd = await plotData(page, 'c1-loads');
     check(pd && pd.drawn, 'no time-history plot');
-    for (const k of [0, 123, n - 1]) check(pd.ys[0][k] === sim.contact_forces[0][k] && pd.x[k] === sim.time[k], `history point ${k} differs`);
+    const dyn = pd.labels.indexOf('A dynamic, contact 1');
+    check(dyn >= 0, `no dynamic series: ${pd.labels.join('; ')}`);
+    for (const k of [0, 123, n - 1]) check(pd.ys[dyn][k] === sim.contact_forces[0][k] && pd.x[k] === sim.time[k], `history point ${k} differs`);
     const peak = await page.textContent('[data-table="peaks"] tbody');
     check(peak.includes(String(Number(sim.peak_force[0].toPrecision(6)))), `peaks table: ${peak}`);
     const sd = page.locator('#vehicle-A').getByLabel('Suspension damping');
@@ -344,11 +370,17 @@ export const CASES = {
     const req = lastPost(w, '/simulate');
     check(req, 'the page sent no /simulate request: does openapi.yaml document /simulate?');
     const sim = (await api('/simulate', req)).json;
-    const pd = await plotData(page, 'c1-history');
+    const pd = await plotData(page, 'c1-loads');
     check(pd && pd.drawn, 'no time-history plot');
+    const dyn = pd.labels.indexOf('A dynamic, contact 1');
     for (const k of [0, Math.floor(sim.time.length / 2), sim.time.length - 1]) {
-      check(pd.x[k] === sim.time[k] && pd.ys[0][k] === sim.contact_forces[0][k], `time-history sample ${k}: plotted ${pd.ys[0][k]}, the API ${sim.contact_forces[0][k]}`);
+      check(pd.x[k] === sim.time[k] && pd.ys[dyn][k] === sim.contact_forces[0][k], `time-history sample ${k}: plotted ${pd.ys[dyn][k]}, the API ${sim.contact_forces[0][k]}`);
     }
+    // The server's CSV of the history, downloaded.
+    await showTab(page, 'loads');
+    const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#panel-loads button:text("vehicle A")')]);
+    const text = readFileSync(await dl.path(), 'utf8');
+    check(text === (await api('/simulate', req, 'text/csv')).text, 'the history CSV differs from the API\'s');
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
     return `${sim.time.length} samples, peak ${sim.peak_force[0]} N`;
@@ -378,15 +410,26 @@ export const CASES = {
     const total = sim.contact_forces[0].map((f) => st + f);
     const least = Math.min(...total);
     check(least < 0, `the scenario should lift the tyre off: least total ${least} N`);
-    const pd = await plotData(page, 'c1-total');
-    check(pd && pd.drawn, 'no total-load plot');
-    check(pd.labels[0] === 'A total, contact 1' && pd.labels[1] === 'A static, contact 1', `series: ${pd.labels.join('; ')}`);
+    const pd = await plotData(page, 'c1-loads');
+    check(pd && pd.drawn, 'no load plot');
+    check(JSON.stringify(pd.labels) === JSON.stringify(['A total, contact 1', 'A static, contact 1', 'A dynamic, contact 1',
+      'A static + peak bound, contact 1', 'A static - peak bound, contact 1']), `series: ${pd.labels.join('; ')}`);
+    // The band: static +- peak_bound, from t_free on (the bound holds
+    // after the passage), nothing before.
+    const pb = res.peak_bound[0];
+    sim.time.forEach((t, k) => {
+      const hi = pd.ys[3][k];
+      const lo = pd.ys[4][k];
+      if (t >= res.reference_time) check(hi === st + pb && lo === st - pb, `band at t = ${t}: ${lo} .. ${hi}, want ${st} -+ ${pb}`);
+      else check(hi === null && lo === null, `band drawn before t_free at t = ${t}`);
+    });
     const kmin = total.indexOf(least);
     for (const k of [0, kmin, Math.floor(total.length / 2), total.length - 1]) {
       check(pd.x[k] === sim.time[k] && pd.ys[0][k] === total[k], `total sample ${k}: plotted ${pd.ys[0][k]}, static + dynamic ${total[k]}`);
       check(pd.ys[1][k] === st, `static line at ${k}: ${pd.ys[1][k]}`);
+      check(pd.ys[2][k] === sim.contact_forces[0][k], `dynamic sample ${k}: plotted ${pd.ys[2][k]}, the API ${sim.contact_forces[0][k]}`);
     }
-    const shaded = await page.evaluate(() => window.potholed.plotted['c1-total'].shaded);
+    const shaded = await page.evaluate(() => window.potholed.plotted['c1-loads'].shaded);
     check(shaded.length > 0, 'nothing shaded');
     total.forEach((v, k) => {
       if (v < 0) check(shaded.some(([a, b]) => a <= sim.time[k] && sim.time[k] <= b), `t = ${sim.time[k]} s (total ${v} N) is not shaded`);
