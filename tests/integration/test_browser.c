@@ -6,7 +6,7 @@
  * script writes build/browser/dashboard-half-car.png for a reviewer.
  *
  * Two tests cover damping and POST /simulate against the real API, and
- * the case mocked_issue6_views the page's side of both against a stand-in
+ * the case stand_in_api the page's side of both against a stand-in
  * in the browser.
  */
 #include <criterion/criterion.h>

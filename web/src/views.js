@@ -170,15 +170,15 @@ export function drawLoads(root, runs, offered) {
       const { st, dyn, total } = loadsOf(r, p);
       if (total) {
         shade.push(curves.length);
-        curves.push({ label: `${r.name} total, contact ${p + 1}`, y: total, color: k, dash: dashOf(k) });
-        curves.push({ label: `${r.name} static, contact ${p + 1}`, y: total.map(() => st), color: 7, dash: [2, 4] });
+        curves.push({ label: `${r.name} total`, y: total, color: k, dash: dashOf(k) });
+        curves.push({ label: `${r.name} static`, y: total.map(() => st), color: 7, dash: [2, 4] });
       }
-      curves.push({ label: `${r.name} dynamic, contact ${p + 1}`, y: dyn, color: k, dash: dashOf(k), thin: true });
+      curves.push({ label: `${r.name} dynamic`, y: dyn, color: k, dash: dashOf(k), thin: true });
       if (st !== null) {
         const t0 = r.res.reference_time;
         const pb = r.res.peak_bound[p];
-        curves.push({ label: `${r.name} static + peak bound, contact ${p + 1}`, y: time.map((t) => (t >= t0 ? st + pb : null)), band: 'hi' });
-        curves.push({ label: `${r.name} static - peak bound, contact ${p + 1}`, y: time.map((t) => (t >= t0 ? st - pb : null)), band: 'lo' });
+        curves.push({ label: `${r.name} static + peak bound`, y: time.map((t) => (t >= t0 ? st + pb : null)), band: 'hi' });
+        curves.push({ label: `${r.name} static - peak bound`, y: time.map((t) => (t >= t0 ? st - pb : null)), band: 'lo' });
       }
     });
     plot(grid, {
@@ -221,7 +221,7 @@ export function drawSpectrum(root, runs, bridge) {
       r.res.harmonics.forEach((x) => {
         y[xs.indexOf(x.frequency_hz)] = Math.abs(x.coefficients[p]);
       });
-      return { label: `${r.name}, contact ${p + 1}`, y, color: k };
+      return { label: `vehicle ${r.name}`, y, color: k };
     });
     plot(grid, {
       name: `c${p + 1}-spectrum`,

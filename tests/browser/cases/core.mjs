@@ -306,7 +306,7 @@ export const CASES = {
       `the /simulate request: ${JSON.stringify(simReq)}`);
     const pd = await plotData(page, 'c1-loads');
     check(pd && pd.drawn, 'no time-history plot');
-    const dyn = pd.labels.indexOf('A dynamic, contact 1');
+    const dyn = pd.labels.indexOf('A dynamic');
     check(dyn >= 0, `no dynamic series: ${pd.labels.join('; ')}`);
     for (const k of [0, 123, n - 1]) check(pd.ys[dyn][k] === sim.contact_forces[0][k] && pd.x[k] === sim.time[k], `history point ${k} differs`);
     const peak = await page.textContent('[data-table="peaks"] tbody');
@@ -372,7 +372,7 @@ export const CASES = {
     const sim = (await api('/simulate', req)).json;
     const pd = await plotData(page, 'c1-loads');
     check(pd && pd.drawn, 'no time-history plot');
-    const dyn = pd.labels.indexOf('A dynamic, contact 1');
+    const dyn = pd.labels.indexOf('A dynamic');
     for (const k of [0, Math.floor(sim.time.length / 2), sim.time.length - 1]) {
       check(pd.x[k] === sim.time[k] && pd.ys[dyn][k] === sim.contact_forces[0][k], `time-history sample ${k}: plotted ${pd.ys[dyn][k]}, the API ${sim.contact_forces[0][k]}`);
     }
@@ -412,8 +412,7 @@ export const CASES = {
     check(least < 0, `the scenario should lift the tyre off: least total ${least} N`);
     const pd = await plotData(page, 'c1-loads');
     check(pd && pd.drawn, 'no load plot');
-    check(JSON.stringify(pd.labels) === JSON.stringify(['A total, contact 1', 'A static, contact 1', 'A dynamic, contact 1',
-      'A static + peak bound, contact 1', 'A static - peak bound, contact 1']), `series: ${pd.labels.join('; ')}`);
+    check(JSON.stringify(pd.labels) === JSON.stringify(['A total', 'A static', 'A dynamic', 'A static + peak bound', 'A static - peak bound']), `series: ${pd.labels.join('; ')}`);
     // The band: static +- peak_bound, from t_free on (the bound holds
     // after the passage), nothing before.
     const pb = res.peak_bound[0];
