@@ -164,3 +164,15 @@ Test(browser, damping_fields_reach_the_api, .fini = hx_cleanup, .timeout = 180)
     run_cases(&d, "damping", "damping_api", "");
     hx_stop(&d, 10.0);
 }
+
+/* The exports: every plot as PNG, SVG and CSV against the plotted numbers
+ * (linear and log axes), every table as CSV against its cells. */
+Test(browser, plots_and_tables_export_what_is_shown, .fini = hx_cleanup,
+     .timeout = 240)
+{
+    struct hx_daemon d;
+
+    hx_start(&d, NULL);
+    run_cases(&d, "export", "@export", "");
+    hx_stop(&d, 10.0);
+}

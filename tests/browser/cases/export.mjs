@@ -554,12 +554,13 @@ export const CASES = {
     await showPanels(page);
     await addSamples(page);
     const shots = [];
-    for (const name of ['export-sample-curves', 'export-sample-stems']) {
+    for (const [name, log, tag] of [['export-sample-curves', false, ''], ['export-sample-stems', false, 'stems'], ['export-sample-curves', true, 'log']]) {
+      if (log) await page.locator(`figure.plot[data-plot="${name}"]`).getByLabel('log y', { exact: true }).check();
       const svg = (await exported(page, name, 'svg')).text;
-      writeFileSync(join(opt.out, `export-png-${name}.png`), (await exported(page, name, 'png')).buf);
+      writeFileSync(join(opt.out, `export-png${tag && `-${tag}`}.png`), (await exported(page, name, 'png')).buf);
       const fig = page.locator(`figure.plot[data-plot="${name}"]`);
       await page.mouse.move(0, 0);
-      await fig.screenshot({ path: join(opt.out, `export-figure-${name}.png`) });
+      await fig.screenshot({ path: join(opt.out, `export-figure${tag && `-${tag}`}.png`) });
       // A blank page of its own (no CSP there) with the SVG as an image.
       const blank = await page.context().newPage();
       await blank.setContent('<html><body style="margin:0;background:#eee"></body></html>');
@@ -571,13 +572,13 @@ export const CASES = {
         return { w: img.naturalWidth, h: img.naturalHeight };
       }, svg);
       check(size.w > 100 && size.h > 100, `${name}: the SVG shows as ${size.w} x ${size.h}`);
-      await blank.locator('img').screenshot({ path: join(opt.out, `export-svg-${name}.png`) });
+      await blank.locator('img').screenshot({ path: join(opt.out, `export-svg${tag && `-${tag}`}.png`) });
       await blank.close();
-      shots.push(`${name} ${size.w}x${size.h}`);
+      shots.push(`${tag || 'curves'} ${size.w}x${size.h}`);
     }
     g = await generation(page);
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
-    return `SVG images ${shots.join(', ')}; screenshots ${opt.out}/export-svg-*.png, export-figure-*.png`;
+    return `SVG images ${shots.join(', ')}; screenshots ${opt.out}/export-svg*.png beside export-figure*.png, export-png*.png`;
   },
 };
