@@ -18,6 +18,7 @@ const SVGNS = 'http://www.w3.org/2000/svg';
 const FONT = 'sans-serif';
 const TITLE_SIZE = 14;
 const LEGEND_SIZE = 12;
+const NOTE_SIZE = 11;
 // The series are clipped this far outside the plotting box, so a line on
 // its edge (a stem at the highest frequency) is drawn whole, as uPlot does.
 const CLIP_PAD = 2;
@@ -113,7 +114,11 @@ function layout(entry) {
   const titleFont = `bold ${TITLE_SIZE}px ${FONT}`;
   const legendFont = `${LEGEND_SIZE}px ${FONT}`;
   const title = wrap(spec.title ?? '', titleFont, W - 2 * pad);
-  const titleH = pad + title.length * (TITLE_SIZE + 4) + 4;
+  // The figure's note (what the curves are, in a few words) under the title.
+  const noteFont = `${NOTE_SIZE}px ${FONT}`;
+  const note = spec.note ? wrap(spec.note, noteFont, W - 2 * pad) : [];
+  const noteTop = pad + title.length * (TITLE_SIZE + 4);
+  const titleH = noteTop + note.length * (NOTE_SIZE + 4) + 4;
   const items = [];
   const swatch = 26;
   let x = pad;
@@ -132,7 +137,7 @@ function layout(entry) {
   const legendTop = chartTop + u.height + 4;
   const legendH = items.length ? (row + 1) * rowH + pad : 0;
   return {
-    W, H: legendTop + legendH, pad, title, titleFont, legendFont, swatch, rowH,
+    W, H: legendTop + legendH, pad, title, titleFont, note, noteFont, noteTop, legendFont, swatch, rowH,
     chartTop, legendTop, items,
   };
 }
@@ -156,6 +161,9 @@ export function plotPng(entry) {
   g.font = L.titleFont;
   g.textBaseline = 'alphabetic';
   L.title.forEach((line, k) => g.fillText(line, L.pad, L.pad + TITLE_SIZE + k * (TITLE_SIZE + 4)));
+  g.fillStyle = '#555';
+  g.font = L.noteFont;
+  L.note.forEach((line, k) => g.fillText(line, L.pad, L.noteTop + NOTE_SIZE + k * (NOTE_SIZE + 4)));
   g.drawImage(u.ctx.canvas, 0, L.chartTop, u.width, u.height);
   g.font = L.legendFont;
   g.textBaseline = 'middle';
@@ -272,6 +280,10 @@ export function plotSvg(entry) {
   out.push(el('text', { class: 'title', x: L.pad, y: 0, 'font-size': TITLE_SIZE, 'font-weight': 'bold', fill: '#000' },
     L.title.map((line, k) => el('tspan', { x: L.pad, y: n2(L.pad + TITLE_SIZE + k * (TITLE_SIZE + 4)) }, esc(line))).join('')));
 
+  if (L.note.length) {
+    out.push(el('text', { class: 'note', x: L.pad, y: 0, 'font-size': NOTE_SIZE, fill: '#555' },
+      L.note.map((line, k) => el('tspan', { x: L.pad, y: n2(L.noteTop + NOTE_SIZE + k * (NOTE_SIZE + 4)) }, esc(line))).join('')));
+  }
   // The chart: uPlot's coordinates (CSS pixels of its root) below the
   // title; the plotting box inside it.
   out.push(`<g class="chart" transform="translate(0,${n2(L.chartTop)})">`);
@@ -500,9 +512,20 @@ export function csvButton(label, filename, getText, onError) {
   }, label);
 }
 
+// A button that saves table (an element) as CSV, named after its caption
+// (or title), for a panel to put beside the table.
+export function tableButton(table, title, label = 'CSV') {
+  const name = title ?? table.caption?.textContent ?? table.dataset.table ?? 'table';
+  return h('button', {
+    type: 'button', class: 'small', dataset: { export: 'csv' },
+    'aria-label': `Download this table (${name}) as CSV`,
+    onclick: () => download(fileName(name, 'csv'), tableCsv(table), 'text/csv'),
+  }, label);
+}
+
 // For a reader of the page (and the browser tests): the exports and the
 // plot function, so a test can draw sample figures of every kind.  main.js
 // makes window.potholed after this module is evaluated, hence the wait.
 Promise.resolve().then(() => {
-  if (window.potholed) window.potholed.exportApi = { plotCsv, plotPng, plotSvg, tableCsv, tableCells, fileName, plot };
+  if (window.potholed) window.potholed.exportApi = { plotCsv, plotPng, plotSvg, tableCsv, tableCells, tableButton, fileName, plot };
 });

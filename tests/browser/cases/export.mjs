@@ -246,14 +246,9 @@ const plotFacts = (page, name) => page.evaluate((n) => {
 
 // Clicks the export button kind of plot name; the download's name and text.
 async function exported(page, name, kind) {
-  const facts = await page.evaluate(([n, k]) => {
-    const e = window.potholed.plotted[n];
-    const b = e.root.querySelector(`button[data-export="${k}"]`);
-    b.scrollIntoView({ block: 'center' });
-    return { panel: e.root.closest('[data-panel]')?.dataset.panel ?? null, hasButton: !!b };
-  }, [name, kind]);
-  check(facts.hasButton, `plot ${name} has no ${kind} button`);
-  if (facts.panel) await page.locator(`[data-tab="${facts.panel}"]`).click();
+  await showPlot(page, name);
+  const has = await page.evaluate(([n, k]) => !!window.potholed.plotted[n].root.querySelector(`button[data-export="${k}"]`), [name, kind]);
+  check(has, `plot ${name} has no ${kind} button`);
   const button = page.locator(`figure.plot[data-plot="${name}"] button[data-export="${kind}"]`);
   const [dl] = await Promise.all([page.waitForEvent('download'), button.click()]);
   const buf = readFileSync(await dl.path());
@@ -361,8 +356,20 @@ function checkPlotCsv(text, f, name) {
   return f.data[0].length * f.data.length;
 }
 
+// Shows the panel of plot name (a hidden panel's plots are drawn again
+// at their width when it is shown, so the facts are read after this).
+async function showPlot(page, name) {
+  const panel = await page.evaluate((n) => {
+    const e = window.potholed.plotted[n];
+    for (let d = e.root.closest('details'); d; d = d.parentElement?.closest('details')) d.open = true;
+    return e.root.closest('[data-panel]')?.dataset.panel ?? null;
+  }, name);
+  if (panel && await page.locator(`[data-panel="${panel}"]`).isHidden()) await page.locator(`[data-tab="${panel}"]`).click();
+}
+
 // Every export of plot name, checked; a one-line summary.
 async function checkPlot(page, name) {
+  await showPlot(page, name);
   const f = await plotFacts(page, name);
   const fileBase = `potholed-${f.title.toLowerCase().replace(/[^a-z0-9]+/g, '-').replace(/^-|-$/g, '').slice(0, 80).replace(/-$/, '')}`;
   const png = await exported(page, name, 'png');
@@ -390,13 +397,15 @@ async function checkAllPlots(page, what) {
   check(names.length > 0, `${what}: no plot is drawn`);
   let pts = 0;
   let cells = 0;
+  const sizes = [];
   for (const n of names) {
     const r = await checkPlot(page, n);
+    sizes.push(r.png);
     pts += r.pts;
     cells += r.cells;
   }
   await removeSamples(page);
-  return `${what}: ${names.length} plots (${samples} samples), ${pts} SVG points at valToPos, ${cells} CSV cells`;
+  return `${what}: ${names.length} plots (${samples} samples), ${pts} SVG points at valToPos, ${cells} CSV cells, PNGs ${[...new Set(sizes)].join(' ')}`;
 }
 
 // ---- tables -----------------------------------------------------------------
@@ -430,7 +439,7 @@ const addTestTable = (page) => page.evaluate(() => {
   }
   const box = document.createElement('div');
   box.className = 'export-test';
-  box.append(t);
+  box.append(window.potholed.exportApi.tableButton(t), t);
   document.body.append(box);
   return [['Mode', 'Contact 1', 'Contact 1'], ['Mode', 'alpha "a" (N)', 'C, the coefficient (N)'],
     ['1', '1234.5', 'line one\nline two'], ['2', '-0.25', '']];
@@ -489,8 +498,14 @@ export const CASES = {
       }
       cells += recs.length * width;
     }
-    // The buttons beside tables: each saves a CSV whose records have one width.
-    const buttons = page.locator('button[data-export="csv"]:not(figure.plot button)');
+    // The test table's button saves its CSV, named after its caption.
+    const [tdl] = await Promise.all([page.waitForEvent('download'), page.locator('.export-test button[data-export="csv"]').click()]);
+    const ttext = readFileSync(await tdl.path(), 'utf8');
+    check(tdl.suggestedFilename() === 'potholed-caption-not-a-row.csv', `the test table's CSV is called ${tdl.suggestedFilename()}`);
+    check(ttext === tables.find((t) => t.test).csv && JSON.stringify(parseCsv(ttext)) === JSON.stringify(want), `the test table's button saved ${JSON.stringify(ttext)}`);
+    // The buttons beside the page's tables: each saves a CSV whose
+    // records have one width.
+    const buttons = page.locator('button[data-export="csv"]:not(figure.plot button):not(.export-test button)');
     const nb = await buttons.count();
     for (let i = 0; i < nb; i++) {
       const b = buttons.nth(i);
@@ -520,8 +535,7 @@ export const CASES = {
       const name = await page.evaluate((s) => Object.entries(window.potholed.plotted).find(([, e]) => e.u && e.root.isConnected
         && !!e.spec.stems === s && !e.spec.noLog && !e.spec.logY && e.u.data.slice(1).some((y) => y.some((v) => v > 0)))?.[0], want.stems);
       check(name && names.includes(name), `no ${want.stems ? 'stem' : 'curve'} plot to switch to log y`);
-      const panel = await page.evaluate((n) => window.potholed.plotted[n].root.closest('[data-panel]')?.dataset.panel, name);
-      if (panel) await page.locator(`[data-tab="${panel}"]`).click();
+      await showPlot(page, name);
       for (const axis of want.axes) {
         const box = page.locator(`figure.plot[data-plot="${name}"]`).getByLabel(axis, { exact: true });
         await box.check();
@@ -542,6 +556,27 @@ export const CASES = {
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
     return out.join('; ');
+  },
+
+  // At a device pixel ratio of 2: the PNG twice the figure's CSS size,
+  // the SVG still in CSS pixels at valToPos.  A context of its own (the
+  // shared one is at ratio 1), watched like open()'s pages.
+  async export_hidpi(browser) {
+    const context = await browser.newContext({ viewport: { width: 1300, height: 1000 }, deviceScaleFactor: 2, acceptDownloads: true });
+    const errors = [];
+    try {
+      const page = await context.newPage();
+      page.on('console', (m) => m.type() === 'error' && errors.push(`console: ${m.text()}`));
+      page.on('pageerror', (e) => errors.push(`exception: ${e.message}`));
+      page.on('requestfailed', (r) => errors.push(`failed request: ${r.url()}`));
+      check((await load(page)).st === 'done', await page.textContent('#status'));
+      check(await page.evaluate(() => devicePixelRatio) === 2, 'the page is not at ratio 2');
+      const out = await checkAllPlots(page, 'quarter car at ratio 2');
+      check(errors.length === 0, errors.join('; '));
+      return out;
+    } finally {
+      await context.close();
+    }
   },
 
   // One exported SVG shown as an image beside the figure on the page.
