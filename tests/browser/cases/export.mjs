@@ -192,7 +192,18 @@ const addSamples = (page) => page.evaluate(() => {
     curves: [{ label: `${runs[0].name} |C_j|`, y: r0.harmonics.map((hm) => Math.abs(hm.coefficients[0])) }],
     vlines: [{ x: (fs[0] + fs.at(-1)) / 2, label: 'mark f' }],
   });
-  return 2;
+  // The time history when the scenario has one (thousands of points).
+  const sims = runs.filter((r) => r.sim?.time && r.sim?.contact_forces);
+  if (sims.length) {
+    plot(box, {
+      name: 'export-sample-history', title: 'Sample: dynamic tyre load at contact 1 against time (test figure)',
+      xLabel: 't (s)', yLabel: 'F (N)', x: sims[0].sim.time, markerX: null,
+      curves: sims.filter((r) => r.sim.time.length === sims[0].sim.time.length)
+        .map((r, k) => ({ label: `${r.name} F_1`, y: r.sim.contact_forces[0], dash: DASH[k], marker: null })),
+      shade: [0],
+    });
+  }
+  return 2 + (sims.length ? 1 : 0);
 });
 const removeSamples = (page) => page.evaluate(() => {
   const P = window.potholed;
@@ -558,11 +569,12 @@ export const CASES = {
     return out.join('; ');
   },
 
-  // At a device pixel ratio of 2: the PNG twice the figure's CSS size,
+  // At a device pixel ratio of 2 and 400 px wide: the PNG twice the
+  // figure's CSS size,
   // the SVG still in CSS pixels at valToPos.  A context of its own (the
   // shared one is at ratio 1), watched like open()'s pages.
   async export_hidpi(browser) {
-    const context = await browser.newContext({ viewport: { width: 1300, height: 1000 }, deviceScaleFactor: 2, acceptDownloads: true });
+    const context = await browser.newContext({ viewport: { width: 400, height: 900 }, deviceScaleFactor: 2, acceptDownloads: true });
     const errors = [];
     try {
       const page = await context.newPage();
@@ -571,7 +583,13 @@ export const CASES = {
       page.on('requestfailed', (r) => errors.push(`failed request: ${r.url()}`));
       check((await load(page)).st === 'done', await page.textContent('#status'));
       check(await page.evaluate(() => devicePixelRatio) === 2, 'the page is not at ratio 2');
-      const out = await checkAllPlots(page, 'quarter car at ratio 2');
+      const out = await checkAllPlots(page, 'quarter car at ratio 2, 400 px wide');
+      // A look at the narrow export: the title and the legend wrapped.
+      await showPanels(page);
+      await addSamples(page);
+      const png = await exported(page, 'export-sample-curves', 'png');
+      writeFileSync(join(opt.out, 'export-png-narrow.png'), png.buf);
+      await page.locator('figure.plot[data-plot="export-sample-curves"]').screenshot({ path: join(opt.out, 'export-figure-narrow.png') });
       check(errors.length === 0, errors.join('; '));
       return out;
     } finally {
@@ -589,7 +607,8 @@ export const CASES = {
     await showPanels(page);
     await addSamples(page);
     const shots = [];
-    for (const [name, log, tag] of [['export-sample-curves', false, ''], ['export-sample-stems', false, 'stems'], ['export-sample-curves', true, 'log']]) {
+    for (const [name, log, tag] of [['export-sample-curves', false, ''], ['export-sample-stems', false, 'stems'], ['export-sample-curves', true, 'log'], ['export-sample-history', false, 'history']]) {
+      if (!(await page.evaluate((n) => !!window.potholed.plotted[n], name))) continue;
       if (log) await page.locator(`figure.plot[data-plot="${name}"]`).getByLabel('log y', { exact: true }).check();
       const svg = (await exported(page, name, 'svg')).text;
       writeFileSync(join(opt.out, `export-png${tag && `-${tag}`}.png`), (await exported(page, name, 'png')).buf);
