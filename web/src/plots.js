@@ -77,6 +77,8 @@ function vlineHook(marks) {
     ctx.setLineDash([4, 3]);
     ctx.lineWidth = devicePixelRatio;
     ctx.font = `${11 * devicePixelRatio}px sans-serif`;
+    ctx.textAlign = 'left';
+    ctx.textBaseline = 'alphabetic';
     for (const m of marks) {
       const x = u.valToPos(m.x, 'x', true);
       if (x < bbox.left || x > bbox.left + bbox.width) continue;
@@ -132,8 +134,9 @@ function options(spec, width, markerIndex, shaded) {
       y: log(spec.logY),
     },
     axes: [
-      { label: spec.xLabel, values: (u, vals) => vals.map((v) => fmt(v, 3)) },
-      { label: spec.yLabel, size: 64, values: (u, vals) => vals.map((v) => fmt(v, 3)) },
+      // A log axis leaves its minor ticks unlabelled (null).
+      { label: spec.xLabel, values: (u, vals) => vals.map((v) => (v === null ? null : fmt(v, 3))) },
+      { label: spec.yLabel, size: 64, values: (u, vals) => vals.map((v) => (v === null ? null : fmt(v, 3))) },
     ],
     legend: { live: true },
     cursor: { focus: { prox: 16 } },

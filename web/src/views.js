@@ -12,7 +12,7 @@ import { plot, clearPlots, DASHES } from './plots.js';
 import { units } from './units.js';
 import { modeNames } from './modes.js';
 import { call, coefficients } from './api.js';
-import { csvButton, tableCsv } from './export.js';
+import { csvButton, tableButton } from './export.js';
 import { ctx } from './context.js';
 
 // What the reader chose for the views: the width axis of the b/v curves
@@ -39,7 +39,7 @@ function table(caption, head, rows, name, { csv = true } = {}) {
     h('tbody', {}, rows.map((r) => h('tr', { class: r.cls ?? null }, r.map((c, i) => (i === 0 ? h('th', { scope: 'row' }, c) : h('td', {}, c)))))));
   const box = h('div', { class: 'table-box' }, h('div', { class: 'scroll' }, t));
   if (csv) {
-    box.append(h('div', { class: 'table-actions' }, csvButton('CSV', `potholed-${name}.csv`, async () => tableCsv(t))));
+    box.append(h('div', { class: 'table-actions' }, tableButton(t)));
   }
   return box;
 }
