@@ -10,7 +10,7 @@ import { h, field, select, fmt } from './dom.js';
 import { ctx } from './context.js';
 import { bridge, ApiError } from './api.js';
 import { FieldMap, numberOf } from './request.js';
-import { plot, clearPlots } from './plots.js';
+import { plot, clearPlots, redrawIn } from './plots.js';
 import { units, speedField } from './units.js';
 import { csvButton } from './export.js';
 
@@ -265,13 +265,13 @@ export function mount(root) {
       results.append(box);
       plot(box, {
         name: 'bridge-history', title: 'Midspan deflection in time', xLabel: 't (s)',
-        yLabel: 'Midspan deflection, down positive (mm)', x: hist.time, curves, noLog: true,
+        yLabel: 'Deflection, downward (mm)', x: hist.time, curves, noLog: true,
       });
     }
 
     // The dynamic increments.
-    results.append(h('div', { class: 'scroll' }, h('table', { class: 'data', dataset: { table: 'bridge-di' } },
-      h('caption', {}, 'Peak midspan deflection and dynamic increment DI = (peak - static) / static'),
+    results.append(h('h3', { id: `${root.id}-di-title` }, 'Peak midspan deflection and dynamic increment DI = (peak - static) / static'),
+      h('div', { class: 'scroll' }, h('table', { class: 'data', 'aria-labelledby': `${root.id}-di-title`, dataset: { table: 'bridge-di' } },
       h('thead', {}, h('tr', {}, ['Interaction', 'Peak deflection (mm)', 'Static deflection (mm)', 'DI', 'Peak at t (s)',
         'Smooth road: peak (mm)', 'Smooth road: DI'].map((c) => h('th', { scope: 'col' }, c)))),
       h('tbody', {}, kinds.map((k) => {
@@ -286,7 +286,7 @@ export function mount(root) {
           h('td', { dataset: { col: 'smooth-di' } }, fmt(r.smooth_road.dynamic_increment)));
       })))));
     if (b.coupled?.steps !== undefined) {
-      results.append(h('p', { class: 'help' }, `The coupled crossing took ${b.coupled.steps} integrator steps.`));
+      results.append(h('p', { class: 'help small' }, `The coupled crossing took ${b.coupled.steps} integrator steps.`));
     }
 
     // The resonances.
@@ -307,8 +307,8 @@ export function mount(root) {
         damped ? h('td', {}, fmt(x.damping_ratio ?? null)) : null,
         Array.from({ length: contacts }, (_, p) => h('td', {}, fmt(x.coefficients?.[p] ?? null)))));
     });
-    results.append(h('div', { class: 'scroll' }, h('table', { class: 'data', dataset: { table: 'bridge-resonances' } },
-      h('caption', {}, `Resonances: the vehicle harmonics within ${fmt(band * 100)} % of each bridge frequency (coefficients at this speed)`),
+    results.append(h('h3', { id: `${root.id}-res-title` }, `Resonances: the vehicle harmonics within ${fmt(band * 100)} % of each bridge frequency (their coefficients at this speed)`),
+      h('div', { class: 'scroll' }, h('table', { class: 'data', 'aria-labelledby': `${root.id}-res-title`, dataset: { table: 'bridge-resonances' } },
       h('thead', {}, h('tr', {}, rhead.map((c) => h('th', { scope: 'col' }, c)))),
       h('tbody', {}, rrows))));
 
@@ -419,6 +419,17 @@ export function mount(root) {
   units.onChange(() => {
     if (last) render();
   });
+  // The charts have a fixed width: drawn again when the panel's changes
+  // (a window turned or resized), once a frame at most.
+  let resizing = false;
+  new ResizeObserver(() => {
+    if (resizing) return;
+    resizing = true;
+    window.requestAnimationFrame(() => {
+      resizing = false;
+      if (!root.hidden) redrawIn(results);
+    });
+  }).observe(results);
 
   ctx.share.register('bridge', {
     get() {
