@@ -164,3 +164,16 @@ Test(browser, damping_fields_reach_the_api, .fini = hx_cleanup, .timeout = 180)
     run_cases(&d, "damping", "damping_api", "");
     hx_stop(&d, 10.0);
 }
+
+/* The bridge panel against the real POST /bridges: the paper's half car
+ * over a 10 m span (examples/bridge-half-car.json), its CSV, the speed
+ * unit and the link, a refusal by its field, and the layout. */
+Test(browser, the_bridge_panel_shows_the_api_s_crossing, .fini = hx_cleanup,
+     .timeout = 300)
+{
+    struct hx_daemon d;
+
+    hx_start(&d, NULL);
+    run_cases(&d, "bridge", "@bridge", "");
+    hx_stop(&d, 10.0);
+}
