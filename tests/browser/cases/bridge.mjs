@@ -4,7 +4,7 @@
 
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { SRC, opt, check, near, api, open, load, settled, plotData, at, fieldError, lastPost } from '../lib.mjs';
+import { SRC, opt, check, near, api, open, load, settled, generation, plotData, at, fieldError, lastPost } from '../lib.mjs';
 
 const EXAMPLE = JSON.parse(readFileSync(join(SRC, 'examples/bridge-half-car.json'), 'utf8'));
 const PANEL = '#panel-bridge';
@@ -286,5 +286,76 @@ export const CASES = {
       out.push(`${detail}, ${file}`);
     }
     return out.join('; ');
+  },
+  // The vehicle select follows the fleet: B chosen, then removed, falls
+  // back to A (and the bridge is computed again for A); EI instead of f1
+  // is sent alone; a refused scenario or a matrices vehicle without
+  // gravity DOFs leaves a one-line note instead of results.
+  async bridge_fallback(browser) {
+    const { ctx, page, w } = await open(browser, { expectStatus: [422] });
+    await load(page);
+    let g = await generation(page);
+    await page.click('#add-vehicle');
+    check(await settled(page, g) === 'done', 'the fleet of two was not computed');
+    await page.click('[data-tab="bridge"]');
+    const sel = page.locator(PANEL).getByLabel('Vehicle', { exact: true });
+    check(JSON.stringify(await sel.evaluate((s) => [...s.options].map((o) => o.value))) === '["A","B"]', 'the vehicle select does not list A and B');
+    await sel.selectOption('B');
+    let bg = await bridgeGen(page);
+    await page.locator(PANEL).getByRole('button', { name: 'Compute the bridge' }).click();
+    check(await bridgeSettled(page, bg) === 'done', `vehicle B's bridge: ${await page.textContent('#problem')}`);
+    const coefB = w.posts.filter((p) => p.path === '/coefficients').map((p) => p.body).at(-1);
+    const reqB = lastPost(w, '/bridges');
+    check(JSON.stringify(reqB.vehicle) === JSON.stringify(coefB.vehicle), 'the bridge did not carry vehicle B');
+    // B leaves the fleet: the panel computes again, for A.
+    bg = await bridgeGen(page);
+    g = await generation(page);
+    await page.getByRole('button', { name: 'Remove vehicle B' }).click();
+    await settled(page, g);
+    check(await bridgeSettled(page, bg) === 'done', 'no bridge after B left');
+    check(await sel.inputValue() === 'A', `the select holds ${await sel.inputValue()} after B left`);
+    const coefA = lastPost(w, '/coefficients');
+    const reqA = lastPost(w, '/bridges');
+    check(JSON.stringify(reqA.vehicle) === JSON.stringify(coefA.vehicle) && reqA.speed === coefA.speed, 'the bridge after B left did not carry A');
+    // EI instead of the frequency: the answer's own EI gives the same span.
+    const resA = (await api('/bridges', reqA)).json;
+    await page.locator(PANEL).getByLabel('Stiffness given as').selectOption('rigidity');
+    await page.locator(PANEL).getByLabel(/^Flexural rigidity EI/).fill(String(resA.bridge.flexural_rigidity));
+    bg = await bridgeGen(page);
+    await page.locator(PANEL).getByRole('button', { name: 'Compute the bridge' }).click();
+    check(await bridgeSettled(page, bg) === 'done', 'no bridge with EI');
+    const reqEI = lastPost(w, '/bridges');
+    check(reqEI.bridge.flexural_rigidity === resA.bridge.flexural_rigidity && !('frequency_hz' in reqEI.bridge), `EI sent as ${JSON.stringify(reqEI.bridge)}`);
+    const resEI = (await api('/bridges', reqEI)).json;
+    const diEI = Number(await cell(page, 'uncoupled', 'di'));
+    check(near(diEI, resEI.bridge.uncoupled.dynamic_increment, 1e-5) && near(resEI.bridge.frequencies_hz[0], resA.bridge.frequencies_hz[0], 1e-9),
+      `with EI: DI ${diEI}, the API ${resEI.bridge.uncoupled.dynamic_increment}; f1 ${resEI.bridge.frequencies_hz[0]}`);
+    // A scenario the server refuses: a note, no stale results.
+    bg = await bridgeGen(page);
+    g = await generation(page);
+    await page.locator('#scenario').getByLabel(/^Speed v/).fill('-5');
+    await page.click('#compute');
+    check(await settled(page, g) === 'error', 'a speed of -5 was not refused');
+    await page.waitForFunction(() => document.getElementById('panel-bridge').dataset.state === 'note');
+    const noteText = await page.textContent(`${PANEL} [data-role="bridge-note"]`);
+    check(await page.locator(`${PANEL} [data-table]`).count() === 0, 'the refused scenario left the bridge tables');
+    // A matrices vehicle without gravity DOFs: the note says why.
+    g = await generation(page);
+    await page.locator('#scenario').getByLabel(/^Speed v/).fill('20');
+    await page.locator('#vehicle-A').getByLabel(/^Model/).selectOption('matrices');
+    const ed = page.locator('#vehicle-A').getByLabel(/^Vehicle as JSON/);
+    const v = JSON.parse(await ed.inputValue());
+    delete v.gravity_dofs;
+    await ed.fill(JSON.stringify(v));
+    await page.click('#compute');
+    await page.waitForFunction((x) => Number(document.getElementById('results').dataset.generation) > x && document.body.dataset.state === 'done', g);
+    bg = await bridgeGen(page);
+    await page.locator(PANEL).getByRole('button', { name: 'Compute the bridge' }).click();
+    check(await bridgeSettled(page, bg) === 'note', 'a matrices vehicle without gravity DOFs was sent to the bridge');
+    const noteM = await page.textContent(`${PANEL} [data-role="bridge-note"]`);
+    check(/gravity/.test(noteM), `the note says "${noteM}"`);
+    check(w.errors.length === 0, w.errors.join('; '));
+    await ctx.close();
+    return `B then A after B left; EI ${resA.bridge.flexural_rigidity} alone gives DI ${diEI}; notes: "${noteText}" / "${noteM}"`;
   },
 };
