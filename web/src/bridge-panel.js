@@ -342,7 +342,8 @@ export function mount(root) {
 
     // The API's own CSV: the history (no curves) and the curves.
     const onError = (e) => ctx.showProblem('Bridge CSV', e instanceof ApiError ? e.problem : null, null, e.status);
-    const { curves: _c, ...noCurves } = body;
+    const noCurves = { ...body };
+    delete noCurves.curves; // without curves the API writes the history table
     results.append(h('div', { class: 'actions' },
       csvButton('Deflection history (CSV)', 'potholed-bridge-history.csv', () => bridge(noCurves, { accept: 'text/csv' }), onError),
       body.curves ? csvButton('DI curves (CSV)', 'potholed-bridge-curves.csv', () => bridge(body, { accept: 'text/csv' }), onError) : null));
