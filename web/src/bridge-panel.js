@@ -84,6 +84,7 @@ export function mount(root) {
 
   const formError = h('span', { class: 'error', 'data-role': 'error' });
   const curvesError = h('span', { class: 'error', 'data-role': 'error' });
+  const statusLine = h('p', { class: 'help small', role: 'status', dataset: { role: 'bridge-status' } });
   const computeButton = h('button', { type: 'submit', class: 'primary' }, 'Compute the bridge');
   const exampleButton = h('button', { type: 'button', dataset: { role: 'bridge-example' } },
     'Example: the paper\'s half car with dampers over a 10 m span');
@@ -93,7 +94,8 @@ export function mount(root) {
     h('div', { class: 'bridge-grid' }, [f.spMin, f.spMax, f.spPoints, f.stMin, f.stMax, f.stPoints].map((x) => x.wrap)),
     h('p', { class: 'help' }, 'Each point of a curve is a whole crossing; the server bounds the work of one request, so ask for few points with both interactions (many more with one).'),
     formError, curvesError,
-    h('div', { class: 'actions' }, computeButton, exampleButton));
+    h('div', { class: 'actions' }, computeButton, exampleButton),
+    statusLine);
   const results = h('div', { class: 'bridge-results', 'aria-live': 'polite' });
   root.append(form, results);
 
@@ -201,6 +203,7 @@ export function mount(root) {
     const run = chosenRun();
     const why = missing(run);
     if (why) {
+      statusLine.textContent = '';
       note(why);
       setState('note');
       root.dataset.generation = String(gen);
@@ -209,6 +212,8 @@ export function mount(root) {
     const { body, map } = buildRequest(run);
     setState('busy');
     computeButton.disabled = true;
+    statusLine.textContent = `Computing the crossing of vehicle ${run.name}...`;
+    const t0 = performance.now();
     let answer = null;
     let failure = null;
     try {
@@ -224,6 +229,7 @@ export function mount(root) {
       render();
       ctx.bridge = answer;
       ctx.emit('bridge', answer);
+      statusLine.textContent = `Vehicle ${run.name}: computed in ${Math.round(performance.now() - t0)} ms.`;
       setState('done');
     } else {
       last = null;
@@ -232,7 +238,9 @@ export function mount(root) {
       const status = failure instanceof ApiError ? failure.status : 0;
       ctx.showProblem('Bridge', failure instanceof ApiError ? failure.problem : { title: 'The server could not be reached', detail: String(failure?.message ?? failure) }, map, status);
       ownProblem = true;
-      note('The server refused the bridge: see the messages by the fields and above the tabs.');
+      const detail = failure instanceof ApiError ? failure.problem?.detail ?? failure.problem?.title : null;
+      statusLine.textContent = '';
+      note(`The server refused the bridge${detail ? `: ${detail}` : ''}. The messages are by the fields and above the tabs.`);
       root.querySelector('[aria-invalid="true"]')?.focus();
       setState('error');
     }

@@ -241,9 +241,20 @@ export const CASES = {
     const st2 = await bridgeSettled(page, g2);
     check(st2 === 'done', `span 10 ended in ${st2}`);
     check(await span.getAttribute('aria-invalid') === null && !(await page.isVisible('#problem')), 'the refusal is still shown after the fix');
+    // Too many curve points for the server's work bound: its message (at
+    // the document's root, no field of ours) in the box and in the panel.
+    const g3 = await bridgeGen(page);
+    await page.locator(PANEL).getByLabel(/^DI vs speed: points/).fill('60');
+    await page.locator(PANEL).getByRole('button', { name: 'Compute the bridge' }).click();
+    check(await bridgeSettled(page, g3) === 'error', 'sixty speed points were not refused');
+    const big = await api('/bridges', lastPost(w, '/bridges'));
+    check(big.status === 422 && big.json.type.endsWith('limit-exceeded'), `the API answers ${big.status} ${big.json?.type}`);
+    const box3 = await page.textContent('#problem');
+    const note3 = await page.textContent(`${PANEL} [data-role="bridge-note"]`);
+    check(box3.includes(big.json.detail) && note3.includes(big.json.detail), `the limit: box "${box3}", panel "${note3}", the API "${big.json.detail}"`);
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
-    return `span -1: "${item.message}" by the field and "${r.json.title}" above; span 10 clears it`;
+    return `span -1: "${item.message}" by the field and "${r.json.title}" above; span 10 clears it; 60 speed points: "${big.json.detail}"`;
   },
 
   async bridge_layout(browser) {
