@@ -96,7 +96,8 @@ export function mount(root) {
     formError, curvesError,
     h('div', { class: 'actions' }, computeButton, exampleButton),
     statusLine);
-  const results = h('div', { class: 'bridge-results', 'aria-live': 'polite' });
+  // Not a live region: the status line says when the results change.
+  const results = h('div', { class: 'bridge-results' });
   root.append(form, results);
 
   // ---- state ----------------------------------------------------------------
@@ -274,6 +275,9 @@ export function mount(root) {
       plot(box, {
         name: 'bridge-history', title: 'Midspan deflection in time', xLabel: 't (s)',
         yLabel: 'Deflection, downward (mm)', x: hist.time, curves, noLog: true,
+        // When the first axle comes onto the span and leaves it.
+        vlines: [[(body.bridge.start ?? 0) / answer.speed, 'first axle on'], [((body.bridge.start ?? 0) + body.bridge.span) / answer.speed, 'first axle off']]
+          .filter(([x]) => x > b.t_start && x < b.t_end).map(([x, label]) => ({ x, label })),
       });
     }
 
