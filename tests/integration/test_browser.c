@@ -176,3 +176,28 @@ Test(browser, plots_and_tables_export_what_is_shown, .fini = hx_cleanup,
     run_cases(&d, "export", "@export", "");
     hx_stop(&d, 10.0);
 }
+
+/* The bridge panel against the real POST /bridges: the paper's half car
+ * over a 10 m span (examples/bridge-half-car.json), its CSV, the speed
+ * unit and the link, a refusal by its field, and the layout. */
+Test(browser, the_bridge_panel_shows_the_api_s_crossing, .fini = hx_cleanup,
+     .timeout = 300)
+{
+    struct hx_daemon d;
+
+    hx_start(&d, NULL);
+    run_cases(&d, "bridge", "@bridge", "");
+    hx_stop(&d, 10.0);
+}
+
+/* The result panels: a fleet of five, km/h, the width axis, the spectrum
+ * with a bridge's frequencies, the scenario in the URL, and the layout at
+ * 1,280 and 400 px with a screenshot of each panel. */
+Test(browser, the_result_panels, .fini = hx_cleanup, .timeout = 300)
+{
+    struct hx_daemon d;
+
+    hx_start(&d, NULL);
+    run_cases(&d, "views", "@views", "");
+    hx_stop(&d, 10.0);
+}
