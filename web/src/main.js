@@ -99,7 +99,8 @@ function setFleet(list) {
 addVehicle.addEventListener('click', () => {
   const used = new Set(fleet.map((v) => v.editor.preset.input.value));
   const e = addToFleet({ preset: NEXT_PRESET.find((k) => !used.has(k)) ?? 'quarter-steel' });
-  e.box.open = true;
+  // The new vehicle open, the others folded to their line.
+  for (const v of fleet) v.box.open = v === e;
   e.editor.preset.input.focus();
   compute();
 });
