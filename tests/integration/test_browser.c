@@ -164,3 +164,15 @@ Test(browser, damping_fields_reach_the_api, .fini = hx_cleanup, .timeout = 180)
     run_cases(&d, "damping", "damping_api", "");
     hx_stop(&d, 10.0);
 }
+
+/* The study tab against the real POST /studies: Fig. 12 in one click, both
+ * axles together, the CSV, a damped vehicle refused, the shared link and
+ * the layout. */
+Test(browser, the_study_panel, .fini = hx_cleanup, .timeout = 180)
+{
+    struct hx_daemon d;
+
+    hx_start(&d, NULL);
+    run_cases(&d, "study", "@study", "");
+    hx_stop(&d, 10.0);
+}

@@ -100,6 +100,16 @@ function short(v) {
   return String(r);
 }
 
+// A number for the page: 8e6 rather than 8000000 (as the fields take it),
+// fmt's significant digits otherwise.
+function num(v) {
+  if (typeof v === 'number' && Number.isFinite(v) && Math.abs(v) >= 1e6) {
+    const [m, e] = Number(v.toPrecision(6)).toExponential().split('e');
+    return `${m}e${Number(e)}`;
+  }
+  return fmt(v);
+}
+
 // The preset vehicle document v is, or null.
 function presetOf(v) {
   const s = JSON.stringify(v);
@@ -415,7 +425,8 @@ export function mount(root) {
     // The scenario's own answer names the modes at the member's present value.
     let names = [];
     try {
-      if (r.res?.modes?.length === n) names = modeNames(r.body.vehicle, r.res);
+      // (modes.js names a quarter car's hop "axle hop, axle hop": said once.)
+      if (r.res?.modes?.length === n) names = modeNames(r.body.vehicle, r.res).map((s) => s.replace(/^axle hop, axle hop\b/, 'axle hop'));
     } catch {
       names = [];
     }
@@ -436,9 +447,9 @@ export function mount(root) {
     const speed = `${fmt(res.speed)} m/s`;
 
     const head = h('p', { class: 'study-head', dataset: { test: 'study-summary' } },
-      `Vehicle ${r.name}: ${member.label.toLowerCase()} from ${fmt(x[0])} to ${fmt(x.at(-1))} ${member.unit}, ${x.length} values` +
+      `Vehicle ${r.name}: ${member.label.toLowerCase()} from ${num(x[0])} to ${num(x.at(-1))} ${member.unit}, ${x.length} values` +
       `${member.pointers.length > 1 ? ` (the ${member.pointers.length} members take the same value)` : ''}, at ${speed}. ` +
-      (marks.length ? 'The dashed marks are the values of the scenario\'s vehicles.' : ''));
+      (marks.length ? `The dashed lines mark the present value${marks.length > 1 ? 's' : ''} of ${marks.map((k) => k.label).join('; ')}.` : ''));
     out.append(head);
 
     const plots = h('div', { class: 'plots study-plots' });
@@ -493,7 +504,7 @@ export function mount(root) {
     const nm = (j) => (names[j] ? `${names[j]} (mode ${j + 1})` : `mode ${j + 1}`);
     const paper = member.pointers[0] === '/vehicle/suspension_stiffness' ? ': the paper\'s "about 15 %" for an air suspension' : '';
     return h('p', { class: 'study-halved', dataset: { test: 'study-halved', ratio: String(c(i1, hi) / c(i0, hi)) } },
-      `Halving the ${member.label.toLowerCase()} from ${fmt(v0)} to ${fmt(v0 / 2)} ${member.unit} changes the load of the ` +
+      `Halving the ${member.label.toLowerCase()} from ${num(v0)} to ${num(v0 / 2)} ${member.unit} changes the load of the ` +
       `${nm(hi)} from ${kN(c(i0, hi))} to ${kN(c(i1, hi))} (${pct(c(i0, hi), c(i1, hi))})` +
       (n > 1 ? ` and that of the ${nm(0)} from ${kN(c(i0, 0))} to ${kN(c(i1, 0))} (${pct(c(i0, 0), c(i1, 0))})` : '') + `${paper}.`);
   }
@@ -509,7 +520,7 @@ export function mount(root) {
     const rows = res.values.map((v, k) => {
       const ws = res.warnings[k] ?? [];
       return h('tr', {},
-        h('th', { scope: 'row' }, fmt(v)),
+        h('th', { scope: 'row' }, num(v)),
         res.frequencies_hz[k].map((f) => h('td', {}, fmt(f))),
         res.peak_bound[k].map((b) => h('td', {}, fmt(b))),
         res.rms[k].map((b) => h('td', {}, fmt(b))),
@@ -520,7 +531,7 @@ export function mount(root) {
     });
     return h('div', { class: 'scroll study-table' },
       h('table', { class: 'data', dataset: { table: 'study' } },
-        h('caption', {}, 'Each value of the study: natural frequencies, peak bound and rms of the dynamic load of each contact'),
+        h('caption', {}, 'Each value: natural frequencies; peak bound and rms of each contact\'s dynamic load'),
         h('thead', {}, h('tr', {}, ths)), h('tbody', {}, rows)));
   }
 
