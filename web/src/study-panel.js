@@ -40,7 +40,7 @@ const FIG12 = {
     road: [{ shape: 'cosine', depth: 0.01, width: 1.2, offset: 0 }],
     speed: 20,
   },
-  study: { vehicle: 'A', pointers: ['/vehicle/suspension_stiffness'], from: '2e6', to: '8e6', points: '7', scale: 'linear', typed: true },
+  study: { vehicle: 'A', pointers: ['/vehicle/suspension_stiffness'], label: 'Suspension stiffness', from: '2e6', to: '8e6', points: '7', scale: 'linear', typed: true },
 };
 
 // The number pointer p names in doc, or undefined (RFC 6901).
@@ -89,6 +89,14 @@ export function membersOf(v) {
   return out.filter((m) => m.pointers.every((p) => resolve({ vehicle: v }, p) !== undefined));
 }
 
+const MODELS = { quarter_car: 'a quarter car', rigid_body: 'a rigid body on axles', articulated: 'a tractor with semitrailer', matrices: 'given by its matrices' };
+
+// The unit of an entry of a matrices vehicle, by its matrix.
+function matrixUnit(p = '') {
+  const m = p.split('/')[2];
+  return { mass: 'kg', free_stiffness: 'N/m', contact_stiffness: 'N/m', contact_positions: 'm' }[m] ?? 'SI';
+}
+
 // A value for a text field: 2e6 rather than 2000000.
 function short(v) {
   if (!Number.isFinite(v)) return '';
@@ -125,9 +133,6 @@ export function mount(root) {
   let state = { vehicle: 'A', pointers: null, from: '', to: '', points: '7', scale: 'linear', typed: false, shown: false };
   let gen = 0;
   let last = null; // {body, res, run, member}
-  // Set when state was just given (the Fig. 12 button, a shared link):
-  // the next 'computed' must not read the form over it.
-  let given = false;
 
   const fig12 = h('button', { type: 'button', class: 'fig12', dataset: { test: 'study-fig12' } }, 'Fig. 12: steel against air suspension');
   const intro = h('p', { class: 'help' }, 'Vary one member of a vehicle of the scenario (or the same member of several axles together) ' +
@@ -170,7 +175,7 @@ export function mount(root) {
     if (!run) return null;
     if (isMatrices(run)) {
       const pointers = pointerField.input.value.trim().split(/[\s,]+/).filter(Boolean);
-      return { key: pointers.join(' '), label: pointers.join(', ') || 'entry', unit: 'SI', pointers };
+      return { key: pointers.join(' '), label: pointers.join(', ') || 'entry', unit: matrixUnit(pointers[0]), pointers };
     }
     return membersOf(run.body.vehicle).find((m) => m.key === memberSel.input.value) ?? null;
   }
@@ -215,7 +220,11 @@ export function mount(root) {
     if (isMatrices(run)) {
       memberSel.wrap.hidden = true;
       pointerField.wrap.hidden = false;
-      pointerField.input.value = (state.pointers ?? ['/vehicle/contact_stiffness/0/0']).join(' ');
+      const have = state.pointers?.length && state.pointers.every((p) => resolve(run.body, p) !== undefined);
+      if (state.pointers && !have && state.shown) {
+        notes.push(`Vehicle ${state.vehicle} has no number at ${state.pointers.join(', ')}: the study varies its tyre stiffness instead.`);
+      }
+      pointerField.input.value = (have ? state.pointers : ['/vehicle/contact_stiffness/0/0']).join(' ');
     } else {
       memberSel.wrap.hidden = false;
       pointerField.wrap.hidden = true;
@@ -224,7 +233,8 @@ export function mount(root) {
       const want = state.pointers?.join(' ');
       const pick = (k) => members.find((m) => m.key === k);
       if (want && !pick(want)) {
-        notes.push(`Vehicle ${state.vehicle} has no member ${state.pointers.join(', ')} any more: pick the member to vary.`);
+        const what = state.label ? `"${state.label.toLowerCase()}"` : `number at ${state.pointers.join(', ')}`;
+        notes.push(`Vehicle ${state.vehicle} (${MODELS[run.body.vehicle.model] ?? run.body.vehicle.model} now) has no ${what} any more: pick the member to vary.`);
         ok = false;
       }
       const m = (want && pick(want)) || pick('/vehicle/suspension_stiffness') ||
@@ -240,13 +250,16 @@ export function mount(root) {
     scale.input.value = state.scale;
     setUnits(chosenMember()?.unit);
     note.textContent = notes.join(' ');
+    // The defaults just filled in are the form's state (unless the member
+    // is lost: its pointers stay, to be said again).
+    if (ok) readForm();
     return ok;
   }
 
   function readForm() {
     const m = chosenMember();
     state = {
-      ...state, vehicle: vehicleSel.input.value, pointers: m?.pointers ?? null,
+      ...state, vehicle: vehicleSel.input.value, pointers: m?.pointers ?? null, label: m?.label ?? state.label,
       from: from.input.value, to: to.input.value, points: points.input.value, scale: scale.input.value,
     };
   }
@@ -367,14 +380,16 @@ export function mount(root) {
   fig12.addEventListener('click', () => {
     clearErrors();
     state = { ...FIG12.study, shown: true };
-    given = true;
     // The 'computed' that follows runs the study (state.shown).
     ctx.loadScenario(structuredClone(FIG12.scenario));
   });
 
+  // The form is read into state at every change, while ctx.last is still
+  // the scenario it was built from (a new one may lack its member).
+  form.addEventListener('input', () => readForm());
+  form.addEventListener('change', () => readForm());
+
   ctx.on('computed', () => {
-    if (!given) readFormIfShown();
-    given = false;
     const ok = refreshForm();
     if (state.shown && ok) run();
     else if (!ok) {
@@ -388,30 +403,20 @@ export function mount(root) {
 
   ctx.share.register('study', {
     get() {
-      readFormIfShown();
-      const { vehicle, pointers, from: a, to: b, points: n, scale: s, typed, shown } = state;
-      return pointers ? { vehicle, pointers, from: a, to: b, points: n, scale: s, typed, shown } : undefined;
+      const { vehicle, pointers, label, from: a, to: b, points: n, scale: s, typed, shown } = state;
+      return pointers ? { vehicle, pointers, label, from: a, to: b, points: n, scale: s, typed, shown } : undefined;
     },
     set(s) {
       if (!s || typeof s !== 'object') return;
       state = {
         vehicle: String(s.vehicle ?? 'A'), pointers: Array.isArray(s.pointers) ? s.pointers.map(String) : null,
+        label: typeof s.label === 'string' ? s.label : undefined,
         from: String(s.from ?? ''), to: String(s.to ?? ''), points: String(s.points ?? '7'),
         scale: s.scale === 'log' ? 'log' : 'linear', typed: !!s.typed, shown: !!s.shown,
       };
-      given = true;
-      if (ctx.last) refreshForm();
+        if (ctx.last) refreshForm();
     },
   });
-  // The form as it stands, unless it is hidden (no scenario yet).
-  function readFormIfShown() {
-    if (ctx.last && !form.hidden && runOf(vehicleSel.input.value)) {
-      const shown = state.shown;
-      readForm();
-      state.shown = shown;
-    }
-  }
-
   // ---- the answer -----------------------------------------------------------
 
   function draw() {

@@ -224,6 +224,72 @@ export const CASES = {
     return `the link sent the same study (${req.study.points} then ${req2.study.points} log points); ${compared} values redrawn equal the API's`;
   },
 
+  // The scenario computed again redoes the study with the new vehicle; a
+  // member the new vehicle lacks is said, and nothing stale is drawn.
+  async study_recompute(browser) {
+    const { ctx, page, w } = await open(browser);
+    await load(page);
+    await fig12(page, w);
+    let sg = await studyGen(page);
+    let g = await generation(page);
+    await page.locator('#vehicle-A').getByLabel(/^Suspension stiffness/).fill('6e6');
+    await page.click('#compute');
+    check(await settled(page, g) === 'done', await page.textContent('#status'));
+    check(await studied(page, sg) === 'done', await page.textContent(P));
+    const req = lastPost(w, '/studies');
+    check(req.vehicle.suspension_stiffness === 6e6 && req.study.min === 2e6 && req.study.max === 8e6,
+      `the study after the change sent ${JSON.stringify(req.vehicle)} ${JSON.stringify(req.study)}`);
+    const res = (await api('/studies', req)).json;
+    const compared = await checkStudy(page, res);
+    const marks = await page.evaluate(() => window.potholed.plotted['study-freq'].spec.vlines.map((m) => m.x).sort((a, b) => a - b));
+    check(JSON.stringify(marks) === JSON.stringify([4e6, 6e6]), `marks at ${marks}`);
+    // Vehicle A becomes a half car, the study both axles' suspension; then
+    // a quarter car again: it has no axles.
+    g = await generation(page);
+    await page.selectOption('[data-test="preset-A"]', 'half-car');
+    check(await settled(page, g) === 'done', await page.textContent('#status'));
+    await page.locator(P).getByLabel('Member to vary').selectOption({ label: 'Suspension stiffness, both axles (N/m)' });
+    sg = await studyGen(page);
+    await page.locator(P).getByRole('button', { name: 'Run the study' }).click();
+    check(await studied(page, sg) === 'done', await page.textContent(P));
+    const posts = w.posts.length;
+    g = await generation(page);
+    await page.selectOption('[data-test="preset-A"]', 'quarter-steel');
+    check(await settled(page, g) === 'done', await page.textContent('#status'));
+    const note = await page.textContent('[data-test="study-note"]');
+    check(note.includes('has no "suspension stiffness, both axles" any more'), `the note says "${note}"`);
+    check(await page.locator('[data-plot="study-freq"]').count() === 0, 'the half car\'s study is still drawn');
+    check(!w.posts.slice(posts).some((p) => p.path === '/studies'), 'a study was sent for a member the vehicle lacks');
+    check(w.errors.length === 0, w.errors.join('; '));
+    await ctx.close();
+    return `the changed vehicle was studied again (${compared} values equal the API's, marks at 4e6 and 6e6); the lost member is said: "${note}"`;
+  },
+
+  // A matrices vehicle: the member is a JSON Pointer typed in.
+  async study_matrices(browser) {
+    const { ctx, page, w } = await open(browser);
+    await load(page);
+    const g = await generation(page);
+    await page.locator('#vehicle-A').getByLabel(/^Model/).selectOption('matrices');
+    await page.click('#compute');
+    check(await settled(page, g) === 'done', await page.textContent('#status'));
+    await openStudy(page);
+    const field = page.locator(P).getByLabel(/^Members to vary/);
+    check(await field.inputValue() === '/vehicle/contact_stiffness/0/0', `the pointer field holds ${await field.inputValue()}`);
+    await page.locator(P).getByLabel(/^Spacing/).selectOption('log');
+    const sg = await studyGen(page);
+    await field.press('Enter');
+    check(await studied(page, sg) === 'done', await page.textContent(P));
+    const req = lastPost(w, '/studies');
+    check(JSON.stringify(req.study.pointers) === '["/vehicle/contact_stiffness/0/0"]' && req.study.scale === 'log', `sent ${JSON.stringify(req.study)}`);
+    const res = (await api('/studies', req)).json;
+    const compared = await checkStudy(page, res);
+    check(await page.evaluate(() => window.potholed.plotted['study-freq'].spec.logX), 'a log study on a linear x axis');
+    check(w.errors.length === 0, w.errors.join('; '));
+    await ctx.close();
+    return `${compared} values of the matrices vehicle's study equal the API's`;
+  },
+
   async study_layout(browser) {
     const { ctx, page, w } = await open(browser);
     await load(page);
