@@ -359,9 +359,16 @@ export function mount(root) {
   // with a plain word on a damped vehicle.
   function showProblem(e, map, r) {
     const box = document.getElementById('problem');
-    const before = box ? new Set(box.children) : new Set();
+    const before = box ? new Set(box.childNodes) : new Set();
     ctx.showProblem(`Study of vehicle ${r.name}`, e.problem, map, e.status);
-    if (box) for (const el of box.children) if (!before.has(el)) el.dataset.from = 'study';
+    if (box) {
+      for (const node of [...box.childNodes]) {
+        if (before.has(node)) continue;
+        // main.js's showProblem appends a null (no list) as the text "null".
+        if (node.nodeType === Node.TEXT_NODE) node.remove();
+        else node.dataset.from = 'study';
+      }
+    }
     const atVehicle = (e.problem?.errors ?? []).some((i) => i.pointer === '/vehicle');
     const damped = Object.keys(r.body.vehicle).some((k) => /damping/.test(k)) ||
       (r.body.vehicle.axles ?? []).some((a) => Object.keys(a).some((k) => /damping/.test(k)));
@@ -443,9 +450,12 @@ export function mount(root) {
       if (vals.some((a) => a === undefined)) continue;
       const tag = TAGS[presetOf(v.body.vehicle)];
       const label = tag ? `${v.name} ${tag}` : v.name;
+      const long = `vehicle ${v.name}${tag ? ` (${tag})` : ''}`;
       const same = marks.find((k) => k.x === vals[0]);
-      if (same) same.label += `, ${label}`;
-      else marks.push({ x: vals[0], label });
+      if (same) {
+        same.label += `, ${label}`;
+        same.long += ` and ${long}`;
+      } else marks.push({ x: vals[0], label, long });
     }
     const logX = body.study.scale === 'log';
     const grouped = res.groups.some((g) => g.some((first, j) => first !== j));
@@ -454,7 +464,7 @@ export function mount(root) {
     const head = h('p', { class: 'study-head', dataset: { test: 'study-summary' } },
       `Vehicle ${r.name}: ${member.label.toLowerCase()} from ${num(x[0])} to ${num(x.at(-1))} ${member.unit}, ${x.length} values` +
       `${member.pointers.length > 1 ? ` (the ${member.pointers.length} members take the same value)` : ''}, at ${speed}. ` +
-      (marks.length ? `The dashed lines mark the present value${marks.length > 1 ? 's' : ''} of ${marks.map((k) => k.label).join('; ')}.` : ''));
+      (marks.length ? `The dashed lines mark the present value${marks.length > 1 ? 's' : ''} of ${marks.map((k) => `${k.long} (${num(k.x)} ${member.unit})`).join(', ')}.` : ''));
     out.append(head);
 
     const plots = h('div', { class: 'plots study-plots' });
@@ -482,7 +492,7 @@ export function mount(root) {
     }
     const halved = halvedSentence(res, r, member, names);
     if (halved) out.append(halved);
-    out.append(table(res, member, n, m));
+    out.append(...table(res, member, n, m));
     out.append(h('div', { class: 'actions' }, csvButton('Download the table as CSV', 'potholed-study.csv',
       () => study(body, { accept: 'text/csv' }),
       (e) => (e instanceof ApiError ? ctx.showProblem('Study CSV', e.problem, new FieldMap(), e.status) : ctx.setStatus(String(e))))));
@@ -534,10 +544,14 @@ export function mount(root) {
             h('ul', {}, ws.map((w) => h('li', {}, w.message ?? w.code))))
           : 'none'));
     });
-    return h('div', { class: 'scroll study-table' },
-      h('table', { class: 'data', dataset: { table: 'study' } },
-        h('caption', {}, 'Each value: natural frequencies; peak bound and rms of each contact\'s dynamic load'),
-        h('thead', {}, h('tr', {}, ths)), h('tbody', {}, rows)));
+    // The title outside the scroll box, so that it wraps at the box's width.
+    const id = newId('study-table');
+    return [
+      h('p', { class: 'study-table-title', id }, 'Each value: natural frequencies; peak bound and rms of each contact\'s dynamic load'),
+      h('div', { class: 'scroll study-table' },
+        h('table', { class: 'data', dataset: { table: 'study' }, 'aria-labelledby': id },
+          h('thead', {}, h('tr', {}, ths)), h('tbody', {}, rows))),
+    ];
   }
 
   refreshForm();

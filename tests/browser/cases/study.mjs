@@ -113,6 +113,14 @@ export const CASES = {
       `the sentence "${text}" lacks ${kN(res.mode_coefficients[i8][1][0])} or ${kN(res.mode_coefficients[i4][1][0])}`);
     const fd = await plotData(page, 'study-freq');
     check(/body bounce/.test(fd.labels[0]) && /axle hop/.test(fd.labels[1]), `mode names: ${fd.labels}`);
+    // Every control of the panel has a label.
+    const unlabelled = await page.evaluate(() => [...document.querySelectorAll('#panel-study input, #panel-study select, #panel-study button')]
+      .filter((el) => !el.closest('[hidden]'))
+      .filter((el) => {
+        if (el.tagName === 'BUTTON') return !(el.textContent.trim() || el.getAttribute('aria-label'));
+        return !(el.labels?.length || el.getAttribute('aria-label') || el.getAttribute('aria-labelledby'));
+      }).map((el) => el.outerHTML.slice(0, 80)));
+    check(unlabelled.length === 0, `controls without a label: ${unlabelled.join(' | ')}`);
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
     return `${compared} shown values equal the API's; marks at 4e6 and 8e6; "${pct}" from the API's coefficients`;
@@ -186,7 +194,9 @@ export const CASES = {
     check(/without dampers/.test(by.text), `no plain word on the dampers: ${by.text}`);
     const box = await page.textContent('#problem');
     check(await page.isVisible('#problem') && box.includes(res.json.detail), `the problem box says "${box}", the API's detail "${res.json.detail}"`);
+    check(!/null/.test(box), `the problem box says "${box}"`);
     check(await page.locator('[data-plot="study-freq"]').count() === 0, 'a plot is shown for a refused study');
+    await page.locator('#results').screenshot({ path: join(opt.out, 'study-damped.png') });
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
     return `"${item.message}" by the vehicle control, with the plain note, and in the problem box`;
