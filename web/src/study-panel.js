@@ -15,6 +15,7 @@ import { plot, clearPlots } from './plots.js';
 import { csvButton } from './export.js';
 import { modeNames } from './modes.js';
 import { PRESETS } from './presets.js';
+import { units } from './units.js';
 
 const QUARTER = [
   ['sprung_mass', 'Sprung mass', 'kg'],
@@ -404,6 +405,10 @@ export function mount(root) {
       out.replaceChildren();
     }
   });
+  // The speed in the summary follows the page's unit.
+  units.onChange(() => {
+    if (last && out.childElementCount) draw();
+  });
   ctx.on('tab', (name) => {
     if (name === 'study' && !ctx.last) refreshForm();
   });
@@ -459,12 +464,12 @@ export function mount(root) {
     }
     const logX = body.study.scale === 'log';
     const grouped = res.groups.some((g) => g.some((first, j) => first !== j));
-    const speed = `${fmt(res.speed)} m/s`;
+    const speed = `${fmt(units.show(res.speed))} ${units.speed}`;
 
     const head = h('p', { class: 'study-head', dataset: { test: 'study-summary' } },
       `Vehicle ${r.name}: ${member.label.toLowerCase()} from ${num(x[0])} to ${num(x.at(-1))} ${member.unit}, ${x.length} values` +
       `${member.pointers.length > 1 ? ` (the ${member.pointers.length} members take the same value)` : ''}, at ${speed}. ` +
-      (marks.length ? `The dashed lines mark the present value${marks.length > 1 ? 's' : ''} of ${marks.map((k) => `${k.long} (${num(k.x)} ${member.unit})`).join(', ')}.` : ''));
+      (marks.length ? `The dashed lines mark the present value${marks.length > 1 ? 's' : ''}: ${marks.map((k) => `${k.long} ${num(k.x)} ${member.unit}`).join(', ')}.` : ''));
     out.append(head);
 
     const plots = h('div', { class: 'plots study-plots' });

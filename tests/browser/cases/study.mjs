@@ -113,6 +113,11 @@ export const CASES = {
       `the sentence "${text}" lacks ${kN(res.mode_coefficients[i8][1][0])} or ${kN(res.mode_coefficients[i4][1][0])}`);
     const fd = await plotData(page, 'study-freq');
     check(/body bounce/.test(fd.labels[0]) && /axle hop/.test(fd.labels[1]), `mode names: ${fd.labels}`);
+    // The speed in the page's unit.
+    check((await page.textContent('[data-test="study-summary"]')).includes('at 20 m/s'), 'no speed in m/s in the summary');
+    await page.check('input[name="speed-unit"][value="km/h"]');
+    await page.waitForFunction(() => document.querySelector('[data-test="study-summary"]')?.textContent.includes('at 72 km/h'), null, { timeout: 5000 });
+    await page.click('[data-tab="study"]');
     // Every control of the panel has a label.
     const unlabelled = await page.evaluate(() => [...document.querySelectorAll('#panel-study input, #panel-study select, #panel-study button')]
       .filter((el) => !el.closest('[hidden]'))
@@ -298,6 +303,67 @@ export const CASES = {
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
     return `${compared} values of the matrices vehicle's study equal the API's`;
+  },
+
+  // A deeper pothole: the peak bound passes the static load at every
+  // value, and each row lists the API's warnings.
+  async study_warnings(browser) {
+    const { ctx, page, w } = await open(browser);
+    await load(page);
+    await fig12(page, w);
+    const sg = await studyGen(page);
+    const g = await generation(page);
+    await page.locator('#irregularities').getByLabel(/^Depth/).first().fill('0.02');
+    await page.click('#compute');
+    check(await settled(page, g) === 'done', await page.textContent('#status'));
+    check(await studied(page, sg) === 'done', await page.textContent(P));
+    const req = lastPost(w, '/studies');
+    check(req.irregularity.depth === 0.02, `the study sent ${JSON.stringify(req.irregularity)}`);
+    const res = (await api('/studies', req)).json;
+    const total = res.warnings.reduce((a, l) => a + l.length, 0);
+    check(total > 0, 'the API gives no warning for this study');
+    const compared = await checkStudy(page, res);
+    const shown = await page.$$eval('[data-table="study"] tbody tr', (trs) => trs.map((tr) => [...tr.querySelectorAll('li')].map((li) => li.textContent)));
+    res.warnings.forEach((ws, k) => {
+      check(JSON.stringify(shown[k]) === JSON.stringify(ws.map((x) => x.message)), `row ${k + 1}: warnings ${JSON.stringify(shown[k])}, the API ${JSON.stringify(ws.map((x) => x.message))}`);
+    });
+    check(w.errors.length === 0, w.errors.join('; '));
+    await ctx.close();
+    return `${total} warnings listed as the API's, ${compared} values equal`;
+  },
+
+  // The study of vehicle B, then B removed from the fleet: the study is of
+  // A again, and the note says why.
+  async study_vehicle_gone(browser) {
+    const { ctx, page, w } = await open(browser);
+    await load(page);
+    await fig12(page, w);
+    await page.locator(P).getByLabel('Vehicle', { exact: true }).selectOption('B');
+    const from = await page.locator(P).getByLabel(/^From/).inputValue();
+    let sg = await studyGen(page);
+    await page.locator(P).getByRole('button', { name: 'Run the study' }).click();
+    check(await studied(page, sg) === 'done', await page.textContent(P));
+    let req = lastPost(w, '/studies');
+    check(req.vehicle.suspension_stiffness === 4e6, `the study of B sent ${JSON.stringify(req.vehicle)}`);
+    // The range typed by Fig. 12 stays when the vehicle changes.
+    check(from === '2e6' && req.study.min === 2e6, `the range starts at ${from}`);
+    sg = await studyGen(page);
+    const g = await generation(page);
+    await page.locator('#vehicle-box-B summary').click();
+    await page.getByRole('button', { name: 'Remove vehicle B' }).click();
+    check(await settled(page, g) === 'done', await page.textContent('#status'));
+    check(await studied(page, sg) === 'done', await page.textContent(P));
+    req = lastPost(w, '/studies');
+    check(req.vehicle.suspension_stiffness === 8e6, `after B left the study sent ${JSON.stringify(req.vehicle)}`);
+    const note = await page.textContent('[data-test="study-note"]');
+    check(/Vehicle B is no longer in the scenario/.test(note), `the note says "${note}"`);
+    const res = (await api('/studies', req)).json;
+    const compared = await checkStudy(page, res);
+    const marks = await page.evaluate(() => window.potholed.plotted['study-freq'].spec.vlines.map((m) => m.x));
+    check(JSON.stringify(marks) === '[8000000]', `marks at ${marks}`);
+    check(w.errors.length === 0, w.errors.join('; '));
+    await ctx.close();
+    return `B studied, then A when B left ("${note}"); ${compared} values equal the API's`;
   },
 
   async study_layout(browser) {
