@@ -156,8 +156,9 @@ export function mount(root) {
   const form = h('form', { class: 'study-form', novalidate: true },
     h('div', { class: 'study-grid' }, vehicleSel.wrap, memberSel.wrap, pointerField.wrap, from.wrap, to.wrap, points.wrap, scale.wrap),
     h('div', { class: 'actions' }, runButton), formError);
-  const out = h('div', { class: 'study-out', 'aria-live': 'polite' });
-  root.append(h('div', { class: 'quick' }, fig12), intro, note, form, out);
+  const out = h('div', { class: 'study-out' });
+  const status = h('p', { class: 'note', role: 'status', dataset: { test: 'study-status' } });
+  root.append(h('div', { class: 'quick' }, fig12), intro, note, form, status, out);
 
   // The member's unit, for the range fields' labels.
   const setUnits = (unit) => {
@@ -332,6 +333,8 @@ export function mount(root) {
     map.add('/study/points', points);
     map.add('/study/scale', scale);
     setBusy('busy');
+    status.textContent = `Studying vehicle ${r.name}...`;
+    const t0 = performance.now();
     runButton.disabled = true;
     let res;
     try {
@@ -340,6 +343,7 @@ export function mount(root) {
       if (my !== gen) return;
       runButton.disabled = false;
       if (!(e instanceof ApiError)) throw e;
+      status.textContent = 'The server refused the study: see the message by the fields.';
       showProblem(e, map, r);
       state.shown = false;
       ctx.share.update();
@@ -351,6 +355,7 @@ export function mount(root) {
     if (my !== gen) return;
     last = { body, res, run: r, member };
     state.shown = true;
+    status.textContent = `Vehicle ${r.name} studied at ${res.values.length} values in ${Math.round(performance.now() - t0)} ms.`;
     draw();
     ctx.share.update();
     setBusy('done');
@@ -466,9 +471,11 @@ export function mount(root) {
     const grouped = res.groups.some((g) => g.some((first, j) => first !== j));
     const speed = `${fmt(units.show(res.speed))} ${units.speed}`;
 
+    const base = member.pointers.map((p) => resolve(r.body, p));
     const head = h('p', { class: 'study-head', dataset: { test: 'study-summary' } },
       `Vehicle ${r.name}: ${member.label.toLowerCase()} from ${num(x[0])} to ${num(x.at(-1))} ${member.unit}, ${x.length} values` +
       `${member.pointers.length > 1 ? ` (the ${member.pointers.length} members take the same value)` : ''}, at ${speed}. ` +
+      (new Set(base).size > 1 ? `In the scenario they differ (${base.map((b) => num(b)).join(', ')} ${member.unit}); the marks show the first. ` : '') +
       (marks.length ? `The dashed lines mark the present value${marks.length > 1 ? 's' : ''}: ${marks.map((k) => `${k.long} ${num(k.x)} ${member.unit}`).join(', ')}.` : ''));
     out.append(head);
 
@@ -476,6 +483,7 @@ export function mount(root) {
     out.append(plots);
     plot(plots, {
       name: 'study-freq',
+      note: names.length ? `Mode j is the j-th lowest at each value; the names are those at vehicle ${r.name}'s present value.` : 'Mode j is the j-th lowest at each value.',
       title: `Natural frequencies against the ${member.label.toLowerCase()}`,
       xLabel, yLabel: 'Frequency (Hz)', x,
       curves: Array.from({ length: n }, (_, j) => ({ label: modeLabel(j), y: res.frequencies_hz.map((f) => f[j]) })),
