@@ -34,14 +34,16 @@ const AXLE = [
 const TAGS = {
   'quarter-steel': 'steel', 'quarter-air': 'air', 'half-car': 'half car', 'truck-3': 'truck', 'tractor-semitrailer': 'tractor',
 };
-// The scenario of the paper's Fig. 12 and its study (examples/study-air-steel.json).
+// The scenario of the paper's Fig. 12 and its study (examples/study-air-steel.json):
+// 2e6 to 8e6 N/m is the default range of the steel suspension's 8e6, so
+// the range is not fixed (it follows another member chosen afterwards).
 const FIG12 = {
   scenario: {
     vehicles: [{ preset: 'quarter-steel' }, { preset: 'quarter-air' }],
     road: [{ shape: 'cosine', depth: 0.01, width: 1.2, offset: 0 }],
     speed: 20,
   },
-  study: { vehicle: 'A', pointers: ['/vehicle/suspension_stiffness'], label: 'Suspension stiffness', from: '2e6', to: '8e6', points: '7', scale: 'linear', typed: true },
+  study: { vehicle: 'A', pointers: ['/vehicle/suspension_stiffness'], label: 'Suspension stiffness', from: '2e6', to: '8e6', points: '7', scale: 'linear', typed: false },
 };
 
 // The number pointer p names in doc, or undefined (RFC 6901).
@@ -196,7 +198,9 @@ export function mount(root) {
   // Rebuilds the vehicle and member choices from ctx.last and state.
   // Returns false when what state names is not in the scenario (said in
   // the note).
-  function refreshForm() {
+  // keep: the range of a study shown stays (the scenario was computed
+  // again: the same study of the new vehicle); a typed range always stays.
+  function refreshForm(keep = true) {
     hint.textContent = '';
     if (!ctx.last) {
       note.textContent = 'Compute the scenario first: a study varies a member of one of its vehicles.';
@@ -208,7 +212,8 @@ export function mount(root) {
     form.hidden = false;
     const names = ctx.last.runs.map((r) => r.name);
     const notes = [];
-    if (!names.includes(state.vehicle)) {
+    const fellBack = !names.includes(state.vehicle);
+    if (fellBack) {
       if (state.shown) notes.push(`Vehicle ${state.vehicle} is no longer in the scenario: the study is of vehicle A.`);
       state.vehicle = 'A';
     }
@@ -234,7 +239,9 @@ export function mount(root) {
       memberSel.input.replaceChildren(...members.map((m) => h('option', { value: m.key }, `${m.label} (${m.unit})`)));
       const want = state.pointers?.join(' ');
       const pick = (k) => members.find((m) => m.key === k);
-      if (want && !pick(want)) {
+      // A member lost matters only to a study shown: otherwise the form
+      // simply offers this vehicle's default.
+      if (want && !pick(want) && state.shown) {
         const what = state.label ? `"${state.label.toLowerCase()}"` : `number at ${state.pointers.join(', ')}`;
         notes.push(`Vehicle ${state.vehicle} (${MODELS[run.body.vehicle.model] ?? run.body.vehicle.model} now) has no ${what} any more: pick the member to vary.`);
         ok = false;
@@ -243,7 +250,7 @@ export function mount(root) {
         members.find((x) => x.pointers.length > 1) || members[0];
       memberSel.input.value = m.key;
     }
-    if (!state.typed || !ok) defaultRange();
+    if (!ok || !(state.typed || (keep && state.shown && !fellBack))) defaultRange();
     else {
       from.input.value = state.from;
       to.input.value = state.to;
@@ -268,7 +275,7 @@ export function mount(root) {
 
   vehicleSel.input.addEventListener('change', () => {
     readForm();
-    refreshForm();
+    refreshForm(false);
   });
   memberSel.input.addEventListener('change', () => {
     setUnits(chosenMember()?.unit);
@@ -429,7 +436,8 @@ export function mount(root) {
         vehicle: String(s.vehicle ?? 'A'), pointers: Array.isArray(s.pointers) ? s.pointers.map(String) : null,
         label: typeof s.label === 'string' ? s.label : undefined,
         from: String(s.from ?? ''), to: String(s.to ?? ''), points: String(s.points ?? '7'),
-        scale: s.scale === 'log' ? 'log' : 'linear', typed: !!s.typed, shown: !!s.shown,
+        // The link's range is the one that was shown: it stays.
+        scale: s.scale === 'log' ? 'log' : 'linear', typed: true, shown: !!s.shown,
       };
         if (ctx.last) refreshForm();
     },

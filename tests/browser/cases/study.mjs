@@ -152,6 +152,7 @@ export const CASES = {
     const compared = await checkStudy(page, res);
     const marks = await page.evaluate(() => window.potholed.plotted['study-freq'].spec.vlines.map((m) => m.x));
     check(JSON.stringify(marks) === '[4000000]', `marks at ${marks}`);
+    await page.locator(P).screenshot({ path: join(opt.out, 'study-half-car.png') });
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
     return `both axles' suspension_stiffness sent; ${compared} shown values of ${res.values.length} values and 2 contacts equal the API's`;
@@ -345,8 +346,8 @@ export const CASES = {
     check(await studied(page, sg) === 'done', await page.textContent(P));
     let req = lastPost(w, '/studies');
     check(req.vehicle.suspension_stiffness === 4e6, `the study of B sent ${JSON.stringify(req.vehicle)}`);
-    // The range typed by Fig. 12 stays when the vehicle changes.
-    check(from === '2e6' && req.study.min === 2e6, `the range starts at ${from}`);
+    // The range not typed follows the member: a quarter of B's 4e6 to 4e6.
+    check(from === '1e6' && req.study.min === 1e6 && req.study.max === 4e6, `the range starts at ${from}`);
     sg = await studyGen(page);
     const g = await generation(page);
     await page.locator('#vehicle-box-B summary').click();
@@ -354,7 +355,7 @@ export const CASES = {
     check(await settled(page, g) === 'done', await page.textContent('#status'));
     check(await studied(page, sg) === 'done', await page.textContent(P));
     req = lastPost(w, '/studies');
-    check(req.vehicle.suspension_stiffness === 8e6, `after B left the study sent ${JSON.stringify(req.vehicle)}`);
+    check(req.vehicle.suspension_stiffness === 8e6 && req.study.min === 2e6, `after B left the study sent ${JSON.stringify(req.vehicle)} ${JSON.stringify(req.study)}`);
     const note = await page.textContent('[data-test="study-note"]');
     check(/Vehicle B is no longer in the scenario/.test(note), `the note says "${note}"`);
     const res = (await api('/studies', req)).json;
