@@ -136,6 +136,8 @@ export function mount(root) {
   let state = { vehicle: 'A', pointers: null, from: '', to: '', points: '7', scale: 'linear', typed: false, shown: false };
   let gen = 0;
   let last = null; // {body, res, run, member}
+  // A study was asked for (shown or refused): a new scenario asks again.
+  let asked = false;
 
   const fig12 = h('button', { type: 'button', class: 'fig12', dataset: { test: 'study-fig12' } }, 'Fig. 12: steel against air suspension');
   const intro = h('p', { class: 'help' }, 'Vary one member of a vehicle of the scenario (or the same member of several axles together) ' +
@@ -307,6 +309,7 @@ export function mount(root) {
   }
 
   async function run() {
+    asked = true;
     readForm();
     clearErrors();
     const r = runOf(state.vehicle);
@@ -388,8 +391,8 @@ export function mount(root) {
     if (atVehicle && damped) {
       hint.textContent = `A study takes a vehicle without dampers: clear the damping fields of vehicle ${r.name} in the scenario and compute it again.`;
     }
-    out.replaceChildren();
     clearPlots(out);
+    out.replaceChildren();
   }
 
   root.addEventListener('submit', (ev) => {
@@ -411,7 +414,7 @@ export function mount(root) {
 
   ctx.on('computed', () => {
     const ok = refreshForm();
-    if (state.shown && ok) run();
+    if ((state.shown || asked) && ok) run();
     else if (!ok) {
       clearPlots(out);
       out.replaceChildren();

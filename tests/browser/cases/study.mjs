@@ -203,9 +203,20 @@ export const CASES = {
     check(!/null/.test(box), `the problem box says "${box}"`);
     check(await page.locator('[data-plot="study-freq"]').count() === 0, 'a plot is shown for a refused study');
     await page.locator('#results').screenshot({ path: join(opt.out, 'study-damped.png') });
+    // The damping cleared and the scenario computed again: the study is
+    // asked again, and the message goes.
+    const sg2 = await studyGen(page);
+    const g2 = await generation(page);
+    await damping.fill('');
+    await page.click('#compute');
+    check(await settled(page, g2) === 'done', await page.textContent('#status'));
+    check(await studied(page, sg2) === 'done', `the undamped vehicle's study: ${await page.textContent(P)}`);
+    const after = await fieldError(page, P, 'Vehicle');
+    check(after.text.trim() === '' && after.invalid === null, `after the fix the vehicle control says "${after.text}"`);
+    check(!(await page.isVisible('#problem')), 'the problem box is still shown');
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
-    return `"${item.message}" by the vehicle control, with the plain note, and in the problem box`;
+    return `"${item.message}" by the vehicle control, with the plain note, and in the problem box; gone, and the study drawn, once the damping is cleared`;
   },
 
   async study_share(browser) {
