@@ -378,6 +378,44 @@ export const CASES = {
     return `B studied, then A when B left ("${note}"); ${compared} values equal the API's`;
   },
 
+  // Two equal wheels: one repeated frequency at every value, reported as a
+  // group (its load in its first mode, 0 in the other), and said so.
+  async study_groups(browser) {
+    const { ctx, page, w } = await open(browser);
+    await load(page);
+    const g = await generation(page);
+    await page.locator('#vehicle-A').getByLabel(/^Model/).selectOption('matrices');
+    const twin = {
+      model: 'matrices', mass: [[4000, 0], [0, 4000]], free_stiffness: [[0, 0], [0, 0]], sensor: [[1, 0], [0, 1]],
+      contact_stiffness: [[2.4e7, 0], [0, 2.4e7]], contact_positions: [0, 3],
+    };
+    await page.locator('#vehicle-A').getByLabel('Vehicle as JSON').fill(JSON.stringify(twin));
+    await page.click('#compute');
+    check(await settled(page, g) === 'done', await page.textContent('#status'));
+    await openStudy(page);
+    await page.locator(P).getByLabel(/^Members to vary/).fill('/vehicle/mass/0/0 /vehicle/mass/1/1');
+    // Leaving the field fills the range by default (a quarter of the mass to the mass).
+    await page.locator(P).getByLabel(/^Members to vary/).press('Tab');
+    check(await page.locator(P).getByLabel(/^From/).inputValue() === '1000', 'no default range for the masses');
+    await page.locator(P).getByLabel(/^From/).fill('1000');
+    await page.locator(P).getByLabel(/^To/).fill('4000');
+    await page.locator(P).getByLabel(/^Points/).fill('4');
+    const sg = await studyGen(page);
+    await page.locator(P).getByLabel(/^Points/).press('Enter');
+    check(await studied(page, sg) === 'done', `${await page.textContent(P)} ${JSON.stringify(lastPost(w, '/studies'))} ${(await api('/studies', lastPost(w, '/studies'))).text}`);
+    const req = lastPost(w, '/studies');
+    check(JSON.stringify(req.study) === JSON.stringify({ pointers: ['/vehicle/mass/0/0', '/vehicle/mass/1/1'], min: 1000, max: 4000, points: 4, scale: 'linear' }),
+      `sent ${JSON.stringify(req.study)}`);
+    const res = (await api('/studies', req)).json;
+    check(res.groups.every((gr) => gr[1] === 0), `the API's groups ${JSON.stringify(res.groups)}`);
+    const compared = await checkStudy(page, res);
+    const cap = await page.textContent('[data-plot="study-c1-loads"] figcaption');
+    check(/reported together/.test(cap), `the caption says "${cap}"`);
+    check(w.errors.length === 0, w.errors.join('; '));
+    await ctx.close();
+    return `a repeated frequency at every value: ${compared} values equal the API's, the caption says so`;
+  },
+
   async study_layout(browser) {
     const { ctx, page, w } = await open(browser);
     await load(page);
