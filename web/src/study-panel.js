@@ -61,7 +61,8 @@ function resolve(doc, p) {
 // pointers}], several pointers for members varied together.
 export function membersOf(v) {
   const out = [];
-  const add = (label, unit, pointers) => out.push({ key: pointers.join(' '), label, unit, pointers });
+  let group = '';
+  const add = (label, unit, pointers) => out.push({ key: pointers.join(' '), label, unit, pointers, group });
   const axles = v.axles ?? [];
   const together = (list, what) => {
     for (const [k, label, unit, joint] of AXLE) {
@@ -70,20 +71,25 @@ export function membersOf(v) {
     }
   };
   const each = (suffix = () => '') => axles.forEach((a, i) => {
+    group = `Axle ${i + 1}${suffix(a)}`;
     for (const [k, label, unit] of AXLE) add(`Axle ${i + 1}${suffix(a)}: ${label.toLowerCase()}`, unit, [`/vehicle/axles/${i}/${k}`]);
   });
   if (v.model === 'quarter_car') {
     for (const [k, label, unit] of QUARTER) add(label, unit, [`/vehicle/${k}`]);
   } else if (v.model === 'rigid_body') {
+    group = 'Body';
     add('Body mass', 'kg', ['/vehicle/mass']);
     add('Body pitch inertia', 'kg m²', ['/vehicle/pitch_inertia']);
+    group = 'Axles together';
     together(axles.map((a, i) => i), axles.length === 2 ? 'both axles' : `all ${axles.length} axles`);
     each();
   } else if (v.model === 'articulated') {
+    group = 'Tractor and trailer';
     add('Tractor mass', 'kg', ['/vehicle/tractor/mass']);
     add('Tractor pitch inertia', 'kg m²', ['/vehicle/tractor/pitch_inertia']);
     add('Trailer mass', 'kg', ['/vehicle/trailer/mass']);
     add('Trailer pitch inertia', 'kg m²', ['/vehicle/trailer/pitch_inertia']);
+    group = 'Axles together';
     for (const body of ['tractor', 'trailer']) {
       together(axles.flatMap((a, i) => (a.body === body ? [i] : [])), `all ${body} axles`);
     }
@@ -238,7 +244,12 @@ export function mount(root) {
       memberSel.wrap.hidden = false;
       pointerField.wrap.hidden = true;
       const members = membersOf(run.body.vehicle);
-      memberSel.input.replaceChildren(...members.map((m) => h('option', { value: m.key }, `${m.label} (${m.unit})`)));
+      // Grouped (the body, the axles together, each axle) when there are groups.
+      const option = (m) => h('option', { value: m.key }, `${m.label} (${m.unit})`);
+      const groups = [...new Set(members.map((m) => m.group))];
+      memberSel.input.replaceChildren(...(groups.length > 1
+        ? groups.map((g) => h('optgroup', { label: g }, members.filter((m) => m.group === g).map(option)))
+        : members.map(option)));
       const want = state.pointers?.join(' ');
       const pick = (k) => members.find((m) => m.key === k);
       // A member lost matters only to a study shown: otherwise the form

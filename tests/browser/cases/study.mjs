@@ -416,6 +416,34 @@ export const CASES = {
     return `a repeated frequency at every value: ${compared} values equal the API's, the caption says so`;
   },
 
+  // The tractor with semitrailer: the trailer's three axles together.
+  async study_trailer_axles(browser) {
+    const { ctx, page, w } = await open(browser);
+    await load(page);
+    const g = await generation(page);
+    await page.selectOption('[data-test="preset-A"]', 'tractor-semitrailer');
+    check(await settled(page, g) === 'done', await page.textContent('#status'));
+    await openStudy(page);
+    const labels = await page.locator(P).getByLabel('Member to vary').locator('option').allTextContents();
+    for (const want of ['Tractor mass (kg)', 'Trailer pitch inertia (kg m²)', 'Suspension stiffness, all tractor axles (N/m)', 'Axle 5 (trailer): tyre stiffness (N/m)']) {
+      check(labels.includes(want), `no member "${want}" among ${labels.join('; ')}`);
+    }
+    await page.locator(P).getByLabel('Member to vary').selectOption({ label: 'Suspension stiffness, all trailer axles (N/m)' });
+    const sg = await studyGen(page);
+    await page.locator(P).getByRole('button', { name: 'Run the study' }).click();
+    check(await studied(page, sg) === 'done', await page.textContent(P));
+    const req = lastPost(w, '/studies');
+    check(JSON.stringify(req.study.pointers) === JSON.stringify([2, 3, 4].map((i) => `/vehicle/axles/${i}/suspension_stiffness`)) &&
+      req.study.min === 7.5e5 / 4 && req.study.max === 7.5e5, `sent ${JSON.stringify(req.study)}`);
+    const res = (await api('/studies', req)).json;
+    check(res.contacts === 5, `the API has ${res.contacts} contacts`);
+    await page.locator(P).screenshot({ path: join(opt.out, 'study-tractor.png') });
+    const compared = await checkStudy(page, res);
+    check(w.errors.length === 0, w.errors.join('; '));
+    await ctx.close();
+    return `the trailer's 3 axles varied together: ${compared} values of 8 modes and 5 contacts equal the API's`;
+  },
+
   async study_layout(browser) {
     const { ctx, page, w } = await open(browser);
     await load(page);
