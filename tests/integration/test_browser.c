@@ -169,6 +169,10 @@ Test(browser, damping_fields_reach_the_api, .fini = hx_cleanup, .timeout = 180)
  * (linear and log axes), every table as CSV against its cells. */
 Test(browser, plots_and_tables_export_what_is_shown, .fini = hx_cleanup,
      .timeout = 240)
+/* The study tab against the real POST /studies: Fig. 12 in one click, both
+ * axles together, the CSV, a damped vehicle refused, the shared link and
+ * the layout. */
+Test(browser, the_study_panel, .fini = hx_cleanup, .timeout = 180)
 {
     struct hx_daemon d;
 
@@ -199,5 +203,17 @@ Test(browser, the_result_panels, .fini = hx_cleanup, .timeout = 300)
 
     hx_start(&d, NULL);
     run_cases(&d, "views", "@views", "");
+    hx_stop(&d, 10.0);
+}
+
+/* The study panel against the real POST /studies: the paper's Fig. 12 in
+ * one click, axles varied together, its CSV, a damped vehicle refused by
+ * its field, the link, and the layout. */
+Test(browser, the_study_panel, .fini = hx_cleanup, .timeout = 240)
+{
+    struct hx_daemon d;
+
+    hx_start(&d, NULL);
+    run_cases(&d, "study", "@study", "");
     hx_stop(&d, 10.0);
 }

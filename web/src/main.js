@@ -230,8 +230,8 @@ function showProblem(label, problem, map, status) {
     if (found?.slot.error) markError(found.slot, found.exact ? item.message : `${item.pointer}: ${item.message}`);
     else loose.push(item);
   }
-  box.append(h('p', {}, h('strong', {}, `${label}: ${problem?.title ?? `HTTP ${status}`}. `), problem?.detail ?? ''),
-    loose.length ? h('ul', {}, loose.map((i) => h('li', {}, `${i.pointer || '(document)'}: ${i.message}`))) : null);
+  box.append(h('p', {}, h('strong', {}, `${label}: ${problem?.title ?? `HTTP ${status}`}. `), problem?.detail ?? ''));
+  if (loose.length) box.append(h('ul', {}, loose.map((i) => h('li', {}, `${i.pointer || '(document)'}: ${i.message}`))));
   box.hidden = false;
   if (status === 401) $('auth').hidden = false;
 }

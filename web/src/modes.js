@@ -13,7 +13,7 @@ function parts(v, s) {
   const sq = (x) => x * x;
   const axles = (first) => (v.axles ?? []).map((a, i) => [`axle ${i + 1}`, (a.unsprung_mass ?? 0) * sq(s[first + i] ?? 0), s[first + i] ?? 0]);
   if (v.model === 'quarter_car') {
-    return [['body bounce', v.sprung_mass * sq(s[0]), s[0]], ['axle hop', v.unsprung_mass * sq(s[1]), s[1]]];
+    return [['body bounce', v.sprung_mass * sq(s[0]), s[0]], ['axle 1', v.unsprung_mass * sq(s[1]), s[1]]];
   }
   if (v.model === 'rigid_body') {
     return [['body bounce', v.mass * sq(s[0]), s[0]], ['body pitch', v.pitch_inertia * sq(s[1]), null], ...axles(2)];
@@ -37,7 +37,9 @@ function phase(list) {
 }
 
 // "axle hop, axles 2 and 3" from ["axle 2", "axle 3"].
-function axleName(list) {
+function axleName(list, v) {
+  // A quarter car has one axle: its hop needs no number.
+  if (v.model === 'quarter_car') return 'axle hop';
   const n = list.map((a) => a.slice(5));
   return n.length === 1 ? `axle hop, axle ${n[0]}` : `axle hop, axles ${n.slice(0, -1).join(', ')} and ${n.at(-1)}`;
 }
@@ -57,12 +59,13 @@ export function modeNames(v, res) {
       const together = sorted.filter(([k, e]) => k.startsWith('axle ') && e >= 0.5 * top[1])
         .sort((a, b) => Number(a[0].slice(5)) - Number(b[0].slice(5)));
       const rest = sorted.find(([k, e]) => !k.startsWith('axle ') && e >= 0.5 * top[1]);
-      const name = `${axleName(together.map(([k]) => k))}${together.length > 1 ? phase(together) : ''}`;
+      const name = `${axleName(together.map(([k]) => k), v)}${together.length > 1 ? phase(together) : ''}`;
       return rest ? `${name}, with ${rest[0]}` : name;
     }
     const second = sorted[1];
     if (second && second[1] >= 0.5 * top[1]) {
-      return `${top[0]} with ${second[0].startsWith('axle ') ? `hop of ${second[0]}` : second[0]}${phase([top, second])}`;
+      const hop = v.model === 'quarter_car' ? 'axle hop' : `hop of ${second[0]}`;
+      return `${top[0]} with ${second[0].startsWith('axle ') ? hop : second[0]}${phase([top, second])}`;
     }
     return top[0];
   });
