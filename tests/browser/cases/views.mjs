@@ -67,6 +67,14 @@ export const CASES = {
     check(l5.labels.filter((l) => l.endsWith(' total')).join() === 'E total', `contact 5 loads: ${l5.labels.join('; ')}`);
     const tables = await page.locator('[data-table^="modes-"]').count();
     check(tables === 5, `${tables} modes tables, want 5`);
+    // Modes named by what moves most: the quarter car bounces, then hops
+    // its axle; no mode of the tractor with semitrailer is left unnamed.
+    const names = async (v) => page.$$eval(`[data-table="modes-${v}"] tbody tr`, (rows) => rows.map((r) => r.children[1].textContent));
+    const qa = await names('A');
+    check(JSON.stringify(qa) === JSON.stringify(['body bounce', 'axle hop']), `quarter car modes: ${qa}`);
+    const te = await names('E');
+    check(te.length === answers.E.modes.length && te.every((n) => !/^mode \d/.test(n)) && te.some((n) => n.startsWith('trailer')) && te.some((n) => n.startsWith('axle hop, axle')),
+      `tractor with semitrailer modes: ${te.join('; ')}`);
     for (const tab of TABS) {
       await showTab(page, tab);
       const o = await overflow(page);
