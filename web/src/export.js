@@ -262,6 +262,23 @@ function pointIndices(u, si) {
   return all;
 }
 
+// The line of a band's edge, series si: its drawable points (CSS px of
+// the plotting box), null when it has none (uPlot then fills no band).
+// Only edges that span their gaps are drawn (those of plots.js do): an
+// edge that does not is clipped at its gaps by uPlot, which this does not
+// copy.
+function bandEdge(u, si, xpos) {
+  const s = u.series[si];
+  if (!s || s.spanGaps !== true) return null;
+  const pts = [];
+  u.data[si].forEach((v, i) => {
+    if (v === null || v === undefined) return;
+    const y = u.valToPos(v, s.scale ?? 'y', false);
+    if (Number.isFinite(xpos[i]) && Number.isFinite(y)) pts.push([xpos[i], y]);
+  });
+  return pts.length ? pts : null;
+}
+
 // The plot as a standalone SVG 1.1 document (a string).
 export function plotSvg(entry) {
   const { u, spec } = entry;
@@ -302,30 +319,26 @@ export function plotSvg(entry) {
       fill: 'rgb(192,57,43)', 'fill-opacity': 0.18,
     }));
   }
-  // The bands: the region between their two series, where both have values.
-  for (const band of u.bands ?? []) {
+  // The bands, as uPlot fills them (its default dir -1): the region below
+  // the upper edge's line, down to the bottom of the plot, clipped to the
+  // region above the lower edge's line, up to its top; each line from its
+  // first value to its last, across its gaps.  uPlot fills nothing when
+  // either edge has no value to draw (on a log axis, a lower edge that is
+  // zero or negative everywhere: log y drops those values).
+  u.bands?.forEach((band, bi) => {
     const [hi, lo] = band.series;
-    if (!u.series[hi]?.show || !u.series[lo]?.show) continue;
-    const yh = u.data[hi].map((v) => (v === null || v === undefined ? NaN : u.valToPos(v, u.series[hi].scale ?? 'y', false)));
-    const yl = u.data[lo].map((v) => (v === null || v === undefined ? NaN : u.valToPos(v, u.series[lo].scale ?? 'y', false)));
-    // uPlot fills a band over the nulls of series that span their gaps.
-    const span = u.series[hi].spanGaps === true && u.series[lo].spanGaps === true;
-    let run = [];
-    const flush = () => {
-      if (run.length > 1) {
-        const top = run.map((i) => `${n2(xpos[i])},${n2(yh[i])}`);
-        const bot = run.slice().reverse().map((i) => `${n2(xpos[i])},${n2(yl[i])}`);
-        out.push(el('path', { class: 'band', d: `M${top.join('L')}L${bot.join('L')}Z`, stroke: 'none' },
-          undefined, paint(val(u, band.fill, 0) ?? 'rgba(0,0,0,0.1)', 'fill')));
-      }
-      run = [];
-    };
-    for (let i = 0; i < xs.length; i++) {
-      if (Number.isFinite(xpos[i]) && Number.isFinite(yh[i]) && Number.isFinite(yl[i])) run.push(i);
-      else if (!span) flush();
-    }
-    flush();
-  }
+    const up = bandEdge(u, hi, xpos);
+    const down = bandEdge(u, lo, xpos);
+    if (!up || !down || !u.series[hi].show || !u.series[lo].show) return;
+    const cid = `${id}-band-${bi + 1}`;
+    const line = (pts) => pts.map(([x, y], k) => `${k ? 'L' : 'M'}${n2(x)},${n2(y)}`).join('');
+    const ends = (pts, y) => `L${n2(pts.at(-1)[0])},${n2(y)}L${n2(pts[0][0])},${n2(y)}Z`;
+    out.push(el('clipPath', { id: cid }, el('path', { d: `${line(down)}${ends(down, 0)}` })));
+    out.push(el('path', {
+      class: 'band', 'data-band-hi': u.series[hi].label, 'data-band-lo': u.series[lo].label,
+      d: `${line(up)}${ends(up, box.height)}`, stroke: 'none', 'clip-path': `url(#${cid})`,
+    }, undefined, paint(val(u, band.fill, bi) ?? 'rgba(0,0,0,0.1)', 'fill')));
+  });
   // The vertical marks with their labels.
   for (const m of spec.vlines ?? []) {
     const x = u.valToPos(m.x, 'x', false);

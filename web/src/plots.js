@@ -170,8 +170,17 @@ function plotWidth(root) {
 
 function draw(entry) {
   const { spec, root } = entry;
-  const { xs, ys, markerIndex } = withMarker(spec.x, spec.curves, spec.markerX);
-  // A log axis has no place for zero or negative values: they are gaps.
+  let { xs, ys, markerIndex } = withMarker(spec.x, spec.curves, spec.markerX);
+  // A log x axis has no place for x <= 0 (a time history from t = 0):
+  // those samples are left out, or uPlot's log scale finds no range and
+  // draws nothing at all.
+  if (spec.logX && xs.some((v) => !(v > 0))) {
+    const keep = xs.map((v, i) => (v > 0 ? i : -1)).filter((i) => i >= 0);
+    markerIndex = markerIndex === null || !(xs[markerIndex] > 0) ? null : keep.indexOf(markerIndex);
+    xs = keep.map((i) => xs[i]);
+    ys = ys.map((y) => keep.map((i) => y[i]));
+  }
+  // A log y axis has no place for zero or negative values: they are gaps.
   const data = [xs, ...ys.map((y) => (spec.logY ? y.map((v) => (v > 0 ? v : null)) : y))];
   entry.u?.destroy();
   const width = plotWidth(root);

@@ -249,15 +249,32 @@ const plotFacts = (page, name) => page.evaluate((n) => {
     yTicks: (u.axes[1]._values ?? []).filter((v) => v !== null && v !== undefined).map(String),
     shaded: (e.shaded ?? []).length,
     shadeX: (e.shaded ?? []).map(([a, b]) => [u.valToPos(a, 'x', false), u.valToPos(b, 'x', false)]),
-    bands: (u.bands ?? []).length,
+    // The bands uPlot fills: both edges shown and with a value to draw
+    // (log y drops the values at or below zero, so a lower edge below zero
+    // leaves no band), and where each edge's line is.
+    bands: (u.bands ?? []).map((b) => b.series.map((si) => series[si]))
+      .filter(([a, b]) => a && b && a.show && b.show && a.pts.length && b.pts.length)
+      .map(([a, b]) => ({ hi: a.label, lo: b.label, top: a.pts.map(([, x, y]) => [x, y]), bottom: b.pts.map(([, x, y]) => [x, y]) })),
+    bandsSet: (u.bands ?? []).length,
     vlines: (spec.vlines ?? []).filter((m) => { const x = u.valToPos(m.x, 'x', false); return x >= 0 && x <= u.bbox.width / (u.ctx.canvas.width / u.width); }).length,
-    figW: fig.width, figH: fig.height, dpr: devicePixelRatio, panel: e.root.closest('[data-panel]')?.dataset.panel ?? null,
+    figW: fig.width, figH: fig.height, boxH: u.bbox.height / (u.ctx.canvas.width / u.width), dpr: devicePixelRatio, panel: e.root.closest('[data-panel]')?.dataset.panel ?? null,
   };
 }, name);
+
+// Chromium drops an <a download> click without a word when the page has
+// started about ten downloads within the last second or so (its guard
+// against pages that flood a person with files; the download event never
+// comes).  A person does not click that fast, the test does: it leaves
+// DOWNLOAD_GAP ms between its clicks, which measured clear of the guard.
+const DOWNLOAD_GAP = 150;
+let lastDownload = 0;
 
 // Clicks the export button kind of plot name; the download's name and text.
 async function exported(page, name, kind) {
   await showPlot(page, name);
+  const wait = lastDownload + DOWNLOAD_GAP - Date.now();
+  if (wait > 0) await page.waitForTimeout(wait);
+  lastDownload = Date.now();
   const has = await page.evaluate(([n, k]) => !!window.potholed.plotted[n].root.querySelector(`button[data-export="${k}"]`), [name, kind]);
   check(has, `plot ${name} has no ${kind} button`);
   const button = page.locator(`figure.plot[data-plot="${name}"] button[data-export="${kind}"]`);
@@ -293,7 +310,13 @@ const readSvg = (page, text) => page.evaluate((t) => {
     title: root.querySelector('title')?.textContent, texts, bySeries, circles,
     xTicks: axisTicks('x'), yTicks: axisTicks('y'), clip: !!root.querySelector('clipPath'),
     shades: root.querySelectorAll('rect.shade').length,
-    shadeX: [...root.querySelectorAll('rect.shade')].map((r) => [num(r.getAttribute('x')), num(r.getAttribute('width'))]), bands: root.querySelectorAll('path.band').length,
+    shadeX: [...root.querySelectorAll('rect.shade')].map((r) => [num(r.getAttribute('x')), num(r.getAttribute('width'))]),
+    // Each band: its path and the path of the clip it is drawn through.
+    bands: [...root.querySelectorAll('path.band')].map((b) => {
+      const ref = /url\(#([^)]+)\)/.exec(b.getAttribute('clip-path') ?? '')?.[1];
+      const clip = ref ? [...root.querySelectorAll('clipPath')].find((c) => c.getAttribute('id') === ref)?.querySelector('path') : null;
+      return { hi: b.getAttribute('data-band-hi'), lo: b.getAttribute('data-band-lo'), d: pairs(b.getAttribute('d')), clip: clip ? pairs(clip.getAttribute('d')) : null };
+    }),
     vlines: root.querySelectorAll('line.vline').length,
   };
 }, text);
@@ -313,11 +336,27 @@ function checkSvg(svg, f, name) {
   check(svg.shades === f.shaded, `${name}: ${svg.shades} shaded stretches, the plot has ${f.shaded}`);
   f.shadeX.forEach(([a, b], k) => check(Math.abs(svg.shadeX[k][0] - Math.min(a, b)) <= 0.5 && svg.shadeX[k][1] >= Math.abs(b - a) - 0.5,
     `${name}: shaded stretch ${k + 1} at ${svg.shadeX[k].join(' + ')}, valToPos ${a} to ${b}`));
-  if (name === 'export-sample-curves') check(f.shaded > 0 && f.bands > 0, `${name}: the sample has ${f.shaded} shaded stretches, ${f.bands} bands`);
+  if (name === 'export-sample-curves') check(f.shaded > 0 && f.bands.length > 0, `${name}: the sample has ${f.shaded} shaded stretches, ${f.bands.length} bands`);
+  if (/-loads$/.test(name) && !f.logY) check(f.bands.length > 0, `${name}: the loads plot fills no band (static load plus or minus the peak bound)`);
   if (name === 'export-sample-stems') check(f.vlines > 0 && f.stems, `${name}: the sample has ${f.vlines} marks`);
   check(svg.vlines === f.vlines, `${name}: ${svg.vlines} vertical marks, the plot shows ${f.vlines}`);
-  check(f.bands === 0 || svg.bands > 0, `${name}: the plot has ${f.bands} bands, the SVG none`);
   const close = (a, b) => Math.abs(a - b) <= 0.5;
+  // The bands uPlot fills, each as it fills it: below the upper edge's
+  // line down to the bottom of the box, through a clip above the lower
+  // edge's line up to the top; both lines at valToPos.
+  check(svg.bands.length === f.bands.length, `${name}: ${svg.bands.length} bands in the SVG, uPlot fills ${f.bands.length} (of ${f.bandsSet})`);
+  f.bands.forEach((b, k) => {
+    const g = svg.bands[k];
+    check(g.hi === b.hi && g.lo === b.lo, `${name}: band ${k + 1} is between ${g.hi} and ${g.lo}, uPlot's between ${b.hi} and ${b.lo}`);
+    check(g.clip, `${name}: band ${k + 1} has no clip path`);
+    const edge = (got, want, what) => {
+      check(got.length === want.length + 2, `${name}: band ${k + 1}'s ${what} has ${got.length - 2} points, the edge ${want.length}`);
+      want.forEach(([x, y], i) => check(close(got[i][1], x) && close(got[i][2], y), `${name}: band ${k + 1}'s ${what} point ${i} at ${got[i][1]}, ${got[i][2]}; valToPos ${x}, ${y}`));
+    };
+    edge(g.d, b.top, 'upper edge');
+    edge(g.clip, b.bottom, 'lower edge');
+    check(close(g.d.at(-1)[2], f.boxH) && close(g.clip.at(-1)[2], 0), `${name}: band ${k + 1} is not closed at the bottom (${g.d.at(-1)[2]}) and its clip at the top (${g.clip.at(-1)[2]}) of the box`);
+  });
   let n = 0;
   f.series.forEach((s, si) => {
     if (!s || !s.show) return;
@@ -401,22 +440,32 @@ async function checkPlot(page, name) {
   return { pts, cells, png: `${p.width}x${p.height}`, f, svgText: svgFile.text };
 }
 
-async function checkAllPlots(page, what) {
+// The plots of the page (all, or those pick names, each of which must be
+// drawn), and the sample figures when withSamples, each exported and checked.
+async function checkAllPlots(page, what, { pick = null, withSamples = true } = {}) {
   await showPanels(page);
-  const samples = await addSamples(page);
-  const names = await drawnPlots(page);
-  check(names.length > 0, `${what}: no plot is drawn`);
+  const samples = withSamples ? await addSamples(page) : 0;
+  const drawn = await drawnPlots(page);
+  check(drawn.length > 0, `${what}: no plot is drawn`);
+  if (pick) pick.forEach((n) => check(drawn.includes(n), `${what}: no plot ${n} is drawn (drawn: ${drawn.join(' ')})`));
+  const names = pick ?? drawn;
   let pts = 0;
   let cells = 0;
   const sizes = [];
+  let bands = 0;
+  let shades = 0;
+  let marks = 0;
   for (const n of names) {
     const r = await checkPlot(page, n);
     sizes.push(r.png);
     pts += r.pts;
     cells += r.cells;
+    bands += r.f.bands.length;
+    shades += r.f.shaded;
+    marks += r.f.vlines;
   }
-  await removeSamples(page);
-  return `${what}: ${names.length} plots (${samples} samples), ${pts} SVG points at valToPos, ${cells} CSV cells, PNGs ${[...new Set(sizes)].join(' ')}`;
+  if (withSamples) await removeSamples(page);
+  return `${what}: ${names.length} plots (${samples} samples), ${bands} bands, ${shades} shaded stretches, ${marks} marks, ${pts} SVG points at valToPos, ${cells} CSV cells, PNGs ${[...new Set(sizes)].join(' ')}`;
 }
 
 // ---- tables -----------------------------------------------------------------
@@ -469,8 +518,12 @@ const tablesOnPage = (page) => page.evaluate(() => [...document.querySelectorAll
 }));
 
 export const CASES = {
-  // Every plot of three scenarios (a quarter car, steel against air, a
-  // half car), as PNG, SVG and CSV.
+  // As PNG, SVG and CSV: every plot of a quarter car (the loads with their
+  // band and lift-off shading, the spectrum's stems, Phi_j and the
+  // coefficient curves) and the sample figures (stems with marks, a band
+  // through zero, a long history); then what two vehicles add (steel
+  // against air: two bands, two vehicles' stems and curves) and what a
+  // second contact adds (a half car's contact 2).
   async export_plots(browser) {
     const { ctx, page, w } = await open(browser);
     check(await load(page).then((r) => r.st) === 'done', await page.textContent('#status'));
@@ -478,11 +531,11 @@ export const CASES = {
     let g = await generation(page);
     await page.click('#compare-steel-air');
     check(await settled(page, g) === 'done', await page.textContent('#status'));
-    out.push(await checkAllPlots(page, 'steel against air'));
+    out.push(await checkAllPlots(page, 'steel against air', { pick: ['c1-loads', 'c1-spectrum', 'c1-coef-bv'], withSamples: false }));
     g = await generation(page);
     await page.selectOption('[data-test="preset-A"]', 'half-car');
     check(await settled(page, g) === 'done', await page.textContent('#status'));
-    out.push(await checkAllPlots(page, 'half car'));
+    out.push(await checkAllPlots(page, 'half car', { pick: ['c2-loads', 'c2-spectrum', 'c2-coef-speed'], withSamples: false }));
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
     return out.join('; ');
@@ -533,7 +586,7 @@ export const CASES = {
     return `${tables.length} tables (${tables.length - 1} of the page, 1 with spans and quotes) re-read to their ${cells} cells; ${nb} table buttons`;
   },
 
-  // Log axes: a curve plot on log y (and log x), the spectrum's stems on
+  // Log axes: the loads and a curve plot on log y and log x, the spectrum's stems on
   // log y: every point of the SVG still at valToPos.
   async export_log_axes(browser) {
     const { ctx, page, w } = await open(browser);
@@ -542,10 +595,13 @@ export const CASES = {
     await addSamples(page);
     const names = await drawnPlots(page);
     const out = [];
-    for (const want of [{ stems: false, axes: ['log y', 'log x'] }, { stems: true, axes: ['log y'] }]) {
-      const name = await page.evaluate((s) => Object.entries(window.potholed.plotted).find(([, e]) => e.u && e.root.isConnected
-        && !!e.spec.stems === s && !e.spec.noLog && !e.spec.logY && e.u.data.slice(1).some((y) => y.some((v) => v > 0)))?.[0], want.stems);
-      check(name && names.includes(name), `no ${want.stems ? 'stem' : 'curve'} plot to switch to log y`);
+    // The loads (a band whose lower edge, static less peak bound, may be
+    // below zero, and the lift-off shading), a sample's curves with a band
+    // through zero on both log axes, the spectrum's stems.
+    for (const want of [{ name: 'c1-loads', axes: ['log y', 'log x'] }, { name: 'export-sample-curves', axes: ['log y', 'log x'] },
+      { name: 'c1-spectrum', axes: ['log y'] }]) {
+      const { name } = want;
+      check(names.includes(name), `no plot ${name} is drawn (drawn: ${names.join(' ')})`);
       await showPlot(page, name);
       for (const axis of want.axes) {
         const box = page.locator(`figure.plot[data-plot="${name}"]`).getByLabel(axis, { exact: true });
@@ -553,6 +609,9 @@ export const CASES = {
       }
       const f = await plotFacts(page, name);
       check(f.logY && (want.axes.includes('log x') ? f.logX : true), `${name}: the scales are not log after the switch`);
+      // Something is drawn: a time history from t = 0 on log x once left
+      // uPlot without an x range, and the chart empty.
+      check(f.series.some((x) => x && x.pts.length > 1), `${name}: no curve is drawn on ${want.axes.join(' and ')}`);
       const svg = await readSvg(page, (await exported(page, name, 'svg')).text);
       const n = checkSvg(svg, f, name);
       // On a log axis equal ratios are equal distances: two points of a
@@ -562,7 +621,7 @@ export const CASES = {
       const v0 = f.data[f.series.indexOf(s)][j0];
       const v1 = f.data[f.series.indexOf(s)][j1];
       if (v0 !== v1) check(Math.abs(y0 - y1) > 1, `${name}: two different values at the same height on log y`);
-      out.push(`${name} on ${want.axes.join(' and ')}: ${n} points at valToPos, y ticks ${f.yTicks.join(' ')}`);
+      out.push(`${name} on ${want.axes.join(' and ')}: ${n} points at valToPos, ${f.bands.length} of ${f.bandsSet} bands filled, ${f.shaded} shaded, y ticks ${f.yTicks.join(' ')}`);
     }
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
@@ -607,7 +666,7 @@ export const CASES = {
     await showPanels(page);
     await addSamples(page);
     const shots = [];
-    for (const [name, log, tag] of [['export-sample-curves', false, ''], ['export-sample-stems', false, 'stems'], ['export-sample-curves', true, 'log'], ['export-sample-history', false, 'history']]) {
+    for (const [name, log, tag] of [['export-sample-curves', false, ''], ['export-sample-stems', false, 'stems'], ['export-sample-curves', true, 'log'], ['export-sample-history', false, 'history'], ['c1-loads', false, 'loads']]) {
       if (!(await page.evaluate((n) => !!window.potholed.plotted[n], name))) continue;
       if (log) await page.locator(`figure.plot[data-plot="${name}"]`).getByLabel('log y', { exact: true }).check();
       const svg = (await exported(page, name, 'svg')).text;
