@@ -1,7 +1,8 @@
-// The exports: every plot on the page as PNG (a valid file, the figure's
+// The exports: the plots of the page as PNG (a valid file, the figure's
 // size, not blank), SVG (valid XML, the title and axis labels, every
-// point where uPlot draws it, on linear and log axes) and CSV (the plotted
-// numbers, exactly), and every table as CSV (the cells of the table).
+// point and band where uPlot draws it, on linear and log axes) and CSV
+// (the plotted numbers, exactly), and every table as CSV (the cells of
+// the table).  Every plot of one scenario, and of two more what they add.
 
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -192,6 +193,15 @@ const addSamples = (page) => page.evaluate(() => {
     curves: [{ label: `${runs[0].name} |C_j|`, y: r0.harmonics.map((hm) => Math.abs(hm.coefficients[0])) }],
     vlines: [{ x: (fs[0] + fs.at(-1)) / 2, label: 'mark f' }],
   });
+  // A band whose lower edge is below zero everywhere (a static load less
+  // a larger peak bound): on log y uPlot has no lower line, and fills none.
+  const top = Math.max(...hi);
+  plot(box, {
+    name: 'export-sample-band-below', title: 'Sample: a band whose lower edge is below zero (test figure)',
+    xLabel: 'b/v (s)', yLabel: 'C_j (N)', x: bv, markerX: null,
+    curves: [{ label: `${runs[0].name} h1 "C"`, y: c0[0], marker: null },
+      { label: 'upper', y: bv.map(() => 2 * top), band: 'hi', marker: null }, { label: 'lower', y: bv.map(() => -top), band: 'lo', marker: null }],
+  });
   // The time history when the scenario has one (thousands of points).
   const sims = runs.filter((r) => r.sim?.time && r.sim?.contact_forces);
   if (sims.length) {
@@ -203,7 +213,7 @@ const addSamples = (page) => page.evaluate(() => {
       shade: [0],
     });
   }
-  return 2 + (sims.length ? 1 : 0);
+  return 3 + (sims.length ? 1 : 0);
 });
 const removeSamples = (page) => page.evaluate(() => {
   const P = window.potholed;
@@ -214,6 +224,22 @@ const removeSamples = (page) => page.evaluate(() => {
   }
   document.querySelectorAll('.export-samples').forEach((b) => b.remove());
 });
+
+// How many of nine points across plot name, at height value, uPlot's
+// canvas shows in the band's tint (its blue over white: blue well above
+// red; the grid and the white are grey).
+const bandTint = (page, name, value) => page.evaluate(([n, v]) => {
+  const { u } = window.potholed.plotted[n];
+  const { left, width } = u.bbox;
+  let k = 0;
+  for (let i = 1; i <= 9; i++) {
+    const x = Math.round(left + (i / 10) * width);
+    const y = Math.round(u.valToPos(v, 'y', true));
+    const [red, , blue] = u.ctx.getImageData(x, y, 1, 1).data;
+    if (blue - red > 8) k++;
+  }
+  return k;
+}, [name, value]);
 
 // The names of the plots whose chart is drawn.
 const drawnPlots = (page) => page.evaluate(() => Object.entries(window.potholed.plotted)
@@ -361,6 +387,12 @@ function checkSvg(svg, f, name) {
   f.series.forEach((s, si) => {
     if (!s || !s.show) return;
     const got = svg.bySeries[s.label];
+    // A series with no value to draw (all at or below zero on log y):
+    // uPlot draws no line, nor does the SVG.
+    if (!s.pts.length) {
+      check(!got, `${name}: a path for series ${s.label}, which has no value to draw`);
+      return;
+    }
     check(got, `${name}: no path for series ${s.label}`);
     if (f.stems) {
       check(got.stems.length === s.pts.length, `${name} ${s.label}: ${got.stems.length} stems, ${s.pts.length} values`);
@@ -599,9 +631,17 @@ export const CASES = {
     // below zero, and the lift-off shading), a sample's curves with a band
     // through zero on both log axes, the spectrum's stems.
     for (const want of [{ name: 'c1-loads', axes: ['log y', 'log x'] }, { name: 'export-sample-curves', axes: ['log y', 'log x'] },
-      { name: 'c1-spectrum', axes: ['log y'] }]) {
+      { name: 'c1-spectrum', axes: ['log y'] }, { name: 'export-sample-band-below', axes: ['log y'] }]) {
       const { name } = want;
       check(names.includes(name), `no plot ${name} is drawn (drawn: ${names.join(' ')})`);
+      // The band below zero is filled on linear y, halfway up its upper
+      // edge (at a few of the points a curve may cross).
+      const top = await page.evaluate((n) => window.potholed.plotted[n].spec.curves.find((c) => c.band === 'hi')?.y[0] ?? null, name);
+      if (name === 'export-sample-band-below') {
+        check((await plotFacts(page, name)).bands.length === 1, `${name}: on linear y the band is not counted filled`);
+        const t = await bandTint(page, name, top / 2);
+        check(t >= 6, `${name}: on linear y only ${t} of 9 points halfway up the band are in its tint`);
+      }
       await showPlot(page, name);
       for (const axis of want.axes) {
         const box = page.locator(`figure.plot[data-plot="${name}"]`).getByLabel(axis, { exact: true });
@@ -614,6 +654,13 @@ export const CASES = {
       check(f.series.some((x) => x && x.pts.length > 1), `${name}: no curve is drawn on ${want.axes.join(' and ')}`);
       const svg = await readSvg(page, (await exported(page, name, 'svg')).text);
       const n = checkSvg(svg, f, name);
+      // What uPlot draws of a band whose lower edge has no value on log
+      // y, on its canvas: nothing (nor does the SVG, checked above).
+      if (name === 'export-sample-band-below') {
+        const t = await bandTint(page, name, top / 10);
+        check(f.bandsSet === 1 && f.bands.length === 0 && svg.bands.length === 0, `${name}: on log y ${f.bands.length} bands are counted filled, ${svg.bands.length} drawn in the SVG`);
+        check(t <= 1, `${name}: on log y ${t} of 9 points below the upper edge are in the band's tint, yet its lower edge has no value there`);
+      }
       // On a log axis equal ratios are equal distances: two points of a
       // series against their values (the positions are uPlot's, checked).
       const s = f.series.find((x) => x && x.pts.length >= 2);
