@@ -12,7 +12,7 @@ import { h } from './dom.js';
 // plots.js imports this module too; plot is only used by the readers of
 // window.potholed.exportApi (the browser tests' sample figures), long
 // after both modules are evaluated.
-import { plot } from './plots.js';
+import { plot, markLabelLeft } from './plots.js';
 
 const SVGNS = 'http://www.w3.org/2000/svg';
 const FONT = 'sans-serif';
@@ -346,7 +346,14 @@ export function plotSvg(entry) {
     out.push(el('line', {
       class: 'vline', x1: n2(x), y1: 0, x2: n2(x), y2: n2(box.height), stroke: '#7b1fa2', 'stroke-width': 1, 'stroke-dasharray': '4 3',
     }));
-    out.push(el('text', { class: 'vline-label', x: n2(x + 3), y: 12, 'font-size': 11, fill: '#7b1fa2' }, esc(m.label ?? '')));
+    // As on the canvas: left of the line where the label would run past
+    // the right edge.
+    const measure = document.createElement('canvas').getContext('2d');
+    measure.font = '11px sans-serif';
+    const left = markLabelLeft(x, measure.measureText(m.label ?? '').width, box.width);
+    out.push(el('text', {
+      class: 'vline-label', x: n2(left ? x - 3 : x + 3), y: 12, 'font-size': 11, fill: '#7b1fa2', 'text-anchor': left ? 'end' : 'start',
+    }, esc(m.label ?? '')));
   }
   // The series: one path per unbroken run, or the stems.
   const dots = [];

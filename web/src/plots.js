@@ -86,7 +86,9 @@ function vlineHook(marks) {
       ctx.moveTo(x, bbox.top);
       ctx.lineTo(x, bbox.top + bbox.height);
       ctx.stroke();
-      ctx.fillText(m.label, x + 3 * devicePixelRatio, bbox.top + 12 * devicePixelRatio);
+      const left = markLabelLeft(x, ctx.measureText(m.label).width, bbox.left + bbox.width);
+      ctx.textAlign = left ? 'right' : 'left';
+      ctx.fillText(m.label, x + (left ? -3 : 3) * devicePixelRatio, bbox.top + 12 * devicePixelRatio);
     }
     ctx.restore();
   };
@@ -106,6 +108,21 @@ function stemPaths(u, si, i0, i1) {
     stroke.lineTo(x, u.valToPos(ys[i], 'y', true));
   }
   return { stroke, fill: null, clip: null, flags: 0 };
+}
+
+// A tick label: 3 significant digits, 2e6 rather than 2000000; null (a
+// log axis's unlabelled minor tick) stays null.
+export function tick(v) {
+  if (v === null || v === undefined) return null;
+  const a = Math.abs(v);
+  if (a >= 1e5 || (a > 0 && a < 1e-3)) return Number(v.toPrecision(3)).toExponential().replace('e+', 'e');
+  return fmt(v, 3);
+}
+
+// Where a mark's label goes: right of its line, or left of it when it
+// would run past the plot's right edge.
+export function markLabelLeft(x, textWidth, right) {
+  return x + 3 + textWidth > right;
 }
 
 function options(spec, width, markerIndex, shaded) {
@@ -135,8 +152,8 @@ function options(spec, width, markerIndex, shaded) {
     },
     axes: [
       // A log axis leaves its minor ticks unlabelled (null).
-      { label: spec.xLabel, values: (u, vals) => vals.map((v) => (v === null ? null : fmt(v, 3))) },
-      { label: spec.yLabel, size: 64, values: (u, vals) => vals.map((v) => (v === null ? null : fmt(v, 3))) },
+      { label: spec.xLabel, values: (u, vals) => vals.map(tick) },
+      { label: spec.yLabel, size: 64, values: (u, vals) => vals.map(tick) },
     ],
     legend: { live: true },
     cursor: { focus: { prox: 16 } },
