@@ -74,8 +74,7 @@ static void run_cases(const struct hx_daemon *d, const char *tag,
     /* Every case asked for ran: the report says how many were asked for
      * (an "@module" stands for all the cases of tests/browser/cases/). */
     {
-        json_int_t want =
-            json_integer_value(json_object_get(rep, "expected"));
+        json_int_t want = json_integer_value(json_object_get(rep, "expected"));
 
         cr_assert_gt(want, 0, "the report names no case: see %s", log);
         cr_assert_eq((json_int_t)n, want, "%zu of %lld cases reported: see %s",
@@ -169,10 +168,10 @@ Test(browser, damping_fields_reach_the_api, .fini = hx_cleanup, .timeout = 180)
  * (linear and log axes), every table as CSV against its cells. */
 Test(browser, plots_and_tables_export_what_is_shown, .fini = hx_cleanup,
      .timeout = 240)
-/* The study tab against the real POST /studies: Fig. 12 in one click, both
- * axles together, the CSV, a damped vehicle refused, the shared link and
- * the layout. */
-Test(browser, the_study_panel, .fini = hx_cleanup, .timeout = 180)
+    /* The study tab against the real POST /studies: Fig. 12 in one click, both
+     * axles together, the CSV, a damped vehicle refused, the shared link and
+     * the layout. */
+    Test(browser, the_study_panel, .fini = hx_cleanup, .timeout = 180)
 {
     struct hx_daemon d;
 
