@@ -287,17 +287,8 @@ export const CASES = {
       check(!m.panelWide, `${width} px: the bridge panel is wider than the window`);
       const file = join(opt.out, `bridge-${width}.png`);
       await page.screenshot({ path: file, fullPage: true });
-      let detail = `${width} px: document ${m.scroll} px`;
-      if (m.scroll > m.inner) {
-        // Something outside this panel is too wide: the results column
-        // alone (the scenario hidden) must still fit.
-        check(m.outside.length > 0, `${width} px: the document is ${m.scroll} px wide`);
-        await page.click('#toggle-scenario');
-        await page.waitForTimeout(100);
-        const m2 = await measure(page);
-        check(m2.scroll <= m2.inner && m2.out.length === 0, `${width} px, the scenario hidden: the document is ${m2.scroll} px wide, boxes out ${JSON.stringify(m2.out)}`);
-        detail += ` (too wide by the scenario's ${m.outside.slice(0, 2).map((x) => `${x.what} to ${x.right} px`).join(', ')}; with it hidden ${m2.scroll} px)`;
-      }
+      check(m.scroll <= m.inner, `${width} px: the document is ${m.scroll} px wide in ${m.inner}: ${JSON.stringify(m.outside.slice(0, 3))}`);
+      const detail = `${width} px: document ${m.scroll} px`;
       check(w.errors.length === 0, w.errors.join('; '));
       await ctx.close();
       out.push(`${detail}, ${file}`);

@@ -86,6 +86,67 @@ export const CASES = {
     return `${compared} curve values and ${stems} stems of five vehicles equal the API's; screenshots dashboard-fleet-*.png`;
   },
 
+  // The overview's tables hold the API's numbers, cell by cell (6
+  // significant digits, as the page writes them): the loads per contact,
+  // the modes, the harmonics and the coefficients of the half car.
+  async overview_tables(browser) {
+    const { ctx, page, w } = await open(browser);
+    await load(page);
+    const g = await generation(page);
+    await page.selectOption('[data-test="preset-A"]', 'half-car');
+    check(await settled(page, g) === 'done', await page.textContent('#status'));
+    const res = (await api('/coefficients', (await lastBodies(page)).A)).json;
+    const cells = (name) => page.$$eval(`[data-table="${name}"] tbody tr`, (rows) => rows.map((r) => [...r.children].map((c) => c.textContent)));
+    const same = (shown, want, what) => check(near(Number(shown), want, 5e-6) || (want === 0 && Number(shown) === 0), `${what}: the page says ${shown}, the API ${want}`);
+    let n = 0;
+    const contacts = await cells('contacts-A');
+    check(contacts.length === res.contacts, `${contacts.length} contact rows, the API has ${res.contacts}`);
+    contacts.forEach((r, p) => {
+      check(r[0] === `Contact ${p + 1}`, `contact row ${p}: ${r[0]}`);
+      same(r[1], res.contact_positions[p], `position of contact ${p + 1}`);
+      same(r[2], res.static_contact_forces[p], `static load of contact ${p + 1}`);
+      same(r[3], res.peak_bound[p], `peak bound of contact ${p + 1}`);
+      same(r[4], res.rms[p], `rms of contact ${p + 1}`);
+      same(r[5], res.static_contact_forces[p] - res.peak_bound[p], `static less peak bound, contact ${p + 1}`);
+      n += 5;
+    });
+    const modes = await cells('modes-A');
+    modes.forEach((r, j) => {
+      const m = res.modes[j];
+      same(r[2], m.frequency_hz, `mode ${j + 1} frequency`);
+      same(r[3], m.modal_mass, `mode ${j + 1} modal mass`);
+      same(r[4], m.modal_stiffness, `mode ${j + 1} modal stiffness`);
+      r[5].split(', ').forEach((v, p) => same(v, m.scaling[p], `mode ${j + 1} scaling ${p + 1}`));
+      r[6].split(', ').forEach((v, i) => same(v, m.shape[i], `mode ${j + 1} shape ${i + 1}`));
+      n += 3 + m.scaling.length + m.shape.length;
+    });
+    const harm = await cells('harmonics-A');
+    check(harm.length === res.harmonics.length, `${harm.length} harmonic rows, the API has ${res.harmonics.length}`);
+    harm.forEach((r, k) => {
+      const x = res.harmonics[k];
+      check(r[0] === String(k + 1), `harmonic row ${k}: ${r[0]}`);
+      same(r[1], x.frequency_hz, `harmonic ${k + 1} frequency`);
+      check(r[2] === x.modes.map((j) => `${j + 1} (${modes[j][1]})`).join(', '), `harmonic ${k + 1} modes: ${r[2]}`);
+      same(r[3], x.gamma, `harmonic ${k + 1} gamma`);
+      same(r[4], x.phi, `harmonic ${k + 1} Phi`);
+      n += 4;
+    });
+    const coef = await cells('coefficients-A');
+    check(coef.length === res.harmonics.length * res.contacts, `${coef.length} coefficient rows`);
+    coef.forEach((r) => {
+      const x = res.harmonics[Number(r[0]) - 1];
+      const p = Number(r[1]) - 1;
+      same(r[2], x.alpha[p], `alpha h${r[0]} c${r[1]}`);
+      same(r[3], x.coefficients[p], `C h${r[0]} c${r[1]}`);
+      same(r[4], x.phase[p], `phase h${r[0]} c${r[1]}`);
+      same(r[5], x.envelope[p], `envelope h${r[0]} c${r[1]}`);
+      n += 4;
+    });
+    check(w.errors.length === 0, w.errors.join('; '));
+    await ctx.close();
+    return `${n} cells of the overview's four tables equal the API's`;
+  },
+
   // km/h: every speed field and speed axis follows, the API still gets m/s.
   async units_kmh(browser) {
     const { ctx, page, w } = await open(browser);
