@@ -168,10 +168,6 @@ Test(browser, damping_fields_reach_the_api, .fini = hx_cleanup, .timeout = 180)
  * (linear and log axes), every table as CSV against its cells. */
 Test(browser, plots_and_tables_export_what_is_shown, .fini = hx_cleanup,
      .timeout = 240)
-    /* The study tab against the real POST /studies: Fig. 12 in one click, both
-     * axles together, the CSV, a damped vehicle refused, the shared link and
-     * the layout. */
-    Test(browser, the_study_panel, .fini = hx_cleanup, .timeout = 180)
 {
     struct hx_daemon d;
 
