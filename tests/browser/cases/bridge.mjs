@@ -350,6 +350,8 @@ export const CASES = {
     // A matrices vehicle without gravity DOFs: the note says why.
     g = await generation(page);
     await page.locator('#scenario').getByLabel(/^Speed v/).fill('20');
+    // Vehicle A folded when B was added: unfold it, as a person would.
+    if (!(await page.locator('#vehicle-box-A').getAttribute('open') !== null)) await page.click('#vehicle-box-A > summary');
     await page.locator('#vehicle-A').getByLabel(/^Model/).selectOption('matrices');
     const ed = page.locator('#vehicle-A').getByLabel(/^Vehicle as JSON/);
     const v = JSON.parse(await ed.inputValue());

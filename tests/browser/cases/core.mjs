@@ -397,8 +397,8 @@ export const CASES = {
     const road = page.locator('#road');
     await road.getByLabel(/^Depth a/).first().fill('0.02');
     await road.getByLabel(/^Width b/).first().fill('0.1');
-    await page.getByLabel(/^Sample rate/).fill('20000');
-    await page.getByLabel(/^Duration/).fill('0.5');
+    await page.locator('#history-fields').getByLabel(/^Sample rate/).fill('20000');
+    await page.locator('#history-fields').getByLabel(/^Duration/).fill('0.5');
     const g = await generation(page);
     await page.click('#compute');
     check(await settled(page, g) === 'done', await page.textContent('#status'));
