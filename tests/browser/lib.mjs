@@ -161,6 +161,23 @@ export async function checkPlots(page, res, name, { bv = true, width = 'b', spee
   return compared;
 }
 
+// The visible controls inside scope (a selector) that have no label and
+// no name of their own: their HTML, [] when every one is labelled.
+export const unlabelled = (page, scope = 'body') => page.evaluate((sc) => [...document.querySelectorAll(`${sc} input, ${sc} select, ${sc} textarea, ${sc} button`)]
+  .filter((el) => !el.closest('[hidden]'))
+  .filter((el) => {
+    if (el.tagName === 'BUTTON') return !(el.textContent.trim() || el.getAttribute('aria-label'));
+    return !(el.labels?.length || el.getAttribute('aria-label') || el.getAttribute('aria-labelledby'));
+  }).map((el) => el.outerHTML.slice(0, 80)), scope);
+
+// Chooses preset key for vehicle A and waits for the page to compute it:
+// the page's state, 'done' or 'error'.
+export async function choosePreset(page, key) {
+  const g = await generation(page);
+  await page.selectOption('[data-test="preset-A"]', key);
+  return settled(page, g);
+}
+
 // Shows the result tab name (overview, loads, spectrum, curves, bridge,
 // study) by a click, as a person would.
 export async function showTab(page, name) {

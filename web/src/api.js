@@ -78,7 +78,7 @@ export function study(body, { accept } = {}) {
 }
 
 // What this daemon offers beyond the coefficients, read from its own
-// openapi.yaml: CSV, POST /simulate and the damping members (issue 6).
+// openapi.yaml: CSV, POST /simulate, the bridges and the damping members.
 export function featuresOf(spec) {
   return {
     simulate: /^ {2}\/simulate:\s*$/m.test(spec),

@@ -268,11 +268,6 @@ export function plot(container, spec) {
   return entry;
 }
 
-// A placeholder where a plot cannot be drawn, saying why.
-export function noPlot(container, title, why) {
-  container.append(h('figure', { class: 'plot empty' }, h('figcaption', {}, title), h('p', { class: 'note' }, why)));
-}
-
 // Draws again, at its width now, every plot inside container (a panel
 // that was hidden when its plots were made).
 export function redrawIn(container) {

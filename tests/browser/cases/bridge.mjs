@@ -4,7 +4,7 @@
 
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { SRC, opt, check, near, api, open, load, settled, generation, plotData, at, fieldError, lastPost } from '../lib.mjs';
+import { SRC, opt, check, near, api, open, load, settled, generation, plotData, at, fieldError, lastPost, unlabelled } from '../lib.mjs';
 
 const EXAMPLE = JSON.parse(readFileSync(join(SRC, 'examples/bridge-half-car.json'), 'utf8'));
 const PANEL = '#panel-bridge';
@@ -137,11 +137,8 @@ export const CASES = {
     const warnings = await page.$$eval(`${PANEL} [data-role="bridge-warnings"] li`, (li) => li.map((l) => l.textContent));
     check(JSON.stringify(warnings) === JSON.stringify(res.warnings.map((x) => x.message)), `warnings shown: ${warnings.length}, the API's ${res.warnings.length}`);
     // Every control of the panel is labelled.
-    const unlabelled = await page.evaluate(() => [...document.querySelectorAll('#panel-bridge input, #panel-bridge select, #panel-bridge button')]
-      .filter((el) => !el.closest('[hidden]'))
-      .filter((el) => (el.tagName === 'BUTTON' ? !(el.textContent.trim() || el.getAttribute('aria-label')) : !(el.labels?.length || el.getAttribute('aria-label'))))
-      .map((el) => el.outerHTML.slice(0, 80)));
-    check(unlabelled.length === 0, `controls without a label: ${unlabelled.join(' | ')}`);
+    const bare = await unlabelled(page, '#panel-bridge');
+    check(bare.length === 0, `controls without a label: ${bare.join(' | ')}`);
     const freqs = await page.evaluate(() => window.potholed.ctx.bridge?.bridge?.frequencies_hz);
     check(JSON.stringify(freqs) === JSON.stringify(b.frequencies_hz), `ctx.bridge holds ${JSON.stringify(freqs)}`);
     check(w.errors.length === 0, w.errors.join('; '));

@@ -5,7 +5,7 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import {
   SRC, opt, target, Failure, check, near, api, open, settled, generation, load,
-  plotData, at, checkPlots, readout, fieldError, lastPost, paperCase, showTab,
+  plotData, at, checkPlots, readout, fieldError, lastPost, paperCase, showTab, unlabelled,
 } from '../lib.mjs';
 
 export const CASES = {
@@ -19,13 +19,8 @@ export const CASES = {
     const pd = await plotData(page, 'c1-coef-bv');
     check(pd && pd.drawn, 'the default preset drew no plot');
     // Every control has a label (or a name of its own).
-    const unlabelled = await page.evaluate(() => [...document.querySelectorAll('input, select, textarea, button')]
-      .filter((el) => !el.closest('[hidden]'))
-      .filter((el) => {
-        if (el.tagName === 'BUTTON') return !(el.textContent.trim() || el.getAttribute('aria-label'));
-        return !(el.labels?.length || el.getAttribute('aria-label') || el.getAttribute('aria-labelledby'));
-      }).map((el) => el.outerHTML.slice(0, 80)));
-    check(unlabelled.length === 0, `controls without a label: ${unlabelled.join(' | ')}`);
+    const bare = await unlabelled(page);
+    check(bare.length === 0, `controls without a label: ${bare.join(' | ')}`);
     await page.waitForTimeout(200);
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
@@ -362,7 +357,7 @@ export const CASES = {
     }
   },
 
-  // Gated on issue 6 (test_browser.c skips it while POST /simulate is 404).
+  // The loads in time against the real POST /simulate, and its CSV.
   async history_api(browser) {
     const { ctx, page, w } = await open(browser);
     const { st } = await load(page);
@@ -441,7 +436,7 @@ export const CASES = {
     return `least total ${least} N at ${sim.time[kmin]} s; ${shaded.length} shaded stretch(es)`;
   },
 
-  // Gated on issue 6: a damped quarter car is computed and shown.
+  // A damped quarter car, computed and shown.
   async damping_api(browser) {
     const { ctx, page, w } = await open(browser);
     await load(page);

@@ -5,7 +5,7 @@
 
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { opt, check, near, api, open, settled, generation, load, plotData, fieldError, lastPost } from '../lib.mjs';
+import { opt, check, near, api, open, settled, generation, load, plotData, fieldError, lastPost, unlabelled } from '../lib.mjs';
 
 const P = '#panel-study';
 const studyGen = (page) => page.evaluate(() => Number(document.querySelector('#panel-study').dataset.generation ?? 0));
@@ -119,13 +119,8 @@ export const CASES = {
     await page.waitForFunction(() => document.querySelector('[data-test="study-summary"]')?.textContent.includes('at 72 km/h'), null, { timeout: 5000 });
     await page.click('[data-tab="study"]');
     // Every control of the panel has a label.
-    const unlabelled = await page.evaluate(() => [...document.querySelectorAll('#panel-study input, #panel-study select, #panel-study button')]
-      .filter((el) => !el.closest('[hidden]'))
-      .filter((el) => {
-        if (el.tagName === 'BUTTON') return !(el.textContent.trim() || el.getAttribute('aria-label'));
-        return !(el.labels?.length || el.getAttribute('aria-label') || el.getAttribute('aria-labelledby'));
-      }).map((el) => el.outerHTML.slice(0, 80)));
-    check(unlabelled.length === 0, `controls without a label: ${unlabelled.join(' | ')}`);
+    const bare = await unlabelled(page, '#panel-study');
+    check(bare.length === 0, `controls without a label: ${bare.join(' | ')}`);
     check(w.errors.length === 0, w.errors.join('; '));
     await ctx.close();
     return `${compared} shown values equal the API's; marks at 4e6 and 8e6; "${pct}" from the API's coefficients`;

@@ -5,7 +5,7 @@
 
 import { join } from 'node:path';
 import {
-  opt, check, near, api, open, settled, generation, load, plotData, at, checkPlots, showTab, overflow,
+  opt, check, near, api, open, settled, generation, load, plotData, checkPlots, showTab, overflow, choosePreset,
 } from '../lib.mjs';
 
 const TABS = ['overview', 'loads', 'spectrum', 'curves'];
@@ -92,9 +92,7 @@ export const CASES = {
   async overview_tables(browser) {
     const { ctx, page, w } = await open(browser);
     await load(page);
-    const g = await generation(page);
-    await page.selectOption('[data-test="preset-A"]', 'half-car');
-    check(await settled(page, g) === 'done', await page.textContent('#status'));
+    check(await choosePreset(page, 'half-car') === 'done', await page.textContent('#status'));
     const res = (await api('/coefficients', (await lastBodies(page)).A)).json;
     const cells = (name) => page.$$eval(`[data-table="${name}"] tbody tr`, (rows) => rows.map((r) => [...r.children].map((c) => c.textContent)));
     const same = (shown, want, what) => check(near(Number(shown), want, 5e-6) || (want === 0 && Number(shown) === 0), `${what}: the page says ${shown}, the API ${want}`);
@@ -182,9 +180,7 @@ export const CASES = {
   async width_axis(browser) {
     const { ctx, page, w } = await open(browser);
     await load(page);
-    const g = await generation(page);
-    await page.selectOption('[data-test="preset-A"]', 'half-car');
-    check(await settled(page, g) === 'done', await page.textContent('#status'));
+    check(await choosePreset(page, 'half-car') === 'done', await page.textContent('#status'));
     const res = (await api('/coefficients', (await lastBodies(page)).A)).json;
     await checkPlots(page, res, 'A', { width: 'b' });
     const bvPlot = await plotData(page, 'c1-coef-bv');
