@@ -84,6 +84,17 @@ static void run_cases(const struct hx_daemon *d, const char *tag,
     json_decref(rep);
 }
 
+/* Runs cases (see run_cases) against a daemon of their own, on its
+ * defaults. */
+static void run_alone(const char *tag, const char *cases)
+{
+    struct hx_daemon d;
+
+    hx_start(&d, NULL);
+    run_cases(&d, tag, cases, "");
+    hx_stop(&d, 10.0);
+}
+
 #define TOKEN "browser-test-token-0123456789abcdef"
 
 /* Every case of the page, one browser for all; the case "token" uses a
@@ -137,11 +148,7 @@ Test(browser, the_time_history_of_simulate, .fini = hx_cleanup, .timeout = 180)
 Test(browser, total_loads_and_lift_off_are_shown, .fini = hx_cleanup,
      .timeout = 180)
 {
-    struct hx_daemon d;
-
-    hx_start(&d, NULL);
-    run_cases(&d, "totals", "total_loads", "");
-    hx_stop(&d, 10.0);
+    run_alone("totals", "total_loads");
 }
 
 /* The damping fields against the real damping members. */
@@ -169,11 +176,7 @@ Test(browser, damping_fields_reach_the_api, .fini = hx_cleanup, .timeout = 180)
 Test(browser, plots_and_tables_export_what_is_shown, .fini = hx_cleanup,
      .timeout = 240)
 {
-    struct hx_daemon d;
-
-    hx_start(&d, NULL);
-    run_cases(&d, "export", "@export", "");
-    hx_stop(&d, 10.0);
+    run_alone("export", "@export");
 }
 
 /* The bridge panel against the real POST /bridges: the paper's half car
@@ -182,11 +185,7 @@ Test(browser, plots_and_tables_export_what_is_shown, .fini = hx_cleanup,
 Test(browser, the_bridge_panel_shows_the_api_s_crossing, .fini = hx_cleanup,
      .timeout = 300)
 {
-    struct hx_daemon d;
-
-    hx_start(&d, NULL);
-    run_cases(&d, "bridge", "@bridge", "");
-    hx_stop(&d, 10.0);
+    run_alone("bridge", "@bridge");
 }
 
 /* The result panels: a fleet of five, km/h, the width axis, the spectrum
@@ -194,11 +193,7 @@ Test(browser, the_bridge_panel_shows_the_api_s_crossing, .fini = hx_cleanup,
  * 1,280 and 400 px with a screenshot of each panel. */
 Test(browser, the_result_panels, .fini = hx_cleanup, .timeout = 300)
 {
-    struct hx_daemon d;
-
-    hx_start(&d, NULL);
-    run_cases(&d, "views", "@views", "");
-    hx_stop(&d, 10.0);
+    run_alone("views", "@views");
 }
 
 /* The study panel against the real POST /studies: the paper's Fig. 12 in
@@ -206,9 +201,5 @@ Test(browser, the_result_panels, .fini = hx_cleanup, .timeout = 300)
  * its field, the link, and the layout. */
 Test(browser, the_study_panel, .fini = hx_cleanup, .timeout = 240)
 {
-    struct hx_daemon d;
-
-    hx_start(&d, NULL);
-    run_cases(&d, "study", "@study", "");
-    hx_stop(&d, 10.0);
+    run_alone("study", "@study");
 }
